@@ -1,0 +1,80 @@
+"""Number formatting for reports: short, stable, readable in a terminal and a notebook."""
+
+from __future__ import annotations
+
+import html
+from collections.abc import Iterable, Sequence
+
+import numpy as np
+
+
+def num(x: float, digits: int = 4) -> str:
+    """Format a real number with ``digits`` significant digits (``-0`` printed as ``0``)."""
+    x = float(x)
+    if x == 0 or abs(x) < 10.0 ** (-2 * digits):
+        return "0"
+    return f"{x:.{digits}g}"
+
+
+def cnum(z: complex, digits: int = 4) -> str:
+    """Format a complex number, dropping a negligible imaginary part."""
+    z = complex(z)
+    scale = max(1.0, abs(z))
+    if abs(z.imag) <= 1e-10 * scale:
+        return num(z.real, digits)
+    sign = "+" if z.imag > 0 else "-"
+    return f"{num(z.real, digits)}{sign}{num(abs(z.imag), digits)}j"
+
+
+def cnums(values: Iterable[complex], digits: int = 4) -> str:
+    """Format several (possibly complex) numbers, conjugate pairs as ``a ± bj``."""
+    vals = sorted((complex(v) for v in values), key=lambda z: (-z.real, -z.imag))
+    out, used = [], [False] * len(vals)
+    for a, za in enumerate(vals):
+        if used[a]:
+            continue
+        used[a] = True
+        if abs(za.imag) > 1e-10 * max(1.0, abs(za)):
+            for b in range(a + 1, len(vals)):
+                if not used[b] and abs(vals[b] - za.conjugate()) <= 1e-9 * max(1.0, abs(za)):
+                    used[b] = True
+                    out.append(f"{num(za.real, digits)} ± {num(abs(za.imag), digits)}j")
+                    break
+            else:
+                out.append(cnum(za, digits))
+        else:
+            out.append(num(za.real, digits))
+    return ", ".join(out)
+
+
+def agents(indices: Iterable[int]) -> str:
+    """Format 0-based agent indices as the paper's 1-based labels."""
+    labels = [str(int(i) + 1) for i in indices]
+    return ", ".join(labels) if labels else "none"
+
+
+def text_table(header: Sequence[str], rows: Sequence[Sequence[str]]) -> str:
+    """Render rows as a plain-text table with aligned columns."""
+    cells = [list(header)] + [list(r) for r in rows]
+    widths = [max(len(c[i]) for c in cells) for i in range(len(header))]
+    lines = ["  ".join(c.ljust(w) for c, w in zip(row, widths, strict=True)).rstrip()
+             for row in cells]
+    lines.insert(1, "  ".join("-" * w for w in widths))
+    return "\n".join(lines)
+
+
+def html_table(header: Sequence[str], rows: Sequence[Sequence[str]], caption: str = "") -> str:
+    """Render rows as a small HTML table (left-aligned, for notebooks)."""
+    head = "".join(f"<th style='text-align:left'>{html.escape(h)}</th>" for h in header)
+    body = "".join(
+        "<tr>" + "".join(f"<td style='text-align:left'>{html.escape(c)}</td>" for c in r) + "</tr>"
+        for r in rows
+    )
+    cap = f"<caption style='text-align:left'>{html.escape(caption)}</caption>" if caption else ""
+    return f"<table>{cap}<thead><tr>{head}</tr></thead><tbody>{body}</tbody></table>"
+
+
+def max_real(values: np.ndarray) -> float:
+    """Largest real part (``-inf`` for an empty set)."""
+    values = np.asarray(values)
+    return float(values.real.max()) if values.size else float("-inf")

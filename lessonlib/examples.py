@@ -1,0 +1,110 @@
+"""The numerical example of Section 5, and two readings of it that can be computed with.
+
+Every function returns an :class:`Example` with ``.system``, ``.mu`` and ``.provenance``,
+plus the paper's published numbers (``.claimed_taubar`` = (0.29, 0.18, 0.18), the delay
+bounds it reports, and ``.sim_delays`` = (0.25, 0.16, 0.16), the delays of its Figure 1),
+so every reading can be judged against the same claims.
+
+* :func:`paper`: the data exactly as printed. They violate the paper's own hypotheses
+  (``A - BK`` is not Hurwitz; no consensus even without delay), so Theorem 1 can certify
+  nothing (``../shared/notes/paper-notes.md`` section 3).
+* :func:`paper_alternative`: ``B = [0, 1]^T`` with the protocol's sign as printed in
+  eq. (control_protoc_delay_nonuniform), i.e. ``K -> -K`` in lessonlib's convention.
+* :func:`repaired`: ``A, B, L, mu`` as printed with an LQR consensus gain (section 6 of the
+  notes). Named for what it is: not the paper's example.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+from . import graphs
+from .system import MultiAgentSystem
+
+A_PAPER = np.array([[-2.0, 2.0], [-1.0, 1.0]])
+"""``A`` of eq. (system_dyn_simulation)."""
+B_PAPER = np.array([[1.0], [0.0]])
+"""``B`` of eq. (system_dyn_simulation)."""
+K_PAPER = np.array([[-2.0, -0.5]])
+"""The gain printed in Section 5."""
+MU_PAPER = (0.7, 0.8, 0.9)
+"""Delay-rate bounds mu_1, mu_2, mu_3 of Section 5."""
+CLAIMED_TAUBAR = (0.29, 0.18, 0.18)
+"""Delay bounds the paper reports from its LMI (Section 5)."""
+SIM_DELAYS = (0.25, 0.16, 0.16)
+"""Delays of the paper's simulation (Figure 1)."""
+
+
+@dataclass(frozen=True)
+class Example:
+    """A multi-agent system with its delay-rate bounds and where it comes from."""
+
+    name: str
+    system: MultiAgentSystem
+    mu: tuple[float, ...]
+    provenance: str
+    claimed_taubar: tuple[float, ...] = CLAIMED_TAUBAR
+    sim_delays: tuple[float, ...] = SIM_DELAYS
+
+    def __str__(self) -> str:
+        return f"{self.name}: {self.provenance}"
+
+
+def paper() -> Example:
+    """Return the example exactly as printed (Section 5), in lessonlib's sign convention.
+
+    The printed text asks for ``A - BK`` Hurwitz, which is lessonlib's convention, so ``K`` is
+    taken as printed.
+    """
+    return Example(
+        "paper (as printed)",
+        MultiAgentSystem(A_PAPER, B_PAPER, K_PAPER, graphs.paper_graph()),
+        MU_PAPER,
+        "A, B, K, L and mu exactly as printed in Section 5 of Bhusal & Subbarao.",
+    )
+
+
+def paper_alternative() -> Example:
+    """Return the reading ``B = [0, 1]^T`` with the protocol's printed sign (``K -> -K`` here)."""
+    return Example(
+        "alternative reading",
+        MultiAgentSystem(A_PAPER, np.array([[0.0], [1.0]]), -K_PAPER, graphs.paper_graph()),
+        MU_PAPER,
+        "A, K, L and mu as printed, but B = [0, 1]^T and the protocol's sign as in "
+        "eq. (control_protoc_delay_nonuniform), i.e. K -> -K in lessonlib's convention.",
+    )
+
+
+def lqr_consensus_gain(A: np.ndarray, B: np.ndarray, lambda_min: float) -> np.ndarray:
+    """Return ``K = K_lqr / (2 lambda_min)``, ``K_lqr = lqr(A, B, I, I)`` (python-control).
+
+    LQR's gain margin ``[1/2, inf)`` makes ``A - lambda K_lqr B / (2 lambda_min)`` Hurwitz for
+    every real ``lambda >= lambda_min``, with the Riccati solution as a common Lyapunov matrix:
+    ``(A - g B K_lqr)^T X + X (A - g B K_lqr) = -I - (2g - 1) X B B^T X`` for ``g >= 1/2``.
+    """
+    import control  # slow to import; only needed here
+
+    K_lqr, _, _ = control.lqr(A, B, np.eye(A.shape[0]), np.eye(B.shape[1]))
+    return np.asarray(K_lqr, dtype=float) / (2.0 * lambda_min)
+
+
+def repaired() -> Example:
+    """Return ``A, B, L, mu`` as printed with the LQR consensus gain of notes section 6."""
+    adj = graphs.paper_graph()
+    lam = graphs.laplacian_spectrum(adj)
+    lambda_min = float(np.real(lam[1]))  # smallest nonzero eigenvalue, (3 - sqrt 5) / 2
+    K = lqr_consensus_gain(A_PAPER, B_PAPER, lambda_min)
+    return Example(
+        "repaired gain",
+        MultiAgentSystem(A_PAPER, B_PAPER, K, adj),
+        MU_PAPER,
+        "A, B, L and mu as printed; K = lqr(A, B, I, 1) / (2 lambda_min), lambda_min = "
+        "(3 - sqrt 5)/2 the smallest nonzero Laplacian eigenvalue. Not the paper's gain.",
+    )
+
+
+def all_examples() -> list[Example]:
+    """Return the three readings, in the order the lessons use them."""
+    return [paper(), paper_alternative(), repaired()]

@@ -1,0 +1,98 @@
+#!/usr/bin/env python3
+"""One entry point for the project's commands; needs only Python >= 3.10 and pip.
+
+    python3 tasks.py lab [--no-browser] [--port PORT]   set up, then open JupyterLab on notebooks/
+    python3 tasks.py test [PYTEST ARGS...]              set up, then run every check and test
+
+Each command creates the virtual environment ``.venv`` on first use (and refreshes it
+when ``pyproject.toml`` changes), so both work on a machine that has never seen the
+project. ``LESSONLIB_VENV`` chooses another folder for the environment.
+"""
+
+from __future__ import annotations
+
+import argparse
+import hashlib
+import os
+import subprocess
+import sys
+import venv
+from pathlib import Path
+
+ROOT = Path(__file__).resolve().parent
+VENV = Path(os.environ.get("LESSONLIB_VENV", ROOT / ".venv"))
+EXTRAS = "lessons,test"  # one environment serves every command
+
+
+def venv_python() -> Path:
+    sub = "Scripts" if os.name == "nt" else "bin"
+    return VENV / sub / ("python.exe" if os.name == "nt" else "python")
+
+
+def run(*cmd: str | os.PathLike, check: bool = True) -> int:
+    print("+", " ".join(str(c) for c in cmd), flush=True)
+    code = subprocess.call([str(c) for c in cmd], cwd=ROOT)
+    if check and code != 0:
+        sys.exit(code)
+    return code
+
+
+def ensure_env(extras: str) -> Path:
+    """Create ``.venv`` if needed and install the package with ``extras``; return its python."""
+    py = venv_python()
+    if not py.exists():
+        print(f"Creating the virtual environment {VENV} ...", flush=True)
+        try:
+            venv.EnvBuilder(with_pip=True).create(VENV)
+        except Exception as exc:  # e.g. Debian without python3-venv
+            sys.exit(f"Could not create a virtual environment in {VENV}: {exc}\n"
+                     "On Debian/Ubuntu install the 'python3-venv' package and try again.")
+    digest = hashlib.sha256((ROOT / "pyproject.toml").read_bytes()).hexdigest()[:16]
+    stamp = VENV / f".lessonlib-installed-{digest}"
+    if not stamp.exists():
+        run(py, "-m", "pip", "install", "--upgrade", "pip")
+        run(py, "-m", "pip", "install", "-e", f".[{extras}]")
+        stamp.touch()
+    return py
+
+
+def cmd_lab(args: argparse.Namespace) -> None:
+    py = ensure_env(EXTRAS)
+    lab = [py, "-m", "jupyter", "lab", f"--ServerApp.root_dir={ROOT / 'notebooks'}",
+           f"--port={args.port}"]
+    if args.no_browser:
+        lab.append("--no-browser")
+    if hasattr(os, "geteuid") and os.geteuid() == 0:  # containers and CI machines run as root
+        lab.append("--allow-root")
+    print("\nJupyterLab is starting: point your browser at the http://127.0.0.1:... URL "
+          "printed below (it carries the access token). Stop it with Ctrl-C.\n", flush=True)
+    sys.exit(run(*lab, check=False))
+
+
+def cmd_test(args: argparse.Namespace) -> None:
+    py = ensure_env(EXTRAS)
+    run(py, "-m", "ruff", "check", ".")
+    # Unit tests, benchmarks' smoke checks and every notebook (nbval, see pyproject.toml).
+    code = run(py, "-m", "pytest", *args.pytest_args, check=False)
+    if code == 5:  # "no tests collected" alone is not a failure
+        code = 0
+    sys.exit(code)
+
+
+def main() -> None:
+    parser = argparse.ArgumentParser(description=__doc__,
+                                     formatter_class=argparse.RawDescriptionHelpFormatter)
+    sub = parser.add_subparsers(dest="command", required=True)
+    lab = sub.add_parser("lab", help="set up and open JupyterLab on notebooks/")
+    lab.add_argument("--no-browser", action="store_true", help="do not open a browser (headless)")
+    lab.add_argument("--port", type=int, default=8888)
+    lab.set_defaults(func=cmd_lab)
+    test = sub.add_parser("test", help="set up and run ruff, the unit tests and the notebooks")
+    test.add_argument("pytest_args", nargs=argparse.REMAINDER, help="passed on to pytest")
+    test.set_defaults(func=cmd_test)
+    args = parser.parse_args()
+    args.func(args)
+
+
+if __name__ == "__main__":
+    main()

@@ -1,0 +1,142 @@
+"""The hypothesis report of each example, and each check against independent reasoning."""
+
+import numpy as np
+import pytest
+
+from lessonlib import MultiAgentSystem, checks, examples, graphs
+
+KEYS = ["stabilizable", "feedback_hurwitz", "spanning_tree", "root_is_agent_1",
+        "strongly_connected", "zero_delay_consensus", "common_lyapunov"]
+
+
+def test_report_of_the_printed_example():
+    rep = checks.hypotheses(examples.paper().system)
+    assert list(rep) == KEYS
+    assert rep.failed == ["feedback_hurwitz", "strongly_connected", "zero_delay_consensus",
+                          "common_lyapunov"]
+    assert "0.5 ± 1.5j" in rep["feedback_hurwitz"].detail  # eig(A - BK) = 0.5 +/- 1.5j
+    assert "hypothesis" in str(rep) and "<table>" in rep._repr_html_()
+
+
+def test_report_of_the_alternative_reading():
+    rep = checks.hypotheses(examples.paper_alternative().system)
+    assert rep["zero_delay_consensus"].holds and rep["feedback_hurwitz"].holds
+    assert not rep["common_lyapunov"].holds  # notes section 4
+    assert "no common P exists" in rep["common_lyapunov"].detail
+
+
+def test_report_of_the_repaired_example():
+    rep = checks.hypotheses(examples.repaired().system)
+    assert rep.failed == ["strongly_connected"]  # the paper's graph is not strongly connected
+
+
+def test_printed_example_modes_against_hand_computation():
+    s = examples.paper().system
+    for lam in ((3 - np.sqrt(5)) / 2, (3 + np.sqrt(5)) / 2):
+        M = s.A - lam * s.BK
+        # 2 x 2: unstable iff trace > 0 or det < 0
+        unstable = np.trace(M) > 0 or np.linalg.det(M) < 0
+        if lam > 1:
+            assert unstable  # trace(A - lam BK) = -1 + 2 lam > 0 for lam = 2.618
+    A_sign_flipped = s.A + s.BK  # the paper's "+" convention: also not Hurwitz
+    assert np.linalg.eigvals(A_sign_flipped).real.max() > 0
+
+
+def test_repaired_common_lyapunov_matches_the_riccati_argument():
+    """The Riccati solution X is a common Lyapunov matrix (notes section 6); check it directly."""
+    import control
+
+    ex = examples.repaired()
+    A, B = ex.system.A, ex.system.B
+    _, X, _ = control.lqr(A, B, np.eye(2), np.eye(1))
+    for lam in np.linalg.eigvals(ex.system.reduced_laplacian).real:
+        F = A - lam * ex.system.BK
+        assert np.linalg.eigvalsh(F.T @ X + X @ F).max() < 0
+    cl = checks.common_lyapunov(A, ex.system.BK, np.linalg.eigvals(ex.system.reduced_laplacian))
+    assert cl.holds and cl.margin > 0 and np.linalg.eigvalsh(cl.P).min() > 0
+
+
+def test_common_lyapunov_with_complex_modes():
+    # single integrators on a directed ring: lambda = 1 - exp(2 pi i k / N); P = 1 works
+    s = MultiAgentSystem([[0.0]], [[1.0]], [[1.0]], graphs.directed_ring(5))
+    lam = np.linalg.eigvals(s.reduced_laplacian)
+    assert np.iscomplexobj(lam)
+    assert checks.common_lyapunov(s.A, s.BK, lam).holds
+    # a double integrator with a rotation-sensitive gain: mode lambda must have Re > 0 only
+    rep = checks.hypotheses(s)
+    assert rep["zero_delay_consensus"].holds and rep["common_lyapunov"].holds
+
+
+def shorten_narendra(F1, F2, grid=2001):
+    """Largest real part on the pencils g F1 + (1-g) F2 and g F1 + (1-g) F2^{-1}, g in [0, 1].
+
+    For two Hurwitz 2 x 2 matrices a common quadratic Lyapunov function exists iff both
+    pencils are Hurwitz (Shorten & Narendra, Int. J. Adapt. Control Signal Process. 16 (2002)
+    709-728): an independent test of the LMI.
+    """
+    F2i = np.linalg.inv(F2)
+    g = np.linspace(0, 1, grid)
+    return max(
+        max(np.linalg.eigvals(a * F1 + (1 - a) * F2).real.max(),
+            np.linalg.eigvals(a * F1 + (1 - a) * F2i).real.max())
+        for a in g
+    )
+
+
+def test_alternative_reading_has_no_common_P_by_shorten_narendra():
+    s = examples.paper_alternative().system
+    lam = np.linalg.eigvals(s.reduced_laplacian).real
+    F1, F2 = (s.A - li * s.BK for li in lam)
+    assert shorten_narendra(F1, F2) > 0  # no CQLF, independently of any solver
+    assert not checks.common_lyapunov(s.A, s.BK, lam).holds
+
+
+def test_common_lyapunov_agrees_with_shorten_narendra():
+    outcomes = []
+    for seed in range(250):
+        rng = np.random.default_rng(seed)
+        A = rng.standard_normal((2, 2))
+        BK = np.outer(rng.standard_normal(2), rng.standard_normal(2))
+        lams = np.array([rng.uniform(0.05, 0.5), rng.uniform(2.0, 20.0)])
+        F1, F2 = (A - li * BK for li in lams)
+        if max(np.linalg.eigvals(F).real.max() for F in (F1, F2)) >= -1e-2:
+            continue
+        sn = shorten_narendra(F1, F2, grid=801)
+        if abs(sn) < 1e-3:  # too near the boundary for a grid and a solver to agree
+            continue
+        holds = checks.common_lyapunov(A, BK, lams).holds
+        assert holds == (sn < 0), (seed, sn)
+        outcomes.append(holds)
+    assert outcomes.count(True) >= 10 and outcomes.count(False) >= 3
+
+
+def test_stabilizability_pbh():
+    A = np.diag([1.0, -1.0])
+    assert checks.stabilizable(A, np.array([[1.0], [0.0]]))[0]
+    ok, bad = checks.stabilizable(A, np.array([[0.0], [1.0]]))
+    assert not ok and bad == [1.0]
+
+
+def test_no_spanning_tree_flagged():
+    adj = graphs.from_edges([(1, 0)], 3)
+    s = MultiAgentSystem(examples.A_PAPER, examples.B_PAPER, examples.repaired().system.K, adj)
+    rep = checks.hypotheses(s)
+    assert not rep["spanning_tree"].holds
+    assert not rep["zero_delay_consensus"].holds
+    assert "no spanning tree" in rep["zero_delay_consensus"].detail
+
+
+def test_root_other_than_agent_1_flagged_but_explained():
+    adj = graphs.from_edges([(0, 1), (2, 1)], 3)  # agent 2 leads
+    s = MultiAgentSystem([[0.0]], [[1.0]], [[1.0]], adj)
+    rep = checks.hypotheses(s)
+    assert rep["spanning_tree"].holds and not rep["root_is_agent_1"].holds
+    assert "Lemma 1 still holds" in rep["root_is_agent_1"].detail
+    assert rep["zero_delay_consensus"].holds
+
+
+@pytest.mark.parametrize("ex", examples.all_examples(), ids=lambda e: e.name)
+def test_zero_delay_consensus_agrees_with_the_global_matrix(ex):
+    rep = checks.hypotheses(ex.system)
+    M = ex.system.relative_system.delay_free_matrix
+    assert rep["zero_delay_consensus"].holds == (np.linalg.eigvals(M).real.max() < 0)
