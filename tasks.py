@@ -90,7 +90,11 @@ def main() -> None:
     test = sub.add_parser("test", help="set up and run ruff, the unit tests and the notebooks")
     test.add_argument("pytest_args", nargs=argparse.REMAINDER, help="passed on to pytest")
     test.set_defaults(func=cmd_test)
-    args = parser.parse_args()
+    args, extra = parser.parse_known_args()
+    if extra and args.command != "test":
+        parser.error(f"unrecognized arguments: {' '.join(extra)}")
+    if args.command == "test":  # options such as -k or -x go to pytest as they are
+        args.pytest_args = extra + list(args.pytest_args)
     args.func(args)
 
 

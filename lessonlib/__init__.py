@@ -19,7 +19,7 @@ __all__ = ["MultiAgentSystem", "__version__"]
 
 _SUBMODULES = (
     "checks", "dde", "delays", "examples", "exercises", "graphs", "kron", "lmi",
-    "plotting", "sdp", "simulation", "spectrum", "widgets",
+    "plotting", "sdp", "simulation", "spectrum", "theorem1", "widgets",
 )
 
 

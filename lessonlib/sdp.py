@@ -14,10 +14,10 @@ returned matrices independently (the status word of a solver is not evidence).
 
 The conic data are assembled once with scipy.sparse: a column per coordinate of each
 symmetric variable, in Clarabel's ``PSDTriangleConeT`` vectorisation (upper triangle by
-columns, off-diagonal entries scaled by sqrt 2). A constraint may carry a second, *scaled*
-part whose columns are multiplied by per-variable weights at solve time; Theorem 1 puts
-its delay bounds there (they enter only through Gamma), so a new ``taubar`` costs one
-vector operation and one Clarabel call, with no re-assembly.
+columns, off-diagonal entries scaled by sqrt 2). A term of a constraint may carry a *tag*:
+tagged terms are multiplied at solve time by a weight per (tag, variable). Theorem 1 puts
+its delay bounds and rate bounds there (they enter only as such weights), so a new
+``taubar`` costs one vector operation and one Clarabel call, with no re-assembly.
 """
 
 from __future__ import annotations
@@ -30,6 +30,8 @@ import numpy as np
 import scipy.sparse as sp
 
 SQRT2 = np.sqrt(2.0)
+Weights = dict[str, dict[str, float]]
+"""Solve-time weights: ``weights[tag][variable name]``."""
 
 
 # ----------------------------------------------------------- symmetric vectorisation
@@ -190,17 +192,20 @@ class MarginSDP:
         self._compiled = None
         return lmi
 
-    def constraint_matrix(
-        self, lmi: BlockLMI, weights: dict[str, float] | None = None
-    ) -> sp.csc_matrix:
+    def constraint_matrix(self, lmi: BlockLMI, weights: Weights | None = None) -> sp.csc_matrix:
         """Return the sparse map ``y -> svec(F(y))`` of one constraint, weights applied."""
-        base, scaled = lmi.columns(self.nvars)
-        return sp.csc_matrix(base + scaled @ sp.diags(self._column_weights(weights)))
+        base, tagged = lmi.columns(self.nvars)
+        out = base
+        for tag, part in tagged.items():
+            out = out + part @ sp.diags(self._column_weights(weights, tag))
+        return sp.csc_matrix(out)
 
-    def _column_weights(self, weights: dict[str, float] | None) -> np.ndarray:
+    def _column_weights(self, weights: Weights | None, tag: str) -> np.ndarray:
+        """Weight of each coordinate for ``tag`` (0 for variables not given)."""
+        given = (weights or {}).get(tag, {})
         w = np.zeros(self.nvars)
         for var in self.variables:
-            w[var.offset : var.offset + var.ncoords] = (weights or {}).get(var.name, 0.0)
+            w[var.offset : var.offset + var.ncoords] = given.get(var.name, 0.0)
         return w
 
     def compile(self) -> None:
@@ -208,16 +213,16 @@ class MarginSDP:
         self._compiled = _Compiled(self)
 
     def solve(
-        self, weights: dict[str, float] | None = None, *, max_iter: int = 200,
-        time_limit: float = 60.0,
+        self, weights: Weights | None = None, *, max_iter: int = 200, time_limit: float = 60.0,
     ) -> SDPSolution:
-        """Solve with the scaled parts of the constraints multiplied by ``weights[variable]``."""
+        """Solve with each tagged term multiplied by ``weights[tag][variable]`` (default 0)."""
         if self._compiled is None:
             self.compile()
-        return self._compiled.solve(self._column_weights(weights), max_iter, time_limit)
+        w = {tag: self._column_weights(weights, tag) for tag in self._compiled.tags}
+        return self._compiled.solve(w, max_iter, time_limit)
 
     def evaluate(self, lmi: BlockLMI, matrices: dict[str, np.ndarray],
-                 weights: dict[str, float] | None = None) -> np.ndarray:
+                 weights: Weights | None = None) -> np.ndarray:
         """Return ``F(y)`` as a dense matrix for given variable values (to test the assembly)."""
         y = np.zeros(self.nvars)
         for var in self.variables:
@@ -238,16 +243,15 @@ class BlockLMI:
         self.block_sizes = block_sizes
         self.offsets = np.concatenate(([0], np.cumsum(block_sizes))).astype(int)
         self.size = int(self.offsets[-1])
-        self._terms: list[tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray, bool]] = []
+        self._terms: list[tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray, str | None]] = []
 
     def add(
         self, p: int, q: int, var: SymVar, left: np.ndarray | sp.spmatrix,
-        right: np.ndarray | sp.spmatrix, coeff: float = 1.0, *, scaled: bool = False,
+        right: np.ndarray | sp.spmatrix, coeff: float = 1.0, *, tag: str | None = None,
     ) -> None:
         """Add ``coeff * left X right`` at block ``(p, q)`` (and the transpose at ``(q, p)``).
 
-        ``scaled=True`` puts the term in the part multiplied by the variable's weight at solve
-        time.
+        With a ``tag`` the term is multiplied at solve time by ``weights[tag][X.name]``.
         """
         L = sp.csr_matrix(left)
         R = sp.csr_matrix(right)
@@ -263,17 +267,22 @@ class BlockLMI:
         if rows.size and (rows.max() >= self.size or cols.max() >= self.size):
             raise ValueError(f"{self.name}: a term at block ({p}, {q}) overflows the matrix")
         coord = T.col + var.offset
-        self._terms.append((rows, cols, coord, T.data, scaled))
+        self._terms.append((rows, cols, coord, T.data, tag))
         if p != q:
-            self._terms.append((cols, rows, coord, T.data, scaled))
+            self._terms.append((cols, rows, coord, T.data, tag))
 
-    def columns(self, nvars: int) -> tuple[sp.csc_matrix, sp.csc_matrix]:
-        """Return the sparse maps ``y -> svec(F)`` of the fixed and of the scaled part."""
-        out = []
-        for want in (False, True):
-            parts = [t for t in self._terms if t[4] is want]
+    @property
+    def tags(self) -> set[str]:
+        """The tags used by this constraint's terms."""
+        return {t[4] for t in self._terms if t[4] is not None}
+
+    def columns(self, nvars: int) -> tuple[sp.csc_matrix, dict[str, sp.csc_matrix]]:
+        """Return the sparse maps ``y -> svec(F)`` of the untagged part and of each tag."""
+        out = {}
+        for want in [None, *sorted(self.tags)]:
+            parts = [t for t in self._terms if t[4] == want]
             if not parts:
-                out.append(sp.csc_matrix((svec_length(self.size), nvars)))
+                out[want] = sp.csc_matrix((svec_length(self.size), nvars))
                 continue
             rows = np.concatenate([t[0] for t in parts])
             cols = np.concatenate([t[1] for t in parts])
@@ -283,67 +292,76 @@ class BlockLMI:
             rows, cols, coord, vals = rows[upper], cols[upper], coord[upper], vals[upper]
             index = cols * (cols + 1) // 2 + rows
             vals = vals * np.where(rows == cols, 1.0, SQRT2)
-            out.append(sp.csc_matrix((vals, (index, coord)), shape=(svec_length(self.size), nvars)))
-        return out[0], out[1]
+            out[want] = sp.csc_matrix((vals, (index, coord)), shape=(svec_length(self.size), nvars))
+        base = out.pop(None)
+        return base, out
 
 
 class _Compiled:
-    """Clarabel data with a fixed sparsity pattern; only the scaled values change per solve."""
+    """Clarabel data with a fixed sparsity pattern; only the tagged values change per solve."""
 
     def __init__(self, sdp: MarginSDP) -> None:
         nv = sdp.nvars
         self.sdp = sdp
-        blocks_fixed, blocks_scaled, cones, b = [], [], [], []
+        self.tags = sorted(set().union(*(lmi.tags for lmi in sdp.lmis)))
+        fixed_blocks, tagged_blocks, cones, b = [], {t: [] for t in self.tags}, [], []
+
+        def add_rows(fixed: sp.spmatrix, tagged: dict[str, sp.spmatrix], cone, rhs) -> None:
+            fixed_blocks.append(sp.csc_matrix(fixed))
+            for tag in self.tags:
+                part = tagged.get(tag)
+                tagged_blocks[tag].append(sp.csc_matrix(fixed.shape) if part is None else part)
+            cones.append(cone)
+            b.append(np.atleast_1d(np.asarray(rhs, dtype=float)))
+
         # normalisation: sum of traces (diagonal svec coordinates) = c0
-        norm = np.zeros(nv)
+        norm = np.zeros(nv + 1)
         for var in sdp.variables:
             rows, cols = _triu_pairs(var.size)
-            norm[var.offset + np.flatnonzero(rows == cols)] = 1.0
-        blocks_fixed.append(sp.csc_matrix(np.concatenate(([0.0], norm))[None, :]))
-        blocks_scaled.append(sp.csc_matrix((1, nv + 1)))
-        cones.append(clarabel.ZeroConeT(1))
-        b.append([sdp.normalisation])
+            norm[1 + var.offset + np.flatnonzero(rows == cols)] = 1.0
+        add_rows(sp.csc_matrix(norm[None, :]), {}, clarabel.ZeroConeT(1), [sdp.normalisation])
         # X_v - t I in PSD:  s = y_v - t svec(I) = b - A x  with  A = [svec(I), -Sel_v]
         for var in sdp.variables:
             m = var.ncoords
-            cols = var.offset + np.arange(m)
-            sel = sp.csc_matrix((-np.ones(m), (np.arange(m), cols)), shape=(m, nv))
-            blocks_fixed.append(sp.hstack([sp.csc_matrix(svec(np.eye(var.size))[:, None]), sel]))
-            blocks_scaled.append(sp.csc_matrix((m, nv + 1)))
-            cones.append(clarabel.PSDTriangleConeT(var.size))
-            b.append(np.zeros(m))
+            cols = 1 + var.offset + np.arange(m)
+            sel = sp.csc_matrix((-np.ones(m), (np.arange(m), cols)), shape=(m, nv + 1))
+            ident = sp.csc_matrix((svec(np.eye(var.size)), (np.arange(m), np.zeros(m, int))),
+                                  shape=(m, nv + 1))
+            add_rows(ident + sel, {}, clarabel.PSDTriangleConeT(var.size), np.zeros(m))
         # F_c(y) - t I in PSD:  A = [svec(I), -C_c]
         for lmi in sdp.lmis:
-            base, scaled = lmi.columns(nv)
+            base, tagged = lmi.columns(nv)
             ident = sp.csc_matrix(svec(np.eye(lmi.size))[:, None])
-            blocks_fixed.append(sp.hstack([ident, -base]))
-            blocks_scaled.append(sp.hstack([sp.csc_matrix((ident.shape[0], 1)), -scaled]))
-            cones.append(clarabel.PSDTriangleConeT(lmi.size))
-            b.append(np.zeros(ident.shape[0]))
-        fixed = sp.vstack(blocks_fixed, format="coo")
-        scaled = sp.vstack(blocks_scaled, format="coo")
-        self.shape = fixed.shape
-        # one pattern for both parts: linear index col * nrows + row, summed duplicates
-        rows = np.concatenate([fixed.row, scaled.row])
-        cols = np.concatenate([fixed.col, scaled.col])
-        key, inverse = np.unique(cols.astype(np.int64) * self.shape[0] + rows, return_inverse=True)
-        nf = fixed.nnz
-        self.v_fixed = np.bincount(inverse[:nf], weights=fixed.data, minlength=key.size)
-        self.v_scaled = np.bincount(inverse[nf:], weights=scaled.data, minlength=key.size)
+            zero = sp.csc_matrix((ident.shape[0], 1))
+            add_rows(sp.hstack([ident, -base]),
+                     {tag: sp.hstack([zero, -part]).tocsc() for tag, part in tagged.items()},
+                     clarabel.PSDTriangleConeT(lmi.size), np.zeros(ident.shape[0]))
+        parts = [sp.vstack(fixed_blocks, format="coo")]
+        parts += [sp.vstack(tagged_blocks[tag], format="coo") for tag in self.tags]
+        self.shape = parts[0].shape
+        # one pattern for every part: linear index col * nrows + row, duplicates summed
+        rows = np.concatenate([q.row for q in parts])
+        cols = np.concatenate([q.col for q in parts]).astype(np.int64)
+        key, inverse = np.unique(cols * self.shape[0] + rows, return_inverse=True)
+        bounds = np.cumsum([0] + [q.nnz for q in parts])
+        values = [np.bincount(inverse[lo:hi], weights=q.data, minlength=key.size)
+                  for q, lo, hi in zip(parts, bounds[:-1], bounds[1:], strict=True)]
+        self.v_fixed, self.v_tagged = values[0], dict(zip(self.tags, values[1:], strict=True))
         self.indices = (key % self.shape[0]).astype(np.int64)
-        col_of = key // self.shape[0]
-        self.col_of_nz = col_of
-        self.indptr = np.searchsorted(col_of, np.arange(self.shape[1] + 1)).astype(np.int64)
-        self.b = np.concatenate([np.atleast_1d(np.asarray(x, dtype=float)) for x in b])
+        self.col_of_nz = key // self.shape[0]
+        self.indptr = np.searchsorted(self.col_of_nz, np.arange(self.shape[1] + 1)).astype(np.int64)
+        self.b = np.concatenate(b)
         self.cones = cones
         self.q = np.zeros(self.shape[1])
         self.q[0] = -1.0  # minimise -t
         self.P = sp.csc_matrix((self.shape[1], self.shape[1]))
 
-    def solve(self, w: np.ndarray, max_iter: int, time_limit: float) -> SDPSolution:
+    def solve(self, w: dict[str, np.ndarray], max_iter: int, time_limit: float) -> SDPSolution:
         t0 = time.perf_counter()
-        wx = np.concatenate(([0.0], w))  # column 0 is t
-        data = self.v_fixed + self.v_scaled * wx[self.col_of_nz]
+        data = self.v_fixed.copy()
+        for tag, v in self.v_tagged.items():
+            wx = np.concatenate(([0.0], w[tag]))  # column 0 is t
+            data += v * wx[self.col_of_nz]
         A = sp.csc_matrix((data, self.indices, self.indptr), shape=self.shape)
         settings = clarabel.DefaultSettings()
         settings.verbose = False

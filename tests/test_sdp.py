@@ -60,7 +60,7 @@ def test_normalisation_scales_the_margin():
     assert margins[1] == pytest.approx(5 * margins[0], rel=1e-6)
 
 
-def test_block_assembly_and_scaled_part_against_dense():
+def test_block_assembly_and_tagged_parts_against_dense():
     rng = np.random.default_rng(3)
     sdp = MarginSDP()
     X = sdp.variable("X", 2, copies=3)
@@ -70,18 +70,32 @@ def test_block_assembly_and_scaled_part_against_dense():
     lmi.add(0, 1, X, L1, R1)
     lmi.add(1, 1, Y, np.eye(6), np.eye(6), -2.0)
     G = rng.standard_normal((6, 12))
-    lmi.add(0, 0, X, G.T, G, scaled=True)  # spans both blocks
+    lmi.add(0, 0, X, G.T, G, tag="g")  # spans both blocks
+    lmi.add(1, 1, Y, np.eye(6), np.eye(6), tag="h")
+    lmi.add(0, 1, X, np.eye(6), np.eye(6), tag="h")
     Xv = rng.standard_normal((2, 2))
     Xv = Xv + Xv.T
     Yv = rng.standard_normal((6, 6))
     Yv = Yv + Yv.T
-    F = sdp.evaluate(lmi, {"X": Xv, "Y": Yv}, weights={"X": 0.7})
+    w = {"g": {"X": 0.7}, "h": {"Y": 3.0, "X": -0.5}}
+    F = sdp.evaluate(lmi, {"X": Xv, "Y": Yv}, weights=w)
     Xb = np.kron(np.eye(3), Xv)
     expect = 0.7 * G.T @ Xb @ G
-    expect[:6, 6:] += L1 @ Xb @ R1
-    expect[6:, :6] += (L1 @ Xb @ R1).T
-    expect[6:, 6:] += -2 * Yv
+    expect[:6, 6:] += L1 @ Xb @ R1 - 0.5 * Xb
+    expect[6:, :6] += (L1 @ Xb @ R1 - 0.5 * Xb).T
+    expect[6:, 6:] += (-2 + 3.0) * Yv
     np.testing.assert_allclose(F, expect, atol=1e-12)
+    assert lmi.tags == {"g", "h"}
+
+
+def test_solve_uses_the_weights():
+    # F(P) = w * P with P 2 x 2: margin t = min(1, w) / 2 at P = I / 2
+    sdp = MarginSDP()
+    P = sdp.variable("P", 2)
+    lmi = sdp.block_lmi("weighted", [2])
+    lmi.add(0, 0, P, np.eye(2), np.eye(2), tag="w")
+    for w in (0.2, 0.5, 3.0):
+        assert sdp.solve({"w": {"P": w}}).margin == pytest.approx(min(1.0, w) / 2, rel=1e-6)
 
 
 def test_bad_term_shape():

@@ -1,0 +1,151 @@
+"""Benchmark of the Theorem 1 engine (``lessonlib.lmi``); prints tables of measured figures.
+
+    python benchmarks/lmi.py            # everything (several minutes on two cores)
+    python benchmarks/lmi.py --quick    # the 3-agent figures and N = 3, 5 only
+
+Targets (issue "Theorem 1 as a fast, verified LMI engine"): one check on the 3-agent example
+within 2x Clarabel's own solve time; ``max_delay`` to 1e-3 under 0.5 s; a 32-ray region under
+10 s; the kron structure at N = 10 giving a ``max_delay`` in under 30 s and 1 GB. Scaling
+cases run one per subprocess (so peak memory is the case's own) with a time limit.
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import resource
+import statistics
+import subprocess
+import sys
+import time
+
+import numpy as np
+
+
+def ring_system(N: int, chords: bool):
+    """Directed ring (agent i listens to i+1), optionally with chords i -> i + N//2 for even i.
+
+    The gain is ``lqr_consensus_gain`` with the smallest real part of the nonzero Laplacian
+    eigenvalues, which makes every mode ``A - lambda_i BK`` Hurwitz (LQR gain margin).
+    """
+    from lessonlib import MultiAgentSystem, examples, graphs
+
+    adj = graphs.directed_ring(N)
+    if chords:
+        for i in range(0, N, 2):
+            j = (i + N // 2) % N
+            if j != i:
+                adj[i, j] = 1.0
+    lam = graphs.laplacian_spectrum(adj)[1:]
+    K = examples.lqr_consensus_gain(examples.A_PAPER, examples.B_PAPER, float(np.min(lam.real)))
+    return MultiAgentSystem(examples.A_PAPER, examples.B_PAPER, K, adj)
+
+
+def case(N: int, chords: bool, structure: str, variant: str, search: bool) -> dict:
+    """Run one scaling case in this process and return its figures."""
+    from lessonlib import lmi
+
+    s = ring_system(N, chords)
+    t0 = time.perf_counter()
+    problem = lmi.Theorem1(s, variant, structure)
+    compile_time = time.perf_counter() - t0
+    times, solves, feas = [], [], []
+    for scale in (1e-3, 2e-3, 4e-3):
+        res = problem.check(np.full(s.r, scale), 0.1)
+        times.append(res.total_time)
+        solves.append(res.solve_time)
+        feas.append(res.feasible)
+    out = dict(N=N, r=s.r, size=problem.lmi_size, vars=problem.n_variables,
+               compile=compile_time, check=statistics.median(times),
+               solve=statistics.median(solves), feasible=feas[0])
+    if search:
+        lmi.compiled.cache_clear()
+        t0 = time.perf_counter()
+        found = lmi.max_delay_search(s, 0.1, variant=variant, structure=structure, tol=1e-3)
+        out |= dict(max_delay=found.alpha, search_time=time.perf_counter() - t0,
+                    search_checks=found.checks)
+    out["peak_mb"] = resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024
+    return out
+
+
+def run_case(args: list[str], timeout: float) -> dict | None:
+    cmd = [sys.executable, __file__, "--case", *args]
+    try:
+        done = subprocess.run(cmd, capture_output=True, text=True, timeout=timeout, check=True)
+    except subprocess.TimeoutExpired:
+        return None
+    except subprocess.CalledProcessError as exc:
+        raise SystemExit(f"case {args} failed:\n{exc.stderr}") from exc
+    return json.loads(done.stdout.strip().splitlines()[-1])
+
+
+def three_agent_figures(repeats: int) -> None:
+    from lessonlib import examples, lmi
+
+    ex = examples.repaired()
+    print(f"3-agent example (repaired gain, mu = {ex.mu}); medians of {repeats} checks at "
+          "taubar = 0.1 (uniform)")
+    print(f"{'variant':8} {'structure':9} {'Clarabel':>10} {'total':>10} {'ratio':>6} "
+          f"{'max_delay':>10} {'time':>8} {'region32':>9}")
+    for variant in ("paper", "sound"):
+        for structure in ("kron", "full"):
+            problem = lmi.compiled(ex.system, variant, structure)
+            res = [problem.check(0.1, ex.mu) for _ in range(repeats)]
+            solve = statistics.median(r.solve_time for r in res)
+            total = statistics.median(r.total_time for r in res)
+            t0 = time.perf_counter()
+            alpha = lmi.max_delay(ex.system, ex.mu, variant=variant, structure=structure)
+            t_search = time.perf_counter() - t0
+            t0 = time.perf_counter()
+            lmi.region(ex.system, ex.mu, 0, 1, n_rays=32, variant=variant, structure=structure)
+            t_region = time.perf_counter() - t0
+            print(f"{variant:8} {structure:9} {solve * 1e3:8.1f}ms {total * 1e3:8.1f}ms "
+                  f"{total / solve:6.2f} {alpha:10.4f} {t_search:7.2f}s {t_region:8.2f}s")
+    print("targets: total <= 2 x Clarabel; max_delay < 0.5 s; 32-ray region < 10 s\n")
+
+
+def scaling(sizes: list[int], timeout: float, search_at: set[int]) -> None:
+    print(f"Scaling (paper variant, mu = 0.1): directed ring, and ring plus chords "
+          f"(i listens to i + N//2 for even i); one subprocess per case, limit {timeout:.0f} s")
+    print(f"{'graph':12} {'N':>3} {'r':>3} {'structure':9} {'LMI size':>8} {'vars':>6} "
+          f"{'check':>9} {'Clarabel':>9} {'peak MB':>8} {'max_delay':>10} {'search':>8}")
+    for chords in (False, True):
+        for structure in ("kron", "full"):
+            for N in sizes:
+                search = structure == "kron" and N in search_at
+                args = [str(N), str(int(chords)), structure, "paper", str(int(search))]
+                out = run_case(args, timeout)
+                name = "ring+chords" if chords else "ring"
+                if out is None:
+                    print(f"{name:12} {N:3d} {'':>3} {structure:9} over the {timeout:.0f} s "
+                          "limit: skipped larger N for this structure")
+                    break
+                extra = (f"{out['max_delay']:10.4f} {out['search_time']:7.1f}s"
+                         if search else f"{'':>10} {'':>8}")
+                print(f"{name:12} {N:3d} {out['r']:3d} {structure:9} {out['size']:8d} "
+                      f"{out['vars']:6d} {out['check']:8.3f}s {out['solve']:8.3f}s "
+                      f"{out['peak_mb']:8.0f} {extra}", flush=True)
+    print("target: kron structure at N = 10 gives max_delay in < 30 s and < 1 GB")
+
+
+def main() -> None:
+    parser = argparse.ArgumentParser(description=__doc__,
+                                     formatter_class=argparse.RawDescriptionHelpFormatter)
+    parser.add_argument("--quick", action="store_true", help="small cases only")
+    parser.add_argument("--timeout", type=float, default=120.0, help="seconds per case")
+    parser.add_argument("--case", nargs=5, help=argparse.SUPPRESS)
+    args = parser.parse_args()
+    if args.case:
+        N, chords, structure, variant, search = args.case
+        print(json.dumps(case(int(N), bool(int(chords)), structure, variant,
+                              bool(int(search)))))
+        return
+    three_agent_figures(5 if args.quick else 20)
+    if args.quick:
+        scaling([3, 5], args.timeout, {5})
+    else:
+        scaling([3, 5, 8, 10, 12], args.timeout, {10})
+
+
+if __name__ == "__main__":
+    main()

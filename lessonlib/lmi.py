@@ -1,0 +1,594 @@
+"""Theorem 1 as a verified LMI engine: feasibility, largest certified delays, 2-D regions.
+
+Formulation (``../shared/notes/methods.md``). The LMI is homogeneous in (P, Q_k, R_k, S_kj),
+so we maximise a margin ``t`` subject to ``X >= t I`` for every matrix variable,
+``-Mhat >= t I`` and ``sum of traces = normalisation`` (see :mod:`lessonlib.sdp`), where
+``Mhat = D M D`` is the printed LMI eq. (lmi_delay) after the congruence
+``D = diag(I, I / alpha)``, ``alpha = max_k taubar_k``::
+
+    Mhat = [[Pi, alpha xi^T Gammahat], [alpha Gammahat xi, -Gammahat]],  Gammahat = Gamma / alpha^2.
+
+A congruence keeps definiteness, so ``Mhat < 0`` iff ``M < 0``; unlike ``M``, ``Mhat`` stays well
+scaled as taubar -> 0 (its last block does not vanish), and unlike the equivalent compact form
+``Pi + xi^T Gamma xi`` it keeps the printed block sparsity, which Clarabel's chordal
+decomposition exploits on large graphs. At taubar = 0 the printed ``M`` is singular (Gamma = 0);
+``Mhat`` is then taken with ``Gammahat = sum_k R_k`` and off-diagonal 0, i.e. ``Pi < 0``, the
+condition the Schur complement stands for.
+
+Feasibility is decided by two tests, both required:
+
+1. the optimal margin exceeds ``MARGIN_TOL * normalisation`` (infeasible instances often
+   have an optimum of exactly 0 -- e.g. when two taubar coincide, a point with only S_kj
+   nonzero gives ``M <= 0`` -- and the solver then returns +-1e-10 at random);
+2. an independent numpy verification of the returned matrices: every variable positive
+   definite, ``Pi + xi^T Gamma xi`` negative definite and Gamma positive definite, with the
+   eigenvalues computed from the dense matrices of :func:`lessonlib.theorem1.blocks`.
+
+Speed. taubar and mu enter only as per-variable weights (Gammahat's (taubar_k / alpha)^2 and
+((taubar_k - taubar_j) / alpha)^2 on R_k and S_kj, alpha times those in the off-diagonal
+block, mu_k on Q_k in Pi_{2k,2k}), so :class:`Theorem1` assembles the conic data once per
+(system, variant, structure) and each :meth:`Theorem1.check` costs one vector update and one
+Clarabel call.
+
+The paper's ordering assumption (taubar_k >= taubar_j for k < j in V_4). Every S_kj term of
+the printed LMI is symmetric in (k, j) -- the weight (taubar_k - taubar_j)^2 and the Jensen
+block [[-S, S], [S, -S]] -- so the LMI itself does not depend on the ordering and is
+evaluated as printed. The ordering only matters for the proof, whose V_4 step is not valid
+in either ordering (notes section 5); the ``"paper"`` variant's status says when the
+ordering is violated. The ``"sound"`` variant needs no ordering.
+"""
+
+from __future__ import annotations
+
+import math
+import time
+from collections.abc import Callable
+from dataclasses import dataclass, field
+from functools import lru_cache
+
+import numpy as np
+import scipy.sparse as sp
+from numpy.typing import ArrayLike
+
+from ._arrays import per_edge
+from ._format import num
+from .sdp import MarginSDP, SymVar
+from .system import MultiAgentSystem
+from .theorem1 import Blocks, Certificate, block_labels, blocks, check_options, pairs, xi_matrix
+
+#: The optimal margin (for ``normalisation = 1``) must exceed this to count as feasible.
+MARGIN_TOL = 1e-9
+#: Verification tolerance, relative to the largest entry of the matrices checked.
+VERIFY_RTOL = 1e-11
+
+
+@dataclass(frozen=True)
+class Verification:
+    """Eigenvalue evidence for a certificate, computed with numpy from the dense matrices.
+
+    Attributes
+    ----------
+    passed : bool
+        All variables positive definite, ``Pi + xi^T Gamma xi`` and ``-Gamma`` negative definite.
+    min_variable_eig : float
+        Smallest eigenvalue over P, Q_k, R_k, S_kj.
+    max_compact_eig : float
+        Largest eigenvalue of ``Pi + xi^T Gamma xi``.
+    max_lmi_eig : float
+        Largest eigenvalue of the printed Schur-form matrix (lmi_delay).
+    min_gamma_eig : float
+        Smallest eigenvalue of Gamma.
+    tolerance : float
+        The threshold used (relative to the size of the matrices).
+    """
+
+    passed: bool
+    min_variable_eig: float
+    max_compact_eig: float
+    max_lmi_eig: float
+    min_gamma_eig: float
+    tolerance: float
+
+
+@dataclass(frozen=True)
+class LMIResult:
+    """The answer to "is this taubar certified by Theorem 1?".
+
+    Attributes
+    ----------
+    feasible : bool
+        True only when the margin exceeds the threshold and the certificate passes the
+        independent numpy verification.
+    margin : float
+        Optimal margin of the normalised formulation (positive when feasible).
+    certificate : Certificate or None
+        P, Q_k, R_k, S_kj when feasible.
+    status : str
+        What the solver said and what the verification found, in a sentence.
+    taubar, mu : tuple of float
+        The bounds checked.
+    variant, structure : str
+        The form of Theorem 1 used.
+    solve_time, total_time : float
+        Clarabel's own solve time and the total time of the check, in seconds.
+    verification : Verification or None
+        The eigenvalue evidence (None when the solver failed).
+    """
+
+    feasible: bool
+    margin: float
+    certificate: Certificate | None
+    status: str
+    taubar: tuple[float, ...]
+    mu: tuple[float, ...]
+    variant: str
+    structure: str
+    solve_time: float
+    total_time: float
+    verification: Verification | None = field(default=None, repr=False)
+
+    def __bool__(self) -> bool:
+        return self.feasible
+
+
+# ------------------------------------------------------------------------ validation
+def validate_mu(system: MultiAgentSystem, mu: ArrayLike) -> np.ndarray:
+    """Return ``mu`` as one rate bound per edge in ``[0, 1)``, or raise ``ValueError``."""
+    m = per_edge("mu", mu, system.r)
+    bad = np.flatnonzero((m < 0) | (m >= 1))
+    if bad.size:
+        k = int(bad[0])
+        why = ("Theorem 1 needs tau_k'(t) <= mu_k < 1" if m[k] >= 1 else
+               "a delay whose rate stays below a negative bound would become negative")
+        raise ValueError(f"mu_{k + 1} = {m[k]:g} must lie in [0, 1): {why}")
+    return m
+
+
+def validate_taubar(system: MultiAgentSystem, taubar: ArrayLike) -> np.ndarray:
+    """Return ``taubar`` as one non-negative bound per edge, or raise ``ValueError``."""
+    t = per_edge("taubar", taubar, system.r)
+    bad = np.flatnonzero(t < 0)
+    if bad.size:
+        k = int(bad[0])
+        raise ValueError(f"taubar_{k + 1} = {t[k]:g} is negative; delay bounds must be >= 0")
+    return t
+
+
+def _validate_system(system: MultiAgentSystem) -> None:
+    if not isinstance(system, MultiAgentSystem):
+        raise ValueError(f"expected a lessonlib.MultiAgentSystem; got {type(system).__name__}")
+    if system.N < 2:
+        raise ValueError("Theorem 1 needs at least two agents (there are no relative states "
+                         f"z_i = x_1 - x_(i+1) with N = {system.N})")
+    if system.r < 1:
+        raise ValueError("the graph has no edges, so there is no delay to certify")
+
+
+# ------------------------------------------------------------------------- the engine
+class Theorem1:
+    """Theorem 1 for one system, variant and structure, compiled once for every taubar and mu.
+
+    Parameters
+    ----------
+    system : MultiAgentSystem
+        The agents, gain and graph.
+    variant : {"paper", "sound"}
+        The LMI as printed, or with Lemma 2 applied to V_4 as it stands (notes section 5).
+    structure : {"kron", "full"}
+        ``I kron X`` matrices as printed, or full symmetric matrices (notes section 4).
+    normalisation : float
+        Value of the sum of the traces of all variables (scales the margin, nothing else).
+    max_iter, time_limit : int, float
+        Clarabel's iteration and time limits (seconds) for each check.
+    """
+
+    def __init__(self, system: MultiAgentSystem, variant: str = "paper",
+                 structure: str = "kron", normalisation: float = 1.0, *,
+                 max_iter: int = 200, time_limit: float = 60.0) -> None:
+        _validate_system(system)
+        check_options(variant, structure)
+        self.system, self.variant, self.structure = system, variant, structure
+        self.normalisation = float(normalisation)
+        self.max_iter, self.time_limit = int(max_iter), float(time_limit)
+        r, c, n = system.r, system.N - 1, system.n
+        d = c * n
+        size, copies = (n, c) if structure == "kron" else (d, 1)
+        sdp = MarginSDP(normalisation)
+        P = sdp.variable("P", size, copies)
+        Q = [sdp.variable(f"Q{k}", size, copies) for k in range(r)]
+        R = [sdp.variable(f"R{k}", size, copies) for k in range(r)]
+        S = {kj: sdp.variable(f"S{kj[0]}_{kj[1]}", size, copies) for kj in pairs(r)}
+        self._sdp, self._vars = sdp, (P, Q, R, S)
+        # F = -Mhat, block by block (theorem1 module docstring); 0-based blocks:
+        # 0 = z(t), 2k+1 = z(t - tau_k(t)), 2k+2 = z(t - taubar_k), 2r+1 = the Gamma block.
+        lmi = sdp.block_lmi("Theorem 1", [d] * (2 * r + 2))
+        last = 2 * r + 1
+        eye = sp.identity(d, format="csr")
+        rel = system.relative_system
+        A0 = sp.csr_matrix(rel.A0)
+        xi = sp.csr_matrix(xi_matrix(system))
+
+        def neg(p: int, q: int, var: SymVar, left, right, coeff: float = 1.0, **kw) -> None:
+            lmi.add(p, q, var, left, right, -coeff, **kw)
+
+        neg(0, 0, P, A0.T, eye)  # Pi_11: A^T P + P A
+        neg(0, 0, P, eye, A0)
+        for k in range(r):
+            a, b = 2 * k + 1, 2 * k + 2
+            neg(0, 0, Q[k], eye, eye)  # Pi_11: + Q_k
+            neg(0, 0, R[k], eye, eye, -1.0)  # Pi_11: - R_k
+            neg(0, a, R[k], eye, eye)  # Pi_{1,2k}: I kron R_k
+            neg(0, a, P, eye, sp.csr_matrix(rel.Ak[k]))  # Pi_{1,2k}: -Lbar_k kron PBK
+            neg(a, a, Q[k], eye, eye, -1.0)  # Pi_{2k,2k}: -(1 - mu_k) Q_k ...
+            neg(a, a, Q[k], eye, eye, 1.0, tag="mu")  # ... the + mu_k Q_k part
+            neg(a, a, R[k], eye, eye, -2.0)  # Pi_{2k,2k}: -2 R_k
+            neg(a, b, R[k], eye, eye)  # Pi_{2k,2k+1}: I kron R_k
+            neg(b, b, R[k], eye, eye, -1.0)  # Pi_{2k+1,2k+1}: -I kron R_k
+        for X in [*R, *S.values()]:  # Gammahat = sum_k w_k R_k + sum_kj w_kj S_kj
+            neg(last, last, X, eye, eye, -1.0, tag="gamma")  # -Gammahat
+            neg(0, last, X, xi.T, eye, tag="gamma_xi")  # alpha xi^T Gammahat, spans 2r+1 blocks
+        for (k, j), Skj in S.items():
+            p, q = (2 * k + 1, 2 * j + 1) if variant == "paper" else (2 * k + 2, 2 * j + 2)
+            neg(p, p, Skj, eye, eye, -1.0)
+            neg(q, q, Skj, eye, eye, -1.0)
+            neg(p, q, Skj, eye, eye)
+        sdp.compile()
+
+    @property
+    def lmi_size(self) -> int:
+        """Side of the LMI eq. (lmi_delay), ``(2r + 2)(N-1)n``."""
+        return (2 * self.system.r + 2) * (self.system.N - 1) * self.system.n
+
+    @property
+    def n_variables(self) -> int:
+        """Number of scalar decision variables (plus one for the margin)."""
+        return self._sdp.nvars
+
+    def weights(self, taubar: np.ndarray, mu: np.ndarray) -> dict[str, dict[str, float]]:
+        """Solve-time weights of the tagged terms (module docstring).
+
+        ``gamma``: (taubar_k / alpha)^2 on R_k, ((taubar_k - taubar_j) / alpha)^2 on S_kj;
+        ``gamma_xi``: alpha times those; ``mu``: mu_k on Q_k.
+        """
+        _, Q, R, S = self._vars
+        alpha = float(np.max(taubar))
+        if alpha > 0:
+            g = {R[k].name: float((taubar[k] / alpha) ** 2) for k in range(len(R))}
+            g |= {v.name: float(((taubar[k] - taubar[j]) / alpha) ** 2) for (k, j), v in S.items()}
+        else:  # taubar = 0: Mhat = diag(Pi, -sum_k R_k), i.e. Pi < 0
+            g = {v.name: 1.0 for v in R}
+        return {"gamma": g, "gamma_xi": {name: alpha * w for name, w in g.items()},
+                "mu": {Q[k].name: float(mu[k]) for k in range(len(Q))}}
+
+    def check(self, taubar: ArrayLike, mu: ArrayLike) -> LMIResult:
+        """Decide whether Theorem 1 certifies the bounds ``taubar`` (and rate bounds ``mu``)."""
+        t0 = time.perf_counter()
+        tb = validate_taubar(self.system, taubar)
+        m = validate_mu(self.system, mu)
+        sol = self._sdp.solve(self.weights(tb, m), max_iter=self.max_iter,
+                              time_limit=self.time_limit)
+        notes = self._notes(tb)
+        base = dict(taubar=tuple(float(v) for v in tb), mu=tuple(float(v) for v in m),
+                    variant=self.variant, structure=self.structure, solve_time=sol.solve_time)
+        if not sol.ok or not np.isfinite(sol.margin):
+            status = f"not certified: the solver stopped with status {sol.status}" + notes
+            return LMIResult(False, sol.margin, None, status, **base,
+                             total_time=time.perf_counter() - t0)
+        cert = self._certificate(sol.matrices)
+        ver = verify(self.system, cert, tb, m, self.variant)
+        threshold = MARGIN_TOL * self.normalisation
+        feasible = sol.margin > threshold and ver.passed
+        if feasible:
+            status = (f"certified: {sol.status}, margin {num(sol.margin)}; verified with numpy "
+                      f"(largest eig of Pi + xi^T Gamma xi {num(ver.max_compact_eig)}, smallest "
+                      f"eig of the variables {num(ver.min_variable_eig)})")
+        elif sol.margin <= threshold:
+            status = (f"not certified: the optimal margin {sol.margin:.3g} is not above "
+                      f"{threshold:g} ({sol.status})")
+        else:
+            status = (f"not certified: the solver reported margin {num(sol.margin)} but the "
+                      f"numpy check failed (largest eig of Pi + xi^T Gamma xi "
+                      f"{num(ver.max_compact_eig)}, smallest eig of the variables "
+                      f"{num(ver.min_variable_eig)}, tolerance {ver.tolerance:.2g})")
+        return LMIResult(feasible, sol.margin, cert if feasible else None, status + notes,
+                         **base, total_time=time.perf_counter() - t0, verification=ver)
+
+    def _certificate(self, mats: dict[str, np.ndarray]) -> Certificate:
+        P, Q, R, S = self._vars
+        return Certificate(mats[P.name], tuple(mats[v.name] for v in Q),
+                           tuple(mats[v.name] for v in R),
+                           {kj: mats[v.name] for kj, v in S.items()}, self.structure)
+
+    def _notes(self, taubar: np.ndarray) -> str:
+        out = ""
+        if not np.any(taubar > 0):
+            out += ("; all taubar = 0: Gamma = 0 and the printed Schur form degenerates, so "
+                    "this is the compact form Pi < 0")
+        if self.variant == "paper" and self.system.r > 1:
+            bad = [(k + 1, j + 1) for k, j in pairs(self.system.r) if taubar[k] < taubar[j]]
+            if bad:
+                out += (f"; the paper's ordering taubar_k >= taubar_j (k < j) fails for "
+                        f"{bad[:3]}{'...' if len(bad) > 3 else ''}: the printed LMI is "
+                        "symmetric in each pair so it is evaluated as printed, but its V4 "
+                        "step is unproven in any ordering (use variant='sound')")
+        return out
+
+
+def verify(system: MultiAgentSystem, certificate: Certificate, taubar: ArrayLike,
+           mu: ArrayLike, variant: str = "paper") -> Verification:
+    """Check a certificate with numpy eigenvalues of the dense matrices of Theorem 1."""
+    tb = validate_taubar(system, taubar)
+    m = validate_mu(system, mu)
+    B = blocks(system, certificate, tb, m, variant)
+    mats = list(certificate.matrices().values())
+    min_var = min(float(np.linalg.eigvalsh(X).min()) for X in mats)
+    max_compact = float(np.linalg.eigvalsh(B.compact).max())
+    max_lmi = float(np.linalg.eigvalsh(B.M).max())
+    min_gamma = float(np.linalg.eigvalsh(B.Gamma).min())
+    scale = max(1.0, float(np.abs(B.compact).max()), max(float(np.abs(X).max()) for X in mats))
+    tol = VERIFY_RTOL * scale
+    gamma_ok = min_gamma > tol * float(np.max(tb) ** 2) if np.any(tb > 0) else True
+    passed = min_var > tol and max_compact < -tol and gamma_ok
+    return Verification(passed, min_var, max_compact, max_lmi, min_gamma, tol)
+
+
+@lru_cache(maxsize=8)
+def compiled(system: MultiAgentSystem, variant: str = "paper", structure: str = "kron",
+             normalisation: float = 1.0) -> Theorem1:
+    """Return the compiled :class:`Theorem1` for these options (cached by system identity)."""
+    return Theorem1(system, variant, structure, normalisation)
+
+
+def check(system: MultiAgentSystem, taubar: ArrayLike, mu: ArrayLike, variant: str = "paper",
+          structure: str = "kron", normalisation: float = 1.0) -> LMIResult:
+    """Decide whether Theorem 1 certifies ``taubar`` with delay-rate bounds ``mu``.
+
+    Parameters
+    ----------
+    system : MultiAgentSystem
+        The agents, gain and graph (N >= 2, at least one edge).
+    taubar : float or sequence of float
+        Delay bounds, one per edge in Procedure 1 order (a scalar applies to every edge).
+    mu : float or sequence of float
+        Delay-rate bounds in ``[0, 1)``, one per edge.
+    variant : {"paper", "sound"}
+        As printed, or with the V_4 step repaired.
+    structure : {"kron", "full"}
+        ``I kron X`` as printed, or full matrices.
+    normalisation : float
+        Sum of the traces of the variables; scales the margin only.
+
+    Returns
+    -------
+    LMIResult
+        ``.feasible`` is true only for a verified certificate.
+
+    Raises
+    ------
+    ValueError
+        For mu outside [0, 1), negative taubar, lengths that do not match the number of
+        edges, a single agent, no edges, or unknown variant/structure names.
+    """
+    _validate_system(system)
+    check_options(variant, structure)
+    return compiled(system, variant, structure, float(normalisation)).check(taubar, mu)
+
+
+# ---------------------------------------------------------------- largest delay bounds
+@dataclass(frozen=True)
+class Bisection:
+    """Result of a search along ``taubar = base + alpha * direction``.
+
+    ``alpha`` is the largest certified scale found (0.0 when none), within ``tol``;
+    ``unbounded`` is true when ``alpha_max`` itself was certified (then alpha = inf);
+    ``checks`` counts the LMI solves.
+    """
+
+    alpha: float
+    tol: float
+    checks: int
+    unbounded: bool = False
+
+
+def _direction(system: MultiAgentSystem, direction: ArrayLike | None) -> np.ndarray:
+    d = np.ones(system.r) if direction is None else per_edge("direction", direction, system.r)
+    if np.any(d < 0) or not np.any(d > 0):
+        raise ValueError(f"direction must be non-negative with a positive entry; got {d}")
+    return d
+
+
+def refine(feasible: Callable[[float], bool], lo: float, hi: float, tol: float) -> float:
+    """Bisect between a certified ``lo`` and an uncertified ``hi`` until ``hi - lo <= tol``."""
+    while hi - lo > tol:
+        mid = (lo + hi) / 2
+        if feasible(mid):
+            lo = mid
+        else:
+            hi = mid
+    return lo
+
+
+def bisect(feasible: Callable[[float], bool], tol: float, alpha_max: float,
+           start: float | None = None) -> Bisection:
+    """Largest ``alpha`` in ``(0, alpha_max]`` with ``feasible(alpha)``, assuming an interval.
+
+    Assumes the certified set is an interval ``(0, alpha*)``. Along rays through the origin
+    this is exact for Theorem 1: if a certificate works at ``alpha`` it works at every smaller
+    scale, because ``Gamma(alpha) = alpha^2 Gamma(1)`` and ``xi^T Gamma xi >= 0`` (tests check it
+    on grids). Brackets by doubling or halving from ``start``, then bisects to ``tol``.
+    """
+    if not (tol > 0 and math.isfinite(tol)):
+        raise ValueError(f"tol must be a positive number; got {tol}")
+    count = 0
+
+    def f(a: float) -> bool:
+        nonlocal count
+        count += 1
+        return feasible(a)
+
+    a = min(start or max(tol, alpha_max / 64), alpha_max)
+    if f(a):
+        lo = a
+        while True:
+            if lo >= alpha_max:
+                return Bisection(math.inf, tol, count, unbounded=True)
+            hi = min(2 * lo, alpha_max)
+            if not f(hi):
+                break
+            lo = hi
+    else:
+        lo, hi = 0.0, a
+        while not f(hi / 2):
+            hi /= 2
+            if hi <= tol:
+                return Bisection(0.0, tol, count)
+        lo = hi / 2
+    return Bisection(refine(f, lo, hi, tol), tol, count)
+
+
+def max_delay_search(
+    system: MultiAgentSystem, mu: ArrayLike, direction: ArrayLike | None = None,
+    variant: str = "paper", structure: str = "kron", tol: float = 1e-3,
+    alpha_max: float = 100.0, base: ArrayLike | None = None,
+) -> Bisection:
+    """Search ``taubar = base + alpha * direction``; :func:`max_delay` with the details."""
+    _validate_system(system)
+    check_options(variant, structure)
+    d = _direction(system, direction)
+    b = np.zeros(system.r) if base is None else validate_taubar(system, base)
+    m = validate_mu(system, mu)
+    problem = compiled(system, variant, structure, 1.0)
+    return bisect(lambda a: problem.check(b + a * d, m).feasible, tol, alpha_max)
+
+
+def max_delay(
+    system: MultiAgentSystem, mu: ArrayLike, direction: ArrayLike | None = None,
+    variant: str = "paper", structure: str = "kron", tol: float = 1e-3,
+    alpha_max: float = 100.0,
+) -> float:
+    """Largest ``alpha`` such that ``taubar = alpha * direction`` is certified by Theorem 1.
+
+    Parameters
+    ----------
+    system : MultiAgentSystem
+    mu : float or sequence of float
+        Delay-rate bounds in [0, 1).
+    direction : sequence of float, optional
+        Used as given (not normalised); default all ones, i.e. one uniform bound.
+    variant, structure : str
+        See :func:`check`.
+    tol : float
+        Absolute tolerance on alpha.
+    alpha_max : float
+        Upper end of the search; ``math.inf`` is returned if it is certified.
+
+    Returns
+    -------
+    float
+        ``alpha`` within ``tol`` below the boundary, 0.0 when no positive alpha >= tol is
+        certified. Bisection assumes the certified set is an interval, which holds along rays
+        through the origin (see :func:`bisect`).
+    """
+    return max_delay_search(system, mu, direction, variant, structure, tol, alpha_max).alpha
+
+
+def max_delay_edge(
+    system: MultiAgentSystem, mu: ArrayLike, k: int, taubar: ArrayLike | None = None,
+    variant: str = "paper", structure: str = "kron", tol: float = 1e-3,
+    alpha_max: float = 100.0, grid: int = 16,
+) -> float:
+    """Largest certified ``taubar_k`` (0-based ``k``) with the other bounds held at ``taubar``.
+
+    This ray does not start at the origin and the S_kj weights (taubar_k - taubar_j)^2 are
+    not monotone along it, so the certified set need not be an interval: the search first
+    scans ``grid`` points of ``[0, alpha_max']`` (``alpha_max'`` found by doubling) and bisects
+    the first change from certified to not certified.
+    """
+    _validate_system(system)
+    if not 0 <= int(k) < system.r:
+        raise ValueError(f"edge index k = {k} is outside 0..{system.r - 1} (0-based)")
+    base = np.zeros(system.r) if taubar is None else validate_taubar(system, taubar).copy()
+    base[int(k)] = 0.0
+    m = validate_mu(system, mu)
+    problem = compiled(system, variant, structure, 1.0)
+    e = np.zeros(system.r)
+    e[int(k)] = 1.0
+
+    def ok(a: float) -> bool:
+        return problem.check(base + a * e, m).feasible
+
+    if not ok(0.0):
+        return 0.0
+    top = min(1.0, alpha_max)
+    while ok(top):
+        if top >= alpha_max:
+            return math.inf
+        top = min(2 * top, alpha_max)
+    lo = 0.0
+    for a in np.linspace(0.0, top, grid + 1)[1:]:  # the first certified -> uncertified change
+        if not ok(a):
+            return refine(ok, lo, a, tol)
+        lo = a
+    raise AssertionError("unreachable: the last grid point is not certified")
+
+
+@dataclass(frozen=True)
+class Region:
+    """Boundary of the certified region in the (taubar_k1, taubar_k2) plane, along rays.
+
+    ``angles`` (radians, in [0, pi/2]) and ``radii`` give the boundary in polar form;
+    ``x``, ``y`` the same points in the plane (taubar_k1, taubar_k2); ``k1, k2`` are 0-based
+    edge indices; ``others`` holds the fixed bounds of the other edges.
+    """
+
+    angles: np.ndarray
+    radii: np.ndarray
+    x: np.ndarray
+    y: np.ndarray
+    k1: int
+    k2: int
+    others: np.ndarray
+    variant: str
+    structure: str
+
+
+def region(
+    system: MultiAgentSystem, mu: ArrayLike, k1: int = 0, k2: int = 1,
+    taubar: ArrayLike | None = None, n_rays: int = 32, variant: str = "paper",
+    structure: str = "kron", tol: float = 1e-3, alpha_max: float = 100.0,
+) -> Region:
+    """Certified region in a 2-D slice: bisection along ``n_rays`` rays of the first quadrant.
+
+    The other edges' bounds are held at ``taubar`` (default 0; entries k1, k2 are ignored).
+    With them at 0 the rays go through the origin and bisection is exact (see :func:`bisect`);
+    otherwise a ray whose start is not certified gets radius 0.
+    """
+    _validate_system(system)
+    check_options(variant, structure)
+    k1, k2 = int(k1), int(k2)
+    if k1 == k2 or not (0 <= k1 < system.r and 0 <= k2 < system.r):
+        raise ValueError(f"k1 and k2 must be two different edges in 0..{system.r - 1}; "
+                         f"got {k1}, {k2}")
+    base = np.zeros(system.r) if taubar is None else validate_taubar(system, taubar).copy()
+    base[[k1, k2]] = 0.0
+    m = validate_mu(system, mu)
+    problem = compiled(system, variant, structure, 1.0)
+    angles = np.linspace(0.0, np.pi / 2, int(n_rays))
+    radii = np.zeros_like(angles)
+    start = None
+    for i, th in enumerate(angles):
+        d = np.zeros(system.r)
+        d[k1], d[k2] = np.cos(th), np.sin(th)
+        res = bisect(lambda a, d=d: problem.check(base + a * d, m).feasible, tol, alpha_max,
+                     start=start)
+        radii[i] = res.alpha
+        start = res.alpha if 0 < res.alpha < math.inf else None  # warm start the next ray
+    return Region(angles, radii, radii * np.cos(angles), radii * np.sin(angles), k1, k2,
+                  base, variant, structure)
+
+
+__all__ = [
+    "MARGIN_TOL", "Bisection", "Blocks", "Certificate", "LMIResult", "Region", "Theorem1",
+    "Verification", "bisect", "block_labels", "blocks", "check", "compiled", "max_delay",
+    "max_delay_edge", "max_delay_search", "refine", "region", "verify",
+]

@@ -1,0 +1,193 @@
+"""Theorem 1's matrices, assembled densely from the printed formulas (for display and checks).
+
+Sigma(t) = col(z(t), z(t - tau_1(t)), z(t - taubar_1), ..., z(t - tau_r(t)), z(t - taubar_r)):
+the paper's block 1 is z(t), block 2k is z(t - tau_k(t)) and block 2k+1 is z(t - taubar_k).
+In 0-based Python indexing (edge k = 0..r-1) these are blocks 0, 2k+1 and 2k+2.
+
+As printed (``variant="paper"``), eqs. (gamma_mat), (pi_mat) and the block formulas below them:
+
+    Pi_11       = I kron [A^T P + P A + sum_k (Q_k - R_k)]
+    Pi_{1,2k}   = I kron R_k - Lbar_k kron P B K
+    Pi_{2k,2k}  = I kron (-(1 - mu_k) Q_k - 2 R_k - sum_{j<k} S_jk - sum_{j>k} S_kj)
+    Pi_{2k,2k+1} = I kron R_k,   Pi_{2k+1,2k+1} = -I kron R_k,   Pi_{2k,2j} = I kron S_kj (k < j)
+    xi          = [I kron A, -Lbar_1 kron BK, 0, ..., -Lbar_r kron BK, 0]
+    Gamma       = I kron (sum_k taubar_k^2 R_k + sum_{k<j} (taubar_k - taubar_j)^2 S_kj)
+    LMI (lmi_delay):  [[Pi, xi^T Gamma], [Gamma xi, -Gamma]] < 0.
+
+``variant="sound"`` applies Lemma 2 (Jensen) to V_4 as it stands (``../shared/notes/
+paper-notes.md`` section 5): the S_kj terms then couple z(t - taubar_k) and z(t - taubar_j),
+
+    Pi_{2k,2k}     = I kron (-(1 - mu_k) Q_k - 2 R_k)
+    Pi_{2k+1,2k+1} = I kron (-R_k - sum_{j<k} S_jk - sum_{j>k} S_kj),
+    Pi_{2k+1,2j+1} = I kron S_kj,
+
+and xi, Gamma are unchanged. That bound holds for any ordering of the taubar's.
+
+``structure="kron"`` is the printed form (every matrix is ``I_{N-1} kron X`` with X of size n);
+``structure="full"`` replaces each ``I kron X`` by a full symmetric (N-1)n x (N-1)n matrix and
+``Lbar_k kron PBK`` by ``P (Lbar_k kron BK)``, ``A^T P + P A`` by ``A0^T P + P A0`` with
+``A0 = I kron A`` (notes section 4): every step of the proof stays valid.
+
+By the Schur complement, since Gamma > 0 as soon as one taubar_k > 0, the LMI is equivalent to
+the compact form ``Pi + xi^T Gamma xi < 0`` (the inequality the proof derives before the Schur
+step); :mod:`lessonlib.lmi` solves the compact form, which stays well scaled as taubar -> 0.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Mapping, Sequence
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from .system import MultiAgentSystem
+
+VARIANTS = ("paper", "sound")
+STRUCTURES = ("kron", "full")
+
+
+def check_options(variant: str, structure: str) -> None:
+    """Raise ``ValueError`` unless ``variant`` and ``structure`` are known names."""
+    if variant not in VARIANTS:
+        raise ValueError(f"variant must be one of {VARIANTS}; got {variant!r}")
+    if structure not in STRUCTURES:
+        raise ValueError(f"structure must be one of {STRUCTURES}; got {structure!r}")
+
+
+def pairs(r: int) -> list[tuple[int, int]]:
+    """Return the 0-based pairs ``(k, j)``, ``k < j``, of the S_kj matrices in the paper's order."""
+    return [(k, j) for k in range(r) for j in range(k + 1, r)]
+
+
+def block_labels(r: int) -> list[str]:
+    """Names of the blocks of Sigma, in order: z(t), z(t - tau_1(t)), z(t - taubar_1), ..."""
+    labels = ["z(t)"]
+    for k in range(1, r + 1):
+        labels += [f"z(t-τ{k}(t))", f"z(t-τ̄{k})"]
+    return labels
+
+
+@dataclass(frozen=True)
+class Certificate:
+    """The Lyapunov-Krasovskii matrices of Theorem 1.
+
+    ``P``, ``Q[k]``, ``R[k]`` and ``S[(k, j)]`` (0-based ``k < j``) are n x n for the kron
+    structure and (N-1)n x (N-1)n for the full structure.
+    """
+
+    P: np.ndarray
+    Q: tuple[np.ndarray, ...]
+    R: tuple[np.ndarray, ...]
+    S: Mapping[tuple[int, int], np.ndarray] = field(default_factory=dict)
+    structure: str = "kron"
+
+    def matrices(self) -> dict[str, np.ndarray]:
+        """All matrices by name: ``P``, ``Q1``.., ``R1``.., ``S12``.. (1-based, as in the paper)."""
+        out = {"P": self.P}
+        out |= {f"Q{k + 1}": Q for k, Q in enumerate(self.Q)}
+        out |= {f"R{k + 1}": R for k, R in enumerate(self.R)}
+        out |= {f"S{k + 1}{j + 1}": S for (k, j), S in self.S.items()}
+        return out
+
+
+@dataclass(frozen=True)
+class Blocks:
+    """The numeric matrices of Theorem 1 for given Lyapunov-Krasovskii matrices.
+
+    Attributes
+    ----------
+    Pi, xi, Gamma : numpy.ndarray
+        As in eqs. (pi_mat), (gamma_mat) and Gamma's definition; shapes ``(2r+1)d``,
+        ``d x (2r+1)d`` and ``d x d`` with ``d = (N-1)n``.
+    M : numpy.ndarray
+        The LMI of eq. (lmi_delay), ``[[Pi, xi^T Gamma], [Gamma xi, -Gamma]]``.
+    compact : numpy.ndarray
+        ``Pi + xi^T Gamma xi``, negative definite exactly when ``M`` is (for Gamma > 0).
+    labels : list of str
+        Names of the blocks of Sigma (``block_labels``), then ``"Gamma"`` for M's last block.
+    d : int
+        Block size ``(N-1)n``.
+    """
+
+    Pi: np.ndarray
+    xi: np.ndarray
+    Gamma: np.ndarray
+    M: np.ndarray
+    compact: np.ndarray
+    labels: list[str]
+    d: int
+
+
+def _embed(X: np.ndarray, copies: int, structure: str) -> np.ndarray:
+    return np.kron(np.eye(copies), X) if structure == "kron" else np.asarray(X)
+
+
+def xi_matrix(system: MultiAgentSystem) -> np.ndarray:
+    """``xi = [I kron A, -Lbar_1 kron BK, 0, ..., -Lbar_r kron BK, 0]``, eq. (gamma_mat)."""
+    rel = system.relative_system
+    d = rel.d
+    cols = [rel.A0]
+    for Ak in rel.Ak:
+        cols += [Ak, np.zeros((d, d))]
+    return np.hstack(cols)
+
+
+def blocks(
+    system: MultiAgentSystem, certificate: Certificate, taubar: Sequence[float],
+    mu: Sequence[float], variant: str = "paper",
+) -> Blocks:
+    """Assemble Pi, xi, Gamma and the LMI of Theorem 1 densely for given matrices.
+
+    This is an independent numpy transcription of the printed formulas (module docstring);
+    :mod:`lessonlib.lmi` uses it to verify every certificate the solver returns.
+    """
+    check_options(variant, certificate.structure)
+    r, N = system.r, system.N
+    taubar = np.asarray(taubar, dtype=float)
+    mu = np.asarray(mu, dtype=float)
+    c = N - 1
+    d = c * system.n
+    st = certificate.structure
+    P = _embed(certificate.P, c, st)
+    Q = [_embed(X, c, st) for X in certificate.Q]
+    R = [_embed(X, c, st) for X in certificate.R]
+    S = {kj: _embed(X, c, st) for kj, X in certificate.S.items()}
+    rel = system.relative_system
+    A0 = rel.A0
+    size = (2 * r + 1) * d
+    Pi = np.zeros((size, size))
+
+    def blk(p: int, q: int) -> tuple[slice, slice]:
+        return slice(p * d, (p + 1) * d), slice(q * d, (q + 1) * d)
+
+    def tau_blk(k: int) -> int:  # paper block 2k (1-based k)
+        return 2 * k + 1
+
+    def bar_blk(k: int) -> int:  # paper block 2k+1
+        return 2 * k + 2
+
+    Pi[blk(0, 0)] = A0.T @ P + P @ A0 + sum(Q[k] - R[k] for k in range(r))  # Pi_11
+    for k in range(r):
+        a, b = tau_blk(k), bar_blk(k)
+        Pi[blk(0, a)] = R[k] + P @ rel.Ak[k]  # Pi_{1,2k} = I kron R_k - Lbar_k kron PBK
+        Pi[blk(a, a)] = -(1 - mu[k]) * Q[k] - 2 * R[k]  # Pi_{2k,2k} before the S sums
+        Pi[blk(a, b)] = R[k]  # Pi_{2k,2k+1}
+        Pi[blk(b, b)] = -R[k]  # Pi_{2k+1,2k+1}
+    for (k, j), Skj in S.items():
+        if variant == "paper":  # Jensen on z(t - tau_j(t)), z(t - tau_k(t)): eq. (eqn_lem_S)
+            p, q = tau_blk(k), tau_blk(j)
+        else:  # Jensen on z(t - taubar_j), z(t - taubar_k): V4 as it stands
+            p, q = bar_blk(k), bar_blk(j)
+        Pi[blk(p, p)] -= Skj
+        Pi[blk(q, q)] -= Skj
+        Pi[blk(p, q)] = Skj
+    Pi = np.triu(Pi) + np.triu(Pi, 1).T  # the printed matrix lists the upper triangle; * = sym.
+    xi = xi_matrix(system)
+    Gamma = sum((taubar[k] ** 2) * R[k] for k in range(r))
+    Gamma = Gamma + sum(((taubar[k] - taubar[j]) ** 2) * X for (k, j), X in S.items())
+    Gamma = np.asarray(Gamma) if np.ndim(Gamma) else np.zeros((d, d))
+    top = np.hstack([Pi, xi.T @ Gamma])
+    bottom = np.hstack([Gamma @ xi, -Gamma])
+    M = np.vstack([top, bottom])
+    compact = Pi + xi.T @ Gamma @ xi
+    return Blocks(Pi, xi, Gamma, M, compact, [*block_labels(r), "Gamma"], d)

@@ -1,0 +1,408 @@
+"""Theorem 1's LMI engine against published values, closed forms and an independent cvxpy model."""
+
+import math
+
+import numpy as np
+import pytest
+
+import lessonlib as ll
+from lessonlib import MultiAgentSystem, examples, graphs, lmi, theorem1
+
+VARIANTS = [(v, s) for v in theorem1.VARIANTS for s in theorem1.STRUCTURES]
+
+
+def two_agent(A, BK):
+    """Two agents, agent 2 listening to agent 1: z' = A z - BK z(t - tau) (Lbar = 1)."""
+    n = len(A)
+    return MultiAgentSystem(A, np.eye(n), BK, graphs.directed_path(2))
+
+
+# ------------------------------------------------------------- published and closed forms
+# The standard single-delay benchmark x' = A x + A_d x(t - tau(t)), 0 <= tau <= h, tau' <= mu:
+# A = [[-2, 0], [0, -0.9]], A_d = [[-1, 0], [-1, -1]]. Maximum h reported by
+#  - E. Fridman and U. Shaked, "An improved stabilization method for linear time-delay
+#    systems", IEEE Trans. Autom. Control 47(11):1931-1937, 2002 (Example 1), and
+#  - M. Wu, Y. He, J.-H. She and G.-P. Liu, "Delay-dependent criteria for robust stability of
+#    time-varying delay systems", Automatica 40(8):1435-1439, 2004 (Table 1, nominal system):
+#    h = 4.47 (mu = 0), 3.604 (mu = 0.1), 2.008 (mu = 0.5), 1.180 (mu = 0.9).
+# With one edge Theorem 1 is the Jensen / split-integral criterion for this system; the
+# figures are given to the digits printed, hence the tolerances (half a unit of the last digit
+# plus the bisection tolerance).
+PUBLISHED = [(0.0, 4.47, 0.005), (0.1, 3.604, 0.0005), (0.5, 2.008, 0.0005), (0.9, 1.180, 0.0005)]
+
+
+@pytest.mark.parametrize("mu, h, digits", PUBLISHED)
+def test_single_delay_benchmark_matches_published_values(mu, h, digits):
+    s = two_agent(np.array([[-2.0, 0.0], [0.0, -0.9]]), -np.array([[-1.0, 0.0], [-1.0, -1.0]]))
+    tol = 1e-4
+    assert abs(lmi.max_delay(s, mu, tol=tol) - h) <= digits + tol
+
+
+@pytest.mark.parametrize("mu", [0.0, 0.3, 0.5, 0.9])
+def test_scalar_closed_form(mu):
+    """z' = -z(t - tau(t)): Theorem 1 certifies exactly taubar < sqrt(2 - mu).
+
+    Derivation: with A = 0, BK = 1 and scalars p, q, r > 0, the Schur complement of the -r
+    block leaves [[q - r, r - p], [r - p, -(1 - mu) q - r + h^2 r]] < 0. It needs q < r and
+    h^2 < 1 + (1 - mu) q / r - (r - p)^2 / ((r - q) r), whose supremum over q < r, p = r is
+    2 - mu (not attained).
+    """
+    s = MultiAgentSystem([[0.0]], [[1.0]], [[1.0]], graphs.directed_path(2))
+    tol = 1e-5
+    got = lmi.max_delay(s, mu, tol=tol)
+    assert math.sqrt(2 - mu) - 5 * tol <= got <= math.sqrt(2 - mu)
+
+
+def test_with_one_edge_the_variants_coincide():
+    s = two_agent(np.array([[-2.0, 0.0], [0.0, -0.9]]), np.array([[1.0, 0.0], [1.0, 1.0]]))
+    a = [lmi.check(s, 2.0, 0.5, variant=v, structure=st).margin for v, st in VARIANTS]
+    np.testing.assert_allclose(a, a[0], rtol=1e-5)
+
+
+# -------------------------------------------------------------------- the paper's example
+@pytest.mark.parametrize("variant, structure", VARIANTS)
+def test_printed_example_is_infeasible_for_every_taubar(variant, structure):
+    ex = examples.paper()
+    for taubar in ([1e-4] * 3, [0.01, 0.0, 0.0], ex.claimed_taubar, ex.sim_delays, [0.0] * 3):
+        res = lmi.check(ex.system, taubar, ex.mu, variant, structure)
+        assert not res.feasible and res.certificate is None
+        assert "not certified" in res.status
+    # the reason, computed: no consensus even without delay (see lessonlib.checks docstring)
+    assert not ll.checks.hypotheses(ex.system)["zero_delay_consensus"].holds
+    assert lmi.max_delay(ex.system, ex.mu, variant=variant, structure=structure) == 0.0
+
+
+def test_why_no_taubar_works_for_the_printed_example():
+    """Sigma = 1 kron v makes the LMI's quadratic form >= 0 for every candidate certificate.
+
+    v is an eigenvector of I kron A - Lbar kron BK for an eigenvalue with Re >= 0, and
+    Sigma^T (Pi + xi^T Gamma xi) Sigma = v^H (P F + F^T P + sum_k mu_k Q_k) v + |F v|^2_Gamma
+    (lessonlib.checks docstring), which is >= 0 when F v = s v with Re s >= 0.
+    """
+    ex = examples.paper()
+    s = ex.system
+    F = s.relative_system.delay_free_matrix
+    w, V = np.linalg.eig(F)
+    v = V[:, np.argmax(w.real)]
+    assert w.real.max() > 0
+    rng = np.random.default_rng(0)
+    for structure in theorem1.STRUCTURES:
+        for variant in theorem1.VARIANTS:
+            for _ in range(20):
+                cert = random_certificate(s, structure, rng)
+                B = theorem1.blocks(s, cert, rng.uniform(0, 0.5, 3), ex.mu, variant)
+                sig = np.tile(v, 2 * s.r + 1)
+                form = np.real(sig.conj() @ B.compact @ sig)
+                assert form >= -1e-9
+
+
+@pytest.mark.parametrize("variant, structure", VARIANTS)
+def test_repaired_example_is_feasible_for_small_taubar(variant, structure):
+    ex = examples.repaired()
+    res = lmi.check(ex.system, [0.05, 0.05, 0.05], ex.mu, variant, structure)
+    assert res.feasible, res.status
+    assert res.margin > 0 and res.verification.passed
+    P = res.certificate.P
+    assert np.linalg.eigvalsh(P).min() > 0
+
+
+@pytest.mark.parametrize("variant", theorem1.VARIANTS)
+def test_alternative_reading_kron_never_feasible_full_feasible_small(variant):
+    ex = examples.paper_alternative()
+    for taubar in ([1e-3] * 3, [0.05] * 3, [0.1, 0.05, 0.02], [0.0] * 3):
+        assert not lmi.check(ex.system, taubar, ex.mu, variant, "kron").feasible
+    assert lmi.check(ex.system, [0.05] * 3, ex.mu, variant, "full").feasible
+    # necessary condition behind it: no common Lyapunov matrix (lessonlib.checks docstring)
+    assert not ll.checks.hypotheses(ex.system)["common_lyapunov"].holds
+
+
+# ------------------------------------------------------------------ certificates and blocks
+def random_certificate(system, structure, rng):
+    size = system.n if structure == "kron" else (system.N - 1) * system.n
+
+    def spd():
+        X = rng.standard_normal((size, size))
+        return X @ X.T + 0.1 * np.eye(size)
+
+    r = system.r
+    return theorem1.Certificate(spd(), tuple(spd() for _ in range(r)),
+                                tuple(spd() for _ in range(r)),
+                                {kj: spd() for kj in theorem1.pairs(r)}, structure)
+
+
+@pytest.mark.parametrize("variant, structure", VARIANTS)
+def test_sparse_assembly_equals_dense_transcription(variant, structure):
+    """The solver's conic data (sdp) and the verifier's dense blocks are separate codes."""
+    s = examples.repaired().system
+    rng = np.random.default_rng(1)
+    prob = lmi.Theorem1(s, variant, structure)
+    taubar, mu = np.array([0.3, 0.1, 0.2]), np.array([0.7, 0.8, 0.9])
+    cert = random_certificate(s, structure, rng)
+    names = {"P": cert.P} | {f"Q{k}": cert.Q[k] for k in range(3)}
+    names |= {f"R{k}": cert.R[k] for k in range(3)}
+    names |= {f"S{k}_{j}": X for (k, j), X in cert.S.items()}
+    sdp = prob._sdp
+    F = sdp.evaluate(sdp.lmis[0], names, prob.weights(taubar, mu))
+    B = theorem1.blocks(s, cert, taubar, mu, variant)
+    # the solver's matrix is D M D with D = diag(I, I / alpha), alpha = max taubar
+    D = np.ones(B.M.shape[0])
+    D[-B.d:] = 1 / taubar.max()
+    np.testing.assert_allclose(-F, D[:, None] * B.M * D[None, :], atol=1e-11)
+
+
+def test_blocks_follow_the_printed_formulas():
+    s = examples.repaired().system
+    rng = np.random.default_rng(2)
+    cert = random_certificate(s, "kron", rng)
+    taubar, mu = [0.3, 0.2, 0.1], [0.7, 0.8, 0.9]
+    B = theorem1.blocks(s, cert, taubar, mu, "paper")
+    d = (s.N - 1) * s.n  # block size
+    I2 = np.eye(s.N - 1)
+
+    def blk(M, p, q):  # 1-based block indices as in the paper
+        return M[(p - 1) * d:p * d, (q - 1) * d:q * d]
+
+    P, Q, R, S = cert.P, cert.Q, cert.R, cert.S
+    Lb, BK = s.reduced_laplacians, s.BK
+    np.testing.assert_allclose(blk(B.Pi, 1, 1), np.kron(I2, s.A.T @ P + P @ s.A + sum(
+        Q[k] - R[k] for k in range(3))))
+    np.testing.assert_allclose(blk(B.Pi, 1, 4), np.kron(I2, R[1]) - np.kron(Lb[1], P @ BK))
+    np.testing.assert_allclose(blk(B.Pi, 4, 4),
+                               np.kron(I2, -(1 - 0.8) * Q[1] - 2 * R[1] - S[(0, 1)] - S[(1, 2)]))
+    np.testing.assert_allclose(blk(B.Pi, 2, 4), np.kron(I2, S[(0, 1)]))
+    np.testing.assert_allclose(blk(B.Pi, 6, 7), np.kron(I2, R[2]))
+    np.testing.assert_allclose(blk(B.Pi, 7, 7), -np.kron(I2, R[2]))
+    np.testing.assert_allclose(blk(B.Pi, 1, 3), 0)
+    Gamma = np.kron(I2, sum(t**2 * R[k] for k, t in enumerate(taubar)) + sum(
+        (taubar[k] - taubar[j]) ** 2 * X for (k, j), X in S.items()))
+    np.testing.assert_allclose(B.Gamma, Gamma)
+    np.testing.assert_allclose(B.xi[:, d:2 * d], -np.kron(Lb[0], BK))
+    np.testing.assert_allclose(B.M, B.M.T)
+    # the sound variant moves the S terms to the taubar blocks 2k+1
+    Bs = theorem1.blocks(s, cert, taubar, mu, "sound")
+    np.testing.assert_allclose(blk(Bs.Pi, 3, 5), np.kron(I2, S[(0, 1)]))
+    np.testing.assert_allclose(blk(Bs.Pi, 2, 4), 0)
+    np.testing.assert_allclose(blk(Bs.Pi, 5, 5), np.kron(I2, -R[1] - S[(0, 1)] - S[(1, 2)]))
+
+
+def test_schur_step():
+    """M < 0 iff Pi + xi^T Gamma xi < 0 (Gamma > 0): compare on many random certificates."""
+    s = examples.repaired().system
+    rng = np.random.default_rng(3)
+    feasible = lmi.check(s, [0.1, 0.1, 0.1], examples.MU_PAPER).certificate
+    agree = 0
+    for trial in range(40):
+        cert = feasible if trial == 0 else random_certificate(s, "kron", rng)
+        B = theorem1.blocks(s, cert, [0.1, 0.1, 0.1], examples.MU_PAPER)
+        assert np.linalg.eigvalsh(B.Gamma).min() > 0
+        a = np.linalg.eigvalsh(B.M).max() < 0
+        b = np.linalg.eigvalsh(B.compact).max() < 0
+        assert a == b
+        agree += a
+    assert agree >= 1  # the solver's certificate is one where both hold
+
+
+def test_tampered_certificates_are_rejected():
+    ex = examples.repaired()
+    res = lmi.check(ex.system, [0.1] * 3, ex.mu)
+    cert = res.certificate
+    assert lmi.verify(ex.system, cert, [0.1] * 3, ex.mu).passed
+    bad_P = theorem1.Certificate(-cert.P, cert.Q, cert.R, cert.S, cert.structure)
+    assert not lmi.verify(ex.system, bad_P, [0.1] * 3, ex.mu).passed
+    bad_R = theorem1.Certificate(cert.P, cert.Q, tuple(10 * R for R in cert.R), cert.S)
+    assert not lmi.verify(ex.system, bad_R, [0.1] * 3, ex.mu).passed
+    # the same certificate at a much larger taubar is not a certificate
+    assert not lmi.verify(ex.system, cert, [0.6] * 3, ex.mu).passed
+
+
+# -------------------------------------------------------------- an independent cvxpy model
+def cvxpy_margin(system, taubar, mu, variant, structure):
+    """Theorem 1 written directly in cvxpy from the printed formulas, same normalisation."""
+    import cvxpy as cp
+
+    r, c, n = system.r, system.N - 1, system.n
+    size = n if structure == "kron" else c * n
+    d = c * n
+
+    def emb(X):
+        return cp.kron(np.eye(c), X) if structure == "kron" else X
+
+    t = cp.Variable()
+    P = cp.Variable((size, size), symmetric=True)
+    Q = [cp.Variable((size, size), symmetric=True) for _ in range(r)]
+    R = [cp.Variable((size, size), symmetric=True) for _ in range(r)]
+    S = {kj: cp.Variable((size, size), symmetric=True) for kj in theorem1.pairs(r)}
+    A0 = np.kron(np.eye(c), system.A)
+    Ak = system.relative_system.Ak
+    Z = np.zeros((d, d))
+    nb = 2 * r + 1
+    blocks = [[Z for _ in range(nb)] for _ in range(nb)]
+    blocks[0][0] = A0.T @ emb(P) + emb(P) @ A0 + sum(emb(Q[k]) - emb(R[k]) for k in range(r))
+    for k in range(r):
+        a, b = 2 * k + 1, 2 * k + 2
+        blocks[0][a] = emb(R[k]) + emb(P) @ Ak[k]
+        blocks[a][a] = -(1 - mu[k]) * emb(Q[k]) - 2 * emb(R[k])
+        blocks[a][b] = emb(R[k])
+        blocks[b][b] = -emb(R[k])
+    for (k, j), X in S.items():
+        p, q = (2 * k + 1, 2 * j + 1) if variant == "paper" else (2 * k + 2, 2 * j + 2)
+        blocks[p][p] = blocks[p][p] - emb(X)
+        blocks[q][q] = blocks[q][q] - emb(X)
+        blocks[p][q] = emb(X)
+    for p in range(nb):
+        for q in range(p):
+            blocks[p][q] = blocks[q][p].T
+    Pi = cp.bmat(blocks)
+    xi = np.hstack([A0] + [m for k in range(r) for m in (Ak[k], Z)])
+    Gamma = sum(taubar[k] ** 2 * emb(R[k]) for k in range(r)) + sum(
+        (taubar[k] - taubar[j]) ** 2 * emb(X) for (k, j), X in S.items())
+    # The printed Schur form (lmi_delay) after the congruence diag(I, I / alpha), the form
+    # whose margin lmi.check reports (lessonlib.lmi module docstring).
+    alpha = float(np.max(taubar))
+    Gh = Gamma / alpha**2
+    M = cp.bmat([[Pi, alpha * xi.T @ Gh], [alpha * Gh @ xi, -Gh]])
+    variables = [P, *Q, *R, *S.values()]
+    cons = [X >> t * np.eye(size) for X in variables]
+    cons += [-(M + M.T) / 2 >> t * np.eye(M.shape[0]), sum(cp.trace(X) for X in variables) == 1]
+    prob = cp.Problem(cp.Maximize(t), cons)
+    prob.solve(solver=cp.CLARABEL)
+    return t.value
+
+
+@pytest.mark.parametrize("variant, structure", VARIANTS)
+def test_margin_agrees_with_an_independent_cvxpy_model(variant, structure):
+    ex = examples.repaired()
+    for taubar in ([0.1, 0.1, 0.1], [0.2, 0.05, 0.1]):
+        ours = lmi.check(ex.system, taubar, ex.mu, variant, structure).margin
+        ref = cvxpy_margin(ex.system, np.array(taubar), np.array(ex.mu), variant, structure)
+        assert ours == pytest.approx(ref, rel=1e-4, abs=1e-8)
+
+
+# --------------------------------------------------------------- invariances and searches
+def test_normalisation_only_scales_the_margin():
+    ex = examples.repaired()
+    m1 = lmi.check(ex.system, [0.1] * 3, ex.mu, normalisation=1.0)
+    m5 = lmi.check(ex.system, [0.1] * 3, ex.mu, normalisation=5.0)
+    assert m1.feasible and m5.feasible
+    assert m5.margin == pytest.approx(5 * m1.margin, rel=1e-5)
+    bound1 = lmi.max_delay(ex.system, ex.mu)
+    assert lmi.compiled(ex.system, "paper", "kron", 5.0).check([bound1] * 3, ex.mu).feasible
+
+
+def test_invariance_under_relabelling_agents_2_to_N():
+    rng = np.random.default_rng(5)
+    adj = graphs.random_digraph(4, 0.1, seed=11)  # few edges: the full structure stays quick
+    K = examples.lqr_consensus_gain(examples.A_PAPER, examples.B_PAPER,
+                                    float(np.real(graphs.laplacian_spectrum(adj)[1])))
+    s = MultiAgentSystem(examples.A_PAPER, examples.B_PAPER, K, adj)
+    perm = np.concatenate(([0], 1 + rng.permutation(3)))  # new label of old agent a: perm[a]
+    new = np.zeros_like(adj)
+    new[np.ix_(perm, perm)] = adj
+    t = MultiAgentSystem(examples.A_PAPER, examples.B_PAPER, K, new)
+    # the same physical edge gets the same delay bound in both labellings
+    taubar = rng.uniform(0.02, 0.08, s.r)
+    where = {(int(perm[i]), int(perm[j])): k for k, (i, j) in enumerate(s.edges)}
+    taubar_t = np.array([taubar[where[e]] for e in t.edges])
+    mu = rng.uniform(0, 0.9, s.r)
+    mu_t = np.array([mu[where[e]] for e in t.edges])
+    for structure in theorem1.STRUCTURES:
+        a = lmi.check(s, taubar, mu, "sound", structure)
+        b = lmi.check(t, taubar_t, mu_t, "sound", structure)
+        assert a.feasible == b.feasible
+        assert a.margin == pytest.approx(b.margin, rel=1e-4, abs=1e-9)
+    assert lmi.max_delay(s, mu, tol=1e-2) == pytest.approx(lmi.max_delay(t, mu_t, tol=1e-2),
+                                                            abs=1e-2)
+
+
+@pytest.mark.parametrize("variant, structure", [("paper", "kron"), ("sound", "full")])
+def test_certified_set_is_an_interval_along_rays(variant, structure):
+    """Bisection's assumption, checked on a grid for several directions."""
+    ex = examples.repaired()
+    prob = lmi.compiled(ex.system, variant, structure)
+    for direction in ([1, 1, 1], [1, 0.5, 0.2]):
+        d = np.array(direction, dtype=float)
+        grid = np.linspace(0.01, 0.8, 15)
+        flags = [prob.check(a * d, ex.mu).feasible for a in grid]
+        assert flags[0] and not flags[-1]
+        first_false = flags.index(False)
+        assert not any(flags[first_false:]), flags  # no certified point after the first gap
+        alpha = lmi.max_delay(ex.system, ex.mu, d, variant, structure)
+        assert grid[first_false - 1] <= alpha + 1e-3 and alpha <= grid[first_false]
+
+
+def test_max_delay_is_within_tol_of_the_boundary():
+    ex = examples.repaired()
+    tol = 1e-3
+    a = lmi.max_delay(ex.system, ex.mu, tol=tol)
+    assert lmi.check(ex.system, [a] * 3, ex.mu).feasible
+    assert not lmi.check(ex.system, [a + tol] * 3, ex.mu).feasible
+    # the direction is used as given: doubling it halves alpha
+    a2 = lmi.max_delay(ex.system, ex.mu, direction=[2, 2, 2], tol=tol / 2)
+    assert a2 == pytest.approx(a / 2, abs=tol)
+
+
+def test_max_delay_edge_and_region():
+    ex = examples.repaired()
+    tol = 1e-3
+    k1 = lmi.max_delay_edge(ex.system, ex.mu, 0, taubar=[0, 0.05, 0.05], tol=tol)
+    assert lmi.check(ex.system, [k1, 0.05, 0.05], ex.mu).feasible
+    assert not lmi.check(ex.system, [k1 + tol, 0.05, 0.05], ex.mu).feasible
+    reg = lmi.region(ex.system, ex.mu, 0, 1, n_rays=6)
+    assert reg.radii.shape == (6,) and np.all(reg.radii > 0)
+    # the ray along edge 1 alone is max_delay_edge with the others at 0
+    along = lmi.max_delay_edge(ex.system, ex.mu, 0, tol=tol)
+    assert reg.radii[0] == pytest.approx(along, abs=2 * tol)
+    np.testing.assert_allclose(np.hypot(reg.x, reg.y), reg.radii)
+
+
+def test_paper_ordering_note():
+    ex = examples.repaired()
+    res = lmi.check(ex.system, [0.05, 0.1, 0.05], ex.mu, "paper")
+    assert "ordering" in res.status
+    assert "ordering" not in lmi.check(ex.system, [0.1, 0.05, 0.05], ex.mu, "paper").status
+    assert "ordering" not in lmi.check(ex.system, [0.05, 0.1, 0.05], ex.mu, "sound").status
+
+
+# ---------------------------------------------------------------------------- bad input
+@pytest.mark.parametrize(
+    "kwargs, message",
+    [
+        (dict(mu=[0.7, 0.8, 1.0]), r"mu_3 = 1 must lie in \[0, 1\)"),
+        (dict(mu=[0.7, -0.1, 0.5]), r"mu_2 = -0.1 must lie in \[0, 1\)"),
+        (dict(taubar=[0.1, -0.1, 0.1]), "taubar_2 = -0.1 is negative"),
+        (dict(taubar=[0.1, 0.1]), r"one value per edge \(r = 3"),
+        (dict(mu=[0.5, 0.5]), r"mu needs one value per edge \(r = 3"),
+        (dict(taubar=[0.1, np.nan, 0.1]), "finite"),
+        (dict(variant="printed"), "variant must be one of"),
+        (dict(structure="dense"), "structure must be one of"),
+    ],
+)
+def test_bad_input(kwargs, message):
+    ex = examples.repaired()
+    args = dict(taubar=[0.1] * 3, mu=ex.mu) | kwargs
+    with pytest.raises(ValueError, match=message):
+        lmi.check(ex.system, **args)
+
+
+def test_single_agent_and_no_edges():
+    one = MultiAgentSystem([[0.0]], [[1.0]], [[1.0]], [[0.0]])
+    with pytest.raises(ValueError, match="at least two agents"):
+        lmi.check(one, [], [])
+    none = MultiAgentSystem([[0.0]], [[1.0]], [[1.0]], np.zeros((2, 2)))
+    with pytest.raises(ValueError, match="no edges"):
+        lmi.max_delay(none, [])
+
+
+def test_solver_failure_is_a_status_not_an_exception(monkeypatch):
+    ex = examples.repaired()
+    prob = lmi.Theorem1(ex.system, max_iter=1)
+    res = prob.check([0.1] * 3, ex.mu)
+    assert not res.feasible and "MaxIterations" in res.status
+
+    def explode(*args, **kwargs):
+        raise RuntimeError("simulated Clarabel failure")
+
+    monkeypatch.setattr(ll.sdp.clarabel, "DefaultSolver", explode)
+    res = lmi.Theorem1(ex.system).check([0.1] * 3, ex.mu)
+    assert not res.feasible
+    assert "simulated Clarabel failure" in res.status
