@@ -1,8 +1,10 @@
 #!/usr/bin/env python3
 """One entry point for the project's commands; needs only Python >= 3.10 and pip.
 
-    python3 tasks.py lab [--no-browser] [--port PORT]   set up, then open JupyterLab on notebooks/
-    python3 tasks.py test [PYTEST ARGS...]              set up, then run every check and test
+    python3 tasks.py lab [--no-browser] [--port PORT]        open JupyterLab on notebooks/
+    python3 tasks.py test [PYTEST ARGS...]                   run every check and test
+    python3 tasks.py dashboard [--no-browser] [--port PORT]  serve the slider dashboards (Voila)
+    python3 tasks.py html [--out DIR]                        render the executed lessons to HTML
 
 Each command creates the virtual environment ``.venv`` on first use (and refreshes it
 when ``pyproject.toml`` changes), so both work on a machine that has never seen the
@@ -69,14 +71,60 @@ def cmd_lab(args: argparse.Namespace) -> None:
     sys.exit(run(*lab, check=False))
 
 
+CHROMIUM = Path(os.environ.get("LESSONLIB_CHROMIUM", "/usr/bin/chromium"))
+
+
+def ensure_chromium() -> None:
+    """Install Debian's chromium for the browser tests when missing (root with apt only).
+
+    Where it cannot be installed the browser tests skip and say why (tests/browser).
+    """
+    if CHROMIUM.exists() or os.environ.get("LESSONLIB_NO_BROWSER_INSTALL"):
+        return
+    if os.name != "posix" or os.geteuid() != 0 or not Path("/usr/bin/apt-get").exists():
+        print(f"NOTE: {CHROMIUM} is missing and cannot be installed here (needs root and "
+              "apt-get): the browser tests will be skipped.", flush=True)
+        return
+    print("Installing Debian's chromium for the browser tests ...", flush=True)
+    env = dict(os.environ, DEBIAN_FRONTEND="noninteractive")
+    ok = (subprocess.call(["apt-get", "update", "-qq"], env=env) == 0
+          and subprocess.call(["apt-get", "install", "-y", "-qq", "chromium"], env=env) == 0)
+    if not ok:
+        print("WARNING: installing chromium failed: the browser tests will be skipped.",
+              flush=True)
+
+
 def cmd_test(args: argparse.Namespace) -> None:
     py = ensure_env(EXTRAS)
+    ensure_chromium()
     run(py, "-m", "ruff", "check", ".")
     # Unit tests, benchmarks' smoke checks and every notebook (nbval, see pyproject.toml).
     code = run(py, "-m", "pytest", *args.pytest_args, check=False)
     if code == 5:  # "no tests collected" alone is not a failure
         code = 0
     sys.exit(code)
+
+
+def cmd_dashboard(args: argparse.Namespace) -> None:
+    py = ensure_env(EXTRAS)
+    cmd = [py, "-m", "voila", str(ROOT / "notebooks" / "dashboards"), f"--port={args.port}",
+           "--Voila.ip=127.0.0.1"]
+    if args.no_browser:
+        cmd.append("--no-browser")
+    print(f"\nThe dashboards (no code, for a projector) are at http://127.0.0.1:{args.port}/ "
+          "-- pick one from the list. Stop with Ctrl-C.\n", flush=True)
+    sys.exit(run(*cmd, check=False))
+
+
+def cmd_html(args: argparse.Namespace) -> None:
+    py = ensure_env(EXTRAS)
+    out = Path(args.out).resolve()
+    notebooks = sorted((ROOT / "notebooks").glob("[0-9][0-9]_*.ipynb"))
+    run(py, "-m", "jupyter", "nbconvert", "--to", "html", "--execute",
+        f"--output-dir={out}", *notebooks)
+    first = out / notebooks[0].with_suffix(".html").name
+    print(f"\nStatic lessons written to {out} (start with {first}); widgets show their "
+          "initial state.", flush=True)
 
 
 def main() -> None:
@@ -90,6 +138,13 @@ def main() -> None:
     test = sub.add_parser("test", help="set up and run ruff, the unit tests and the notebooks")
     test.add_argument("pytest_args", nargs=argparse.REMAINDER, help="passed on to pytest")
     test.set_defaults(func=cmd_test)
+    dash = sub.add_parser("dashboard", help="set up and serve the slider dashboards with Voila")
+    dash.add_argument("--no-browser", action="store_true", help="do not open a browser")
+    dash.add_argument("--port", type=int, default=8866)
+    dash.set_defaults(func=cmd_dashboard)
+    html = sub.add_parser("html", help="render the executed lessons to static HTML")
+    html.add_argument("--out", default=str(ROOT / "site"), help="output folder (default site/)")
+    html.set_defaults(func=cmd_html)
     args, extra = parser.parse_known_args()
     if extra and args.command != "test":
         parser.error(f"unrecognized arguments: {' '.join(extra)}")

@@ -15,6 +15,15 @@ decomposition exploits on large graphs. At taubar = 0 the printed ``M`` is singu
 ``Mhat`` is then taken with ``Gammahat = sum_k R_k`` and off-diagonal 0, i.e. ``Pi < 0``, the
 condition the Schur complement stands for.
 
+The paper variant is solved with the ``z(t - taubar_k)`` blocks eliminated, exactly. In the
+printed LMI that block row holds only ``-R_k`` on the diagonal and ``R_k`` against
+``z(t - tau_k(t))`` (xi and the S_kj terms do not touch it), so with ``R_k > 0`` (enforced)
+the Schur complement ``-R_k`` contributes ``R_k R_k^{-1} R_k = R_k``: ``Mhat < 0`` iff the
+matrix without those blocks, with ``Pi_{2k,2k} = -(1 - mu_k) Q_k - R_k``, is negative
+definite. The LMI passed to Clarabel has ``(r + 2)`` instead of ``(2r + 2)`` block rows
+(the solve time grows steeply with that size); the verification below still uses the
+printed matrices. In the sound variant the S_kj terms couple those blocks, so they stay.
+
 Feasibility is decided by two tests, both required:
 
 1. the optimal margin exceeds ``MARGIN_TOL * normalisation`` (infeasible instances often
@@ -199,17 +208,26 @@ class Theorem1:
         R = [sdp.variable(f"R{k}", size, copies) for k in range(r)]
         S = {kj: sdp.variable(f"S{kj[0]}_{kj[1]}", size, copies) for kj in pairs(r)}
         self._sdp, self._vars = sdp, (P, Q, R, S)
-        # F = -Mhat, block by block (theorem1 module docstring); 0-based blocks:
-        # 0 = z(t), 2k+1 = z(t - tau_k(t)), 2k+2 = z(t - taubar_k), 2r+1 = the Gamma block.
-        lmi = sdp.block_lmi("Theorem 1", [d] * (2 * r + 2))
-        last = 2 * r + 1
+        # F = -Mhat, block by block (theorem1 module docstring); 0-based blocks of Sigma:
+        # 0 = z(t), 2k+1 = z(t - tau_k(t)), 2k+2 = z(t - taubar_k), then the Gamma block.
+        # The paper variant drops the z(t - taubar_k) blocks by an exact Schur complement
+        # (module docstring), so its LMI has (r + 2) blocks instead of (2r + 2).
+        self._reduced = variant == "paper"
+        kept = [0] + [b for k in range(r)
+                      for b in ((2 * k + 1,) if self._reduced else (2 * k + 1, 2 * k + 2))]
+        last = 2 * r + 1  # the Gamma block, in the printed numbering
+        where = {b: i for i, b in enumerate([*kept, last])}
+        lmi = sdp.block_lmi("Theorem 1", [d] * len(where))
         eye = sp.identity(d, format="csr")
         rel = system.relative_system
         A0 = sp.csr_matrix(rel.A0)
-        xi = sp.csr_matrix(xi_matrix(system))
+        cols = np.concatenate([np.arange(b * d, (b + 1) * d) for b in kept])
+        xi = sp.csr_matrix(xi_matrix(system)[:, cols])  # the dropped blocks of xi are 0
 
         def neg(p: int, q: int, var: SymVar, left, right, coeff: float = 1.0, **kw) -> None:
-            lmi.add(p, q, var, left, right, -coeff, **kw)
+            if p in where and q in where:
+                lmi.add(where[p], where[q], var, left, right, -coeff, **kw)
+
 
         neg(0, 0, P, A0.T, eye)  # Pi_11: A^T P + P A
         neg(0, 0, P, eye, A0)
@@ -221,9 +239,10 @@ class Theorem1:
             neg(0, a, P, eye, sp.csr_matrix(rel.Ak[k]))  # Pi_{1,2k}: -Lbar_k kron PBK
             neg(a, a, Q[k], eye, eye, -1.0)  # Pi_{2k,2k}: -(1 - mu_k) Q_k ...
             neg(a, a, Q[k], eye, eye, 1.0, tag="mu")  # ... the + mu_k Q_k part
-            neg(a, a, R[k], eye, eye, -2.0)  # Pi_{2k,2k}: -2 R_k
-            neg(a, b, R[k], eye, eye)  # Pi_{2k,2k+1}: I kron R_k
-            neg(b, b, R[k], eye, eye, -1.0)  # Pi_{2k+1,2k+1}: -I kron R_k
+            # Pi_{2k,2k}: -2 R_k; after eliminating block b (paper variant) -2 R_k + R_k
+            neg(a, a, R[k], eye, eye, -1.0 if self._reduced else -2.0)
+            neg(a, b, R[k], eye, eye)  # Pi_{2k,2k+1}: I kron R_k (dropped when reduced)
+            neg(b, b, R[k], eye, eye, -1.0)  # Pi_{2k+1,2k+1}: -I kron R_k (idem)
         for X in [*R, *S.values()]:  # Gammahat = sum_k w_k R_k + sum_kj w_kj S_kj
             neg(last, last, X, eye, eye, -1.0, tag="gamma")  # -Gammahat
             neg(0, last, X, xi.T, eye, tag="gamma_xi")  # alpha xi^T Gammahat, spans 2r+1 blocks
@@ -238,6 +257,11 @@ class Theorem1:
     def lmi_size(self) -> int:
         """Side of the LMI eq. (lmi_delay), ``(2r + 2)(N-1)n``."""
         return (2 * self.system.r + 2) * (self.system.N - 1) * self.system.n
+
+    @property
+    def solved_size(self) -> int:
+        """Side of the LMI given to the solver (``(r + 2)(N-1)n`` for the paper variant)."""
+        return self._sdp.lmis[0].size
 
     @property
     def n_variables(self) -> int:
@@ -458,7 +482,12 @@ def max_delay_search(
     b = np.zeros(system.r) if base is None else validate_taubar(system, base)
     m = validate_mu(system, mu)
     problem = compiled(system, variant, structure, 1.0)
-    return bisect(lambda a: problem.check(b + a * d, m).feasible, tol, alpha_max)
+    if base is None and not problem.check(b, m).feasible:
+        # A certificate at any alpha > 0 satisfies Pi + alpha^2 xi^T Gamma(d) xi < 0, hence
+        # Pi < 0, which is the check at taubar = 0: one solve settles "nothing certified".
+        return Bisection(0.0, tol, 1)
+    found = bisect(lambda a: problem.check(b + a * d, m).feasible, tol, alpha_max)
+    return Bisection(found.alpha, found.tol, found.checks + (base is None), found.unbounded)
 
 
 def max_delay(

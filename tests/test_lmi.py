@@ -55,8 +55,17 @@ def test_scalar_closed_form(mu):
 
 def test_with_one_edge_the_variants_coincide():
     s = two_agent(np.array([[-2.0, 0.0], [0.0, -0.9]]), np.array([[1.0, 0.0], [1.0, 1.0]]))
-    a = [lmi.check(s, 2.0, 0.5, variant=v, structure=st).margin for v, st in VARIANTS]
-    np.testing.assert_allclose(a, a[0], rtol=1e-5)
+    for structure in theorem1.STRUCTURES:
+        res = lmi.check(s, 2.0, 0.5, "paper", structure)
+        assert res.feasible
+        # the same matrices give the same printed LMI in both variants ...
+        Mp = theorem1.blocks(s, res.certificate, [2.0], [0.5], "paper").M
+        Ms = theorem1.blocks(s, res.certificate, [2.0], [0.5], "sound").M
+        np.testing.assert_array_equal(Mp, Ms)
+        # ... and the same largest bound (the paper variant is solved in reduced form)
+        a = [lmi.max_delay(s, 0.5, variant=v, structure=structure, tol=1e-4)
+             for v in theorem1.VARIANTS]
+        assert a[0] == pytest.approx(a[1], abs=1e-4)
 
 
 # -------------------------------------------------------------------- the paper's example
@@ -147,7 +156,15 @@ def test_sparse_assembly_equals_dense_transcription(variant, structure):
     # the solver's matrix is D M D with D = diag(I, I / alpha), alpha = max taubar
     D = np.ones(B.M.shape[0])
     D[-B.d:] = 1 / taubar.max()
-    np.testing.assert_allclose(-F, D[:, None] * B.M * D[None, :], atol=1e-11)
+    Mhat = D[:, None] * B.M * D[None, :]
+    if variant == "paper":  # the z(t - taubar_k) blocks eliminated by a Schur complement
+        d, r = B.d, s.r
+        drop = np.concatenate([np.arange((2 * k + 2) * d, (2 * k + 3) * d) for k in range(r)])
+        keep = np.setdiff1d(np.arange(Mhat.shape[0]), drop)
+        Mkb = Mhat[np.ix_(keep, drop)]
+        Mhat = Mhat[np.ix_(keep, keep)] - Mkb @ np.linalg.solve(Mhat[np.ix_(drop, drop)], Mkb.T)
+        assert prob.solved_size == (r + 2) * d
+    np.testing.assert_allclose(-F, Mhat, atol=1e-10)
 
 
 def test_blocks_follow_the_printed_formulas():
@@ -216,8 +233,12 @@ def test_tampered_certificates_are_rejected():
 
 
 # -------------------------------------------------------------- an independent cvxpy model
-def cvxpy_margin(system, taubar, mu, variant, structure):
-    """Theorem 1 written directly in cvxpy from the printed formulas, same normalisation."""
+def cvxpy_margin(system, taubar, mu, variant, structure, reduced=None):
+    """Theorem 1 written directly in cvxpy from the printed formulas, same normalisation.
+
+    ``reduced`` (default: for the paper variant, as lmi does) drops the z(t - taubar_k)
+    blocks, whose Schur complement turns Pi_{2k,2k}'s -2 R_k into -R_k.
+    """
     import cvxpy as cp
 
     r, c, n = system.r, system.N - 1, system.n
@@ -237,11 +258,12 @@ def cvxpy_margin(system, taubar, mu, variant, structure):
     Z = np.zeros((d, d))
     nb = 2 * r + 1
     blocks = [[Z for _ in range(nb)] for _ in range(nb)]
+    reduced = variant == "paper" if reduced is None else reduced
     blocks[0][0] = A0.T @ emb(P) + emb(P) @ A0 + sum(emb(Q[k]) - emb(R[k]) for k in range(r))
     for k in range(r):
         a, b = 2 * k + 1, 2 * k + 2
         blocks[0][a] = emb(R[k]) + emb(P) @ Ak[k]
-        blocks[a][a] = -(1 - mu[k]) * emb(Q[k]) - 2 * emb(R[k])
+        blocks[a][a] = -(1 - mu[k]) * emb(Q[k]) - (1 if reduced else 2) * emb(R[k])
         blocks[a][b] = emb(R[k])
         blocks[b][b] = -emb(R[k])
     for (k, j), X in S.items():
@@ -252,8 +274,13 @@ def cvxpy_margin(system, taubar, mu, variant, structure):
     for p in range(nb):
         for q in range(p):
             blocks[p][q] = blocks[q][p].T
+    xi_blocks = [A0] + [m for k in range(r) for m in (Ak[k], Z)]
+    if reduced:
+        keep = [0] + [2 * k + 1 for k in range(r)]
+        blocks = [[blocks[p][q] for q in keep] for p in keep]
+        xi_blocks = [xi_blocks[p] for p in keep]
     Pi = cp.bmat(blocks)
-    xi = np.hstack([A0] + [m for k in range(r) for m in (Ak[k], Z)])
+    xi = np.hstack(xi_blocks)
     Gamma = sum(taubar[k] ** 2 * emb(R[k]) for k in range(r)) + sum(
         (taubar[k] - taubar[j]) ** 2 * emb(X) for (k, j), X in S.items())
     # The printed Schur form (lmi_delay) after the congruence diag(I, I / alpha), the form
@@ -287,6 +314,19 @@ def test_normalisation_only_scales_the_margin():
     assert m5.margin == pytest.approx(5 * m1.margin, rel=1e-5)
     bound1 = lmi.max_delay(ex.system, ex.mu)
     assert lmi.compiled(ex.system, "paper", "kron", 5.0).check([bound1] * 3, ex.mu).feasible
+
+
+def test_paper_variant_elimination_is_exact_at_the_boundary():
+    """The reduced LMI (lmi) and the printed one (cvxpy, all blocks) agree on feasibility."""
+    ex = examples.repaired()
+    d = np.array([1.0, 0.6, 0.8])
+    alpha = lmi.max_delay(ex.system, ex.mu, d, "paper", "kron", tol=1e-4)
+    assert alpha > 0.1
+    inside = cvxpy_margin(ex.system, (alpha - 3e-3) * d, np.array(ex.mu), "paper", "kron",
+                          reduced=False)
+    outside = cvxpy_margin(ex.system, (alpha + 3e-3) * d, np.array(ex.mu), "paper", "kron",
+                           reduced=False)
+    assert inside > 1e-7 and outside < 1e-9
 
 
 def test_invariance_under_relabelling_agents_2_to_N():
@@ -406,3 +446,13 @@ def test_solver_failure_is_a_status_not_an_exception(monkeypatch):
     res = lmi.Theorem1(ex.system).check([0.1] * 3, ex.mu)
     assert not res.feasible
     assert "simulated Clarabel failure" in res.status
+
+
+def test_the_zero_delay_shortcut_agrees_with_a_full_search():
+    """max_delay stops after one solve when taubar = 0 (Pi < 0) is not certified."""
+    ex = examples.paper_alternative()
+    quick = lmi.max_delay_search(ex.system, ex.mu, structure="kron")
+    assert quick.alpha == 0.0 and quick.checks == 1
+    prob = lmi.compiled(ex.system, "paper", "kron")
+    full = lmi.bisect(lambda a: prob.check(a * np.ones(3), ex.mu).feasible, 1e-3, 100.0)
+    assert full.alpha == 0.0 and full.checks > 5
