@@ -1,0 +1,192 @@
+"""The method of steps against exact solutions, expm, Lemma 1, jitcdde and the examples."""
+
+import numpy as np
+import pytest
+from numpy.polynomial import polynomial as npoly
+from scipy.linalg import expm
+from scipy.special import lambertw
+
+from lessonlib import MultiAgentSystem, checks, delays, examples, graphs
+from lessonlib.dde import LinearDDE
+from lessonlib.simulation import consensus_verdict, simulate, simulate_dde
+
+X0 = np.array([[1.0, 0.0], [-1.0, 2.0], [0.5, -1.0]])
+SINES = [(0.2, 0.05, 0.5), (0.12, 0.04, 0.7), (0.12, 0.04, 0.9)]
+
+
+@pytest.fixture(scope="module")
+def repaired():
+    return examples.repaired().system
+
+
+def exact_unit_delay(t):
+    """z' = -z(t - 1), z = 1 on [-1, 0], by the method of steps in exact polynomial form."""
+    pieces, prev, value = [], np.array([1.0]), 1.0
+    for _ in range(4):  # on [m, m+1], z(m + s) = value - int_0^s prev
+        piece = -npoly.polyint(prev)
+        piece[0] += value
+        pieces.append(piece)
+        value, prev = npoly.polyval(1.0, piece), piece
+    m = np.minimum(np.floor(t).astype(int), 3)
+    return np.array([npoly.polyval(s - k, pieces[k]) for s, k in zip(t, m, strict=True)])
+
+
+def two_agents():
+    """Agent 2 listens to agent 1, A = 0, B = K = 1: z = x1 - x2 obeys z' = -z(t - 1)."""
+    return MultiAgentSystem([[0.0]], [[1.0]], [[1.0]], [[0, 0], [1, 0]])
+
+
+@pytest.mark.parametrize("dt", [0.1, 0.03])
+def test_unit_delay_matches_the_exact_piecewise_polynomial(dt):
+    # z is a polynomial of degree m on [m - 1, m]. The breakpoints 1 and 2 (jumps of z'' and
+    # z''') are on the grid; cubic-Hermite history and RK4 are exact for cubics, so the run is
+    # exact to rounding on [0, 3], and on [0, 4] when dt divides 1 (3 is then on the grid).
+    # At dt = 0.03 the untracked jump J = 1 of the 4th derivative at t = 3 costs O(J h^5).
+    tr = simulate(two_agents(), [1.0], [[1.0], [0.0]], 4.0, dt=dt)
+    assert tr.t[-1] == 4.0
+    h = np.diff(tr.t).max()
+    exact = exact_unit_delay(tr.t)
+    early = tr.t <= 3.0
+    np.testing.assert_allclose(tr.z[early, 0, 0], exact[early], rtol=0, atol=1e-13)
+    tol = 1e-13 if dt == 0.1 else h**5
+    np.testing.assert_allclose(tr.z[:, 0, 0], exact, rtol=0, atol=tol)
+    np.testing.assert_allclose(tr.x[:, 0, 0], 1.0, rtol=0, atol=0)  # the leader never moves
+    dde = simulate_dde(LinearDDE([[0.0]], [[[-1.0]]]), [1.0], [1.0], 4.0, dt=dt)
+    np.testing.assert_allclose(dde.x[:, 0], exact_unit_delay(dde.t), rtol=0, atol=tol)
+
+
+def test_history_on_an_exponential_solution():
+    # x' = a x(t - 1) has the solution exp(lambda t) for lambda = W0(a) (lambda = a e^-lambda)
+    a = -0.2
+    lam = float(lambertw(a).real)
+    tr = simulate_dde(LinearDDE([[0.0]], [[[a]]]), [1.0], [1.0], 5.0, dt=0.05,
+                      history=lambda s: np.array([np.exp(lam * s)]))
+    np.testing.assert_allclose(tr.x[:, 0], np.exp(lam * tr.t), rtol=1e-10, atol=0)
+
+
+def observed_orders(system, profiles, t_end, steps=(0.04, 0.02, 0.01), ref_dt=0.0025):
+    """log2 of successive ratios of the max error on the grid against a fine reference."""
+    ref = simulate(system, profiles, X0, t_end, dt=ref_dt)
+    errs = []
+    for h in steps:
+        tr = simulate(system, profiles, X0, t_end, dt=h)
+        errs.append(np.abs(tr.x - ref.at(tr.t)).max())
+    return np.log2(np.array(errs[:-1]) / errs[1:])
+
+
+def test_order_four_with_constant_delays(repaired):
+    orders = observed_orders(repaired, list(examples.SIM_DELAYS), 4.0)
+    assert np.all(orders >= 3.5), orders
+
+
+def test_order_four_with_sinusoidal_delays(repaired):
+    profiles = [delays.Sinusoidal(*p) for p in SINES]
+    orders = observed_orders(repaired, profiles, 4.0)
+    assert np.all(orders >= 3.5), orders
+
+
+def test_order_four_with_random_piecewise_linear_delays(repaired):
+    profiles = [delays.RandomPiecewiseLinear(0.1, 0.3, 0.5, segment=0.7, seed=k)
+                for k in range(3)]
+    orders = observed_orders(repaired, profiles, 4.0)
+    assert np.all(orders >= 3.5), orders
+
+
+@pytest.mark.parametrize("ring", [False, True])
+def test_zero_delays_against_expm(repaired, ring):
+    # three agents: zero-delay edges folded into one matrix; a 20-agent ring (state of
+    # dimension 40): each step is solved by iteration instead
+    system = repaired.replace(adjacency=graphs.undirected_ring(20)) if ring else repaired
+    # dimension 40): each step is solved by iteration instead. RK4's error at h ||M|| ~ 0.04
+    # is ~1e-11 here.
+    x0 = np.random.default_rng(1).normal(size=(system.N, system.n))
+    tr = simulate(system, [0.0] * system.r, x0, 1.0, dt=0.002)
+    assert tr.t[-1] == 1.0
+    M = system.global_system.delay_free_matrix
+    exact = np.array([expm(M * s) @ x0.ravel() for s in tr.t[::50]])
+    np.testing.assert_allclose(tr.x[::50].reshape(exact.shape), exact, rtol=0, atol=1e-9)
+
+
+def test_relative_states_follow_lemma_1(repaired):
+    profiles = [delays.Sinusoidal(*p) for p in SINES]
+    tr = simulate(repaired, profiles, X0, 6.0, dt=0.01)
+    Ux = np.einsum("ab,tbn->tan", repaired.U, tr.x)
+    np.testing.assert_allclose(tr.z, Ux, rtol=0, atol=1e-14)
+    # independent: simulate the relative-state system (eq. z_dynamics) directly
+    z0 = (repaired.U @ X0).ravel()
+    direct = simulate_dde(repaired.relative_system, profiles, z0, 6.0, dt=0.01)
+    ts = np.linspace(0.0, 6.0, 61)
+    Ux_dense = np.einsum("ab,tbn->tan", repaired.U, tr.at(ts)).reshape(61, -1)
+    np.testing.assert_allclose(Ux_dense, direct.at(ts), rtol=0, atol=1e-8)
+    err = np.sqrt((tr.z ** 2).sum(axis=2)).max(axis=1)
+    np.testing.assert_allclose(tr.consensus_error, err)
+
+
+def test_jitcdde_oracle_time_varying_delays(repaired):
+    import jitcdde_oracle as J
+
+    ok, why = J.available()
+    if not ok:
+        pytest.skip(why)
+    ts = np.linspace(0.0, 10.0, 41)
+    xj, _, _ = J.simulate(repaired, [J.sinusoid(*p) for p in SINES], X0, ts, max_delay=0.26)
+    tr = simulate(repaired, [delays.Sinusoidal(*p) for p in SINES], X0, 10.0)
+    np.testing.assert_allclose(tr.at(ts), xj, rtol=0, atol=1e-6)
+
+
+def test_repaired_example_converges_at_small_delays(repaired):
+    profiles = [delays.Sinusoidal(0.05, 0.02, 0.3), 0.04, delays.Sawtooth(0.0, 0.05, 0.5)]
+    v = simulate(repaired, profiles, X0, 30.0).verdict()
+    assert v.status == "converging", v
+    assert v.rate < 0
+
+
+def test_printed_example_diverges_without_delay_and_stops_at_the_cap():
+    system = examples.paper().system
+    assert not checks.hypotheses(system)["zero_delay_consensus"].holds
+    tr = simulate(system, [0.0, 0.0, 0.0], X0, 40.0, size_cap=1e8)
+    assert tr.stopped and tr.t[-1] < 40.0
+    assert np.abs(tr.x[-1]).max() > 1e8 and np.all(np.isfinite(tr.x))
+    assert any("size cap" in note for note in tr.notes)
+    v = tr.verdict()
+    assert v.status == "diverging", v
+    # the rate is the rightmost eigenvalue of the delay-free closed loop: 2.118 (notes 3)
+    rightmost = np.linalg.eigvals(system.global_system.delay_free_matrix).real.max()
+    assert v.rate == pytest.approx(rightmost, rel=0.05)
+
+
+def test_a_step_longer_than_the_delay_is_shortened_or_iterated(repaired):
+    ref = simulate(repaired, [0.05, 0.02, 0.03], X0, 2.0, dt=0.002)
+    short = simulate(repaired, [0.05, 0.02, 0.03], X0, 2.0, dt=0.05)
+    assert short.dt == 0.02 and any("shortened" in n for n in short.notes)
+    it = simulate(repaired, [0.05, 0.001, 0.03], X0, 2.0, dt=0.02)
+    assert it.iterated_steps > 0 and any("iteration" in n for n in it.notes)
+    ref_it = simulate(repaired, [0.05, 0.001, 0.03], X0, 2.0, dt=0.001)
+    np.testing.assert_allclose(short.x[-1], ref.x[-1], atol=1e-6)
+    np.testing.assert_allclose(it.x[-1], ref_it.x[-1], atol=1e-6)
+
+
+def test_verdict_on_known_curves():
+    t = np.linspace(0, 10, 501)
+    assert consensus_verdict(t, np.exp(-t)).status == "converging"
+    v = consensus_verdict(t, np.exp(0.5 * t) * (1.5 + np.sin(40 * t)))
+    assert v.status == "diverging" and v.rate == pytest.approx(0.5, rel=0.1)
+    assert consensus_verdict(t, 1 + 0.01 * np.sin(t)).status == "undecided"
+
+
+@pytest.mark.parametrize(("kwargs", "match"), [
+    ({"delays": [0.1, 0.1]}, "one delay per edge"),
+    ({"delays": [0.1, -0.1, 0.1]}, "must be >= 0"),
+    ({"delays": [0.1, delays.Sinusoidal(0.5, 0.4, 0.5), 0.1]}, "reaches 1"),
+    ({"delays": [0.1, lambda s: 0.1 + s, 0.1]}, "reaches 1"),
+    ({"x0": np.zeros((2, 2))}, r"shape \(3, 2\)"),
+    ({"x0": [[np.nan, 0], [0, 0], [0, 0]]}, "finite"),
+    ({"t_end": 0.0}, "t_end"),
+    ({"t_end": np.inf}, "t_end"),
+    ({"dt": -0.1}, "dt"),
+    ({"history": lambda s: np.zeros(3)}, r"shape \(3, 2\)"),
+])
+def test_bad_input_names_the_problem(repaired, kwargs, match):
+    args = {"delays": [0.1, 0.1, 0.1], "x0": X0, "t_end": 1.0} | kwargs
+    with pytest.raises(ValueError, match=match):
+        simulate(repaired, **args)
