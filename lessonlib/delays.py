@@ -129,10 +129,10 @@ class DelayProfile:
         the bracket ``[b + tau_min, b + taubar]``.
         """
         b = np.atleast_1d(np.asarray(b, dtype=float))
-        lo = b + self.tau_min
-        hi = b + self.taubar
+        lo = b + self.tau_min  # g(lo) <= 0
+        hi = b + self.taubar  # g(hi) >= 0
         x = lo.copy()
-        tol = 4e-15 * np.maximum(1.0, np.abs(b))
+        tol = 4e-15 * np.maximum(1.0, np.abs(b + self.taubar))
         for _ in range(200):
             g = x - np.asarray(self(x)) - b
             lo = np.where(g < 0, x, lo)
@@ -144,8 +144,8 @@ class DelayProfile:
                 newton = x - g / slope
             inside = np.isfinite(newton) & (newton > lo) & (newton < hi)
             x = np.where(inside, newton, 0.5 * (lo + hi))
-        return hi if np.all(x - np.asarray(self(x)) - b < 0) else np.where(
-            x - np.asarray(self(x)) - b >= 0, x, hi)
+        g = x - np.asarray(self(x)) - b
+        return np.where(np.abs(g) <= tol, x, hi)
 
     # ------------------------------------------------------------------ Theorem 1
     def fits(self, taubar: float, mu: float) -> Fit:

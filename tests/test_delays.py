@@ -87,3 +87,14 @@ def test_fits_refuses_profiles_outside_theorem_1_bounds():
 def test_bad_profiles_name_the_problem(make, match):
     with pytest.raises(ValueError, match=match):
         make()
+
+
+def test_generic_arrival_solves_the_equation():
+    # a regression: Newton converging from below used to return the bracket's upper end
+    b = np.linspace(-0.1, 20.0, 50)
+    for phase in range(60):
+        p = delays.Sinusoidal(0.1, 0.03, 0.5, phase=phase)
+        xi = p.arrival(b)
+        np.testing.assert_allclose(xi - np.asarray(p(xi)), b, rtol=0, atol=1e-13)
+        xi0 = p.arrival(0.0)  # the first arrival of t = 0 (the first breakpoint)
+        np.testing.assert_allclose(xi0 - np.asarray(p(xi0)), 0.0, rtol=0, atol=1e-14)

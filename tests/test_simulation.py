@@ -85,6 +85,17 @@ def test_order_four_with_sinusoidal_delays(repaired):
     assert np.all(orders >= 3.5), orders
 
 
+def test_order_four_on_a_ring_with_a_different_sinusoid_per_edge(repaired):
+    system = repaired.replace(adjacency=graphs.undirected_ring(8))
+    profiles = [delays.Sinusoidal(0.1, 0.03, 0.5, phase=k) for k in range(system.r)]
+    x0 = np.random.default_rng(0).normal(size=(8, 2))
+    ref = simulate(system, profiles, x0, 1.0, dt=0.0005)
+    errs = [np.abs(simulate(system, profiles, x0, 1.0, dt=h).x[-1] - ref.x[-1]).max()
+            for h in (0.008, 0.004, 0.002)]
+    orders = np.log2(np.array(errs[:-1]) / errs[1:])
+    assert np.all(orders >= 3.5), orders
+
+
 def test_order_four_with_random_piecewise_linear_delays(repaired):
     profiles = [delays.RandomPiecewiseLinear(0.1, 0.3, 0.5, segment=0.7, seed=k)
                 for k in range(3)]
