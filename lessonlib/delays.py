@@ -635,6 +635,34 @@ class Sampled(DelayProfile):
         return hi
 
 
+# ------------------------------------------------------------------ many at once
+def evaluate(profiles: Sequence[DelayProfile], t: ArrayLike, left: bool = False) -> np.ndarray:
+    """Return ``tau_k(t)`` for every profile at every time, shape ``(len(t), len(profiles))``.
+
+    Constant and sinusoidal profiles are evaluated together in one numpy expression (a ring
+    of hundreds of edges has hundreds of them); other profiles one by one, each distinct
+    object once. ``left=True`` gives the left limits ``tau_k(t-)``.
+    """
+    t = np.atleast_1d(np.asarray(t, dtype=float))
+    out = np.empty((t.size, len(profiles)))
+    const = [k for k, p in enumerate(profiles) if type(p) is Constant]
+    if const:
+        out[:, const] = np.array([profiles[k].value for k in const])
+    sines = [k for k, p in enumerate(profiles) if type(p) is Sinusoidal]
+    if sines:
+        par = np.array([(p.mean, p.amplitude, p._omega, p.phase)
+                        for p in (profiles[k] for k in sines)]).T
+        out[:, sines] = par[0] + par[1] * np.sin(np.multiply.outer(t, par[2]) + par[3])
+    seen: dict[int, list[int]] = {}
+    for k, p in enumerate(profiles):
+        if type(p) not in (Constant, Sinusoidal):
+            seen.setdefault(id(p), []).append(k)
+    for ks in seen.values():
+        p = profiles[ks[0]]
+        out[:, ks] = np.asarray(p.left(t) if left else p(t), dtype=float)[:, None]
+    return out
+
+
 # --------------------------------------------------------------------------- conversion
 def as_profile(value: Any, t_end: float | None = None) -> DelayProfile:
     """Return ``value`` as a :class:`DelayProfile`.

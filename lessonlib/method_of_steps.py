@@ -39,7 +39,7 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from .breakpoints import Breakpoints, find_breakpoints
-from .delays import DelayProfile
+from .delays import DelayProfile, evaluate
 
 #: Largest state dimension for which zero-delay terms are folded into a dense matrix.
 DENSE_LIMIT = 32
@@ -267,12 +267,12 @@ class _Integrator:
             udst, starts = np.unique(coupling.dst[order][g0:g1], return_index=True)
             self.groups.append((g0, g1, starts, udst, np.ascontiguousarray(coupling.mats[gm].T)))
 
-        # profiles grouped by identity: each is evaluated once per chunk
-        seen: dict[int, list[int]] = {}
-        for k, p in enumerate(profiles):
-            seen.setdefault(id(p), []).append(k)
-        self.profile_groups = [(profiles[ks[0]], np.array(ks), col[np.array(ks)])
-                               for ks in seen.values()]
+        self.profiles = tuple(profiles)
+        self.used = [profiles[k] for k in self.edges]  # the delays the terms read
+
+        # RK4 maps of every interval between breakpoints (one step length each), transposed
+        maps = rk4_maps(Au, h)
+        self.PT, self.Q1T, self.Q2T = (np.ascontiguousarray(M.transpose(0, 2, 1)) for M in maps)
 
         n1 = self.n_steps + 1
         self.X = np.zeros((n1, P, nb))
@@ -294,15 +294,12 @@ class _Integrator:
         t, h = self.t, self.h[self.iv[c0:c1]]
         t0, t2 = t[c0:c1], t[c0 + 1:c1 + 1]
         t1 = t0 + h / 2
+        self.tau[c0:c1] = evaluate(self.profiles, t0)
         S = np.empty((c1 - c0, 3, self.rd))
-        for p, ks, cols in self.profile_groups:
-            tau0 = np.asarray(p(t0), dtype=float)
-            self.tau[c0:c1, ks] = tau0[:, None]
-            used = cols[cols >= 0]
-            if used.size:
-                S[:, 0, used] = (t0 - tau0)[:, None]
-                S[:, 1, used] = (t1 - np.asarray(p(t1), dtype=float))[:, None]
-                S[:, 2, used] = (t2 - np.asarray(p.left(t2), dtype=float))[:, None]
+        if self.rd:
+            S[:, 0] = t0[:, None] - self.tau[c0:c1, self.edges]
+            S[:, 1] = t1[:, None] - evaluate(self.used, t1)
+            S[:, 2] = t2[:, None] - evaluate(self.used, t2, left=True)
         return S
 
     def _prepare(self, c0: int, c1: int) -> _Chunk:
@@ -397,13 +394,6 @@ class _Integrator:
             g += ch.g_past[rows, stages]
         return g
 
-    def _maps(self, ivs: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-        """Transposed ``P, Q1, Q2`` of the steps' intervals, shape (len(ivs), s, s) each."""
-        uniq, inv = np.unique(ivs, return_inverse=True)
-        P, Q1, Q2 = rk4_maps(self.Au, self.h[uniq])
-        tr = (0, 2, 1)
-        return (P.transpose(tr)[inv], Q1.transpose(tr)[inv], Q2.transpose(tr)[inv])
-
     # -------------------------------------------------------------------- steps
     def _block(self, ch: _Chunk, b: int, e: int) -> None:
         """Advance steps b..e-1, whose delayed arguments all lie at or before ``t_b``."""
@@ -412,8 +402,9 @@ class _Integrator:
         rows = slice(b - ch.c0, e - ch.c0)
         g = self._terms(ch, rows, slice(0, 3)).reshape(L, 3, Pu, su)
         ivs = self.iv[b:e]
-        PT, Q1T, Q2T = self._maps(ivs)
-        C = g[:, 0] @ Q1T + g[:, 1] @ Q2T + g[:, 2] * (self.h[ivs] / 6)[:, None, None]
+        PT = self.PT[ivs]
+        C = (g[:, 0] @ self.Q1T[ivs] + g[:, 1] @ self.Q2T[ivs]
+             + g[:, 2] * (self.h[ivs] / 6)[:, None, None])
         X = self.X.reshape(-1, Pu, su)
         for i in range(L):
             n = b + i
@@ -431,8 +422,9 @@ class _Integrator:
         X = self.X.reshape(-1, Pu, su)
         FR = self.FR.reshape(-1, Pu, su)
         FL = self.FL.reshape(-1, Pu, su)
-        PT, Q1T, Q2T = self._maps(self.iv[n:n + 1])
-        h = self.h[self.iv[n]]
+        i = self.iv[n]
+        PT, Q1T, Q2T = self.PT[i:i + 1], self.Q1T[i:i + 1], self.Q2T[i:i + 1]
+        h = self.h[i]
         row = slice(n - ch.c0, n - ch.c0 + 1)
         g0 = self._terms(ch, row, slice(0, 1)).reshape(Pu, su)
         FR[n] = X[n] @ self.AuT + g0
@@ -459,7 +451,7 @@ class _Integrator:
     def run(self) -> int:
         """Integrate to the end or to the size cap; return the index of the last point."""
         n_steps, t = self.n_steps, self.t
-        chunk = int(np.clip(1_000_000 // max(1, 3 * self.rd), 16, 4096))
+        chunk = int(np.clip(200_000 // max(1, 3 * self.rd), 16, 4096))
         su = self.layout[1]
         chunk = max(1, min(chunk, 2_000_000 // (3 * su * su)))
         c0 = 0
@@ -475,8 +467,7 @@ class _Integrator:
                 if stop is not None:
                     return stop
             c0 = c1
-        for p, ks, _ in self.profile_groups:
-            self.tau[-1, ks] = float(np.asarray(p(t[-1:]), dtype=float)[0])
+        self.tau[-1] = evaluate(self.profiles, t[-1:])[0]
         return n_steps
 
 

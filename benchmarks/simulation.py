@@ -1,0 +1,131 @@
+"""Speed, accuracy and memory of lessonlib.simulation.simulate (issue 4).
+
+    python benchmarks/simulation.py [--quick]
+
+Prints three tables:
+
+1. the repaired 3-agent example over 20 s with sinusoidal (time-varying) delays: time,
+   steps and max error against a run at dt = 5e-4, for the default step and fixed steps
+   (target: error <= 1e-6 in under 100 ms);
+2. undirected rings of N = 10, 30, 100, 300 agents with a different sinusoidal delay on
+   every edge, at the default step: time, steps, breakpoints, peak memory of the call
+   (tracemalloc) and the error against a run at dt / 4 (targets: N = 100 under 2 s,
+   under 200 MB at N = 300);
+3. jitcdde on the 3-agent problem (compilation and integration timed apart), with the
+   ratio to lessonlib, or a message when jitcdde or a C compiler is missing.
+
+``--quick`` runs a smaller version (for a smoke test): 5 s, rings of 10 and 30, no jitcdde.
+"""
+
+from __future__ import annotations
+
+import sys
+import time
+import tracemalloc
+from pathlib import Path
+
+import numpy as np
+
+from lessonlib import delays, examples, graphs
+from lessonlib.simulation import simulate
+
+sys.path.insert(0, str(Path(__file__).resolve().parents[1] / "tests"))
+import jitcdde_oracle
+
+SINES = [(0.2, 0.05, 0.5), (0.12, 0.04, 0.7), (0.12, 0.04, 0.9)]
+X0 = np.array([[1.0, 0.0], [-1.0, 2.0], [0.5, -1.0]])
+
+
+def best_time(fn, repeat):
+    best, out = np.inf, None
+    for _ in range(repeat):
+        t0 = time.perf_counter()
+        out = fn()
+        best = min(best, time.perf_counter() - t0)
+    return best, out
+
+
+def table(header, rows):
+    widths = [max(len(str(x)) for x in col) for col in zip(header, *rows, strict=True)]
+    print("  ".join(str(h).rjust(w) for h, w in zip(header, widths, strict=True)))
+    for row in rows:
+        print("  ".join(str(x).rjust(w) for x, w in zip(row, widths, strict=True)))
+    print()
+
+
+def three_agents(t_end, repeat):
+    system = examples.repaired().system
+    profiles = [delays.Sinusoidal(*p) for p in SINES]
+    ref = simulate(system, profiles, X0, t_end, dt=5e-4)
+    rows, result = [], {}
+    for dt in (None, 0.05, 0.04, 0.03, 0.02, 0.01):
+        secs, tr = best_time(lambda dt=dt: simulate(system, profiles, X0, t_end, dt=dt), repeat)
+        err = float(np.abs(tr.x - ref.at(tr.t)).max())
+        rows.append(["default" if dt is None else dt, f"{tr.dt:.4f}", tr.t.size - 1,
+                     f"{1e3 * secs:.1f}", f"{err:.2e}", "yes" if err <= 1e-6 else "no"])
+        result[dt] = (secs, err)
+    print(f"3 agents (repaired example), {t_end:g} s, sinusoidal delays {SINES}")
+    table(["dt asked", "dt used", "steps", "ms", "max error", "<= 1e-6"], rows)
+    return result
+
+
+def rings(sizes, t_end):
+    base = examples.repaired().system
+    rows = []
+    for N in sizes:
+        system = base.replace(adjacency=graphs.undirected_ring(N))
+        profiles = [delays.Sinusoidal(0.1, 0.03, 0.5, phase=k) for k in range(system.r)]
+        x0 = np.random.default_rng(0).normal(size=(N, system.n))
+        simulate(system, profiles, x0, min(t_end, 1.0))  # warm up
+        tracemalloc.start()
+        t0 = time.perf_counter()
+        tr = simulate(system, profiles, x0, t_end)
+        secs = time.perf_counter() - t0
+        peak = tracemalloc.get_traced_memory()[1] / 2**20
+        tracemalloc.stop()
+        t0 = time.perf_counter()
+        tr = simulate(system, profiles, x0, t_end)
+        secs = min(secs, time.perf_counter() - t0)
+        if N <= 100:
+            fine = simulate(system, profiles, x0, t_end, dt=tr.dt / 4)
+            err = f"{float(np.abs(tr.x - fine.at(tr.t)).max()):.2e}"
+        else:
+            err = "-"
+        rows.append([N, system.r, f"{tr.dt:.4f}", tr.t.size - 1, tr.breakpoints.size,
+                     f"{secs:.3f}", f"{peak:.0f}", err])
+    print(f"undirected rings, {t_end:g} s, tau_k = 0.1 + 0.03 sin(pi t + k), default dt")
+    table(["N", "edges", "dt", "steps", "breakpoints", "s", "peak MB", "error vs dt/4"], rows)
+
+
+def jitcdde_comparison(t_end, ours):
+    ok, why = jitcdde_oracle.available()
+    if not ok:
+        print(f"jitcdde comparison skipped: {why}\n")
+        return
+    system = examples.repaired().system
+    ts = np.linspace(0.0, t_end, 201)
+    xj, compile_s, integrate_s = jitcdde_oracle.simulate(
+        system, [jitcdde_oracle.sinusoid(*p) for p in SINES], X0, ts, max_delay=0.26)
+    ref = simulate(system, [delays.Sinusoidal(*p) for p in SINES], X0, t_end, dt=5e-4)
+    agree = float(np.abs(ref.at(ts) - xj).max())
+    rows = [["jitcdde integration (atol = rtol = 1e-11)", f"{1e3 * integrate_s:.1f}",
+             f"{integrate_s / ours:.2f}"],
+            ["jitcdde compile + integration", f"{1e3 * (compile_s + integrate_s):.1f}",
+             f"{(compile_s + integrate_s) / ours:.2f}"],
+            ["lessonlib simulate, default dt", f"{1e3 * ours:.1f}", "1.00"]]
+    print(f"jitcdde on the 3-agent problem ({t_end:g} s); max |lessonlib - jitcdde| = "
+          f"{agree:.1e}")
+    table(["run", "ms", "ratio to lessonlib"], rows)
+
+
+def main(argv):
+    quick = "--quick" in argv
+    t_end = 5.0 if quick else 20.0
+    res = three_agents(t_end, 2 if quick else 7)
+    rings((10, 30) if quick else (10, 30, 100, 300), t_end)
+    if not quick:
+        jitcdde_comparison(t_end, res[None][0])
+
+
+if __name__ == "__main__":
+    main(sys.argv[1:])
