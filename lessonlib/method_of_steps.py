@@ -44,7 +44,7 @@ from .delays import DelayProfile, evaluate
 #: Largest state dimension for which zero-delay terms are folded into a dense matrix.
 DENSE_LIMIT = 32
 #: Default step: ``dt = DT_FACTOR / rho`` with ``rho`` the coupling scale of :func:`choose_dt`.
-DT_FACTOR = 0.4
+DT_FACTOR = 0.15
 #: At most this many default steps per delay time scale (``timescale / DT_TIMESCALE``).
 DT_TIMESCALE = 8.0
 #: A step longer than the smallest delay is shortened to it when that costs at most this factor.
