@@ -39,6 +39,11 @@ from .system import MultiAgentSystem
 
 #: Default size cap: stop when ``max |x|`` exceeds ``SIZE_CAP * max(1, max |x0|)``.
 SIZE_CAP = 1e10
+#: A fixed step for interactive demos on the paper's 3-agent examples (sliders): over 20 s,
+#: with the delays of Figure 1, sinusoidal delays or none, on all three readings of
+#: :mod:`lessonlib.examples`, the error is at most ``1e-6 max(1, max |x|)`` (measured:
+#: <= 5.3e-7, against dt = 1e-3) and a run takes about 20 ms (``benchmarks/simulation.py``).
+DEMO_DT = 0.015
 #: Verdict: fraction of the run (at the end) whose error envelope is fitted.
 TAIL = 1.0 / 3.0
 #: Verdict: number of windows of the tail; the envelope is the maximum of ``e`` in each.
@@ -435,12 +440,14 @@ def simulate(
     t_end : float
         End time, ``> 0``; the grid ends exactly there.
     dt : float, optional
-        Largest step. By default :func:`lessonlib.method_of_steps.choose_dt`: on the
-        benchmark problems it gives errors of at most ``1e-6`` relative to ``max |x0|``
-        (``benchmarks/simulation.py`` prints them); :meth:`Trajectory.estimate_error`
-        checks a particular run. A ``dt`` longer than the smallest delay is shortened to
-        it, or, when that would multiply the work by more than 4, the steps that read
-        their own interval are solved by iteration; ``.notes`` says which.
+        Largest step. By default :func:`lessonlib.method_of_steps.choose_dt`
+        (``0.15 / rho``, ``rho`` a bound on the coupling's rates): on the benchmark problems
+        it gives errors of at most ``1e-6 max |x|`` (``benchmarks/simulation.py`` prints
+        them); :meth:`Trajectory.estimate_error` checks a particular run, and
+        :data:`DEMO_DT` is a cheaper fixed step for the 3-agent examples. A ``dt`` longer
+        than the smallest delay is shortened to it, or, when that would multiply the work
+        by more than 4, the steps that read their own interval are solved by iteration;
+        ``.notes`` says which.
     history : callable, optional
         ``history(t)`` for ``t <= 0``, returning shape (N, n); the past is constant ``x0``
         when omitted.

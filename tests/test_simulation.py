@@ -8,7 +8,7 @@ from scipy.special import lambertw
 
 from lessonlib import MultiAgentSystem, checks, delays, examples, graphs
 from lessonlib.dde import LinearDDE
-from lessonlib.simulation import consensus_verdict, simulate, simulate_dde
+from lessonlib.simulation import DEMO_DT, consensus_verdict, simulate, simulate_dde
 
 X0 = np.array([[1.0, 0.0], [-1.0, 2.0], [0.5, -1.0]])
 SINES = [(0.2, 0.05, 0.5), (0.12, 0.04, 0.7), (0.12, 0.04, 0.9)]
@@ -143,6 +143,16 @@ def test_jitcdde_oracle_time_varying_delays(repaired):
     xj, _, _ = J.simulate(repaired, [J.sinusoid(*p) for p in SINES], X0, ts, max_delay=0.26)
     tr = simulate(repaired, [delays.Sinusoidal(*p) for p in SINES], X0, 10.0)
     np.testing.assert_allclose(tr.at(ts), xj, rtol=0, atol=1e-6)
+
+
+@pytest.mark.parametrize("example", examples.all_examples(), ids=lambda e: e.name)
+def test_demo_step_meets_its_documented_accuracy(example):
+    profiles = [delays.Sinusoidal(*p) for p in SINES]
+    fine = simulate(example.system, profiles, X0, 20.0, dt=1e-3)
+    tr = simulate(example.system, profiles, X0, 20.0, dt=DEMO_DT)
+    common = tr.t <= fine.t[-1]  # the printed example diverges and stops at the size cap
+    scale = max(1.0, np.abs(fine.x).max())
+    assert np.abs(tr.x[common] - fine.at(tr.t[common])).max() <= 1e-6 * scale
 
 
 def test_repaired_example_converges_at_small_delays(repaired):
