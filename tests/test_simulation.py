@@ -64,12 +64,13 @@ def test_history_on_an_exponential_solution():
     np.testing.assert_allclose(tr.x[:, 0], np.exp(lam * tr.t), rtol=1e-10, atol=0)
 
 
-def observed_orders(system, profiles, t_end, steps=(0.04, 0.02, 0.01), ref_dt=0.0025):
+def observed_orders(system, profiles, t_end, steps=(0.04, 0.02, 0.01), ref_dt=0.0025,
+                    history=None):
     """log2 of successive ratios of the max error on the grid against a fine reference."""
-    ref = simulate(system, profiles, X0, t_end, dt=ref_dt)
+    ref = simulate(system, profiles, X0, t_end, dt=ref_dt, history=history)
     errs = []
     for h in steps:
-        tr = simulate(system, profiles, X0, t_end, dt=h)
+        tr = simulate(system, profiles, X0, t_end, dt=h, history=history)
         errs.append(np.abs(tr.x - ref.at(tr.t)).max())
     return np.log2(np.array(errs[:-1]) / errs[1:])
 
@@ -100,6 +101,25 @@ def test_order_four_with_random_piecewise_linear_delays(repaired):
     profiles = [delays.RandomPiecewiseLinear(0.1, 0.3, 0.5, segment=0.7, seed=k)
                 for k in range(3)]
     orders = observed_orders(repaired, profiles, 4.0)
+    assert np.all(orders >= 3.5), orders
+
+
+def test_order_four_with_sawtooth_delays(repaired):
+    # tau jumps down at every drop: the drops and their arrivals are on the grid
+    profiles = [delays.Sawtooth(0.1, 0.25, 0.7), delays.Sawtooth(0.05, 0.16, 0.8, offset=0.05),
+                delays.Sawtooth(0.08, 0.16, 0.5)]
+    orders = observed_orders(repaired, profiles, 4.0, steps=(0.02, 0.01, 0.005), ref_dt=0.001)
+    assert np.all(orders >= 3.5), orders
+
+
+def test_order_four_with_a_history_that_jumps_at_zero(repaired):
+    def history(s):
+        return np.array([[np.cos(3 * s), 1], [np.sin(s), 2 + s], [0.5, np.exp(s)]])
+
+    tr = simulate(repaired, [0.25, 0.16, 0.16], X0, 1.0, history=history)
+    assert any("jumps at t = 0" in n for n in tr.notes)
+    orders = observed_orders(repaired, [0.25, 0.16, 0.16], 4.0, steps=(0.02, 0.01, 0.005),
+                             ref_dt=0.001, history=history)
     assert np.all(orders >= 3.5), orders
 
 
