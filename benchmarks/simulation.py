@@ -19,6 +19,8 @@ Prints three tables:
 
 from __future__ import annotations
 
+import resource
+import subprocess
 import sys
 import time
 import tracemalloc
@@ -27,7 +29,7 @@ from pathlib import Path
 import numpy as np
 
 from lessonlib import delays, examples, graphs
-from lessonlib.simulation import simulate
+from lessonlib.simulation import DEMO_DT, simulate
 
 sys.path.insert(0, str(Path(__file__).resolve().parents[1] / "tests"))
 import jitcdde_oracle
@@ -58,7 +60,7 @@ def three_agents(t_end, repeat):
     profiles = [delays.Sinusoidal(*p) for p in SINES]
     ref = simulate(system, profiles, X0, t_end, dt=5e-4)
     rows, result = [], {}
-    for dt in (None, 0.05, 0.04, 0.03, 0.02, 0.01):
+    for dt in (None, 0.05, 0.04, 0.03, 0.02, DEMO_DT, 0.01):
         secs, tr = best_time(lambda dt=dt: simulate(system, profiles, X0, t_end, dt=dt), repeat)
         err = float(np.abs(tr.x - ref.at(tr.t)).max())
         rows.append(["default" if dt is None else dt, f"{tr.dt:.4f}", tr.t.size - 1,
@@ -69,13 +71,27 @@ def three_agents(t_end, repeat):
     return result
 
 
-def rings(sizes, t_end):
+def ring_problem(N):
     base = examples.repaired().system
+    system = base.replace(adjacency=graphs.undirected_ring(N))
+    profiles = [delays.Sinusoidal(0.1, 0.03, 0.5, phase=k) for k in range(system.r)]
+    x0 = np.random.default_rng(0).normal(size=(N, system.n))
+    return system, profiles, x0
+
+
+def rss_child(N, t_end):
+    """In a fresh process: max RSS after the imports and after one run (MB)."""
+    system, profiles, x0 = ring_problem(N)
+    before = resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024  # kB on Linux
+    simulate(system, profiles, x0, t_end)
+    after = resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024
+    print(f"{before:.0f} {after:.0f}")
+
+
+def rings(sizes, t_end):
     rows = []
     for N in sizes:
-        system = base.replace(adjacency=graphs.undirected_ring(N))
-        profiles = [delays.Sinusoidal(0.1, 0.03, 0.5, phase=k) for k in range(system.r)]
-        x0 = np.random.default_rng(0).normal(size=(N, system.n))
+        system, profiles, x0 = ring_problem(N)
         simulate(system, profiles, x0, min(t_end, 1.0))  # warm up
         tracemalloc.start()
         t0 = time.perf_counter()
@@ -86,18 +102,22 @@ def rings(sizes, t_end):
         t0 = time.perf_counter()
         tr = simulate(system, profiles, x0, t_end)
         secs = min(secs, time.perf_counter() - t0)
+        child = subprocess.run([sys.executable, __file__, "--rss", str(N), str(t_end)],
+                               capture_output=True, text=True, check=True)
+        before, after = child.stdout.split()
         if N <= 100:
             fine = simulate(system, profiles, x0, t_end, dt=tr.dt / 4)
             err = f"{float(np.abs(tr.x - fine.at(tr.t)).max()):.2e}"
         else:
             err = "-"
         rows.append([N, system.r, f"{tr.dt:.4f}", tr.t.size - 1, tr.breakpoints.size,
-                     f"{secs:.3f}", f"{peak:.0f}", err])
+                     f"{secs:.3f}", f"{peak:.0f}", f"{before} -> {after}", err])
     print(f"undirected rings, {t_end:g} s, tau_k = 0.1 + 0.03 sin(pi t + k), default dt")
-    table(["N", "edges", "dt", "steps", "breakpoints", "s", "peak MB", "error vs dt/4"], rows)
+    table(["N", "edges", "dt", "steps", "breakpoints", "s", "peak MB (tracemalloc)",
+           "RSS MB (fresh process: imports -> run)", "error vs dt/4"], rows)
 
 
-def jitcdde_comparison(t_end, ours):
+def jitcdde_comparison(t_end, ours, demo):
     ok, why = jitcdde_oracle.available()
     if not ok:
         print(f"jitcdde comparison skipped: {why}\n")
@@ -108,23 +128,33 @@ def jitcdde_comparison(t_end, ours):
         system, [jitcdde_oracle.sinusoid(*p) for p in SINES], X0, ts, max_delay=0.26)
     ref = simulate(system, [delays.Sinusoidal(*p) for p in SINES], X0, t_end, dt=5e-4)
     agree = float(np.abs(ref.at(ts) - xj).max())
+    xl, _, loose_s = jitcdde_oracle.simulate(
+        system, [jitcdde_oracle.sinusoid(*p) for p in SINES], X0, ts, max_delay=0.26, tol=1e-7)
+    loose_err = float(np.abs(ref.at(ts) - xl).max())
     rows = [["jitcdde integration (atol = rtol = 1e-11)", f"{1e3 * integrate_s:.1f}",
              f"{integrate_s / ours:.2f}"],
+            [f"jitcdde integration (1e-7: error {loose_err:.1e})", f"{1e3 * loose_s:.1f}",
+             f"{loose_s / ours:.2f}"],
             ["jitcdde compile + integration", f"{1e3 * (compile_s + integrate_s):.1f}",
              f"{(compile_s + integrate_s) / ours:.2f}"],
-            ["lessonlib simulate, default dt", f"{1e3 * ours:.1f}", "1.00"]]
+            ["lessonlib simulate, default dt", f"{1e3 * ours:.1f}", "1.00"],
+            [f"lessonlib simulate, DEMO_DT = {DEMO_DT}", f"{1e3 * demo:.1f}",
+             f"{demo / ours:.2f}"]]
     print(f"jitcdde on the 3-agent problem ({t_end:g} s); max |lessonlib - jitcdde| = "
           f"{agree:.1e}")
     table(["run", "ms", "ratio to lessonlib"], rows)
 
 
 def main(argv):
+    if argv[:1] == ["--rss"]:
+        rss_child(int(argv[1]), float(argv[2]))
+        return
     quick = "--quick" in argv
     t_end = 5.0 if quick else 20.0
     res = three_agents(t_end, 2 if quick else 7)
     rings((10, 30) if quick else (10, 30, 100, 300), t_end)
     if not quick:
-        jitcdde_comparison(t_end, res[None][0])
+        jitcdde_comparison(t_end, res[None][0], res[DEMO_DT][0])
 
 
 if __name__ == "__main__":

@@ -82,5 +82,7 @@ def simulate(system, tau_exprs, x0, times, max_delay, tol=1e-11):
     dde.constant_past(np.asarray(x0, dtype=float).ravel(), time=0.0)
     dde.set_integration_parameters(atol=tol, rtol=tol, first_step=1e-4, min_step=1e-12)
     dde.adjust_diff()
-    out = np.array([dde.integrate(float(s)) for s in times]).reshape(len(times), N, n)
+    x0 = np.asarray(x0, dtype=float).ravel()
+    out = np.array([x0 if s <= 0 else dde.integrate(float(s)) for s in times])
+    out = out.reshape(len(times), N, n)
     return out, t_compile, time.perf_counter() - t0
