@@ -2,16 +2,19 @@
 
     python benchmarks/simulation.py [--quick]
 
-Prints three tables:
+Prints four tables:
 
 1. the repaired 3-agent example over 20 s with sinusoidal (time-varying) delays: time,
    steps and max error against a run at dt = 5e-4, for the default step and fixed steps
    (target: error <= 1e-6 in under 100 ms);
-2. undirected rings of N = 10, 30, 100, 300 agents with a different sinusoidal delay on
+2. the three readings of the paper's example (as printed, alternative, repaired) with the
+   delays of Figure 1, sinusoidal delays and none: relative error and time at the default
+   step and at DEMO_DT (the documented claims of lessonlib.simulation);
+3. undirected rings of N = 10, 30, 100, 300 agents with a different sinusoidal delay on
    every edge, at the default step: time, steps, breakpoints, peak memory of the call
    (tracemalloc) and the error against a run at dt / 4 (targets: N = 100 under 2 s,
    under 200 MB at N = 300);
-3. jitcdde on the 3-agent problem (compilation and integration timed apart), with the
+4. jitcdde on the 3-agent problem (compilation and integration timed apart), with the
    ratio to lessonlib, or a message when jitcdde or a C compiler is missing.
 
 ``--quick`` runs a smaller version (for a smoke test): 5 s, rings of 10 and 30, no jitcdde.
@@ -69,6 +72,29 @@ def three_agents(t_end, repeat):
     print(f"3 agents (repaired example), {t_end:g} s, sinusoidal delays {SINES}")
     table(["dt asked", "dt used", "steps", "ms", "max error", "<= 1e-6"], rows)
     return result
+
+
+def readings(t_end):
+    """Default step and DEMO_DT on the three readings of the example, three kinds of delay."""
+    kinds = {"Figure 1 (constant)": list(examples.SIM_DELAYS),
+             "sinusoidal": [delays.Sinusoidal(*p) for p in SINES], "zero": [0.0, 0.0, 0.0]}
+    rows = []
+    for ex in examples.all_examples():
+        for kind, profiles in kinds.items():
+            fine = simulate(ex.system, profiles, X0, t_end, dt=1e-3)
+            scale = max(1.0, float(np.abs(fine.x).max()))
+            row = [ex.name, kind]
+            for dt in (None, DEMO_DT):
+                secs, tr = best_time(
+                    lambda dt=dt, p=profiles, s=ex.system: simulate(s, p, X0, t_end, dt=dt), 3)
+                common = tr.t <= fine.t[-1]  # diverging runs stop at the size cap
+                err = float(np.abs(tr.x[common] - fine.at(tr.t[common])).max()) / scale
+                row += [f"{tr.dt:.4f}", f"{err:.1e}", f"{1e3 * secs:.0f}"]
+            row.append(tr.verdict().status)
+            rows.append(row)
+    print(f"the three readings, {t_end:g} s: error / max(1, max|x|) against dt = 1e-3")
+    table(["example", "delays", "default dt", "error", "ms", "DEMO_DT", "error", "ms",
+           "verdict"], rows)
 
 
 def ring_problem(N):
@@ -152,6 +178,7 @@ def main(argv):
     quick = "--quick" in argv
     t_end = 5.0 if quick else 20.0
     res = three_agents(t_end, 2 if quick else 7)
+    readings(t_end)
     rings((10, 30) if quick else (10, 30, 100, 300), t_end)
     if not quick:
         jitcdde_comparison(t_end, res[None][0], res[DEMO_DT][0])

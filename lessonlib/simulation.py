@@ -13,6 +13,12 @@ agents' states, not a dense ``Nn x Nn`` product per edge, so memory grows like
 (:mod:`lessonlib.method_of_steps`: classical RK4, cubic-Hermite history, breakpoints on the
 grid so the order stays 4 with time-varying delays).
 
+Accuracy: ``dt=None`` takes the step of :func:`lessonlib.method_of_steps.choose_dt`
+(``0.15 / rho`` at most), which kept the error below ``1e-6 max(1, max |x|)`` on every
+problem of ``benchmarks/simulation.py``;
+:data:`DEMO_DT` is a fixed, cheaper step for the 3-agent examples (slider demos), and
+:meth:`Trajectory.estimate_error` measures the error of any run (Richardson, one rerun).
+
 The result carries the consensus error ``e(t) = max_i ||x_1(t) - x_{i+1}(t)||_2`` (the
 largest Lemma 1 relative state, eq. (z_rel_x)) and :meth:`Trajectory.verdict`, which reads
 the trend of ``e`` on the tail of the run (see :func:`consensus_verdict`).

@@ -207,6 +207,21 @@ def test_a_step_longer_than_the_delay_is_shortened_or_iterated(repaired):
     np.testing.assert_allclose(it.x[-1], ref_it.x[-1], atol=1e-6)
 
 
+def test_richardson_error_estimate_matches_the_actual_error(repaired):
+    tr = simulate(repaired, list(examples.SIM_DELAYS), X0, 2.0, dt=0.05)
+    fine = simulate(repaired, list(examples.SIM_DELAYS), X0, 2.0, dt=0.001)
+    actual = np.abs(tr.x - fine.at(tr.t)).max()
+    assert tr.estimate_error() == pytest.approx(actual, rel=0.05)
+
+
+def test_a_delay_that_jumps_up_is_refused(repaired):
+    # t - tau(t) would run backwards: tau' = +inf at the jump (estimated by sampling)
+    with pytest.raises(ValueError, match="estimated by sampling"):
+        simulate(repaired, [lambda t: 0.1 if t < 1 else 0.2, 0.16, 0.16], X0, 3.0)
+    tr = simulate(repaired, [lambda t: 0.2 if t < 1 else 0.1, 0.16, 0.16], X0, 3.0)
+    assert any("sampled" in n for n in tr.notes) and tr.t[-1] == 3.0
+
+
 def test_verdict_on_known_curves():
     t = np.linspace(0, 10, 501)
     assert consensus_verdict(t, np.exp(-t)).status == "converging"
