@@ -105,12 +105,26 @@ def ring_problem(N):
     return system, profiles, x0
 
 
+def peak_rss_mb():
+    """High-water resident memory of this process (VmHWM; ru_maxrss where /proc is missing).
+
+    ru_maxrss of a child process starts from its parent's value on Linux, VmHWM does not.
+    """
+    try:
+        for line in Path("/proc/self/status").read_text().splitlines():
+            if line.startswith("VmHWM:"):
+                return int(line.split()[1]) / 1024
+    except OSError:
+        pass
+    return resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024  # kB on Linux
+
+
 def rss_child(N, t_end):
-    """In a fresh process: max RSS after the imports and after one run (MB)."""
+    """In a fresh process: peak RSS after the imports and after one run (MB)."""
     system, profiles, x0 = ring_problem(N)
-    before = resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024  # kB on Linux
+    before = peak_rss_mb()
     simulate(system, profiles, x0, t_end)
-    after = resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024
+    after = peak_rss_mb()
     print(f"{before:.0f} {after:.0f}")
 
 

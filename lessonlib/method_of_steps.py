@@ -165,15 +165,13 @@ class Solution:
     """What :func:`integrate` returns (the front ends wrap it).
 
     ``X`` holds the state, ``FR`` and ``FL`` the right and left derivatives at the grid
-    points (they differ only where ``x'`` jumps), all of shape ``(len(t), P, nb)``;
-    ``tau`` the delays at the grid points, shape ``(len(t), r)``.
+    points (they differ only where ``x'`` jumps), all of shape ``(len(t), P, nb)``.
     """
 
     t: np.ndarray
     X: np.ndarray
     FR: np.ndarray
     FL: np.ndarray
-    tau: np.ndarray
     dt: float
     breakpoints: Breakpoints
     notes: list[str] = field(default_factory=list)
@@ -280,7 +278,6 @@ class _Integrator:
         self.FL = np.zeros((n1, P, nb))
         self.X[0] = X0
         self.X0 = X0
-        self.tau = np.zeros((n1, r))
         self.iterated = 0
         self.unconverged = 0
 
@@ -294,10 +291,9 @@ class _Integrator:
         t, h = self.t, self.h[self.iv[c0:c1]]
         t0, t2 = t[c0:c1], t[c0 + 1:c1 + 1]
         t1 = t0 + h / 2
-        self.tau[c0:c1] = evaluate(self.profiles, t0)
         S = np.empty((c1 - c0, 3, self.rd))
         if self.rd:
-            S[:, 0] = t0[:, None] - self.tau[c0:c1, self.edges]
+            S[:, 0] = t0[:, None] - evaluate(self.used, t0)
             S[:, 1] = t1[:, None] - evaluate(self.used, t1)
             S[:, 2] = t2[:, None] - evaluate(self.used, t2, left=True)
         return S
@@ -450,7 +446,7 @@ class _Integrator:
 
     def run(self) -> int:
         """Integrate to the end or to the size cap; return the index of the last point."""
-        n_steps, t = self.n_steps, self.t
+        n_steps = self.n_steps
         chunk = int(np.clip(200_000 // max(1, 3 * self.rd), 16, 4096))
         su = self.layout[1]
         chunk = max(1, min(chunk, 2_000_000 // (3 * su * su)))
@@ -467,7 +463,6 @@ class _Integrator:
                 if stop is not None:
                     return stop
             c0 = c1
-        self.tau[-1] = evaluate(self.profiles, t[-1:])[0]
         return n_steps
 
 
@@ -549,5 +544,5 @@ def integrate(
         notes.append(f"{run.unconverged} iterated steps did not converge in {MAX_ITER} "
                      "iterations: reduce dt")
     k = last + 1
-    return Solution(t[:k], run.X[:k], run.FR[:k], run.FL[:k], run.tau[:k], float(dt), bps,
+    return Solution(t[:k], run.X[:k], run.FR[:k], run.FL[:k], float(dt), bps,
                     notes, stopped, run.iterated, run.unconverged)

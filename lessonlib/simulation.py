@@ -39,7 +39,7 @@ from . import kron
 from ._arrays import real_array
 from ._format import num
 from .dde import LinearDDE
-from .delays import DelayProfile, as_profiles
+from .delays import DelayProfile, as_profiles, evaluate
 from .method_of_steps import Coupling, Solution, integrate
 from .system import MultiAgentSystem
 
@@ -150,7 +150,7 @@ class _Run:
         self._shape = shape
         self._rerun = rerun
         self.profiles = profiles
-        for name in ("t", "X", "FR", "FL", "tau"):
+        for name in ("t", "X", "FR", "FL"):
             getattr(sol, name).flags.writeable = False
 
     @property
@@ -158,10 +158,12 @@ class _Run:
         """Grid times, from 0 to ``t_end`` (to the stop time if the run hit the size cap)."""
         return self._sol.t
 
-    @property
+    @cached_property
     def delays(self) -> np.ndarray:
-        """``tau_k(t)`` as evaluated on the grid, shape ``(len(t), r)``."""
-        return self._sol.tau
+        """``tau_k(t)`` evaluated on the grid, shape ``(len(t), r)`` (computed when first asked)."""
+        tau = evaluate(self.profiles, self.t)
+        tau.flags.writeable = False
+        return tau
 
     @property
     def dt(self) -> float:

@@ -13,6 +13,7 @@ import os
 import shutil
 import tempfile
 import time
+import warnings
 
 import numpy as np
 
@@ -83,6 +84,8 @@ def simulate(system, tau_exprs, x0, times, max_delay, tol=1e-11):
     dde.set_integration_parameters(atol=tol, rtol=tol, first_step=1e-4, min_step=1e-12)
     dde.adjust_diff()
     x0 = np.asarray(x0, dtype=float).ravel()
-    out = np.array([x0 if s <= 0 else dde.integrate(float(s)) for s in times])
+    with warnings.catch_warnings():  # loose tolerances step past several sample times
+        warnings.filterwarnings("ignore", message="The target time is smaller")
+        out = np.array([x0 if s <= 0 else dde.integrate(float(s)) for s in times])
     out = out.reshape(len(times), N, n)
     return out, t_compile, time.perf_counter() - t0

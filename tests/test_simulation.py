@@ -141,6 +141,9 @@ def test_zero_delays_against_expm(repaired, ring):
 def test_relative_states_follow_lemma_1(repaired):
     profiles = [delays.Sinusoidal(*p) for p in SINES]
     tr = simulate(repaired, profiles, X0, 6.0, dt=0.01)
+    mean, amp, freq = SINES[1]
+    np.testing.assert_allclose(tr.delays[:, 1], mean + amp * np.sin(2 * np.pi * freq * tr.t))
+    assert tr.delays.shape == (tr.t.size, 3)
     Ux = np.einsum("ab,tbn->tan", repaired.U, tr.x)
     np.testing.assert_allclose(tr.z, Ux, rtol=0, atol=1e-14)
     # independent: simulate the relative-state system (eq. z_dynamics) directly
