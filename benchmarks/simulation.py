@@ -164,8 +164,12 @@ def jitcdde_comparison(t_end, ours, demo):
         return
     system = examples.repaired().system
     ts = np.linspace(0.0, t_end, 201)
-    xj, compile_s, integrate_s = jitcdde_oracle.simulate(
-        system, [jitcdde_oracle.sinusoid(*p) for p in SINES], X0, ts, max_delay=0.26)
+    try:
+        xj, compile_s, integrate_s = jitcdde_oracle.simulate(
+            system, [jitcdde_oracle.sinusoid(*p) for p in SINES], X0, ts, max_delay=0.26)
+    except jitcdde_oracle.Unavailable as exc:
+        print(f"jitcdde comparison skipped: {exc}\n")
+        return
     ref = simulate(system, [delays.Sinusoidal(*p) for p in SINES], X0, t_end, dt=5e-4)
     agree = float(np.abs(ref.at(ts) - xj).max())
     xl, _, loose_s = jitcdde_oracle.simulate(

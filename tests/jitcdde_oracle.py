@@ -18,6 +18,10 @@ import warnings
 import numpy as np
 
 
+class Unavailable(RuntimeError):
+    """jitcdde is installed but cannot compile here (the tests skip with this reason)."""
+
+
 @contextlib.contextmanager
 def _cwd(path):
     old = os.getcwd()
@@ -77,7 +81,10 @@ def simulate(system, tau_exprs, x0, times, max_delay, tol=1e-11):
     # setuptools (which jitcdde calls to compile) reads a pyproject.toml in the working
     # directory: compile from an empty one.
     with tempfile.TemporaryDirectory() as tmp, _cwd(tmp):
-        dde.compile_C(simplify=False, chunk_size=0, verbose=False, omp=False)
+        try:
+            dde.compile_C(simplify=False, chunk_size=0, verbose=False, omp=False)
+        except Exception as exc:  # no Python headers, a broken toolchain...
+            raise Unavailable(f"jitcdde could not compile its C code here: {exc}") from exc
     t_compile = time.perf_counter() - t0
     t0 = time.perf_counter()
     dde.constant_past(np.asarray(x0, dtype=float).ravel(), time=0.0)

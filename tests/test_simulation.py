@@ -163,7 +163,11 @@ def test_jitcdde_oracle_time_varying_delays(repaired):
     if not ok:
         pytest.skip(why)
     ts = np.linspace(0.0, 10.0, 41)
-    xj, _, _ = J.simulate(repaired, [J.sinusoid(*p) for p in SINES], X0, ts, max_delay=0.26)
+    try:
+        xj, _, _ = J.simulate(repaired, [J.sinusoid(*p) for p in SINES], X0, ts,
+                              max_delay=0.26)
+    except J.Unavailable as exc:
+        pytest.skip(str(exc))
     tr = simulate(repaired, [delays.Sinusoidal(*p) for p in SINES], X0, 10.0)
     np.testing.assert_allclose(tr.at(ts), xj, rtol=0, atol=1e-6)
 
