@@ -475,6 +475,7 @@ def integrate(
     past: Past | None = None,
     start_orders: np.ndarray | None = None,
     size_cap: float = math.inf,
+    track_breakpoints: bool = True,
 ) -> Solution:
     """Integrate a :class:`Coupling` from ``t = 0`` to ``t_end`` (inputs already validated).
 
@@ -500,6 +501,9 @@ def integrate(
         where the past does not end at ``X0``).
     size_cap : float
         Stop when ``max |x|`` exceeds it (a diverging run is a result, not a crash).
+    track_breakpoints : bool
+        Put the breakpoints on the grid (default). ``False`` shows what they are for: with
+        time-varying delays the observed order then falls to about 2.
     """
     notes: list[str] = []
     if dt is None:
@@ -522,8 +526,12 @@ def integrate(
                      "solved by iteration")
     if start_orders is None:
         start_orders = np.ones(coupling.blocks, dtype=int)
-    bps = find_breakpoints(profiles, coupling.src, coupling.dst, coupling.delay, start_orders,
-                           t_end)
+    if track_breakpoints:
+        bps = find_breakpoints(profiles, coupling.src, coupling.dst, coupling.delay,
+                               start_orders, t_end)
+    else:
+        bps = Breakpoints(np.zeros(0), {}, False)
+        notes.append("breakpoints not tracked: the order of accuracy drops below 4")
     if bps.truncated:
         notes.append(f"breakpoint tracking stopped at {bps.times.size} breakpoints; the order "
                      "of accuracy may drop below 4")

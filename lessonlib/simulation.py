@@ -388,7 +388,7 @@ def _state(name: str, value: ArrayLike, shape: tuple[int, ...], what: str) -> np
 
 def _run(coupling: Coupling, profiles: tuple[DelayProfile, ...], X0: np.ndarray, t_end: float,
          dt: float | None, history: History | None, shape: tuple[int, ...],
-         size_cap: float | None) -> Solution:
+         size_cap: float | None, track: bool) -> Solution:
     past_user, jump, past_max = _past(history, X0.reshape(shape), shape)
     P, nb = coupling.blocks, coupling.nb
     past = None if past_user is None else (lambda ts: past_user(ts).reshape(ts.size, P, nb))
@@ -399,7 +399,7 @@ def _run(coupling: Coupling, profiles: tuple[DelayProfile, ...], X0: np.ndarray,
     if jump.size != P:  # one block holding the whole state
         jump = np.array([bool(jump.any())])
     sol = integrate(coupling, profiles, X0.reshape(P, nb), t_end, dt, past,
-                    np.where(jump, 0, 1), size_cap)
+                    np.where(jump, 0, 1), size_cap, track)
     if jump.any():
         sol.notes.append("the history does not end at x0: the solution jumps at t = 0")
     return sol
@@ -432,6 +432,7 @@ def simulate(
     history: History | None = None,
     *,
     size_cap: float | None = None,
+    track_breakpoints: bool = True,
 ) -> Trajectory:
     """Simulate the network ``x' = (I kron A) x - sum_k (L_k kron BK) x(t - tau_k(t))``.
 
@@ -462,6 +463,10 @@ def simulate(
     size_cap : float, optional
         Stop cleanly when ``max |x|`` exceeds it (default ``1e10 max(1, max |x0|)``): the
         trajectory then ends early, ``.stopped`` is True and ``.notes`` says so.
+    track_breakpoints : bool, optional
+        Put the breakpoints (where the solution's first three derivatives jump) on the
+        grid, which keeps the order 4 (default). ``False`` is for showing why: with
+        time-varying delays the observed order then falls to about 2.
 
     Returns
     -------
@@ -487,10 +492,11 @@ def simulate(
     coupling = network_coupling(system)
 
     def rerun(step: float) -> Trajectory:
-        sol = _run(coupling, profiles, X0, t_end, step, history, shape, size_cap)
+        sol = _run(coupling, profiles, X0, t_end, step, history, shape, size_cap,
+                   track_breakpoints)
         return Trajectory(system, sol, profiles, rerun)
 
-    sol = _run(coupling, profiles, X0, t_end, dt_, history, shape, size_cap)
+    sol = _run(coupling, profiles, X0, t_end, dt_, history, shape, size_cap, track_breakpoints)
     return Trajectory(system, sol, profiles, rerun)
 
 
@@ -503,6 +509,7 @@ def simulate_dde(
     history: History | None = None,
     *,
     size_cap: float | None = None,
+    track_breakpoints: bool = True,
 ) -> DDETrajectory:
     """Simulate ``x'(t) = A0 x(t) + sum_k Ak[k] x(t - tau_k(t))`` (any LinearDDE).
 
@@ -520,8 +527,10 @@ def simulate_dde(
     coupling = Coupling.from_matrices(dde.A0, dde.Ak)
 
     def rerun(step: float) -> DDETrajectory:
-        sol = _run(coupling, profiles, X0, t_end, step, history, (dde.d,), size_cap)
+        sol = _run(coupling, profiles, X0, t_end, step, history, (dde.d,), size_cap,
+                   track_breakpoints)
         return DDETrajectory(dde, sol, profiles, rerun)
 
-    sol = _run(coupling, profiles, X0, t_end, dt_, history, (dde.d,), size_cap)
+    sol = _run(coupling, profiles, X0, t_end, dt_, history, (dde.d,), size_cap,
+               track_breakpoints)
     return DDETrajectory(dde, sol, profiles, rerun)

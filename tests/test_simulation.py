@@ -86,6 +86,18 @@ def test_order_four_with_sinusoidal_delays(repaired):
     assert np.all(orders >= 3.5), orders
 
 
+def test_breakpoints_are_what_keeps_the_error_small(repaired):
+    # without them, every kink of the solution inside a step costs O(h^2) locally
+    profiles = [delays.Sinusoidal(*p) for p in SINES]
+    ref = simulate(repaired, profiles, X0, 4.0, dt=0.0025)
+    for h in (0.04, 0.02, 0.01):
+        runs = [simulate(repaired, profiles, X0, 4.0, dt=h, track_breakpoints=track)
+                for track in (True, False)]
+        tracked, untracked = (np.abs(tr.x - ref.at(tr.t)).max() for tr in runs)
+        assert untracked > 100 * tracked, (h, tracked, untracked)
+    assert any("not tracked" in n for n in runs[1].notes)
+
+
 def test_order_four_on_a_ring_with_a_different_sinusoid_per_edge(repaired):
     system = repaired.replace(adjacency=graphs.undirected_ring(8))
     profiles = [delays.Sinusoidal(0.1, 0.03, 0.5, phase=k) for k in range(system.r)]
