@@ -168,6 +168,21 @@ def test_relative_states_follow_lemma_1(repaired):
     np.testing.assert_allclose(tr.consensus_error, err)
 
 
+def test_network_form_matches_the_global_dde_on_a_weighted_digraph():
+    # simulate() writes each edge's term into one agent; system.global_system is built
+    # independently from the edge Laplacians L_k (eq. global_state_dyn_wdelay)
+    rng = np.random.default_rng(4)
+    adj = graphs.random_digraph(5, 0.5, seed=4) * rng.uniform(0.5, 2.0, (5, 5))
+    system = MultiAgentSystem([[0.0, 1.0], [-1.0, -0.5]], [[0.0], [1.0]], [[0.4, 0.6]], adj)
+    profiles = [delays.Sinusoidal(0.1 + 0.02 * k, 0.03, 0.3 + 0.1 * k, phase=k)
+                for k in range(system.r)]
+    x0 = rng.normal(size=(5, 2))
+    net = simulate(system, profiles, x0, 3.0, dt=0.005)
+    glob = simulate_dde(system.global_system, profiles, x0.ravel(), 3.0, dt=0.005)
+    ts = np.linspace(0.0, 3.0, 31)
+    np.testing.assert_allclose(net.at(ts).reshape(31, -1), glob.at(ts), rtol=0, atol=1e-9)
+
+
 def test_jitcdde_oracle_time_varying_delays(repaired):
     import jitcdde_oracle as J
 
