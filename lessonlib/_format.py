@@ -78,3 +78,21 @@ def max_real(values: np.ndarray) -> float:
     """Largest real part (``-inf`` for an empty set)."""
     values = np.asarray(values)
     return float(values.real.max()) if values.size else float("-inf")
+
+
+def matrix(M: np.ndarray, digits: int = 3) -> str:
+    """Format a real matrix as aligned text rows (numbers via :func:`num`)."""
+    M = np.atleast_2d(np.asarray(M, dtype=float))
+    cells = [[num(v, digits) for v in row] for row in M]
+    width = max((len(c) for row in cells for c in row), default=1)
+    return "\n".join("[ " + "  ".join(c.rjust(width) for c in row) + " ]" for row in cells)
+
+
+def matrices_html(named: Sequence[tuple[str, np.ndarray]], digits: int = 3) -> str:
+    """Render named matrices side by side as HTML ``<pre>`` blocks (for the demos)."""
+    blocks = "".join(
+        f"<div style='margin-right:1.5em'><div>{html.escape(name)}</div>"
+        f"<pre style='margin:0;font-size:85%'>{html.escape(matrix(M, digits))}</pre></div>"
+        for name, M in named
+    )
+    return f"<div style='display:flex;flex-wrap:wrap;align-items:flex-start'>{blocks}</div>"

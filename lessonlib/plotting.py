@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+from collections.abc import Sequence
 from typing import TYPE_CHECKING
 
 import numpy as np
@@ -11,6 +12,7 @@ from . import graphs
 
 if TYPE_CHECKING:
     from matplotlib.axes import Axes
+    from matplotlib.figure import Figure
 
     from .system import MultiAgentSystem
 
@@ -77,3 +79,191 @@ def draw_graph(
     ax.set_axis_off()
     ax.margins(0.15)
     return ax
+
+
+# --------------------------------------------------------------- figures updated in place
+# The demos of lessonlib.widgets keep one matplotlib Figure and change its artists' data on
+# every slider move (never a new figure). Each helper below creates its artists once, has
+# ``update(...)`` to change them, and ``data()`` to read back what is plotted (for tests).
+
+_SERIES_COLOURS = ("#1f77b4", "#d62728", "#2ca02c", "#9467bd", "#ff7f0e", "#8c564b",
+                   "#e377c2", "#17becf", "#bcbd22", "#7f7f7f")
+
+
+def new_figure(width: float, height: float, dpi: float = 90) -> Figure:
+    """Return a matplotlib Figure that is not managed by pyplot (so it is never shown twice)."""
+    from matplotlib.figure import Figure
+
+    return Figure(figsize=(width, height), dpi=dpi)
+
+
+class EigenvaluePlot:
+    """Eigenvalues in the complex plane, in named groups, with the unstable half-plane shaded.
+
+    Parameters
+    ----------
+    ax : matplotlib.axes.Axes
+        Where to draw.
+    title : str
+        Axes title.
+    shade_unstable : bool
+        Shade ``Re s >= 0`` (for eigenvalues of a dynamics matrix; not for Laplacians).
+    """
+
+    def __init__(self, ax: Axes, title: str = "", *, shade_unstable: bool = True) -> None:
+        from matplotlib.patches import Rectangle
+
+        self.ax = ax
+        self._series: list = []
+        self._labels: list[str] = []
+        ax.axhline(0, color="#999999", lw=0.8, zorder=0)
+        ax.axvline(0, color="#999999", lw=0.8, zorder=0)
+        self._shade = Rectangle((0, 0), 1, 1, transform=ax.get_xaxis_transform(),
+                                color="#f4cccc", zorder=-1, visible=shade_unstable)
+        ax.add_patch(self._shade)
+        ax.set_xlabel("Re", fontsize=8)
+        ax.set_ylabel("Im", fontsize=8)
+        ax.tick_params(labelsize=7)
+        ax.set_title(title, fontsize=9)
+
+    def update(self, groups: Sequence[tuple[str, ArrayLike]], markers: Sequence[str] = ()) -> None:
+        """Plot each ``(label, eigenvalues)`` group (marker ``markers[g]``, default dots)."""
+        while len(self._series) < len(groups):
+            g = len(self._series)
+            self._series.append(self.ax.scatter([], [], s=36, zorder=3,
+                                                color=_SERIES_COLOURS[g % len(_SERIES_COLOURS)]))
+        pts = []
+        self._labels = []
+        for g, coll in enumerate(self._series):
+            if g < len(groups):
+                label, vals = groups[g]
+                z = np.atleast_1d(np.asarray(vals, dtype=complex))
+                coll.set_offsets(np.column_stack([z.real, z.imag]) if z.size else np.zeros((0, 2)))
+                coll.set_paths([_marker_path(markers[g] if g < len(markers) else "o")])
+                coll.set_label(label)
+                coll.set_visible(True)
+                self._labels.append(label)
+                pts.append(z)
+            else:
+                coll.set_offsets(np.zeros((0, 2)))
+                coll.set_visible(False)
+                coll.set_label("_hidden")
+        allpts = np.concatenate(pts) if pts else np.zeros(0, complex)
+        self._autoscale(allpts)
+        self._shade.set_x(0.0)
+        self._shade.set_width(max(self.ax.get_xlim()[1], 0.0))
+        if self._labels:
+            self.ax.legend(loc="upper left", fontsize=7, framealpha=0.8)
+
+    def _autoscale(self, z: np.ndarray) -> None:
+        re = np.append(z.real, 0.0)
+        im = np.append(z.imag, 0.0)
+        span = max(float(np.ptp(re)), float(np.ptp(im)), 1e-3)
+        pad = 0.15 * span + 0.1
+        self.ax.set_xlim(re.min() - pad, re.max() + pad)
+        half = max(float(np.abs(im).max()) + pad, 0.5 * (re.max() - re.min() + 2 * pad) * 0.4)
+        self.ax.set_ylim(-half, half)
+
+    def data(self) -> dict[str, np.ndarray]:
+        """Return the plotted eigenvalues by group label (complex arrays)."""
+        out = {}
+        for label, coll in zip(self._labels, self._series, strict=False):
+            off = np.asarray(coll.get_offsets())
+            out[label] = off[:, 0] + 1j * off[:, 1] if off.size else np.zeros(0, complex)
+        return out
+
+
+def _marker_path(marker: str):
+    from matplotlib.markers import MarkerStyle
+
+    m = MarkerStyle(marker)
+    return m.get_path().transformed(m.get_transform())
+
+
+class SampledFunctionPlot:
+    """The components of ``z(s)`` with an interval shaded and a few sample points marked.
+
+    Used for Lemmas 2 and 3: the integration interval ``[t - h2, t - h1]`` and the samples
+    ``z(t - h1)``, ``z(t - tau)``, ``z(t - h2)`` that the quadratic form uses.
+    """
+
+    def __init__(self, ax: Axes, n: int, sample_names: Sequence[str], title: str = "") -> None:
+        from matplotlib.patches import Rectangle
+
+        self.ax = ax
+        self.lines = [ax.plot([], [], lw=1.6, color=_SERIES_COLOURS[c], label=f"z_{c + 1}(s)")[0]
+                      for c in range(n)]
+        self.span = Rectangle((0, 0), 0, 1, transform=ax.get_xaxis_transform(),
+                              color="#dde7f3", zorder=0)
+        ax.add_patch(self.span)
+        self.markers = {name: ax.axvline(0, color="#555555", lw=0.9, ls="--")
+                        for name in sample_names}
+        self.labels = {name: ax.text(0, 1.01, name, transform=ax.get_xaxis_transform(),
+                                     ha="center", va="bottom", fontsize=7)
+                       for name in sample_names}
+        self.dots = ax.scatter([], [], s=25, color="black", zorder=4)
+        ax.legend(loc="lower left", fontsize=7, framealpha=0.8)
+        ax.tick_params(labelsize=7)
+        ax.set_xlabel("s", fontsize=8)
+        ax.set_title(title, fontsize=9, pad=14)
+
+    def update(self, s: np.ndarray, values: np.ndarray, interval: tuple[float, float],
+               samples: dict[str, float], sample_values: np.ndarray) -> None:
+        """Redraw the curves ``values`` (shape (len(s), n)) and move the interval and samples."""
+        for c, line in enumerate(self.lines):
+            line.set_data(s, values[:, c])
+        self.span.set_x(interval[0])
+        self.span.set_width(interval[1] - interval[0])
+        for name, x in samples.items():
+            self.markers[name].set_xdata([x, x])
+            self.labels[name].set_x(x)
+        xs = np.repeat(list(samples.values()), values.shape[1])
+        self.dots.set_offsets(np.column_stack([xs, np.ravel(sample_values)]))
+        self.ax.set_xlim(float(s.min()), float(s.max()))
+        lo, hi = float(values.min()), float(values.max())
+        pad = 0.1 * max(hi - lo, 1e-6)
+        self.ax.set_ylim(lo - pad, hi + pad)
+
+    def data(self) -> dict[str, np.ndarray]:
+        """Return the plotted curves (``s`` and one array per component) and sample positions."""
+        out = {"s": np.asarray(self.lines[0].get_xdata())}
+        for c, line in enumerate(self.lines):
+            out[f"z_{c + 1}"] = np.asarray(line.get_ydata())
+        for name, m in self.markers.items():
+            out[name] = np.asarray(m.get_xdata())[0]
+        return out
+
+
+class BarPanel:
+    """Horizontal bars with their values written beside them, updated in place."""
+
+    def __init__(self, ax: Axes, labels: Sequence[str], title: str = "",
+                 colours: Sequence[str] | None = None) -> None:
+        self.ax = ax
+        self.names = list(labels)
+        y = np.arange(len(labels))[::-1]
+        cols = list(colours) if colours is not None else ["#4c72b0"] * len(labels)
+        self.bars = ax.barh(y, np.zeros(len(labels)), color=cols, height=0.6)
+        self.texts = [ax.text(0, yi, "", va="center", fontsize=7) for yi in y]
+        ax.set_yticks(y, self.names, fontsize=7)
+        ax.axvline(0, color="#555555", lw=0.8)
+        ax.tick_params(axis="x", labelsize=7)
+        ax.set_title(title, fontsize=9)
+
+    def update(self, values: Sequence[float], texts: Sequence[str] | None = None) -> None:
+        """Set each bar's length (its sign is its direction) and its label."""
+        vals = np.asarray(values, dtype=float)
+        for bar, txt, v, s in zip(self.bars, self.texts, vals,
+                                  texts if texts is not None else [f"{v:.4g}" for v in vals],
+                                  strict=True):
+            bar.set_width(v)
+            txt.set_text(f" {s} ")
+            txt.set_x(v)
+            txt.set_ha("left" if v >= 0 else "right")
+        lo, hi = min(0.0, float(vals.min())), max(0.0, float(vals.max()))
+        pad = 0.35 * max(hi - lo, 1e-12)
+        self.ax.set_xlim(lo - (pad if lo < 0 else 0.05 * pad), hi + (pad if hi > 0 else 0.05 * pad))
+
+    def data(self) -> dict[str, float]:
+        """Return each bar's plotted value by label."""
+        return {n: float(b.get_width()) for n, b in zip(self.names, self.bars, strict=True)}

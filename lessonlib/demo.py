@@ -1,0 +1,315 @@
+"""The pattern every lesson demo follows: controls -> compute -> show -> one picture.
+
+A demo is a subclass of :class:`Demo` built by a factory in :mod:`lessonlib.widgets`
+(``ll.widgets.graph_demo()``: one call, no arguments needed). It owns
+
+* ``controls``: named ipywidgets (sliders, dropdowns, checkboxes); tests and benchmarks
+  drive a demo by setting ``demo.controls[name].value`` (or several at once with
+  :meth:`Demo.set`), exactly as a browser would;
+* ``compute(values)``: all the work, done by lessonlib's mathematical modules, from the
+  controls' values to a *state*. It raises ``ValueError`` for a choice that makes no sense
+  (a ring of one agent, an empty interval); the demo shows that message and stays usable;
+* ``show(state)``: moves the figure's artists (created once, in ``__init__``) and fills the
+  details panel, and returns the :class:`Verdict`, the one-line answer of the demo;
+* ``figure`` (a matplotlib Figure outside pyplot), ``artists`` (the plot helpers of
+  :mod:`lessonlib.plotting`, each with ``data()`` to read back what is drawn),
+  ``status`` (the verdict line), ``busy`` (shows that a computation is running),
+  ``details`` (HTML: matrices, reports) and ``widget`` (the box to display).
+
+How the figure reaches the screen: after ``show``, the Figure is rendered to PNG (Agg)
+and put into an ``ipywidgets.Image`` of fixed size. Swapping an image's bytes neither
+flickers nor duplicates the plot in JupyterLab 4 (pyplot is never involved, so the inline
+backend never shows the figure a second time), it needs no front-end extension beyond
+ipywidgets itself (so it works the same under Voila, in VS Code and on Binder), and the
+PNG is part of the widget state, so a notebook saved with widget state shows the last
+picture without a kernel. Displaying a demo also offers a ``text/html`` snapshot
+(:meth:`Demo.snapshot_html`: the controls' values, the verdict, the picture and the
+details), which nbconvert uses when no widget state was saved: a static HTML export shows
+the demo's initial state.
+
+Errors: an exception inside a callback never escapes (ipywidgets would only print it to a
+log the student does not see). ``ValueError`` (and floating-point overflow, raised with
+``numpy.errstate``) becomes a warning in the status line; anything else becomes an
+"internal error" message with its type, and the traceback is kept in
+``demo.last_traceback``. The figure keeps showing the last valid state.
+"""
+
+from __future__ import annotations
+
+import base64
+import html
+import io
+import time
+import traceback
+from collections.abc import Iterator, Mapping
+from contextlib import contextmanager
+from dataclasses import dataclass
+from typing import Any
+
+import ipywidgets as w
+import numpy as np
+
+LEVELS = {
+    "ok": ("#1b7837", "✔"),
+    "fail": ("#b2182b", "✘"),
+    "info": ("#404040", "ℹ"),
+    "warning": ("#b35806", "⚠"),
+    "error": ("#b2182b", "internal error:"),
+}
+"""Verdict levels: colour and mark of the status line."""
+
+
+@dataclass(frozen=True)
+class Verdict:
+    """The one-line answer of a demo: a level (a key of :data:`LEVELS`) and a sentence."""
+
+    level: str
+    text: str
+
+    def __post_init__(self) -> None:
+        if self.level not in LEVELS:
+            raise ValueError(f"verdict level must be one of {list(LEVELS)}; got {self.level!r}")
+
+    def html(self) -> str:
+        """Return the verdict as a coloured HTML line."""
+        colour, mark = LEVELS[self.level]
+        return (f"<span style='color:{colour};font-weight:bold'>{html.escape(mark)}</span> "
+                f"<span style='color:{colour}'>{html.escape(self.text)}</span>")
+
+
+# ----------------------------------------------------------------- control builders
+def float_slider(description: str, value: float, lo: float, hi: float, step: float,
+                 fmt: str = ".2f") -> w.FloatSlider:
+    """Return a float slider that reports only when released (one update per move)."""
+    return w.FloatSlider(value=value, min=lo, max=hi, step=step, description=description,
+                         readout_format=fmt, continuous_update=False,
+                         style={"description_width": "initial"},
+                         layout=w.Layout(width="320px"))
+
+
+def int_slider(description: str, value: int, lo: int, hi: int) -> w.IntSlider:
+    """Return an integer slider that reports only when released."""
+    return w.IntSlider(value=value, min=lo, max=hi, description=description,
+                       continuous_update=False, style={"description_width": "initial"},
+                       layout=w.Layout(width="320px"))
+
+
+def dropdown(description: str, options: Any, value: Any) -> w.Dropdown:
+    """Return a dropdown with a readable description."""
+    return w.Dropdown(options=options, value=value, description=description,
+                      style={"description_width": "initial"}, layout=w.Layout(width="320px"))
+
+
+def set_bounds(slider: w.FloatSlider | w.IntSlider, lo: float, hi: float) -> None:
+    """Change a slider's range in an order ipywidgets accepts (it refuses ``min > max``)."""
+    if lo > slider.max:
+        slider.max = hi
+        slider.min = lo
+    else:
+        slider.min = lo
+        slider.max = hi
+
+
+# ------------------------------------------------------------------------- the demo
+class Demo:
+    """Base class of the lesson demos; see the module docstring for the pattern.
+
+    Subclasses build their controls and artists, then call ``super().__init__`` last and
+    implement :meth:`compute` and :meth:`show` (and :meth:`on_control` when a control
+    changes the demo's own state, or other controls, before computing).
+
+    Parameters
+    ----------
+    title : str
+        Shown above the controls.
+    controls : mapping of str to ipywidgets.ValueWidget
+        In display order.
+    figure : matplotlib.figure.Figure, optional
+        The picture; ``None`` for a demo without one.
+    artists : mapping, optional
+        Handles to what is drawn (plot helpers, axes), for tests and subclasses.
+    layout : list of list of str, optional
+        Rows of control names (default: two controls per row).
+    """
+
+    def __init__(self, title: str, controls: Mapping[str, w.Widget], figure: Any = None,
+                 artists: Mapping[str, Any] | None = None,
+                 layout: list[list[str]] | None = None) -> None:
+        self.title = title
+        self.controls = dict(controls)
+        self.figure = figure
+        self.artists = dict(artists or {})
+        self.state: Any = None
+        self.verdict = Verdict("info", "")
+        self.last_error: BaseException | None = None
+        self.last_traceback = ""
+        self.timings: dict[str, float] = {}
+        self._hold_depth = 0
+        self._pending = False
+        self._held_error = False
+        self._quiet_depth = 0
+
+        self.status = w.HTML(layout=w.Layout(min_height="1.6em"))
+        self.busy = w.HTML(layout=w.Layout(width="9em"))
+        self.details = w.HTML()
+        if figure is not None:
+            wpx, hpx = (round(float(v) * figure.dpi) for v in figure.get_size_inches())
+            self.image = w.Image(format="png", width=str(wpx), height=str(hpx),
+                                 layout=w.Layout(max_width="100%", height="auto"))
+            picture: list[w.Widget] = [self.image]
+        else:
+            self.image = None
+            picture = []
+        rows = layout or [list(self.controls)[i:i + 2] for i in range(0, len(self.controls), 2)]
+        control_box = w.VBox([w.HBox([self.controls[n] for n in row]) for row in rows])
+        header = w.HTML(f"<b>{html.escape(title)}</b>")
+        self.widget = w.VBox([header, control_box, w.HBox([self.status, self.busy]),
+                              *picture, self.details])
+        for name, ctl in self.controls.items():
+            ctl.observe(lambda change, name=name: self._update(name, change["new"]),
+                        names="value")
+        self._update()
+
+    # ------------------------------------------------------------ for subclasses
+    def compute(self, values: Mapping[str, Any]) -> Any:
+        """Return the demo's state for the controls' ``values`` (raise ValueError for bad ones)."""
+        raise NotImplementedError
+
+    def show(self, state: Any) -> Verdict:
+        """Move the artists and the details to ``state``; return the verdict."""
+        raise NotImplementedError
+
+    def on_control(self, name: str, value: Any) -> bool:
+        """React to control ``name`` taking ``value`` before computing; False skips the update."""
+        return True
+
+    # ------------------------------------------------------------------ driving
+    def values(self) -> dict[str, Any]:
+        """Return the current value of every control."""
+        return {name: ctl.value for name, ctl in self.controls.items()}
+
+    def set(self, **values: Any) -> Demo:
+        """Set several controls at once, with one update at the end; return the demo."""
+        unknown = set(values) - set(self.controls)
+        if unknown:
+            raise ValueError(f"{type(self).__name__} has no control(s) {sorted(unknown)}; "
+                             f"its controls are {list(self.controls)}")
+        with self.hold():
+            for name, value in values.items():
+                self.controls[name].value = value
+        return self
+
+    @contextmanager
+    def hold(self) -> Iterator[Demo]:
+        """Within this block control changes are recorded; the demo updates once at the end."""
+        self._hold_depth += 1
+        try:
+            yield self
+        finally:
+            self._hold_depth -= 1
+            if self._hold_depth == 0:
+                pending, failed = self._pending, self._held_error
+                self._pending = self._held_error = False
+                if pending and not failed:  # a failed control change keeps its message
+                    self._update()
+
+    @contextmanager
+    def quiet(self) -> Iterator[None]:
+        """Within this block control changes are ignored (for syncing controls from code)."""
+        self._quiet_depth += 1
+        try:
+            yield
+        finally:
+            self._quiet_depth -= 1
+
+    def refresh(self) -> None:
+        """Recompute and redraw from the current controls."""
+        self._update()
+
+    # ------------------------------------------------------------------ pipeline
+    def _update(self, name: str | None = None, value: Any = None) -> None:
+        if self._quiet_depth:
+            return
+        self.busy.value = "<span style='color:#666'>⏳ computing…</span>"
+        start = time.perf_counter()
+        try:
+            with np.errstate(over="raise", invalid="raise", divide="raise"):
+                if name is not None and self.on_control(name, value) is False:
+                    return
+                if self._hold_depth:
+                    self._pending = True
+                    return
+                state = self.compute(self.values())
+            mid = time.perf_counter()
+            verdict = self.show(state)
+            self._render()
+            end = time.perf_counter()
+            self.timings = {"compute": mid - start, "draw": end - mid, "total": end - start}
+        except (ValueError, FloatingPointError) as exc:
+            self._held_error = self._hold_depth > 0
+            self.last_error = exc
+            self.last_traceback = traceback.format_exc()
+            what = "numerical overflow at these values" if isinstance(
+                exc, FloatingPointError) else str(exc)
+            verdict = Verdict("warning", f"{what} (the picture still shows the last valid "
+                              "choice)")
+        except Exception as exc:
+            self._held_error = self._hold_depth > 0
+            self.last_error = exc
+            self.last_traceback = traceback.format_exc()
+            verdict = Verdict("error", f"{type(exc).__name__}: {exc}. The demo stays usable; "
+                              "please report this with demo.last_traceback")
+        else:
+            self.state = state
+            self.last_error = None
+            self.last_traceback = ""
+        finally:
+            self.busy.value = ""
+        self.verdict = verdict
+        self.status.value = verdict.html()
+
+    def _render(self) -> None:
+        if self.figure is None or self.image is None:
+            return
+        self.image.value = self.png()
+
+    # ------------------------------------------------------------------ output
+    def png(self) -> bytes:
+        """Return the current picture as PNG bytes (empty without a figure)."""
+        if self.figure is None:
+            return b""
+        buf = io.BytesIO()
+        self.figure.savefig(buf, format="png")
+        return buf.getvalue()
+
+    def snapshot_html(self) -> str:
+        """Return a static HTML picture of the demo as it is now (no kernel needed to view it)."""
+        vals = " · ".join(f"{html.escape(self.controls[n].description or n)} = "
+                          f"{html.escape(_show_value(v))}" for n, v in self.values().items())
+        img = ""
+        if self.image is not None and self.image.value:
+            data = base64.b64encode(bytes(self.image.value)).decode()
+            img = (f"<img src='data:image/png;base64,{data}' width='{self.image.width}' "
+                   f"style='max-width:100%' alt='{html.escape(self.title)}'>")
+        return (f"<div class='lessonlib-demo'><b>{html.escape(self.title)}</b>"
+                f"<div style='color:#555;font-size:90%'>{vals}</div>"
+                f"<div>{self.verdict.html()}</div>{img}<div>{self.details.value}</div>"
+                "<div style='color:#777;font-size:85%'><i>A static picture of this demo; run "
+                "the notebook to move its controls.</i></div></div>")
+
+    def _repr_mimebundle_(self, **kwargs: Any) -> dict[str, Any]:
+        bundle = self.widget._repr_mimebundle_(**kwargs)
+        data = bundle[0] if isinstance(bundle, tuple) else bundle
+        data = dict(data)
+        data["text/html"] = self.snapshot_html()
+        data["text/plain"] = f"{self.title}: {self.verdict.text}"
+        return data
+
+    def __repr__(self) -> str:
+        return f"<{type(self).__name__} {self.title!r}: {self.verdict.level}: {self.verdict.text}>"
+
+
+def _show_value(v: Any) -> str:
+    if isinstance(v, float):
+        return f"{v:.4g}"
+    return str(v)

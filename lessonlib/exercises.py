@@ -1,0 +1,506 @@
+"""Self-checks for the lessons' exercises: a verdict and a hint, never the answer.
+
+Every ``check_...`` function takes the data of an exercise and the student's answer and
+returns a :class:`Feedback` (``.correct``, ``.message``; it prints and renders in a
+notebook). The expected answer is computed with lessonlib and compared, but it never
+appears in the message: a wrong answer gets a hint about *what kind* of mistake it is
+(a shape, a sign, a transpose, the direction of an edge, the entry that differs).
+
+Bad *exercise data* (say, an adjacency matrix with a self-loop) raise ``ValueError`` like
+the rest of lessonlib. A bad *answer* (``None``, a ragged list, a wrong shape) is not an
+error: it gets a ``Feedback`` that says what to fix, so a lesson never stops on it.
+
+Exercises by lesson: 00 :func:`check_adjacency_from_laplacian`,
+:func:`check_failed_hypotheses`; 01 :func:`check_laplacian`,
+:func:`check_procedure1_edges`, :func:`check_roots`, :func:`check_edge_laplacians`;
+02 :func:`check_relative_states`, :func:`check_reduced_laplacians`,
+:func:`check_consensus_gain`; 03 :func:`check_jensen_sides`,
+:func:`check_split_gap_formula`, :func:`check_jensen_equality`.
+"""
+
+from __future__ import annotations
+
+import html
+from collections.abc import Callable
+from dataclasses import dataclass
+from typing import Any
+
+import numpy as np
+from numpy.typing import ArrayLike
+
+from . import checks, graphs, inequalities, kron
+from ._format import agents
+from .system import MultiAgentSystem
+
+#: Relative tolerance for numerical answers.
+RTOL = 1e-6
+
+
+@dataclass(frozen=True)
+class Feedback:
+    """The verdict on one answer and a hint; true in a boolean context when correct."""
+
+    exercise: str
+    correct: bool
+    message: str
+
+    def __bool__(self) -> bool:
+        return self.correct
+
+    def __str__(self) -> str:
+        mark = "✔ correct" if self.correct else "✘ not yet"
+        return f"{self.exercise}: {mark}. {self.message}"
+
+    def __repr__(self) -> str:
+        return str(self)
+
+    def _repr_html_(self) -> str:
+        colour, mark = ("#1b7837", "✔ correct") if self.correct else ("#b35806", "✘ not yet")
+        return (f"<div style='border-left:4px solid {colour};padding:4px 8px'>"
+                f"<b>{html.escape(self.exercise)}</b>: <span style='color:{colour}'>{mark}</span>. "
+                f"{html.escape(self.message)}</div>")
+
+
+# ---------------------------------------------------------------------- answer parsing
+class _Hint(Exception):
+    """Raised inside a check when the answer cannot be judged; carries the hint."""
+
+
+def _matrix(answer: Any, shape: tuple[int, ...], what: str) -> np.ndarray:
+    if answer is None:
+        raise _Hint(f"no answer yet: replace None by your {what}")
+    try:
+        arr = np.asarray(answer, dtype=float)
+    except (TypeError, ValueError):
+        raise _Hint(f"your {what} could not be read as an array of numbers (a ragged list, "
+                    "or text?)") from None
+    if arr.shape != shape:
+        raise _Hint(f"your {what} has shape {arr.shape}, but it should have shape {shape}")
+    if not np.all(np.isfinite(arr)):
+        raise _Hint(f"your {what} contains NaN or infinity")
+    return arr
+
+
+def _number(answer: Any, what: str) -> float:
+    if answer is None:
+        raise _Hint(f"no answer yet: replace None by your {what}")
+    try:
+        x = float(answer)
+    except (TypeError, ValueError):
+        raise _Hint(f"your {what} should be a single number; got {type(answer).__name__}") from None
+    if not np.isfinite(x):
+        raise _Hint(f"your {what} is not finite")
+    return x
+
+
+def _labels(answer: Any, what: str) -> list[int]:
+    if answer is None:
+        raise _Hint(f"no answer yet: replace None by your {what}")
+    try:
+        out = [int(v) for v in answer]
+    except (TypeError, ValueError):
+        raise _Hint(f"your {what} should be a list of agent numbers") from None
+    return out
+
+
+def _close(a: np.ndarray, b: np.ndarray) -> bool:
+    scale = max(1.0, float(np.abs(b).max(initial=0.0)))
+    return bool(np.abs(a - b).max(initial=0.0) <= RTOL * scale)
+
+
+def _first_difference(a: np.ndarray, b: np.ndarray) -> str:
+    idx = np.unravel_index(int(np.argmax(np.abs(a - b))), a.shape)
+    return "(" + ", ".join(str(int(i) + 1) for i in idx) + ")"
+
+
+def _judge(exercise: str, body: Callable[[], Feedback]) -> Feedback:
+    try:
+        return body()
+    except _Hint as hint:
+        return Feedback(exercise, False, str(hint))
+
+
+# ------------------------------------------------------------------------- lesson 00
+def check_adjacency_from_laplacian(L: ArrayLike, adjacency: Any) -> Feedback:
+    """Exercise: recover the adjacency matrix ``[a_ij]`` from a Laplacian ``L = D - A``."""
+    Lm = np.asarray(L, dtype=float)
+    if Lm.ndim != 2 or Lm.shape[0] != Lm.shape[1]:
+        raise ValueError(f"L must be a square N x N matrix; got shape {Lm.shape}")
+    expected = graphs.validate_adjacency(np.diag(np.diag(Lm)) - Lm)
+    if not np.allclose(graphs.laplacian(expected), Lm):
+        raise ValueError("L is not a Laplacian: its rows do not sum to zero")
+    name = "adjacency from L"
+
+    def body() -> Feedback:
+        A = _matrix(adjacency, expected.shape, "adjacency matrix")
+        if _close(A, expected):
+            return Feedback(name, True, "L = D - A, so off the diagonal a_ij = -l_ij.")
+        if np.any(np.diag(A) != 0):
+            return Feedback(name, False, "the diagonal of an adjacency matrix is zero (an "
+                            "agent does not listen to itself); the diagonal of L holds D")
+        if np.any(A < 0):
+            return Feedback(name, False, "weights a_ij are never negative: mind the sign of "
+                            "the off-diagonal entries of L = D - A")
+        if _close(A.T, expected):
+            return Feedback(name, False, "you have the transpose: row i of L describes the "
+                            "agents that agent i listens to")
+        return Feedback(name, False, f"entry {_first_difference(A, expected)} (row, column, "
+                        "1-based) differs")
+
+    return _judge(name, body)
+
+
+def check_failed_hypotheses(system: MultiAgentSystem, keys: Any) -> Feedback:
+    """Exercise: name the hypotheses (keys of :func:`lessonlib.checks.hypotheses`) that fail."""
+    report = checks.hypotheses(system)
+    expected = set(report.failed)
+    name = "failed hypotheses"
+
+    def body() -> Feedback:
+        if keys is None:
+            raise _Hint("no answer yet: replace None by a list of hypothesis names")
+        if isinstance(keys, str):
+            raise _Hint("give a list of names, e.g. ['stabilizable'], not a single string")
+        given = {str(k) for k in keys}
+        unknown = sorted(given - set(report))
+        if unknown:
+            return Feedback(name, False, f"{unknown} are not hypothesis names; the names are "
+                            f"{list(report)}")
+        holding = sorted(given - expected)
+        if holding:
+            return Feedback(name, False, f"{holding} hold(s) for this system: read its detail "
+                            "in the report")
+        missing = len(expected - given)
+        if missing:
+            return Feedback(name, False, f"{missing} more hypothesis(es) fail(s): look at "
+                            "every row of the report")
+        return Feedback(name, True, "those are exactly the ones that fail.")
+
+    return _judge(name, body)
+
+
+# ------------------------------------------------------------------------- lesson 01
+def check_laplacian(adjacency: ArrayLike, L: Any) -> Feedback:
+    """Exercise: compute the Laplacian ``L = D - A`` (``D`` the in-degrees) of a graph."""
+    adj = graphs.validate_adjacency(adjacency)
+    expected = graphs.laplacian(adj)
+    name = "Laplacian"
+
+    def body() -> Feedback:
+        M = _matrix(L, expected.shape, "Laplacian")
+        if _close(M, expected):
+            return Feedback(name, True, "every row sums to zero and the diagonal holds the "
+                            "in-degrees.")
+        if _close(M, -expected):
+            return Feedback(name, False, "the signs are reversed: L = D - A has the degrees "
+                            "(non-negative) on its diagonal")
+        if not np.allclose(M.sum(axis=1), 0):
+            rows = [i for i in range(M.shape[0]) if not np.isclose(M[i].sum(), 0)]
+            return Feedback(name, False, f"row(s) {agents(rows)} do not sum to zero; every row "
+                            "of a Laplacian does")
+        if _close(M, np.diag(adj.sum(axis=0)) - adj.T):
+            return Feedback(name, False, "you used the out-degrees (column sums) and the "
+                            "transpose: the in-degree d_i counts the agents that i listens to, "
+                            "row i of the adjacency")
+        if _close(M.T, expected):
+            return Feedback(name, False, "you have the transpose: row i of L belongs to agent "
+                            "i and the agents it listens to")
+        return Feedback(name, False, f"entry {_first_difference(M, expected)} (row, column, "
+                        "1-based) differs")
+
+    return _judge(name, body)
+
+
+def check_procedure1_edges(adjacency: ArrayLike, edges: Any, *, one_based: bool = True) -> Feedback:
+    """Exercise: list the edges ``(i, j)`` ("i listens to j") in the order of Procedure 1."""
+    adj = graphs.validate_adjacency(adjacency)
+    off = 1 if one_based else 0
+    expected = [(i + off, j + off) for i, j in graphs.procedure1_edges(adj)]
+    name = "Procedure 1 order"
+
+    def body() -> Feedback:
+        if edges is None:
+            raise _Hint("no answer yet: replace None by a list of pairs (i, j)")
+        try:
+            given = [tuple(int(v) for v in e) for e in edges]
+        except (TypeError, ValueError):
+            raise _Hint("give a list of pairs of agent numbers, like [(2, 1), ...]") from None
+        if any(len(e) != 2 for e in given):
+            raise _Hint("every edge is a pair (i, j): agent i listens to agent j")
+        if given == expected:
+            return Feedback(name, True, f"r = {len(expected)} edges, numbered k = 1..r.")
+        if len(given) != len(expected):
+            return Feedback(name, False, f"you listed {len(given)} edges; count the nonzero "
+                            "a_ij again")
+        if set(given) == {(j, i) for i, j in expected}:
+            return Feedback(name, False, "the direction is reversed: (i, j) means that agent i "
+                            "listens to agent j, i.e. a_ij > 0")
+        wrong = [e for e in given if e not in expected]
+        if wrong:
+            return Feedback(name, False, f"{wrong[0]} is not an edge of this graph"
+                            + (" (though the reverse is)" if wrong[0][::-1] in expected else "")
+                            + ("; agents are numbered from 1 here" if one_based and any(
+                                0 in e for e in given) else ""))
+        return Feedback(name, False, "the edges are right but not in Procedure 1's order: the "
+                        "outer loop runs over the listener i = 1..N, the inner one over its "
+                        "neighbours j in increasing order")
+
+    return _judge(name, body)
+
+
+def check_roots(adjacency: ArrayLike, roots: Any, *, one_based: bool = True) -> Feedback:
+    """Exercise: find the roots (agents whose state reaches every agent) of a graph."""
+    adj = graphs.validate_adjacency(adjacency)
+    off = 1 if one_based else 0
+    expected = {r + off for r in graphs.roots(adj)}
+    N = adj.shape[0]
+    name = "roots"
+
+    def body() -> Feedback:
+        given = set(_labels(roots, "list of roots"))
+        bad = sorted(v for v in given if not off <= v < N + off)
+        if bad:
+            return Feedback(name, False, f"{bad} are not agents: they are numbered "
+                            f"{off}..{N - 1 + off}")
+        if given == expected:
+            tail = ("no agent reaches every other, so the graph has no directed spanning "
+                    "tree" if not expected else "a spanning tree can grow from any of them")
+            return Feedback(name, True, tail + ".")
+        for v in sorted(given - expected):
+            missed = np.flatnonzero(~graphs.reachable_from(adj, v - off))
+            return Feedback(name, False, f"agent {v} is not a root: its state never reaches "
+                            f"agent(s) {agents(missed)} (follow the arrows j -> i, the "
+                            "direction in which information flows)")
+        return Feedback(name, False, f"{len(expected - given)} more agent(s) reach every "
+                        "other one")
+
+    return _judge(name, body)
+
+
+def check_edge_laplacians(adjacency: ArrayLike, Lks: Any) -> Feedback:
+    """Exercise: build the per-edge Laplacians ``L_k`` (Procedure 1 order), which sum to ``L``."""
+    adj = graphs.validate_adjacency(adjacency)
+    expected = graphs.edge_laplacians(adj)
+    name = "per-edge Laplacians L_k"
+
+    def body() -> Feedback:
+        got = _matrix(Lks, expected.shape, "stack of L_k (shape (r, N, N))")
+        if _close(got, expected):
+            return Feedback(name, True, "each L_k has one nonzero row and they sum to L.")
+        if not _close(got.sum(axis=0), graphs.laplacian(adj)):
+            return Feedback(name, False, "your L_k do not sum to L; each L_k is the Laplacian "
+                            "of the graph made of edge k alone")
+        for k in range(expected.shape[0]):
+            if not _close(got[k], expected[k]):
+                if any(_close(got[k], e) for e in expected):
+                    return Feedback(name, False, f"L_{k + 1} belongs to another edge: number "
+                                    "the edges with Procedure 1")
+                return Feedback(name, False, f"L_{k + 1} is wrong at entry "
+                                f"{_first_difference(got[k], expected[k])} (1-based)")
+        raise AssertionError("unreachable")  # pragma: no cover
+
+    return _judge(name, body)
+
+
+# ------------------------------------------------------------------------- lesson 02
+def check_relative_states(x: ArrayLike, z: Any) -> Feedback:
+    """Exercise: compute Lemma 1's relative states ``z_i = x_1 - x_{i+1}`` from ``x`` (N x n)."""
+    xm = np.asarray(x, dtype=float)
+    if xm.ndim != 2 or xm.shape[0] < 2:
+        raise ValueError(f"x must hold N >= 2 agents' states, shape (N, n); got {xm.shape}")
+    expected = kron.to_relative(xm)
+    name = "relative states z"
+
+    def body() -> Feedback:
+        zm = _matrix(z, expected.shape, "z (shape (N - 1, n), one row per z_i)")
+        if _close(zm, expected):
+            return Feedback(name, True, "z = (U kron I_n) x.")
+        if _close(zm, -expected):
+            return Feedback(name, False, "the sign is reversed: z_i = x_1 - x_{i+1}")
+        if _close(zm, xm[:-1] - xm[1:]):
+            return Feedback(name, False, "you compared neighbours in the list; every z_i is "
+                            "measured from agent 1")
+        return Feedback(name, False, f"z differs at entry {_first_difference(zm, expected)} "
+                        "(1-based)")
+
+    return _judge(name, body)
+
+
+def check_reduced_laplacians(adjacency: ArrayLike, Lbars: Any) -> Feedback:
+    """Exercise: compute ``Lbar_k = U L_k W`` of Lemma 1 for every edge (Procedure 1 order)."""
+    Lk = graphs.edge_laplacians(graphs.validate_adjacency(adjacency))
+    expected = kron.reduced_laplacians(Lk)
+    N = Lk.shape[-1]
+    name = "reduced Laplacians Lbar_k"
+
+    def body() -> Feedback:
+        got = _matrix(Lbars, expected.shape, "stack of Lbar_k (shape (r, N - 1, N - 1))")
+        if _close(got, expected):
+            return Feedback(name, True, "and their sum U L W has the nonzero eigenvalues of L.")
+        if _close(got, -expected):
+            return Feedback(name, False, "every sign is reversed: check the sign of W = "
+                            "[0^T; -I]")
+        if _close(got, np.swapaxes(expected, 1, 2)):
+            return Feedback(name, False, "you have the transposes: the product is U L_k W, "
+                            "in that order")
+        if _close(got, kron.U(N) @ Lk @ kron.U(N).T):
+            return Feedback(name, False, "W is not U^T: look again at Lemma 1's W")
+        k = next(k for k in range(expected.shape[0]) if not _close(got[k], expected[k]))
+        return Feedback(name, False, f"Lbar_{k + 1} differs at entry "
+                        f"{_first_difference(got[k], expected[k])} (1-based)")
+
+    return _judge(name, body)
+
+
+def check_consensus_gain(A: ArrayLike, B: ArrayLike, adjacency: ArrayLike, K: Any) -> Feedback:
+    """Exercise: find a gain ``K`` with which the agents reach consensus without delay.
+
+    The verdict is that of every mode ``A - lambda_i BK`` being Hurwitz (and a spanning
+    tree); the hint reports how far the worst mode is from the left half-plane.
+    """
+    m = np.shape(B)[1] if np.ndim(B) == 2 else 1
+    n = np.shape(A)[0] if np.ndim(A) else 1
+    base = MultiAgentSystem(A, B, np.zeros((m, n)), adjacency)  # validates the data
+    name = "consensus gain"
+
+    def body() -> Feedback:
+        Km = _matrix(K, (base.m, base.n), f"gain K (shape (m, n) = ({base.m}, {base.n}))")
+        if not graphs.has_spanning_tree(base.adjacency):
+            return Feedback(name, False, "no gain works on this graph: it has no directed "
+                            "spanning tree")
+        modes = kron.mode_decomposition(base.replace(K=Km))
+        absc = modes.abscissae
+        if np.all(absc < -checks.HURWITZ_TOL):
+            return Feedback(name, True, f"every mode A - lambda_i BK is Hurwitz; the slowest "
+                            f"decays like exp({absc.max():.3g} t).")
+        bad = int(np.sum(absc >= -checks.HURWITZ_TOL))
+        return Feedback(name, False, f"{bad} of {absc.size} modes A - lambda_i BK are not "
+                        f"Hurwitz (largest real part {absc.max():.3g}); try the sign of K, or "
+                        "scale it")
+
+    return _judge(name, body)
+
+
+# ------------------------------------------------------------------------- lesson 03
+def check_jensen_sides(
+    f: inequalities.VectorFunction, gamma: float, X: ArrayLike | None, lhs: Any, rhs: Any,
+    t: float = 0.0,
+) -> Feedback:
+    """Exercise: compute both sides of Lemma 2 (Jensen) for a given ``z`` on ``[t - gamma, t]``."""
+    ref = inequalities.jensen(f, gamma, X, t)
+    name = "both sides of Lemma 2"
+
+    def body() -> Feedback:
+        left, right = _number(lhs, "left-hand side"), _number(rhs, "right-hand side")
+        scale = max(1.0, abs(ref.lhs), abs(ref.rhs))
+        ok_l = abs(left - ref.lhs) <= RTOL * scale
+        ok_r = abs(right - ref.rhs) <= RTOL * scale
+        if ok_l and ok_r:
+            return Feedback(name, True, f"and the gap rhs - lhs = {right - left:.4g} is >= 0.")
+        hints = []
+        if not ok_l:
+            if left > 0:
+                hints.append("the left-hand side is minus gamma times a non-negative "
+                             "integral, so it cannot be positive")
+            elif abs(left * gamma - ref.lhs) <= RTOL * scale or \
+                    abs(left / gamma - ref.lhs) <= RTOL * scale:
+                hints.append("the left-hand side is off by a factor gamma: it is "
+                             "-gamma * integral")
+            else:
+                hints.append("the left-hand side is wrong: integrate zdot^T X zdot over "
+                             "[t - gamma, t]")
+        if not ok_r:
+            if abs(right + ref.rhs) <= RTOL * scale and ref.rhs != 0:
+                hints.append("the right-hand side has the wrong sign")
+            else:
+                hints.append("the right-hand side is wrong: it is the quadratic form of "
+                             "[[-X, X], [X, -X]] in (z(t), z(t - gamma))")
+        return Feedback(name, False, "; ".join(hints))
+
+    return _judge(name, body)
+
+
+def check_split_gap_formula(formula: Any, trials: int = 6, seed: int = 0) -> Feedback:
+    """Exercise: a closed form for Lemma 3's gap when ``z`` is affine (``zdot = v``).
+
+    ``formula(h1, h2, tau, v, Y)`` is compared with the gap computed by
+    :func:`lessonlib.inequalities.split_bound` on seeded random cases, and at the ends
+    ``tau = h1`` and ``tau = h2``.
+    """
+    name = "gap of Lemma 3 for affine z"
+
+    def body() -> Feedback:
+        if formula is None:
+            raise _Hint("no answer yet: replace None by a function gap(h1, h2, tau, v, Y)")
+        if not callable(formula):
+            raise _Hint("give a function gap(h1, h2, tau, v, Y), e.g. written with def or lambda")
+        rng = np.random.default_rng(seed)
+        for trial in range(trials + 2):
+            n = int(rng.integers(1, 4))
+            h1 = float(rng.uniform(0, 1))
+            h2 = h1 + float(rng.uniform(0.2, 2))
+            tau = {0: h1, 1: h2}.get(trial, float(rng.uniform(h1, h2)))
+            v, c = rng.standard_normal((2, n))
+            Y = inequalities.random_spd(n, seed=trial)
+            ref = inequalities.split_bound(inequalities.affine_function(c, v), h1, h2, tau, Y)
+            try:
+                value = formula(h1, h2, tau, v, Y)
+            except Exception as exc:
+                raise _Hint(f"your function raised {type(exc).__name__}: {exc}") from None
+            got = _number(value, "formula's value")
+            if abs(got - ref.gap) > 1e-8 * max(1.0, abs(ref.gap)):
+                where = ("at tau = h1" if trial == 0 else "at tau = h2" if trial == 1
+                         else "for tau strictly between h1 and h2")
+                side = "too large" if got > ref.gap else "too small"
+                return Feedback(name, False, f"your gap is {side} {where} (h1 = {h1:.3g}, "
+                                f"h2 = {h2:.3g}, tau = {tau:.3g}, n = {n}). Write zeta^T M zeta "
+                                "with a = (tau - h1) v and b = (h2 - tau) v")
+        return Feedback(name, True, f"it matches the quadrature on {trials + 2} cases, "
+                        "including both ends.")
+
+    return _judge(name, body)
+
+
+def check_jensen_equality(
+    z: Any, zdot: Any = None, gamma: float = 1.0, X: ArrayLike | None = None
+) -> Feedback:
+    """Exercise: give a non-constant ``z`` for which Lemma 2 is an equality on ``[-gamma, 0]``.
+
+    ``z`` is a :class:`lessonlib.inequalities.VectorFunction`, or a plain function of one
+    real number with ``zdot`` its derivative.
+    """
+    name = "equality in Lemma 2"
+
+    def body() -> Feedback:
+        if z is None:
+            raise _Hint("no answer yet: replace None by your function z (and its zdot)")
+        if isinstance(z, inequalities.VectorFunction):
+            f = z
+        else:
+            if not (callable(z) and callable(zdot)):
+                raise _Hint("give z and zdot as functions of one number s")
+            try:
+                f = inequalities.from_callables(z, zdot)
+            except Exception as exc:
+                raise _Hint(f"your z could not be evaluated: {exc}") from None
+        s = np.linspace(-gamma, 0.0, 41)
+        h = 1e-5 * max(1.0, gamma)
+        try:
+            zs, ds = f(s), f.derivative(s)
+            fd = (f(s + h) - f(s - h)) / (2 * h)
+            bound = inequalities.jensen(f, gamma, X, 0.0)
+        except ValueError as exc:
+            raise _Hint(f"your function could not be used: {exc}") from None
+        if np.abs(fd - ds).max() > 1e-4 * max(1.0, float(np.abs(ds).max())):
+            return Feedback(name, False, "your zdot is not the derivative of your z")
+        if np.ptp(zs, axis=0).max() <= 1e-12 * max(1.0, float(np.abs(zs).max())):
+            return Feedback(name, False, "a constant z makes both sides zero; find a "
+                            "non-constant one")
+        if abs(bound.gap) <= 1e-9 * max(1.0, abs(bound.lhs)):
+            return Feedback(name, True, "both sides agree: Cauchy-Schwarz is an equality "
+                            "exactly when zdot is constant.")
+        return Feedback(name, False, f"the right-hand side exceeds the left by "
+                        f"{100 * bound.relative_gap:.3g}% of its size; when is the "
+                        "Cauchy-Schwarz inequality (int zdot)^2 <= gamma int zdot^2 an equality?")
+
+    return _judge(name, body)

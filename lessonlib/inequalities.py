@@ -1,0 +1,447 @@
+r"""Lemmas 2 and 3: the integral inequalities behind Theorem 1, evaluated on functions.
+
+Both lemmas bound an integral of the quadratic form of ``zdot`` by a quadratic form in a
+few samples of ``z``; the Lyapunov-Krasovskii derivative of Theorem 1 contains such
+integrals (the ``R_k`` and ``S_kj`` terms). Here both sides are computed for actual
+functions ``z: R -> R^n`` with an accurate (Gauss-Legendre) quadrature.
+
+**Lemma 2** (Jensen; the paper cites Han 2005, its label ``lem_S``). For ``X = X^T > 0`` and
+``gamma > 0``::
+
+    -gamma int_{t-gamma}^{t} zdot(s)^T X zdot(s) ds
+        <=  col(z(t), z(t-gamma))^T [[-X, X], [X, -X]] col(z(t), z(t-gamma))
+         =  -(z(t) - z(t-gamma))^T X (z(t) - z(t-gamma)).
+
+It is the Cauchy-Schwarz inequality ``(int zdot)^T X (int zdot) <= gamma int zdot^T X zdot``,
+an equality exactly when ``zdot`` is constant on the interval (``z`` affine). The paper
+writes the integrand as ``zdot(t + theta)`` with limits ``t - gamma .. t``; the integral
+meant (and computed here) is over ``s`` in ``[t - gamma, t]``.
+
+**Lemma 3** (the split bound; the paper cites Peng & Han 2008, label ``lem_R``). For
+``Y = Y^T > 0`` and ``h1 <= tau <= h2``, with ``zeta = col(z(t-h1), z(t-tau), z(t-h2))``::
+
+    -(h2 - h1) int_{t-h2}^{t-h1} zdot(s)^T Y zdot(s) ds  <=  zeta^T M zeta,
+    M = [[-Y, Y, 0], [Y, -2Y, Y], [0, Y, -Y]],
+    zeta^T M zeta = -a^T Y a - b^T Y b,  a = z(t-h1) - z(t-tau),  b = z(t-tau) - z(t-h2).
+
+Proof: split the integral at ``t - tau``; on each piece use ``h2 - h1 >=`` the piece's
+length, then Lemma 2. For an affine ``z`` (``zdot = v``) the gap is
+``2 (tau - h1)(h2 - tau) v^T Y v``: zero when ``tau`` is at either end, which is where the
+bound is tight. Neither lemma is uniformly tighter than the other: Lemma 2 on the whole
+interval gives ``-(a + b)^T Y (a + b) = -a^T Y a - b^T Y b - 2 a^T Y b``.
+
+**The misprint** (``../shared/notes/paper-notes.md`` section 5). The statement of Lemma 3
+prints ``+Y`` in the (3, 3) entry; its use in the proof of Theorem 1 (eq. (eqn_lem_R)) has
+``-Y``, which is the lemma above. With ``+Y`` the right-hand side grows by
+``2 z(t-h2)^T Y z(t-h2) >= 0``, so the printed inequality is still *true* (a weaker bound; no
+counterexample exists for ``Y > 0``), but it is useless for Theorem 1: it would put
+``+(I kron R_k)`` on the diagonal block of ``Pi`` that belongs to ``z(t - taubar_k)``, a block
+that ``xi`` does not touch, so ``Pi + xi^T Gamma xi`` could never be negative definite.
+:func:`split_matrix` with ``printed=True`` builds the printed matrix so the lessons can
+show this.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Callable
+from dataclasses import dataclass
+from functools import lru_cache
+
+import numpy as np
+from numpy.typing import ArrayLike
+
+from ._arrays import real_array
+from ._format import num
+
+Curve = Callable[[np.ndarray], np.ndarray]
+
+#: Relative agreement between two quadrature levels at which the integral is accepted.
+QUAD_RTOL = 1e-13
+
+
+# ------------------------------------------------------------------------ functions
+@dataclass(frozen=True, eq=False)
+class VectorFunction:
+    """A smooth ``z: R -> R^n`` together with its derivative ``zdot``.
+
+    Parameters
+    ----------
+    name : str
+        What it is (shown in tables and widgets).
+    z, zdot : callable
+        Vectorised: an array ``s`` of shape ``(M,)`` gives an array of shape ``(M, n)``.
+    n : int
+        Dimension of the values.
+    """
+
+    name: str
+    z: Curve
+    zdot: Curve
+    n: int
+
+    def __call__(self, s: ArrayLike) -> np.ndarray:
+        """Return ``z(s)``: shape ``(n,)`` for a scalar ``s``, ``(M, n)`` for ``M`` points."""
+        return _evaluate(self.z, s, self.n, "z")
+
+    def derivative(self, s: ArrayLike) -> np.ndarray:
+        """Return ``zdot(s)`` with the shapes of :meth:`__call__`."""
+        return _evaluate(self.zdot, s, self.n, "zdot")
+
+
+def _evaluate(fun: Curve, s: ArrayLike, n: int, name: str) -> np.ndarray:
+    s_arr = np.asarray(s, dtype=float)
+    flat = np.atleast_1d(s_arr).ravel()
+    out = np.asarray(fun(flat), dtype=float)
+    if out.shape != (flat.size, n):
+        raise ValueError(
+            f"{name}(s) must return an array of shape (len(s), n) = ({flat.size}, {n}); "
+            f"got shape {out.shape}"
+        )
+    if not np.all(np.isfinite(out)):
+        raise ValueError(f"{name}(s) returned NaN or infinity")
+    return out[0] if s_arr.ndim == 0 else out
+
+
+FAMILIES = {
+    "trigonometric": "c + 3 random sines and cosines (frequencies w in [0.5, 4], amplitudes ~ 1/w)",
+    "polynomial": "random polynomial of degree 4, sum_p c_p s^p / p!",
+    "damped oscillation": "exp(sigma s) (a cos(w s) + b sin(w s)), like a delayed system's mode",
+    "affine": "z(s) = c + v s: Lemma 2 is an equality, Lemma 3 when tau = h1 or h2",
+    "constant": "z(s) = c: every side is zero",
+}
+"""The function families of :func:`random_function`, with a description of each."""
+
+
+def random_function(family: str = "trigonometric", n: int = 2, seed: int = 0) -> VectorFunction:
+    """Return a seeded random smooth function of one of the :data:`FAMILIES`.
+
+    Parameters
+    ----------
+    family : str
+        A key of :data:`FAMILIES`.
+    n : int
+        Dimension of ``z`` (the paper's ``z`` has ``(N - 1) n`` components; any ``n >= 1``).
+    seed : int
+        Seed of the random coefficients (standard normal unless said otherwise).
+    """
+    if family not in FAMILIES:
+        raise ValueError(f"unknown function family {family!r}; choose one of {list(FAMILIES)}")
+    if int(n) != n or n < 1:
+        raise ValueError(f"the dimension n must be a positive integer; got {n}")
+    n = int(n)
+    rng = np.random.default_rng(seed)
+    c = rng.standard_normal(n)
+    label = f"{family} (seed {seed})"
+    if family == "trigonometric":
+        w = rng.uniform(0.5, 4.0, 3)
+        a, b = rng.standard_normal((2, 3, n)) / w[:, None]  # so that |zdot| is of order 1
+
+        def z(s: np.ndarray) -> np.ndarray:
+            ws = np.outer(s, w)
+            return c + np.cos(ws) @ a + np.sin(ws) @ b
+
+        def zdot(s: np.ndarray) -> np.ndarray:
+            ws = np.outer(s, w)
+            return (-np.sin(ws) * w) @ a + (np.cos(ws) * w) @ b
+
+    elif family == "polynomial":
+        coef = rng.standard_normal((5, n))  # z = sum_p coef_p s^p / p!
+        fact = np.array([1.0, 1.0, 2.0, 6.0, 24.0])
+
+        def z(s: np.ndarray) -> np.ndarray:
+            return np.vander(s, 5, increasing=True) / fact @ coef
+
+        def zdot(s: np.ndarray) -> np.ndarray:
+            return np.vander(s, 4, increasing=True) / fact[:4] @ coef[1:]
+
+    elif family == "damped oscillation":
+        sigma, w = rng.uniform(-1.0, 1.0), rng.uniform(0.5, 4.0)
+        a, b = rng.standard_normal((2, n))
+
+        def z(s: np.ndarray) -> np.ndarray:
+            e = np.exp(sigma * s)[:, None]
+            return e * (np.cos(w * s)[:, None] * a + np.sin(w * s)[:, None] * b)
+
+        def zdot(s: np.ndarray) -> np.ndarray:
+            e = np.exp(sigma * s)[:, None]
+            cs, sn = np.cos(w * s)[:, None], np.sin(w * s)[:, None]
+            return e * (cs * (sigma * a + w * b) + sn * (sigma * b - w * a))
+
+    elif family == "affine":
+        return affine_function(c, rng.standard_normal(n), name=label)
+    else:  # constant
+        return affine_function(c, np.zeros(n), name=label)
+    return VectorFunction(label, z, zdot, n)
+
+
+def affine_function(c: ArrayLike, v: ArrayLike, name: str | None = None) -> VectorFunction:
+    """Return ``z(s) = c + v s`` (so ``zdot = v``): the equality case of Lemma 2."""
+    c_ = real_array("c", c, ndim=1)
+    v_ = real_array("v", v, ndim=1)
+    if c_.shape != v_.shape:
+        raise ValueError(f"c and v must have the same length; got {c_.shape} and {v_.shape}")
+    return VectorFunction(
+        name or "affine",
+        lambda s: c_ + np.outer(s, v_),
+        lambda s: np.broadcast_to(v_, (np.size(s), v_.size)),
+        c_.size,
+    )
+
+
+def from_callables(
+    z: Callable[[float], ArrayLike], zdot: Callable[[float], ArrayLike], name: str = "z"
+) -> VectorFunction:
+    """Wrap plain functions of one real ``s`` (returning a vector or a number) as a VectorFunction.
+
+    Convenient for functions written by hand, e.g. ``lambda s: [np.sin(s), s]``; they are
+    evaluated point by point, so they need not be vectorised.
+    """
+    probe = np.atleast_1d(np.asarray(z(0.0), dtype=float))
+    if probe.ndim != 1:
+        raise ValueError(f"z(s) must return a number or a 1-D vector; got shape {probe.shape}")
+    n = probe.size
+
+    def pointwise(fun: Callable[[float], ArrayLike]) -> Curve:
+        return lambda s: np.array([np.atleast_1d(np.asarray(fun(float(x)), dtype=float))
+                                   for x in s]).reshape(len(s), -1)
+
+    return VectorFunction(name, pointwise(z), pointwise(zdot), n)
+
+
+def random_spd(n: int, seed: int = 0, condition: float = 10.0) -> np.ndarray:
+    """Return a seeded random symmetric positive definite ``n x n`` matrix (for ``X``, ``Y``).
+
+    Its eigenvalues are spread geometrically over ``[1, condition]``.
+    """
+    if int(n) != n or n < 1:
+        raise ValueError(f"n must be a positive integer; got {n}")
+    if not condition >= 1:
+        raise ValueError(f"condition must be >= 1; got {condition}")
+    rng = np.random.default_rng(seed)
+    Qm, _ = np.linalg.qr(rng.standard_normal((int(n), int(n))))
+    eig = np.geomspace(1.0, condition, int(n))
+    return (Qm * eig) @ Qm.T
+
+
+# ------------------------------------------------------------------------ quadrature
+@lru_cache(maxsize=16)
+def _gauss_legendre(m: int) -> tuple[np.ndarray, np.ndarray]:
+    return np.polynomial.legendre.leggauss(m)
+
+
+@dataclass(frozen=True)
+class Quadrature:
+    """An integral and an estimate of its error (the change between the last two levels)."""
+
+    value: float
+    error: float
+    nodes: int
+
+
+def quadratic_integral(
+    f: VectorFunction, a: float, b: float, X: ArrayLike | None = None, *, max_nodes: int = 2048
+) -> Quadrature:
+    """Return ``int_a^b zdot(s)^T X zdot(s) ds`` by Gauss-Legendre quadrature.
+
+    The number of nodes doubles from 32 until two levels agree to :data:`QUAD_RTOL`
+    (relative) or ``max_nodes`` is reached; the last difference is the error estimate.
+    For the smooth families of :func:`random_function` 64 nodes already give machine
+    precision.
+    """
+    Xm = _spd("X", X, f.n)
+    a, b = float(a), float(b)
+    if not (np.isfinite(a) and np.isfinite(b)):
+        raise ValueError(f"the interval must be finite; got [{a}, {b}]")
+    if b == a:
+        return Quadrature(0.0, 0.0, 0)
+
+    def level(m: int) -> float:
+        x, w = _gauss_legendre(m)
+        s = 0.5 * (b - a) * x + 0.5 * (a + b)
+        d = f.derivative(s)
+        return 0.5 * (b - a) * float(w @ np.einsum("ij,jk,ik->i", d, Xm, d))
+
+    m, prev = 32, level(32)
+    while True:
+        cur = level(2 * m)
+        err = abs(cur - prev)
+        m *= 2
+        if err <= QUAD_RTOL * max(1.0, abs(cur)) or 2 * m > max_nodes:
+            return Quadrature(cur, err, m)
+        prev = cur
+
+
+# ------------------------------------------------------------------------ the lemmas
+def jensen_matrix(X: ArrayLike) -> np.ndarray:
+    """Return ``[[-X, X], [X, -X]]``, the right-hand side of Lemma 2 as a quadratic form."""
+    Xm = _spd("X", X)
+    return np.block([[-Xm, Xm], [Xm, -Xm]])
+
+
+def split_matrix(Y: ArrayLike, *, printed: bool = False) -> np.ndarray:
+    """Return ``M`` of Lemma 3, the quadratic form in ``col(z(t-h1), z(t-tau), z(t-h2))``.
+
+    ``M = [[-Y, Y, 0], [Y, -2Y, Y], [0, Y, -Y]]`` as the proof of Theorem 1 uses it
+    (eq. (eqn_lem_R)); ``printed=True`` gives the statement's misprint, ``+Y`` in the (3, 3)
+    entry.
+    """
+    Ym = _spd("Y", Y)
+    Z = np.zeros_like(Ym)
+    last = Ym if printed else -Ym
+    return np.block([[-Ym, Ym, Z], [Ym, -2 * Ym, Ym], [Z, Ym, last]])
+
+
+@dataclass(frozen=True)
+class Bound:
+    """Both sides of an integral inequality ``lhs <= rhs``, evaluated on one function.
+
+    Attributes
+    ----------
+    lemma : str
+        Which inequality.
+    lhs, rhs : float
+        The integral side (by quadrature) and the quadratic-form side.
+    quadrature_error : float
+        Error estimate of ``lhs``.
+    samples : numpy.ndarray
+        The sample vector of the quadratic form (``col(z(t), z(t-gamma))`` for Lemma 2,
+        ``zeta`` for Lemma 3), shape ``(2 n,)`` or ``(3 n,)``.
+    """
+
+    lemma: str
+    lhs: float
+    rhs: float
+    quadrature_error: float
+    samples: np.ndarray
+
+    @property
+    def gap(self) -> float:
+        """``rhs - lhs``: non-negative when the inequality holds."""
+        return self.rhs - self.lhs
+
+    @property
+    def tolerance(self) -> float:
+        """Round-off allowance for :attr:`holds`: quadrature error plus ``1e-12`` relative."""
+        return 10 * self.quadrature_error + 1e-12 * max(1.0, abs(self.lhs), abs(self.rhs))
+
+    @property
+    def holds(self) -> bool:
+        """Whether ``lhs <= rhs`` up to :attr:`tolerance`."""
+        return self.lhs <= self.rhs + self.tolerance
+
+    @property
+    def relative_gap(self) -> float:
+        """``gap / max(|lhs|, |rhs|)`` (0 when both sides vanish)."""
+        scale = max(abs(self.lhs), abs(self.rhs))
+        return self.gap / scale if scale > 0 else 0.0
+
+    def __str__(self) -> str:
+        verdict = "holds" if self.holds else "FAILS"
+        return (f"{self.lemma}: {num(self.lhs, 6)} <= {num(self.rhs, 6)} {verdict} "
+                f"(gap {num(self.gap, 3)}, quadrature error {num(self.quadrature_error, 1)})")
+
+
+def jensen(
+    f: VectorFunction, gamma: float = 1.0, X: ArrayLike | None = None, t: float = 0.0
+) -> Bound:
+    """Evaluate Lemma 2 (Jensen) for ``z = f`` on ``[t - gamma, t]``.
+
+    Parameters
+    ----------
+    f : VectorFunction
+        The function ``z`` (with its derivative).
+    gamma : float
+        Length of the interval, ``gamma > 0``.
+    X : array_like, optional
+        ``X = X^T > 0`` (default the identity).
+    t : float
+        Right end of the interval (the lemma is invariant under shifts of ``t``).
+    """
+    gamma = _positive("gamma", gamma)
+    Xm = _spd("X", X, f.n)
+    t = _finite("t", t)
+    q = quadratic_integral(f, t - gamma, t, Xm)
+    samples = np.concatenate([f(t), f(t - gamma)])
+    rhs = float(samples @ jensen_matrix(Xm) @ samples)
+    return Bound("Lemma 2 (Jensen)", -gamma * q.value, rhs, gamma * q.error, samples)
+
+
+def split_bound(
+    f: VectorFunction, h1: float, h2: float, tau: float, Y: ArrayLike | None = None,
+    t: float = 0.0, *, printed: bool = False,
+) -> Bound:
+    """Evaluate Lemma 3 (the split bound) for ``z = f`` on ``[t - h2, t - h1]``.
+
+    Parameters
+    ----------
+    f : VectorFunction
+        The function ``z`` (with its derivative).
+    h1, h2 : float
+        The delay interval, ``h1 < h2``.
+    tau : float
+        The delay ``tau(t)``, with ``h1 <= tau <= h2``.
+    Y : array_like, optional
+        ``Y = Y^T > 0`` (default the identity).
+    t : float
+        Current time (the lemma is invariant under shifts of ``t``).
+    printed : bool
+        Use the statement's misprint ``+Y`` in the (3, 3) entry instead of ``-Y``.
+    """
+    h1, h2, tau, t = (_finite(k, v) for k, v in (("h1", h1), ("h2", h2), ("tau", tau), ("t", t)))
+    if not h1 < h2:
+        raise ValueError(f"Lemma 3 needs h1 < h2 (a non-empty interval); got h1 = {h1:g}, "
+                         f"h2 = {h2:g}")
+    if not h1 <= tau <= h2:
+        raise ValueError(f"Lemma 3 needs h1 <= tau <= h2; got tau = {tau:g} outside "
+                         f"[{h1:g}, {h2:g}]")
+    Ym = _spd("Y", Y, f.n)
+    # integrate each piece separately so that the quadrature sees smooth integrands only
+    q1 = quadratic_integral(f, t - tau, t - h1, Ym)
+    q2 = quadratic_integral(f, t - h2, t - tau, Ym)
+    samples = np.concatenate([f(t - h1), f(t - tau), f(t - h2)])
+    rhs = float(samples @ split_matrix(Ym, printed=printed) @ samples)
+    name = "Lemma 3 as printed (+Y)" if printed else "Lemma 3 (split bound)"
+    width = h2 - h1
+    return Bound(name, -width * (q1.value + q2.value), rhs, width * (q1.error + q2.error),
+                 samples)
+
+
+# ------------------------------------------------------------------------ validation
+def _finite(name: str, value: float) -> float:
+    try:
+        x = float(value)
+    except (TypeError, ValueError):
+        raise ValueError(f"{name} must be a real number; got {value!r}") from None
+    if not np.isfinite(x):
+        raise ValueError(f"{name} must be finite; got {x}")
+    return x
+
+
+def _positive(name: str, value: float) -> float:
+    x = _finite(name, value)
+    if x <= 0:
+        raise ValueError(f"{name} must be > 0; got {x:g}")
+    return x
+
+
+def _spd(name: str, M: ArrayLike | None, n: int | None = None) -> np.ndarray:
+    """Return ``M`` (the identity when None) after checking it is symmetric positive definite."""
+    if M is None:
+        if n is None:
+            raise ValueError(f"{name} is required")
+        return np.eye(n)
+    Mm = real_array(name, M)
+    if Mm.ndim == 0:
+        Mm = Mm.reshape(1, 1)
+    if Mm.ndim != 2 or Mm.shape[0] != Mm.shape[1]:
+        raise ValueError(f"{name} must be a square matrix; got shape {Mm.shape}")
+    if n is not None and Mm.shape != (n, n):
+        raise ValueError(f"{name} must be n x n = {n} x {n} to match z; got shape {Mm.shape}")
+    scale = max(1.0, float(np.abs(Mm).max()))
+    if np.abs(Mm - Mm.T).max() > 1e-12 * scale:
+        raise ValueError(f"{name} must be symmetric; max |{name} - {name}^T| = "
+                         f"{np.abs(Mm - Mm.T).max():.3g}")
+    low = float(np.linalg.eigvalsh((Mm + Mm.T) / 2).min())
+    if low <= 0:
+        raise ValueError(f"{name} must be positive definite; its smallest eigenvalue is {low:.3g}")
+    return (Mm + Mm.T) / 2

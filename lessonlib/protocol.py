@@ -1,0 +1,74 @@
+r"""The distributed protocol agent by agent: eqs. (control_protoc_delay_nonuniform), (6).
+
+The Kronecker form of the global dynamics, eq. (global_state_dyn_wdelay), is a compact way
+of writing N agents that each apply the protocol to what they receive. This module computes
+the same right-hand side the long way, one agent and one edge at a time, so that the lessons
+can check the Kronecker form against it (:attr:`MultiAgentSystem.global_system`).
+
+lessonlib's convention (the form of Theorem 1)::
+
+    u_i(t) = K sum_{j in N_i} a_ij ( x_j(t - tau_ij(t)) - x_i(t - tau_ij(t)) ),
+
+and the protocol exactly as printed in eq. (control_protoc_delay_nonuniform),
+``u_i = K sum_j a_ij (x_i - x_j)``, is the same with ``K`` replaced by ``-K``
+(``printed_sign=True`` below).
+"""
+
+from __future__ import annotations
+
+from typing import TYPE_CHECKING
+
+import numpy as np
+from numpy.typing import ArrayLike
+
+from ._arrays import real_array
+
+if TYPE_CHECKING:
+    from .system import MultiAgentSystem
+
+
+def control_inputs(
+    system: MultiAgentSystem, x_delayed: ArrayLike, *, printed_sign: bool = False
+) -> np.ndarray:
+    """Return every agent's input ``u_i(t)``, shape ``(N, m)``, from the delayed states.
+
+    Parameters
+    ----------
+    system : MultiAgentSystem
+        Agents, gain and graph.
+    x_delayed : array_like, shape (r, N, n)
+        ``x_delayed[k - 1]`` holds every agent's state at ``t - tau_k(t)``, the delay of
+        edge ``k`` (Procedure 1 order). Edge ``k = (i, j)`` only reads agents ``i`` and ``j``.
+    printed_sign : bool
+        Use the sign printed in eq. (control_protoc_delay_nonuniform),
+        ``u_i = K sum_j a_ij (x_i - x_j)``, instead of lessonlib's ``(x_j - x_i)``.
+    """
+    xd = real_array("x_delayed", x_delayed)
+    shape = (system.r, system.N, system.n)
+    if xd.shape != shape:
+        raise ValueError(
+            f"x_delayed must hold every agent's state at each edge's delay, shape (r, N, n) = "
+            f"{shape}; got {xd.shape}"
+        )
+    u = np.zeros((system.N, system.m))
+    for k, (i, j) in enumerate(system.edges):
+        diff = xd[k, j] - xd[k, i]  # x_j(t - tau_k) - x_i(t - tau_k)
+        u[i] += system.adjacency[i, j] * (system.K @ diff)
+    return -u if printed_sign else u
+
+
+def agent_derivatives(
+    system: MultiAgentSystem, x: ArrayLike, x_delayed: ArrayLike, *, printed_sign: bool = False
+) -> np.ndarray:
+    """Return ``x_i'(t) = A x_i(t) + B u_i(t)`` for every agent, shape ``(N, n)`` (eq. (6)).
+
+    ``x`` has shape ``(N, n)``; ``x_delayed`` and ``printed_sign`` are as in
+    :func:`control_inputs`. Flattened, the result equals
+    ``system.global_system.rhs(x.ravel(), x_delayed.reshape(r, -1))`` (eq. (7)).
+    """
+    x_ = real_array("x", x)
+    if x_.shape != (system.N, system.n):
+        raise ValueError(f"x must hold each agent's state, shape (N, n) = "
+                         f"{(system.N, system.n)}; got {x_.shape}")
+    u = control_inputs(system, x_delayed, printed_sign=printed_sign)
+    return x_ @ system.A.T + u @ system.B.T

@@ -1,0 +1,401 @@
+"""The lessons' interactive demos, one factory each: ``ll.widgets.graph_demo()`` and so on.
+
+Every factory returns a :class:`lessonlib.demo.Demo` (display it as the last line of a
+cell; move its controls in the browser, or from Python with ``demo.controls[name].value``
+or ``demo.set(...)``). The pattern, the rendering choice (a PNG in an ``ipywidgets.Image``)
+and the error handling are described in :mod:`lessonlib.demo`. This module holds no
+mathematics: each demo only calls lessonlib's modules and draws what they return.
+
+================================  ========  =====================================================
+factory                           lesson    what moves, what it shows
+================================  ========  =====================================================
+:func:`graph_demo`                01        graph family, N, add/remove an edge: the drawing with
+                                            Procedure 1's k, L, the L_k, the spectrum, the checks
+:func:`modes_demo`                02        example, graph, the entries of K: the zero-delay modes
+                                            eig(A - lambda_i BK) in the complex plane, the report
+:func:`inequality_demo`           03        function family, seed, h1, h2, tau(t) in [h1, h2]: both
+                                            sides of Lemmas 2 and 3 (and of the printed Lemma 3)
+================================  ========  =====================================================
+"""
+
+from __future__ import annotations
+
+from collections.abc import Callable, Mapping
+from typing import Any
+
+import ipywidgets as w
+import numpy as np
+
+from . import checks, examples, graphs, inequalities, kron, plotting
+from ._format import cnum, html_table, matrices_html, num
+from .demo import Demo, Verdict, dropdown, float_slider, int_slider, set_bounds
+from .system import MultiAgentSystem
+
+__all__ = ["Demo", "GraphDemo", "InequalityDemo", "ModesDemo", "Verdict", "graph_demo",
+           "inequality_demo", "modes_demo"]
+
+PAPER_GRAPH = "paper example (3 agents)"
+GRAPHS: dict[str, Callable[[int], np.ndarray]] = {
+    PAPER_GRAPH: lambda N: graphs.paper_graph(), **graphs.FAMILIES,
+}
+"""The graphs the demos offer: the paper's, then the families of :data:`graphs.FAMILIES`."""
+
+MAX_AGENTS = 12
+"""Largest N offered by the sliders (the drawings stay readable up to about this size)."""
+
+_MAX_LABELLED_EDGES = 24
+_MAX_LISTED_EDGE_LAPLACIANS = 8
+
+
+def _agent_options(N: int) -> list[tuple[str, int]]:
+    return [(str(i + 1), i) for i in range(N)]
+
+
+# ------------------------------------------------------------------------ lesson 01
+class GraphDemo(Demo):
+    """Lesson 01: build a graph and see its drawing, ``L``, the ``L_k`` and its spectrum.
+
+    The graph is the chosen family at the chosen N, with the edges added or removed by the
+    edge box applied on top (they are forgotten when the family or N changes).
+    """
+
+    def __init__(self, family: str = PAPER_GRAPH, N: int = 3) -> None:
+        if family not in GRAPHS:
+            raise ValueError(f"unknown graph {family!r}; choose one of {list(GRAPHS)}")
+        N0 = GRAPHS[family](N).shape[0]
+        self._edits: dict[tuple[int, int], bool] = {}
+        controls = {
+            "family": dropdown("graph", list(GRAPHS), family),
+            "N": int_slider("agents N", N0, 1, MAX_AGENTS),
+            "listener": dropdown("agent i", _agent_options(N0), min(1, N0 - 1)),
+            "source": dropdown("listens to agent j", _agent_options(N0), 0),
+            "edge": w.Checkbox(value=False, description="edge (i, j) present", indent=False),
+        }
+        controls["N"].disabled = family == PAPER_GRAPH
+        fig = plotting.new_figure(8.4, 3.6)
+        ax_graph, ax_spec = fig.subplots(1, 2, gridspec_kw={"width_ratios": [1.25, 1]})
+        fig.subplots_adjust(left=0.02, right=0.97, bottom=0.14, top=0.9, wspace=0.2)
+        spectrum = plotting.EigenvaluePlot(ax_spec, "eigenvalues of L", shade_unstable=False)
+        super().__init__("Graphs and Laplacians (lesson 01)", controls, fig,
+                         {"graph_axes": ax_graph, "spectrum": spectrum},
+                         layout=[["family", "N"], ["listener", "source", "edge"]])
+        self._sync_edge_box()
+
+    @property
+    def adjacency(self) -> np.ndarray:
+        """The adjacency matrix shown now (the last valid one)."""
+        return self.state["adjacency"]
+
+    def on_control(self, name: str, value: Any) -> bool:
+        """Reset the edits (family, N), sync the edge box (i, j), or record an edit (edge)."""
+        c = self.controls
+        if name in ("family", "N"):
+            self._edits.clear()
+            c["N"].disabled = c["family"].value == PAPER_GRAPH
+            try:
+                N = GRAPHS[c["family"].value](c["N"].value).shape[0]
+            except ValueError:
+                return True  # compute() raises it again and the demo shows the message
+            with self.quiet():
+                if c["N"].value != N:
+                    c["N"].value = N
+                if len(c["listener"].options) != N:
+                    c["listener"].options = _agent_options(N)
+                    c["source"].options = _agent_options(N)
+                    c["listener"].value = min(1, N - 1)
+                    c["source"].value = 0
+            self._sync_edge_box(self._family_graph())
+            return True
+        if name in ("listener", "source"):
+            self._sync_edge_box()
+            return False  # the graph did not change
+        i, j = c["listener"].value, c["source"].value  # name == "edge"
+        if i == j:
+            with self.quiet():
+                c["edge"].value = False
+            raise ValueError(f"agent {i + 1} cannot listen to itself: self-loops are not edges")
+        self._edits[(i, j)] = bool(value)
+        return True
+
+    def _family_graph(self) -> np.ndarray:
+        return GRAPHS[self.controls["family"].value](self.controls["N"].value)
+
+    def _sync_edge_box(self, adjacency: np.ndarray | None = None) -> None:
+        adj = self.adjacency if adjacency is None else adjacency
+        i, j = self.controls["listener"].value, self.controls["source"].value
+        box = self.controls["edge"]
+        with self.quiet():
+            box.value = bool(adj[i, j]) if i != j else False
+            box.disabled = i == j
+            box.description = (f"edge ({i + 1}, {j + 1}): {i + 1} listens to {j + 1}"
+                               if i != j else "choose two different agents")
+
+    def compute(self, values: Mapping[str, Any]) -> dict[str, Any]:
+        """Return the graph's Laplacian, per-edge Laplacians, spectrum and connectivity."""
+        adj = GRAPHS[values["family"]](values["N"]).copy()
+        for (i, j), present in self._edits.items():
+            adj[i, j] = 1.0 if present else 0.0
+        adj = graphs.validate_adjacency(adj)
+        return {
+            "adjacency": adj,
+            "edges": graphs.procedure1_edges(adj),
+            "L": graphs.laplacian(adj),
+            "Lk": graphs.edge_laplacians(adj),
+            "spectrum": graphs.laplacian_spectrum(adj),
+            "roots": graphs.roots(adj),
+            "strong": graphs.is_strongly_connected(adj),
+        }
+
+    def show(self, state: Mapping[str, Any]) -> Verdict:
+        """Redraw the graph and the spectrum; list L and the L_k; state the connectivity."""
+        ax = self.artists["graph_axes"]
+        ax.clear()
+        r = len(state["edges"])
+        N = state["adjacency"].shape[0]
+        plotting.draw_graph(state["adjacency"], ax, edge_labels=r <= _MAX_LABELLED_EDGES,
+                            title=f"{N} agents, r = {r} edges (arrow: information flow)")
+        self.artists["spectrum"].update([("eig(L)", state["spectrum"])])
+        named = [("L = D - A", state["L"])]
+        if r <= _MAX_LISTED_EDGE_LAPLACIANS:
+            named += [(f"L_{k + 1}, edge ({i + 1}, {j + 1})", Lk)
+                      for k, ((i, j), Lk) in enumerate(zip(state["edges"], state["Lk"],
+                                                           strict=True))]
+        summed = bool(np.array_equal(state["Lk"].sum(axis=0), state["L"])) if r else True
+        spec = ", ".join(cnum(v) for v in state["spectrum"])
+        note = (f"r = {r} edges in Procedure 1 order: "
+                + ", ".join(f"k={k + 1}: ({i + 1}, {j + 1})" for k, (i, j) in
+                            enumerate(state["edges"][:_MAX_LISTED_EDGE_LAPLACIANS]))
+                + (" …" if r > _MAX_LISTED_EDGE_LAPLACIANS else "")
+                + f"; sum of the L_k equals L: {'yes' if summed else 'NO'}; eig(L) = {spec}")
+        self.details.value = f"<div style='font-size:90%'>{note}</div>" + matrices_html(named)
+        roots = [v + 1 for v in state["roots"]]
+        if N == 1:
+            return Verdict("info", "one agent: there is nothing to agree on")
+        if state["strong"]:
+            return Verdict("ok", "strongly connected: every agent is a root (Assumption 1 as "
+                           "printed holds)")
+        if roots:
+            return Verdict("ok", f"directed spanning tree, root(s) {roots}; not strongly "
+                           "connected, so Assumption 1 as printed fails, but Lemma 1 only "
+                           "needs the tree")
+        return Verdict("fail", "no directed spanning tree: no agent reaches all others, so the "
+                       "zero eigenvalue of L is repeated and consensus is impossible")
+
+
+def graph_demo(family: str = PAPER_GRAPH, N: int = 3) -> GraphDemo:
+    """Return lesson 01's demo: choose a graph family and N, add or remove edges.
+
+    Parameters
+    ----------
+    family : str
+        A key of :data:`GRAPHS` (default: the paper's 3-agent graph).
+    N : int
+        Number of agents for the families (ignored for the paper's graph).
+    """
+    return GraphDemo(family, N)
+
+
+# ------------------------------------------------------------------------ lesson 02
+_EXAMPLES = {"paper (as printed)": examples.paper,
+             "alternative reading": examples.paper_alternative,
+             "repaired gain": examples.repaired}
+
+
+class ModesDemo(Demo):
+    """Lesson 02: the gain ``K`` and the graph set the zero-delay modes ``A - lambda_i BK``."""
+
+    def __init__(self, example: str = "paper (as printed)", graph: str = PAPER_GRAPH,
+                 N: int = 3) -> None:
+        if example not in _EXAMPLES:
+            raise ValueError(f"unknown example {example!r}; choose one of {list(_EXAMPLES)}")
+        if graph not in GRAPHS:
+            raise ValueError(f"unknown graph {graph!r}; choose one of {list(GRAPHS)}")
+        # all three now: the repaired gain imports python-control (about 1 s, once), and a
+        # dropdown move must answer in 0.2 s
+        self._examples = {name: build().system for name, build in _EXAMPLES.items()}
+        base = self._examples[example]
+        controls: dict[str, w.Widget] = {
+            "example": dropdown("example", list(_EXAMPLES), example),
+            "graph": dropdown("graph", list(GRAPHS), graph),
+            "N": int_slider("agents N", N, 2, MAX_AGENTS),
+        }
+        controls["N"].disabled = graph == PAPER_GRAPH
+        self._gain_names = [f"K{a + 1}{b + 1}" for a in range(base.m) for b in range(base.n)]
+        for name, value in zip(self._gain_names, base.K.ravel(), strict=True):
+            lim = _gain_limit(base.K)
+            controls[name] = float_slider(f"K[{name[1]},{name[2]}]", float(value), -lim, lim,
+                                          0.05, ".2f")
+        fig = plotting.new_figure(8.4, 3.6)
+        ax_modes, ax_graph = fig.subplots(1, 2, gridspec_kw={"width_ratios": [1.6, 1]})
+        fig.subplots_adjust(left=0.07, right=0.98, bottom=0.14, top=0.9, wspace=0.12)
+        modes = plotting.EigenvaluePlot(ax_modes, "zero-delay modes: eig(A - λ_i BK)")
+        self._drawn: np.ndarray | None = None
+        rows = [["example", "graph"], ["N"], self._gain_names]
+        super().__init__("Lemma 1 and the zero-delay modes (lesson 02)", controls, fig,
+                         {"modes": modes, "graph_axes": ax_graph}, layout=rows)
+
+    def on_control(self, name: str, value: Any) -> bool:
+        """Reset A, B and the gain sliders for a new example; enable N for a graph family."""
+        c = self.controls
+        if name == "example":
+            base = self._examples[value]
+            lim = _gain_limit(base.K)
+            with self.quiet():
+                for g, v in zip(self._gain_names, base.K.ravel(), strict=True):
+                    set_bounds(c[g], -lim, lim)
+                    c[g].value = float(v)
+        if name == "graph":
+            c["N"].disabled = value == PAPER_GRAPH
+        return True
+
+    def compute(self, values: Mapping[str, Any]) -> dict[str, Any]:
+        """Return the system, its mode decomposition and its hypothesis report."""
+        base = self._examples[values["example"]]
+        K = np.array([values[g] for g in self._gain_names]).reshape(base.m, base.n)
+        adj = GRAPHS[values["graph"]](values["N"])
+        system = MultiAgentSystem(base.A, base.B, K, adj)
+        return {"system": system, "modes": kron.mode_decomposition(system),
+                "report": checks.hypotheses(system)}
+
+    def show(self, state: Mapping[str, Any]) -> Verdict:
+        """Plot each mode's eigenvalues and those of the whole z-system; show the report."""
+        modes, report, system = state["modes"], state["report"], state["system"]
+        groups = [(f"λ_{i + 1} = {cnum(lam, 3)}", ev) for i, (lam, ev) in
+                  enumerate(zip(modes.laplacian_eigenvalues, modes.mode_eigenvalues,
+                                strict=True))]
+        groups.append(("eig(I⊗A − L̄⊗BK)", modes.global_eigenvalues))
+        self.artists["modes"].update(groups, markers=["o"] * (len(groups) - 1) + ["x"])
+        if self._drawn is None or not np.array_equal(self._drawn, system.adjacency):
+            ax = self.artists["graph_axes"]
+            ax.clear()
+            plotting.draw_graph(system, ax, edge_labels=system.r <= _MAX_LABELLED_EDGES,
+                                title=f"graph: {system.N} agents, r = {system.r} edges")
+            self._drawn = system.adjacency
+        self.details.value = report._repr_html_()
+        zdc, cl = report["zero_delay_consensus"], report["common_lyapunov"]
+        tail = ("; a common Lyapunov P exists, so Theorem 1 can certify small delays"
+                if cl.holds else "; but no common Lyapunov P: Theorem 1 (I⊗P) certifies no delay")
+        if zdc.holds:
+            slow = num(float(modes.abscissae.max()), 3)
+            return Verdict("ok", f"consensus without delay: every A − λ_i BK is Hurwitz "
+                           f"(slowest mode Re = {slow})" + tail)
+        if not report["spanning_tree"].holds:
+            return Verdict("fail", "no directed spanning tree: no consensus whatever K is")
+        worst = int(np.argmax(modes.abscissae))
+        return Verdict("fail", f"no consensus even without delay: the mode λ_{worst + 1} = "
+                       f"{cnum(modes.laplacian_eigenvalues[worst], 3)} has Re eig = "
+                       f"{num(float(modes.abscissae[worst]), 3)} ≥ 0")
+
+
+def _gain_limit(K: np.ndarray) -> float:
+    return float(max(5.0, np.ceil(3 * np.abs(K).max())))
+
+
+def modes_demo(example: str = "paper (as printed)", graph: str = PAPER_GRAPH,
+               N: int = 3) -> ModesDemo:
+    """Return lesson 02's demo: the gain K and the graph, the modes and the hypothesis report.
+
+    Parameters
+    ----------
+    example : str
+        ``"paper (as printed)"``, ``"alternative reading"`` or ``"repaired gain"``
+        (:mod:`lessonlib.examples`): sets ``A``, ``B`` and the initial ``K``.
+    graph : str
+        A key of :data:`GRAPHS`.
+    N : int
+        Number of agents for the graph families.
+    """
+    return ModesDemo(example, graph, N)
+
+
+# ------------------------------------------------------------------------ lesson 03
+_BARS = ("−(h2−h1)∫ ż'Yż", "Lemma 2 (Jensen)", "Lemma 3", "Lemma 3 printed (+Y)")
+
+
+class InequalityDemo(Demo):
+    """Lesson 03: both sides of Lemmas 2 and 3 for a function ``z`` and a delay ``tau(t)``."""
+
+    def __init__(self, family: str = "trigonometric", seed: int = 0, h1: float = 0.0,
+                 h2: float = 1.0, tau: float = 0.4) -> None:
+        if family not in inequalities.FAMILIES:
+            raise ValueError(f"unknown family {family!r}; choose one of "
+                             f"{list(inequalities.FAMILIES)}")
+        controls = {
+            "family": dropdown("function z", list(inequalities.FAMILIES), family),
+            "seed": int_slider("seed", seed, 0, 99),
+            "h1": float_slider("h1", h1, 0.0, 2.0, 0.05),
+            "h2": float_slider("h2", h2, 0.05, 3.0, 0.05),
+            "tau": float_slider("τ(t)", tau, min(h1, h2), max(h1, h2), 0.01),
+        }
+        fig = plotting.new_figure(8.4, 3.4)
+        ax_f, ax_b = fig.subplots(1, 2, gridspec_kw={"width_ratios": [1.2, 1]})
+        fig.subplots_adjust(left=0.06, right=0.97, bottom=0.15, top=0.86, wspace=0.55)
+        curve = plotting.SampledFunctionPlot(ax_f, 2, ["t−h2", "t−τ", "t−h1"],
+                                             "z on [t − h2, t] (t = 0), integral shaded")
+        bars = plotting.BarPanel(ax_b, _BARS, "left side and three right sides",
+                                 colours=["#4c72b0", "#55a868", "#dd8452", "#c44e52"])
+        super().__init__("Integral inequalities: Lemmas 2 and 3 (lesson 03)", controls, fig,
+                         {"curve": curve, "bars": bars},
+                         layout=[["family", "seed"], ["h1", "h2"], ["tau"]])
+
+    def on_control(self, name: str, value: Any) -> bool:
+        """Keep the tau slider inside [h1, h2] when h1 or h2 moves."""
+        if name in ("h1", "h2"):
+            h1, h2 = self.controls["h1"].value, self.controls["h2"].value
+            if h1 < h2:
+                with self.quiet():
+                    set_bounds(self.controls["tau"], h1, h2)
+        return True
+
+    def compute(self, values: Mapping[str, Any]) -> dict[str, Any]:
+        """Return the function, both lemmas' sides and the printed Lemma 3 (t = 0)."""
+        h1, h2, tau = values["h1"], values["h2"], values["tau"]
+        if not h1 < h2:
+            raise ValueError(f"Lemma 3 needs h1 < h2; got h1 = {h1:g}, h2 = {h2:g}")
+        f = inequalities.random_function(values["family"], 2, values["seed"])
+        Y = inequalities.random_spd(2, values["seed"])
+        lemma3 = inequalities.split_bound(f, h1, h2, tau, Y)
+        printed = inequalities.split_bound(f, h1, h2, tau, Y, printed=True)
+        lemma2 = inequalities.jensen(f, h2 - h1, Y, t=-h1)  # the same interval [t-h2, t-h1]
+        s = np.linspace(-h2 - 0.1 * (h2 - h1), 0.0, 300)
+        return {"f": f, "Y": Y, "s": s, "z": f(s), "lemma2": lemma2, "lemma3": lemma3,
+                "printed": printed, "h1": h1, "h2": h2, "tau": tau}
+
+    def show(self, state: Mapping[str, Any]) -> Verdict:
+        """Draw z with the interval and samples, the four bars, and the numbers."""
+        h1, h2, tau = state["h1"], state["h2"], state["tau"]
+        l2, l3, pr = state["lemma2"], state["lemma3"], state["printed"]
+        self.artists["curve"].update(state["s"], state["z"], (-h2, -h1),
+                                     {"t−h2": -h2, "t−τ": -tau, "t−h1": -h1},
+                                     l3.samples.reshape(3, -1)[::-1])
+        self.artists["bars"].update([l3.lhs, l2.rhs, l3.rhs, pr.rhs])
+        rows = [[b.lemma, num(b.lhs, 6), num(b.rhs, 6), num(b.gap, 4), num(b.relative_gap, 3),
+                 "yes" if b.holds else "NO"] for b in (l2, l3, pr)]
+        Ytxt = np.array2string(state["Y"], precision=3, suppress_small=True)
+        self.details.value = html_table(["inequality", "left", "right", "gap", "gap / |side|",
+                                         "holds"], rows,
+                                        f"{state['f'].name}; Y = {Ytxt}; t = 0")
+        if not (l2.holds and l3.holds):  # would be a bug in the lemma or the quadrature
+            return Verdict("fail", f"an inequality fails: {l2}; {l3}")
+        tight = [b.lemma for b in (l2, l3) if abs(b.gap) <= 1e-9 * max(1.0, abs(b.lhs))]
+        text = (f"both hold: gap of Lemma 2 = {num(l2.gap, 3)}, of Lemma 3 = {num(l3.gap, 3)}"
+                + (f"; equality (to quadrature accuracy) in {' and '.join(tight)}" if tight
+                   else "")
+                + f"; the printed +Y version adds {num(pr.rhs - l3.rhs, 3)} to Lemma 3's side")
+        return Verdict("ok", text)
+
+
+def inequality_demo(family: str = "trigonometric", seed: int = 0, h1: float = 0.0,
+                    h2: float = 1.0, tau: float = 0.4) -> InequalityDemo:
+    """Return lesson 03's demo: a function z and a delay tau(t) in [h1, h2], both lemmas' sides.
+
+    Parameters
+    ----------
+    family : str
+        A key of :data:`lessonlib.inequalities.FAMILIES`.
+    seed : int
+        Seed of the random function and of ``Y``.
+    h1, h2, tau : float
+        The interval and the delay; ``h1 = 0, h2 = taubar_k`` is how Theorem 1 uses Lemma 3.
+    """
+    return InequalityDemo(family, seed, h1, h2, tau)
