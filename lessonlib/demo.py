@@ -28,8 +28,9 @@ details), which nbconvert uses when no widget state was saved: a static HTML exp
 the demo's initial state.
 
 Errors: an exception inside a callback never escapes (ipywidgets would only print it to a
-log the student does not see). ``ValueError`` (and floating-point overflow, raised with
-``numpy.errstate``) becomes a warning in the status line; anything else becomes an
+log the student does not see). ``ValueError`` and ``ArithmeticError`` (overflow, division
+by zero; numpy's are raised too, with ``numpy.errstate``) become a warning in the status
+line; anything else becomes an
 "internal error" message with its type, and the traceback is kept in
 ``demo.last_traceback``. The figure keeps showing the last valid state.
 """
@@ -245,12 +246,12 @@ class Demo:
             self._render()
             end = time.perf_counter()
             self.timings = {"compute": mid - start, "draw": end - mid, "total": end - start}
-        except (ValueError, FloatingPointError) as exc:
+        except (ValueError, ArithmeticError) as exc:
             self._held_error = self._hold_depth > 0
             self.last_error = exc
             self.last_traceback = traceback.format_exc()
-            what = "numerical overflow at these values" if isinstance(
-                exc, FloatingPointError) else str(exc)
+            what = (f"numerical trouble at these values ({type(exc).__name__}: {exc})"
+                    if isinstance(exc, ArithmeticError) else str(exc))
             verdict = Verdict("warning", f"{what} (the picture still shows the last valid "
                               "choice)")
         except Exception as exc:

@@ -49,7 +49,7 @@ class Feedback:
 
     def __str__(self) -> str:
         mark = "✔ correct" if self.correct else "✘ not yet"
-        return f"{self.exercise}: {mark}. {self.message}"
+        return f"{self.exercise}: {mark}. {_sentence(self.message)}"
 
     def __repr__(self) -> str:
         return str(self)
@@ -58,7 +58,11 @@ class Feedback:
         colour, mark = ("#1b7837", "✔ correct") if self.correct else ("#b35806", "✘ not yet")
         return (f"<div style='border-left:4px solid {colour};padding:4px 8px'>"
                 f"<b>{html.escape(self.exercise)}</b>: <span style='color:{colour}'>{mark}</span>. "
-                f"{html.escape(self.message)}</div>")
+                f"{html.escape(_sentence(self.message))}</div>")
+
+
+def _sentence(text: str) -> str:
+    return text[:1].upper() + text[1:] if text else text
 
 
 # ---------------------------------------------------------------------- answer parsing
