@@ -1,0 +1,120 @@
+# %% [markdown]
+# # 00 · Start here
+#
+# **The paper.** R. Bhusal and K. Subbarao, *Consensus Control of Linear Multi-Agent Systems with
+# Non-uniform Time-varying Communication Delays*.
+#
+# $N$ identical agents $\dot x_i = A x_i + B u_i$ exchange *relative* states over a directed
+# graph. The message from agent $j$ to agent $i$ arrives with its own delay $\tau_{ij}(t)$,
+# which changes with time. The paper claims:
+#
+# 1. **Procedure 1** numbers the edges $k = 1, \dots, r$, so that each edge carries one delay
+#    $\tau_k(t)$ and one per-edge Laplacian $L_k$ with $\sum_k L_k = L$.
+# 2. **Lemma 1**: with the relative states $z_i = x_1 - x_{i+1}$, consensus follows from the
+#    stability of
+#    $\dot z = (I_{N-1}\otimes A) z - \sum_k (\bar L_k \otimes BK)\, z(t-\tau_k(t))$,
+#    $\bar L_k = U L_k W$.
+# 3. **Theorem 1**: an LMI (from a Lyapunov–Krasovskii functional) which, when feasible,
+#    certifies consensus for every delay with $0 \le \tau_k(t) \le \bar\tau_k$ and
+#    $\dot\tau_k(t) \le \mu_k < 1$.
+# 4. **A numerical example** with three agents that reports $\bar\tau = (0.29, 0.18, 0.18)$.
+#
+# These lessons check every one of these claims *with numbers computed in front of you*.
+# Some hold, some do not: the printed example violates the paper's own hypotheses, and one
+# step of the proof of Theorem 1 has a gap. We show both, and repair them.
+
+# %% [markdown]
+# ## How to run the lessons
+#
+# From the project folder, `python3 tasks.py lab` sets everything up and opens JupyterLab here;
+# `python3 tasks.py test` runs every test, including every notebook. Run the cells of a lesson
+# from the top (*Run → Run All Cells*). Cells that state a result also `assert` it, so a lesson
+# that runs to the end has checked its own claims.
+#
+# ## The map of the lessons
+#
+# | lesson | what it covers |
+# |---|---|
+# | `00_start_here` | this page: claims, convention, symbols |
+# | `01_graphs_and_laplacians` | directed graphs, Laplacians, spanning trees, Procedure 1, the $L_k$ |
+# | `02_protocol_and_lemma1` | the protocol, Kronecker products, Lemma 1, the zero-delay modes |
+# | `03_integral_inequalities` | Lemmas 2 and 3 (Jensen and its split form), on real functions |
+# | `04_theorem1_lmi` | the Lyapunov–Krasovskii functional, the LMI block by block, feasibility |
+# | `05_numerical_example` | the example as printed, why it fails, two readings that work |
+# | `06_beyond_the_paper` | conservatism, the $I\otimes P$ restriction, the proof gap, the effect of $\mu$ |
+#
+# Lessons 01–04 end with exercises that check your answer (a verdict and a hint, never the
+# answer); their worked solutions are in `notebooks/solutions/`, under the same names.
+
+# %% [markdown]
+# ## One sign convention, everywhere
+#
+# The paper mixes two signs: its protocol (eq. (4)) and global dynamics (eq. (6)) carry `+`,
+# while Theorem 1, the proof of Lemma 1 and the sentence "$K$ such that $A-BK$ is Hurwitz"
+# carry `−`. `lessonlib` uses the `−` form, the one Theorem 1 is written in:
+#
+# $$u_i(t) = K \sum_j a_{ij}\,\big(x_j(t-\tau_{ij}(t)) - x_i(t-\tau_{ij}(t))\big),
+# \qquad
+# \dot x(t) = (I_N\otimes A)\,x(t) - \sum_{k=1}^r (L_k\otimes BK)\,x(t-\tau_k(t)).$$
+#
+# **The protocol exactly as printed in the paper is this one with $K$ replaced by $-K$.**
+
+# %%
+import numpy as np
+import lessonlib as ll
+
+example = ll.examples.paper()   # the numerical example, exactly as printed
+system = example.system
+system
+
+# %% [markdown]
+# ## The paper's symbols and their names in `lessonlib`
+#
+# | paper | `lessonlib` |
+# |---|---|
+# | $A, B, K$ | `system.A`, `system.B`, `system.K` |
+# | $\mathcal A = [a_{ij}]$ ($a_{ij}>0$: agent $i$ listens to agent $j$) | `system.adjacency` |
+# | $N$, $n$, $m$, $r$ (agents, states, inputs, edges) | `system.N`, `system.n`, `system.m`, `system.r` |
+# | edge $k = (i, j)$ of Procedure 1 | `system.edges[k-1]` (0-based agents) |
+# | $L$, $L_k$ | `system.laplacian`, `system.edge_laplacians[k-1]` |
+# | $U$, $W$, $\bar L_k = U L_k W$ | `system.U`, `system.W`, `system.reduced_laplacians[k-1]` |
+# | eq. (6): $\dot x = A_0 x + \sum_k A_k x(t-\tau_k)$ | `system.global_system.A0`, `.Ak` |
+# | Lemma 1: the $z$-system | `system.relative_system.A0`, `.Ak` |
+# | $\bar\tau_k$, $\mu_k$ | `taubar`, `mu` |
+# | $\Pi$, $\xi$, $\Gamma$ of Theorem 1 | `Pi`, `xi`, `Gamma` |
+#
+# Agents are numbered $1..N$ in every message and figure, as in the paper, and $0..N-1$ in
+# Python indexing.
+#
+# **Equation numbers** in the lessons are those of the paper, counted in order through its
+# LaTeX source: (1) Lemma 2, (2) Lemma 3, (3) the agents, (4) the protocol, (5) one agent's
+# closed loop, (6) the global dynamics, (7) Lemma 1's $z$-system, (8) the LMI of Theorem 1,
+# (10) $\Gamma$ and $\xi$, (11) $\Pi$, (15) the Lyapunov–Krasovskii functional, (16)–(17)
+# its derivative, (18)–(19) the lemmas applied, (21)–(22) the example's $A, B$ and $L$,
+# (23) $z = (U\otimes I_n)\,x$.
+
+# %%
+print("edges (i listens to j), 1-based:", [(i + 1, j + 1) for i, j in system.edges])
+print("L =\n", system.laplacian)
+assert np.array_equal(system.edge_laplacians.sum(axis=0), system.laplacian)
+
+# %% [markdown]
+# ## A first computed fact
+#
+# The paper states that its gain makes $A - BK$ Hurwitz. `lessonlib.checks.hypotheses`
+# checks that, and the other hypotheses, with the numbers behind each verdict:
+
+# %%
+report = ll.checks.hypotheses(system)
+report
+
+# %%
+# The printed data fail the paper's own hypothesis, and there is no consensus even without delay.
+assert not report["feedback_hurwitz"].holds
+assert not report["zero_delay_consensus"].holds
+print(report["feedback_hurwitz"].detail)
+
+# %% [markdown]
+# So no delay bound can be certified from the printed data, and the reported
+# $\bar\tau = (0.29, 0.18, 0.18)$ cannot be reproduced from them. Lesson `05` shows this in
+# full, and two readings of the example that *can* be computed with.
