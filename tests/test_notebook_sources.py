@@ -43,3 +43,17 @@ def test_parse_cells_kinds_ids_and_text():
     assert "".join(cells[0]["source"]) == "# Title\n\ntext"
     assert "".join(cells[1]["source"]) == "x = 1\n\nx"
     assert cells[1]["outputs"] == [] and cells[1]["execution_count"] is None
+
+
+def test_output_block_becomes_the_reference_printout_of_a_marked_cell():
+    cells = build.parse("# %%\n# NBVAL_CHECK_OUTPUT\nprint(1)\n\n# %% [output]\n# 1\n# 2\n\n"
+                        "# %% [markdown]\n# after\n")
+    assert [c["id"] for c in cells] == ["c00", "c01"]
+    assert cells[0]["execution_count"] == 1
+    assert cells[0]["outputs"] == [{"name": "stdout", "output_type": "stream",
+                                    "text": ["1\n", "2\n"]}]
+
+
+def test_output_block_after_an_unmarked_cell_is_refused():
+    with pytest.raises(ValueError, match="NBVAL_CHECK_OUTPUT"):
+        build.parse("# %%\nprint(1)\n# %% [output]\n# 1\n")

@@ -63,6 +63,9 @@ assert np.allclose(spectrum.imag, 0, atol=1e-12)
 # NBVAL_CHECK_OUTPUT
 print("eig(L) =", np.round(np.sort(spectrum.real), 4))
 
+# %% [output]
+# eig(L) = [0.    0.382 2.618]
+
 # %% [markdown]
 # ## Spanning trees versus strong connectivity
 #
