@@ -45,6 +45,14 @@ def moves():
         ("inequality_demo", widgets.inequality_demo, "family",
          ["polynomial", "damped oscillation", "affine", "constant", "trigonometric"], {}),
         ("inequality_demo", widgets.inequality_demo, "h2", [1.5, 2.0, 2.5, 3.0, 1.0], {}),
+        ("theorem1_demo", widgets.theorem1_demo, "taubar1",
+         [0.0, 0.05, 0.15, 0.25, 0.35, 1.0, widgets.TAUBAR_MAX, 0.1], {}),
+        ("theorem1_demo", widgets.theorem1_demo, "mu1",
+         [0.0, 0.3, 0.6, 0.9, widgets.MU_MAX, 0.7], {}),
+        ("theorem1_demo", widgets.theorem1_demo, "variant", ["sound", "paper"], {}),
+        ("theorem1_demo", widgets.theorem1_demo, "structure", ["full", "kron"], {}),
+        ("theorem1_demo", widgets.theorem1_demo, "example",
+         ["alternative reading", "paper (as printed)", "repaired gain"], {}),
     ]
 
 
@@ -78,6 +86,16 @@ def main() -> None:
               f"{statistics.median(draw):8.3f}  {demo.verdict.level}")
     print(f"\nseconds per move; worst over all moves {worst_all:.3f} s "
           f"({'within' if worst_all < TARGET else 'ABOVE'} the {TARGET} s target)")
+    demo = cache.get(f"theorem1_demo:{id(widgets.theorem1_demo)}") or widgets.theorem1_demo()
+    demo.set(example="repaired gain", variant="paper", structure="kron", taubar1=0.1,
+             taubar2=0.1, taubar3=0.0, mu1=0.7)
+    for rays in (8, 16):
+        demo.n_rays = rays
+        demo._regions.clear()
+        start = time.perf_counter()
+        demo.compute_region()
+        print(f"theorem1_demo certified-region button, {rays} rays: "
+              f"{time.perf_counter() - start:.2f} s (a button, not a slider: shows it is busy)")
 
 
 if __name__ == "__main__":

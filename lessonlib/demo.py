@@ -42,7 +42,7 @@ import html
 import io
 import time
 import traceback
-from collections.abc import Iterator, Mapping
+from collections.abc import Callable, Iterator, Mapping
 from contextlib import contextmanager
 from dataclasses import dataclass
 from typing import Any
@@ -227,14 +227,24 @@ class Demo:
         """Recompute and redraw from the current controls."""
         self._update()
 
+    def act(self, action: Callable[[], Any]) -> None:
+        """Run ``action`` (a button's work) with the busy indicator and error handling, then redraw.
+
+        An error in ``action`` is shown in the status line like an error in :meth:`compute`.
+        """
+        self._update(action=action)
+
     # ------------------------------------------------------------------ pipeline
-    def _update(self, name: str | None = None, value: Any = None) -> None:
+    def _update(self, name: str | None = None, value: Any = None,
+                action: Callable[[], Any] | None = None) -> None:
         if self._quiet_depth:
             return
         self.busy.value = "<span style='color:#666'>⏳ computing…</span>"
         start = time.perf_counter()
         try:
             with np.errstate(over="raise", invalid="raise", divide="raise"):
+                if action is not None:
+                    action()
                 if name is not None and self.on_control(name, value) is False:
                     return
                 if self._hold_depth:
@@ -280,7 +290,7 @@ class Demo:
         if self.figure is None:
             return b""
         buf = io.BytesIO()
-        self.figure.savefig(buf, format="png")
+        self.figure.savefig(buf, format="png", pil_kwargs={"compress_level": 1})  # fast
         return buf.getvalue()
 
     def snapshot_html(self) -> str:

@@ -3,7 +3,7 @@
 from __future__ import annotations
 
 from collections.abc import Sequence
-from typing import TYPE_CHECKING
+from typing import TYPE_CHECKING, Any
 
 import numpy as np
 from numpy.typing import ArrayLike
@@ -267,3 +267,109 @@ class BarPanel:
     def data(self) -> dict[str, float]:
         """Return each bar's plotted value by label."""
         return {n: float(b.get_width()) for n, b in zip(self.names, self.bars, strict=True)}
+
+
+class BlockMatrixPlot:
+    """A symmetric block matrix as a colour map, with its block grid and block labels.
+
+    Used for Theorem 1's LMI ``M`` (eq. (8)): each block row/column is one entry of
+    ``Sigma(t)`` (``z(t)``, ``z(t - tau_k(t))``, ``z(t - taubar_k)``) or the Gamma block.
+    Colours are ``sign(m) |m|^(1/3)`` scaled to the largest entry, so that small blocks stay
+    visible beside large ones; zero entries are white.
+    """
+
+    def __init__(self, ax: Axes, title: str = "") -> None:
+        self.ax = ax
+        self.image = ax.imshow(np.zeros((1, 1)), cmap="RdBu_r", vmin=-1, vmax=1,
+                               interpolation="nearest")
+        self._grid: list = []
+        self._matrix = np.zeros((0, 0))
+        self._labels: list[str] = []
+        ax.set_title(title, fontsize=9)
+
+    def update(self, M: ArrayLike, labels: Sequence[str], block: int, title: str | None = None,
+               ) -> None:
+        """Show ``M`` (blocks of size ``block``, one label per block row)."""
+        Mm = np.asarray(M, dtype=float)
+        size = Mm.shape[0]
+        if Mm.shape != (size, size) or size != block * len(labels):
+            raise ValueError(f"M of shape {Mm.shape} does not have {len(labels)} blocks of size "
+                             f"{block}")
+        scale = float(np.abs(Mm).max(initial=0.0))
+        shown = np.sign(Mm) * np.cbrt(np.abs(Mm) / scale) if scale > 0 else Mm
+        self.image.set_data(shown)
+        self.image.set_extent((-0.5, size - 0.5, size - 0.5, -0.5))
+        if list(labels) != self._labels or size != self._matrix.shape[0]:
+            for line in self._grid:
+                line.remove()
+            edges = np.arange(1, len(labels)) * block - 0.5
+            self._grid = [self.ax.axhline(e, color="#555555", lw=0.6) for e in edges]
+            self._grid += [self.ax.axvline(e, color="#555555", lw=0.6) for e in edges]
+            centres = np.arange(len(labels)) * block + (block - 1) / 2
+            self.ax.set_xticks(centres, labels, rotation=90, fontsize=6)
+            self.ax.set_yticks(centres, labels, fontsize=6)
+            self.ax.set_xlim(-0.5, size - 0.5)
+            self.ax.set_ylim(size - 0.5, -0.5)
+        if title is not None:
+            self.ax.set_title(title, fontsize=9)
+        self._matrix, self._labels = Mm, list(labels)
+
+    def data(self) -> dict[str, Any]:
+        """Return the matrix shown (unscaled) and the block labels."""
+        return {"M": self._matrix, "labels": list(self._labels)}
+
+
+class RegionPlot:
+    """A certified region in a plane of two delay bounds, and the current point.
+
+    The region is the polygon through the origin and the boundary points found along rays
+    (:func:`lessonlib.lmi.region`); the point is green when certified, red when not.
+    """
+
+    def __init__(self, ax: Axes, title: str = "") -> None:
+        from matplotlib.patches import Polygon
+
+        self.ax = ax
+        self.patch = Polygon(np.zeros((1, 2)), closed=True, color="#b8e0b8", zorder=1)
+        ax.add_patch(self.patch)
+        (self.boundary,) = ax.plot([], [], color="#1b7837", lw=1.5, zorder=2,
+                                   label="certified region (Theorem 1)")
+        (self.point,) = ax.plot([], [], "o", ms=8, zorder=3, label="the sliders' bounds")
+        self.note = ax.text(0.5, 0.5, "", transform=ax.transAxes, ha="center", va="center",
+                            fontsize=8, color="#555555", wrap=True)
+        ax.tick_params(labelsize=7)
+        ax.set_title(title, fontsize=9)
+        ax.legend(loc="upper right", fontsize=7, framealpha=0.8)
+        self._region = (np.zeros(0), np.zeros(0))
+
+    def update(self, point: tuple[float, float], certified: bool,
+               region: tuple[ArrayLike, ArrayLike] | None, axis_labels: tuple[str, str],
+               note: str = "") -> None:
+        """Draw the region's boundary (``None``: none computed) and the current point."""
+        x0, y0 = float(point[0]), float(point[1])
+        if region is None:
+            xs, ys = np.zeros(0), np.zeros(0)
+        else:
+            xs = np.asarray(region[0], dtype=float)
+            ys = np.asarray(region[1], dtype=float)
+        finite = np.isfinite(xs) & np.isfinite(ys)
+        xs, ys = xs[finite], ys[finite]
+        self.boundary.set_data(xs, ys)
+        self.patch.set_xy(np.column_stack([np.append(xs, 0.0), np.append(ys, 0.0)])
+                          if xs.size else np.zeros((1, 2)))
+        self.point.set_data([x0], [y0])
+        self.point.set_color("#1b7837" if certified else "#b2182b")
+        self.note.set_text(note)
+        top = max([x0, y0, *(xs if xs.size else [0.0]), *(ys if ys.size else [0.0]), 0.05])
+        self.ax.set_xlim(0, 1.15 * top)
+        self.ax.set_ylim(0, 1.15 * top)
+        self.ax.set_xlabel(axis_labels[0], fontsize=8)
+        self.ax.set_ylabel(axis_labels[1], fontsize=8)
+        self._region = (xs, ys)
+
+    def data(self) -> dict[str, Any]:
+        """Return the boundary points, the point and whether it is drawn as certified."""
+        px, py = self.point.get_data()
+        return {"x": self._region[0], "y": self._region[1],
+                "point": (float(px[0]), float(py[0])),
+                "certified": self.point.get_color() == "#1b7837"}

@@ -15,6 +15,9 @@ factory                           lesson    what moves, what it shows
                                             eig(A - lambda_i BK) in the complex plane, the report
 :func:`inequality_demo`           03        function family, seed, h1, h2, tau(t) in [h1, h2]: both
                                             sides of Lemmas 2 and 3 (and of the printed Lemma 3)
+:func:`theorem1_demo`             04        example, variant, structure, each taubar_k and mu_k: the
+                                            verified verdict and margin, M block by block, the
+                                            certified region in a 2-D slice (on a button)
 ================================  ========  =====================================================
 """
 
@@ -26,13 +29,15 @@ from typing import Any
 import ipywidgets as w
 import numpy as np
 
-from . import checks, examples, graphs, inequalities, kron, plotting
+from . import checks, examples, graphs, inequalities, kron, plotting, theorem1
+from . import lmi as lessonlib_lmi
+from ._arrays import per_edge
 from ._format import cnum, html_table, matrices_html, num
 from .demo import Demo, Verdict, dropdown, float_slider, int_slider, set_bounds
 from .system import MultiAgentSystem
 
-__all__ = ["Demo", "GraphDemo", "InequalityDemo", "ModesDemo", "Verdict", "graph_demo",
-           "inequality_demo", "modes_demo"]
+__all__ = ["Demo", "GraphDemo", "InequalityDemo", "ModesDemo", "Theorem1Demo", "Verdict",
+           "graph_demo", "inequality_demo", "modes_demo", "theorem1_demo"]
 
 PAPER_GRAPH = "paper example (3 agents)"
 GRAPHS: dict[str, Callable[[int], np.ndarray]] = {
@@ -399,3 +404,208 @@ def inequality_demo(family: str = "trigonometric", seed: int = 0, h1: float = 0.
         The interval and the delay; ``h1 = 0, h2 = taubar_k`` is how Theorem 1 uses Lemma 3.
     """
     return InequalityDemo(family, seed, h1, h2, tau)
+
+
+# ------------------------------------------------------------------------ lesson 04
+TAUBAR_MAX = 5.0
+"""Largest delay bound offered by the taubar sliders (seconds)."""
+MU_MAX = 0.99
+"""Largest delay-rate bound offered by the mu sliders (Theorem 1 needs mu_k < 1)."""
+
+
+def _unit_certificate(system: MultiAgentSystem, structure: str) -> theorem1.Certificate:
+    """P = Q_k = R_k = S_kj = I: shows where each block of the LMI sits, with no solution."""
+    size = system.n if structure == "kron" else (system.N - 1) * system.n
+    eye = np.eye(size)
+    r = system.r
+    return theorem1.Certificate(eye, (eye,) * r, (eye,) * r,
+                                {kj: eye for kj in theorem1.pairs(r)}, structure)
+
+
+class Theorem1Demo(Demo):
+    """Lesson 04: Theorem 1's verdict for the sliders' ``taubar_k`` and ``mu_k``, live.
+
+    Every move solves the LMI of eq. (8) once (compiled once per example, variant and
+    structure by :func:`lessonlib.lmi.compiled`) and verifies the certificate with numpy.
+    The left panel is the LMI matrix ``M`` block by block (with the solver's certificate
+    when there is one, else with every matrix variable set to ``I``, which shows the block
+    structure only). The right panel is a 2-D slice of delay-bound space: the sliders'
+    point, and the certified region, computed along rays when the button is pressed and
+    kept (per example, variant, structure, mu, slice and the other bounds) for later.
+    """
+
+    def __init__(self, example: str = "repaired gain", variant: str = "paper",
+                 structure: str = "kron", taubar: Any = 0.1, mu: Any = None,
+                 n_rays: int = 12) -> None:
+        if example not in _EXAMPLES:
+            raise ValueError(f"unknown example {example!r}; choose one of {list(_EXAMPLES)}")
+        theorem1.check_options(variant, structure)
+        built = {name: build() for name, build in _EXAMPLES.items()}
+        self._examples = {name: ex.system for name, ex in built.items()}
+        self._default_mu = {name: ex.mu for name, ex in built.items()}
+        r = self._examples[example].r
+        if any(s.r != r for s in self._examples.values()):
+            raise ValueError("the examples must share the number of edges r")
+        tb = per_edge("taubar", taubar, r)
+        mus = per_edge("mu", self._default_mu[example] if mu is None else mu, r)
+        if int(n_rays) < 2:
+            raise ValueError(f"the region needs at least 2 rays; got n_rays = {n_rays}")
+        self.n_rays = int(n_rays)
+        self._reports: dict[str, checks.HypothesisReport] = {}
+        self._regions: dict[tuple, lessonlib_lmi.Region] = {}
+        controls: dict[str, w.Widget] = {
+            "example": dropdown("example", list(_EXAMPLES), example),
+            "variant": dropdown("variant", [("as printed (paper)", "paper"),
+                                            ("V4 repaired (sound)", "sound")], variant),
+            "structure": dropdown("structure", [("I ⊗ X, as printed", "kron"),
+                                                ("full matrices", "full")], structure),
+            "slice": dropdown("region slice", [(f"τ̄{k + 1} – τ̄{j + 1}", (k, j))
+                                               for k, j in theorem1.pairs(r)], (0, 1)),
+        }
+        for k in range(r):
+            controls[f"taubar{k + 1}"] = float_slider(f"τ̄{k + 1}", float(tb[k]), 0.0,
+                                                      TAUBAR_MAX, 0.005, ".3f")
+        for k in range(r):
+            controls[f"mu{k + 1}"] = float_slider(f"μ{k + 1}", float(mus[k]), 0.0, MU_MAX,
+                                                  0.01, ".2f")
+        self.region_button = w.Button(description="certified region", icon="map",
+                                      tooltip="compute the certified region in this slice "
+                                      "(a few seconds)")
+        self.region_button.on_click(lambda _b: self.compute_region())
+        fig = plotting.new_figure(8.6, 4.0)
+        ax_m, ax_r = fig.subplots(1, 2, gridspec_kw={"width_ratios": [1.1, 1]})
+        fig.subplots_adjust(left=0.12, right=0.97, bottom=0.22, top=0.9, wspace=0.3)
+        blocks = plotting.BlockMatrixPlot(ax_m, "the LMI M of eq. (8)")
+        region = plotting.RegionPlot(ax_r, "delay bounds: certified or not")
+        layout = [["example", "variant", "structure"],
+                  [f"taubar{k + 1}" for k in range(r)], [f"mu{k + 1}" for k in range(r)],
+                  ["slice"]]
+        super().__init__("Theorem 1: the LMI, live (lesson 04)", controls, fig,
+                         {"blocks": blocks, "region": region}, layout=layout)
+        box = self.widget.children[1]
+        last = box.children[-1]
+        box.children = (*box.children[:-1], w.HBox([*last.children, self.region_button]))
+
+    # ---------------------------------------------------------------- helpers
+    def system(self, values: Mapping[str, Any] | None = None) -> MultiAgentSystem:
+        """Return the system of the chosen example."""
+        return self._examples[(values or self.values())["example"]]
+
+    def bounds(self, values: Mapping[str, Any] | None = None) -> tuple[np.ndarray, np.ndarray]:
+        """Return ``(taubar, mu)`` from the sliders, one entry per edge (Procedure 1 order)."""
+        v = values or self.values()
+        r = self.system(v).r
+        return (np.array([v[f"taubar{k + 1}"] for k in range(r)]),
+                np.array([v[f"mu{k + 1}"] for k in range(r)]))
+
+    def _region_key(self, values: Mapping[str, Any]) -> tuple:
+        taubar, mu = self.bounds(values)
+        k1, k2 = values["slice"]
+        others = tuple(float(t) for i, t in enumerate(taubar) if i not in (k1, k2))
+        return (values["example"], values["variant"], values["structure"],
+                tuple(float(m) for m in mu), (k1, k2), others)
+
+    def compute_region(self) -> None:
+        """Compute the certified region in the chosen slice (the button), then redraw."""
+
+        def work() -> None:
+            values = self.values()
+            key = self._region_key(values)
+            if key not in self._regions:
+                taubar, mu = self.bounds(values)
+                k1, k2 = values["slice"]
+                self._regions[key] = lessonlib_lmi.region(
+                    self.system(values), mu, k1, k2, taubar=taubar, n_rays=self.n_rays,
+                    variant=values["variant"], structure=values["structure"], tol=2e-3,
+                    alpha_max=4 * TAUBAR_MAX)
+
+        self.act(work)
+
+    def on_control(self, name: str, value: Any) -> bool:
+        """Reset mu to the printed bounds of a newly chosen example."""
+        if name == "example":
+            with self.quiet():
+                for k, m in enumerate(self._default_mu[value]):
+                    self.controls[f"mu{k + 1}"].value = float(m)
+        return True
+
+    # ---------------------------------------------------------------- pipeline
+    def compute(self, values: Mapping[str, Any]) -> dict[str, Any]:
+        """Solve and verify Theorem 1 at the sliders' bounds; assemble M for the picture."""
+        system = self.system(values)
+        taubar, mu = self.bounds(values)
+        problem = lessonlib_lmi.compiled(system, values["variant"], values["structure"])
+        result = problem.check(taubar, mu)
+        cert = result.certificate or _unit_certificate(system, values["structure"])
+        blocks = theorem1.blocks(system, cert, taubar, mu, values["variant"])
+        if values["example"] not in self._reports:
+            self._reports[values["example"]] = checks.hypotheses(system)
+        return {"system": system, "taubar": taubar, "mu": mu, "result": result,
+                "blocks": blocks, "report": self._reports[values["example"]],
+                "region": self._regions.get(self._region_key(values)),
+                "slice": values["slice"], "problem": problem}
+
+    def show(self, state: Mapping[str, Any]) -> Verdict:
+        """Draw M and the slice; list the certificate; say certified or not, and why."""
+        res, B = state["result"], state["blocks"]
+        title = ("M of eq. (8) with the certificate found" if res.feasible else
+                 "block structure of M (P = Q = R = S = I: no certificate)")
+        self.artists["blocks"].update(B.M, B.labels, B.d, title)
+        k1, k2 = state["slice"]
+        reg = state["region"]
+        taubar = state["taubar"]
+        note = "" if reg is not None else "press “certified region”\nto compute it here"
+        self.artists["region"].update((taubar[k1], taubar[k2]), res.feasible,
+                                      None if reg is None else (reg.x, reg.y),
+                                      (f"τ̄{k1 + 1}", f"τ̄{k2 + 1}"), note)
+        prob = state["problem"]
+        rows = [["margin (normalised, > 0 when certified)", num(res.margin, 4)],
+                ["LMI size, scalar variables", f"{prob.lmi_size}, {prob.n_variables}"],
+                ["solve time (Clarabel), total", f"{res.solve_time * 1e3:.1f} ms, "
+                 f"{res.total_time * 1e3:.1f} ms"]]
+        if res.verification is not None:
+            v = res.verification
+            rows += [["largest eig of Π + ξᵀΓξ (numpy)", num(v.max_compact_eig, 4)],
+                     ["smallest eig of the variables", num(v.min_variable_eig, 4)]]
+        html_out = html_table(["", ""], rows, res.status)
+        if res.certificate is not None:
+            html_out += matrices_html(list(res.certificate.matrices().items()))
+        self.details.value = html_out
+        tb = ", ".join(f"{t:.3g}" for t in taubar)
+        names = {"paper": "as printed", "sound": "V4 repaired"}
+        which = f"Theorem 1 ({names[res.variant]}, {res.structure})"
+        if res.feasible:
+            return Verdict("ok", f"certified by {which} for τ̄ = ({tb}): margin "
+                           f"{num(res.margin, 3)}, verified with numpy")
+        report = state["report"]
+        if not report["zero_delay_consensus"].holds:
+            why = "no consensus even without delay, so no τ̄ can be certified"
+        elif res.structure == "kron" and not report["common_lyapunov"].holds:
+            why = ("no common Lyapunov P for the modes A − λ_i BK, so the I ⊗ X form certifies "
+                   "no τ̄ at all; try full matrices")
+        else:
+            why = "try smaller bounds, or the other variant or structure"
+        return Verdict("fail", f"not certified by {which} for τ̄ = ({tb}): {why}")
+
+
+def theorem1_demo(example: str = "repaired gain", variant: str = "paper",
+                  structure: str = "kron", taubar: Any = 0.1, mu: Any = None,
+                  n_rays: int = 12) -> Theorem1Demo:
+    """Return lesson 04's demo: sliders for each taubar_k and mu_k, Theorem 1's live verdict.
+
+    Parameters
+    ----------
+    example : str
+        ``"repaired gain"`` (default; Theorem 1 works for it), ``"paper (as printed)"`` or
+        ``"alternative reading"`` (:mod:`lessonlib.examples`).
+    variant : {"paper", "sound"}
+        The LMI as printed, or with the V4 step repaired (:mod:`lessonlib.theorem1`).
+    structure : {"kron", "full"}
+        ``I kron X`` matrices as printed, or full symmetric matrices.
+    taubar, mu : float or sequence of float
+        Initial slider values, one per edge (a scalar applies to every edge); ``mu``
+        defaults to the example's printed bounds (0.7, 0.8, 0.9).
+    n_rays : int
+        Rays used for the certified region (more rays: finer boundary, longer wait).
+    """
+    return Theorem1Demo(example, variant, structure, taubar, mu, n_rays)
