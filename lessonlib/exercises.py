@@ -15,7 +15,8 @@ Exercises by lesson: 00 :func:`check_adjacency_from_laplacian`,
 :func:`check_procedure1_edges`, :func:`check_roots`, :func:`check_edge_laplacians`;
 02 :func:`check_relative_states`, :func:`check_reduced_laplacians`,
 :func:`check_consensus_gain`; 03 :func:`check_jensen_sides`,
-:func:`check_split_gap_formula`, :func:`check_jensen_equality`.
+:func:`check_split_gap_formula`, :func:`check_jensen_equality`; 04 :func:`check_xi`,
+:func:`check_gamma`, :func:`check_largest_uniform_bound`.
 """
 
 from __future__ import annotations
@@ -28,7 +29,7 @@ from typing import Any
 import numpy as np
 from numpy.typing import ArrayLike
 
-from . import checks, graphs, inequalities, kron
+from . import checks, graphs, inequalities, kron, lmi, theorem1
 from ._format import agents
 from .system import MultiAgentSystem
 
@@ -506,5 +507,102 @@ def check_jensen_equality(
         return Feedback(name, False, f"the right-hand side exceeds the left by "
                         f"{100 * bound.relative_gap:.3g}% of its size; when is the "
                         "Cauchy-Schwarz inequality (int zdot)^2 <= gamma int zdot^2 an equality?")
+
+    return _judge(name, body)
+
+
+# ------------------------------------------------------------------------- lesson 04
+def check_xi(system: MultiAgentSystem, xi: Any) -> Feedback:
+    """Exercise: build ``xi`` of eq. (10), the matrix with ``zdot(t) = xi Sigma(t)``."""
+    expected = theorem1.xi_matrix(system)
+    d = expected.shape[0]
+    name = "xi of Theorem 1"
+
+    def body() -> Feedback:
+        got = _matrix(xi, expected.shape, f"xi (shape (d, (2r + 1) d), d = (N-1) n = {d})")
+        if _close(got, expected):
+            return Feedback(name, True, "xi Sigma(t) is the right-hand side of eq. (7).")
+        blocks_got = [got[:, b * d:(b + 1) * d] for b in range(expected.shape[1] // d)]
+        blocks_exp = [expected[:, b * d:(b + 1) * d] for b in range(expected.shape[1] // d)]
+        if _close(got[:, d:], -expected[:, d:]) and _close(blocks_got[0], blocks_exp[0]):
+            return Feedback(name, False, "the delayed blocks have the wrong sign: eq. (7) "
+                            "subtracts (Lbar_k kron BK) z(t - tau_k(t))")
+        for b, (g, e) in enumerate(zip(blocks_got, blocks_exp, strict=True)):
+            if not _close(g, e):
+                what = ("z(t)" if b == 0 else f"z(t - tau_{(b + 1) // 2}(t))" if b % 2 else
+                        f"z(t - taubar_{b // 2})")
+                extra = (" (the taubar blocks of Sigma do not enter zdot: they are zero)"
+                         if b and b % 2 == 0 else "")
+                return Feedback(name, False, f"block {b + 1}, the one that multiplies {what}, "
+                                f"is wrong{extra}")
+        raise AssertionError("unreachable")  # pragma: no cover
+
+    return _judge(name, body)
+
+
+def check_gamma(system: MultiAgentSystem, taubar: ArrayLike, certificate: theorem1.Certificate,
+                Gamma: Any) -> Feedback:
+    """Exercise: build ``Gamma`` of eq. (9) from given ``R_k``, ``S_kj`` and bounds ``taubar``."""
+    tb = lmi.validate_taubar(system, taubar)
+    if certificate.structure != "kron":
+        raise ValueError("this exercise uses the printed structure I kron X; got structure "
+                         f"{certificate.structure!r}")
+    zero_mu = np.zeros(system.r)
+    expected = theorem1.blocks(system, certificate, tb, zero_mu).Gamma
+    name = "Gamma of Theorem 1"
+    c = system.N - 1
+
+    def body() -> Feedback:
+        got = _matrix(Gamma, expected.shape, f"Gamma (shape ((N-1) n, (N-1) n) = "
+                      f"{expected.shape})")
+        if _close(got, expected):
+            return Feedback(name, True, "only Gamma depends on the delay bounds.")
+        R_only = sum(t ** 2 * np.kron(np.eye(c), R) for t, R in zip(tb, certificate.R,
+                                                                    strict=True))
+        if _close(got, R_only):
+            return Feedback(name, False, "the R_k terms are right; the S_kj terms, weighted by "
+                            "(taubar_k - taubar_j)^2, are missing")
+        inner = expected[:system.n, :system.n]
+        if got.shape == expected.shape and _close(got, np.kron(np.ones((c, c)), inner)):
+            return Feedback(name, False, "I kron X puts X on the diagonal blocks only")
+        lin = sum(t * np.kron(np.eye(c), R) for t, R in zip(tb, certificate.R, strict=True))
+        lin = lin + sum(abs(tb[k] - tb[j]) * np.kron(np.eye(c), S)
+                        for (k, j), S in certificate.S.items())
+        if _close(got, lin):
+            return Feedback(name, False, "the bounds enter squared: taubar_k^2 and "
+                            "(taubar_k - taubar_j)^2")
+        return Feedback(name, False, f"Gamma differs at entry {_first_difference(got, expected)} "
+                        "(1-based)")
+
+    return _judge(name, body)
+
+
+def check_largest_uniform_bound(system: MultiAgentSystem, mu: ArrayLike, alpha: Any,
+                                variant: str = "paper", structure: str = "kron",
+                                within: float = 0.05) -> Feedback:
+    """Exercise: find the largest uniform bound ``taubar_k = alpha`` that Theorem 1 certifies.
+
+    Correct when ``alpha`` is certified and ``(1 + within) alpha`` is not; the answer itself
+    is never computed here beyond those two checks.
+    """
+    if not 0 < within < 1:
+        raise ValueError(f"within must lie in (0, 1); got {within}")
+    m = lmi.validate_mu(system, mu)
+    name = "largest uniform delay bound"
+
+    def body() -> Feedback:
+        a = _number(alpha, "uniform bound alpha")
+        if a < 0:
+            raise _Hint("a delay bound is not negative")
+        if not lmi.check(system, a, m, variant, structure).feasible:
+            if a == 0:
+                return Feedback(name, False, "not even alpha = 0 is certified: read the "
+                                "hypothesis report (is there a common Lyapunov P?)")
+            return Feedback(name, False, f"alpha = {a:.4g} is not certified: go lower")
+        if lmi.check(system, (1 + within) * a, m, variant, structure).feasible:
+            return Feedback(name, False, f"alpha = {a:.4g} is certified, and so is "
+                            f"{1 + within:g} alpha: go higher")
+        return Feedback(name, True, f"alpha = {a:.4g} is certified and {1 + within:g} alpha "
+                        "is not.")
 
     return _judge(name, body)

@@ -190,3 +190,70 @@ def test_jensen_equality():
     assert not fb.correct and "%" in fb.message and "Cauchy-Schwarz" in fb.message
     fb = ex.check_jensen_equality(lambda s: s**2, lambda s: s)
     assert not fb.correct and "not the derivative" in fb.message
+
+
+# ------------------------------------------------------------------------- lesson 04
+def _xi_by_hand(system):
+    c, d = system.N - 1, (system.N - 1) * system.n
+    cols = [np.kron(np.eye(c), system.A)]
+    for Lbar in system.reduced_laplacians:
+        cols += [-np.kron(Lbar, system.BK), np.zeros((d, d))]
+    return np.hstack(cols)
+
+
+def test_check_xi():
+    from lessonlib.examples import repaired
+
+    s = repaired().system
+    xi = _xi_by_hand(s)
+    assert ex.check_xi(s, xi).correct
+    d = xi.shape[0]
+    flipped = xi.copy()
+    flipped[:, d:] *= -1
+    assert_fails_without_leaking(ex.check_xi(s, flipped), xi, "sign")
+    filled = xi.copy()
+    filled[:, 2 * d:3 * d] = 1.0
+    assert_fails_without_leaking(ex.check_xi(s, filled), xi, "block 3", "taubar_1", "zero")
+    assert "no answer yet" in ex.check_xi(s, None).message
+    assert "shape" in ex.check_xi(s, xi[:, :-1]).message
+
+
+def test_check_gamma():
+    from lessonlib.theorem1 import Certificate
+
+    s = paper().system
+    R = tuple(inequalities.random_spd(2, seed=k) for k in range(3))
+    S = {kj: inequalities.random_spd(2, seed=10 + i)
+         for i, kj in enumerate([(0, 1), (0, 2), (1, 2)])}
+    cert = Certificate(np.eye(2), (np.eye(2),) * 3, R, S)
+    tb = np.array([0.3, 0.2, 0.1])
+    inner = sum(t ** 2 * Rk for t, Rk in zip(tb, R, strict=True))
+    inner = inner + sum((tb[k] - tb[j]) ** 2 * X for (k, j), X in S.items())
+    gamma = np.kron(np.eye(2), inner)
+    assert ex.check_gamma(s, tb, cert, gamma).correct
+    r_only = np.kron(np.eye(2), sum(t ** 2 * Rk for t, Rk in zip(tb, R, strict=True)))
+    assert_fails_without_leaking(ex.check_gamma(s, tb, cert, r_only), gamma, "S_kj")
+    linear = np.kron(np.eye(2), sum(t * Rk for t, Rk in zip(tb, R, strict=True))
+                     + sum(abs(tb[k] - tb[j]) * X for (k, j), X in S.items()))
+    assert_fails_without_leaking(ex.check_gamma(s, tb, cert, linear), gamma, "squared")
+    assert_fails_without_leaking(ex.check_gamma(s, tb, cert, np.kron(np.ones((2, 2)), inner)),
+                                 gamma, "diagonal")
+    with pytest.raises(ValueError, match="taubar"):
+        ex.check_gamma(s, [0.1, 0.2], cert, gamma)
+
+
+def test_check_largest_uniform_bound():
+    from lessonlib import lmi
+    from lessonlib.examples import MU_PAPER, repaired
+
+    s = repaired().system
+    best = lmi.max_delay(s, MU_PAPER, tol=1e-4)
+    assert ex.check_largest_uniform_bound(s, MU_PAPER, best).correct
+    low = ex.check_largest_uniform_bound(s, MU_PAPER, 0.5 * best)
+    assert not low.correct and "go higher" in low.message
+    high = ex.check_largest_uniform_bound(s, MU_PAPER, 2 * best)
+    assert not high.correct and "go lower" in high.message
+    none = ex.check_largest_uniform_bound(paper().system, MU_PAPER, 0.0)
+    assert not none.correct and "hypothesis report" in none.message
+    assert "no answer yet" in ex.check_largest_uniform_bound(s, MU_PAPER, None).message
+    assert "not negative" in ex.check_largest_uniform_bound(s, MU_PAPER, -1).message

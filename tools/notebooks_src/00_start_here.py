@@ -89,9 +89,9 @@ system
 # **Equation numbers** in the lessons are those of the paper, counted in order through its
 # LaTeX source: (1) Lemma 2, (2) Lemma 3, (3) the agents, (4) the protocol, (5) one agent's
 # closed loop, (6) the global dynamics, (7) Lemma 1's $z$-system, (8) the LMI of Theorem 1,
-# (10) $\Gamma$ and $\xi$, (11) $\Pi$, (15) the Lyapunov–Krasovskii functional, (16)–(17)
-# its derivative, (18)–(19) the lemmas applied, (21)–(22) the example's $A, B$ and $L$,
-# (23) $z = (U\otimes I_n)\,x$.
+# (9) $\Gamma$, (10) $\xi$, (11)–(12) $\Pi$, (13)–(14) the Lyapunov–Krasovskii functional,
+# (15)–(17) its derivative, (18)–(19) the lemmas applied, (20) the final bound, (21)–(22)
+# the example's $A, B$ and $L$, (23) $z = (U\otimes I_n)\,x$.
 
 # %%
 print("edges (i listens to j), 1-based:", [(i + 1, j + 1) for i, j in system.edges])
