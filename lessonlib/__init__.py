@@ -1,11 +1,12 @@
 """lessonlib: Bhusal & Subbarao's consensus paper, computed.
 
 The model is :class:`MultiAgentSystem`; every other module asks one question of it:
-``protocol`` (eq. (5) agent by agent), ``kron`` (Lemma 1), ``checks`` (the paper's
+``protocol`` (eqs. (4)-(5) agent by agent), ``kron`` (Lemma 1), ``checks`` (the paper's
 hypotheses), ``inequalities`` (Lemmas 2 and 3), ``lmi`` (Theorem 1),
 ``spectrum`` (exact stability for constant delays), ``simulation`` and ``delays``
 (what the agents do), ``examples`` (the paper's numerical example and its readings).
-On top sit ``plotting``, ``widgets`` (the lesson demos) and ``exercises`` (self-checks).
+On top sit ``plotting``, ``demo`` and ``widgets`` (the lesson demos) and ``exercises``
+(self-checks).
 Submodules load on first use, so ``import lessonlib`` stays fast.
 """
 
@@ -20,8 +21,8 @@ __version__ = "0.1.0"
 __all__ = ["MultiAgentSystem", "__version__"]
 
 _SUBMODULES = (
-    "checks", "dde", "delays", "examples", "exercises", "graphs", "inequalities", "kron", "lmi",
-    "plotting", "protocol", "sdp", "simulation", "spectrum", "widgets",
+    "checks", "dde", "delays", "demo", "examples", "exercises", "graphs", "inequalities", "kron",
+    "lmi", "plotting", "protocol", "sdp", "simulation", "spectrum", "theorem1", "widgets",
 )
 
 
