@@ -5,12 +5,15 @@
 Each move is one ``control.value = v`` (the observers run synchronously, exactly as when the
 browser sends a slider move to the kernel), timed from the assignment to the new PNG. The
 target is < 0.2 s per move on the paper's 3-agent example. Prints one row per control:
-moves, median, 90th percentile and worst time, and the share spent computing vs drawing.
+moves, median, 90th percentile and worst wall-clock time, the median CPU time of this
+process (what an idle machine would take; the two differ when other jobs share the cores,
+so the load average is printed too), and the share spent computing vs drawing.
 """
 
 from __future__ import annotations
 
 import argparse
+import os
 import statistics
 import time
 
@@ -61,8 +64,10 @@ def main() -> None:
                                      formatter_class=argparse.RawDescriptionHelpFormatter)
     parser.add_argument("--repeat", type=int, default=2, help="passes over each value list")
     args = parser.parse_args()
-    header = (f"{'demo':16} {'control':8} {'moves':>5} {'median':>8} {'p90':>8} {'worst':>8} "
-              f"{'compute':>8} {'draw':>8}  verdict of the last move")
+    header = (f"{'demo':16} {'control':9} {'moves':>5} {'median':>8} {'p90':>8} {'worst':>8} "
+              f"{'cpu':>8} {'compute':>8} {'draw':>8}  verdict of the last move")
+    if hasattr(os, "getloadavg"):
+        print(f"load average {os.getloadavg()[0]:.1f} on {os.cpu_count()} cores")
     print(header)
     print("-" * len(header))
     worst_all = 0.0
@@ -71,18 +76,20 @@ def main() -> None:
         key = f"{label}:{id(factory)}"
         demo = cache.setdefault(key, factory())
         demo.set(**setup) if setup else None
-        times, comp, draw = [], [], []
+        times, cpu, comp, draw = [], [], [], []
         for _ in range(args.repeat):
             for v in values:
-                start = time.perf_counter()
+                start, cpu0 = time.perf_counter(), time.process_time()
                 demo.controls[control].value = v
                 times.append(time.perf_counter() - start)
+                cpu.append(time.process_time() - cpu0)
                 comp.append(demo.timings.get("compute", float("nan")))
                 draw.append(demo.timings.get("draw", float("nan")))
         q = statistics.quantiles(times, n=10)
         worst_all = max(worst_all, max(times))
-        print(f"{label:16} {control:8} {len(times):5d} {statistics.median(times):8.3f} "
-              f"{q[-1]:8.3f} {max(times):8.3f} {statistics.median(comp):8.3f} "
+        print(f"{label:16} {control:9} {len(times):5d} {statistics.median(times):8.3f} "
+              f"{q[-1]:8.3f} {max(times):8.3f} {statistics.median(cpu):8.3f} "
+              f"{statistics.median(comp):8.3f} "
               f"{statistics.median(draw):8.3f}  {demo.verdict.level}")
     print(f"\nseconds per move; worst over all moves {worst_all:.3f} s "
           f"({'within' if worst_all < TARGET else 'ABOVE'} the {TARGET} s target)")
