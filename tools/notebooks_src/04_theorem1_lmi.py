@@ -88,7 +88,13 @@ unit = theorem1.Certificate(eye, (eye,) * system.r, (eye,) * system.r,
                             {kj: eye for kj in theorem1.pairs(system.r)})
 taubar = np.array([0.2, 0.1, 0.1])
 B = theorem1.blocks(system, unit, taubar, mu)
-blk = lambda M, p, q: M[p * d:(p + 1) * d, q * d:(q + 1) * d]  # noqa: E731
+
+
+def blk(M, p, q):
+    """Block (p, q) of M, 0-based: 0 = z(t), 2k+1 = z(t - tau_k(t)), 2k+2 = z(t - taubar_k)."""
+    return M[p * d:(p + 1) * d, q * d:(q + 1) * d]
+
+
 I_d = np.eye(d)
 assert np.allclose(blk(B.Pi, 2, 2), -I_d)                    # Pi_{2k+1,2k+1} = -I kron R_1
 assert np.allclose(blk(B.Pi, 1, 2), I_d)                     # Pi_{2k,2k+1} = I kron R_1
