@@ -334,7 +334,8 @@ class RegionPlot:
         ax.add_patch(self.patch)
         (self.boundary,) = ax.plot([], [], color="#1b7837", lw=1.5, zorder=2,
                                    label="certified region (Theorem 1)")
-        (self.point,) = ax.plot([], [], "o", ms=8, zorder=3, label="the sliders' bounds")
+        (self.point,) = ax.plot([], [], "o", ms=8, zorder=3, color="#777777",
+                                label="the sliders' bounds (green: certified)")
         self.note = ax.text(0.5, 0.5, "", transform=ax.transAxes, ha="center", va="center",
                             fontsize=8, color="#555555", wrap=True)
         ax.tick_params(labelsize=7)
