@@ -513,7 +513,7 @@ def check_jensen_equality(
 
 # ------------------------------------------------------------------------- lesson 04
 def check_xi(system: MultiAgentSystem, xi: Any) -> Feedback:
-    """Exercise: build ``xi`` of eq. (10), the matrix with ``zdot(t) = xi Sigma(t)``."""
+    """Exercise: build ``xi`` of eq. (10) (label gamma_mat), so that ``zdot(t) = xi Sigma(t)``."""
     expected = theorem1.xi_matrix(system)
     d = expected.shape[0]
     name = "xi of Theorem 1"
@@ -542,7 +542,7 @@ def check_xi(system: MultiAgentSystem, xi: Any) -> Feedback:
 
 def check_gamma(system: MultiAgentSystem, taubar: ArrayLike, certificate: theorem1.Certificate,
                 Gamma: Any) -> Feedback:
-    """Exercise: build ``Gamma`` of eq. (9) from given ``R_k``, ``S_kj`` and bounds ``taubar``."""
+    """Exercise: build ``Gamma`` of eq. (9) (after lmi_delay) from given R_k, S_kj and taubar."""
     tb = lmi.validate_taubar(system, taubar)
     if certificate.structure != "kron":
         raise ValueError("this exercise uses the printed structure I kron X; got structure "

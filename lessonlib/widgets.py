@@ -425,8 +425,8 @@ def _unit_certificate(system: MultiAgentSystem, structure: str) -> theorem1.Cert
 class Theorem1Demo(Demo):
     """Lesson 04: Theorem 1's verdict for the sliders' ``taubar_k`` and ``mu_k``, live.
 
-    Every move solves the LMI of eq. (8) once (compiled once per example, variant and
-    structure by :func:`lessonlib.lmi.compiled`) and verifies the certificate with numpy.
+    Every move solves the LMI of eq. (8) (label lmi_delay) once, compiled once per example,
+    variant and structure by :func:`lessonlib.lmi.compiled`, and verifies it with numpy.
     The left panel is the LMI matrix ``M`` block by block (with the solver's certificate
     when there is one, else with every matrix variable set to ``I``, which shows the block
     structure only). The right panel is a 2-D slice of delay-bound space: the sliders'
