@@ -110,3 +110,21 @@ def test_set_bounds_in_either_direction():
 def test_verdict_levels_are_checked():
     with pytest.raises(ValueError, match="verdict level"):
         Verdict("great", "")
+
+
+def test_act_runs_a_button_action_with_the_same_error_handling():
+    d = Square()
+    seen = []
+    d.act(lambda: seen.append(d.busy.value))
+    assert seen and "computing" in seen[0] and d.busy.value == ""
+    assert d.verdict == Verdict("ok", "x^2 = 4") and d.shown == 2  # redrawn after the action
+
+    def bad():
+        raise ValueError("cannot do that here")
+
+    d.act(bad)
+    assert d.verdict.level == "warning" and "cannot do that here" in d.verdict.text
+    d.act(lambda: {}["missing"])
+    assert d.verdict.level == "error" and "KeyError" in d.verdict.text
+    d.controls["x"].value = 3.0
+    assert d.verdict.text == "x^2 = 9"
