@@ -1,0 +1,133 @@
+#!/usr/bin/env python3
+"""Drive every lesson demo in a real browser (JupyterLab 4 + Chromium): a manual check.
+
+    python tools/browser_check.py [--port 8899] [--python .venv/bin/python]
+
+Needs Python Playwright for the python that runs this script (``pip install playwright``;
+the browser download ``playwright install`` is not needed), Debian's ``chromium`` at
+``/usr/bin/chromium``, and the project's environment for JupyterLab and the kernel
+(``--python``, default this interpreter; ``python3 tasks.py test`` creates ``.venv``).
+Starts JupyterLab on 127.0.0.1 in a temporary folder holding one notebook that displays the
+four demos, runs it, and for each demo checks what a student would see: one picture per
+demo (no duplicated plot), a picture that changes in place when a slider is moved with the
+keyboard, a status line, and no "Error displaying widget". Then presses lesson 04's
+"certified region" button. Prints one line per check and exits 1 if one fails; stops the
+server it started. Not part of the test suite (it needs a browser).
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import os
+import subprocess
+import sys
+import tempfile
+import time
+from pathlib import Path
+
+CELLS = [
+    "import lessonlib as ll",
+    "ll.widgets.graph_demo()",
+    "ll.widgets.modes_demo()",
+    "ll.widgets.inequality_demo()",
+    "ll.widgets.theorem1_demo(n_rays=6)",
+    "print('all cells ran')",
+]
+
+
+def notebook() -> str:
+    """Return the check's notebook as JSON text."""
+    cells = [{"cell_type": "code", "id": f"c{i}", "metadata": {}, "source": src,
+              "execution_count": None, "outputs": []} for i, src in enumerate(CELLS)]
+    return json.dumps({"cells": cells, "nbformat": 4, "nbformat_minor": 5, "metadata": {
+        "kernelspec": {"name": "python3", "display_name": "Python 3", "language": "python"}}})
+
+
+def check(page, failures: list[str]) -> None:
+    """Run the notebook in the open page and check every demo."""
+    page.wait_for_selector(".jp-Notebook", timeout=60000)
+    time.sleep(2)
+    page.click("text=Run", timeout=10000)
+    page.click("text=Run All Cells", timeout=10000)
+    page.wait_for_selector(".jp-OutputArea-output:has-text('all cells ran')", timeout=180000)
+    time.sleep(2)
+
+    def report(ok: bool, what: str) -> None:
+        print(("ok   " if ok else "FAIL ") + what)
+        if not ok:
+            failures.append(what)
+
+    demos = page.locator(".jp-OutputArea-output:has(img)")
+    report(demos.count() == 4, f"four demos shown with one picture each (found {demos.count()})")
+    report("Error displaying widget" not in page.content(), "no 'Error displaying widget'")
+    for d in range(demos.count()):
+        out = demos.nth(d)
+        imgs = out.locator("img")
+        report(imgs.count() == 1, f"demo {d + 1}: one picture (found {imgs.count()})")
+        before = imgs.first.get_attribute("src")
+        handles = out.locator(".noUi-target:not([disabled]) .noUi-handle")
+        if handles.count():
+            handles.nth(handles.count() - 1).focus()
+            for _ in range(5):
+                page.keyboard.press("ArrowLeft")
+            what = "a slider move"
+        else:  # lesson 01 on the paper's graph: N is fixed, so toggle an edge
+            out.locator("input[type=checkbox]").first.click()
+            what = "a checkbox"
+        time.sleep(3)
+        after = out.locator("img").first.get_attribute("src")
+        report(after != before and out.locator("img").count() == 1,
+               f"demo {d + 1}: {what} redraws the picture in place")
+        text = out.inner_text()
+        report(any(mark in text for mark in "✔✘ℹ⚠"), f"demo {d + 1}: a verdict is shown")
+    last = demos.nth(demos.count() - 1)
+    before = last.locator("img").first.get_attribute("src")
+    last.locator("text=certified region").click()
+    time.sleep(15)
+    report(last.locator("img").first.get_attribute("src") != before,
+           "lesson 04: the region button redraws the picture")
+
+
+def main() -> int:
+    """Start JupyterLab, run the check in Chromium, stop the server; return the exit code."""
+    parser = argparse.ArgumentParser(description=__doc__,
+                                     formatter_class=argparse.RawDescriptionHelpFormatter)
+    parser.add_argument("--port", type=int, default=8899)
+    parser.add_argument("--python", default=sys.executable,
+                        help="the project environment's python (runs JupyterLab and the kernel)")
+    args = parser.parse_args()
+    from playwright.sync_api import sync_playwright
+
+    failures: list[str] = []
+    with tempfile.TemporaryDirectory() as tmp:
+        Path(tmp, "check.ipynb").write_text(notebook())
+        # render every cell, not only those in view (JupyterLab 4 windows long notebooks)
+        settings = Path(tmp, "settings", "@jupyterlab", "notebook-extension")
+        settings.mkdir(parents=True)
+        (settings / "tracker.jupyterlab-settings").write_text('{"windowingMode": "none"}')
+        env = dict(os.environ, JUPYTERLAB_SETTINGS_DIR=str(Path(tmp, "settings")))
+        server = subprocess.Popen(
+            [args.python, "-m", "jupyter", "lab", "--no-browser", f"--port={args.port}",
+             "--ip=127.0.0.1", "--ServerApp.token=browsercheck", f"--ServerApp.root_dir={tmp}",
+             "--allow-root"], stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL, env=env)
+        try:
+            time.sleep(8)
+            with sync_playwright() as p:
+                browser = p.chromium.launch(executable_path="/usr/bin/chromium", args=[
+                    "--no-sandbox", "--disable-gpu", "--disable-background-networking",
+                    "--disable-component-update", "--disable-sync"])
+                page = browser.new_page(viewport={"width": 1400, "height": 1000})
+                page.goto(f"http://127.0.0.1:{args.port}/lab/tree/check.ipynb"
+                          "?token=browsercheck")
+                check(page, failures)
+                browser.close()
+        finally:
+            server.terminate()
+            server.wait(timeout=30)
+    print(f"{len(failures)} check(s) failed" if failures else "every check passed")
+    return 1 if failures else 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
