@@ -1,0 +1,411 @@
+r"""Exact stability for constant delays: the characteristic roots of the relative-state system.
+
+For constant delays ``tau_k`` the relative-state system of Lemma 1, eq. (z_dynamics),
+
+    z'(t) = (I_{N-1} kron A) z(t) - sum_k (Lbar_k kron BK) z(t - tau_k),
+
+is exponentially stable exactly when every root of its characteristic equation
+
+    det Delta(s) = 0,   Delta(s) = s I - A0 - sum_k A_k exp(-s tau_k),
+    A0 = I_{N-1} kron A,  A_k = -(Lbar_k kron BK),
+
+has a negative real part; this is consensus of the agents (Lemma 1). Theorem 1 only gives
+sufficient delay bounds; this module gives the truth it can be measured against
+(``../shared/notes/paper-notes.md`` section 7).
+
+Every function accepts a :class:`~lessonlib.MultiAgentSystem` (its ``relative_system`` is
+used) or a plain :class:`~lessonlib.dde.LinearDDE` such as ``x' = -x(t - 1)``.
+
+========================================  ==================================================
+paper / textbook                          here
+========================================  ==================================================
+roots of ``det Delta(s)``                 :func:`rightmost_roots`, :func:`characteristic_roots`
+spectral abscissa ``max Re s``            :func:`spectral_abscissa`
+delay margin along ``taubar = a d``       :func:`delay_margin` (see :mod:`lessonlib.crossings`)
+exact stable set in a 2-D slice           :func:`stable_region`
+========================================  ==================================================
+
+How the roots are computed and checked (``../shared/notes/methods.md``):
+
+1. Spectral collocation of the infinitesimal generator (Breda, Maset & Vermiglio 2005) on
+   ``M + 1`` Chebyshev nodes gives estimates (:mod:`lessonlib._collocation`).
+2. Each estimate is polished by Newton's method on ``[Delta(s) v = 0, c^H v = 1]``.
+   Estimates closer than ``1e-2 max(1, |s|)`` form a cluster; when Newton does not
+   separate its members into distinct simple roots, it is a multiple root (repeated
+   Laplacian eigenvalues make these: Newton is singular there and converges slowly on a
+   defective one), reported at the cluster's centroid, which is far more accurate than
+   its members, and repeated with its multiplicity.
+3. Two counts by the argument principle, independent of the collocation, certify the
+   answer: the number of roots to the right of a line ``Re s = sigma`` placed in the gap
+   below the reported roots equals the number reported (none is missed, none is
+   spurious), and each multiple root's disc holds exactly its multiplicity.
+4. If a check fails, ``M`` grows by half and everything is redone; the number of nodes
+   that passed is reported.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, field
+
+import numpy as np
+from numpy.typing import ArrayLike
+
+from . import _collocation as col
+from ._arrays import per_edge
+from ._format import cnum, html_table, num, text_table
+from .dde import LinearDDE
+from .system import MultiAgentSystem
+
+#: First number of Chebyshev intervals tried, and the largest before giving up.
+NODES_START, NODES_MAX = 12, 400
+#: Collocation estimates closer than this (relative to ``max(1, |s|)``) form a cluster.
+CLUSTER_TOL = 1e-2
+#: Newton may move a simple root's estimate at most this far (relative) before M grows.
+MOVE_TOL = 1e-4
+
+
+# ------------------------------------------------------------------ input handling
+def as_dde(system: MultiAgentSystem | LinearDDE) -> LinearDDE:
+    """Return the delay equation of ``system``: its relative-state system (Lemma 1) or itself."""
+    if isinstance(system, MultiAgentSystem):
+        dde = system.relative_system
+        if dde.d == 0:
+            raise ValueError("a single agent has no relative state (N = 1): nothing to analyse")
+        return dde
+    if isinstance(system, LinearDDE):
+        if system.d == 0:
+            raise ValueError("the delay equation has an empty state (d = 0)")
+        return system
+    raise ValueError(
+        f"expected a MultiAgentSystem or a lessonlib.dde.LinearDDE; got {type(system).__name__}"
+    )
+
+
+def constant_delays(dde: LinearDDE, delays: ArrayLike) -> np.ndarray:
+    """Return one constant delay ``tau_k >= 0`` per delayed term (a scalar means all equal)."""
+    tau = per_edge("delays", delays, dde.r)
+    neg = np.flatnonzero(tau < 0)
+    if neg.size:
+        raise ValueError(
+            f"delays must be non-negative; tau_{neg[0] + 1} = {tau[neg[0]]:g} (1-based edge index)"
+        )
+    return tau
+
+
+def _check_k(k: int) -> int:
+    if isinstance(k, bool) or int(k) != k or k < 1:
+        raise ValueError(f"k must be a positive integer (how many roots); got {k!r}")
+    return int(k)
+
+
+# ---------------------------------------------------------------------- the roots
+@dataclass(frozen=True)
+class CharacteristicRoots:
+    """Rightmost characteristic roots for constant delays, with the checks they passed.
+
+    Attributes
+    ----------
+    roots : numpy.ndarray
+        Complex roots sorted by decreasing real part (then decreasing imaginary part), a
+        root of multiplicity ``m`` repeated ``m`` times, both members of each conjugate
+        pair present. At least ``k`` of them: a conjugate pair or a multiple root is never
+        cut in two, and ties in the real part are all kept. Fewer only when the equation
+        has no delayed term (``d`` eigenvalues).
+    delays : numpy.ndarray
+        The constant delays, one per delayed term.
+    nodes : int
+        Chebyshev intervals ``M`` of the collocation that passed every check (0 when the
+        equation has no delayed term and the roots are matrix eigenvalues).
+    residual : float
+        Largest relative residual ``||Delta(s) v|| / (bound on ||Delta(s)|| * ||v||)`` of
+        the Newton-polished simple roots.
+    multiple : tuple of (complex, int, float)
+        Each multiple root: its value, multiplicity and the radius of the disc in which the
+        argument principle counted exactly that many roots (an error bound).
+    sigma : float
+        The line ``Re s = sigma`` of the count check (``-inf`` without delays).
+    counted : int
+        Roots with ``Re s > sigma`` according to the argument principle; equals the number
+        of reported roots to the right of ``sigma``.
+    """
+
+    roots: np.ndarray
+    delays: np.ndarray
+    nodes: int
+    residual: float
+    multiple: tuple[tuple[complex, int, float], ...] = field(default=())
+    sigma: float = -math.inf
+    counted: int = 0
+
+    @property
+    def abscissa(self) -> float:
+        """Spectral abscissa ``max Re s`` (negative: exponentially stable)."""
+        return float(self.roots.real.max())
+
+    @property
+    def stable(self) -> bool:
+        """Whether every root has a negative real part."""
+        return self.abscissa < 0
+
+    def _rows(self) -> list[list[str]]:
+        mult = {}
+        for value, m, _ in self.multiple:
+            mult[complex(value)] = m
+        rows, seen = [], 0
+        while seen < self.roots.size:
+            z = self.roots[seen]
+            m = next((mm for v, mm in mult.items() if abs(v - z) <= 1e-12 * max(1, abs(z))), 1)
+            rows.append([cnum(z, 8), num(z.real, 6), str(m)])
+            seen += m
+        return rows
+
+    def __str__(self) -> str:
+        head = (f"{self.roots.size} rightmost roots, delays {np.round(self.delays, 6).tolist()}, "
+                f"spectral abscissa {num(self.abscissa, 6)} "
+                f"({'stable' if self.stable else 'NOT stable'}); M = {self.nodes}, "
+                f"{self.counted} roots right of Re s = {num(self.sigma, 4)} (argument principle)")
+        return head + "\n" + text_table(["root", "Re", "multiplicity"], self._rows())
+
+    def __repr__(self) -> str:
+        return str(self)
+
+    def _repr_html_(self) -> str:
+        cap = (f"Rightmost characteristic roots; spectral abscissa {num(self.abscissa, 6)} "
+               f"({'stable' if self.stable else 'not stable'})")
+        return html_table(["root", "Re", "multiplicity"], self._rows(), cap)
+
+
+def characteristic_roots(
+    system: MultiAgentSystem | LinearDDE, delays: ArrayLike, k: int = 6, *,
+    nodes: int | None = None,
+) -> CharacteristicRoots:
+    r"""Return the ``k`` rightmost roots of ``det(s I - A0 - sum_k A_k e^{-s tau_k})``, checked.
+
+    Parameters
+    ----------
+    system : MultiAgentSystem or LinearDDE
+        A multi-agent system (its relative-state system, Lemma 1, eq. (z_dynamics)) or a
+        delay equation ``x' = A0 x + sum_k A_k x(t - tau_k)``.
+    delays : float or array_like, shape (r,)
+        Constant delays ``tau_k >= 0`` in Procedure 1 order; a scalar is one uniform delay.
+    k : int
+        How many roots (see :class:`CharacteristicRoots` for ties and multiplicities).
+    nodes : int, optional
+        Use exactly this many Chebyshev intervals ``M`` instead of choosing them; the
+        checks still run and a failure raises.
+
+    Returns
+    -------
+    CharacteristicRoots
+
+    Raises
+    ------
+    ValueError
+        For a wrong system type, a wrong number of delays, a negative delay or a bad ``k``.
+    RuntimeError
+        If the roots cannot be certified (argument-principle counts disagree) even with
+        :data:`NODES_MAX` intervals.
+    """
+    dde = as_dde(system)
+    tau = constant_delays(dde, delays)
+    k = _check_k(k)
+    p = col.Problem.build(dde.A0, dde.Ak, tau)
+    if p.tau.size == 0:  # no delayed term: a matrix's eigenvalues
+        ev = np.linalg.eigvals(p.A0).astype(complex)
+        ev = ev[np.lexsort((-ev.imag, -ev.real))]
+        take = _take(ev, np.ones(ev.size, dtype=int), k)
+        return CharacteristicRoots(ev[:take], tau, 0, 0.0)
+    M = NODES_START if nodes is None else int(nodes)
+    if M < 2:
+        raise ValueError(f"nodes must be an integer >= 2; got {nodes!r}")
+    why = ""
+    while True:
+        out = _attempt(p, M, k, tau)
+        if isinstance(out, CharacteristicRoots):
+            return out
+        why = out
+        if nodes is not None or M >= NODES_MAX:
+            break
+        M = min(NODES_MAX, math.ceil(1.5 * M))
+    raise RuntimeError(
+        f"could not certify the rightmost roots for delays {tau.tolist()} with M = {M} "
+        f"Chebyshev intervals: {why}"
+    )
+
+
+def rightmost_roots(
+    system: MultiAgentSystem | LinearDDE, delays: ArrayLike, k: int = 6
+) -> np.ndarray:
+    """Return the ``k`` rightmost characteristic roots for constant delays (checked).
+
+    The roots of ``det(s I - A0 - sum_k A_k e^{-s tau_k})`` sorted by decreasing real part,
+    with multiplicity, both members of each conjugate pair listed; see
+    :func:`characteristic_roots` for the method, the checks and the details returned.
+    """
+    return characteristic_roots(system, delays, k).roots
+
+
+def spectral_abscissa(system: MultiAgentSystem | LinearDDE, delays: ArrayLike) -> float:
+    """Return ``max Re s`` over the characteristic roots for constant delays.
+
+    Negative exactly when the relative-state system is exponentially stable, i.e. the agents
+    reach consensus (Lemma 1), for these constant delays.
+    """
+    return characteristic_roots(system, delays, 1).abscissa
+
+
+# ------------------------------------------------------------------- the algorithm
+def _take(values: np.ndarray, mult: np.ndarray, k: int) -> int:
+    """How many leading entries hold ``k`` roots without cutting a tie in the real part."""
+    total, n = 0, 0
+    while n < values.size and total < k:
+        total += mult[n]
+        n += 1
+    while n < values.size and abs(values[n].real - values[n - 1].real) <= 1e-10 * max(
+        1.0, abs(values[n - 1])
+    ):
+        n += 1
+    return n
+
+
+def _clusters(mu: np.ndarray) -> list[list[int]]:
+    """Single-linkage groups of estimates closer than ``CLUSTER_TOL max(1, |s|)``."""
+    n = mu.size
+    parent = list(range(n))
+
+    def find(a: int) -> int:
+        while parent[a] != a:
+            parent[a] = parent[parent[a]]
+            a = parent[a]
+        return a
+
+    dist = np.abs(mu[:, None] - mu[None, :])
+    tol = CLUSTER_TOL * np.maximum(1.0, np.maximum(np.abs(mu)[:, None], np.abs(mu)[None, :]))
+    for a, b in zip(*np.nonzero(np.triu(dist <= tol, 1)), strict=True):
+        parent[find(a)] = find(b)
+    groups: dict[int, list[int]] = {}
+    for a in range(n):
+        groups.setdefault(find(a), []).append(a)
+    return sorted(groups.values(), key=lambda g: g[0])
+
+
+def _multiple_root(
+    p: col.Problem, mu: np.ndarray, g: np.ndarray, used: np.ndarray, good: np.ndarray,
+    polished: np.ndarray,
+) -> list[tuple[complex, int, float]] | str:
+    """Sort out a cluster of estimates that Newton did not resolve into distinct simple roots.
+
+    The argument principle counts the roots in a disc around the centroid. ``m`` roots for
+    ``m`` estimates: one root of multiplicity ``m`` at the centroid (the mean of a cluster
+    of eigenvalues is far better conditioned than its members). 0 roots: a spurious
+    cluster. Fewer roots than estimates: as many Newton-polished members as roots, if that
+    many polished (the others are spurious). More roots: the grouping split one defective
+    root (its estimates spread like ``eps^(1/m)``), so the nearest estimates are merged in
+    and the count repeated. Returns the roots found (``(value, multiplicity, radius)``) or
+    a reason string.
+    """
+    for _ in range(4):
+        centre = complex(mu[g].mean())
+        scale = max(1.0, abs(centre))
+        if abs(centre.imag) <= 1e-12 * scale:
+            centre = complex(centre.real, 0.0)
+        spread = float(np.abs(mu[g] - centre).max())
+        others = np.abs(np.delete(mu, g) - centre)
+        if centre.imag:
+            others = np.append(others, 2 * abs(centre.imag))
+        limit = 0.3 * float(others.min()) if others.size else scale
+        radius = min(max(10.0 * spread, 1e-8 * scale), limit)
+        c = col.count_in_disc(p, centre, radius)
+        if c == len(g):
+            used[g] = True
+            return [(centre, len(g), radius)]
+        if c == 0:
+            used[g] = True
+            return []
+        if c is not None and c < len(g) and good[g].sum() == c:
+            used[g] = True
+            keep = g[good[g] & (mu[g].imag >= 0)]
+            return [(complex(polished[a].real, 0.0) if mu[a].imag == 0 else complex(polished[a]),
+                     1, 0.0) for a in keep]
+        if c is None or c < len(g) or c > mu.size:
+            break
+        g = np.argsort(np.abs(mu - centre))[:c]
+    return f"argument principle counts {c} roots near {cnum(centre)}, expected {len(g)}"
+
+
+def _attempt(p: col.Problem, M: int, k: int, tau: np.ndarray) -> CharacteristicRoots | str:
+    """One collocation with ``M`` intervals, polished and checked; a reason string on failure.
+
+    Estimates that Newton cannot polish (it fails or moves them by more than
+    :data:`MOVE_TOL`) and clusters whose disc holds no root are spurious eigenvalues of the
+    discretisation and are dropped; a true root that is dropped or missed shows up in the
+    count check, which then fails and makes the caller refine.
+    """
+    mu_all = col.generator_eigenvalues(p, M)
+    n_pool = min(mu_all.size, 2 * k + 4)
+    while n_pool < mu_all.size and (  # keep conjugate partners and clusters together
+        mu_all[n_pool].real == mu_all[n_pool - 1].real
+        or np.abs(mu_all[:n_pool] - mu_all[n_pool]).min()
+        <= CLUSTER_TOL * max(1.0, abs(mu_all[n_pool]))
+    ):
+        n_pool += 1
+    mu = mu_all[:n_pool]
+    pol = col.newton(p, mu)
+    moved = np.abs(pol.s - mu) <= MOVE_TOL * np.maximum(1.0, np.abs(mu))
+    good = pol.converged & moved
+    found: list[tuple[complex, int, float]] = []  # value, multiplicity, disc radius
+    used = np.zeros(mu.size, dtype=bool)
+    for g in _clusters(mu):
+        if used[g].any():
+            continue
+        centre = complex(mu[g].mean())
+        if centre.imag < -1e-12 * max(1.0, abs(centre)):
+            continue  # the mirror image of an upper cluster, added below
+        scale = max(1.0, abs(centre))
+        if len(g) > 1 and good[g].all():
+            s = pol.s[g]
+            sep = np.abs(s[:, None] - s[None, :])
+            np.fill_diagonal(sep, np.inf)
+            distinct = bool(sep.min() > 1e-7 * scale)
+        else:
+            distinct = len(g) == 1
+        if distinct:
+            used[g] = True
+            for a in g:
+                if not good[a] or (mu[a].imag < 0 and len(g) > 1):
+                    continue  # spurious, or mirrored below
+                z = complex(pol.s[a])
+                found.append((complex(z.real, 0.0) if mu[a].imag == 0 else z, 1, 0.0))
+            continue
+        multiple = _multiple_root(p, mu, np.array(g), used, good, pol.s)
+        if isinstance(multiple, str):
+            return multiple
+        if isinstance(multiple, list):
+            found.extend(multiple)
+    full = []
+    for z, m, rad in found:
+        full.append((z, m, rad))
+        if z.imag > 0:
+            full.append((z.conjugate(), m, rad))
+    full.sort(key=lambda e: (-e[0].real, -e[0].imag))
+    values = np.array([e[0] for e in full], dtype=complex)
+    mult = np.array([e[1] for e in full], dtype=int)
+    n = _take(values, mult, k)
+    if int(mult[:n].sum()) < k:
+        return f"only {int(mult[:n].sum())} estimates could be polished"
+    last = float(values[n - 1].real)
+    delta = 0.01 * max(1.0, abs(values[n - 1]))
+    if n < values.size:
+        delta = min(delta, 0.5 * (last - float(values[n].real)))
+    sigma = last - delta
+    counted = col.count_right_of(p, sigma)
+    expected = int(mult[:n].sum())
+    if counted != expected:
+        return (f"argument principle counts {counted} roots right of Re s = {sigma:.6g}, "
+                f"collocation found {expected}")
+    simple = values[:n][mult[:n] == 1]
+    residual = float(col.newton(p, simple, maxit=0).residual.max()) if simple.size else 0.0
+    multiple = tuple((z, m, rad) for z, m, rad in full[:n] if m > 1)
+    roots = np.repeat(values[:n], mult[:n])
+    return CharacteristicRoots(roots, tau, M, residual, multiple, float(sigma), counted)
