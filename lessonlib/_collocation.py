@@ -275,12 +275,14 @@ def count_right_of(p: Problem, sigma: float) -> int | None:
         return 0
     X = max(R, sigma) * 1.25 + 1.0
     Y = R * 1.25 + 1.0
-    # points: enough to follow exp(-s tau) on the left edge (one turn per 2 pi / tau_max)
-    n_edge = 32 + int(8 * Y * p.tau_max) + 2 * p.d
+    # starting points (refined adaptively): about 12 per turn of exp(-s tau_max) on the
+    # left edge (one turn per 2 pi / tau_max); far from the roots s^d dominates elsewhere
+    n_far = 16 + 2 * p.d
+    n_left = n_far + int(2 * Y * p.tau_max)
     path = np.concatenate([
-        _segment(complex(X, 0.0), complex(X, Y), n_edge),
-        _segment(complex(X, Y), complex(sigma, Y), n_edge),
-        _segment(complex(sigma, Y), complex(sigma, 0.0), 2 * n_edge),
+        _segment(complex(X, 0.0), complex(X, Y), n_far),
+        _segment(complex(X, Y), complex(sigma, Y), n_far),
+        _segment(complex(sigma, Y), complex(sigma, 0.0), n_left),
         [complex(sigma, 0.0)],
     ])
     change = _phase_change(p, path)

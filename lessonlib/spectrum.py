@@ -52,8 +52,10 @@ import numpy as np
 from numpy.typing import ArrayLike
 
 from . import _collocation as col
-from ._arrays import per_edge
+from . import crossings as cr
+from ._arrays import per_edge, real_array
 from ._format import cnum, html_table, num, text_table
+from .crossings import DelayMargin
 from .dde import LinearDDE
 from .system import MultiAgentSystem
 
@@ -409,3 +411,178 @@ def _attempt(p: col.Problem, M: int, k: int, tau: np.ndarray) -> CharacteristicR
     multiple = tuple((z, m, rad) for z, m, rad in full[:n] if m > 1)
     roots = np.repeat(values[:n], mult[:n])
     return CharacteristicRoots(roots, tau, M, residual, multiple, float(sigma), counted)
+
+
+# --------------------------------------------------------------- the delay margin
+#: Points of the spectral check of a margin: the abscissa must be negative at these
+#: fractions of the margin (a crossing the frequency sweep missed would show here).
+MARGIN_CHECKS = (0.125, 0.25, 0.375, 0.5, 0.625, 0.75, 0.875, 1.0 - 1e-6)
+
+
+def delay_margin(
+    system: MultiAgentSystem | LinearDDE, direction: ArrayLike | None = None, *,
+    alpha_max: float | None = None,
+) -> DelayMargin:
+    r"""Return the exact delay margin along ``tau = alpha d`` for constant delays.
+
+    The margin is ``alpha* = inf {alpha >= 0 : some root of det Delta(s) has Re s >= 0 at
+    tau = alpha d}`` for the relative-state system, eq. (z_dynamics): every constant
+    delay vector ``alpha d`` with ``0 <= alpha < alpha*`` gives consensus, and
+    ``alpha* d`` does not. Compare ``lmi.max_delay``, whose bound along the same ray can
+    never exceed it (``../shared/notes/paper-notes.md`` section 7).
+
+    Parameters
+    ----------
+    system : MultiAgentSystem or LinearDDE
+        The multi-agent system (its relative-state system is used) or a delay equation.
+    direction : array_like, shape (r,), optional
+        The ray ``d``, ``d_k >= 0`` in Procedure 1 order, used as given (not normalised),
+        as in ``lmi.max_delay``; default all ones, i.e. one uniform delay ``alpha``.
+    alpha_max : float, optional
+        End of the search. Default :func:`lessonlib.crossings.default_alpha_max`:
+        ``100 / (rho max_k d_k)``, ``rho = ||A0|| + sum_k ||A_k||`` the bound on the
+        frequency of any root on the imaginary axis.
+
+    Returns
+    -------
+    DelayMargin
+        A float with ``.omega`` (the root ``i omega`` at the margin), ``.reason`` and
+        ``.alpha_max``. It is ``0`` when the system is not stable without delay, and
+        ``inf`` when no root reaches the imaginary axis for ``alpha <= alpha_max``
+        (``.alpha_max`` says how far that was checked; ``inf`` there means for every
+        ``alpha``, proved by sweeping one period of commensurate delays).
+
+    Notes
+    -----
+    Two steps, so that each checks the other. (1) The frequency sweep of
+    :func:`lessonlib.crossings.ray_crossings` finds the first ``alpha`` at which
+    ``i omega`` is a root (roots of a retarded equation move continuously with ``alpha``
+    and ``s = 0`` does not depend on the delays, so stability is lost exactly there).
+    (2) The spectral abscissa from collocation (:func:`spectral_abscissa`) must be
+    negative at :data:`MARGIN_CHECKS` fractions of that ``alpha`` and close to zero at it;
+    otherwise a ``RuntimeError`` reports the disagreement.
+    """
+    dde = as_dde(system)
+    d = cr.ray_direction(dde, direction)
+    H = dde.delay_free_matrix
+    a0 = float(np.linalg.eigvals(H).real.max())
+    scale = max(1.0, float(np.linalg.norm(H, 2)))
+    if a0 >= -1e-12 * scale:
+        return DelayMargin(0.0, math.nan, f"not stable without delay (spectral abscissa "
+                           f"{num(a0)} >= 0)", 0.0)
+    amax = cr.default_alpha_max(dde, d) if alpha_max is None else float(alpha_max)
+    if not (math.isfinite(amax) and amax > 0):
+        raise ValueError(f"alpha_max must be a positive finite number; got {alpha_max!r}")
+    found, searched, exhaustive = cr.ray_crossings(dde, d, amax)
+    top = found[0].alpha if found else (amax if math.isinf(searched) else searched)
+    for f in MARGIN_CHECKS if found else np.linspace(0.1, 1.0, 10):
+        a = spectral_abscissa(dde, f * top * d)
+        if a >= 0:
+            raise RuntimeError(
+                f"spectral abscissa {a:.3g} >= 0 at alpha = {f * top:.6g} along d = "
+                f"{d.tolist()}, below the first imaginary-axis crossing the frequency sweep "
+                f"found ({'none' if not found else f'{top:.6g}'}): the two methods disagree"
+            )
+    if not found:
+        where = "any alpha (one full period of the commensurate delays swept)" if exhaustive \
+            else f"alpha <= {num(top, 6)}"
+        return DelayMargin(math.inf, math.nan, f"no root reaches the imaginary axis for {where}",
+                           math.inf if exhaustive else top)
+    c = found[0]
+    roots = characteristic_roots(dde, c.alpha * d, 2)
+    near = np.abs(roots.roots - 1j * c.omega).min()
+    if near > 1e-6 * max(1.0, c.omega):
+        raise RuntimeError(
+            f"the frequency sweep puts a root at {c.omega:.6g}j for alpha = {c.alpha:.6g}, "
+            f"but the rightmost roots there are {roots.roots.tolist()}"
+        )
+    return DelayMargin(c.alpha, c.omega, f"roots {num(c.omega, 6)}j cross the imaginary axis",
+                       amax)
+
+
+# ------------------------------------------------------------- the 2-D stable region
+@dataclass(frozen=True)
+class StableRegion:
+    """Exact stability of constant delays on a grid of a 2-D slice ``(tau_k1, tau_k2)``.
+
+    Attributes
+    ----------
+    edges : tuple of int
+        The two 0-based delay indices ``(k1, k2)`` (Procedure 1 order) that vary.
+    tau1, tau2 : numpy.ndarray
+        Grid values of ``tau_k1`` (x axis) and ``tau_k2`` (y axis).
+    base : numpy.ndarray
+        The delays of the other edges (entries ``k1`` and ``k2`` are ignored).
+    abscissa : numpy.ndarray, shape (len(tau2), len(tau1))
+        Spectral abscissa at each grid point, ``abscissa[j, i]`` at ``(tau1[i], tau2[j])``
+        (the layout of ``matplotlib``'s ``contour(tau1, tau2, abscissa, levels=[0])``,
+        whose zero level is the exact boundary).
+    """
+
+    edges: tuple[int, int]
+    tau1: np.ndarray
+    tau2: np.ndarray
+    base: np.ndarray
+    abscissa: np.ndarray
+
+    @property
+    def stable(self) -> np.ndarray:
+        """Boolean grid: ``abscissa < 0`` (consensus for these constant delays)."""
+        return self.abscissa < 0
+
+    @property
+    def fraction(self) -> float:
+        """Share of grid points that are stable."""
+        return float(self.stable.mean())
+
+    def __str__(self) -> str:
+        k1, k2 = self.edges
+        return (f"exact stable region in (tau_{k1 + 1}, tau_{k2 + 1}) on a "
+                f"{self.tau1.size} x {self.tau2.size} grid over [0, {num(self.tau1[-1])}] x "
+                f"[0, {num(self.tau2[-1])}]: {100 * self.fraction:.1f}% of points stable")
+
+
+def stable_region(
+    system: MultiAgentSystem | LinearDDE, tau1: ArrayLike, tau2: ArrayLike,
+    edges: tuple[int, int] = (0, 1), base: ArrayLike = 0.0,
+) -> StableRegion:
+    """Return the spectral abscissa on the grid ``tau1 x tau2`` of delays ``(k1, k2)``.
+
+    Parameters
+    ----------
+    system : MultiAgentSystem or LinearDDE
+        As in :func:`characteristic_roots`.
+    tau1, tau2 : array_like, 1-D
+        Non-negative grid values of ``tau_k1`` and ``tau_k2``.
+    edges : (int, int)
+        The two delays that vary, 0-based in Procedure 1 order (``k1 != k2``).
+    base : float or array_like, shape (r,)
+        The other delays, held fixed (a scalar: all equal).
+
+    Returns
+    -------
+    StableRegion
+        With the abscissa grid; ``.stable`` is the exact stable set on the grid, ready to
+        overlay on the LMI's certified region.
+    """
+    dde = as_dde(system)
+    t1 = np.atleast_1d(real_array("tau1", tau1))
+    t2 = np.atleast_1d(real_array("tau2", tau2))
+    for name, t in (("tau1", t1), ("tau2", t2)):
+        if t.ndim != 1 or t.size == 0 or np.any(t < 0):
+            raise ValueError(f"{name} must be a non-empty 1-D array of delays >= 0; got "
+                             f"shape {t.shape}, min {t.min() if t.size else 'n/a'}")
+    try:
+        k1, k2 = (int(e) for e in edges)
+    except (TypeError, ValueError):
+        raise ValueError(f"edges must be two delay indices (k1, k2); got {edges!r}") from None
+    if k1 == k2 or not (0 <= k1 < dde.r and 0 <= k2 < dde.r):
+        raise ValueError(f"edges must be two different 0-based indices < r = {dde.r}; "
+                         f"got {edges!r}")
+    tau = constant_delays(dde, base).copy()
+    out = np.empty((t2.size, t1.size))
+    for j, b in enumerate(t2):
+        for i, a in enumerate(t1):
+            tau[k1], tau[k2] = a, b
+            out[j, i] = spectral_abscissa(dde, tau)
+    return StableRegion((k1, k2), t1, t2, tau, out)
