@@ -163,22 +163,31 @@ def _polish(ray: _Ray, omega: float, phi: float) -> tuple[float, float]:
 
 
 def _locate(ray: _Ray, a: float, b: float, ca: int, tol: float) -> list[tuple[float, float]]:
-    """Points of ``[a, b]`` where the count of unstable eigenvalues of ``M(phi)`` jumps."""
+    """Points of ``[a, b]`` where the count of unstable eigenvalues of ``M(phi)`` jumps.
+
+    At each jump narrowed to ``tol``, every eigenvalue that may be on the imaginary axis is
+    reported as ``(omega, phi)``: at least as many as the count jumped by (several modes
+    can cross at one ``phi``, e.g. ``M(phi) = -Lbar e^{-i phi}`` for single integrators
+    under one uniform delay), plus any other with ``|Re| <= 1e-9 max(1, |eigenvalue|)``.
+    """
     out: list[tuple[float, float]] = []
-    stack = [(a, b, ca)]
+    cb = int(ray.counts(np.array([b]))[0][0])
+    stack = [(a, b, ca, cb)]
     while stack:
-        lo, hi, c_lo = stack.pop()
+        lo, hi, c_lo, c_hi = stack.pop()
         if hi - lo <= tol:
             mid = 0.5 * (lo + hi)
             ev = np.linalg.eigvals(ray.M(np.array([mid]))[0])
-            j = int(np.argmin(np.abs(ev.real)))
-            out.append((float(ev[j].imag), mid))
+            order = np.argsort(np.abs(ev.real))
+            on_axis = np.abs(ev.real) <= 1e-9 * np.maximum(1.0, np.abs(ev))
+            take = max(abs(c_hi - c_lo), int(on_axis.sum()))
+            out.extend((float(ev[j].imag), mid) for j in order[:take])
             continue
         grid = np.linspace(lo, hi, 9)
         c, _ = ray.counts(grid[1:-1])
-        c = np.concatenate([[c_lo], c, [ray.counts(np.array([hi]))[0][0]]])
+        c = np.concatenate([[c_lo], c, [c_hi]])
         for i in np.flatnonzero(np.diff(c)):
-            stack.append((grid[i], grid[i + 1], int(c[i])))
+            stack.append((grid[i], grid[i + 1], int(c[i]), int(c[i + 1])))
     return out
 
 

@@ -45,11 +45,13 @@ How the roots are computed and checked (``../shared/notes/methods.md``):
 
 from __future__ import annotations
 
+import itertools
 import math
 from dataclasses import dataclass, field
 
 import numpy as np
 from numpy.typing import ArrayLike
+from scipy.optimize import brentq
 
 from . import _collocation as col
 from . import crossings as cr
@@ -460,7 +462,10 @@ def delay_margin(
     and ``s = 0`` does not depend on the delays, so stability is lost exactly there).
     (2) The spectral abscissa from collocation (:func:`spectral_abscissa`) must be
     negative at :data:`MARGIN_CHECKS` fractions of that ``alpha`` and close to zero at it;
-    otherwise a ``RuntimeError`` reports the disagreement.
+    if one is not, the sweep missed a crossing (one where the number of roots in the
+    right half-plane does not change), and the margin is instead the first zero of the
+    abscissa, bracketed on a finer grid and found by ``brentq``; ``.reason`` says so.
+    A root that touches the axis and returns between two checked points is not seen.
     """
     dde = as_dde(system)
     d = cr.ray_direction(dde, direction)
@@ -475,14 +480,14 @@ def delay_margin(
         raise ValueError(f"alpha_max must be a positive finite number; got {alpha_max!r}")
     found, searched, exhaustive = cr.ray_crossings(dde, d, amax)
     top = found[0].alpha if found else (amax if math.isinf(searched) else searched)
+    prev = 0.0
     for f in MARGIN_CHECKS if found else np.linspace(0.1, 1.0, 10):
-        a = spectral_abscissa(dde, f * top * d)
-        if a >= 0:
-            raise RuntimeError(
-                f"spectral abscissa {a:.3g} >= 0 at alpha = {f * top:.6g} along d = "
-                f"{d.tolist()}, below the first imaginary-axis crossing the frequency sweep "
-                f"found ({'none' if not found else f'{top:.6g}'}): the two methods disagree"
-            )
+        if spectral_abscissa(dde, f * top * d) >= 0:  # the sweep missed a crossing
+            alpha = _first_sign_change(dde, d, prev, f * top)
+            roots = characteristic_roots(dde, alpha * d, 1).roots
+            return DelayMargin(alpha, float(abs(roots[0].imag)), "spectral abscissa reaches 0 "
+                               "(found by collocation; the frequency sweep missed it)", amax)
+        prev = f * top
     if not found:
         where = "any alpha (one full period of the commensurate delays swept)" if exhaustive \
             else f"alpha <= {num(top, 6)}"
@@ -498,6 +503,16 @@ def delay_margin(
         )
     return DelayMargin(c.alpha, c.omega, f"roots {num(c.omega, 6)}j cross the imaginary axis",
                        amax)
+
+
+def _first_sign_change(dde: LinearDDE, d: np.ndarray, lo: float, hi: float) -> float:
+    """First ``alpha`` in ``(lo, hi]`` with spectral abscissa 0 (abscissa < 0 at ``lo``)."""
+    f = lambda a: spectral_abscissa(dde, a * d)  # noqa: E731
+    grid = np.linspace(lo, hi, 17)
+    for a, b in itertools.pairwise(grid):
+        if f(b) >= 0:
+            return float(brentq(f, a, b, xtol=1e-14 * max(1.0, b)))
+    return float(hi)  # unreachable: f(hi) >= 0
 
 
 # ------------------------------------------------------------- the 2-D stable region

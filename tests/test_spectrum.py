@@ -1,0 +1,275 @@
+"""Exact constant-delay stability (lessonlib.spectrum) against closed forms and other methods."""
+
+import math
+
+import numpy as np
+import pytest
+from scipy.optimize import brentq, linear_sum_assignment
+from scipy.special import lambertw
+
+from lessonlib import MultiAgentSystem, crossings, examples, graphs, spectrum
+from lessonlib.dde import LinearDDE
+
+
+def scalar(b: float) -> LinearDDE:
+    """x' = -b x(t - tau)."""
+    return LinearDDE([[0.0]], [[[-b]]])
+
+
+def integrators(adjacency) -> MultiAgentSystem:
+    """Single integrators x_i' = u_i: A = 0, B = K = 1 (Olfati-Saber & Murray 2004)."""
+    return MultiAgentSystem([[0.0]], [[1.0]], [[1.0]], adjacency)
+
+
+def lambert_roots(b: float, tau: float, branches=range(-4, 4)) -> np.ndarray:
+    """Roots of s + b exp(-s tau) = 0: s = W_j(-b tau) / tau, sorted by decreasing Re."""
+    s = np.array([complex(lambertw(-b * tau, j)) / tau for j in branches])
+    return s[np.lexsort((-s.imag, -s.real))]
+
+
+def assert_roots(got: np.ndarray, want: np.ndarray, rtol: float = 1e-10) -> None:
+    """Equal as multisets: best one-to-one matching, every pair within rtol * max(1, |s|)."""
+    assert got.shape == want.shape
+    cost = np.abs(got[:, None] - want[None, :])
+    rows, cols = linear_sum_assignment(cost)
+    assert np.all(cost[rows, cols] <= rtol * np.maximum(1.0, np.abs(want[cols])))
+
+
+# ------------------------------------------------------------------------- the roots
+def test_lambert_w_roots_of_unit_delay():
+    got = spectrum.rightmost_roots(scalar(1.0), 1.0, k=6)
+    assert_roots(got, lambert_roots(1.0, 1.0)[:6])
+
+
+@pytest.mark.parametrize(("b", "tau"), [(2.0, 0.3), (0.5, 4.0), (1.0, 0.05)])
+def test_lambert_w_roots_scaled(b, tau):
+    got = spectrum.rightmost_roots(scalar(b), tau, k=8)
+    assert_roots(got, lambert_roots(b, tau)[:8])
+
+
+def test_double_real_root_at_the_branch_point():
+    # tau = 1/e: W_0(-1/e) = W_{-1}(-1/e) = -1, so s = -e is a double root
+    res = spectrum.characteristic_roots(scalar(1.0), 1 / math.e, k=2)
+    assert np.allclose(res.roots, [-math.e, -math.e], atol=1e-6)
+    assert [m for _, m, _ in res.multiple] == [2]
+
+
+def test_semisimple_multiple_roots_complete_graph():
+    # K4: Lbar has eigenvalue 4 three times (diagonalisable); uniform delay 0.3
+    res = spectrum.characteristic_roots(integrators(graphs.complete(4)), 0.3, k=6)
+    want = np.repeat(lambert_roots(4.0, 0.3)[:2], 3)
+    assert_roots(res.roots, want, rtol=1e-8)
+    assert sorted(m for _, m, _ in res.multiple) == [3, 3]
+
+
+def test_defective_multiple_roots_directed_path():
+    # 1 -> 2 -> 3: Lbar is a 2x2 Jordan block of eigenvalue 1; det Delta = (s + e^{-s tau})^2
+    system = integrators(graphs.directed_path(3))
+    lam, vec = np.linalg.eig(system.reduced_laplacian)
+    assert np.allclose(lam, 1.0) and abs(np.linalg.det(vec)) < 1e-8  # defective
+    res = spectrum.characteristic_roots(system, 0.5, k=4)
+    want = np.repeat(lambert_roots(1.0, 0.5)[:2], 2)
+    assert_roots(res.roots, want, rtol=1e-7)
+
+
+def test_uniform_delay_roots_are_the_union_of_laplacian_modes():
+    # undirected ring C5: lambda = 2 - 2 cos(2 pi j / 5), each twice
+    system = integrators(graphs.undirected_ring(5))
+    tau = 0.2
+    lams = np.real(graphs.laplacian_spectrum(graphs.undirected_ring(5)))[1:]
+    want = np.concatenate([lambert_roots(lam, tau) for lam in lams])
+    want = want[np.lexsort((-want.imag, -want.real))][:8]
+    got = spectrum.rightmost_roots(system, tau, k=8)
+    assert_roots(got, want, rtol=1e-8)
+
+
+def test_roots_have_tiny_residuals_for_the_paper_systems():
+    for ex in examples.all_examples():
+        dde = ex.system.relative_system
+        res = spectrum.characteristic_roots(ex.system, ex.sim_delays, k=6)
+        assert res.roots.size >= 6
+        assert np.all(np.diff(res.roots.real) <= 1e-12)  # sorted by decreasing Re
+        for s in res.roots:
+            D = dde.characteristic_matrix(s, ex.sim_delays)
+            sv = np.linalg.svd(D, compute_uv=False)
+            assert sv[-1] <= 1e-10 * sv[0]
+        # conjugate pairs both present
+        assert np.allclose(np.sort_complex(res.roots), np.sort_complex(res.roots.conj()))
+
+
+def test_no_delay_gives_matrix_eigenvalues():
+    system = examples.repaired().system
+    got = spectrum.rightmost_roots(system, 0.0, k=4)
+    ev = np.linalg.eigvals(system.relative_system.delay_free_matrix)
+    assert np.allclose(np.sort_complex(got), np.sort_complex(ev))
+
+
+# -------------------------------------------------------------------- the margins
+def test_margin_of_scalar_equation_is_pi_over_two():
+    m = spectrum.delay_margin(scalar(1.0))
+    assert m == pytest.approx(math.pi / 2, rel=1e-12)
+    assert m.omega == pytest.approx(1.0, rel=1e-12)
+    cgn, _ = crossings.uniform_delay_margin(scalar(1.0))
+    assert cgn == pytest.approx(math.pi / 2, rel=1e-12)
+
+
+UNDIRECTED = {
+    "path P4": graphs.undirected_path(4),
+    "ring C5 (double eigenvalues)": graphs.undirected_ring(5),
+    "complete K4 (triple eigenvalue)": graphs.complete(4),
+    "star S5 (eigenvalue 1 three times)": graphs.star(5, directed=False),
+    "weighted": np.array([[0, 2.0, 0.5], [2.0, 0, 1.0], [0.5, 1.0, 0]]),
+}
+
+
+@pytest.mark.parametrize("name", list(UNDIRECTED))
+def test_olfati_saber_murray(name):
+    adj = UNDIRECTED[name]
+    lam_max = float(np.real(graphs.laplacian_spectrum(adj)).max())
+    want = math.pi / (2 * lam_max)
+    system = integrators(adj)
+    assert spectrum.delay_margin(system) == pytest.approx(want, rel=1e-10)
+    cgn, _ = crossings.uniform_delay_margin(system)
+    assert cgn == pytest.approx(want, rel=1e-10)
+    assert spectrum.spectral_abscissa(system, 0.99 * want) < 0
+    assert spectrum.spectral_abscissa(system, 1.01 * want) > 0
+
+
+def random_stable_system(seed: int) -> MultiAgentSystem:
+    """A random 3-agent, 2-state system that reaches consensus without delay."""
+    rng = np.random.default_rng(seed)
+    adj = graphs.random_digraph(3, p=0.5, seed=seed)
+    adj = adj * rng.uniform(0.5, 2.0, adj.shape)
+    while True:
+        A = rng.normal(size=(2, 2))
+        B = rng.normal(size=(2, 1))
+        K = rng.normal(size=(1, 2)) * 2
+        system = MultiAgentSystem(A, B, K, adj)
+        if np.linalg.eigvals(system.relative_system.delay_free_matrix).real.max() < -0.05:
+            return system
+
+
+def spectral_bisection(system, d, alpha_max, steps=400) -> float:
+    """Independent route: scan the spectral abscissa along alpha d, then brentq."""
+    d = np.asarray(d, dtype=float)
+    grid = np.linspace(0, alpha_max, steps + 1)[1:]
+    prev = 0.0
+    for a in grid:
+        if spectrum.spectral_abscissa(system, a * d) >= 0:
+            return brentq(lambda x: spectrum.spectral_abscissa(system, x * d), prev, a,
+                          xtol=1e-13)
+        prev = a
+    return math.inf
+
+
+@pytest.mark.parametrize("seed", range(6))
+def test_margin_agrees_with_frequency_domain_per_mode(seed):
+    system = random_stable_system(seed)
+    m = spectrum.delay_margin(system)
+    cgn, _ = crossings.uniform_delay_margin(system)
+    if math.isinf(cgn):
+        assert math.isinf(m)
+    else:
+        assert float(m) == pytest.approx(float(cgn), rel=1e-8)
+
+
+@pytest.mark.parametrize("seed", range(3))
+def test_margin_along_random_directions_agrees_with_spectral_bisection(seed):
+    system = random_stable_system(10 + seed)
+    rng = np.random.default_rng(seed)
+    d = rng.uniform(0.2, 1.0, system.r)
+    m = spectrum.delay_margin(system, d)
+    alpha_max = min(float(m) * 1.3, 50.0) if math.isfinite(m) else 5.0
+    ref = spectral_bisection(system, d, alpha_max, steps=60)
+    if math.isinf(m):
+        assert math.isinf(ref)
+    else:
+        assert float(m) == pytest.approx(ref, rel=1e-8)
+
+
+def test_direction_is_used_as_given():
+    system = examples.repaired().system
+    d = np.array([1.0, 0.64, 0.64])
+    assert spectrum.delay_margin(system, 2 * d) == pytest.approx(
+        spectrum.delay_margin(system, d) / 2, rel=1e-10)
+
+
+def test_margin_is_infinite_when_no_root_reaches_the_axis():
+    # x' = -2x - x(t - tau): |i omega + 2| > 1 for all omega, stable for every delay
+    m = spectrum.delay_margin(LinearDDE([[-2.0]], [[[-1.0]]]))
+    assert math.isinf(m) and math.isinf(m.alpha_max)
+
+
+def test_margin_is_zero_without_delay_free_consensus():
+    m = spectrum.delay_margin(examples.paper().system)
+    assert m == 0.0 and "not stable without delay" in m.reason
+
+
+# -------------------------------------------------- the paper's simulation delays
+def test_paper_simulation_delays_under_alternative_reading_are_unstable():
+    """(0.25, 0.16, 0.16) held constant under paper_alternative(): no consensus.
+
+    Evidence independent of the collocation: a root with Re s > 0 at which Delta(s) is
+    singular (smallest singular value ~ 0), and the delay margin along that ray is below 1.
+    """
+    ex = examples.paper_alternative()
+    tau = np.array(ex.sim_delays)
+    res = spectrum.characteristic_roots(ex.system, tau, k=2)
+    s = res.roots[0]
+    assert s.real > 0.05
+    sv = np.linalg.svd(ex.system.relative_system.characteristic_matrix(s, tau),
+                       compute_uv=False)
+    assert sv[-1] <= 1e-12 * sv[0]
+    m = spectrum.delay_margin(ex.system, tau)
+    assert 0 < m < 1
+    assert spectrum.spectral_abscissa(ex.system, 0.99 * m * tau) < 0
+
+
+def test_paper_simulation_delays_are_stable_for_the_repaired_gain():
+    ex = examples.repaired()
+    assert spectrum.spectral_abscissa(ex.system, ex.sim_delays) < 0
+    assert spectrum.delay_margin(ex.system, ex.sim_delays) > 1
+
+
+# -------------------------------------------------------------- the stable region
+def test_stable_region_two_agents():
+    # 1 <-> 2: z = x1 - x2 obeys z' = -z(t - tau_1) - z(t - tau_2)
+    system = integrators(graphs.undirected_path(2))
+    t = np.linspace(0.0, 1.2, 13)
+    R = spectrum.stable_region(system, t, t)
+    assert R.abscissa.shape == (13, 13)
+    diag = np.diag(R.stable)  # z' = -2 z(t - tau): stable iff tau < pi/4
+    assert np.array_equal(diag, t < math.pi / 4)
+    assert R.stable[0].all() and R.stable[:, 0].all()  # z' = -z - z(t - tau): always stable
+    assert np.allclose(R.abscissa, R.abscissa.T, atol=1e-9)  # symmetric in the two delays
+
+
+# -------------------------------------------------------------------- bad input
+def test_bad_input_raises_value_errors():
+    system = examples.repaired().system
+    with pytest.raises(ValueError, match="one value per edge"):
+        spectrum.rightmost_roots(system, [0.1, 0.2])
+    with pytest.raises(ValueError, match="non-negative"):
+        spectrum.rightmost_roots(system, [0.1, -0.2, 0.1])
+    with pytest.raises(ValueError, match="positive integer"):
+        spectrum.rightmost_roots(system, 0.1, k=0)
+    with pytest.raises(ValueError, match="MultiAgentSystem"):
+        spectrum.spectral_abscissa(np.eye(2), 0.1)
+    with pytest.raises(ValueError, match="non-negative"):
+        spectrum.delay_margin(system, [1, -1, 1])
+    with pytest.raises(ValueError, match="positive entry"):
+        spectrum.delay_margin(system, [0, 0, 0])
+    with pytest.raises(ValueError, match="different"):
+        spectrum.stable_region(system, [0.1], [0.2], edges=(1, 1))
+    with pytest.raises(ValueError, match="tau1"):
+        spectrum.stable_region(system, [-0.1], [0.2])
+
+
+def test_margin_falls_back_to_the_spectral_abscissa_when_the_sweep_misses(monkeypatch):
+    # pretend the frequency sweep saw the second crossing of x' = -x(t - tau) only
+    # (tau = 5 pi / 2); the spectral check must find the true margin pi / 2
+    fake = crossings.RayCrossing(2.5 * math.pi, 1.0, 2.5 * math.pi)
+    monkeypatch.setattr(crossings, "ray_crossings", lambda *a, **k: ([fake], math.inf, True))
+    m = spectrum.delay_margin(scalar(1.0))
+    assert m == pytest.approx(math.pi / 2, rel=1e-10)
+    assert "missed" in m.reason
