@@ -18,7 +18,7 @@ __version__ = "0.1.0"
 __all__ = ["MultiAgentSystem", "__version__"]
 
 _SUBMODULES = (
-    "checks", "crossings", "dde", "delays", "examples", "exercises", "graphs", "kron", "lmi",
+    "checks", "conservatism", "crossings", "dde", "delays", "examples", "exercises", "graphs", "kron", "lmi",
     "plotting", "sdp", "simulation", "spectrum", "widgets",
 )
 

@@ -1,0 +1,145 @@
+r"""How conservative is Theorem 1? Its certified bounds beside the exact constant-delay limit.
+
+Theorem 1 certifies every delay with ``0 <= tau_k(t) <= taubar_k`` and ``tau_k'(t) <= mu_k``,
+constant delays included. So along any ray ``taubar = alpha d`` its largest certified
+scale ``lmi.max_delay`` can never exceed the exact stability limit for constant delays
+``spectrum.delay_margin`` (``../shared/notes/paper-notes.md`` section 7). The ratio
+``bound / exact`` in ``[0, 1]`` measures the conservatism; a ratio above 1 is a
+counterexample to the form of the theorem that produced it.
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Iterable, Sequence
+from dataclasses import dataclass
+
+from numpy.typing import ArrayLike
+
+from . import lmi, spectrum
+from ._format import html_table, num, text_table
+from .crossings import DelayMargin, ray_direction
+from .system import MultiAgentSystem
+from .theorem1 import STRUCTURES, VARIANTS, check_options
+
+#: A bound counts as exceeding the exact limit when ``bound > exact * (1 + EXCEED_RTOL)``.
+EXCEED_RTOL = 1e-6
+
+
+@dataclass(frozen=True)
+class RayComparison:
+    """One ray ``taubar = alpha d``: the exact margin and each form of Theorem 1's bound.
+
+    Attributes
+    ----------
+    direction : tuple of float
+        The ray ``d`` (as given; not normalised).
+    exact : DelayMargin
+        ``spectrum.delay_margin(system, d)``: the exact limit for constant delays.
+    bounds : dict
+        ``(variant, structure) -> lmi.max_delay(system, mu, d, variant, structure, tol)``:
+        a certified scale, within ``tol`` below the LMI's own boundary.
+    """
+
+    direction: tuple[float, ...]
+    exact: DelayMargin
+    bounds: dict[tuple[str, str], float]
+
+    def ratio(self, variant: str, structure: str) -> float:
+        """``bound / exact`` (``nan`` when the exact margin is 0 or infinite)."""
+        e = float(self.exact)
+        if e == 0 or math.isinf(e):
+            return math.nan
+        return self.bounds[(variant, structure)] / e
+
+    def exceeds(self, variant: str, structure: str) -> bool:
+        """Whether the certified bound lies beyond the exact limit (a counterexample)."""
+        return self.bounds[(variant, structure)] > float(self.exact) * (1 + EXCEED_RTOL)
+
+
+@dataclass(frozen=True)
+class Comparison:
+    """Theorem 1's bounds beside the exact limits, one row per ray (text and HTML tables)."""
+
+    rays: tuple[RayComparison, ...]
+    forms: tuple[tuple[str, str], ...]
+    mu: tuple[float, ...]
+    tol: float
+
+    @property
+    def counterexamples(self) -> list[tuple[RayComparison, str, str]]:
+        """Every ``(ray, variant, structure)`` whose bound exceeds the exact limit."""
+        return [(ray, v, s) for ray in self.rays for v, s in self.forms if ray.exceeds(v, s)]
+
+    def _header(self) -> list[str]:
+        return ["direction d", "exact"] + [f"{v}/{s} (ratio)" for v, s in self.forms]
+
+    def _rows(self) -> list[list[str]]:
+        rows = []
+        for ray in self.rays:
+            cells = [", ".join(num(x, 3) for x in ray.direction), num(float(ray.exact), 5)]
+            for v, s in self.forms:
+                b, q = ray.bounds[(v, s)], ray.ratio(v, s)
+                flag = " EXCEEDS" if ray.exceeds(v, s) else ""
+                cells.append(f"{num(b, 5)} ({'-' if math.isnan(q) else num(q, 3)}){flag}")
+            rows.append(cells)
+        return rows
+
+    def _caption(self) -> str:
+        bad = len(self.counterexamples)
+        return (f"Theorem 1 (mu = {list(self.mu)}, tol {num(self.tol)}) along "
+                f"{len(self.rays)} rays against the exact constant-delay limit: "
+                + (f"{bad} bound(s) EXCEED the exact limit" if bad else
+                   "no bound exceeds the exact limit"))
+
+    def __str__(self) -> str:
+        return self._caption() + "\n" + text_table(self._header(), self._rows())
+
+    def __repr__(self) -> str:
+        return str(self)
+
+    def _repr_html_(self) -> str:
+        return html_table(self._header(), self._rows(), self._caption())
+
+
+def compare(
+    system: MultiAgentSystem, directions: Iterable[ArrayLike] | None = None, mu: ArrayLike = 0.0,
+    variants: Sequence[str] = VARIANTS, structures: Sequence[str] = STRUCTURES,
+    tol: float = 1e-3,
+) -> Comparison:
+    """Return Theorem 1's bound (each variant and structure) beside the exact limit per ray.
+
+    Parameters
+    ----------
+    system : MultiAgentSystem
+    directions : iterable of array_like, shape (r,), optional
+        Rays ``d`` (used as given); default the single ray of one uniform delay.
+    mu : float or array_like
+        Delay-rate bounds passed to ``lmi.max_delay``; ``0`` compares like with like
+        (constant delays satisfy every ``mu >= 0``, so any ``mu`` gives a valid comparison).
+    variants, structures : sequence of str
+        Forms of Theorem 1 (``theorem1.VARIANTS``, ``theorem1.STRUCTURES``).
+    tol : float
+        Absolute tolerance of the LMI bisection.
+
+    Returns
+    -------
+    Comparison
+    """
+    if not isinstance(system, MultiAgentSystem):
+        raise ValueError(f"expected a MultiAgentSystem; got {type(system).__name__}")
+    dirs = [None] if directions is None else list(directions)
+    if not dirs:
+        raise ValueError("directions is empty: give at least one ray d")
+    forms = tuple((v, s) for v in variants for s in structures)
+    for v, s in forms:
+        check_options(v, s)
+    mu_arr = lmi.validate_mu(system, mu)
+    rays = []
+    for d in dirs:
+        dd = ray_direction(system.relative_system, d)
+        exact = spectrum.delay_margin(system, dd)
+        bounds = {(v, s): float(lmi.max_delay(system, mu_arr, dd, v, s, tol=tol))
+                  for v, s in forms}
+        rays.append(RayComparison(tuple(float(x) for x in dd), exact, bounds))
+    return Comparison(tuple(rays), forms, tuple(float(x) for x in mu_arr), float(tol))

@@ -1,0 +1,79 @@
+"""Soundness of Theorem 1 against the exact constant-delay oracle (lessonlib.conservatism).
+
+Theorem 1 with mu = 0 certifies constant delays, so along any ray its bound can never exceed
+the exact limit from the characteristic roots. A wider search is benchmarks/soundness.py.
+"""
+
+import math
+
+import numpy as np
+import pytest
+
+from lessonlib import MultiAgentSystem, conservatism, crossings, examples, graphs, lmi, spectrum
+
+
+def two_agents() -> MultiAgentSystem:
+    """1 <-> 2 with unequal weights: r = 2 delays, so the S_12 terms of V4 are present."""
+    adj = np.array([[0.0, 1.0], [0.6, 0.0]])
+    return examples.repaired().system.replace(adjacency=adj)
+
+
+def rays(r: int, seed: int, count: int) -> list[np.ndarray]:
+    rng = np.random.default_rng(seed)
+    out = [rng.uniform(0.05, 1.0, r) for _ in range(count - 1)]
+    d = np.full(r, 0.1)
+    d[0] = 1.0  # one edge dominant: large taubar_k - taubar_j
+    return [*out, d]
+
+
+CASES = [("repaired", examples.repaired().system, rays(3, 1, 2)),
+         ("two agents", two_agents(), rays(2, 2, 2))]
+
+
+@pytest.mark.parametrize("variant", ["sound", "paper"])
+@pytest.mark.parametrize(("name", "system", "directions"), CASES, ids=[c[0] for c in CASES])
+def test_lmi_bound_never_exceeds_exact_limit(variant, name, system, directions):
+    cmp = conservatism.compare(system, directions, mu=0.0, variants=[variant], tol=2e-3)
+    for ray in cmp.rays:
+        assert 0 < float(ray.exact) < math.inf
+        for (v, s), b in ray.bounds.items():
+            assert b <= float(ray.exact) * (1 + conservatism.EXCEED_RTOL), (v, s, ray)
+            assert b > 0  # the comparison is not vacuous: something is certified
+    assert cmp.counterexamples == []
+
+
+def test_single_edge_bound_below_single_delay_margin():
+    # one edge: z' = A z - a BK z(t - tau), the single-delay system of the notes
+    base = examples.repaired().system
+    system = base.replace(adjacency=graphs.directed_path(2))
+    exact = spectrum.delay_margin(system)
+    cgn, _ = crossings.uniform_delay_margin(system)
+    assert float(exact) == pytest.approx(float(cgn), rel=1e-9)
+    for s in ("kron", "full"):
+        b = lmi.max_delay(system, 0.0, None, "sound", s, tol=1e-3)
+        assert 0 < b <= float(exact)
+
+
+def test_comparison_record_renders_text_and_html():
+    system = examples.repaired().system
+    cmp = conservatism.compare(system, [None], variants=["sound"], structures=["kron"])
+    ray = cmp.rays[0]
+    assert ray.direction == (1.0, 1.0, 1.0)
+    assert float(ray.exact) == pytest.approx(float(spectrum.delay_margin(system)))
+    assert 0 < ray.ratio("sound", "kron") <= 1
+    text = str(cmp)
+    assert "sound/kron" in text and "no bound exceeds" in text
+    html = cmp._repr_html_()
+    assert html.startswith("<table>") and "sound/kron" in html
+
+
+def test_compare_rejects_bad_input():
+    system = examples.repaired().system
+    with pytest.raises(ValueError, match="MultiAgentSystem"):
+        conservatism.compare(system.relative_system)
+    with pytest.raises(ValueError, match="empty"):
+        conservatism.compare(system, [])
+    with pytest.raises(ValueError, match="variant"):
+        conservatism.compare(system, variants=["nope"])
+    with pytest.raises(ValueError, match="direction"):
+        conservatism.compare(system, [[1, -1, 1]])
