@@ -18,8 +18,8 @@ __version__ = "0.1.0"
 __all__ = ["MultiAgentSystem", "__version__"]
 
 _SUBMODULES = (
-    "checks", "conservatism", "crossings", "dde", "delays", "examples", "exercises", "graphs", "kron", "lmi",
-    "plotting", "sdp", "simulation", "spectrum", "widgets",
+    "checks", "conservatism", "crossings", "dde", "delays", "examples", "exercises", "graphs",
+    "kron", "lmi", "plotting", "sdp", "simulation", "spectrum", "widgets",
 )
 
 
