@@ -6,8 +6,10 @@ For random small systems that reach consensus without delay and random rays d, c
 ``lmi.max_delay(system, 0, d, variant, structure)`` with ``spectrum.delay_margin(system, d)``
 for every variant and structure. A bound beyond the exact limit is a counterexample to that
 form of Theorem 1 (notes section 7); each is re-checked directly: the LMI at the bound is
-feasible and the characteristic equation has a root with Re s > 0 there. Prints every
-counterexample and the number of (ray, form) cases tried.
+feasible and the characteristic equation has a root with Re s > 0 there. Theorem 1
+certifies the whole box 0 <= tau <= taubar, so the 2^r corners of the certified box are
+checked too (conservatism.worst_in_box). Prints every counterexample and the number of
+(ray, form) cases tried.
 """
 
 from __future__ import annotations
@@ -18,7 +20,7 @@ import time
 
 import numpy as np
 
-from lessonlib import MultiAgentSystem, examples, graphs, lmi, spectrum
+from lessonlib import MultiAgentSystem, conservatism, examples, graphs, lmi, spectrum
 from lessonlib.theorem1 import STRUCTURES, VARIANTS
 
 
@@ -49,7 +51,7 @@ def random_ray(rng: np.random.Generator, r: int) -> np.ndarray:
 
 def search(cases: int, seed: int, full_agents: int = 3, verbose: bool = True) -> dict:
     rng = np.random.default_rng(seed)
-    tried, found, skipped = 0, [], 0
+    tried, found, skipped, boxes = 0, [], 0, 0
     systems = [examples.repaired().system]
     while len(systems) < cases:
         systems.append(random_system(rng, int(rng.integers(2, 4))))
@@ -67,6 +69,17 @@ def search(cases: int, seed: int, full_agents: int = 3, verbose: bool = True) ->
                 tol = 1e-3 * exact
                 b = lmi.max_delay(s, 0.0, d, v, st, tol=tol, alpha_max=max(10 * exact, 1.0))
                 tried += 1
+                box = conservatism.worst_in_box(s, b * d, 2) if math.isfinite(b) else None
+                if box is not None and not box.stable:
+                    boxes += 1
+                    found.append(dict(system=s, d=d, variant=v, structure=st, bound=b,
+                                      exact=exact, box=box))
+                    if verbose:
+                        print(f"BOX COUNTEREXAMPLE {v}/{st}: N={s.N} A={s.A.tolist()} "
+                              f"B={s.B.ravel().tolist()} K={s.K.ravel().tolist()} "
+                              f"adj={s.adjacency.tolist()} taubar={(b * d).tolist()} certified"
+                              f", but constant tau={list(box.tau)} has abscissa "
+                              f"{box.abscissa:.3g}", flush=True)
                 if b > exact * (1 + 1e-6):
                     feas = lmi.check(s, b * d, 0.0, v, st).feasible
                     absc = spectrum.spectral_abscissa(s, b * d)
@@ -81,8 +94,8 @@ def search(cases: int, seed: int, full_agents: int = 3, verbose: bool = True) ->
     out = dict(tried=tried, skipped=skipped, found=found, seconds=time.perf_counter() - t0)
     if verbose:
         print(f"{tried} (ray, form) cases tried on {len(systems)} systems "
-              f"({skipped} skipped: exact margin 0 or inf), {len(found)} counterexamples, "
-              f"{out['seconds']:.1f} s")
+              f"({skipped} skipped: exact margin 0 or inf), {len(found)} counterexamples "
+              f"({boxes} from box corners), {out['seconds']:.1f} s", flush=True)
         for v in VARIANTS:
             for st in STRUCTURES:
                 n = sum(1 for f in found if f["variant"] == v and f["structure"] == st)

@@ -10,10 +10,12 @@ counterexample to the form of the theorem that produced it.
 
 from __future__ import annotations
 
+import itertools
 import math
 from collections.abc import Iterable, Sequence
 from dataclasses import dataclass
 
+import numpy as np
 from numpy.typing import ArrayLike
 
 from . import lmi, spectrum
@@ -143,3 +145,42 @@ def compare(
                   for v, s in forms}
         rays.append(RayComparison(tuple(float(x) for x in dd), exact, bounds))
     return Comparison(tuple(rays), forms, tuple(float(x) for x in mu_arr), float(tol))
+
+
+@dataclass(frozen=True)
+class BoxCheck:
+    """The least stable constant delay vector on a grid of the box ``0 <= tau_k <= taubar_k``.
+
+    Theorem 1 at ``taubar`` claims consensus for every delay in the box, so in particular
+    for every constant ``tau`` there; ``abscissa >= 0`` at ``tau`` refutes the claim.
+    """
+
+    taubar: tuple[float, ...]
+    tau: tuple[float, ...]
+    abscissa: float
+    points: int
+
+    @property
+    def stable(self) -> bool:
+        """Whether every grid point of the box is exponentially stable."""
+        return self.abscissa < 0
+
+
+def worst_in_box(system: MultiAgentSystem, taubar: ArrayLike, points: int = 2) -> BoxCheck:
+    """Return the largest spectral abscissa over a grid of constant delays in ``[0, taubar]``.
+
+    ``points`` values per delay, ``linspace(0, taubar_k, points)`` (2: the ``2^r`` corners).
+    Theorem 1 certifies the whole box, not only the ray through ``taubar``; the corners,
+    where some delays are 0 and others at their bound, are where the paper's V4 step
+    (it needs ``tau_j(t) >= taubar_j``, notes section 5) is furthest from true.
+    """
+    tb = spectrum.constant_delays(system.relative_system, taubar)
+    if int(points) != points or points < 2:
+        raise ValueError(f"points must be an integer >= 2; got {points!r}")
+    axes = [np.linspace(0.0, t, int(points)) for t in tb]
+    best_tau, best = tb, -math.inf
+    for tau in itertools.product(*axes):
+        a = spectrum.spectral_abscissa(system, np.array(tau))
+        if a > best:
+            best_tau, best = np.array(tau), a
+    return BoxCheck(tuple(map(float, tb)), tuple(map(float, best_tau)), float(best), int(points))

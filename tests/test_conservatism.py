@@ -39,6 +39,9 @@ def test_lmi_bound_never_exceeds_exact_limit(variant, name, system, directions):
         for (v, s), b in ray.bounds.items():
             assert b <= float(ray.exact) * (1 + conservatism.EXCEED_RTOL), (v, s, ray)
             assert b > 0  # the comparison is not vacuous: something is certified
+            # the LMI certifies the whole box [0, b d]: its corners must be stable too
+            box = conservatism.worst_in_box(system, b * np.array(ray.direction))
+            assert box.stable, (v, s, box)
     assert cmp.counterexamples == []
 
 
@@ -77,3 +80,16 @@ def test_compare_rejects_bad_input():
         conservatism.compare(system, variants=["nope"])
     with pytest.raises(ValueError, match="direction"):
         conservatism.compare(system, [[1, -1, 1]])
+
+
+def test_worst_in_box_finds_the_unstable_corner():
+    # 1 <-> 2 single integrators: z' = -z(t - tau_1) - z(t - tau_2); with one delay 0 it is
+    # stable for every delay, with both equal to a it is stable iff a < pi / 4
+    system = MultiAgentSystem([[0.0]], [[1.0]], [[1.0]], graphs.undirected_path(2))
+    a = 1.05 * math.pi / 4
+    box = conservatism.worst_in_box(system, [a, a])
+    assert box.tau == (a, a) and not box.stable
+    assert conservatism.worst_in_box(system, [0.95 * math.pi / 4] * 2, points=3).stable
+    assert conservatism.worst_in_box(system, [5.0, 0.0]).stable
+    with pytest.raises(ValueError, match="points"):
+        conservatism.worst_in_box(system, [a, a], points=1)
