@@ -41,7 +41,8 @@ def test_lambert_w_roots_of_unit_delay():
     assert_roots(got, lambert_roots(1.0, 1.0)[:6])
 
 
-@pytest.mark.parametrize(("b", "tau"), [(2.0, 0.3), (0.5, 4.0), (1.0, 0.05), (1.0, 100.0), (0.01, 3.0)])
+@pytest.mark.parametrize(
+    ("b", "tau"), [(2.0, 0.3), (0.5, 4.0), (1.0, 0.05), (1.0, 100.0), (0.01, 3.0)])
 def test_lambert_w_roots_scaled(b, tau):
     got = spectrum.rightmost_roots(scalar(b), tau, k=8)
     assert_roots(got, lambert_roots(b, tau)[:8])
