@@ -24,8 +24,12 @@ from lessonlib import MultiAgentSystem, conservatism, examples, graphs, lmi, spe
 from lessonlib.theorem1 import STRUCTURES, VARIANTS
 
 
-def random_system(rng: np.random.Generator, N: int) -> MultiAgentSystem:
-    """Random 2-state agents on a random weighted graph, consensus without delay."""
+def random_system(rng: np.random.Generator, N: int, lqr: bool = False) -> MultiAgentSystem:
+    """Random 2-state agents on a random weighted graph, consensus without delay.
+
+    With ``lqr`` the gain is the LQR consensus gain of examples.lqr_consensus_gain (a common
+    Lyapunov matrix exists for real Laplacian spectra, so the kron structure is not vacuous).
+    """
     while True:
         if rng.random() < 0.5:
             adj = graphs.random_digraph(N, p=0.5, seed=int(rng.integers(1 << 30)))
@@ -35,6 +39,12 @@ def random_system(rng: np.random.Generator, N: int) -> MultiAgentSystem:
         A = rng.normal(size=(2, 2))
         B = rng.normal(size=(2, 1))
         K = rng.normal(size=(1, 2)) * 2
+        if lqr:
+            lam = np.linalg.eigvals(graphs.laplacian(adj))
+            lam_min = float(np.sort(lam.real)[1])
+            if lam_min <= 1e-9:
+                continue
+            K = examples.lqr_consensus_gain(A, B, lam_min)
         s = MultiAgentSystem(A, B, K, adj)
         if np.linalg.eigvals(s.relative_system.delay_free_matrix).real.max() < -0.05:
             return s
@@ -49,12 +59,14 @@ def random_ray(rng: np.random.Generator, r: int) -> np.ndarray:
     return d
 
 
-def search(cases: int, seed: int, full_agents: int = 3, verbose: bool = True) -> dict:
+def search(cases: int, seed: int, full_agents: int = 3, verbose: bool = True,
+           lqr: bool = False) -> dict:
     rng = np.random.default_rng(seed)
     tried, found, skipped, boxes = 0, [], 0, 0
+    certified = dict.fromkeys([(v, st) for v in VARIANTS for st in STRUCTURES], 0)
     systems = [examples.repaired().system]
     while len(systems) < cases:
-        systems.append(random_system(rng, int(rng.integers(2, 4))))
+        systems.append(random_system(rng, int(rng.integers(2, 4)), lqr))
     t0 = time.perf_counter()
     for idx, s in enumerate(systems):
         d = np.ones(s.r) if idx == 0 else random_ray(rng, s.r)
@@ -69,6 +81,7 @@ def search(cases: int, seed: int, full_agents: int = 3, verbose: bool = True) ->
                 tol = 1e-3 * exact
                 b = lmi.max_delay(s, 0.0, d, v, st, tol=tol, alpha_max=max(10 * exact, 1.0))
                 tried += 1
+                certified[(v, st)] += b > 0
                 box = conservatism.worst_in_box(s, b * d, 2) if math.isfinite(b) else None
                 if box is not None and not box.stable:
                     boxes += 1
@@ -99,7 +112,8 @@ def search(cases: int, seed: int, full_agents: int = 3, verbose: bool = True) ->
         for v in VARIANTS:
             for st in STRUCTURES:
                 n = sum(1 for f in found if f["variant"] == v and f["structure"] == st)
-                print(f"  {v}/{st}: {n} counterexamples")
+                print(f"  {v}/{st}: {n} counterexamples; {certified[(v, st)]} rays with a "
+                      f"positive certified bound (the others are vacuous)")
     return out
 
 
@@ -108,5 +122,6 @@ if __name__ == "__main__":
     ap.add_argument("--cases", type=int, default=40)
     ap.add_argument("--seed", type=int, default=0)
     ap.add_argument("--full-agents", type=int, default=3)
+    ap.add_argument("--lqr", action="store_true", help="LQR consensus gains (kron feasible)")
     a = ap.parse_args()
-    search(a.cases, a.seed, a.full_agents)
+    search(a.cases, a.seed, a.full_agents, lqr=a.lqr)
