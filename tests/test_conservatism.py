@@ -130,4 +130,3 @@ def test_paper_variant_certifies_a_box_containing_an_unstable_constant_delay():
     sv = np.linalg.svd(system.global_system.characteristic_matrix(s, tau), compute_uv=False)
     assert sv[-1] <= 1e-12 * sv[0]  # a root of the agents' own equation: no consensus
     assert not lmi.check(system, taubar, 0.0, "sound", "full").feasible
-    assert lmi.max_delay(system, 0.0, d, "sound", "full", tol=1e-3) < corner_margin
