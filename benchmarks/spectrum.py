@@ -46,7 +46,7 @@ def main(quick: bool = False) -> list[tuple[str, float, float]]:
     s = examples.repaired().system
     grid = np.linspace(0.0, 1.0, n_grid)
     t = time.perf_counter()
-    spectrum.stable_region(s, grid, grid, (0, 1), 0.16)
+    spectrum.stable_region(s, grid, grid, 0, 1, 0.16)
     rows.append((f"stable_region {n_grid} x {n_grid}, repaired", time.perf_counter() - t, 20.0))
     width = max(len(r[0]) for r in rows)
     print(f"{'task'.ljust(width)}  {'time':>10}  {'target':>8}  ok")

@@ -364,8 +364,8 @@ class StableRegion:
 
     Attributes
     ----------
-    edges : tuple of int
-        The two 0-based delay indices ``(k1, k2)`` (Procedure 1 order) that vary.
+    k1, k2 : int
+        The two 0-based delay indices (Procedure 1 order) that vary, as in ``lmi.region``.
     tau1, tau2 : numpy.ndarray
         Grid values of ``tau_k1`` (x axis) and ``tau_k2`` (y axis).
     base : numpy.ndarray
@@ -376,7 +376,8 @@ class StableRegion:
         whose zero level is the exact boundary).
     """
 
-    edges: tuple[int, int]
+    k1: int
+    k2: int
     tau1: np.ndarray
     tau2: np.ndarray
     base: np.ndarray
@@ -393,7 +394,7 @@ class StableRegion:
         return float(self.stable.mean())
 
     def __str__(self) -> str:
-        k1, k2 = self.edges
+        k1, k2 = self.k1, self.k2
         return (f"exact stable region in (tau_{k1 + 1}, tau_{k2 + 1}) on a "
                 f"{self.tau1.size} x {self.tau2.size} grid over [0, {num(self.tau1[-1])}] x "
                 f"[0, {num(self.tau2[-1])}]: {100 * self.fraction:.1f}% of points stable")
@@ -401,7 +402,7 @@ class StableRegion:
 
 def stable_region(
     system: MultiAgentSystem | LinearDDE, tau1: ArrayLike, tau2: ArrayLike,
-    edges: tuple[int, int] = (0, 1), base: ArrayLike = 0.0,
+    k1: int = 0, k2: int = 1, base: ArrayLike = 0.0,
 ) -> StableRegion:
     """Return the spectral abscissa on the grid ``tau1 x tau2`` of delays ``(k1, k2)``.
 
@@ -411,8 +412,9 @@ def stable_region(
         As in :func:`characteristic_roots`.
     tau1, tau2 : array_like, 1-D
         Non-negative grid values of ``tau_k1`` and ``tau_k2``.
-    edges : (int, int)
-        The two delays that vary, 0-based in Procedure 1 order (``k1 != k2``).
+    k1, k2 : int
+        The two delays that vary, 0-based in Procedure 1 order (``k1 != k2``), as in
+        ``lmi.region``, whose certified boundary ``(x, y)`` can be drawn on the same axes.
     base : float or array_like, shape (r,)
         The other delays, held fixed (a scalar: all equal).
 
@@ -429,17 +431,14 @@ def stable_region(
         if t.ndim != 1 or t.size == 0 or np.any(t < 0):
             raise ValueError(f"{name} must be a non-empty 1-D array of delays >= 0; got "
                              f"shape {t.shape}, min {t.min() if t.size else 'n/a'}")
-    try:
-        k1, k2 = (int(e) for e in edges)
-    except (TypeError, ValueError):
-        raise ValueError(f"edges must be two delay indices (k1, k2); got {edges!r}") from None
-    if k1 == k2 or not (0 <= k1 < dde.r and 0 <= k2 < dde.r):
-        raise ValueError(f"edges must be two different 0-based indices < r = {dde.r}; "
-                         f"got {edges!r}")
+    if int(k1) != k1 or int(k2) != k2 or k1 == k2 or not (0 <= k1 < dde.r and 0 <= k2 < dde.r):
+        raise ValueError(f"k1 and k2 must be two different 0-based delay indices < r = {dde.r}; "
+                         f"got {k1!r}, {k2!r}")
+    k1, k2 = int(k1), int(k2)
     tau = constant_delays(dde, base).copy()
     out = np.empty((t2.size, t1.size))
     for j, b in enumerate(t2):
         for i, a in enumerate(t1):
             tau[k1], tau[k2] = a, b
             out[j, i] = spectral_abscissa(dde, tau)
-    return StableRegion((k1, k2), t1, t2, tau, out)
+    return StableRegion(k1, k2, t1, t2, tau, out)

@@ -130,3 +130,13 @@ def test_paper_variant_certifies_a_box_containing_an_unstable_constant_delay():
     sv = np.linalg.svd(system.global_system.characteristic_matrix(s, tau), compute_uv=False)
     assert sv[-1] <= 1e-12 * sv[0]  # a root of the agents' own equation: no consensus
     assert not lmi.check(system, taubar, 0.0, "sound", "full").feasible
+
+
+def test_lmi_certified_region_lies_inside_the_exact_stable_region():
+    # the overlay of the lessons: lmi.region's boundary points (taubar_1, taubar_2, others 0)
+    system = examples.repaired().system
+    reg = lmi.region(system, 0.0, 0, 1, n_rays=4, variant="sound", structure="kron", tol=2e-3)
+    assert np.all(reg.radii > 0)
+    for x, y in zip(reg.x, reg.y, strict=True):
+        exact = spectrum.stable_region(system, [x], [y], reg.k1, reg.k2, reg.others)
+        assert exact.stable.all(), (x, y, exact.abscissa)
