@@ -60,7 +60,7 @@ def random_ray(rng: np.random.Generator, r: int) -> np.ndarray:
 
 
 def search(cases: int, seed: int, full_agents: int = 3, verbose: bool = True,
-           lqr: bool = False) -> dict:
+           lqr: bool = False, ordered: bool = False) -> dict:
     rng = np.random.default_rng(seed)
     tried, found, skipped, boxes = 0, [], 0, 0
     certified = dict.fromkeys([(v, st) for v in VARIANTS for st in STRUCTURES], 0)
@@ -70,6 +70,8 @@ def search(cases: int, seed: int, full_agents: int = 3, verbose: bool = True,
     t0 = time.perf_counter()
     for idx, s in enumerate(systems):
         d = np.ones(s.r) if idx == 0 else random_ray(rng, s.r)
+        if ordered:  # the ordering taubar_1 >= taubar_2 >= ... the proof seems to assume
+            d = np.sort(d)[::-1]
         exact = float(spectrum.delay_margin(s, d))
         if not (0 < exact < math.inf):
             skipped += 1
@@ -123,5 +125,6 @@ if __name__ == "__main__":
     ap.add_argument("--seed", type=int, default=0)
     ap.add_argument("--full-agents", type=int, default=3)
     ap.add_argument("--lqr", action="store_true", help="LQR consensus gains (kron feasible)")
+    ap.add_argument("--ordered", action="store_true", help="rays with d_1 >= d_2 >= ...")
     a = ap.parse_args()
-    search(a.cases, a.seed, a.full_agents, lqr=a.lqr)
+    search(a.cases, a.seed, a.full_agents, lqr=a.lqr, ordered=a.ordered)
