@@ -23,6 +23,8 @@ roots of ``det Delta(s)``                 :func:`rightmost_roots`, :func:`charac
 spectral abscissa ``max Re s``            :func:`spectral_abscissa`
 delay margin along ``taubar = a d``       :func:`delay_margin` (see :mod:`lessonlib.crossings`)
 exact stable set in a 2-D slice           :func:`stable_region`
+one uniform delay, mode by mode           :func:`lessonlib.crossings.uniform_delay_margin`
+Theorem 1's bound beside the exact limit  :func:`lessonlib.conservatism.compare`
 ========================================  ==================================================
 
 How the roots are computed and checked (``../shared/notes/methods.md``):
