@@ -130,6 +130,10 @@ def test_paper_variant_certifies_a_box_containing_an_unstable_constant_delay():
     sv = np.linalg.svd(system.global_system.characteristic_matrix(s, tau), compute_uv=False)
     assert sv[-1] <= 1e-12 * sv[0]  # a root of the agents' own equation: no consensus
     assert not lmi.check(system, taubar, 0.0, "sound", "full").feasible
+    # not an artefact of a zero delay: tau_3 = taubar_3 / 10 > 0 is unstable too
+    tau = taubar.copy()
+    tau[2] /= 10
+    assert spectrum.spectral_abscissa(system, tau) > 1e-3
 
 
 def test_lmi_certified_region_lies_inside_the_exact_stable_region():
