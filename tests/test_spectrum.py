@@ -136,6 +136,19 @@ def test_olfati_saber_murray(name):
     assert spectrum.spectral_abscissa(system, 1.01 * want) > 0
 
 
+@pytest.mark.parametrize("N", [3, 4, 5])
+def test_integrators_on_directed_rings_complex_eigenvalues(N):
+    # s = -lambda e^{-s tau}, lambda = |lambda| e^{i theta}: the root i|lambda| is reached at
+    # tau = (pi/2 - |theta|) / |lambda|; the margin is the smallest over the modes
+    adj = graphs.directed_ring(N)
+    lam = graphs.laplacian_spectrum(adj)[1:]
+    want = min((math.pi / 2 - abs(np.angle(li))) / abs(li) for li in lam)
+    system = integrators(adj)
+    assert spectrum.delay_margin(system) == pytest.approx(want, rel=1e-10)
+    cgn, _ = crossings.uniform_delay_margin(system)
+    assert cgn == pytest.approx(want, rel=1e-10)
+
+
 def random_stable_system(seed: int) -> MultiAgentSystem:
     """A random 3-agent, 2-state system that reaches consensus without delay."""
     rng = np.random.default_rng(seed)
