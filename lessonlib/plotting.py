@@ -374,3 +374,82 @@ class RegionPlot:
         return {"x": self._region[0], "y": self._region[1],
                 "point": (float(px[0]), float(py[0])),
                 "certified": self.point.get_color() == "#1b7837"}
+
+
+class TrajectoryPlot:
+    """Every agent's states over time, one panel per state component, and the delays.
+
+    The layout of the paper's Figure 1 (the states of every agent), with a last panel for
+    the delays ``tau_k(t)`` that produced them. Built on ``fig`` (one row of ``n + 1``
+    axes); :meth:`update` moves the lines in place.
+    """
+
+    def __init__(self, fig: Figure, N: int, n: int, r: int | None = None) -> None:
+        axes = fig.subplots(1, n + 1)
+        fig.subplots_adjust(left=0.06, right=0.99, bottom=0.16, top=0.88, wspace=0.3)
+        self.fig, self.axes, self.N, self.n = fig, list(axes), N, n
+        self.lines = [[ax.plot([], [], lw=1.4, color=_SERIES_COLOURS[i % 10],
+                               label=f"agent {i + 1}")[0] for i in range(N)]
+                      for ax in self.axes[:n]]
+        for c, ax in enumerate(self.axes[:n]):
+            ax.set_title(f"state {c + 1}: $x_{{i,{c + 1}}}(t)$", fontsize=9)
+            ax.set_xlabel("t", fontsize=8)
+            ax.tick_params(labelsize=7)
+        self.axes[0].legend(loc="upper right", fontsize=7, framealpha=0.8)
+        self.delay_ax = self.axes[n]
+        self.delay_ax.set_title("delays $\\tau_k(t)$", fontsize=9)
+        self.delay_ax.set_xlabel("t", fontsize=8)
+        self.delay_ax.tick_params(labelsize=7)
+        self.delay_lines: list[Any] = []
+        if r is not None:
+            self._delay_lines(r)
+
+    def _delay_lines(self, r: int) -> None:
+        while len(self.delay_lines) < r:
+            k = len(self.delay_lines)
+            self.delay_lines.append(self.delay_ax.plot([], [], lw=1.2,
+                                                       color=_SERIES_COLOURS[(k + 5) % 10],
+                                                       label=f"$\\tau_{k + 1}$")[0])
+            self.delay_ax.legend(loc="upper right", fontsize=7, framealpha=0.8)
+
+    def update(self, t: ArrayLike, x: ArrayLike, delays: ArrayLike) -> None:
+        """Draw ``x`` (shape (len(t), N, n)) and ``delays`` (shape (len(t), r)) against ``t``."""
+        t = np.asarray(t, dtype=float)
+        x = np.asarray(x, dtype=float)
+        tau = np.asarray(delays, dtype=float)
+        self._delay_lines(tau.shape[1])
+        for c, ax in enumerate(self.axes[:self.n]):
+            for i, line in enumerate(self.lines[c]):
+                line.set_data(t, x[:, i, c])
+            lo, hi = float(x[:, :, c].min()), float(x[:, :, c].max())
+            pad = 0.08 * max(hi - lo, 1e-9)
+            ax.set_ylim(lo - pad, hi + pad)
+            ax.set_xlim(0.0, float(t[-1]) if t[-1] > 0 else 1.0)
+        for k, line in enumerate(self.delay_lines):
+            line.set_data(t, tau[:, k]) if k < tau.shape[1] else line.set_data([], [])
+        self.delay_ax.set_xlim(0.0, float(t[-1]) if t[-1] > 0 else 1.0)
+        self.delay_ax.set_ylim(0.0, 1.1 * max(float(tau.max()) if tau.size else 0.0, 0.05))
+
+    def data(self) -> dict[str, np.ndarray]:
+        """Return the plotted time grid, states (len(t), N, n) and delays (len(t), r)."""
+        t = np.asarray(self.lines[0][0].get_xdata())
+        x = np.stack([np.column_stack([np.asarray(line.get_ydata()) for line in lines])
+                      for lines in self.lines], axis=-1)
+        tau = np.column_stack([np.asarray(line.get_ydata()) for line in self.delay_lines])
+        return {"t": t, "x": x, "delays": tau}
+
+
+def figure1(trajectory: Any, title: str = "") -> Figure:
+    """Return a static figure of a simulation laid out like the paper's Figure 1.
+
+    ``trajectory`` is a :class:`lessonlib.simulation.Trajectory` (``.t``, ``.x``,
+    ``.delays``).
+    """
+    fig = new_figure(9.6, 3.2)
+    N, n = trajectory.x.shape[1:]
+    plot = TrajectoryPlot(fig, N, n)
+    plot.update(trajectory.t, trajectory.x, trajectory.delays)
+    if title:
+        fig.suptitle(title, fontsize=10)
+        fig.subplots_adjust(top=0.8)
+    return fig

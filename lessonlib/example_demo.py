@@ -1,0 +1,198 @@
+"""The numerical example's slider demo (lesson 05): delays in, three verdicts out.
+
+Per-edge delay sliders ``tau_k`` (held constant, or time-varying between 0 and ``tau_k``
+with a chosen rate), live trajectories of every agent laid out like the paper's Figure 1,
+and, side by side, the three answers the lessons compare:
+
+* the simulation (:func:`lessonlib.simulation.simulate`): converging, diverging or
+  undecided, with the measured rate;
+* Theorem 1 (:func:`lessonlib.lmi.check`) at ``taubar_k = tau_k`` and the example's
+  ``mu_k``, in the chosen variant and structure, and whether the delays used fit inside
+  ``(taubar_k, mu_k)`` (:func:`lessonlib.delays.fits`);
+* the exact oracle for the delays held constant at ``tau_k``
+  (:func:`lessonlib.spectrum.spectral_abscissa`).
+
+The paper does not print its initial states; :data:`X0` is our choice, the same for every
+reading. The demo holds no mathematics of its own: it only calls the modules above.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Mapping, Sequence
+from typing import Any
+
+import ipywidgets as w
+import numpy as np
+
+from . import delays as dl
+from . import examples, lmi, plotting, simulation, spectrum, theorem1
+from ._format import html_table, num
+from .demo import Demo, Verdict, dropdown, float_slider
+
+X0 = ((1.0, -1.0), (-2.0, 0.5), (0.5, 2.0))
+"""Initial states of the three agents (constant past), shape (N, n); not in the paper."""
+TAU_MAX = 0.8
+"""Largest value of the delay sliders."""
+RATE_MAX = 0.95
+"""Largest delay rate offered (Theorem 1 and the method of steps need tau' < 1)."""
+READINGS = {ex.name: ex for ex in examples.all_examples()}
+"""The three readings of the example, by name (:mod:`lessonlib.examples`)."""
+
+
+def delay_profile(tau: float, kind: str, rate: float, phase: float = 0.0) -> dl.DelayProfile:
+    """Return the delay of one edge: constant ``tau``, or varying in ``[0, tau]`` at ``rate``.
+
+    The time-varying delay is ``tau/2 + (tau/2) sin(2 pi f t + phase)`` with ``f`` chosen so
+    that its largest rate ``2 pi f tau / 2`` equals ``rate``: its bounds are then exactly
+    ``taubar = tau`` and ``mu = rate`` (:class:`lessonlib.delays.Sinusoidal`).
+    """
+    if kind not in ("constant", "time-varying"):
+        raise ValueError(f"delay kind must be 'constant' or 'time-varying'; got {kind!r}")
+    if kind == "constant" or tau == 0.0 or rate == 0.0:
+        return dl.Constant(tau)
+    half = tau / 2.0
+    return dl.Sinusoidal(half, half, rate / (2.0 * np.pi * half), phase)
+
+
+class ExampleDemo(Demo):
+    """Lesson 05's demo; build it with :func:`example_demo`.
+
+    Controls: ``example`` (a reading), ``tau1..tau_r``, ``kind`` (constant or time-varying),
+    ``rate`` (for time-varying delays), ``variant``, ``structure`` and ``t_end``. Artists:
+    ``states`` (:class:`lessonlib.plotting.TrajectoryPlot`). The state holds the
+    trajectory, Theorem 1's result, the exact abscissa and the bounds report.
+    """
+
+    def __init__(self, example: str = "repaired gain", tau: Sequence[float] | None = None,
+                 kind: str = "constant", rate: float = 0.5, variant: str = "sound",
+                 structure: str = "kron", t_end: float = 20.0) -> None:
+        if example not in READINGS:
+            raise ValueError(f"unknown example {example!r}; choose one of {list(READINGS)}")
+        theorem1.check_options(variant, structure)
+        ex = READINGS[example]
+        r = ex.system.r
+        tau = ex.sim_delays if tau is None else tuple(float(t) for t in tau)
+        if len(tau) != r:
+            raise ValueError(f"tau needs one delay per edge (r = {r}); got {len(tau)}")
+        self._lmi_cache: dict[tuple, lmi.LMIResult] = {}
+        self._exact_cache: dict[tuple, float] = {}
+        controls: dict[str, w.Widget] = {
+            "example": dropdown("example", list(READINGS), example),
+            "kind": dropdown("delays", ["constant", "time-varying"], kind),
+            "rate": float_slider("rate τ'", rate, 0.0, RATE_MAX, 0.05, ".2f"),
+            "t_end": float_slider("horizon t", t_end, 2.0, 40.0, 1.0, ".0f"),
+            "variant": dropdown("Theorem 1", [("as printed (paper)", "paper"),
+                                              ("V4 repaired (sound)", "sound")], variant),
+            "structure": dropdown("matrices", [("I ⊗ X, as printed", "kron"),
+                                               ("full", "full")], structure),
+        }
+        for k in range(r):
+            controls[f"tau{k + 1}"] = float_slider(f"τ{k + 1}", tau[k], 0.0, TAU_MAX, 0.005,
+                                                   ".3f")
+        fig = plotting.new_figure(9.6, 3.4)
+        states = plotting.TrajectoryPlot(fig, ex.system.N, ex.system.n)
+        layout = [["example", "kind", "rate"], [f"tau{k + 1}" for k in range(r)],
+                  ["variant", "structure", "t_end"]]
+        super().__init__("The numerical example: delays, trajectories, three verdicts "
+                         "(lesson 05)", controls, fig, {"states": states}, layout=layout)
+
+    # ------------------------------------------------------------------ helpers
+    def reading(self, values: Mapping[str, Any] | None = None) -> examples.Example:
+        """Return the chosen reading of the example."""
+        return READINGS[(values or self.values())["example"]]
+
+    def taus(self, values: Mapping[str, Any] | None = None) -> np.ndarray:
+        """Return the delay sliders' values, one per edge (Procedure 1 order)."""
+        v = values or self.values()
+        return np.array([v[f"tau{k + 1}"] for k in range(self.reading(v).system.r)])
+
+    def _theorem1(self, v: Mapping[str, Any], taus: np.ndarray) -> lmi.LMIResult:
+        ex = self.reading(v)
+        key = (v["example"], v["variant"], v["structure"], tuple(taus))
+        if key not in self._lmi_cache:
+            self._lmi_cache[key] = lmi.check(ex.system, taus, ex.mu, v["variant"],
+                                             v["structure"])
+        return self._lmi_cache[key]
+
+    def _exact(self, v: Mapping[str, Any], taus: np.ndarray) -> float:
+        key = (v["example"], tuple(taus))
+        if key not in self._exact_cache:
+            self._exact_cache[key] = spectrum.spectral_abscissa(self.reading(v).system, taus)
+        return self._exact_cache[key]
+
+    # ----------------------------------------------------------------- pipeline
+    def compute(self, values: Mapping[str, Any]) -> dict[str, Any]:
+        """Simulate, check Theorem 1 and ask the exact oracle at the sliders' delays."""
+        ex = self.reading(values)
+        taus = self.taus(values)
+        profiles = [delay_profile(float(t), values["kind"], float(values["rate"]),
+                                  phase=2.0 * k) for k, t in enumerate(taus)]
+        x0 = np.array(X0)
+        traj = simulation.simulate(ex.system, profiles, x0, float(values["t_end"]),
+                                   dt=simulation.DEMO_DT,
+                                   size_cap=1e3 * float(np.abs(x0).max()))
+        return {"example": ex, "taus": taus, "trajectory": traj,
+                "verdict": traj.verdict(),
+                "theorem1": self._theorem1(values, taus),
+                "fits": dl.fits(profiles, taus, ex.mu, t_end=float(values["t_end"])),
+                "abscissa": self._exact(values, taus), "kind": values["kind"]}
+
+    def show(self, state: Mapping[str, Any]) -> Verdict:
+        """Draw the trajectories; list the three answers; the verdict is the simulation's."""
+        traj, sim, res = state["trajectory"], state["verdict"], state["theorem1"]
+        self.artists["states"].update(traj.t, traj.x, traj.delays)
+        absc = state["abscissa"]
+        exact = (f"stable (rightmost root Re s = {num(absc, 3)})" if absc < 0 else
+                 f"unstable (rightmost root Re s = {num(absc, 3)})")
+        fits = state["fits"]
+        inside = bool(fits)
+        rows = [
+            ["simulation", str(sim)],
+            [f"Theorem 1 ({res.variant}, {res.structure}) at τ̄ = τ, μ = "
+             f"{tuple(state['example'].mu)}", res.status],
+            ["the delays used fit (τ̄, μ)", "yes" if inside else "no: " + "; ".join(
+                f"edge {k + 1}: {f.reason}" for k, f in enumerate(fits.fits) if not f)],
+            ["exact, delays held constant at τ", exact],
+        ]
+        self.details.value = html_table(["question", "answer"], rows,
+                                        state["example"].provenance)
+        t1 = "certified" if res.feasible else "not certified"
+        text = (f"simulation: {sim.status} · Theorem 1: {t1}"
+                f"{'' if inside else ' (delays outside its bounds)'} · exact (constant τ): "
+                f"{'stable' if absc < 0 else 'unstable'}")
+        level = {"converging": "ok", "diverging": "fail"}.get(sim.status, "info")
+        return Verdict(level, text)
+
+
+def example_demo(example: str = "repaired gain", tau: Sequence[float] | None = None,
+                 kind: str = "constant", rate: float = 0.5, variant: str = "sound",
+                 structure: str = "kron", t_end: float = 20.0) -> ExampleDemo:
+    """Return lesson 05's slider demo (the numerical example, three verdicts side by side).
+
+    Parameters
+    ----------
+    example : str
+        ``"repaired gain"`` (default), ``"alternative reading"`` or ``"paper (as printed)"``.
+    tau : sequence of float, optional
+        Initial delays, one per edge; default the paper's simulation delays (0.25, 0.16, 0.16).
+    kind : {"constant", "time-varying"}
+        Delays held constant, or varying in ``[0, tau_k]`` at ``rate`` (:func:`delay_profile`).
+    rate : float
+        Largest delay rate of the time-varying delays, in ``[0, 0.95]``.
+    variant, structure : str
+        The form of Theorem 1 checked (:func:`lessonlib.lmi.check`).
+    t_end : float
+        Simulated horizon.
+    """
+    return ExampleDemo(example, tau, kind, rate, variant, structure, t_end)
+
+
+__all__ = [
+    "RATE_MAX",
+    "READINGS",
+    "TAU_MAX",
+    "X0",
+    "ExampleDemo",
+    "delay_profile",
+    "example_demo",
+]
