@@ -43,8 +43,9 @@
 # | `05_numerical_example` | the example as printed, why it fails, two readings that work |
 # | `06_beyond_the_paper` | conservatism, the $I\otimes P$ restriction, the proof gap, the effect of $\mu$ |
 #
-# Lessons 01–04 end with exercises that check your answer (a verdict and a hint, never the
-# answer); their worked solutions are in `notebooks/solutions/`, under the same names.
+# Every lesson ends with exercises that check your answer (a verdict and a hint, never the
+# answer; two warm-ups at the end of this page); their worked solutions are in
+# `notebooks/solutions/`, under the same names.
 
 # %% [markdown]
 # ## One sign convention, everywhere
@@ -118,3 +119,28 @@ print(report["feedback_hurwitz"].detail)
 # So no delay bound can be certified from the printed data, and the reported
 # $\bar\tau = (0.29, 0.18, 0.18)$ cannot be reproduced from them. Lesson `05` shows this in
 # full, and two readings of the example that *can* be computed with.
+
+# %% [markdown]
+# ## Two warm-up exercises
+#
+# Each lesson ends with exercises like these: replace `None`, run the cell, and the check
+# says whether you are right and, if not, what kind of mistake it is (never the answer).
+# Worked solutions are in `solutions/`.
+#
+# **Exercise 1.** The Laplacian of a 3-agent graph is below. Recover its adjacency matrix
+# $\mathcal A = [a_{ij}]$ (remember $L = \mathcal D - \mathcal A$).
+
+# %%
+L_given = np.array([[1, -1, 0], [0, 1, -1], [-1, 0, 1]])
+my_adjacency = None
+ll.exercises.check_adjacency_from_laplacian(L_given, my_adjacency)
+
+# %% [markdown]
+# **Exercise 2.** The "alternative reading" of the example (`ll.examples.paper_alternative()`,
+# lesson 05) changes $B$ and the sign of the protocol. Which of the paper's hypotheses fail
+# for it? Give a list of the report's names, e.g. `["stabilizable"]`.
+
+# %%
+alternative = ll.examples.paper_alternative().system
+my_failed = None
+ll.exercises.check_failed_hypotheses(alternative, my_failed)
