@@ -16,7 +16,8 @@ Exercises by lesson: 00 :func:`check_adjacency_from_laplacian`,
 02 :func:`check_relative_states`, :func:`check_reduced_laplacians`,
 :func:`check_consensus_gain`; 03 :func:`check_jensen_sides`,
 :func:`check_split_gap_formula`, :func:`check_jensen_equality`; 04 :func:`check_xi`,
-:func:`check_gamma`, :func:`check_largest_uniform_bound`.
+:func:`check_gamma`, :func:`check_largest_uniform_bound`; 05
+:func:`check_exact_uniform_margin`, :func:`check_stable_but_not_certified`.
 """
 
 from __future__ import annotations
@@ -29,7 +30,7 @@ from typing import Any
 import numpy as np
 from numpy.typing import ArrayLike
 
-from . import checks, graphs, inequalities, kron, lmi, theorem1
+from . import checks, graphs, inequalities, kron, lmi, spectrum, theorem1
 from ._format import agents
 from .system import MultiAgentSystem
 
@@ -604,5 +605,60 @@ def check_largest_uniform_bound(system: MultiAgentSystem, mu: ArrayLike, alpha: 
                             f"{1 + within:g} alpha: go higher")
         return Feedback(name, True, f"alpha = {a:.4g} is certified and {1 + within:g} alpha "
                         "is not.")
+
+    return _judge(name, body)
+
+
+# ------------------------------------------------------------------------- lesson 05
+def check_exact_uniform_margin(system: MultiAgentSystem, alpha: Any,
+                               within: float = 0.02) -> Feedback:
+    """Exercise: the largest uniform *constant* delay ``tau_k = alpha`` that keeps consensus.
+
+    Correct when the characteristic roots at ``alpha`` all have ``Re s < 0`` and some root at
+    ``(1 + within) alpha`` has ``Re s >= 0`` (:func:`lessonlib.spectrum.spectral_abscissa`).
+    """
+    if not 0 < within < 1:
+        raise ValueError(f"within must lie in (0, 1); got {within}")
+    name = "exact uniform delay margin"
+
+    def body() -> Feedback:
+        a = _number(alpha, "uniform delay alpha")
+        if a < 0:
+            raise _Hint("a delay is not negative")
+        r = system.r
+        if spectrum.spectral_abscissa(system, np.full(r, a)) >= 0:
+            return Feedback(name, False, f"at tau_k = {a:.4g} some characteristic root has "
+                            "Re s >= 0: the agents do not reach consensus there; go lower")
+        if spectrum.spectral_abscissa(system, np.full(r, (1 + within) * a)) < 0:
+            return Feedback(name, False, f"tau_k = {(1 + within) * a:.4g} is still stable: "
+                            "go higher")
+        return Feedback(name, True, f"stable at {a:.4g}, unstable at {1 + within:g} times it.")
+
+    return _judge(name, body)
+
+
+def check_stable_but_not_certified(system: MultiAgentSystem, tau: Any, mu: ArrayLike,
+                                   variant: str = "sound", structure: str = "full") -> Feedback:
+    """Exercise: constant delays that give consensus although Theorem 1 cannot certify them.
+
+    Correct when the delays are exactly stable (all roots ``Re s < 0``) and
+    :func:`lessonlib.lmi.check` with ``taubar = tau`` does not certify them: a point of the
+    gap between Theorem 1's sufficient bound and the truth.
+    """
+    m = lmi.validate_mu(system, mu)
+    name = "stable, yet not certified"
+
+    def body() -> Feedback:
+        t = _matrix(tau, (system.r,), f"delays (one per edge, r = {system.r})")
+        if np.any(t < 0):
+            raise _Hint("delays are not negative")
+        if spectrum.spectral_abscissa(system, t) >= 0:
+            return Feedback(name, False, "these constant delays are not stable: a root has "
+                            "Re s >= 0, so no theorem could certify them; go lower")
+        if lmi.check(system, t, m, variant, structure).feasible:
+            return Feedback(name, False, "Theorem 1 certifies these delays: go further out, "
+                            "beyond its bound but inside the exact limit")
+        return Feedback(name, True, "the roots are all in Re s < 0, and Theorem 1 "
+                        f"({variant}, {structure}) does not certify these bounds.")
 
     return _judge(name, body)

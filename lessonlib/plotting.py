@@ -386,7 +386,7 @@ class TrajectoryPlot:
 
     def __init__(self, fig: Figure, N: int, n: int, r: int | None = None) -> None:
         axes = fig.subplots(1, n + 1)
-        fig.subplots_adjust(left=0.06, right=0.99, bottom=0.16, top=0.88, wspace=0.3)
+        fig.subplots_adjust(left=0.06, right=0.975, bottom=0.16, top=0.88, wspace=0.3)
         self.fig, self.axes, self.N, self.n = fig, list(axes), N, n
         self.lines = [[ax.plot([], [], lw=1.4, color=_SERIES_COLOURS[i % 10],
                                label=f"agent {i + 1}")[0] for i in range(N)]
