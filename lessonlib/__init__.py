@@ -23,7 +23,7 @@ __all__ = ["MultiAgentSystem", "__version__"]
 _SUBMODULES = (
     "breakpoints", "checks", "conservatism", "crossings", "dde", "delays", "demo",
     "example_demo", "examples", "exercises", "graphs", "inequalities", "kron", "lmi",
-    "method_of_steps", "plotting", "protocol", "sdp", "simulation", "spectrum", "theorem1",
+    "method_of_steps", "plotting", "protocol", "reproduce", "sdp", "simulation", "spectrum", "theorem1",
     "widgets",
 )
 

@@ -1,0 +1,30 @@
+"""Command line: ``python -m lessonlib reproduce [--figures DIR]`` (:mod:`lessonlib.reproduce`)."""
+
+from __future__ import annotations
+
+import argparse
+import sys
+
+
+def main(argv: list[str] | None = None) -> int:
+    """Run the command line; return the exit status."""
+    parser = argparse.ArgumentParser(prog="python -m lessonlib",
+                                     description="lessonlib's headless tools.")
+    sub = parser.add_subparsers(dest="command", required=True)
+    rep = sub.add_parser("reproduce", help="print the paper's claims beside lessonlib's numbers")
+    rep.add_argument("--figures", metavar="DIR", help="also write the key figures as PNG here")
+    args = parser.parse_args(argv)
+    import matplotlib
+
+    matplotlib.use("Agg")
+    from . import reproduce
+
+    print(reproduce.report(), flush=True)
+    if args.figures:
+        for path in reproduce.write_figures(args.figures):
+            print(f"wrote {path}")
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())

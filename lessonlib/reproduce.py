@@ -1,0 +1,132 @@
+"""The headless report: the paper's claims beside what lessonlib computes (``python -m lessonlib``).
+
+For each reading of the numerical example (:func:`lessonlib.examples.all_examples`: the data
+as printed, the alternative reading, the repaired gain) the report gives
+
+* the hypotheses (:func:`lessonlib.checks.hypotheses`);
+* Theorem 1's verdict at the claimed bounds ``taubar = (0.29, 0.18, 0.18)`` and its largest
+  certified bounds along the uniform ray and the claimed direction, for each variant and
+  structure (:func:`lessonlib.conservatism.compare`, i.e. :func:`lessonlib.lmi.max_delay`),
+  with "infeasible" and the reason where nothing can be certified;
+* the exact limits for constant delays along the same rays (:mod:`lessonlib.spectrum`);
+* the verdict for the paper's simulation delays ``(0.25, 0.16, 0.16)`` held constant
+  (rightmost characteristic root).
+
+The text contains no timings, so two runs print the same thing (a test checks it).
+:func:`write_figures` saves the lessons' key figures as PNG.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Sequence
+from pathlib import Path
+
+import numpy as np
+
+from . import checks, conservatism, examples, lmi, plotting, simulation, spectrum, theorem1
+from ._format import cnum, num, text_table
+from .example_demo import X0, delay_profile
+
+FORMS = tuple((v, s) for v in theorem1.VARIANTS for s in theorem1.STRUCTURES)
+"""Every form of Theorem 1: (variant, structure)."""
+TOL = 1e-3
+"""Absolute tolerance of the LMI bisections in the report."""
+
+
+def _why_nothing(report: checks.HypothesisReport, structure: str) -> str:
+    """Why no taubar > 0 is certified, from the hypotheses (lmi.max_delay_search's shortcut)."""
+    if not report["zero_delay_consensus"].holds:
+        return "no consensus even without delay"
+    if structure == "kron" and not report["common_lyapunov"].holds:
+        return "no common Lyapunov matrix for I kron P"
+    return "Pi < 0 has no solution at taubar = 0"
+
+
+def reading_report(example: examples.Example) -> str:
+    """Return the report's section for one reading of the example."""
+    s, mu = example.system, np.array(example.mu)
+    claimed, sim = np.array(example.claimed_taubar), np.array(example.sim_delays)
+    report = checks.hypotheses(s)
+    lines = [f"== {example.name}: {example.provenance}", "", "Hypotheses:"]
+    for check in report.values():
+        lines.append(f"  {'holds' if check.holds else 'FAILS'}  {check.key}: {check.detail}")
+    lines += ["", f"Theorem 1 at the claimed taubar = {tuple(example.claimed_taubar)}, "
+              f"mu = {tuple(example.mu)} (the paper: certified):"]
+    rows = []
+    for v, st in FORMS:
+        res = lmi.check(s, claimed, mu, v, st)
+        rows.append([f"{v}/{st}", "certified" if res.feasible else "not certified"])
+    lines += ["  " + row for row in text_table(["form", "verdict"], rows).splitlines()]
+    cmp = conservatism.compare(s, [np.ones(s.r), claimed], mu=mu, tol=TOL)
+    lines += ["", f"Largest certified scale alpha (taubar = alpha d, tol {TOL:g}) beside the "
+              "exact limit for constant delays:"]
+    header = ["direction d", "exact (constant delays)", *(f"{v}/{st}" for v, st in FORMS)]
+    rows = []
+    for ray in cmp.rays:
+        cells = [", ".join(num(x, 3) for x in ray.direction), f"{float(ray.exact):.3f}"]
+        for v, st in FORMS:
+            b = ray.bounds[(v, st)]
+            cells.append(f"{b:.3f}" if b > 0 else f"infeasible ({_why_nothing(report, st)})")
+        rows.append(cells)
+    lines += ["  " + row for row in text_table(header, rows).splitlines()]
+    if cmp.counterexamples:
+        lines.append("  NOTE: a certified bound exceeds the exact limit: "
+                     + "; ".join(f"{v}/{st} along {ray.direction}"
+                                 for ray, v, st in cmp.counterexamples))
+    roots = spectrum.rightmost_roots(s, sim, k=2)
+    stable = roots[0].real < 0
+    lines += ["", f"The paper's simulation delays {tuple(example.sim_delays)} held constant "
+              "(the paper: consensus):",
+              f"  {'consensus' if stable else 'NO consensus'}: rightmost characteristic root "
+              f"{cnum(complex(roots[0]), 4)}", ""]
+    return "\n".join(lines)
+
+
+def report(readings: Sequence[examples.Example] | None = None) -> str:
+    """Return the whole report (stable text: no timings)."""
+    readings = examples.all_examples() if readings is None else list(readings)
+    head = [
+        "Bhusal & Subbarao, 'Consensus Control of Linear Multi-Agent Systems with Non-uniform",
+        "Time-varying Communication Delays', Section 5: the claims beside lessonlib's numbers.",
+        f"Claimed: Theorem 1 certifies taubar = {examples.CLAIMED_TAUBAR} for mu = "
+        f"{examples.MU_PAPER}; with tau = {examples.SIM_DELAYS} the three agents reach "
+        "consensus (Figure 1).",
+        "Forms of Theorem 1: paper = the LMI as printed, sound = the V4 step repaired; "
+        "kron = I kron X as printed, full = full symmetric matrices.",
+        "",
+    ]
+    return "\n".join(head) + "\n" + "\n".join(reading_report(ex) for ex in readings)
+
+
+def write_figures(folder: str | Path) -> list[Path]:
+    """Write the lessons' key figures as PNG into ``folder``; return the paths written."""
+    out = Path(folder)
+    out.mkdir(parents=True, exist_ok=True)
+    written = []
+    printed, alternative, repaired = examples.all_examples()
+    fig = plotting.new_figure(4.0, 3.2)
+    plotting.draw_graph(printed.system.adjacency, ax=fig.subplots())
+    written.append(_save(fig, out / "graph_procedure1.png"))
+    x0 = np.array(X0)
+    sim = list(examples.SIM_DELAYS)
+    for name, ex, t_end in (("repaired", repaired, 20.0), ("alternative", alternative, 60.0),
+                            ("printed", printed, 6.0)):
+        traj = simulation.simulate(ex.system, sim, x0, t_end)
+        title = f"{ex.name}, constant delays {tuple(sim)}: {traj.verdict().status}"
+        written.append(_save(plotting.figure1(traj, title), out / f"figure1_{name}.png"))
+    box = 0.9 * lmi.max_delay(repaired.system, repaired.mu, variant="sound")
+    profiles = [delay_profile(box, "time-varying", m, phase=2.0 * k)
+                for k, m in enumerate(repaired.mu)]
+    traj = simulation.simulate(repaired.system, profiles, x0, 20.0)
+    title = (f"repaired gain, time-varying delays in [0, {box:.3f}] with rates mu_k "
+             f"(certified, sound variant): {traj.verdict().status}")
+    written.append(_save(plotting.figure1(traj, title), out / "figure1_repaired_varying.png"))
+    return written
+
+
+def _save(fig, path: Path) -> Path:
+    fig.savefig(path, format="png")
+    return path
+
+
+__all__ = ["FORMS", "TOL", "reading_report", "report", "write_figures"]
