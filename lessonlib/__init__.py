@@ -23,8 +23,8 @@ __all__ = ["MultiAgentSystem", "__version__"]
 _SUBMODULES = (
     "breakpoints", "checks", "conservatism", "crossings", "dde", "delays", "demo",
     "example_demo", "examples", "exercises", "graphs", "inequalities", "kron", "lmi",
-    "method_of_steps", "plotting", "protocol", "reproduce", "sdp", "simulation", "spectrum",
-    "theorem1", "widgets",
+    "method_of_steps", "plotting", "protocol", "regions", "reproduce", "sdp", "simulation",
+    "spectrum", "theorem1", "widgets",
 )
 
 

@@ -108,3 +108,24 @@ def repaired() -> Example:
 def all_examples() -> list[Example]:
     """Return the three readings, in the order the lessons use them."""
     return [paper(), paper_alternative(), repaired()]
+
+
+def v4_counterexample() -> tuple[MultiAgentSystem, np.ndarray, np.ndarray]:
+    """Return a system where the LMI *as printed* (full matrices) certifies an unstable delay.
+
+    Found by ``benchmarks/soundness.py`` (random search, seed 0): three agents on a
+    strongly connected weighted graph, ``r = 4`` edges. Returns ``(system, d, corner)``:
+    with ``variant="paper"``, ``structure="full"`` and ``mu = 0`` Theorem 1 certifies
+    ``taubar = alpha d`` for an ``alpha`` slightly above the exact constant-delay limit along
+    ``corner = d`` with its third entry set to 0, a point of the certified box
+    ``0 <= tau_k <= taubar_k``. The sound variant certifies no such ``taubar``
+    (``../shared/notes/paper-notes.md`` section 5; lesson 06).
+    """
+    A = [[1.2193545887326338, 0.5090590847395515], [-1.9174640434564942, -0.5968275940478756]]
+    B = [[-0.670438599903074], [-0.6909441281685968]]
+    K = [[-2.8937670251129677, 1.5087714427369103]]
+    adj = [[0.0, 0.0, 1.7381274846844692], [0.5323084134073199, 0.0, 0.0],
+           [0.8540017938165554, 1.5483148918331426, 0.0]]
+    d = np.array([0.01007793, 1.0, 0.08017662, 0.03450639])
+    corner = d * np.array([1.0, 1.0, 0.0, 1.0])
+    return MultiAgentSystem(A, B, K, adj), d, corner

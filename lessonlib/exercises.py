@@ -17,7 +17,8 @@ Exercises by lesson: 00 :func:`check_adjacency_from_laplacian`,
 :func:`check_consensus_gain`; 03 :func:`check_jensen_sides`,
 :func:`check_split_gap_formula`, :func:`check_jensen_equality`; 04 :func:`check_xi`,
 :func:`check_gamma`, :func:`check_largest_uniform_bound`; 05
-:func:`check_exact_uniform_margin`, :func:`check_stable_but_not_certified`.
+:func:`check_exact_uniform_margin`, :func:`check_stable_but_not_certified`; 06
+:func:`check_forms_certifying`, :func:`check_structure_gain`.
 """
 
 from __future__ import annotations
@@ -660,5 +661,63 @@ def check_stable_but_not_certified(system: MultiAgentSystem, tau: Any, mu: Array
                             "beyond its bound but inside the exact limit")
         return Feedback(name, True, "the roots are all in Re s < 0, and Theorem 1 "
                         f"({variant}, {structure}) does not certify these bounds.")
+
+    return _judge(name, body)
+
+
+# ------------------------------------------------------------------------- lesson 06
+def check_forms_certifying(system: MultiAgentSystem, taubar: ArrayLike, mu: ArrayLike,
+                           forms: Any) -> Feedback:
+    """Exercise: name the ``(variant, structure)`` forms of Theorem 1 that certify ``taubar``."""
+    m = lmi.validate_mu(system, mu)
+    tb = lmi.validate_taubar(system, taubar)
+    name = "forms that certify the box"
+    every = [(v, s) for v in theorem1.VARIANTS for s in theorem1.STRUCTURES]
+
+    def body() -> Feedback:
+        if forms is None:
+            raise _Hint("no answer yet: replace None by a list of (variant, structure) pairs")
+        try:
+            given = {(str(v), str(s)) for v, s in forms}
+        except (TypeError, ValueError):
+            raise _Hint("give a list of pairs such as [('paper', 'kron')]") from None
+        unknown = given - set(every)
+        if unknown:
+            raise _Hint(f"{sorted(unknown)} are not forms of Theorem 1; the variants are "
+                        f"{list(theorem1.VARIANTS)}, the structures {list(theorem1.STRUCTURES)}")
+        truth = {f for f in every if lmi.check(system, tb, m, *f).feasible}
+        if given == truth:
+            return Feedback(name, True, "exactly those forms certify it.")
+        extra, missing = given - truth, truth - given
+        parts = []
+        if extra:
+            parts.append(f"{len(extra)} of your forms do not certify it")
+        if missing:
+            parts.append(f"{len(missing)} form(s) that certify it are missing")
+        return Feedback(name, False, " and ".join(parts) + ": ask lmi.check for each form")
+
+    return _judge(name, body)
+
+
+def check_structure_gain(system: MultiAgentSystem, mu: ArrayLike, ratio: Any,
+                         variant: str = "sound", within: float = 0.02) -> Feedback:
+    """Exercise: the ratio of the uniform bounds ``max_delay(full) / max_delay(kron)``."""
+    m = lmi.validate_mu(system, mu)
+    name = "what full matrices buy"
+
+    def body() -> Feedback:
+        q = _number(ratio, "ratio full / kron")
+        kron_ = lmi.max_delay(system, m, variant=variant, structure="kron")
+        full = lmi.max_delay(system, m, variant=variant, structure="full")
+        if kron_ == 0:
+            raise ValueError("the I kron X structure certifies nothing here: no ratio exists")
+        truth = full / kron_
+        if abs(q - truth) <= within * truth:
+            return Feedback(name, True, f"within {within:.0%} of the ratio of the two bounds.")
+        if q < 1:
+            return Feedback(name, False, "full matrices include I kron X as a special case, "
+                            "so they certify at least as much: the ratio is >= 1")
+        return Feedback(name, False, "too " + ("high" if q > truth else "low")
+                        + ": compute both bounds with lmi.max_delay")
 
     return _judge(name, body)

@@ -453,3 +453,31 @@ def figure1(trajectory: Any, title: str = "") -> Figure:
         fig.suptitle(title, fontsize=10)
         fig.subplots_adjust(top=0.8)
     return fig
+
+
+_FORM_STYLE = {("paper", "kron"): ("#d62728", "--"), ("paper", "full"): ("#ff7f0e", "--"),
+               ("sound", "kron"): ("#1f77b4", "-"), ("sound", "full"): ("#2ca02c", "-")}
+
+
+def regions_figure(regions: Any, title: str = "") -> Figure:
+    """Return the exact stable region and each form's certified region in one slice.
+
+    ``regions`` is a :class:`lessonlib.regions.SliceRegions`: the exact boundary is shaded
+    grey, each form of Theorem 1 is a line (dashed: the LMI as printed, unproven).
+    """
+    fig = new_figure(5.2, 4.4)
+    ax = fig.subplots()
+    ex_x, ex_y = regions.points(np.where(np.isfinite(regions.exact), regions.exact, np.nan))
+    ax.fill(np.append(ex_x, 0.0), np.append(ex_y, 0.0), color="#dddddd",
+            label="exact (constant delays)")
+    for form, radii in regions.certified.items():
+        colour, ls = _FORM_STYLE.get(form, ("#555555", "-"))
+        x, y = regions.points(radii)
+        ax.plot(x, y, ls, color=colour, lw=1.6, marker=".", label=f"{form[0]}/{form[1]}")
+    ax.set_xlabel(f"$\\bar\\tau_{regions.k1 + 1}$")
+    ax.set_ylabel(f"$\\bar\\tau_{regions.k2 + 1}$")
+    ax.set_xlim(0, None)
+    ax.set_ylim(0, None)
+    ax.legend(fontsize=8, loc="upper right")
+    ax.set_title(title or "certified (lines) and exact (grey) regions", fontsize=9)
+    return fig

@@ -32,8 +32,8 @@ def test_every_lesson_has_its_solutions():
     lessons = {p.name for p in (ROOT / "notebooks").glob("[0-9][0-9]_*.ipynb")}
     solutions = {p.name for p in (ROOT / "notebooks" / "solutions").glob("*.ipynb")}
     assert solutions <= lessons
-    # lesson 06 is still to come with its solutions
-    assert lessons - solutions <= {"06_beyond_the_paper.ipynb"}
+    # every lesson has its worked solutions
+    assert lessons == solutions
 
 
 def test_parse_cells_kinds_ids_and_text():

@@ -1,0 +1,109 @@
+"""Certified regions of every form of Theorem 1 beside the exact stable region, in a 2-D slice.
+
+Along each ray ``taubar = alpha (cos theta e_k1 + sin theta e_k2)`` (the other bounds 0)
+this records the exact limit for constant delays (:func:`lessonlib.spectrum.delay_margin`)
+and each form's largest certified scale (:func:`lessonlib.lmi.max_delay`). Since Theorem 1
+covers constant delays, a sound form's radius can never exceed the exact one
+(``../shared/notes/paper-notes.md`` section 7); lesson 06 draws them on one picture
+(:func:`lessonlib.plotting.regions_figure`).
+"""
+
+from __future__ import annotations
+
+from collections.abc import Sequence
+from dataclasses import dataclass
+
+import numpy as np
+from numpy.typing import ArrayLike
+
+from . import lmi, spectrum, theorem1
+from .system import MultiAgentSystem
+
+
+@dataclass(frozen=True)
+class SliceRegions:
+    """Exact and certified radii along the rays of one slice ``(taubar_k1, taubar_k2)``.
+
+    Attributes
+    ----------
+    k1, k2 : int
+        The two 0-based edges of the slice (the others are 0).
+    angles : numpy.ndarray
+        Ray angles theta in ``[0, pi/2]``.
+    exact : numpy.ndarray
+        Exact limit along each ray (``inf`` where stability is never lost in the search).
+    certified : dict
+        ``(variant, structure) -> radii`` of Theorem 1's certified region.
+    mu : tuple of float
+        The rate bounds used by the LMI.
+    """
+
+    k1: int
+    k2: int
+    angles: np.ndarray
+    exact: np.ndarray
+    certified: dict[tuple[str, str], np.ndarray]
+    mu: tuple[float, ...]
+
+    def points(self, radii: ArrayLike) -> tuple[np.ndarray, np.ndarray]:
+        """Return the boundary points ``(x, y)`` of ``radii`` along the rays."""
+        r = np.asarray(radii, dtype=float)
+        return r * np.cos(self.angles), r * np.sin(self.angles)
+
+    def area_ratio(self, form: tuple[str, str]) -> float:
+        """Area of a form's certified region over the exact region's (polygons via rays)."""
+
+        def area(r: np.ndarray) -> float:
+            x, y = self.points(r)
+            x, y = np.append(x, 0.0), np.append(y, 0.0)
+            return 0.5 * abs(float(np.dot(x, np.roll(y, -1)) - np.dot(y, np.roll(x, -1))))
+
+        if not np.all(np.isfinite(self.exact)):
+            return float("nan")
+        return area(self.certified[form]) / area(self.exact)
+
+
+def slice_regions(
+    system: MultiAgentSystem, mu: ArrayLike, k1: int = 0, k2: int = 1, n_rays: int = 9,
+    forms: Sequence[tuple[str, str]] | None = None, tol: float = 5e-3,
+) -> SliceRegions:
+    """Return the exact and certified radii along ``n_rays`` rays of the slice ``(k1, k2)``.
+
+    Parameters
+    ----------
+    system : MultiAgentSystem
+    mu : float or array_like
+        Rate bounds for the LMI (constant delays satisfy any ``mu >= 0``).
+    k1, k2 : int
+        Two different 0-based edges.
+    n_rays : int
+        Rays from theta = 0 to pi/2, ``>= 2``.
+    forms : sequence of (variant, structure), optional
+        Default every variant and structure.
+    tol : float
+        Absolute tolerance of each bisection.
+    """
+    if int(n_rays) < 2:
+        raise ValueError(f"n_rays must be at least 2; got {n_rays}")
+    k1, k2 = int(k1), int(k2)
+    if k1 == k2 or not (0 <= k1 < system.r and 0 <= k2 < system.r):
+        raise ValueError(f"k1 and k2 must be two different edges in 0..{system.r - 1}; "
+                         f"got {k1}, {k2}")
+    forms = [(v, s) for v in theorem1.VARIANTS for s in theorem1.STRUCTURES] \
+        if forms is None else [tuple(f) for f in forms]
+    for v, s in forms:
+        theorem1.check_options(v, s)
+    m = lmi.validate_mu(system, mu)
+    angles = np.linspace(0.0, np.pi / 2, int(n_rays))
+    dirs = []
+    for th in angles:
+        d = np.zeros(system.r)
+        d[k1], d[k2] = np.cos(th), np.sin(th)
+        dirs.append(d)
+    exact = np.array([float(spectrum.delay_margin(system, d)) for d in dirs])
+    certified = {f: np.array([lmi.max_delay(system, m, d, f[0], f[1], tol=tol) for d in dirs])
+                 for f in forms}
+    return SliceRegions(k1, k2, angles, exact, certified, tuple(float(x) for x in m))
+
+
+__all__ = ["SliceRegions", "slice_regions"]
