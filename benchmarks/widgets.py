@@ -56,6 +56,15 @@ def moves():
         ("theorem1_demo", widgets.theorem1_demo, "structure", ["full", "kron"], {}),
         ("theorem1_demo", widgets.theorem1_demo, "example",
          ["alternative reading", "paper (as printed)", "repaired gain"], {}),
+        ("example_demo", widgets.example_demo, "tau1",
+         [0.0, 0.05, 0.1, 0.2, 0.3, 0.4, 0.6, 0.8, 0.25], {}),
+        ("example_demo", widgets.example_demo, "tau3",
+         [0.0, 0.1, 0.3, 0.5, 0.8, 0.16], {"kind": "time-varying", "rate": 0.5}),
+        ("example_demo", widgets.example_demo, "rate", [0.0, 0.3, 0.6, 0.9, 0.95, 0.5],
+         {"kind": "time-varying"}),
+        ("example_demo", widgets.example_demo, "example",
+         ["alternative reading", "paper (as printed)", "repaired gain"], {}),
+        ("example_demo", widgets.example_demo, "structure", ["full", "kron"], {}),
     ]
 
 

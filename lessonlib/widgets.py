@@ -34,10 +34,12 @@ from . import lmi as lessonlib_lmi
 from ._arrays import per_edge
 from ._format import cnum, html_table, matrices_html, num
 from .demo import Demo, Verdict, dropdown, float_slider, int_slider, set_bounds
+from .example_demo import ExampleDemo, example_demo  # lesson 05's demo, in its own module
 from .system import MultiAgentSystem
 
-__all__ = ["Demo", "GraphDemo", "InequalityDemo", "ModesDemo", "Theorem1Demo", "Verdict",
-           "graph_demo", "inequality_demo", "modes_demo", "theorem1_demo"]
+__all__ = ["Demo", "ExampleDemo", "GraphDemo", "InequalityDemo", "ModesDemo", "Theorem1Demo",
+           "Verdict", "example_demo", "graph_demo", "inequality_demo", "modes_demo",
+           "theorem1_demo"]
 
 PAPER_GRAPH = "paper example (3 agents)"
 GRAPHS: dict[str, Callable[[int], np.ndarray]] = {
