@@ -29,6 +29,9 @@ import clarabel
 import numpy as np
 import scipy.sparse as sp
 
+#: Clarabel's linear solver for the KKT systems (see :meth:`_Compiled.solve`).
+DIRECT_SOLVE_METHOD = "faer"
+
 SQRT2 = np.sqrt(2.0)
 Weights = dict[str, dict[str, float]]
 """Solve-time weights: ``weights[tag][variable name]``."""
@@ -89,6 +92,7 @@ def kron_identity_map(copies: int, p: int) -> sp.csr_matrix:
 
 
 # ---------------------------------------------------------------------- variables
+
 @dataclass(frozen=True)
 class SymVar:
     """A symmetric matrix variable: ``size x size`` coordinates, embedded as ``I_copies kron X``.
@@ -367,6 +371,10 @@ class _Compiled:
         settings.verbose = False
         settings.max_iter = max_iter
         settings.time_limit = time_limit
+        # faer's supernodal LDL: the KKT systems of these SDPs are nearly dense (each PSD
+        # cone brings a dense scaling block), where it is several times faster than the
+        # default qdldl (benchmarks/lmi.py; e.g. 96 s -> 15 s on a 5-agent full-structure check)
+        settings.direct_solve_method = DIRECT_SOLVE_METHOD
         nan = {v.name: np.full((v.size, v.size), np.nan) for v in self.sdp.variables}
         try:
             solver = clarabel.DefaultSolver(self.P, self.q, A, self.b, self.cones, settings)
