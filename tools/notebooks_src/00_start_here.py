@@ -40,8 +40,8 @@
 # | `02_protocol_and_lemma1` | the protocol, Kronecker products, Lemma 1, the zero-delay modes |
 # | `03_integral_inequalities` | Lemmas 2 and 3 (Jensen and its split form), on real functions |
 # | `04_theorem1_lmi` | the Lyapunov–Krasovskii functional, the LMI block by block, feasibility |
-# | `05_numerical_example` | the example as printed, why it fails, two readings that work |
-# | `06_beyond_the_paper` | conservatism, the $I\otimes P$ restriction, the proof gap, the effect of $\mu$ |
+# | `05_numerical_example` | the example as printed and why nothing can be certified; the alternative reading; a repaired gain; the slider demo |
+# | `06_beyond_the_paper` | certified vs exact regions, the $I\otimes P$ restriction, a counterexample to the LMI as printed (the proof gap), the effect of $\mu$ |
 #
 # Every lesson ends with exercises that check your answer (a verdict and a hint, never the
 # answer; two warm-ups at the end of this page); their worked solutions are in
