@@ -149,6 +149,8 @@ class Demo:
         self._pending = False
         self._held_error = False
         self._quiet_depth = 0
+        self.projector_scale: float | None = None
+        self._projector_style: w.HTML | None = None
 
         self.status = w.HTML(layout=w.Layout(min_height="1.6em"))
         self.busy = w.HTML(layout=w.Layout(width="9em"))
@@ -277,7 +279,54 @@ class Demo:
         finally:
             self.busy.value = ""
         self.verdict = verdict
-        self.status.value = verdict.html()
+        self.status.value = self._verdict_html(verdict)
+
+    def _verdict_html(self, verdict: Verdict) -> str:
+        if self.projector_scale is None:
+            return verdict.html()
+        colour = LEVELS[verdict.level][0]
+        size = round(_BASE_FONT_PX * self.projector_scale * _VERDICT_FONT_RATIO)
+        return (f"<div class='lessonlib-verdict' style='font-size:{size}px;line-height:1.3;"
+                f"border-left:0.35em solid {colour};padding:0.15em 0 0.15em 0.5em'>"
+                f"{verdict.html()}</div>")
+
+    # ------------------------------------------------------------------ layout
+    def for_projector(self, scale: float = 1.5) -> Demo:
+        """Enlarge the demo for a projector (fonts, sliders, picture, verdict); return it.
+
+        Parameters
+        ----------
+        scale : float
+            Magnification of the controls' fonts and sizes, the slider widths and the
+            picture's resolution, between 1 and 3 (1.5 suits a hall with a 1080p projector).
+            The verdict is set in type about twice the controls' size. Calling it again
+            changes the scale; the demo's computation is not touched.
+        """
+        scale = float(scale)
+        if not 1.0 <= scale <= 3.0:
+            raise ValueError(f"the projector scale must be between 1 and 3; got {scale}")
+        old = self.projector_scale or 1.0
+        self.projector_scale = scale
+        ratio = scale / old
+        for ctl in self.controls.values():
+            width = ctl.layout.width
+            if isinstance(width, str) and width.endswith("px"):
+                ctl.layout.width = f"{round(float(width[:-2]) * ratio)}px"
+        if self.figure is not None and self.image is not None:
+            self.figure.set_dpi(self.figure.dpi * ratio)
+            wpx, hpx = (round(float(v) * self.figure.dpi)
+                        for v in self.figure.get_size_inches())
+            self.image.width, self.image.height = str(wpx), str(hpx)
+            self._render()
+        self.widget.add_class("lessonlib-projector")
+        css = _projector_css(scale)
+        if self._projector_style is None:
+            self._projector_style = w.HTML(css)
+            self.widget.children = (*self.widget.children, self._projector_style)
+        else:
+            self._projector_style.value = css
+        self.status.value = self._verdict_html(self.verdict)
+        return self
 
     def _render(self) -> None:
         if self.figure is None or self.image is None:
@@ -318,6 +367,26 @@ class Demo:
 
     def __repr__(self) -> str:
         return f"<{type(self).__name__} {self.title!r}: {self.verdict.level}: {self.verdict.text}>"
+
+
+_BASE_FONT_PX = 13  # ipywidgets 8's --jp-widgets-font-size
+_VERDICT_FONT_RATIO = 1.9
+
+
+def _projector_css(scale: float) -> str:
+    """Return the style sheet of the projector layout (ipywidgets 8's CSS variables, scaled)."""
+    def px(v: float) -> str:
+        return f"{round(v * scale)}px"
+
+    return ("<style>.lessonlib-projector{"
+            f"--jp-widgets-font-size:{px(_BASE_FONT_PX)};"
+            f"--jp-widgets-inline-height:{px(28)};"
+            f"--jp-widgets-inline-label-width:{px(80)};"
+            f"--jp-widgets-slider-handle-size:{px(16)};"
+            f"--jp-widgets-slider-track-thickness:{px(4)};"
+            f"font-size:{px(_BASE_FONT_PX)}}}"
+            ".lessonlib-projector .widget-readout{"
+            "overflow:visible}</style>")
 
 
 def _show_value(v: Any) -> str:

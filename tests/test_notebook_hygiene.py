@@ -39,6 +39,8 @@ def test_notebook_is_clean(path):
             assert cell.get("execution_count") is None, f"cell {i} has an execution count"
 
 
-@pytest.mark.parametrize("path", NOTEBOOKS, ids=lambda p: p.name)
+@pytest.mark.parametrize("path", [p for p in NOTEBOOKS if p.parent.name != "dashboards"],
+                         ids=lambda p: p.name)
 def test_notebook_name_has_a_two_digit_prefix_and_no_spaces(path):
+    # the Voila dashboards (notebooks/dashboards/) are not lessons and have no place in the order
     assert path.name[:2].isdigit() and path.name[2] == "_" and " " not in path.name

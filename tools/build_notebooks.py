@@ -11,7 +11,9 @@ compares it with (nbval compares only cells that carry outputs and an execution 
 Sources are plain text, so they diff and review well, and ruff checks their code. The
 notebooks are written with no other outputs, no widget state, the ``python3`` kernelspec
 and cell ids ``c00, c01, ...`` (tests/test_notebook_hygiene.py checks this). Files under
-``solutions/`` go to ``notebooks/solutions/``. Needs only the standard library.
+``solutions/`` go to ``notebooks/solutions/`` and files under ``dashboards/`` (the Voila
+dashboards, named without a lesson number) to ``notebooks/dashboards/``. Needs only the
+standard library.
 """
 
 from __future__ import annotations
@@ -79,8 +81,8 @@ def notebook(source: Path) -> str:
 
 def targets() -> dict[Path, Path]:
     """Map every source to the notebook it builds."""
-    return {src: OUT / src.relative_to(SRC).with_suffix(".ipynb")
-            for src in sorted(SRC.rglob("[0-9][0-9]_*.py"))}
+    sources = sorted(SRC.rglob("[0-9][0-9]_*.py")) + sorted((SRC / "dashboards").glob("*.py"))
+    return {src: OUT / src.relative_to(SRC).with_suffix(".ipynb") for src in sources}
 
 
 def main() -> int:
