@@ -105,23 +105,38 @@ def cmd_test(args: argparse.Namespace) -> None:
     sys.exit(code)
 
 
+DASHBOARDS = ROOT / "notebooks" / "dashboards"
+
+
+def voila_command(py: os.PathLike | str, port: int, no_browser: bool = True) -> list[str]:
+    """The Voila server of the dashboards on 127.0.0.1 (tests/browser runs exactly this)."""
+    cmd = [str(py), "-m", "voila", str(DASHBOARDS), f"--port={port}", "--Voila.ip=127.0.0.1"]
+    if no_browser:
+        cmd.append("--no-browser")
+    return cmd
+
+
 def cmd_dashboard(args: argparse.Namespace) -> None:
     py = ensure_env(EXTRAS)
-    cmd = [py, "-m", "voila", str(ROOT / "notebooks" / "dashboards"), f"--port={args.port}",
-           "--Voila.ip=127.0.0.1"]
-    if args.no_browser:
-        cmd.append("--no-browser")
-    print(f"\nThe dashboards (no code, for a projector) are at http://127.0.0.1:{args.port}/ "
-          "-- pick one from the list. Stop with Ctrl-C.\n", flush=True)
-    sys.exit(run(*cmd, check=False))
+    urls = "\n".join(f"  http://127.0.0.1:{args.port}/voila/render/{p.name}"
+                     for p in sorted(DASHBOARDS.glob("*.ipynb")))
+    print(f"\nThe dashboards (no code, for a projector), once Voila says it is running:\n"
+          f"{urls}\n(all of them: http://127.0.0.1:{args.port}/). Stop with Ctrl-C.\n",
+          flush=True)
+    sys.exit(run(*voila_command(py, args.port, args.no_browser), check=False))
+
+
+def nbconvert_html_command(py: os.PathLike | str, notebooks: list[Path], out: Path) -> list[str]:
+    """Execute ``notebooks`` and write them as HTML into ``out`` (tests/test_html.py runs it)."""
+    return [str(py), "-m", "jupyter", "nbconvert", "--to", "html", "--execute",
+            f"--output-dir={out}", *map(str, notebooks)]
 
 
 def cmd_html(args: argparse.Namespace) -> None:
     py = ensure_env(EXTRAS)
     out = Path(args.out).resolve()
     notebooks = sorted((ROOT / "notebooks").glob("[0-9][0-9]_*.ipynb"))
-    run(py, "-m", "jupyter", "nbconvert", "--to", "html", "--execute",
-        f"--output-dir={out}", *notebooks)
+    run(*nbconvert_html_command(py, notebooks, out))
     first = out / notebooks[0].with_suffix(".html").name
     print(f"\nStatic lessons written to {out} (start with {first}); widgets show their "
           "initial state.", flush=True)

@@ -156,12 +156,14 @@ class Demo:
         self.busy = w.HTML(layout=w.Layout(width="9em"))
         self.details = w.HTML()
         if figure is not None:
-            wpx, hpx = (round(float(v) * figure.dpi) for v in figure.get_size_inches())
+            self.png_dpi = float(figure.dpi)
+            wpx, hpx = (round(float(v) * self.png_dpi) for v in figure.get_size_inches())
             self.image = w.Image(format="png", width=str(wpx), height=str(hpx),
                                  layout=w.Layout(max_width="100%", height="auto"))
             picture: list[w.Widget] = [self.image]
         else:
             self.image = None
+            self.png_dpi = 0.0
             picture = []
         rows = layout or [list(self.controls)[i:i + 2] for i in range(0, len(self.controls), 2)]
         control_box = w.VBox([w.HBox([self.controls[n] for n in row]) for row in rows])
@@ -313,8 +315,10 @@ class Demo:
             if isinstance(width, str) and width.endswith("px"):
                 ctl.layout.width = f"{round(float(width[:-2]) * ratio)}px"
         if self.figure is not None and self.image is not None:
-            self.figure.set_dpi(self.figure.dpi * ratio)
-            wpx, hpx = (round(float(v) * self.figure.dpi)
+            # the PNG's resolution, not the figure's dpi: savefig renders at the dpi the
+            # figure was created with whatever set_dpi says (matplotlib's _original_dpi)
+            self.png_dpi *= ratio
+            wpx, hpx = (round(float(v) * self.png_dpi)
                         for v in self.figure.get_size_inches())
             self.image.width, self.image.height = str(wpx), str(hpx)
             self._render()
@@ -339,7 +343,8 @@ class Demo:
         if self.figure is None:
             return b""
         buf = io.BytesIO()
-        self.figure.savefig(buf, format="png", pil_kwargs={"compress_level": 1})  # fast
+        self.figure.savefig(buf, format="png", dpi=self.png_dpi,
+                            pil_kwargs={"compress_level": 1})  # fast
         return buf.getvalue()
 
     def snapshot_html(self) -> str:
@@ -382,6 +387,8 @@ def _projector_css(scale: float) -> str:
             f"--jp-widgets-font-size:{px(_BASE_FONT_PX)};"
             f"--jp-widgets-inline-height:{px(28)};"
             f"--jp-widgets-inline-label-width:{px(80)};"
+            f"--jp-widgets-inline-width:{px(300)};"
+            f"--jp-widgets-inline-width-short:{px(148)};"
             f"--jp-widgets-slider-handle-size:{px(16)};"
             f"--jp-widgets-slider-track-thickness:{px(4)};"
             f"font-size:{px(_BASE_FONT_PX)}}}"

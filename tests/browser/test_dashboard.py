@@ -1,0 +1,222 @@
+"""The Voila dashboards in a real browser: headless Debian chromium driven by Playwright.
+
+What a lecturer does: ``python3 tasks.py dashboard`` (the same Voila command, from
+``tasks.voila_command``, on a free port of 127.0.0.1), open a dashboard, move a delay slider
+with the keyboard past the stability (certification) limit. The test asserts that the
+verdict changes to the one lessonlib computes in Python at the slider's final value, that
+the picture's PNG bytes change (the <img> is a blob: its bytes are fetched and hashed in the
+page), that the page raised no error and logged no widget "model not found", and it saves
+screenshots to ``artifacts/``. The server is stopped in the fixture's teardown whatever
+happens. Without chromium, Playwright or Voila the test skips and says why.
+
+Network: the page asks a CDN for Font Awesome's style sheets (Voila's template, for button
+icons). The test answers every request that leaves 127.0.0.1 with an empty response, so it
+runs offline and no "failed to load resource" error hides a real one; it checks that only
+style sheets and fonts were asked for.
+"""
+
+from __future__ import annotations
+
+import importlib.util
+import os
+import re
+import socket
+import subprocess
+import sys
+import time
+from pathlib import Path
+
+import pytest
+
+pytestmark = pytest.mark.browser
+
+ROOT = Path(__file__).resolve().parents[2]
+ARTIFACTS = ROOT / "artifacts"
+CHROMIUM = Path(os.environ.get("LESSONLIB_CHROMIUM", "/usr/bin/chromium"))
+CHROMIUM_ARGS = ["--no-sandbox", "--disable-gpu", "--disable-background-networking",
+                 "--disable-component-update", "--disable-sync"]
+SERVER_START_S = 60
+PAGE_READY_MS = 90_000
+MOVE_WAIT_MS = 10_000
+
+# Warnings the page logs by design: Voila 0.5 bundles JupyterLab 4.2's core while the
+# installed ipywidgets front end (jupyterlab_widgets) was built against a newer JupyterLab;
+# webpack's module federation reports the version mismatch of shared singletons and uses
+# the bundled ones, which work (the widgets render and update, as this test checks).
+KNOWN_WARNINGS = re.compile(r"^(Unsatisfied version \S+ from \S+ of shared singleton module"
+                            r"|No satisfying version \(\S+\) of shared module) @jupyterlab/")
+
+_spec = importlib.util.spec_from_file_location("tasks", ROOT / "tasks.py")
+tasks = importlib.util.module_from_spec(_spec)
+_spec.loader.exec_module(tasks)
+
+
+def _skip_loudly(reason: str) -> None:
+    msg = f"BROWSER TEST NOT RUN: {reason}"
+    print(f"\n*** {msg} ***", file=sys.stderr)
+    pytest.skip(msg)
+
+
+def _free_port() -> int:
+    with socket.socket() as s:
+        s.bind(("127.0.0.1", 0))
+        return s.getsockname()[1]
+
+
+@pytest.fixture(scope="module")
+def playwright_api():
+    if not CHROMIUM.exists():
+        _skip_loudly(f"{CHROMIUM} is missing (python3 tasks.py test installs Debian's "
+                     "chromium when it runs as root with apt-get)")
+    try:
+        from playwright.sync_api import sync_playwright
+    except ImportError as exc:
+        _skip_loudly(f"Python Playwright is not installed ({exc}); pip install playwright")
+    if importlib.util.find_spec("voila") is None:
+        _skip_loudly("Voila is not installed (the 'lessons' extra)")
+    with sync_playwright() as p:
+        yield p
+
+
+@pytest.fixture(scope="module")
+def voila_url(tmp_path_factory):
+    """Serve notebooks/dashboards/ exactly as ``tasks.py dashboard`` does; always stop it."""
+    port = _free_port()
+    log_path = tmp_path_factory.mktemp("voila") / "voila.log"
+    with open(log_path, "w") as log:
+        server = subprocess.Popen(tasks.voila_command(sys.executable, port), cwd=ROOT,
+                                  stdout=log, stderr=subprocess.STDOUT)
+        try:
+            deadline = time.monotonic() + SERVER_START_S
+            while True:
+                if server.poll() is not None:
+                    pytest.fail(f"Voila exited with code {server.returncode}:\n"
+                                f"{log_path.read_text()}")
+                try:  # connect only: an HTTP request for a notebook would start a kernel
+                    socket.create_connection(("127.0.0.1", port), timeout=1).close()
+                    break
+                except OSError:
+                    if time.monotonic() > deadline:
+                        pytest.fail(f"Voila did not listen on port {port} within "
+                                    f"{SERVER_START_S} s:\n{log_path.read_text()}")
+                    time.sleep(0.2)
+            yield f"http://127.0.0.1:{port}"
+        finally:
+            server.terminate()
+            try:
+                server.wait(timeout=20)
+            except subprocess.TimeoutExpired:
+                server.kill()
+                server.wait(timeout=10)
+
+
+@pytest.fixture
+def page(playwright_api, tmp_path):
+    """A page of a fresh headless chromium profile; records errors, console and requests."""
+    context = playwright_api.chromium.launch_persistent_context(
+        str(tmp_path / "profile"), executable_path=str(CHROMIUM), headless=True,
+        args=CHROMIUM_ARGS, viewport={"width": 1600, "height": 1200})
+    try:
+        pg = context.pages[0] if context.pages else context.new_page()
+        pg.errors, pg.console, pg.external = [], [], []
+        pg.on("pageerror", lambda exc: pg.errors.append(str(exc)))
+        pg.on("console", lambda msg: pg.console.append((msg.type, msg.text)))
+
+        def offline(route):
+            url = route.request.url
+            if url.startswith(("http://127.0.0.1", "ws://127.0.0.1")):
+                route.continue_()
+            else:
+                pg.external.append((route.request.resource_type, url))
+                route.fulfill(status=200, body="", content_type="text/css")
+
+        pg.route("**/*", offline)
+        yield pg
+    finally:
+        context.close()
+
+
+def _png(page, img) -> tuple[str, int, int, int]:
+    """Return the SHA-256, size, width and height (from the IHDR chunk) of an <img>'s PNG."""
+    sha, size, head = page.evaluate(
+        """async (img) => {
+             const buf = await (await fetch(img.src)).arrayBuffer();
+             const sha = await crypto.subtle.digest('SHA-256', buf);
+             const hex = Array.from(new Uint8Array(sha), b => b.toString(16).padStart(2, '0'));
+             return [hex.join(''), buf.byteLength, Array.from(new Uint8Array(buf, 0, 24))];
+           }""", img.element_handle())
+    head = bytes(head)
+    assert head[:8] == b"\x89PNG\r\n\x1a\n", f"the figure is not a PNG: {head[:8]!r}"
+    return sha, size, int.from_bytes(head[16:20], "big"), int.from_bytes(head[20:24], "big")
+
+
+def _theorem1_python_verdict(readouts: list[float]) -> str:
+    import lessonlib as ll
+
+    demo = ll.widgets.theorem1_demo()
+    demo.set(taubar1=readouts[0], taubar2=readouts[1], taubar3=readouts[2])
+    return demo.verdict.text
+
+
+def test_theorem1_dashboard_slider_past_the_certified_limit(voila_url, page):
+    shots = ARTIFACTS / "browser"
+    shots.mkdir(parents=True, exist_ok=True)
+    try:
+        page.goto(f"{voila_url}/voila/render/theorem1.ipynb", timeout=PAGE_READY_MS)
+        verdict = page.locator(".lessonlib-projector .lessonlib-verdict")
+        verdict.wait_for(timeout=PAGE_READY_MS)
+        demo = page.locator(".lessonlib-projector")
+        img = demo.locator("img")
+        img.wait_for(timeout=PAGE_READY_MS)
+        page.screenshot(path=str(shots / "theorem1-start.png"), full_page=True)
+        assert "Theorem 1, live" in page.locator("h1").first.inner_text()
+        assert "import lessonlib" not in page.inner_text("body"), "a dashboard shows no code"
+
+        start_text = verdict.inner_text()
+        assert start_text.startswith("✔"), start_text  # τ̄ = 0.1 is certified
+        start_png = _png(page, img)
+        width, height = int(img.get_attribute("width")), int(img.get_attribute("height"))
+        assert start_png[2:] == (width, height), "the PNG is not the size the page shows"
+
+        handle = demo.locator(".noUi-handle").first  # τ̄1 (the example's edge 1)
+        handle.focus()
+        text = start_text
+        for _ in range(40):  # PageUp: 5 steps of 0.005; the limit is near 0.42
+            page.keyboard.press("PageUp")
+            # the verdict's element is replaced at each update: look it up each time
+            page.wait_for_function(
+                "old => document.querySelector('.lessonlib-verdict')?.innerText !== old",
+                arg=text, timeout=MOVE_WAIT_MS)
+            text = verdict.inner_text()
+            if not text.startswith("✔"):
+                break
+        page.wait_for_timeout(500)  # let the picture follow the last move
+        end_text = verdict.inner_text()
+        page.screenshot(path=str(shots / "theorem1-past-limit.png"), full_page=True)
+
+        assert end_text.startswith("✘ not certified"), end_text
+        values = [float(r) for r in demo.locator(".widget-readout").all_inner_texts()[:3]]
+        assert values[0] > 0.1 and values[1:] == [0.1, 0.1], values  # only τ̄1 moved
+        assert end_text[2:] == _theorem1_python_verdict(values), \
+            "the browser's verdict is not lessonlib's at the slider's value"
+        end_png = _png(page, img)
+        assert end_png[0] != start_png[0], "the figure did not change"
+        assert end_png[2:] == start_png[2:]
+
+        content = page.content()
+        assert "model not found" not in content.lower()
+        assert "Error displaying widget" not in content
+        assert "internal error" not in end_text
+        assert page.errors == [], f"page errors: {page.errors}"
+        bad = [(kind, text) for kind, text in page.console
+               if "model not found" in text.lower()
+               or (kind in ("error", "warning") and not KNOWN_WARNINGS.search(text))]
+        assert bad == [], f"console messages: {bad}"
+        assert all(kind in ("stylesheet", "font") for kind, _ in page.external), \
+            f"the dashboard needs the network: {page.external}"
+    except BaseException:
+        try:
+            page.screenshot(path=str(shots / "theorem1-failed.png"), full_page=True)
+        except Exception as exc:  # a dead page must not hide the failure itself
+            print(f"no screenshot of the failure: {exc}", file=sys.stderr)
+        raise
