@@ -128,3 +128,35 @@ def test_act_runs_a_button_action_with_the_same_error_handling():
     assert d.verdict.level == "error" and "KeyError" in d.verdict.text
     d.controls["x"].value = 3.0
     assert d.verdict.text == "x^2 = 9"
+
+
+def _png_size(png: bytes) -> tuple[int, int]:
+    assert png[:8] == b"\x89PNG\r\n\x1a\n" and png[12:16] == b"IHDR"
+    return int.from_bytes(png[16:20], "big"), int.from_bytes(png[20:24], "big")
+
+
+def test_projector_layout_enlarges_the_picture_and_keeps_the_answer():
+    plain, big = Square(), Square().for_projector(1.5)
+    assert _png_size(bytes(plain.image.value)) == (270, 180)  # 3 x 2 inches at 90 dpi
+    assert _png_size(bytes(big.image.value)) == (405, 270)  # the PNG really is 1.5 x larger
+    assert (big.image.width, big.image.height) == ("405", "270")
+    assert big.controls["x"].layout.width == "480px"  # 320 px x 1.5
+    assert "lessonlib-projector" in big.widget._dom_classes
+    assert "<style>" in big.widget.children[-1].value
+    for d in (plain, big):
+        d.controls["x"].value = 3.0
+    assert big.verdict == plain.verdict == Verdict("ok", "x^2 = 9")
+    assert "lessonlib-verdict" in big.status.value and plain.verdict.html() in big.status.value
+    assert big.artists["bars"].data() == plain.artists["bars"].data()
+    big.controls["x"].value = -1.0  # a warning is shown large as well
+    assert "lessonlib-verdict" in big.status.value and "x must be" in big.status.value
+
+
+def test_projector_layout_can_be_rescaled_and_refuses_a_silly_scale():
+    d = Square().for_projector(2.0).for_projector(1.5)
+    assert _png_size(bytes(d.image.value)) == (405, 270)
+    assert d.controls["x"].layout.width == "480px"
+    assert sum("<style>" in getattr(c, "value", "") for c in d.widget.children) == 1
+    for bad in (0.5, 4.0):
+        with pytest.raises(ValueError, match="projector scale must be between 1 and 3"):
+            d.for_projector(bad)
