@@ -127,9 +127,15 @@ def cmd_dashboard(args: argparse.Namespace) -> None:
 
 
 def nbconvert_html_command(py: os.PathLike | str, notebooks: list[Path], out: Path) -> list[str]:
-    """Execute ``notebooks`` and write them as HTML into ``out`` (tests/test_html.py runs it)."""
+    """Execute ``notebooks`` and write them as HTML into ``out`` (tests/test_static_html.py).
+
+    Without the widget state nbconvert shows each demo's ``text/html`` snapshot (its initial
+    controls, verdict and picture, in the page itself) instead of widget views that a script
+    from unpkg.com would have to rebuild from the state: the pages work offline.
+    """
     return [str(py), "-m", "jupyter", "nbconvert", "--to", "html", "--execute",
-            f"--output-dir={out}", *map(str, notebooks)]
+            "--ExecutePreprocessor.store_widget_state=False", f"--output-dir={out}",
+            *map(str, notebooks)]
 
 
 def cmd_html(args: argparse.Namespace) -> None:

@@ -349,8 +349,8 @@ class Demo:
 
     def snapshot_html(self) -> str:
         """Return a static HTML picture of the demo as it is now (no kernel needed to view it)."""
-        vals = " · ".join(f"{html.escape(self.controls[n].description or n)} = "
-                          f"{html.escape(_show_value(v))}" for n, v in self.values().items())
+        vals = " · ".join(f"{html.escape(ctl.description or n)} = "
+                          f"{html.escape(_show_value(ctl))}" for n, ctl in self.controls.items())
         img = ""
         if self.image is not None and self.image.value:
             data = base64.b64encode(bytes(self.image.value)).decode()
@@ -396,7 +396,12 @@ def _projector_css(scale: float) -> str:
             "overflow:visible}</style>")
 
 
-def _show_value(v: Any) -> str:
+def _show_value(ctl: w.Widget) -> str:
+    """Return a control's value as the student sees it (a dropdown's label, not its value)."""
+    label = getattr(ctl, "label", None)
+    if hasattr(ctl, "options") and label is not None:  # Dropdown, RadioButtons, ...
+        return str(label)
+    v = ctl.value
     if isinstance(v, float):
         return f"{v:.4g}"
     return str(v)
