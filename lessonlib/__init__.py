@@ -21,9 +21,10 @@ __version__ = "0.1.0"
 __all__ = ["MultiAgentSystem", "__version__"]
 
 _SUBMODULES = (
-    "breakpoints", "checks", "dde", "delays", "demo", "examples", "exercises", "graphs",
-    "inequalities", "kron", "lmi", "method_of_steps", "plotting", "protocol", "sdp",
-    "simulation", "spectrum", "theorem1", "widgets",
+    "breakpoints", "checks", "conservatism", "crossings", "dde", "delays", "demo",
+    "example_demo", "examples", "exercises", "graphs", "inequalities", "kron", "lmi",
+    "method_of_steps", "plotting", "protocol", "regions", "reproduce", "sdp", "simulation",
+    "spectrum", "theorem1", "widgets",
 )
 
 

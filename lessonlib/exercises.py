@@ -16,7 +16,9 @@ Exercises by lesson: 00 :func:`check_adjacency_from_laplacian`,
 02 :func:`check_relative_states`, :func:`check_reduced_laplacians`,
 :func:`check_consensus_gain`; 03 :func:`check_jensen_sides`,
 :func:`check_split_gap_formula`, :func:`check_jensen_equality`; 04 :func:`check_xi`,
-:func:`check_gamma`, :func:`check_largest_uniform_bound`.
+:func:`check_gamma`, :func:`check_largest_uniform_bound`; 05
+:func:`check_exact_uniform_margin`, :func:`check_stable_but_not_certified`; 06
+:func:`check_forms_certifying`, :func:`check_structure_gain`.
 """
 
 from __future__ import annotations
@@ -29,7 +31,7 @@ from typing import Any
 import numpy as np
 from numpy.typing import ArrayLike
 
-from . import checks, graphs, inequalities, kron, lmi, theorem1
+from . import checks, graphs, inequalities, kron, lmi, spectrum, theorem1
 from ._format import agents
 from .system import MultiAgentSystem
 
@@ -604,5 +606,118 @@ def check_largest_uniform_bound(system: MultiAgentSystem, mu: ArrayLike, alpha: 
                             f"{1 + within:g} alpha: go higher")
         return Feedback(name, True, f"alpha = {a:.4g} is certified and {1 + within:g} alpha "
                         "is not.")
+
+    return _judge(name, body)
+
+
+# ------------------------------------------------------------------------- lesson 05
+def check_exact_uniform_margin(system: MultiAgentSystem, alpha: Any,
+                               within: float = 0.02) -> Feedback:
+    """Exercise: the largest uniform *constant* delay ``tau_k = alpha`` that keeps consensus.
+
+    Correct when the characteristic roots at ``alpha`` all have ``Re s < 0`` and some root at
+    ``(1 + within) alpha`` has ``Re s >= 0`` (:func:`lessonlib.spectrum.spectral_abscissa`).
+    """
+    if not 0 < within < 1:
+        raise ValueError(f"within must lie in (0, 1); got {within}")
+    name = "exact uniform delay margin"
+
+    def body() -> Feedback:
+        a = _number(alpha, "uniform delay alpha")
+        if a < 0:
+            raise _Hint("a delay is not negative")
+        r = system.r
+        if spectrum.spectral_abscissa(system, np.full(r, a)) >= 0:
+            return Feedback(name, False, f"at tau_k = {a:.4g} some characteristic root has "
+                            "Re s >= 0: the agents do not reach consensus there; go lower")
+        if spectrum.spectral_abscissa(system, np.full(r, (1 + within) * a)) < 0:
+            return Feedback(name, False, f"tau_k = {(1 + within) * a:.4g} is still stable: "
+                            "go higher")
+        return Feedback(name, True, f"stable at {a:.4g}, unstable at {1 + within:g} times it.")
+
+    return _judge(name, body)
+
+
+def check_stable_but_not_certified(system: MultiAgentSystem, tau: Any, mu: ArrayLike,
+                                   variant: str = "sound", structure: str = "full") -> Feedback:
+    """Exercise: constant delays that give consensus although Theorem 1 cannot certify them.
+
+    Correct when the delays are exactly stable (all roots ``Re s < 0``) and
+    :func:`lessonlib.lmi.check` with ``taubar = tau`` does not certify them: a point of the
+    gap between Theorem 1's sufficient bound and the truth.
+    """
+    m = lmi.validate_mu(system, mu)
+    name = "stable, yet not certified"
+
+    def body() -> Feedback:
+        t = _matrix(tau, (system.r,), f"delays (one per edge, r = {system.r})")
+        if np.any(t < 0):
+            raise _Hint("delays are not negative")
+        if spectrum.spectral_abscissa(system, t) >= 0:
+            return Feedback(name, False, "these constant delays are not stable: a root has "
+                            "Re s >= 0, so no theorem could certify them; go lower")
+        if lmi.check(system, t, m, variant, structure).feasible:
+            return Feedback(name, False, "Theorem 1 certifies these delays: go further out, "
+                            "beyond its bound but inside the exact limit")
+        return Feedback(name, True, "the roots are all in Re s < 0, and Theorem 1 "
+                        f"({variant}, {structure}) does not certify these bounds.")
+
+    return _judge(name, body)
+
+
+# ------------------------------------------------------------------------- lesson 06
+def check_forms_certifying(system: MultiAgentSystem, taubar: ArrayLike, mu: ArrayLike,
+                           forms: Any) -> Feedback:
+    """Exercise: name the ``(variant, structure)`` forms of Theorem 1 that certify ``taubar``."""
+    m = lmi.validate_mu(system, mu)
+    tb = lmi.validate_taubar(system, taubar)
+    name = "forms that certify the box"
+    every = [(v, s) for v in theorem1.VARIANTS for s in theorem1.STRUCTURES]
+
+    def body() -> Feedback:
+        if forms is None:
+            raise _Hint("no answer yet: replace None by a list of (variant, structure) pairs")
+        try:
+            given = {(str(v), str(s)) for v, s in forms}
+        except (TypeError, ValueError):
+            raise _Hint("give a list of pairs such as [('paper', 'kron')]") from None
+        unknown = given - set(every)
+        if unknown:
+            raise _Hint(f"{sorted(unknown)} are not forms of Theorem 1; the variants are "
+                        f"{list(theorem1.VARIANTS)}, the structures {list(theorem1.STRUCTURES)}")
+        truth = {f for f in every if lmi.check(system, tb, m, *f).feasible}
+        if given == truth:
+            return Feedback(name, True, "exactly those forms certify it.")
+        extra, missing = given - truth, truth - given
+        parts = []
+        if extra:
+            parts.append(f"{len(extra)} of your forms do not certify it")
+        if missing:
+            parts.append(f"{len(missing)} form(s) that certify it are missing")
+        return Feedback(name, False, " and ".join(parts) + ": ask lmi.check for each form")
+
+    return _judge(name, body)
+
+
+def check_structure_gain(system: MultiAgentSystem, mu: ArrayLike, ratio: Any,
+                         variant: str = "sound", within: float = 0.02) -> Feedback:
+    """Exercise: the ratio of the uniform bounds ``max_delay(full) / max_delay(kron)``."""
+    m = lmi.validate_mu(system, mu)
+    name = "what full matrices buy"
+
+    def body() -> Feedback:
+        q = _number(ratio, "ratio full / kron")
+        kron_ = lmi.max_delay(system, m, variant=variant, structure="kron")
+        full = lmi.max_delay(system, m, variant=variant, structure="full")
+        if kron_ == 0:
+            raise ValueError("the I kron X structure certifies nothing here: no ratio exists")
+        truth = full / kron_
+        if abs(q - truth) <= within * truth:
+            return Feedback(name, True, f"within {within:.0%} of the ratio of the two bounds.")
+        if q < 1:
+            return Feedback(name, False, "full matrices include I kron X as a special case, "
+                            "so they certify at least as much: the ratio is >= 1")
+        return Feedback(name, False, "too " + ("high" if q > truth else "low")
+                        + ": compute both bounds with lmi.max_delay")
 
     return _judge(name, body)
