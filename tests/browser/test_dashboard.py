@@ -24,7 +24,10 @@ import socket
 import subprocess
 import sys
 import time
+from collections.abc import Callable
+from dataclasses import dataclass
 from pathlib import Path
+from typing import Any
 
 import pytest
 
@@ -150,55 +153,117 @@ def _png(page, img) -> tuple[str, int, int, int]:
     return sha, size, int.from_bytes(head[16:20], "big"), int.from_bytes(head[20:24], "big")
 
 
-def _theorem1_python_verdict(readouts: list[float]) -> str:
+@dataclass(frozen=True)
+class Dashboard:
+    """One dashboard: what it shows first, which sliders to push, when the limit is passed."""
+
+    name: str  # notebooks/dashboards/<name>.ipynb
+    heading: str
+    build: Callable[[], Any]  # the demo the notebook displays, built here in Python
+    start: str  # the verdict's start
+    sliders: tuple[str, ...]  # descriptions of the sliders pushed, in order, with PageUp
+    passed: Callable[[str], bool]  # the verdict says the limit has been passed
+    max_presses: int = 18  # per slider (PageUp: 5 steps of the slider)
+
+
+def _theorem1_demo():
     import lessonlib as ll
 
-    demo = ll.widgets.theorem1_demo()
-    demo.set(taubar1=readouts[0], taubar2=readouts[1], taubar3=readouts[2])
+    return ll.widgets.theorem1_demo()
+
+
+def _example_demo():
+    import lessonlib as ll
+
+    return ll.example_demo.example_demo()
+
+
+DASHBOARDS = [
+    # Theorem 1 (as printed, I kron X) certifies tau1 up to about 0.42 with tau2 = tau3 = 0.1
+    Dashboard("theorem1", "Theorem 1, live", _theorem1_demo, "✔ certified",
+              ("τ̄1",), lambda text: text.startswith("✘ not certified")),
+    # the repaired example: with tau1 = 0.25 and tau2 pushed to 0.56, the exact oracle finds
+    # the delays (held constant) unstable once tau3 passes about 0.33
+    Dashboard("numerical_example", "The numerical example", _example_demo,
+              "✔ simulation: converging", ("τ2", "τ3"),
+              lambda text: "exact (constant τ): unstable" in text),
+]
+
+
+def _slider(demo, label: str):
+    exact = re.compile(f"^{re.escape(label)}$")
+    return demo.locator(".widget-slider").filter(
+        has=demo.page.locator(".widget-label", has_text=exact))
+
+
+def _readouts(demo) -> dict[str, float]:
+    """Return every slider's description and value as the page shows them."""
+    out = {}
+    for i in range(demo.locator(".widget-slider").count()):
+        slider = demo.locator(".widget-slider").nth(i)
+        out[slider.locator(".widget-label").inner_text().strip()] = float(
+            slider.locator(".widget-readout").inner_text())
+    return out
+
+
+def _python_verdict(dash: Dashboard, readouts: dict[str, float]) -> str:
+    """Return lessonlib's verdict, computed here, for the sliders' values seen in the page."""
+    demo = dash.build()
+    by_label = {ctl.description: name for name, ctl in demo.controls.items()}
+    demo.set(**{by_label[label]: value for label, value in readouts.items()})
     return demo.verdict.text
 
 
-def test_theorem1_dashboard_slider_past_the_certified_limit(voila_url, page):
+@pytest.mark.parametrize("dash", DASHBOARDS, ids=lambda d: d.name)
+def test_dashboard_slider_past_the_limit(voila_url, page, dash):
     shots = ARTIFACTS / "browser"
     shots.mkdir(parents=True, exist_ok=True)
     try:
-        page.goto(f"{voila_url}/voila/render/theorem1.ipynb", timeout=PAGE_READY_MS)
+        page.goto(f"{voila_url}/voila/render/{dash.name}.ipynb", timeout=PAGE_READY_MS)
         verdict = page.locator(".lessonlib-projector .lessonlib-verdict")
         verdict.wait_for(timeout=PAGE_READY_MS)
         demo = page.locator(".lessonlib-projector")
         img = demo.locator("img")
         img.wait_for(timeout=PAGE_READY_MS)
-        page.screenshot(path=str(shots / "theorem1-start.png"), full_page=True)
-        assert "Theorem 1, live" in page.locator("h1").first.inner_text()
+        page.screenshot(path=str(shots / f"{dash.name}-start.png"), full_page=True)
+        assert dash.heading in page.locator("h1").first.inner_text()
         assert "import lessonlib" not in page.inner_text("body"), "a dashboard shows no code"
 
         start_text = verdict.inner_text()
-        assert start_text.startswith("✔"), start_text  # τ̄ = 0.1 is certified
+        assert start_text.startswith(dash.start), start_text
+        start_values = _readouts(demo)
         start_png = _png(page, img)
         width, height = int(img.get_attribute("width")), int(img.get_attribute("height"))
         assert start_png[2:] == (width, height), "the PNG is not the size the page shows"
 
-        handle = demo.locator(".noUi-handle").first  # τ̄1 (the example's edge 1)
-        handle.focus()
         text = start_text
-        for _ in range(40):  # PageUp: 5 steps of 0.005; the limit is near 0.42
-            page.keyboard.press("PageUp")
-            # the verdict's element is replaced at each update: look it up each time
-            page.wait_for_function(
-                "old => document.querySelector('.lessonlib-verdict')?.innerText !== old",
-                arg=text, timeout=MOVE_WAIT_MS)
-            text = verdict.inner_text()
-            if not text.startswith("✔"):
+        for label in dash.sliders:
+            slider = _slider(demo, label)
+            assert slider.count() == 1, f"no single slider {label!r} in the page"
+            slider.locator(".noUi-handle").focus()
+            for _ in range(dash.max_presses):
+                src = img.get_attribute("src")
+                page.keyboard.press("PageUp")
+                # the kernel answered when the picture is new (the verdict follows it in
+                # the same update; a late one is read after the next press)
+                page.wait_for_function(
+                    "old => document.querySelector('.lessonlib-projector img')?.src !== old",
+                    arg=src, timeout=MOVE_WAIT_MS)
+                text = verdict.inner_text()
+                if dash.passed(text):
+                    break
+            if dash.passed(text):
                 break
         page.wait_for_timeout(500)  # let the picture follow the last move
         end_text = verdict.inner_text()
-        page.screenshot(path=str(shots / "theorem1-past-limit.png"), full_page=True)
+        page.screenshot(path=str(shots / f"{dash.name}-past-limit.png"), full_page=True)
 
-        assert end_text.startswith("✘ not certified"), end_text
-        values = [float(r) for r in demo.locator(".widget-readout").all_inner_texts()[:3]]
-        assert values[0] > 0.1 and values[1:] == [0.1, 0.1], values  # only τ̄1 moved
-        assert end_text[2:] == _theorem1_python_verdict(values), \
-            "the browser's verdict is not lessonlib's at the slider's value"
+        assert dash.passed(end_text), f"the limit was not passed: {end_text}"
+        values = _readouts(demo)
+        moved = {k for k in values if values[k] != start_values[k]}
+        assert moved and moved <= set(dash.sliders), f"sliders moved: {moved}"
+        assert end_text[2:] == _python_verdict(dash, values), \
+            "the browser's verdict is not lessonlib's at the sliders' values"
         end_png = _png(page, img)
         assert end_png[0] != start_png[0], "the figure did not change"
         assert end_png[2:] == start_png[2:]
@@ -208,15 +273,15 @@ def test_theorem1_dashboard_slider_past_the_certified_limit(voila_url, page):
         assert "Error displaying widget" not in content
         assert "internal error" not in end_text
         assert page.errors == [], f"page errors: {page.errors}"
-        bad = [(kind, text) for kind, text in page.console
-               if "model not found" in text.lower()
-               or (kind in ("error", "warning") and not KNOWN_WARNINGS.search(text))]
+        bad = [(kind, msg) for kind, msg in page.console
+               if "model not found" in msg.lower()
+               or (kind in ("error", "warning") and not KNOWN_WARNINGS.search(msg))]
         assert bad == [], f"console messages: {bad}"
         assert all(kind in ("stylesheet", "font") for kind, _ in page.external), \
             f"the dashboard needs the network: {page.external}"
     except BaseException:
         try:
-            page.screenshot(path=str(shots / "theorem1-failed.png"), full_page=True)
+            page.screenshot(path=str(shots / f"{dash.name}-failed.png"), full_page=True)
         except Exception as exc:  # a dead page must not hide the failure itself
             print(f"no screenshot of the failure: {exc}", file=sys.stderr)
         raise
