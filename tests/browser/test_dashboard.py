@@ -82,7 +82,7 @@ def playwright_api():
 
 
 @pytest.fixture(scope="module")
-def voila_url(tmp_path_factory):
+def voila_url(playwright_api, tmp_path_factory):  # no browser: skip before starting Voila
     """Serve notebooks/dashboards/ exactly as ``tasks.py dashboard`` does; always stop it."""
     port = _free_port()
     log_path = tmp_path_factory.mktemp("voila") / "voila.log"
