@@ -33,7 +33,7 @@ ARGS = ["--no-sandbox", "--disable-gpu", "--disable-background-networking",
         "--disable-component-update", "--disable-sync"]
 DEMOS = {  # dashboard -> (factory, delay control pushed, its description)
     "theorem1": (ll.widgets.theorem1_demo, "taubar1", "τ̄1"),
-    "numerical_example": (ll.example_demo.example_demo, "tau2", "τ2"),
+    "numerical_example": (ll.widgets.example_demo, "tau2", "τ2"),
 }
 
 

@@ -175,7 +175,7 @@ def _theorem1_demo():
 def _example_demo():
     import lessonlib as ll
 
-    return ll.example_demo.example_demo()
+    return ll.widgets.example_demo()
 
 
 DASHBOARDS = [

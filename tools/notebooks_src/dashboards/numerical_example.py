@@ -8,4 +8,4 @@
 # %%
 import lessonlib as ll
 
-ll.example_demo.example_demo().for_projector()
+ll.widgets.example_demo().for_projector()
