@@ -149,17 +149,21 @@ class Demo:
         self._pending = False
         self._held_error = False
         self._quiet_depth = 0
+        self.projector_scale: float | None = None
+        self._projector_style: w.HTML | None = None
 
         self.status = w.HTML(layout=w.Layout(min_height="1.6em"))
         self.busy = w.HTML(layout=w.Layout(width="9em"))
         self.details = w.HTML()
         if figure is not None:
-            wpx, hpx = (round(float(v) * figure.dpi) for v in figure.get_size_inches())
+            self.png_dpi = float(figure.dpi)
+            wpx, hpx = (round(float(v) * self.png_dpi) for v in figure.get_size_inches())
             self.image = w.Image(format="png", width=str(wpx), height=str(hpx),
                                  layout=w.Layout(max_width="100%", height="auto"))
             picture: list[w.Widget] = [self.image]
         else:
             self.image = None
+            self.png_dpi = 0.0
             picture = []
         rows = layout or [list(self.controls)[i:i + 2] for i in range(0, len(self.controls), 2)]
         control_box = w.VBox([w.HBox([self.controls[n] for n in row]) for row in rows])
@@ -277,7 +281,56 @@ class Demo:
         finally:
             self.busy.value = ""
         self.verdict = verdict
-        self.status.value = verdict.html()
+        self.status.value = self._verdict_html(verdict)
+
+    def _verdict_html(self, verdict: Verdict) -> str:
+        if self.projector_scale is None:
+            return verdict.html()
+        colour = LEVELS[verdict.level][0]
+        size = round(_BASE_FONT_PX * self.projector_scale * _VERDICT_FONT_RATIO)
+        return (f"<div class='lessonlib-verdict' style='font-size:{size}px;line-height:1.3;"
+                f"border-left:0.35em solid {colour};padding:0.15em 0 0.15em 0.5em'>"
+                f"{verdict.html()}</div>")
+
+    # ------------------------------------------------------------------ layout
+    def for_projector(self, scale: float = 1.5) -> Demo:
+        """Enlarge the demo for a projector (fonts, sliders, picture, verdict); return it.
+
+        Parameters
+        ----------
+        scale : float
+            Magnification of the controls' fonts and sizes, the slider widths and the
+            picture's resolution, between 1 and 3 (1.5 suits a hall with a 1080p projector).
+            The verdict is set in type about twice the controls' size. Calling it again
+            changes the scale; the demo's computation is not touched.
+        """
+        scale = float(scale)
+        if not 1.0 <= scale <= 3.0:
+            raise ValueError(f"the projector scale must be between 1 and 3; got {scale}")
+        old = self.projector_scale or 1.0
+        self.projector_scale = scale
+        ratio = scale / old
+        for ctl in self.controls.values():
+            width = ctl.layout.width
+            if isinstance(width, str) and width.endswith("px"):
+                ctl.layout.width = f"{round(float(width[:-2]) * ratio)}px"
+        if self.figure is not None and self.image is not None:
+            # the PNG's resolution, not the figure's dpi: savefig renders at the dpi the
+            # figure was created with whatever set_dpi says (matplotlib's _original_dpi)
+            self.png_dpi *= ratio
+            wpx, hpx = (round(float(v) * self.png_dpi)
+                        for v in self.figure.get_size_inches())
+            self.image.width, self.image.height = str(wpx), str(hpx)
+            self._render()
+        self.widget.add_class("lessonlib-projector")
+        css = _projector_css(scale)
+        if self._projector_style is None:
+            self._projector_style = w.HTML(css)
+            self.widget.children = (*self.widget.children, self._projector_style)
+        else:
+            self._projector_style.value = css
+        self.status.value = self._verdict_html(self.verdict)
+        return self
 
     def _render(self) -> None:
         if self.figure is None or self.image is None:
@@ -290,13 +343,14 @@ class Demo:
         if self.figure is None:
             return b""
         buf = io.BytesIO()
-        self.figure.savefig(buf, format="png", pil_kwargs={"compress_level": 1})  # fast
+        self.figure.savefig(buf, format="png", dpi=self.png_dpi,
+                            pil_kwargs={"compress_level": 1})  # fast
         return buf.getvalue()
 
     def snapshot_html(self) -> str:
         """Return a static HTML picture of the demo as it is now (no kernel needed to view it)."""
-        vals = " · ".join(f"{html.escape(self.controls[n].description or n)} = "
-                          f"{html.escape(_show_value(v))}" for n, v in self.values().items())
+        vals = " · ".join(f"{html.escape(ctl.description or n)} = "
+                          f"{html.escape(_show_value(ctl))}" for n, ctl in self.controls.items())
         img = ""
         if self.image is not None and self.image.value:
             data = base64.b64encode(bytes(self.image.value)).decode()
@@ -320,7 +374,34 @@ class Demo:
         return f"<{type(self).__name__} {self.title!r}: {self.verdict.level}: {self.verdict.text}>"
 
 
-def _show_value(v: Any) -> str:
+_BASE_FONT_PX = 13  # ipywidgets 8's --jp-widgets-font-size
+_VERDICT_FONT_RATIO = 1.9
+
+
+def _projector_css(scale: float) -> str:
+    """Return the style sheet of the projector layout (ipywidgets 8's CSS variables, scaled)."""
+    def px(v: float) -> str:
+        return f"{round(v * scale)}px"
+
+    return ("<style>.lessonlib-projector{"
+            f"--jp-widgets-font-size:{px(_BASE_FONT_PX)};"
+            f"--jp-widgets-inline-height:{px(28)};"
+            f"--jp-widgets-inline-label-width:{px(80)};"
+            f"--jp-widgets-inline-width:{px(300)};"
+            f"--jp-widgets-inline-width-short:{px(148)};"
+            f"--jp-widgets-slider-handle-size:{px(16)};"
+            f"--jp-widgets-slider-track-thickness:{px(4)};"
+            f"font-size:{px(_BASE_FONT_PX)}}}"
+            ".lessonlib-projector .widget-readout{"
+            "overflow:visible}</style>")
+
+
+def _show_value(ctl: w.Widget) -> str:
+    """Return a control's value as the student sees it (a dropdown's label, not its value)."""
+    label = getattr(ctl, "label", None)
+    if hasattr(ctl, "options") and label is not None:  # Dropdown, RadioButtons, ...
+        return str(label)
+    v = ctl.value
     if isinstance(v, float):
         return f"{v:.4g}"
     return str(v)
