@@ -391,15 +391,19 @@ class TrajectoryPlot:
         self.lines = [[ax.plot([], [], lw=1.4, color=_SERIES_COLOURS[i % 10],
                                label=f"agent {i + 1}")[0] for i in range(N)]
                       for ax in self.axes[:n]]
-        for c, ax in enumerate(self.axes[:n]):
-            ax.set_title(f"state {c + 1}: $x_{{i,{c + 1}}}(t)$", fontsize=9)
+        from matplotlib.ticker import MaxNLocator
+
+        # A slider redraws the whole figure: text layout is most of the cost, so few ticks,
+        # no mathtext, and titles at a fixed height (no automatic title placement).
+        titles = [f"state {c + 1}: x_i,{c + 1}(t)" for c in range(n)] + ["delays τ_k(t)"]
+        for ax, title in zip(self.axes, titles, strict=True):
+            ax.set_title(title, fontsize=9, y=1.01)
             ax.set_xlabel("t", fontsize=8)
             ax.tick_params(labelsize=7)
+            ax.xaxis.set_major_locator(MaxNLocator(5))
+            ax.yaxis.set_major_locator(MaxNLocator(5))
         self.axes[0].legend(loc="upper right", fontsize=7, framealpha=0.8)
         self.delay_ax = self.axes[n]
-        self.delay_ax.set_title("delays $\\tau_k(t)$", fontsize=9)
-        self.delay_ax.set_xlabel("t", fontsize=8)
-        self.delay_ax.tick_params(labelsize=7)
         self.delay_lines: list[Any] = []
         if r is not None:
             self._delay_lines(r)
@@ -409,7 +413,7 @@ class TrajectoryPlot:
             k = len(self.delay_lines)
             self.delay_lines.append(self.delay_ax.plot([], [], lw=1.2,
                                                        color=_SERIES_COLOURS[(k + 5) % 10],
-                                                       label=f"$\\tau_{k + 1}$")[0])
+                                                       label=f"τ{k + 1}")[0])
             self.delay_ax.legend(loc="upper right", fontsize=7, framealpha=0.8)
 
     def update(self, t: ArrayLike, x: ArrayLike, delays: ArrayLike) -> None:
