@@ -163,8 +163,10 @@ def newton(p: Problem, s0: np.ndarray, maxit: int = 12) -> NewtonResult:
     """Newton's method on ``[Delta(s) v = 0, c^H v = 1]`` from each ``s0`` (vectorised).
 
     ``v`` starts as the right singular vector of the smallest singular value of
-    ``Delta(s0)`` and ``c = v``. Converged means the last step was below ``1e-13 |s|`` and
-    the relative residual below ``1e-11``; quadratic convergence gets there in a few steps
+    ``Delta(s0)`` and ``c = v``. Converged means the last step was below ``1e-13`` times
+    :meth:`Problem.scale` (rounding in ``Delta(s)`` is about ``eps`` times it, so a step
+    cannot get smaller on stiff data with large ``||A_k||``) and the relative residual
+    below ``1e-11``; quadratic convergence gets there in a few steps
     from a collocation estimate of a simple root.
     """
     with np.errstate(over="ignore", invalid="ignore"):
@@ -205,7 +207,8 @@ def _newton(p: Problem, s: np.ndarray, maxit: int) -> NewtonResult:
         active[idx[~ok]] = False
         v[idx] += step[:, :d]
         s[idx] += step[:, d]
-        tiny = np.abs(step[:, d]) <= 1e-13 * np.maximum(1.0, np.abs(s[idx]))
+        # rounding in Delta(s) is about eps * scale(s), so s cannot be pinned down further
+        tiny = np.abs(step[:, d]) <= 1e-13 * np.maximum(1.0, p.scale(s[idx]))
         small[idx] = tiny
         active[idx[tiny]] = False
     Dl = p.delta(s)

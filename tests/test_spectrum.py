@@ -290,3 +290,22 @@ def test_margin_falls_back_to_the_spectral_abscissa_when_the_sweep_misses(monkey
     m = spectrum.delay_margin(scalar(1.0))
     assert m == pytest.approx(math.pi / 2, rel=1e-10)
     assert "missed" in m.reason
+
+
+def test_stiff_gain_roots_are_found_and_certified():
+    # found by a soundness search: ||A_k|| ~ 400, delays 0.004..0.1. Newton's steps on the
+    # slow real roots stall near eps * ||Delta||; once they were rejected as unconverged and
+    # the argument-principle count (5 roots, 2 found) refused the answer
+    A = [[0.8138443415346547, -0.29045290397487783], [-1.396926006359772, 1.454390780319756]]
+    B = [0.39296692180701387, 0.5553496940120718]
+    K = [-205.0114724673504, 149.73909584641598]
+    adj = [[0.0, 0.5973101456254241, 1.1874345263846027],
+           [0.49209738686876425, 0.0, 1.448925584318431],
+           [0.7640011377058171, 1.817402782566935, 0.0]]
+    system = MultiAgentSystem(A, B, K, adj)
+    tau = [0.0, 0.0, 0.024668013299530212, 0.10451498729416432, 0.0, 0.00416087541210581]
+    res = spectrum.characteristic_roots(system, tau, k=6)
+    assert res.counted == res.roots.size >= 6
+    for s in res.roots:
+        sv = np.linalg.svd(system.global_system.characteristic_matrix(s, tau), compute_uv=False)
+        assert sv[-1] <= 1e-12 * sv[0]
