@@ -30,6 +30,7 @@ class Found(NamedTuple):
     multiple: tuple[tuple[complex, int, float], ...]
     sigma: float
     counted: int
+    complete: bool
 
 
 def take(values: np.ndarray, mult: np.ndarray, k: int) -> int:
@@ -168,20 +169,27 @@ def attempt(p: col.Problem, M: int, k: int) -> Found | str:
     values = np.array([e[0] for e in full], dtype=complex)
     mult = np.array([e[1] for e in full], dtype=int)
     n = take(values, mult, k)
-    if int(mult[:n].sum()) < k:
-        return f"only {int(mult[:n].sum())} estimates could be polished"
-    last = float(values[n - 1].real)
-    delta = 0.01 * max(1.0, abs(values[n - 1]))
-    if n < values.size:
-        delta = min(delta, 0.5 * (last - float(values[n].real)))
-    sigma = last - delta
-    counted = col.count_right_of(p, sigma)
-    expected = int(mult[:n].sum())
-    if counted != expected:
+    complete = int(mult[:n].sum()) >= k
+    if n == 0:
+        return "no estimate could be polished"
+    # too few polished: certify the rightmost group (or all that polished) on its own
+    tries = [n] if complete else sorted({n, take(values, mult, 1)}, reverse=True)
+    for n in tries:
+        last = float(values[n - 1].real)
+        delta = 0.01 * max(1.0, abs(values[n - 1]))
+        if n < values.size:
+            delta = min(delta, 0.5 * (last - float(values[n].real)))
+        sigma = last - delta
+        counted = col.count_right_of(p, sigma)
+        expected = int(mult[:n].sum())
+        if counted == expected:
+            break
+    else:
         return (f"argument principle counts {counted} roots right of Re s = {sigma:.6g}, "
-                f"collocation found {expected}")
+                f"collocation found {expected}"
+                + ("" if complete else f" (only {int(mult.sum())} estimates polished)"))
     simple = values[:n][mult[:n] == 1]
     residual = float(col.newton(p, simple, maxit=0).residual.max()) if simple.size else 0.0
     multiple = tuple((z, m, rad) for z, m, rad in full[:n] if m > 1)
     roots = np.repeat(values[:n], mult[:n])
-    return Found(roots, residual, multiple, float(sigma), counted)
+    return Found(roots, residual, multiple, float(sigma), counted, complete)

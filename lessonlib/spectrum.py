@@ -66,6 +66,11 @@ from .system import MultiAgentSystem
 
 #: First number of Chebyshev intervals tried, and the largest before giving up.
 NODES_START, NODES_MAX = 12, 400
+#: Largest collocation matrix, ``(M + 1) d``, before giving up (its eigenvalues cost ~d^3).
+MATRIX_MAX = 2400
+#: When fewer than ``k`` roots can be certified, refinements of ``M`` tried before the
+#: certified rightmost ones are returned with ``complete=False``.
+PARTIAL_RETRIES = 3
 
 
 # ------------------------------------------------------------------ input handling
@@ -113,8 +118,8 @@ class CharacteristicRoots:
         Complex roots sorted by decreasing real part (then decreasing imaginary part), a
         root of multiplicity ``m`` repeated ``m`` times, both members of each conjugate
         pair present. At least ``k`` of them: a conjugate pair or a multiple root is never
-        cut in two, and ties in the real part are all kept. Fewer only when the equation
-        has no delayed term (``d`` eigenvalues).
+        cut in two, and ties in the real part are all kept. Fewer when the equation has no
+        delayed term (``d`` eigenvalues) or when ``complete`` is False.
     delays : numpy.ndarray
         The constant delays, one per delayed term.
     nodes : int
@@ -131,6 +136,11 @@ class CharacteristicRoots:
     counted : int
         Roots with ``Re s > sigma`` according to the argument principle; equals the number
         of reported roots to the right of ``sigma``.
+    complete : bool
+        False when fewer than ``k`` roots could be polished and certified (typically very
+        small delays, whose delay-induced roots lie far out at ``Re s ~ -log(1/tau)/tau``):
+        the roots returned are still certified to be the rightmost ones, so the abscissa
+        and the stability verdict are right.
     """
 
     roots: np.ndarray
@@ -140,6 +150,7 @@ class CharacteristicRoots:
     multiple: tuple[tuple[complex, int, float], ...] = field(default=())
     sigma: float = -math.inf
     counted: int = 0
+    complete: bool = True
 
     @property
     def abscissa(self) -> float:
@@ -168,6 +179,8 @@ class CharacteristicRoots:
                 f"spectral abscissa {num(self.abscissa, 6)} "
                 f"({'stable' if self.stable else 'NOT stable'}); M = {self.nodes}, "
                 f"{self.counted} roots right of Re s = {num(self.sigma, 4)} (argument principle)")
+        if not self.complete:
+            head += "; fewer roots than asked could be certified (the rest lie far left)"
         return head + "\n" + text_table(["root", "Re", "multiplicity"], self._rows())
 
     def __repr__(self) -> str:
@@ -207,8 +220,8 @@ def characteristic_roots(
     ValueError
         For a wrong system type, a wrong number of delays, a negative delay or a bad ``k``.
     RuntimeError
-        If the roots cannot be certified (argument-principle counts disagree) even with
-        :data:`NODES_MAX` intervals.
+        If not even the rightmost roots can be certified (argument-principle counts
+        disagree) with :data:`NODES_MAX` intervals or a matrix of size :data:`MATRIX_MAX`.
     """
     dde = as_dde(system)
     tau = constant_delays(dde, delays)
@@ -222,16 +235,27 @@ def characteristic_roots(
     M = NODES_START if nodes is None else int(nodes)
     if M < 2:
         raise ValueError(f"nodes must be an integer >= 2; got {nodes!r}")
-    why = ""
+    why, partial, retries = "", None, 0
+    top = max(NODES_START, min(NODES_MAX, MATRIX_MAX // p.d))
     while True:
         out = rf.attempt(p, M, k)
         if not isinstance(out, str):
-            return CharacteristicRoots(out.roots, tau, M, out.residual, out.multiple,
-                                       out.sigma, out.counted)
-        why = out
-        if nodes is not None or M >= NODES_MAX:
+            found = CharacteristicRoots(out.roots, tau, M, out.residual, out.multiple,
+                                        out.sigma, out.counted, out.complete)
+            if out.complete:
+                return found
+            if partial is None or found.roots.size > partial.roots.size:
+                partial = found
+            retries += 1
+            if retries >= PARTIAL_RETRIES:
+                return partial
+        else:
+            why = out
+        if nodes is not None or M >= top:
             break
-        M = min(NODES_MAX, math.ceil(1.5 * M))
+        M = min(top, math.ceil(1.5 * M))
+    if partial is not None:
+        return partial
     raise RuntimeError(
         f"could not certify the rightmost roots for delays {tau.tolist()} with M = {M} "
         f"Chebyshev intervals: {why}"

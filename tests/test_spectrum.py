@@ -309,3 +309,16 @@ def test_stiff_gain_roots_are_found_and_certified():
     for s in res.roots:
         sv = np.linalg.svd(system.global_system.characteristic_matrix(s, tau), compute_uv=False)
         assert sv[-1] <= 1e-12 * sv[0]
+
+
+@pytest.mark.parametrize("tau", [1e-3, 1e-6])
+def test_tiny_delays_rightmost_roots_stay_certified(tau):
+    # x' = -x(t - tau): W_0(-tau)/tau ~ -1, the other roots near Re s = -log(1/tau)/tau.
+    # Whatever is returned (all k, or with complete=False only those that can be certified)
+    # must be the rightmost Lambert-W roots.
+    res = spectrum.characteristic_roots(scalar(1.0), tau, k=3)
+    want = lambert_roots(1.0, tau)
+    assert res.roots.size >= 1
+    assert_roots(res.roots, want[:res.roots.size], rtol=1e-9)
+    assert res.complete == (res.roots.size >= 3)
+    assert spectrum.spectral_abscissa(scalar(1.0), tau) == pytest.approx(want[0].real, rel=1e-12)
