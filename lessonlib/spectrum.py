@@ -457,7 +457,8 @@ def stable_region(
         if t.ndim != 1 or t.size == 0 or np.any(t < 0):
             raise ValueError(f"{name} must be a non-empty 1-D array of delays >= 0; got "
                              f"shape {t.shape}, min {t.min() if t.size else 'n/a'}")
-    if int(k1) != k1 or int(k2) != k2 or k1 == k2 or not (0 <= k1 < dde.r and 0 <= k2 < dde.r):
+    ok = all(isinstance(k, (int, np.integer)) and not isinstance(k, bool) for k in (k1, k2))
+    if not ok or k1 == k2 or not (0 <= k1 < dde.r and 0 <= k2 < dde.r):
         raise ValueError(f"k1 and k2 must be two different 0-based delay indices < r = {dde.r}; "
                          f"got {k1!r}, {k2!r}")
     k1, k2 = int(k1), int(k2)
