@@ -96,18 +96,6 @@ def test_worst_in_box_finds_the_unstable_corner():
 
 
 # ------------------------------------------------ a counterexample to variant="paper"
-def paper_full_counterexample() -> tuple[MultiAgentSystem, np.ndarray, np.ndarray]:
-    """Found by benchmarks/soundness.py (seed 0): 3 agents, strongly connected, r = 4."""
-    A = [[1.2193545887326338, 0.5090590847395515], [-1.9174640434564942, -0.5968275940478756]]
-    B = [-0.670438599903074, -0.6909441281685968]
-    K = [-2.8937670251129677, 1.5087714427369103]
-    adj = [[0.0, 0.0, 1.7381274846844692], [0.5323084134073199, 0.0, 0.0],
-           [0.8540017938165554, 1.5483148918331426, 0.0]]
-    d = np.array([0.01007793, 1.0, 0.08017662, 0.03450639])  # the ray of the search
-    corner = d * np.array([1.0, 1.0, 0.0, 1.0])  # the same ray with tau_3 = 0
-    return MultiAgentSystem(A, B, K, adj), d, corner
-
-
 def test_paper_variant_certifies_a_box_containing_an_unstable_constant_delay():
     """The printed proof's V4 step (notes section 5) fails here; the sound variant does not.
 
@@ -116,7 +104,7 @@ def test_paper_variant_certifies_a_box_containing_an_unstable_constant_delay():
     0 <= tau_k(t) <= taubar_k. But the constant delay tau = taubar with tau_3 = 0 gives a
     characteristic root with Re s > 0. The sound variant certifies no such taubar.
     """
-    system, d, corner = paper_full_counterexample()
+    system, d, corner = examples.v4_counterexample()
     assert graphs.is_strongly_connected(system.adjacency)
     corner_margin = float(spectrum.delay_margin(system, corner))
     alpha = 1.0125 * corner_margin  # between the corner's exact limit and the paper bound
