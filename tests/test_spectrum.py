@@ -278,6 +278,8 @@ def test_bad_input_raises_value_errors():
         spectrum.delay_margin(system, [0, 0, 0])
     with pytest.raises(ValueError, match="different"):
         spectrum.stable_region(system, [0.1], [0.2], k1=1, k2=1)
+    with pytest.raises(ValueError, match="k1 and k2"):
+        spectrum.stable_region(system, [0.1], [0.2], k1="a", k2=1)
     with pytest.raises(ValueError, match="tau1"):
         spectrum.stable_region(system, [-0.1], [0.2])
 
@@ -290,3 +292,35 @@ def test_margin_falls_back_to_the_spectral_abscissa_when_the_sweep_misses(monkey
     m = spectrum.delay_margin(scalar(1.0))
     assert m == pytest.approx(math.pi / 2, rel=1e-10)
     assert "missed" in m.reason
+
+
+def test_stiff_gain_roots_are_found_and_certified():
+    # found by a soundness search: ||A_k|| ~ 400, delays 0.004..0.1. Newton's steps on the
+    # slow real roots stall near eps * ||Delta||; once they were rejected as unconverged and
+    # the argument-principle count (5 roots, 2 found) refused the answer
+    A = [[0.8138443415346547, -0.29045290397487783], [-1.396926006359772, 1.454390780319756]]
+    B = [0.39296692180701387, 0.5553496940120718]
+    K = [-205.0114724673504, 149.73909584641598]
+    adj = [[0.0, 0.5973101456254241, 1.1874345263846027],
+           [0.49209738686876425, 0.0, 1.448925584318431],
+           [0.7640011377058171, 1.817402782566935, 0.0]]
+    system = MultiAgentSystem(A, B, K, adj)
+    tau = [0.0, 0.0, 0.024668013299530212, 0.10451498729416432, 0.0, 0.00416087541210581]
+    res = spectrum.characteristic_roots(system, tau, k=6)
+    assert res.counted == res.roots.size >= 6
+    for s in res.roots:
+        sv = np.linalg.svd(system.global_system.characteristic_matrix(s, tau), compute_uv=False)
+        assert sv[-1] <= 1e-12 * sv[0]
+
+
+@pytest.mark.parametrize("tau", [1e-3, 1e-6])
+def test_tiny_delays_rightmost_roots_stay_certified(tau):
+    # x' = -x(t - tau): W_0(-tau)/tau ~ -1, the other roots near Re s = -log(1/tau)/tau.
+    # Whatever is returned (all k, or with complete=False only those that can be certified)
+    # must be the rightmost Lambert-W roots.
+    res = spectrum.characteristic_roots(scalar(1.0), tau, k=3)
+    want = lambert_roots(1.0, tau)
+    assert res.roots.size >= 1
+    assert_roots(res.roots, want[:res.roots.size], rtol=1e-9)
+    assert res.complete == (res.roots.size >= 3)
+    assert spectrum.spectral_abscissa(scalar(1.0), tau) == pytest.approx(want[0].real, rel=1e-12)
