@@ -1,7 +1,7 @@
 """The numerical example's slider demo (lesson 05): delays in, three verdicts out.
 
-Per-edge delay sliders ``tau_k`` (held constant, or time-varying between 0 and ``tau_k``
-with a chosen rate), live trajectories of every agent laid out like the paper's Figure 1,
+Per-edge delay sliders ``tau_k`` (held constant, or time-varying between ``tau_k / 2`` and
+``tau_k`` with a chosen rate), live trajectories of every agent laid out like the paper's Figure 1,
 and, side by side, the three answers the lessons compare:
 
 * the simulation (:func:`lessonlib.simulation.simulate`): converging, diverging or
@@ -40,18 +40,20 @@ READINGS = {ex.name: ex for ex in examples.all_examples()}
 
 
 def delay_profile(tau: float, kind: str, rate: float, phase: float = 0.0) -> dl.DelayProfile:
-    """Return the delay of one edge: constant ``tau``, or varying in ``[0, tau]`` at ``rate``.
+    """Return the delay of one edge: constant ``tau``, or varying in ``[tau/2, tau]`` at ``rate``.
 
-    The time-varying delay is ``tau/2 + (tau/2) sin(2 pi f t + phase)`` with ``f`` chosen so
-    that its largest rate ``2 pi f tau / 2`` equals ``rate``: its bounds are then exactly
-    ``taubar = tau`` and ``mu = rate`` (:class:`lessonlib.delays.Sinusoidal`).
+    The time-varying delay is ``3 tau/4 + (tau/4) sin(2 pi f t + phase)`` with ``f`` chosen so
+    that its largest rate ``2 pi f tau / 4`` equals ``rate``: its bounds are then exactly
+    ``taubar = tau`` and ``mu = rate`` (:class:`lessonlib.delays.Sinusoidal`). It stays at or
+    above ``tau / 2`` because a delay shorter than the simulation step makes the method of
+    steps iterate, which would slow every slider move (``benchmarks/widgets.py``).
     """
     if kind not in ("constant", "time-varying"):
         raise ValueError(f"delay kind must be 'constant' or 'time-varying'; got {kind!r}")
     if kind == "constant" or tau == 0.0 or rate == 0.0:
         return dl.Constant(tau)
-    half = tau / 2.0
-    return dl.Sinusoidal(half, half, rate / (2.0 * np.pi * half), phase)
+    quarter = tau / 4.0
+    return dl.Sinusoidal(3.0 * quarter, quarter, rate / (2.0 * np.pi * quarter), phase)
 
 
 class ExampleDemo(Demo):
@@ -176,7 +178,8 @@ def example_demo(example: str = "repaired gain", tau: Sequence[float] | None = N
     tau : sequence of float, optional
         Initial delays, one per edge; default the paper's simulation delays (0.25, 0.16, 0.16).
     kind : {"constant", "time-varying"}
-        Delays held constant, or varying in ``[0, tau_k]`` at ``rate`` (:func:`delay_profile`).
+        Delays held constant, or varying in ``[tau_k/2, tau_k]`` at ``rate``
+        (:func:`delay_profile`).
     rate : float
         Largest delay rate of the time-varying delays, in ``[0, 0.95]``.
     variant, structure : str

@@ -118,7 +118,7 @@ def write_figures(folder: str | Path) -> list[Path]:
     profiles = [delay_profile(box, "time-varying", m, phase=2.0 * k)
                 for k, m in enumerate(repaired.mu)]
     traj = simulation.simulate(repaired.system, profiles, x0, 20.0)
-    title = (f"repaired gain, time-varying delays in [0, {box:.3f}] with rates mu_k "
+    title = (f"repaired gain, time-varying delays in [{box / 2:.3f}, {box:.3f}], rates mu_k "
              f"(certified, sound variant): {traj.verdict().status}")
     written.append(_save(plotting.figure1(traj, title), out / "figure1_repaired_varying.png"))
     return written

@@ -73,7 +73,7 @@ def test_time_varying_delays_report_whether_they_fit_theorem1s_bounds(demo):
     uniform(demo, 0.1, example="repaired gain", kind="time-varying", rate=0.5)
     assert demo.state["fits"].holds  # rate 0.5 <= mu = (0.7, 0.8, 0.9)
     tau = demo.artists["states"].data()["delays"]
-    assert tau.max() == pytest.approx(0.1, abs=1e-3) and tau.min() == pytest.approx(0, abs=1e-3)
+    assert tau.max() == pytest.approx(0.1, abs=1e-3) and tau.min() == pytest.approx(0.05, abs=1e-3)
     demo.set(rate=0.85)  # above mu_1 = 0.7 and mu_2 = 0.8
     fits = demo.state["fits"]
     assert [bool(f) for f in fits.fits] == [False, False, True]

@@ -122,7 +122,7 @@ assert ll.spectrum.spectral_abscissa(repaired.system, sim_delays) < 0
 # ### Figure 1, recomputed
 #
 # The states of every agent with the paper's delays held constant, and with time-varying
-# delays $\tau_k(t) = \tfrac{\bar\tau}{2}(1 + \sin(\omega_k t + \phi_k))$ inside a box that the
+# delays $\tau_k(t) = \tfrac{\bar\tau}{4}(3 + \sin(\omega_k t + \phi_k))$ (between $\bar\tau/2$ and $\bar\tau$) inside a box that the
 # **sound** variant certifies ($\bar\tau_k = 0.9 \times$ its uniform bound, rates
 # $\dot\tau_k \le \mu_k$): Theorem 1, in its proven form, guarantees consensus for those.
 
@@ -139,12 +139,12 @@ profiles = [ll.example_demo.delay_profile(box, "time-varying", m, phase=2.0 * k)
 assert ll.delays.fits(profiles, [box] * 3, mu).holds
 varying = ll.simulation.simulate(repaired.system, profiles, x0, 20.0)
 assert varying.verdict().status == "converging"
-ll.plotting.figure1(varying, f"repaired gain, time-varying delays in [0, {box:.3f}], rates mu_k")
+ll.plotting.figure1(varying, f"repaired gain, time-varying delays in [{box / 2:.3f}, {box:.3f}], rates mu_k")
 
 # %% [markdown]
 # ## 4. The slider demo
 #
-# Pick a reading and move the delays (constant, or time-varying between 0 and $\tau_k$ at a
+# Pick a reading and move the delays (constant, or time-varying between $\tau_k/2$ and $\tau_k$ at a
 # chosen rate). Three answers update side by side: the **simulation** (converging or
 # diverging, with the rate it measured), **Theorem 1** at $\bar\tau = \tau$ (and whether
 # the delays fit its bounds), and the **exact** oracle for the delays held constant. Find a
