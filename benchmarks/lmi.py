@@ -21,31 +21,38 @@ import time
 
 import numpy as np
 
+FAMILIES = ("ring", "ring+chords", "star")
+"""Graphs of the scaling table: directed ring (agent i listens to i+1), the ring with chords
+i -> i + N//2 for even i, and the leader star (every agent listens to agent 1)."""
 
-def ring_system(N: int, chords: bool):
-    """Directed ring (agent i listens to i+1), optionally with chords i -> i + N//2 for even i.
+
+def family_system(family: str, N: int):
+    """Return the benchmark system on ``N`` agents of a graph family (:data:`FAMILIES`).
 
     The gain is ``lqr_consensus_gain`` with the smallest real part of the nonzero Laplacian
     eigenvalues, which makes every mode ``A - lambda_i BK`` Hurwitz (LQR gain margin).
     """
     from lessonlib import MultiAgentSystem, examples, graphs
 
-    adj = graphs.directed_ring(N)
-    if chords:
-        for i in range(0, N, 2):
-            j = (i + N // 2) % N
-            if j != i:
-                adj[i, j] = 1.0
+    if family == "star":
+        adj = graphs.star(N)
+    else:
+        adj = graphs.directed_ring(N)
+        if family == "ring+chords":
+            for i in range(0, N, 2):
+                j = (i + N // 2) % N
+                if j != i:
+                    adj[i, j] = 1.0
     lam = graphs.laplacian_spectrum(adj)[1:]
     K = examples.lqr_consensus_gain(examples.A_PAPER, examples.B_PAPER, float(np.min(lam.real)))
     return MultiAgentSystem(examples.A_PAPER, examples.B_PAPER, K, adj)
 
 
-def case(N: int, chords: bool, structure: str, variant: str, search: bool) -> dict:
+def case(N: int, family: str, structure: str, variant: str, search: bool) -> dict:
     """Run one scaling case in this process and return its figures."""
     from lessonlib import lmi
 
-    s = ring_system(N, chords)
+    s = family_system(family, N)
     t0 = time.perf_counter()
     problem = lmi.Theorem1(s, variant, structure)
     compile_time = time.perf_counter() - t0
@@ -55,7 +62,8 @@ def case(N: int, chords: bool, structure: str, variant: str, search: bool) -> di
         times.append(res.total_time)
         solves.append(res.solve_time)
         feas.append(res.feasible)
-    out = dict(N=N, r=s.r, size=problem.lmi_size, vars=problem.n_variables,
+    out = dict(N=N, r=s.r, size=problem.lmi_size, solved=problem.solved_size,
+               vars=problem.n_variables,
                compile=compile_time, check=statistics.median(times),
                solve=statistics.median(solves), feasible=feas[0])
     if search:
@@ -105,27 +113,29 @@ def three_agent_figures(repeats: int) -> None:
 
 
 def scaling(sizes: list[int], timeout: float, search_at: set[int]) -> None:
-    print(f"Scaling (paper variant, mu = 0.1): directed ring, and ring plus chords "
-          f"(i listens to i + N//2 for even i); one subprocess per case, limit {timeout:.0f} s")
-    print(f"{'graph':12} {'N':>3} {'r':>3} {'structure':9} {'LMI size':>8} {'vars':>6} "
+    print(f"Scaling (paper variant, mu = 0.1): {', '.join(FAMILIES)} (see FAMILIES); one "
+          f"subprocess per case, limit {timeout:.0f} s; max_delay 0 means nothing certified")
+    print(f"{'graph':12} {'N':>3} {'r':>3} {'structure':9} {'LMI/solved':>10} {'vars':>6} "
           f"{'check':>9} {'Clarabel':>9} {'peak MB':>8} {'max_delay':>10} {'search':>8}")
-    for chords in (False, True):
+    for name in FAMILIES:
         for structure in ("kron", "full"):
             for N in sizes:
                 search = structure == "kron" and N in search_at
-                args = [str(N), str(int(chords)), structure, "paper", str(int(search))]
+                args = [str(N), name, structure, "paper", str(int(search))]
                 out = run_case(args, timeout)
-                name = "ring+chords" if chords else "ring"
                 if out is None:
                     print(f"{name:12} {N:3d} {'':>3} {structure:9} over the {timeout:.0f} s "
                           "limit: skipped larger N for this structure")
                     break
                 extra = (f"{out['max_delay']:10.4f} {out['search_time']:7.1f}s"
                          if search else f"{'':>10} {'':>8}")
-                print(f"{name:12} {N:3d} {out['r']:3d} {structure:9} {out['size']:8d} "
+                size = f"{out['size']}/{out['solved']}"
+                print(f"{name:12} {N:3d} {out['r']:3d} {structure:9} {size:>10} "
                       f"{out['vars']:6d} {out['check']:8.3f}s {out['solve']:8.3f}s "
                       f"{out['peak_mb']:8.0f} {extra}", flush=True)
-    print("target: kron structure at N = 10 gives max_delay in < 30 s and < 1 GB")
+    print("target: kron structure at N = 10 gives max_delay in < 30 s and < 1 GB (the rings: "
+          "I kron X certifies nothing there, so the search stops after one solve; the star "
+          "is a real search)")
 
 
 def main() -> None:
@@ -136,9 +146,8 @@ def main() -> None:
     parser.add_argument("--case", nargs=5, help=argparse.SUPPRESS)
     args = parser.parse_args()
     if args.case:
-        N, chords, structure, variant, search = args.case
-        print(json.dumps(case(int(N), bool(int(chords)), structure, variant,
-                              bool(int(search)))))
+        N, family, structure, variant, search = args.case
+        print(json.dumps(case(int(N), family, structure, variant, bool(int(search)))))
         return
     three_agent_figures(5 if args.quick else 20)
     if args.quick:
