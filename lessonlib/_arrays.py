@@ -30,6 +30,25 @@ def real_array(name: str, value: ArrayLike, ndim: int | None = None) -> np.ndarr
     return arr
 
 
+def finite_scalar(name: str, value: Any) -> float:
+    """Return ``value`` as a finite float, or raise ``ValueError`` naming ``name``."""
+    try:
+        x = float(value)
+    except (TypeError, ValueError):
+        raise ValueError(f"{name} must be a real number; got {value!r}") from None
+    if not np.isfinite(x):
+        raise ValueError(f"{name} must be finite; got {x}")
+    return x
+
+
+def positive_scalar(name: str, value: Any) -> float:
+    """Return ``value`` as a finite float ``> 0``, or raise ``ValueError`` naming ``name``."""
+    x = finite_scalar(name, value)
+    if x <= 0:
+        raise ValueError(f"{name} must be > 0; got {x:g}")
+    return x
+
+
 def frozen(arr: np.ndarray) -> np.ndarray:
     """Return a read-only copy of ``arr`` (the model objects are immutable)."""
     out = np.array(arr, dtype=float, copy=True)

@@ -39,6 +39,7 @@ from typing import Any
 import numpy as np
 from numpy.typing import ArrayLike
 
+from ._arrays import finite_scalar
 from ._format import html_table, num, text_table
 
 #: Slack allowed when comparing a profile's bound with ``taubar`` or ``mu``.
@@ -50,14 +51,6 @@ def _out(t: ArrayLike, values: np.ndarray) -> float | np.ndarray:
     return float(values) if np.ndim(t) == 0 else values
 
 
-def _finite(name: str, value: Any) -> float:
-    try:
-        x = float(value)
-    except (TypeError, ValueError):
-        raise ValueError(f"{name} must be a real number; got {value!r}") from None
-    if not math.isfinite(x):
-        raise ValueError(f"{name} must be finite; got {x}")
-    return x
 
 
 @dataclass(frozen=True)
@@ -164,8 +157,8 @@ class DelayProfile:
             Truthy when the profile fits, with a sentence giving the numbers either way.
             For a :class:`Sampled` profile the sentence says that the bounds are estimates.
         """
-        taubar = _finite("taubar", taubar)
-        mu = _finite("mu", mu)
+        taubar = finite_scalar("taubar", taubar)
+        mu = finite_scalar("mu", mu)
         problems = []
         if mu >= 1:
             problems.append(f"mu = {num(mu)} is not < 1, which Theorem 1 requires")
@@ -197,7 +190,7 @@ class Constant(DelayProfile):
     value: float
 
     def __post_init__(self) -> None:
-        v = _finite("a constant delay", self.value)
+        v = finite_scalar("a constant delay", self.value)
         if v < 0:
             raise ValueError(f"a delay must be >= 0; got the constant {v}")
         object.__setattr__(self, "value", v)
@@ -265,7 +258,7 @@ class Sinusoidal(DelayProfile):
 
     def __post_init__(self) -> None:
         for name in ("mean", "amplitude", "frequency", "phase"):
-            object.__setattr__(self, name, _finite(f"Sinusoidal {name}", getattr(self, name)))
+            object.__setattr__(self, name, finite_scalar(f"Sinusoidal {name}", getattr(self, name)))
         if self.frequency < 0:
             raise ValueError(f"Sinusoidal frequency must be >= 0; got {self.frequency}")
         if self.mean < abs(self.amplitude):
@@ -337,7 +330,7 @@ class Sawtooth(DelayProfile):
 
     def __post_init__(self) -> None:
         for name in ("low", "high", "rate", "offset"):
-            object.__setattr__(self, name, _finite(f"Sawtooth {name}", getattr(self, name)))
+            object.__setattr__(self, name, finite_scalar(f"Sawtooth {name}", getattr(self, name)))
         if self.low < 0:
             raise ValueError(f"Sawtooth low must be >= 0 (a delay); got {self.low}")
         if not self.high > self.low:
@@ -441,7 +434,7 @@ class RandomPiecewiseLinear(DelayProfile):
 
     def __post_init__(self) -> None:
         for name in ("low", "high", "max_rate", "segment", "horizon"):
-            object.__setattr__(self, name, _finite(f"RandomPiecewiseLinear {name}",
+            object.__setattr__(self, name, finite_scalar(f"RandomPiecewiseLinear {name}",
                                                    getattr(self, name)))
         if self.low < 0 or self.high < self.low:
             raise ValueError(f"RandomPiecewiseLinear needs 0 <= low <= high; got low {self.low},"
@@ -547,7 +540,7 @@ class Sampled(DelayProfile):
         if not callable(func):
             raise ValueError(f"a delay must be a number, a DelayProfile or a callable; "
                              f"got {type(func).__name__}")
-        t_end = _finite("t_end", t_end)
+        t_end = finite_scalar("t_end", t_end)
         if t_end <= 0:
             raise ValueError(f"t_end must be > 0 to sample a delay; got {t_end}")
         n = samples if samples is not None else min(200_001, max(2001, int(200 * t_end) + 1))

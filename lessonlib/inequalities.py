@@ -50,7 +50,7 @@ from functools import lru_cache
 import numpy as np
 from numpy.typing import ArrayLike
 
-from ._arrays import real_array
+from ._arrays import finite_scalar, positive_scalar, real_array
 from ._format import num
 
 Curve = Callable[[np.ndarray], np.ndarray]
@@ -357,9 +357,9 @@ def jensen(
     t : float
         Right end of the interval (the lemma is invariant under shifts of ``t``).
     """
-    gamma = _positive("gamma", gamma)
+    gamma = positive_scalar("gamma", gamma)
     Xm = _spd("X", X, f.n)
-    t = _finite("t", t)
+    t = finite_scalar("t", t)
     q = quadratic_integral(f, t - gamma, t, Xm)
     samples = np.concatenate([f(t), f(t - gamma)])
     rhs = float(samples @ jensen_matrix(Xm) @ samples)
@@ -387,7 +387,8 @@ def split_bound(
     printed : bool
         Use the statement's misprint ``+Y`` in the (3, 3) entry instead of ``-Y``.
     """
-    h1, h2, tau, t = (_finite(k, v) for k, v in (("h1", h1), ("h2", h2), ("tau", tau), ("t", t)))
+    h1, h2, tau, t = (finite_scalar(k, v)
+                      for k, v in (("h1", h1), ("h2", h2), ("tau", tau), ("t", t)))
     if not h1 < h2:
         raise ValueError(f"Lemma 3 needs h1 < h2 (a non-empty interval); got h1 = {h1:g}, "
                          f"h2 = {h2:g}")
@@ -407,23 +408,6 @@ def split_bound(
 
 
 # ------------------------------------------------------------------------ validation
-def _finite(name: str, value: float) -> float:
-    try:
-        x = float(value)
-    except (TypeError, ValueError):
-        raise ValueError(f"{name} must be a real number; got {value!r}") from None
-    if not np.isfinite(x):
-        raise ValueError(f"{name} must be finite; got {x}")
-    return x
-
-
-def _positive(name: str, value: float) -> float:
-    x = _finite(name, value)
-    if x <= 0:
-        raise ValueError(f"{name} must be > 0; got {x:g}")
-    return x
-
-
 def _spd(name: str, M: ArrayLike | None, n: int | None = None) -> np.ndarray:
     """Return ``M`` (the identity when None) after checking it is symmetric positive definite."""
     if M is None:

@@ -36,7 +36,7 @@ import numpy as np
 from numpy.typing import ArrayLike
 
 from . import kron
-from ._arrays import real_array
+from ._arrays import positive_scalar, real_array
 from ._format import num
 from .dde import LinearDDE
 from .delays import DelayProfile, as_profiles, evaluate
@@ -306,16 +306,6 @@ class DDETrajectory(_Run):
 
 
 # ------------------------------------------------------------------------- validation
-def _positive(name: str, value: Any) -> float:
-    try:
-        v = float(value)
-    except (TypeError, ValueError):
-        raise ValueError(f"{name} must be a positive number; got {value!r}") from None
-    if not math.isfinite(v) or v <= 0:
-        raise ValueError(f"{name} must be finite and > 0; got {v}")
-    return v
-
-
 def _profiles(delays: Any, r: int, t_end: float, labels: Sequence[str]) -> tuple[DelayProfile,
                                                                                   ...]:
     profiles = as_profiles(delays, r, t_end, labels)
@@ -395,7 +385,7 @@ def _run(coupling: Coupling, profiles: tuple[DelayProfile, ...], X0: np.ndarray,
     if size_cap is None:
         size_cap = SIZE_CAP * max(1.0, float(np.abs(X0).max()), past_max)
     else:
-        size_cap = _positive("size_cap", size_cap)
+        size_cap = positive_scalar("size_cap", size_cap)
     if jump.size != P:  # one block holding the whole state
         jump = np.array([bool(jump.any())])
     sol = integrate(coupling, profiles, X0.reshape(P, nb), t_end, dt, past,
@@ -482,8 +472,8 @@ def simulate(
     if not isinstance(system, MultiAgentSystem):
         raise ValueError(f"system must be a MultiAgentSystem; got {type(system).__name__} "
                          "(use simulate_dde for a LinearDDE)")
-    t_end = _positive("t_end", t_end)
-    dt_ = None if dt is None else _positive("dt", dt)
+    t_end = positive_scalar("t_end", t_end)
+    dt_ = None if dt is None else positive_scalar("dt", dt)
     labels = [f"delay of edge k = {k + 1} (agent {i + 1} listens to agent {j + 1})"
               for k, (i, j) in enumerate(system.edges)]
     profiles = _profiles(delays, system.r, t_end, labels)
@@ -491,13 +481,12 @@ def simulate(
     X0 = _state("x0", x0, shape, "one row per agent, N x n")
     coupling = network_coupling(system)
 
-    def rerun(step: float) -> Trajectory:
+    def rerun(step: float | None) -> Trajectory:
         sol = _run(coupling, profiles, X0, t_end, step, history, shape, size_cap,
                    track_breakpoints)
         return Trajectory(system, sol, profiles, rerun)
 
-    sol = _run(coupling, profiles, X0, t_end, dt_, history, shape, size_cap, track_breakpoints)
-    return Trajectory(system, sol, profiles, rerun)
+    return rerun(dt_)
 
 
 def simulate_dde(
@@ -520,17 +509,15 @@ def simulate_dde(
     """
     if not isinstance(dde, LinearDDE):
         raise ValueError(f"dde must be a LinearDDE; got {type(dde).__name__}")
-    t_end = _positive("t_end", t_end)
-    dt_ = None if dt is None else _positive("dt", dt)
+    t_end = positive_scalar("t_end", t_end)
+    dt_ = None if dt is None else positive_scalar("dt", dt)
     profiles = _profiles(delays, dde.r, t_end, [f"delay {k + 1}" for k in range(dde.r)])
     X0 = _state("x0", x0, (dde.d,), "the state at t = 0")
     coupling = Coupling.from_matrices(dde.A0, dde.Ak)
 
-    def rerun(step: float) -> DDETrajectory:
+    def rerun(step: float | None) -> DDETrajectory:
         sol = _run(coupling, profiles, X0, t_end, step, history, (dde.d,), size_cap,
                    track_breakpoints)
         return DDETrajectory(dde, sol, profiles, rerun)
 
-    sol = _run(coupling, profiles, X0, t_end, dt_, history, (dde.d,), size_cap,
-               track_breakpoints)
-    return DDETrajectory(dde, sol, profiles, rerun)
+    return rerun(dt_)
