@@ -23,6 +23,7 @@ from typing import Any
 
 import ipywidgets as w
 import numpy as np
+from numpy.typing import ArrayLike
 
 from . import delays as dl
 from . import examples, lmi, plotting, simulation, spectrum, theorem1
@@ -54,6 +55,17 @@ def delay_profile(tau: float, kind: str, rate: float, phase: float = 0.0) -> dl.
         return dl.Constant(tau)
     quarter = tau / 4.0
     return dl.Sinusoidal(3.0 * quarter, quarter, rate / (2.0 * np.pi * quarter), phase)
+
+
+def delay_profiles(taus: ArrayLike, kind: str, rates: ArrayLike) -> list[dl.DelayProfile]:
+    """Return one :func:`delay_profile` per edge, edge ``k`` with phase ``2 k`` (out of step).
+
+    ``taus`` and ``rates`` give one value per edge (a scalar rate applies to every edge).
+    """
+    t = np.atleast_1d(np.asarray(taus, dtype=float))
+    rate = np.broadcast_to(np.asarray(rates, dtype=float), t.shape)
+    return [delay_profile(float(tk), kind, float(rk), phase=2.0 * k)
+            for k, (tk, rk) in enumerate(zip(t, rate, strict=True))]
 
 
 class ExampleDemo(Demo):
@@ -127,8 +139,7 @@ class ExampleDemo(Demo):
         """Simulate, check Theorem 1 and ask the exact oracle at the sliders' delays."""
         ex = self.reading(values)
         taus = self.taus(values)
-        profiles = [delay_profile(float(t), values["kind"], float(values["rate"]),
-                                  phase=2.0 * k) for k, t in enumerate(taus)]
+        profiles = delay_profiles(taus, values["kind"], float(values["rate"]))
         x0 = np.array(X0)
         traj = simulation.simulate(ex.system, profiles, x0, float(values["t_end"]),
                                    dt=simulation.DEMO_DT,
@@ -197,5 +208,6 @@ __all__ = [
     "X0",
     "ExampleDemo",
     "delay_profile",
+    "delay_profiles",
     "example_demo",
 ]

@@ -672,7 +672,6 @@ def check_forms_certifying(system: MultiAgentSystem, taubar: ArrayLike, mu: Arra
     m = lmi.validate_mu(system, mu)
     tb = lmi.validate_taubar(system, taubar)
     name = "forms that certify the box"
-    every = [(v, s) for v in theorem1.VARIANTS for s in theorem1.STRUCTURES]
 
     def body() -> Feedback:
         if forms is None:
@@ -681,11 +680,11 @@ def check_forms_certifying(system: MultiAgentSystem, taubar: ArrayLike, mu: Arra
             given = {(str(v), str(s)) for v, s in forms}
         except (TypeError, ValueError):
             raise _Hint("give a list of pairs such as [('paper', 'kron')]") from None
-        unknown = given - set(every)
+        unknown = given - set(theorem1.FORMS)
         if unknown:
             raise _Hint(f"{sorted(unknown)} are not forms of Theorem 1; the variants are "
                         f"{list(theorem1.VARIANTS)}, the structures {list(theorem1.STRUCTURES)}")
-        truth = {f for f in every if lmi.check(system, tb, m, *f).feasible}
+        truth = {f for f in theorem1.FORMS if lmi.check(system, tb, m, *f).feasible}
         if given == truth:
             return Feedback(name, True, "exactly those forms certify it.")
         extra, missing = given - truth, truth - given

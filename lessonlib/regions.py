@@ -89,8 +89,7 @@ def slice_regions(
     if k1 == k2 or not (0 <= k1 < system.r and 0 <= k2 < system.r):
         raise ValueError(f"k1 and k2 must be two different edges in 0..{system.r - 1}; "
                          f"got {k1}, {k2}")
-    forms = [(v, s) for v in theorem1.VARIANTS for s in theorem1.STRUCTURES] \
-        if forms is None else [tuple(f) for f in forms]
+    forms = list(theorem1.FORMS) if forms is None else [tuple(f) for f in forms]
     for v, s in forms:
         theorem1.check_options(v, s)
     m = lmi.validate_mu(system, mu)

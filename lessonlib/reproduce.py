@@ -25,10 +25,10 @@ import numpy as np
 
 from . import checks, conservatism, examples, lmi, plotting, simulation, spectrum, theorem1
 from ._format import cnum, num, text_table
-from .example_demo import X0, delay_profile
+from .example_demo import X0, delay_profiles
 
-FORMS = tuple((v, s) for v in theorem1.VARIANTS for s in theorem1.STRUCTURES)
-"""Every form of Theorem 1: (variant, structure)."""
+FORMS = theorem1.FORMS
+"""Every form of Theorem 1: (variant, structure) (:data:`lessonlib.theorem1.FORMS`)."""
 TOL = 1e-3
 """Absolute tolerance of the LMI bisections in the report."""
 
@@ -115,8 +115,7 @@ def write_figures(folder: str | Path) -> list[Path]:
         title = f"{ex.name}, constant delays {tuple(sim)}: {traj.verdict().status}"
         written.append(_save(plotting.figure1(traj, title), out / f"figure1_{name}.png"))
     box = 0.9 * lmi.max_delay(repaired.system, repaired.mu, variant="sound")
-    profiles = [delay_profile(box, "time-varying", m, phase=2.0 * k)
-                for k, m in enumerate(repaired.mu)]
+    profiles = delay_profiles(np.full(repaired.system.r, box), "time-varying", repaired.mu)
     traj = simulation.simulate(repaired.system, profiles, x0, 20.0)
     title = (f"repaired gain, time-varying delays in [{box / 2:.3f}, {box:.3f}], rates mu_k "
              f"(certified, sound variant): {traj.verdict().status}")

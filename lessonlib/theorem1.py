@@ -44,6 +44,8 @@ from .system import MultiAgentSystem
 
 VARIANTS = ("paper", "sound")
 STRUCTURES = ("kron", "full")
+FORMS = tuple((v, s) for v in VARIANTS for s in STRUCTURES)
+"""Every form of Theorem 1, ``(variant, structure)``."""
 
 
 def check_options(variant: str, structure: str) -> None:

@@ -50,7 +50,7 @@ assert ll.spectrum.spectral_abscissa(s, np.zeros(s.r)) > 0        # no consensus
 # form of Theorem 1:
 
 # %%
-forms = [(v, st) for v in ll.theorem1.VARIANTS for st in ll.theorem1.STRUCTURES]
+forms = ll.theorem1.FORMS                       # every (variant, structure)
 for tb in (np.zeros(3), 0.01 * np.ones(3), claimed):
     assert not any(ll.lmi.check(s, tb, mu, v, st).feasible for v, st in forms)
 at_zero = ll.simulation.simulate(s, [0.0, 0.0, 0.0], x0, 10.0)
@@ -134,8 +134,7 @@ ll.plotting.figure1(constant, "repaired gain, constant delays (0.25, 0.16, 0.16)
 # %%
 box = 0.9 * ll.lmi.max_delay(repaired.system, mu, variant="sound")
 assert ll.lmi.check(repaired.system, box, mu, "sound").feasible
-profiles = [ll.example_demo.delay_profile(box, "time-varying", m, phase=2.0 * k)
-            for k, m in enumerate(mu)]
+profiles = ll.example_demo.delay_profiles([box] * 3, "time-varying", mu)
 assert ll.delays.fits(profiles, [box] * 3, mu).holds
 varying = ll.simulation.simulate(repaired.system, profiles, x0, 20.0)
 assert varying.verdict().status == "converging"

@@ -15,7 +15,7 @@ import lessonlib as ll
 
 repaired = ll.examples.repaired()
 system, mu = repaired.system, np.array(repaired.mu)
-forms = [(v, st) for v in ll.theorem1.VARIANTS for st in ll.theorem1.STRUCTURES]
+forms = ll.theorem1.FORMS                       # every (variant, structure)
 
 # %% [markdown]
 # ## 1. Certified regions beside the exact one

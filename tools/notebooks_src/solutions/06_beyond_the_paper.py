@@ -13,7 +13,7 @@ taubar = ll.lmi.max_delay(cx, 0.0, d, variant="paper", structure="full", tol=1e-
 # **1.** Ask every form; only those that say "certified" belong in the answer.
 
 # %%
-forms = [(v, st) for v in ll.theorem1.VARIANTS for st in ll.theorem1.STRUCTURES]
+forms = ll.theorem1.FORMS                       # every (variant, structure)
 answer = [f for f in forms if ll.lmi.check(cx, taubar, 0.0, *f).feasible]
 print(answer)
 feedback = ll.exercises.check_forms_certifying(cx, taubar, 0.0, answer)
