@@ -393,3 +393,178 @@ def test_the_zero_delay_shortcut_agrees_with_a_full_search():
     prob = lmi.compiled(ex.system, "paper", "kron")
     full = lmi.bisect(lambda a: prob.check(a * np.ones(3), ex.mu).feasible, 1e-3, 100.0)
     assert full.alpha == 0.0 and full.checks > 5
+
+
+# ------------------------------------------------------------- arguments of blocks / verify
+@pytest.fixture(scope="module")
+def repaired_certificate():
+    ex = examples.repaired()
+    return ex, lmi.check(ex.system, 0.1, ex.mu, "sound").certificate
+
+
+def test_blocks_takes_scalar_bounds_like_check(repaired_certificate):
+    ex, cert = repaired_certificate
+    scalar = theorem1.blocks(ex.system, cert, 0.1, 0.5, "sound")
+    full = theorem1.blocks(ex.system, cert, [0.1] * 3, [0.5] * 3, "sound")
+    np.testing.assert_array_equal(scalar.M, full.M)
+
+
+@pytest.mark.parametrize(("taubar", "mu", "match"), [
+    ([0.1, 0.1], 0.5, "taubar"), ([np.nan] * 3, 0.5, "taubar"), (0.1, "a", "mu"),
+    (-0.1, 0.5, "taubar"), (0.1, 1.0, "mu")])
+def test_blocks_checks_its_bounds(repaired_certificate, taubar, mu, match):
+    ex, cert = repaired_certificate
+    with pytest.raises(ValueError, match=match):
+        theorem1.blocks(ex.system, cert, taubar, mu, "sound")
+
+
+def _edited(cert, **changes):
+    fields = {"P": cert.P, "Q": cert.Q, "R": cert.R, "S": cert.S, "structure": cert.structure}
+    return theorem1.Certificate(**{**fields, **changes})
+
+
+@pytest.mark.parametrize(("change", "match"), [
+    (lambda c: {"P": c.P + np.array([[0.0, 0.5], [0.0, 0.0]])}, "P is not symmetric"),
+    (lambda c: {"P": np.full_like(c.P, np.nan)}, "P.*finite"),
+    (lambda c: {"Q": c.Q[:2]}, "Q"),
+    (lambda c: {"S": {}}, "S"),
+    (lambda c: {"P": np.eye(3)}, "P.*shape"),
+    (lambda c: {"structure": "full"}, "shape"),
+])
+def test_verify_and_blocks_refuse_a_malformed_certificate(repaired_certificate, change, match):
+    ex, cert = repaired_certificate
+    bad = _edited(cert, **change(cert))
+    with pytest.raises(ValueError, match=match):
+        lmi.verify(ex.system, bad, 0.1, ex.mu, "sound")
+    with pytest.raises(ValueError, match=match):
+        theorem1.blocks(ex.system, bad, 0.1, ex.mu, "sound")
+
+
+def test_a_certificate_must_be_a_certificate(repaired_certificate):
+    ex, _ = repaired_certificate
+    with pytest.raises(ValueError, match="certificate"):
+        lmi.verify(ex.system, None, 0.1, ex.mu)
+
+
+def test_rounding_level_asymmetry_is_not_refused(repaired_certificate):
+    ex, cert = repaired_certificate
+    P = cert.P.copy()
+    P[0, 1] += 1e-13 * np.abs(P).max()
+    assert lmi.verify(ex.system, _edited(cert, P=P), 0.1, ex.mu, "sound").passed
+
+
+@pytest.mark.parametrize("variant", theorem1.VARIANTS)
+@pytest.mark.parametrize("tiny", [1e-100, 1e-170, 1e-200, 5e-324])
+def test_certification_does_not_flip_at_tiny_taubar(variant, tiny):
+    # taubar^2 underflows below 1e-162; the LMI at taubar -> 0 is Pi < 0, decided at taubar = 0
+    ex = examples.repaired()
+    at_zero = lmi.check(ex.system, 0.0, ex.mu, variant)
+    assert at_zero.feasible
+    assert lmi.check(ex.system, tiny, ex.mu, variant).feasible
+    assert lmi.check(ex.system, [tiny, 0.0, tiny], ex.mu, variant).feasible
+
+
+# ------------------------------------------------------ the searches' limits (issue 12)
+@pytest.mark.parametrize("alpha_max", [0.0, -1.0, np.nan, np.inf, "a"])
+def test_a_search_limit_must_be_positive_and_finite(alpha_max):
+    ex = examples.repaired()
+    for call in (lambda: lmi.max_delay(ex.system, ex.mu, alpha_max=alpha_max),
+                 lambda: lmi.max_delay_edge(ex.system, ex.mu, 0, alpha_max=alpha_max),
+                 lambda: lmi.region(ex.system, ex.mu, n_rays=2, alpha_max=alpha_max)):
+        with pytest.raises(ValueError, match="alpha_max"):
+            call()
+
+
+def test_a_certified_search_limit_is_returned_as_the_bound_not_infinity():
+    # certified at alpha_max proves every alpha <= alpha_max (an interval from the origin);
+    # it says nothing beyond, so the bound is alpha_max itself, flagged
+    ex = examples.repaired()
+    exact = float(ll.exact.spectrum.delay_margin(ex.system))
+    got = lmi.max_delay(ex.system, ex.mu, variant="sound", alpha_max=1e-3)
+    assert float(got) == 1e-3 and got.capped and got.decided
+    assert "alpha_max" in got.reason and float(got) <= exact
+    edge = lmi.max_delay_edge(ex.system, ex.mu, 0, variant="sound", alpha_max=1e-3)
+    assert float(edge) == 1e-3 and edge.capped
+    reg = lmi.region(ex.system, ex.mu, n_rays=2, variant="sound", alpha_max=1e-3)
+    np.testing.assert_array_equal(reg.radii, [1e-3, 1e-3])
+    assert reg.capped.all()
+
+
+def _stopping_solver(monkeypatch, above: float):
+    """Make every check with max taubar > above come back undecided (solver stopped)."""
+    real = lmi.Theorem1.check
+
+    def check(self, taubar, mu):
+        res = real(self, taubar, mu)
+        if float(np.max(np.atleast_1d(taubar))) > above:
+            return lmi.LMIResult(False, False, np.nan, None, "unknown: the solver stopped with "
+                                 "status MaxTime (it hit its limit)", res.taubar, res.mu,
+                                 res.variant, res.structure, 0.0, 0.0, solver="MaxTime")
+        return res
+
+    monkeypatch.setattr(lmi.Theorem1, "check", check)
+
+
+def test_an_undecided_check_leaves_the_search_undecided(monkeypatch):
+    ex = examples.repaired()
+    true_bound = float(lmi.max_delay(ex.system, ex.mu, variant="sound", tol=1e-3))
+    _stopping_solver(monkeypatch, 0.5 * true_bound)
+    lmi._compiled.cache_clear()
+    got = lmi.max_delay(ex.system, ex.mu, variant="sound", tol=1e-3)
+    # a certified lower bound, said to be one: not "not certified" above it
+    assert float(got) <= 0.5 * true_bound and not got.decided
+    assert "solver stopped" in got.reason and "MaxTime" in got.reason
+    edge = lmi.max_delay_edge(ex.system, ex.mu, 0, variant="sound")
+    assert not edge.decided and "solver stopped" in edge.reason
+    reg = lmi.region(ex.system, ex.mu, n_rays=3, variant="sound")
+    assert not reg.decided.any()
+    lmi._compiled.cache_clear()
+
+
+def test_an_undecided_check_at_zero_decides_nothing(monkeypatch):
+    ex = examples.repaired()
+    _stopping_solver(monkeypatch, -1.0)
+    lmi._compiled.cache_clear()
+    got = lmi.max_delay(ex.system, ex.mu, variant="sound")
+    assert float(got) == 0.0 and not got.decided and "solver stopped" in got.reason
+    lmi._compiled.cache_clear()
+
+
+# ---------------------------------------------------------- cost limits (issue 12)
+def ring(N, n=2):
+    A = -np.eye(n) + np.diag(np.ones(n - 1), 1)
+    return MultiAgentSystem(A, np.eye(n), 0.3 * np.eye(n), graphs.directed_ring(N))
+
+
+@pytest.mark.parametrize(("N", "variant"), [(14, "paper"), (11, "sound"), (30, "paper")])
+def test_an_lmi_that_cvxpy_cannot_compile_is_refused_before_it_aborts(N, variant):
+    # beyond these sizes cvxpy's compiler aborts the whole process (std::bad_alloc, measured):
+    # a clear refusal instead, before anything is built
+    with pytest.raises(ValueError, match=r"cvxpy.*No option lifts it"):
+        lmi.check(ring(N), 0.1, 0.5, variant)
+
+
+def test_an_lmi_too_slow_or_large_for_the_default_limits_names_the_option():
+    with pytest.raises(ValueError, match=r"lmi.check: .*variables.*allow_large=True"):
+        lmi.check(ring(8), 0.1, 0.5, "sound", "full")
+
+
+def test_a_search_estimates_all_its_checks():
+    with pytest.raises(ValueError, match=r"max_delay: about \d+ LMI checks.*allow_large=True"):
+        lmi.max_delay(ring(6), 0.5, variant="sound", structure="full")
+    with pytest.raises(ValueError, match=r"region: .*rays.*allow_large=True"):
+        lmi.region(examples.repaired().system, examples.MU_PAPER, n_rays=400)
+
+
+def test_the_lmi_cost_estimate_is_within_a_factor_of_a_few():
+    import time
+
+    s = ring(5)
+    for variant, structure in VARIANTS:
+        cost = lmi.lmi_cost(s, variant, structure)
+        lmi._compiled.cache_clear()
+        start = time.perf_counter()
+        lmi.check(s, 0.1, 0.5, variant, structure)
+        took = time.perf_counter() - start
+        assert cost.seconds / 10 < took < 5 * cost.seconds, (variant, structure, cost, took)
+    lmi._compiled.cache_clear()

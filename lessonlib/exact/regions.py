@@ -17,6 +17,8 @@ import numpy as np
 from numpy.typing import ArrayLike
 
 from .. import lmi, theorem1
+from .._arrays import as_system, integer
+from .._cost import Cost, Progress
 from ..system import MultiAgentSystem
 from . import spectrum
 
@@ -37,6 +39,9 @@ class SliceRegions:
         ``(variant, structure) -> radii`` of Theorem 1's certified region.
     mu : tuple of float
         The rate bounds used by the LMI.
+    decided : dict
+        ``(variant, structure) -> booleans``: False on a ray where a stopped solver left a
+        larger certified radius undecided (the radius is then a certified lower bound).
     """
 
     k1: int
@@ -45,6 +50,7 @@ class SliceRegions:
     exact: np.ndarray
     certified: dict[tuple[str, str], np.ndarray]
     mu: tuple[float, ...]
+    decided: dict[tuple[str, str], np.ndarray] | None = None
 
     def points(self, radii: ArrayLike) -> tuple[np.ndarray, np.ndarray]:
         """Return the boundary points ``(x, y)`` of ``radii`` along the rays."""
@@ -66,7 +72,8 @@ class SliceRegions:
 
 def slice_regions(
     system: MultiAgentSystem, mu: ArrayLike, k1: int = 0, k2: int = 1, n_rays: int = 9,
-    forms: Sequence[tuple[str, str]] | None = None, tol: float = 5e-3,
+    forms: Sequence[tuple[str, str]] | None = None, tol: float = 5e-3, *,
+    allow_large: bool = False, progress: Progress | None = None,
 ) -> SliceRegions:
     """Return the exact and certified radii along ``n_rays`` rays of the slice ``(k1, k2)``.
 
@@ -83,27 +90,43 @@ def slice_regions(
         Default every variant and structure.
     tol : float
         Absolute tolerance of each bisection.
+    allow_large, progress
+        The rays are estimated first (a margin and a search per form on each): above the
+        default limits of :mod:`lessonlib._cost` the call is refused with the estimate
+        unless ``allow_large``; ``progress(fraction, text)`` after each ray.
     """
-    if int(n_rays) < 2:
-        raise ValueError(f"n_rays must be at least 2; got {n_rays}")
-    k1, k2 = int(k1), int(k2)
-    if k1 == k2 or not (0 <= k1 < system.r and 0 <= k2 < system.r):
-        raise ValueError(f"k1 and k2 must be two different edges in 0..{system.r - 1}; "
-                         f"got {k1}, {k2}")
+    system = as_system(system)
+    n_rays = integer("n_rays", n_rays, minimum=2)
+    k1, k2 = lmi._slice_edges(k1, k2, system.r)
     forms = list(theorem1.FORMS) if forms is None else [tuple(f) for f in forms]
     for v, s in forms:
         theorem1.check_options(v, s)
     m = lmi.validate_mu(system, mu)
+    tol, _ = lmi._limits(tol, 1.0)
     angles = np.linspace(0.0, np.pi / 2, int(n_rays))
     dirs = []
     for th in angles:
         d = np.zeros(system.r)
         d[k1], d[k2] = np.cos(th), np.sin(th)
         dirs.append(d)
-    exact = np.array([float(spectrum.delay_margin(system, d)) for d in dirs])
-    certified = {f: np.array([lmi.max_delay(system, m, d, f[0], f[1], tol=tol) for d in dirs])
-                 for f in forms}
-    return SliceRegions(k1, k2, angles, exact, certified, tuple(float(x) for x in m))
+    checks = lmi._search_checks(100.0, tol)
+    seconds = sum(spectrum.margin_cost(system, d).seconds for d in dirs)
+    seconds += n_rays * sum(lmi.lmi_cost(system, v, s, checks).seconds for v, s in forms)
+    cost = Cost("slice_regions", seconds, f"{n_rays} rays, each an exact margin and "
+                f"{len(forms)} searches of about {checks} LMI checks")
+    cost.check(allow_large)
+    tell = cost.reporter(progress)
+    exact = np.empty(n_rays)
+    bounds: dict[tuple[str, str], list[lmi.CertifiedBound]] = {f: [] for f in forms}
+    for i, d in enumerate(dirs):
+        exact[i] = float(spectrum.delay_margin(system, d, allow_large=True))
+        for f in forms:
+            bounds[f].append(lmi.max_delay(system, m, d, f[0], f[1], tol=tol, allow_large=True))
+        if tell is not None:
+            tell((i + 1) / n_rays, f"ray {i + 1} of {n_rays}")
+    certified = {f: np.array([float(b) for b in bs]) for f, bs in bounds.items()}
+    decided = {f: np.array([b.decided for b in bs]) for f, bs in bounds.items()}
+    return SliceRegions(k1, k2, angles, exact, certified, tuple(float(x) for x in m), decided)
 
 
 __all__ = ["SliceRegions", "slice_regions"]

@@ -65,16 +65,16 @@ def reading_report(example: examples.Example) -> str:
     report = hypotheses.report(s)
     structures = possible_structures(s)
     lines = [f"== {example.name}: {example.provenance}", "", "Hypotheses:"]
-    for check in report.values():
-        lines.append(f"  {'holds' if check.holds else 'FAILS'}  {check.key}: {check.detail}")
+    for key, check in report.items():
+        word = {True: "holds", False: "FAILS", None: "UNDECIDED"}[check.holds]
+        lines.append(f"  {word}  {key}: {check.sentence}")
     lines += ["", f"Theorem 1 at the claimed taubar = {tuple(example.claimed_taubar)}, "
               f"mu = {tuple(example.mu)} (the paper: certified):"]
     rows = []
     for v, st in FORMS:
         res = lmi.check(s, claimed, mu, v, st) if st in structures else None
-        rows.append([f"{v}/{st}", "certified" if res is not None and res.feasible else
-                     "not certified" + ("" if res is not None else
-                                        f" ({_why_nothing(report, st)})")])
+        rows.append([f"{v}/{st}", res.answer if res is not None else
+                     f"not certified ({_why_nothing(report, st)})"])
     lines += ["  " + row for row in text_table(["form", "verdict"], rows).splitlines()]
     cmp = conservatism.compare(s, [np.ones(s.r), claimed], mu=mu, tol=TOL,
                                structures=structures)
@@ -86,19 +86,23 @@ def reading_report(example: examples.Example) -> str:
         cells = [", ".join(num(x, 3) for x in ray.direction), f"{float(ray.exact):.3f}"]
         for v, st in FORMS:
             b = ray.bounds.get((v, st), 0.0)
-            cells.append(f"{b:.3f}" if b > 0 else f"infeasible ({_why_nothing(report, st)})")
+            flag = ("" if getattr(b, "decided", True) else
+                    " (lower bound: the solver stopped)")
+            cells.append(f"{b:.3f}{flag}" if b > 0 else
+                         f"infeasible ({_why_nothing(report, st)})" + flag)
         rows.append(cells)
     lines += ["  " + row for row in text_table(header, rows).splitlines()]
     if cmp.counterexamples:
         lines.append("  NOTE: a certified bound exceeds the exact limit: "
                      + "; ".join(f"{v}/{st} along {ray.direction}"
                                  for ray, v, st in cmp.counterexamples))
-    roots = spectrum.rightmost_roots(s, sim, k=2)
-    stable = roots[0].real < 0
+    roots = spectrum.characteristic_roots(s, sim, k=2)
+    answer = {True: "consensus", False: "NO consensus",
+              None: "undecided (marginal: a root on the imaginary axis to within the accuracy)"}
     lines += ["", f"The paper's simulation delays {tuple(example.sim_delays)} held constant "
               "(the paper: consensus):",
-              f"  {'consensus' if stable else 'NO consensus'}: rightmost characteristic root "
-              f"{cnum(complex(roots[0]), 4)}", ""]
+              f"  {answer[roots.verdict.holds]}: rightmost characteristic root "
+              f"{cnum(complex(roots.roots[0]), 4)}", ""]
     return "\n".join(lines)
 
 

@@ -96,6 +96,16 @@ def test_worst_in_box_finds_the_unstable_corner():
         conservatism.worst_in_box(system, [a, a], points=1)
 
 
+def test_worst_in_box_says_marginal_at_the_boundary():
+    # the corner (pi/4, pi/4) is exactly on the stability boundary: a root at +-2i
+    system = MultiAgentSystem([[0.0]], [[1.0]], [[1.0]], graphs.undirected_path(2))
+    box = conservatism.worst_in_box(system, [math.pi / 4] * 2)
+    assert box.verdict.status == spectrum.MARGINAL and box.verdict.holds is None
+    assert not box.stable
+    assert conservatism.worst_in_box(system, [1.05 * math.pi / 4] * 2).verdict.holds is False
+    assert conservatism.worst_in_box(system, [0.95 * math.pi / 4] * 2).verdict.holds is True
+
+
 # ------------------------------------------------ a counterexample to variant="paper"
 def test_paper_variant_certifies_a_box_containing_an_unstable_constant_delay():
     """The printed proof's V4 step (docs/errata.md E6) fails here; the sound variant does not.
@@ -133,3 +143,24 @@ def test_lmi_certified_region_lies_inside_the_exact_stable_region():
     for x, y in zip(reg.x, reg.y, strict=True):
         exact = spectrum.stable_region(system, [x], [y], reg.k1, reg.k2, reg.others)
         assert exact.stable.all(), (x, y, exact.abscissa)
+
+
+# ----------------------------------------------------------- cost limits (issue 12)
+def test_a_box_with_too_many_points_is_refused_with_its_estimate():
+    s = examples.repaired().system
+    with pytest.raises(ValueError, match=r"worst_in_box: 64,000 grid points.*allow_large=True"):
+        conservatism.worst_in_box(s, [0.2] * 3, 40)
+
+
+def test_a_large_comparison_is_refused_with_its_estimate():
+    s = MultiAgentSystem(-np.eye(2) + np.diag([1.0], 1), np.eye(2), 0.3 * np.eye(2),
+                         graphs.directed_ring(8))
+    with pytest.raises(ValueError, match=r"compare: .*allow_large=True"):
+        conservatism.compare(s, mu=0.5)
+
+
+def test_an_allowed_box_reports_its_progress():
+    system = MultiAgentSystem([[0.0]], [[1.0]], [[1.0]], graphs.undirected_path(2))
+    seen = []
+    box = conservatism.worst_in_box(system, [0.5, 0.5], 3, progress=lambda f, t: seen.append(f))
+    assert box.stable and seen and seen == sorted(seen)

@@ -180,7 +180,7 @@ def spectral_bisection(system, d, alpha_max, steps=400) -> float:
 @pytest.mark.parametrize("seed", range(6))
 def test_margin_agrees_with_frequency_domain_per_mode(seed):
     system = random_stable_system(seed)
-    m = spectrum.delay_margin(system)
+    m = spectrum.delay_margin(system, method="sweep")
     cgn, _ = crossings.uniform_delay_margin(system)
     if math.isinf(cgn):
         assert math.isinf(m)
@@ -279,7 +279,7 @@ def test_bad_input_raises_value_errors():
         spectrum.delay_margin(system, [0, 0, 0])
     with pytest.raises(ValueError, match="different"):
         spectrum.stable_region(system, [0.1], [0.2], k1=1, k2=1)
-    with pytest.raises(ValueError, match="k1 and k2"):
+    with pytest.raises(ValueError, match="k1 must be an integer"):
         spectrum.stable_region(system, [0.1], [0.2], k1="a", k2=1)
     with pytest.raises(ValueError, match="tau1"):
         spectrum.stable_region(system, [-0.1], [0.2])
@@ -290,7 +290,7 @@ def test_margin_falls_back_to_the_spectral_abscissa_when_the_sweep_misses(monkey
     # (tau = 5 pi / 2); the spectral check must find the true margin pi / 2
     fake = crossings.RayCrossing(2.5 * math.pi, 1.0, 2.5 * math.pi)
     monkeypatch.setattr(crossings, "ray_crossings", lambda *a, **k: ([fake], math.inf, True))
-    m = spectrum.delay_margin(scalar(1.0))
+    m = spectrum.delay_margin(scalar(1.0), method="sweep")
     assert m == pytest.approx(math.pi / 2, rel=1e-10)
     assert "missed" in m.reason
 
@@ -325,3 +325,171 @@ def test_tiny_delays_rightmost_roots_stay_certified(tau):
     assert_roots(res.roots, want[:res.roots.size], rtol=1e-9)
     assert res.complete == (res.roots.size >= 3)
     assert spectrum.spectral_abscissa(scalar(1.0), tau) == pytest.approx(want[0].real, rel=1e-12)
+
+
+# -------------------------------------------- stability with a tolerance (issue 12)
+MARGINAL = "marginal (not decidable at this accuracy)"
+
+
+def test_a_root_on_the_imaginary_axis_is_marginal_not_stable():
+    # x' = -x(t - pi/2) has the roots +-i exactly; the computed real part is rounding noise
+    res = spectrum.characteristic_roots(scalar(1.0), math.pi / 2, k=2)
+    assert abs(res.abscissa) < 1e-12 and res.tolerance > abs(res.abscissa)
+    assert res.verdict.status == MARGINAL and res.verdict.holds is None
+    assert res.stable is False and "marginal" in str(res)
+    assert spectrum.characteristic_roots(scalar(1.0), 0.999 * math.pi / 2).verdict.holds is True
+    assert spectrum.characteristic_roots(scalar(1.0), 1.001 * math.pi / 2).verdict.holds is False
+
+
+def test_an_undamped_oscillator_is_marginal():
+    rng = np.random.default_rng(1)
+    T = rng.standard_normal((2, 2))
+    osc = T @ np.array([[0.0, 1.0], [-1.0, 0.0]]) @ np.linalg.inv(T)  # eigenvalues +-i, rounded
+    for Ak in (np.zeros((1, 2, 2)), 1e-300 * np.ones((1, 2, 2))):
+        res = spectrum.characteristic_roots(LinearDDE(osc, Ak), 0.3)
+        assert res.verdict.status == MARGINAL and not res.stable, res
+
+
+def test_a_defective_root_at_zero_is_marginal():
+    # the double integrator: a Jordan block at 0, whose computed eigenvalues spread by sqrt(eps)
+    res = spectrum.characteristic_roots(LinearDDE([[0.0, 1.0], [0.0, 0.0]], np.zeros((1, 2, 2))),
+                                        0.1)
+    assert res.verdict.status == MARGINAL and not res.stable, res
+
+
+def test_the_repaired_example_at_its_exact_margin_is_marginal():
+    s = examples.repaired().system
+    margin = float(crossings.uniform_delay_margin(s)[0])
+    at = spectrum.characteristic_roots(s, margin, k=2)
+    assert at.verdict.status == MARGINAL, at
+    assert spectrum.characteristic_roots(s, margin * (1 - 1e-6)).verdict.status == "stable"
+    assert spectrum.characteristic_roots(s, margin * (1 + 1e-6)).verdict.status == "unstable"
+
+
+def test_the_verdict_carries_the_numbers():
+    res = spectrum.characteristic_roots(examples.repaired().system, 0.1)
+    v = res.verdict
+    assert v.status == "stable" and v.holds is True and res.stable
+    assert v.evidence["abscissa"] == res.abscissa and v.evidence["tolerance"] == res.tolerance
+    assert 0 < res.tolerance < 1e-8
+
+
+def test_the_stable_region_marks_marginal_points():
+    # z' = -2 z(t - tau): stable iff tau < pi / 4; the grid point pi / 4 is on the boundary
+    R = spectrum.stable_region(LinearDDE([[0.0]], [[[-1.0]], [[-1.0]]]), [math.pi / 4],
+                               [math.pi / 4, 0.3])
+    assert R.marginal[0, 0] and not R.stable[0, 0]
+    assert not R.marginal[1, 0]
+
+
+# ------------------------------------- one uniform delay: the per-mode route (issue 12)
+UNIFORM_SYSTEMS = {
+    "repaired": lambda: examples.repaired().system,
+    "alternative": lambda: examples.paper_alternative().system,
+    "directed ring 6": lambda: integrators(graphs.directed_ring(6)),
+    "random 3": lambda: random_stable_system(3),
+    "random 5": lambda: random_stable_system(5),
+    "scalar": lambda: scalar(1.0),
+}
+
+
+@pytest.mark.parametrize("name", sorted(UNIFORM_SYSTEMS))
+@pytest.mark.parametrize("c", [1.0, 2.5])
+def test_uniform_directions_take_the_per_mode_route_and_agree_with_the_sweep(name, c):
+    system = UNIFORM_SYSTEMS[name]()
+    r = crossings.as_dde(system).r
+    d = np.full(r, c)
+    fast = spectrum.delay_margin(system, d)
+    slow = spectrum.delay_margin(system, d, method="sweep")
+    assert "mode" in fast.reason or "every uniform delay" in fast.reason, fast.reason
+    if math.isinf(slow):
+        assert math.isinf(fast)
+    else:
+        assert float(fast) == pytest.approx(float(slow), rel=1e-12)
+        assert fast.omega == pytest.approx(slow.omega, rel=1e-9)
+
+
+def test_the_per_mode_route_is_refused_for_a_non_uniform_direction():
+    with pytest.raises(ValueError, match="uniform"):
+        spectrum.delay_margin(examples.repaired().system, [1.0, 2.0, 1.0], method="modes")
+    with pytest.raises(ValueError, match="method"):
+        spectrum.delay_margin(examples.repaired().system, method="fast")
+
+
+# ----------------------------------------------------- size and cost limits (issue 12)
+def ring(N: int) -> MultiAgentSystem:
+    A = np.array([[0.0, 1.0], [-1.0, -1.0]])
+    return MultiAgentSystem(A, np.eye(2), 0.3 * np.eye(2), graphs.directed_ring(N))
+
+
+def test_a_large_collocation_is_refused_with_its_estimate():
+    with pytest.raises(ValueError, match=r"characteristic_roots: .*398 relative states.*"
+                                         r"allow_large=True"):
+        spectrum.characteristic_roots(ring(200), 0.1, 1)
+
+
+@pytest.mark.parametrize("tau", [1e3, 1e5])
+def test_very_large_delays_are_refused_by_name_not_crashed(tau):
+    s = examples.repaired().system
+    with pytest.raises(ValueError, match=r"delays.*Chebyshev intervals.*allow_large=True"):
+        spectrum.characteristic_roots(s, tau)
+    with pytest.raises(ValueError, match="delays"):
+        spectrum.spectral_abscissa(s, tau)
+
+
+def test_large_but_reachable_delays_still_work():
+    # x' = -x(t - 100): rho tau = 100, within reach; roots at the Lambert W values
+    got = spectrum.rightmost_roots(scalar(1.0), 100.0, k=4)
+    assert_roots(got, lambert_roots(1.0, 100.0)[:4])
+
+
+def test_equal_delays_are_merged_into_one_term():
+    # a uniform delay on r edges is one delayed term: same roots, fewer terms
+    s = examples.repaired().system
+    from lessonlib.exact import _collocation as col
+
+    p = col.Problem.build(s.relative_system.A0, s.relative_system.Ak, np.full(3, 0.2))
+    assert p.tau.size == 1
+    np.testing.assert_allclose(p.Ak[0], s.relative_system.Ak.sum(axis=0))
+
+
+def test_ray_crossings_with_an_endless_search_is_refused():
+    # delay-independent stability along an incommensurate ray: no crossing, no period
+    dde = LinearDDE([[-2.0]], [[[0.5]], [[0.5]]])
+    with pytest.raises(ValueError, match="alpha_max"):
+        crossings.ray_crossings(dde, [1.0, math.sqrt(2)], math.inf)
+    # a commensurate ray has a period: one period settles it for every alpha
+    found, searched, exhaustive = crossings.ray_crossings(dde, [1.0, 2.0], math.inf)
+    assert not found and exhaustive and math.isinf(searched)
+
+
+def test_a_long_frequency_sweep_is_refused_with_its_estimate():
+    with pytest.raises(ValueError, match=r"ray_crossings: .*allow_large=True"):
+        crossings.ray_crossings(ring(200), np.linspace(1, 2, 200))
+    with pytest.raises(ValueError, match=r"allow_large=True"):
+        spectrum.delay_margin(ring(200), np.linspace(1, 2, 200))
+
+
+def test_the_uniform_margin_of_a_large_graph_is_cheap_and_exact():
+    # 199 modes, one small problem each: no collocation of the 398-state system
+    import time
+
+    start = time.perf_counter()
+    m = spectrum.delay_margin(ring(200))
+    assert time.perf_counter() - start < 20
+    assert math.isfinite(m) and m > 0
+
+
+def test_grids_of_roots_estimate_their_cost():
+    s = examples.repaired().system
+    with pytest.raises(ValueError, match=r"stable_region: .*40000 grid points.*allow_large"):
+        spectrum.stable_region(s, np.linspace(0, 0.5, 200), np.linspace(0, 0.5, 200))
+
+
+@pytest.mark.parametrize("tau", [1e-14, 1e-160, 5e-324])
+def test_delays_far_below_rounding_act_as_zero(tau):
+    # found by tests/test_properties.py: tau = 1e-160 made the collocation fail
+    s = MultiAgentSystem([[0.5]], [[1.0]], [[2.0]], graphs.directed_path(2))
+    res = spectrum.characteristic_roots(s, tau, 1)
+    np.testing.assert_allclose(res.roots, [-1.5], rtol=1e-12)
+    assert res.verdict.status == "stable"

@@ -76,6 +76,13 @@ def test_consensus_gain_against_the_closed_form():
                                                                           one_based=True), None)
 
 
+def test_without_spanning_tree_hurwitz_agents_agree_whatever_the_gain():
+    # A Hurwitz: every x_i -> 0, so consensus holds on any graph (the extra zero eigenvalue of
+    # Lbar has the mode A itself); "no gain works" is only true when A is not Hurwitz
+    no_tree = graphs.from_edges([(2, 1)], 3, one_based=True)
+    assert lesson02.check_consensus_gain([[-1.0]], [[1.0]], no_tree, [[0.5]]).holds
+
+
 def test_lqr_scale():
     tree = graphs.from_edges([(2, 1), (3, 1), (3, 2), (4, 2)], 4, weights=[0.8, 0.5, 0.7, 2.5],
                              one_based=True)

@@ -68,3 +68,14 @@ def test_stable_but_not_certified():
     unstable = lesson05.check_stable_but_not_certified(ex.system, [1.05 * exact] * 3, ex.mu)
     assert not unstable and "not stable" in unstable.sentence
     assert "shape" in lesson05.check_stable_but_not_certified(ex.system, [0.3] * 2, ex.mu).sentence
+
+
+def test_an_answer_exactly_at_the_margin_is_marginal_not_stable():
+    # at the exact margin a root sits on the imaginary axis: "stable there" is not decidable
+    s = examples.repaired().system
+    m = float(spectrum.delay_margin(s))
+    at = lesson05.check_exact_margin(s, [1.0, 1.0, 1.0], m)
+    assert not at and "marginal" in at.sentence and "lower" in at.sentence
+    ex = examples.repaired()
+    on = lesson05.check_stable_but_not_certified(ex.system, [m] * 3, ex.mu)
+    assert not on and "marginal" in on.sentence

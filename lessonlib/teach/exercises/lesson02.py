@@ -140,8 +140,10 @@ def check_consensus_gain(A: ArrayLike, B: ArrayLike, adjacency: ArrayLike, K: An
     m = np.shape(B)[1] if np.ndim(B) == 2 else 1
     n = np.shape(A)[0] if np.ndim(A) else 1
     base = MultiAgentSystem(A, B, np.zeros((m, n)), adjacency)  # validates the data
-    if not graphs.has_spanning_tree(base.adjacency):
-        raise ValueError("no gain works on this graph: it has no directed spanning tree")
+    if not graphs.has_spanning_tree(base.adjacency) and not hypotheses.is_hurwitz(base.A)[0]:
+        # Hurwitz agents all go to 0, so they agree on any graph whatever the gain
+        raise ValueError("no gain works on this graph: it has no directed spanning tree "
+                         "(and A is not Hurwitz)")
     Km = matrix(K, (base.m, base.n), f"gain K (shape (m, n) = ({base.m}, {base.n}))")
     absc = lemma1.mode_decomposition(base.replace(K=Km)).abscissae
     stable = absc < -hypotheses.HURWITZ_TOL

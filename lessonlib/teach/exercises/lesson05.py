@@ -139,7 +139,12 @@ def check_exact_margin(system: MultiAgentSystem, direction: ArrayLike, alpha: An
     a = number(alpha, "scale alpha")
     if a <= 0:
         raise Hint("the scale alpha is positive")
-    if spectrum.spectral_abscissa(system, a * d) >= 0:
+    at = spectrum.characteristic_roots(system, a * d, 1).verdict
+    if at.holds is None:
+        return Mark(0, f"at alpha = {a:.4g} a root lies on the imaginary axis to within the "
+                    "accuracy of the roots (marginal: not exponentially stable as far as can "
+                    "be told); go a little lower")
+    if not at.holds:
         return Mark(0, f"at alpha = {a:.4g} some characteristic root has Re s >= 0: the agents "
                     "do not reach consensus there; go lower")
     if spectrum.spectral_abscissa(system, (1 + within) * a * d) >= 0:
@@ -170,7 +175,11 @@ def check_stable_but_not_certified(system: MultiAgentSystem, tau: Any, mu: Array
     t = matrix(tau, (system.r,), f"delays (one per edge, r = {system.r})")
     if np.any(t < 0):
         raise Hint("delays are not negative")
-    if spectrum.spectral_abscissa(system, t) >= 0:
+    at = spectrum.characteristic_roots(system, t, 1).verdict
+    if at.holds is None:
+        return Mark(0, "these constant delays are marginal: a root lies on the imaginary axis "
+                    "to within the accuracy of the roots; go lower")
+    if not at.holds:
         return Mark(0, "these constant delays are not stable: a root has Re s >= 0, so no "
                     "theorem could certify them; go lower")
     if lmi.check(system, t, m, variant, structure).feasible:
