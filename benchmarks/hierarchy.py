@@ -25,7 +25,6 @@ from lessonlib import MultiAgentSystem, examples, graphs, lmi
 from lessonlib.design import delay_gain
 from lessonlib.exact import spectrum
 from lessonlib.exact.crossings import uniform_delay_margin
-from lessonlib.hierarchy import legendre, wirtinger
 
 warnings.filterwarnings("ignore", message="Solution may be inaccurate")
 QUICK = "--quick" in sys.argv
@@ -44,25 +43,21 @@ def benchmark_table() -> None:
     exact = float(spectrum.delay_margin(s))
     print(f"\n1. single-delay benchmark, exact constant-delay margin {exact:.4f}")
     print("   form                               mu    bound    published (source)")
-    rows = [("legendre N=0 point (Jensen)", legendre, 0, 0.0, "point",
+    rows = [("legendre N=0 point (Jensen)", "legendre", 0, 0.0, "point",
              "4.47 (Fridman-Shaked 2002)"),
-            ("legendre N=1 point (Wirtinger)", legendre, 1, 0.0, "point",
+            ("legendre N=1 point (Wirtinger)", "legendre", 1, 0.0, "point",
              "6.059 (Seuret-Gouaisbaut 2013, as quoted)")]
-    rows += [(f"legendre N={N} point", legendre, N, 0.0, "point", "table not retrieved")
+    rows += [(f"legendre N={N} point", "legendre", N, 0.0, "point", "table not retrieved")
              for N in (2, 3, 4)]
-    rows += [(f"legendre N={N} segment", legendre, N, 0.0, "segment", "-") for N in range(5)]
-    rows += [("theorem 1 (paper, kron)", None, None, mu, None,
+    rows += [(f"legendre N={N} segment", "legendre", N, 0.0, "segment", "-") for N in range(5)]
+    rows += [("theorem 1 (paper, kron)", "paper", None, mu, "segment",
               {0.0: "4.47", 0.1: "3.604", 0.5: "2.008", 0.9: "1.180"}[mu] + " (Wu et al. 2004)")
              for mu in (0.0, 0.1, 0.5, 0.9)]
-    rows += [(f"wirtinger order {N}", wirtinger, N, mu, None, "table not retrieved")
+    rows += [(f"wirtinger order {N}", "wirtinger", N, mu, "segment", "table not retrieved")
              for N in (0, 1) for mu in (0.0, 0.1, 0.5, 0.8, 0.9)]
     for name, form, N, mu, certify, published in rows:
-        if form is None:
-            h = lmi.max_delay(s, mu, tol=1e-4)
-        elif form is legendre:
-            h = legendre.max_delay(s, 0.0, order=N, tol=1e-4, alpha_max=20.0, certify=certify)
-        else:
-            h = wirtinger.max_delay(s, mu, order=N, tol=1e-4, alpha_max=20.0)
+        h = lmi.max_delay(s, mu, variant=form, tol=1e-4, alpha_max=20.0, order=N,
+                          certify=certify)
         print(f"   {name:34s} {mu:4.1f}  {h:7.4f}   {published}", flush=True)
 
 
@@ -71,13 +66,13 @@ def repaired_table() -> None:
     exact = float(uniform_delay_margin(s)[0])
     print(f"\n2. repaired(), mu = 0, uniform: exact limit {exact:.4f}")
     print("   form            order structure  bound   % of exact   max_delay wall (s)")
-    jobs = [(wirtinger, N, st) for N in (0, 1) for st in ("kron", "full")]
-    jobs += [(legendre, N, st) for st in ("kron", "full") for N in range(4)]
+    jobs = [("wirtinger", N, st) for N in (0, 1) for st in ("kron", "full")]
+    jobs += [("legendre", N, st) for st in ("kron", "full") for N in range(4)]
     for form, N, st in jobs:
-        if QUICK and st == "full" and N >= (1 if form is wirtinger else 2):
+        if QUICK and st == "full" and N >= (1 if form == "wirtinger" else 2):
             continue
-        h, wall = timed(form.max_delay, s, 0.0, structure=st, order=N, tol=1e-3)
-        print(f"   {form.FORM:14s} {N:5d}  {st:8s} {h:7.4f}   {100 * h / exact:6.1f} %     "
+        h, wall = timed(lmi.max_delay, s, 0.0, variant=form, structure=st, order=N, tol=1e-3)
+        print(f"   {form:14s} {N:5d}  {st:8s} {h:7.4f}   {100 * h / exact:6.1f} %     "
               f"{wall:8.1f}", flush=True)
     for v, st in (("paper", "kron"), ("sound", "kron"), ("paper", "full"), ("sound", "full")):
         h, wall = timed(lmi.max_delay, s, 0.0, variant=v, structure=st, tol=1e-3)
@@ -90,18 +85,17 @@ def timing_table() -> None:
     print("\n3. one 3-agent check at taubar = 0.1 (Clarabel's own solve time)")
     print("   form        order structure  LMIs x side        scalar vars  solve (ms)  "
           "check (ms)")
-    jobs = [(wirtinger, N, st) for N in (0, 1) for st in ("kron", "full")]
-    jobs += [(legendre, N, st) for st in ("kron", "full") for N in range(4)]
+    jobs = [("wirtinger", N, st) for N in (0, 1) for st in ("kron", "full")]
+    jobs += [("legendre", N, st) for st in ("kron", "full") for N in range(4)]
     for form, N, st in jobs:
         if QUICK and st == "full" and N >= 2:
             continue
-        model = form.compiled(s, st, N) if form is wirtinger else form.compiled(s, st, N,
-                                                                                 "segment")
-        form.check(s, 0.1, 0.0, st, N)  # compile
-        res = form.check(s, 0.1, 0.0, st, N)
-        nvar = sum(v.size for v in model.variables.values())
-        sizes = f"{len(model.lmi_sizes)} x {model.lmi_sizes[0]}"
-        print(f"   {form.FORM:10s} {N:5d}  {st:8s} {sizes:18s} {nvar:8d}   "
+        engine = lmi.compiled(s, form, st, order=N)
+        engine.check(0.1, 0.0)
+        res = engine.check(0.1, 0.0)
+        nvar = engine.model.n_scalars
+        sizes = f"{len(engine.lmi_sizes)} x {engine.lmi_sizes[0]}"
+        print(f"   {form:10s} {N:5d}  {st:8s} {sizes:18s} {nvar:8d}   "
               f"{1e3 * res.solve_time:9.1f}  {1e3 * res.total_time:9.1f}", flush=True)
     res = lmi.check(s, 0.1, 0.0, "paper", "kron")
     print(f"   theorem1 paper  -  kron     1 x {lmi.compiled(s).solved_size:<14d} "
@@ -111,8 +105,9 @@ def timing_table() -> None:
 def max_delay_times() -> None:
     s = examples.repaired().system
     print("\n4. max_delay wall time, repaired(), mu = 0, tol = 1e-3")
-    legendre.check(s, 0.1, 0.0, "kron", 2)
-    h, wall = timed(legendre.max_delay, s, 0.0, structure="kron", order=2, tol=1e-3)
+    lmi.check(s, 0.1, 0.0, "legendre", "kron", order=2)
+    h, wall = timed(lmi.max_delay, s, 0.0, variant="legendre", structure="kron", order=2,
+                    tol=1e-3)
     print(f"   legendre order 2 kron: {h:.4f} in {wall:.2f} s")
     lmi.check(s, 0.1, 0.7, "paper", "kron")
     h, wall = timed(lmi.max_delay, s, 0.0, variant="paper", structure="kron", tol=1e-3)
@@ -126,7 +121,7 @@ def design_table() -> None:
     print(f"   repaired()'s LQR gain: delay-free decay rate {lqr_rate:.3f}")
     for ex in (examples.repaired(), examples.paper_alternative()):
         s = ex.system
-        given = legendre.max_delay(s, 0.0, structure="kron", order=1, tol=1e-3)
+        given = lmi.max_delay(s, 0.0, variant="legendre", structure="kron", order=1, tol=1e-3)
         given_exact = float(uniform_delay_margin(s)[0])
         print(f"   {ex.name}: given K {np.round(s.K, 4).tolist()} certified {given:.4f}, "
               f"exact {given_exact:.4f}")

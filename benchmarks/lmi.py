@@ -72,7 +72,7 @@ def case(N: int, family: str, structure: str, variant: str, search: bool) -> dic
                compile=compile_time, check=statistics.median(times),
                solve=statistics.median(solves), feasible=feas[0])
     if search:
-        lmi.compiled.cache_clear()
+        lmi._compiled.cache_clear()
         t0 = time.perf_counter()
         found = lmi.max_delay_search(s, 0.1, variant=variant, structure=structure, tol=1e-3)
         out |= dict(max_delay=found.alpha, search_time=time.perf_counter() - t0,

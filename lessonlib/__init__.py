@@ -10,13 +10,14 @@ The model is :class:`MultiAgentSystem`; the paper-facing modules each ask one qu
 ``examples``       the numerical example as printed, another reading, a repair
 ``inequalities``   Lemmas 2 and 3 (Jensen-type integral inequalities)
 ``theorem1``       Theorem 1's matrices, block by block, and its LMI in cvxpy
-``lmi``            Theorem 1 solved and verified: ``check``, ``max_delay``, ``region``
+``lmi``            every LMI form solved and verified: ``check``, ``max_delay``, ``region``
 ``delays``         delay profiles tau_k(t) and their bounds
 ``simulation``     what the agents do: the delayed network simulated
 ``design``         beyond the paper: a consensus gain designed for delay
 =================  ==========================================================
 
-Subpackages: ``hierarchy`` (beyond the paper: Wirtinger and Bessel-Legendre certificates),
+Subpackages: ``hierarchy`` (beyond the paper: the Wirtinger and Bessel-Legendre LMIs that
+``lmi`` checks as ``variant="wirtinger"`` and ``"legendre"``),
 ``exact`` (exact stability for constant delays, and Theorem 1's bounds beside it) and
 ``teach`` (demos, plots, exercises and the report: the only part that imports ipywidgets or
 matplotlib). Submodules load on first use, so ``import lessonlib`` is fast.

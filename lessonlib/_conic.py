@@ -27,12 +27,16 @@ import time
 import warnings
 from collections.abc import Callable, Mapping, Sequence
 from dataclasses import dataclass
+from typing import TYPE_CHECKING, Any
 
 import clarabel
 import cvxpy as cp
 import numpy as np
 import scipy.sparse as sp
 from cvxpy.reductions.solvers.conic_solvers.clarabel_conif import dims_to_solver_cones
+
+if TYPE_CHECKING:
+    from ._certify import Verification
 
 #: Clarabel's linear solver for the KKT systems. The KKT systems of these SDPs are nearly
 #: dense (each PSD cone brings a dense scaling block), where faer's supernodal LDL is several
@@ -186,7 +190,12 @@ class Compiled:
 
 @dataclass(frozen=True)
 class LMIModel:
-    """An LMI form written in cvxpy, ready to compile once and solve for many bounds.
+    """An LMI form written in cvxpy, with the numpy check of what the solver returns.
+
+    Every form of lessonlib is one of these (Theorem 1: :func:`lessonlib.theorem1.model`; the
+    hierarchy: :func:`lessonlib.hierarchy.wirtinger.model`,
+    :func:`lessonlib.hierarchy.legendre.model`); :class:`lessonlib.lmi.Engine` compiles it once
+    (:meth:`compile`) and checks any bounds with it.
 
     Attributes
     ----------
@@ -197,12 +206,20 @@ class LMIModel:
     matrices : dict of str to cvxpy.Variable
         The unknown matrices by the paper's names (``P``, ``Q1``, ``R1``, ``S12``, ...).
     lmis : tuple of cvxpy.Expression
-        The matrices required negative definite.
+        The matrices required negative definite (one per vertex of the form).
     parameters : dict of str to cvxpy.Parameter
         Where the delay bounds and rate bounds enter.
     values : callable
         ``values(taubar, mu)`` returns the parameter values (by the names of
         ``parameters``) that pose the LMI for those bounds.
+    verify : callable
+        ``verify(matrices, taubar, mu)``: the form's own numpy assembly of its LMIs from the
+        matrices (by name), checked by eigenvalues
+        (:class:`lessonlib._certify.Verification`); written independently of the cvxpy model.
+    certificate : callable
+        ``certificate(matrices)``: the matrices packaged as the form's certificate.
+    lyapunov : tuple of str
+        The names of the matrices required positive definite (the others are slack).
     """
 
     problem: cp.Problem
@@ -211,6 +228,20 @@ class LMIModel:
     lmis: tuple[cp.Expression, ...]
     parameters: dict[str, cp.Parameter]
     values: Callable[[np.ndarray, np.ndarray], dict[str, float | np.ndarray]]
+    verify: Callable[[Mapping[str, np.ndarray], np.ndarray, np.ndarray], Verification]
+    certificate: Callable[[Mapping[str, np.ndarray]], Any]
+    lyapunov: tuple[str, ...] = ()
+
+    @property
+    def lmi_sizes(self) -> tuple[int, ...]:
+        """The side of each LMI given to the solver."""
+        return tuple(int(F.shape[0]) for F in self.lmis)
+
+    @property
+    def n_scalars(self) -> int:
+        """Scalar unknowns of the matrices (symmetric ones counted once per pair)."""
+        return sum(X.shape[0] * (X.shape[0] + 1) // 2 if X.is_symmetric() else X.size
+                   for X in self.matrices.values())
 
     def compile(self) -> Compiled:
         """Canonicalise once (:class:`Compiled`)."""

@@ -17,15 +17,15 @@ IEEE Trans. Autom. Control 47(11):1931-1937, 2002, removes the product:
 3. For each ``eps`` of a grid, bisect on the delay scale; keep the best; ``K = W X^{-1}``.
 
 The designed gain is then re-checked from scratch by the ordinary analysis form
-(:func:`lessonlib.hierarchy.legendre.max_delay` with ``K``), which is at least as good as the
-design LMI (the descriptor term with ``P3 = eps P2`` is a restriction of the analysis), and the
-exact constant-delay limit along the same ray comes from :mod:`lessonlib.exact.spectrum`.
+(:func:`lessonlib.lmi.max_delay` with ``variant="legendre"`` and ``K``), which is at least as
+good as the design LMI (the descriptor term with ``P3 = eps P2`` is a restriction of the
+analysis), and the exact constant-delay limit along the same ray comes from
+:mod:`lessonlib.exact.spectrum`.
 """
 
 from __future__ import annotations
 
 import math
-import warnings
 from dataclasses import dataclass
 
 import cvxpy as cp
@@ -33,10 +33,12 @@ import numpy as np
 from numpy.typing import ArrayLike
 
 from . import lmi
+from ._certify import MARGIN_TOL
+from ._conic import Compiled, margin_problem
 from .exact import spectrum
 from .exact.crossings import uniform_delay_margin
 from .hierarchy import legendre
-from .hierarchy._model import lyapunov_matrix, margin_problem, symmetric
+from .hierarchy._model import Layout, check_order, check_structure, structured_matrix, symmetric
 from .system import MultiAgentSystem
 
 #: The default line search on the descriptor scalar eps (P3 = eps P2, as in Fridman & Shaked).
@@ -88,49 +90,30 @@ def design_model(system: MultiAgentSystem, structure: str, order: int, certify: 
                             cp.Variable]:
     """Build the descriptor synthesis LMIs (module docstring) as a DPP cvxpy problem.
 
-    Returns ``(problem, margin, parameters, X, W)``; parameters ``taubar``, ``taubar_sq`` and
-    ``eps``. The gain of ``system`` is not used (only A, B and the graph).
+    Returns ``(problem, margin, parameters, X, W)``; parameters ``taubar``, ``taubar_sq``,
+    ``eps``, ``decay_rate`` and ``eps_decay_rate``. The gain of ``system`` is not used (only
+    A, B and the graph). The Legendre signals ``E_{k,j}``, ``G0``, ``G_k`` are those of the
+    analysis (:func:`lessonlib.hierarchy.legendre.moment_signals`) on a layout of ``xi``
+    with the extra block ``z'(t)``.
     """
     r, N, n = system.r, order, system.n
     copies = system.N - 1
     d = copies * n
     Lbar = system.reduced_laplacians
     # xi = col(z, z', z(t - h_1), .., z(t - h_r), chi_{k,i}); zeta = col(z, h_k chi_{k,i})
-    nxi = 2 + r + r * N
-    nzeta = 1 + r * N
-    eye = np.eye(d)
-
-    def row(entries: dict[int, float]) -> np.ndarray:
-        out = np.zeros((d, nxi * d))
-        for b, c in entries.items():
-            out[:, b * d:(b + 1) * d] += c * eye
-        return out
-
-    def chi(k: int, i: int) -> int:
-        return 2 + r + k * N + i
-
-    e_z, e_dz = row({0: 1.0}), row({1: 1.0})
-    e_h = [row({2 + k: 1.0}) for k in range(r)]
-    E = [[row({0: 1.0, 2 + k: -((-1) ** j),
-               **{chi(k, i): -c for i, c in legendre.omega_coefficients(j)}})
-          for j in range(N + 1)] for k in range(r)]
+    xi = Layout(["z", "zdot", *(f"z_h{k + 1}" for k in range(r)),
+                 *legendre.moment_names(r, N)], d)
+    E, G0, Gk = legendre.moment_signals(xi, r, N)
+    e_z, e_dz = xi.signal({"z": 1.0}), xi.signal({"zdot": 1.0})
+    e_h = [xi.signal({f"z_h{k + 1}": 1.0}) for k in range(r)]
     H = np.vstack([e_dz] + [E[k][i] for k in range(r) for i in range(N)])
-    G0 = np.zeros((nzeta * d, nxi * d))
-    G0[:d, :d] = eye
-    Gk = []
-    for k in range(r):
-        g = np.zeros((nzeta * d, nxi * d))
-        for i in range(N):
-            a = (1 + k * N + i) * d
-            g[a:a + d, chi(k, i) * d:(chi(k, i) + 1) * d] = eye
-        Gk.append(g)
     lyap = {}
-    P, Pe = lyapunov_matrix("Pbar", nzeta, system, structure)
+    P, Pe = structured_matrix("Pbar", 1 + r * N, system, structure)
     lyap["Pbar"] = P
     Se, Re = [], []
     for k in range(r):
-        S, S_ = lyapunov_matrix(f"Sbar{k + 1}", 1, system, structure)
-        R, R_ = lyapunov_matrix(f"Rbar{k + 1}", 1, system, structure)
+        S, S_ = structured_matrix(f"Sbar{k + 1}", 1, system, structure)
+        R, R_ = structured_matrix(f"Rbar{k + 1}", 1, system, structure)
         lyap[f"Sbar{k + 1}"], lyap[f"Rbar{k + 1}"] = S, R
         Se.append(S_)
         Re.append(R_)
@@ -174,7 +157,7 @@ def design_model(system: MultiAgentSystem, structure: str, order: int, certify: 
     # constant histories is He(Xbar^T (A0 + sum_k A_k + sigma I)^T ...) < 0: the delay-free
     # closed loop decays at least like exp(-sigma t)
     lmis.append(symmetric(without_h(True)))
-    problem, t = margin_problem(lyap, lmis)
+    problem, t = margin_problem(list(lyap.values()), lmis)
     return problem, t, {"taubar": tau, "taubar_sq": tau_sq, "eps": eps, "decay_rate": sigma,
                         "eps_decay_rate": eps_sigma}, X, W
 
@@ -201,7 +184,7 @@ def delay_gain(A: ArrayLike, B: ArrayLike, adjacency: ArrayLike, mu: ArrayLike =
     order : int
         Order N of the form.
     certify : {"segment", "box", "point"}
-        As in :func:`lessonlib.hierarchy.legendre.build`.
+        As in :func:`lessonlib.hierarchy.legendre.model`.
     decay_rate : float
         ``sigma >= 0``: the delay-free closed loop must also decay at least like
         ``exp(-sigma t)``. With ``sigma = 0`` the delay bound alone is maximised, which for
@@ -237,28 +220,25 @@ def delay_gain(A: ArrayLike, B: ArrayLike, adjacency: ArrayLike, mu: ArrayLike =
     B_ = np.asarray(B, dtype=float)
     B_ = B_[:, None] if B_.ndim == 1 else B_
     probe = MultiAgentSystem(A_, B_, np.zeros((B_.shape[1], A_.shape[0])), adjacency)
-    legendre.validate(probe, structure, order, (0, legendre.MAX_ORDER), "legendre")
-    legendre._check_certify(certify)
-    legendre.delays(probe, np.zeros(probe.r), mu, constant_only=True)
+    lmi._validate_system(probe)
+    check_structure(structure)
+    check_order(order, legendre.ORDERS, "legendre")
+    legendre.check_certify(certify)
+    legendre.constant_delays(probe, mu)
     d = lmi._direction(probe, direction)
     sigma = float(decay_rate)
     if not (math.isfinite(sigma) and sigma >= 0):
         raise ValueError(f"decay_rate must be a finite number >= 0; got {decay_rate!r}")
     problem, t, par, X, W = design_model(probe, structure, int(order), certify)
-    par["decay_rate"].value = sigma
+    engine = Compiled(problem, t, [X, W])  # compiled once, re-solved per (alpha, eps)
+    found: dict[str, np.ndarray] = {}
 
     def solve(alpha: float, eps: float) -> bool:
-        par["taubar"].value = alpha * d
-        par["taubar_sq"].value = (alpha * d) ** 2
-        par["eps"].value = eps
-        par["eps_decay_rate"].value = eps * sigma
-        try:
-            with warnings.catch_warnings():
-                warnings.filterwarnings("ignore", message="Solution may be inaccurate")
-                problem.solve(solver="CLARABEL")
-        except cp.error.SolverError:
-            return False
-        return t.value is not None and float(t.value) > lmi.MARGIN_TOL
+        sol = engine.solve({par["taubar"]: alpha * d, par["taubar_sq"]: (alpha * d) ** 2,
+                            par["eps"]: eps, par["decay_rate"]: sigma,
+                            par["eps_decay_rate"]: eps * sigma})
+        found.update(sol.matrices)
+        return sol.solved and sol.margin > MARGIN_TOL
 
     best = (0.0, math.nan)
     for eps in epsilons:
@@ -273,11 +253,11 @@ def delay_gain(A: ArrayLike, B: ArrayLike, adjacency: ArrayLike, mu: ArrayLike =
                          f"{epsilons} even at taubar = 0 (try structure='full' or order=0)")
     alpha, eps = best
     solve(alpha, eps)
-    K = np.asarray(W.value) @ np.linalg.inv(np.asarray(X.value))
+    K = found["W"] @ np.linalg.inv(found["X"])
     system = probe.replace(K=K)
     top = 2 * alpha_max  # the re-check searches up to here: reaching it means "at least top"
-    certified = min(legendre.max_delay(system, 0.0, d, structure, int(order), tol, top,
-                                       certify), top)
+    certified = min(lmi.max_delay(system, 0.0, d, "legendre", structure, tol, top,
+                                  order=int(order), certify=certify), top)
     if direction is None:
         exact = float(uniform_delay_margin(system)[0])
     else:

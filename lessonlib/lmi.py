@@ -1,23 +1,40 @@
-"""Theorem 1 as a verified LMI engine: feasibility, largest certified delays, 2-D regions.
+"""One verified LMI engine for every form: feasibility, largest certified delays, 2-D regions.
 
-The LMI is written once, in cvxpy, by :func:`lessonlib.theorem1.model` (the paper's block
-notation, eq. (8)); :class:`Theorem1` compiles it once per (system, variant, structure) and
-each :meth:`Theorem1.check` sets the parameters for the new ``taubar`` and ``mu`` and calls
-Clarabel directly (:mod:`lessonlib._conic`). The problem maximises a margin ``t`` (every
-variable ``>= t I``, the LMI ``<= -t I``, the traces summing to 1), because the LMI is
-homogeneous in its unknowns.
+The forms (``variant``):
+
+==============  ============================================================  ==============
+variant         the LMI                                                        delays
+==============  ============================================================  ==============
+``"paper"``     Theorem 1 as printed, eq. (8) (:func:`lessonlib.theorem1.model`)  time-varying
+``"sound"``     Theorem 1 with the V_4 step repaired (``docs/errata.md``)         time-varying
+``"wirtinger"`` Jensen (``order=0``) or Wirtinger (``order=1``) with reciprocal  time-varying
+                convexity (:mod:`lessonlib.hierarchy.wirtinger`)
+``"legendre"``  the Bessel-Legendre hierarchy of order N                        constant
+                (:mod:`lessonlib.hierarchy.legendre`, ``mu = 0``)
+==============  ============================================================  ==============
+
+each in the structure ``"kron"`` (every matrix ``I kron X``, as printed) or ``"full"``.
+Each form is written once, in cvxpy, as a :class:`lessonlib._conic.LMIModel`; :class:`Engine`
+compiles it once per (system, variant, structure, order) and each :meth:`Engine.check` sets
+the parameters for the new ``taubar`` and ``mu`` and calls Clarabel directly
+(:mod:`lessonlib._conic`). The problem maximises a margin ``t`` (every Lyapunov matrix
+``>= t I``, every LMI ``<= -t I``, the traces summing to 1), because the LMIs are homogeneous
+in their unknowns.
 
 Feasibility is decided by two tests, both required:
 
 1. the optimal margin exceeds :data:`MARGIN_TOL` (infeasible instances often have an
    optimum of exactly 0 -- e.g. when two taubar coincide, a point with only S_kj nonzero
    gives ``M <= 0`` -- and the solver then returns +-1e-10 at random);
-2. an independent numpy verification of the returned matrices (:func:`verify`): every
-   variable positive definite, ``Pi + xi^T Gamma xi`` negative definite and Gamma positive
-   definite, with eigenvalues of the dense matrices of :func:`lessonlib.theorem1.blocks`.
+2. an independent numpy verification of the returned matrices (the model's ``verify``:
+   :func:`lessonlib.theorem1.verify` on the dense matrices of
+   :func:`lessonlib.theorem1.blocks` for Theorem 1, the hierarchy's own numpy assembly of
+   its LMIs for the others): every Lyapunov matrix positive definite, every LMI negative
+   definite.
 
 A solver stopped by its iteration or time limit, or failing numerically, decides nothing:
-the result says "unknown", distinct from "not certified".
+the result says "unknown", distinct from "not certified". Only the ``"paper"`` variant's yes
+is unproven (its V_4 step has a gap); the other forms are sound.
 
 The paper's ordering assumption (taubar_k >= taubar_j for k < j in V_4). Every S_kj term of
 the printed LMI is symmetric in (k, j) -- the weight (taubar_k - taubar_j)^2 and the Jensen
@@ -40,48 +57,93 @@ from numpy.typing import ArrayLike
 
 from . import theorem1
 from ._arrays import per_edge
+from ._certify import MARGIN_TOL, VERIFY_RTOL, Verification, validate_mu, validate_taubar
+from ._certify import validate_system as _validate_system
+from ._conic import LMIModel
 from ._format import num
+from .hierarchy import STRUCTURES, legendre, wirtinger
+from .hierarchy import Certificate as HierarchyCertificate
 from .system import MultiAgentSystem
-from .theorem1 import Blocks, Certificate, block_labels, blocks, check_options, pairs
+from .theorem1 import Blocks, Certificate, block_labels, blocks, pairs
 from .verdict import Verdict
 
-#: The optimal margin (traces normalised to 1) must exceed this to count as feasible.
-MARGIN_TOL = 1e-9
-#: Verification tolerance, relative to the largest entry of the matrices checked.
-VERIFY_RTOL = 1e-11
+VARIANTS = ("paper", "sound", "wirtinger", "legendre")
+"""Every form the engine checks (module docstring)."""
+ORDERS = {"wirtinger": wirtinger.ORDERS, "legendre": legendre.ORDERS}
+"""The orders each form of the hierarchy accepts (Theorem 1 has none)."""
+DEFAULT_ORDER = {"wirtinger": 1, "legendre": 2}
+"""The order used when ``order`` is not given."""
 
 
-@dataclass(frozen=True)
-class Verification:
-    """Eigenvalue evidence for a certificate, computed with numpy from the dense matrices.
+def check_form(variant: str, structure: str, order: int | None = None,
+               certify: str = "segment") -> int | None:
+    """Check the names of a form; return its order (``None`` for Theorem 1).
 
-    Attributes
-    ----------
-    passed : bool
-        All variables positive definite, ``Pi + xi^T Gamma xi`` and ``-Gamma`` negative definite.
-    min_variable_eig : float
-        Smallest eigenvalue over P, Q_k, R_k, S_kj.
-    max_compact_eig : float
-        Largest eigenvalue of ``Pi + xi^T Gamma xi``.
-    max_lmi_eig : float
-        Largest eigenvalue of the printed Schur-form matrix, eq. (8).
-    min_gamma_eig : float
-        Smallest eigenvalue of Gamma.
-    tolerance : float
-        The threshold used (relative to the size of the matrices).
+    Raises ``ValueError`` naming the argument: an unknown variant or structure, an order for
+    Theorem 1 (it has none), an order outside the form's range, or ``certify`` other than
+    ``"segment"`` for a form other than ``"legendre"``.
+
+    Examples
+    --------
+    >>> check_form("legendre", "kron"), check_form("wirtinger", "full", 0)
+    (2, 0)
+    >>> check_form("paper", "kron") is None
+    True
     """
+    if variant not in VARIANTS:
+        raise ValueError(f"variant must be one of {VARIANTS}; got {variant!r}")
+    if structure not in STRUCTURES:
+        raise ValueError(f"structure must be one of {STRUCTURES}; got {structure!r}")
+    if variant == "legendre":
+        legendre.check_certify(certify)
+    elif certify != "segment":
+        raise ValueError(f"certify = {certify!r} applies to variant='legendre' only (the other "
+                         "forms certify every delay below taubar)")
+    if variant in theorem1.VARIANTS:
+        if order is not None:
+            raise ValueError(f"order = {order!r}: Theorem 1 (variant={variant!r}) has no order; "
+                             "orders belong to variant='wirtinger' (0, 1) and 'legendre' (0..)")
+        return None
+    if order is None:
+        return DEFAULT_ORDER[variant]
+    low, high = ORDERS[variant]
+    if isinstance(order, bool) or not isinstance(order, (int, np.integer)) or order < 0:
+        raise ValueError(f"order must be a non-negative integer; got {order!r}")
+    if not low <= order <= high:
+        raise ValueError(f"the {variant} form has orders {low}..{high}; got order = {order}"
+                         + (" (variant='legendre' has the higher orders)"
+                            if variant == "wirtinger" else ""))
+    return int(order)
 
-    passed: bool
-    min_variable_eig: float
-    max_compact_eig: float
-    max_lmi_eig: float
-    min_gamma_eig: float
-    tolerance: float
+
+def form_model(system: MultiAgentSystem, variant: str = "paper", structure: str = "kron",
+               order: int | None = None, certify: str = "segment") -> LMIModel:
+    """Return the cvxpy model of a form (not compiled): what :class:`Engine` solves."""
+    order = check_form(variant, structure, order, certify)
+    if variant in theorem1.VARIANTS:
+        return theorem1.model(system, variant, structure)
+    if variant == "wirtinger":
+        return wirtinger.model(system, structure, order)
+    return legendre.model(system, structure, order, certify)
+
+
+def form_name(variant: str, structure: str, order: int | None = None,
+              certify: str = "segment") -> str:
+    """Return a short label of a form: ``"sound/kron"``, ``"legendre N=2/full"``, ...
+
+    Examples
+    --------
+    >>> form_name("legendre", "full", 2), form_name("paper", "kron")
+    ('legendre N=2/full', 'paper/kron')
+    """
+    head = variant if order is None else f"{variant} N={order}"
+    tail = "" if certify == "segment" else f" ({certify})"
+    return f"{head}/{structure}{tail}"
 
 
 @dataclass(frozen=True)
 class LMIResult:
-    """The answer to "is this taubar certified by Theorem 1?".
+    """The answer to "is this taubar certified by this form?".
 
     Attributes
     ----------
@@ -94,17 +156,20 @@ class LMIResult:
     margin : float
         Optimal margin of the normalised formulation (positive when feasible).
     certificate : Certificate or None
-        P, Q_k, R_k, S_kj when feasible.
+        The matrices when feasible: a :class:`lessonlib.theorem1.Certificate` (P, Q_k, R_k,
+        S_kj) for Theorem 1, a :class:`lessonlib.hierarchy.Certificate` for the others.
     status : str
         What the solver said and what the verification found, in a sentence.
     taubar, mu : tuple of float
         The bounds checked.
     variant, structure : str
-        The form of Theorem 1 used.
+        The form used (:data:`VARIANTS`, ``"kron"`` or ``"full"``).
     solve_time, total_time : float
         Clarabel's own solve time and the total time of the check, in seconds.
     verification : Verification or None
         The eigenvalue evidence (None when the solver failed).
+    order : int or None
+        The order of the form (``None`` for Theorem 1).
     """
 
     feasible: bool
@@ -119,17 +184,25 @@ class LMIResult:
     solve_time: float
     total_time: float
     verification: Verification | None = field(default=None, repr=False)
+    order: int | None = None
 
     def __bool__(self) -> bool:
         return self.feasible
 
     @property
+    def form(self) -> str:
+        """The form's label (:func:`form_name`)."""
+        return form_name(self.variant, self.structure, self.order)
+
+    @property
     def verdict(self) -> Verdict:
         """The answer as a :class:`lessonlib.verdict.Verdict`.
 
-        A yes from the ``"paper"`` variant is marked unproven (its V_4 step has a gap).
+        A yes from the ``"paper"`` variant is marked unproven (its V_4 step has a gap); the
+        other forms are sound, so their yes is proven.
         """
-        evidence = {"margin": self.margin, "taubar": self.taubar, "mu": self.mu}
+        evidence = {"margin": self.margin, "taubar": self.taubar, "mu": self.mu,
+                    "form": self.form}
         if self.verification is not None:
             evidence["max_compact_eig"] = self.verification.max_compact_eig
         if self.feasible:
@@ -141,51 +214,25 @@ class LMIResult:
         return Verdict("not certified", False, self.status, evidence)
 
 
-# ------------------------------------------------------------------------ validation
-def validate_mu(system: MultiAgentSystem, mu: ArrayLike) -> np.ndarray:
-    """Return ``mu`` as one rate bound per edge in ``[0, 1)``, or raise ``ValueError``."""
-    m = per_edge("mu", mu, system.r)
-    bad = np.flatnonzero((m < 0) | (m >= 1))
-    if bad.size:
-        k = int(bad[0])
-        why = ("Theorem 1 needs tau_k'(t) <= mu_k < 1" if m[k] >= 1 else
-               "a delay whose rate stays below a negative bound would become negative")
-        raise ValueError(f"mu_{k + 1} = {m[k]:g} must lie in [0, 1): {why}")
-    return m
-
-
-def validate_taubar(system: MultiAgentSystem, taubar: ArrayLike) -> np.ndarray:
-    """Return ``taubar`` as one non-negative bound per edge, or raise ``ValueError``."""
-    t = per_edge("taubar", taubar, system.r)
-    bad = np.flatnonzero(t < 0)
-    if bad.size:
-        k = int(bad[0])
-        raise ValueError(f"taubar_{k + 1} = {t[k]:g} is negative; delay bounds must be >= 0")
-    return t
-
-
-def _validate_system(system: MultiAgentSystem) -> None:
-    if not isinstance(system, MultiAgentSystem):
-        raise ValueError(f"expected a lessonlib.MultiAgentSystem; got {type(system).__name__}")
-    if system.N < 2:
-        raise ValueError("Theorem 1 needs at least two agents (there are no relative states "
-                         f"z_i = x_1 - x_(i+1) with N = {system.N})")
-    if system.r < 1:
-        raise ValueError("the graph has no edges, so there is no delay to certify")
-
-
 # ------------------------------------------------------------------------- the engine
-class Theorem1:
-    """Theorem 1 for one system, variant and structure, compiled once for every taubar and mu.
+class Engine:
+    """One form for one system, compiled once, then checked for any ``taubar`` and ``mu``.
 
     Parameters
     ----------
     system : MultiAgentSystem
         The agents, gain and graph.
-    variant : {"paper", "sound"}
-        The LMI as printed, or with Lemma 2 applied to V_4 as it stands.
+    variant : {"paper", "sound", "wirtinger", "legendre"}
+        The form (module docstring).
     structure : {"kron", "full"}
         ``I kron X`` matrices as printed, or full symmetric matrices.
+    order : int, optional
+        The order of a form of the hierarchy (default :data:`DEFAULT_ORDER`); not accepted
+        for Theorem 1.
+    certify : {"segment", "box", "point"}
+        For ``"legendre"`` only: which constant delays a yes proves
+        (:mod:`lessonlib.hierarchy.legendre`); ``"segment"`` (every ``a taubar``,
+        ``0 <= a <= 1``) is what the searches and the comparisons with exact limits need.
     max_iter, time_limit : int, float
         Clarabel's iteration and time limits (seconds) for each check.
 
@@ -193,31 +240,52 @@ class Theorem1:
     --------
     >>> import lessonlib as ll
     >>> ex = ll.examples.repaired()
-    >>> engine = Theorem1(ex.system, "sound")
+    >>> engine = Engine(ex.system, "sound")
     >>> engine.check(0.1, ex.mu).feasible, engine.check(0.5, ex.mu).feasible
     (True, False)
+    >>> bessel = Engine(ex.system, "legendre", "full", order=1)
+    >>> bessel.check(0.36, 0.0).verdict.status, bessel.lmi_sizes
+    ('certified', (28, 28))
     """
 
     def __init__(self, system: MultiAgentSystem, variant: str = "paper",
-                 structure: str = "kron", *, max_iter: int = 200,
+                 structure: str = "kron", order: int | None = None, *,
+                 certify: str = "segment", max_iter: int = 200,
                  time_limit: float = 60.0) -> None:
         _validate_system(system)
-        check_options(variant, structure)
+        self.order = check_form(variant, structure, order, certify)
         self.system, self.variant, self.structure = system, variant, structure
+        self.certify = certify
         self.max_iter, self.time_limit = int(max_iter), float(time_limit)
-        self.model = theorem1.model(system, variant, structure)
+        self.model = form_model(system, variant, structure, self.order, certify)
         self._compiled = self.model.compile()
         self._at_zero: dict[tuple[float, ...], LMIResult] = {}  # by mu: every search asks it
+        self._searches: dict[tuple, Bisection] = {}  # rays through 0 already searched
+
+    @property
+    def form(self) -> str:
+        """The form's label (:func:`form_name`)."""
+        return form_name(self.variant, self.structure, self.order, self.certify)
 
     @property
     def lmi_size(self) -> int:
-        """Side of the printed LMI, eq. (8): ``(2r + 2)(N-1)n``."""
-        return (2 * self.system.r + 2) * (self.system.N - 1) * self.system.n
+        """Side of the LMI as written (eq. (8): ``(2r + 2)(N-1)n`` for Theorem 1).
+
+        For the hierarchy: the side of its largest LMI.
+        """
+        if self.variant in theorem1.VARIANTS:
+            return (2 * self.system.r + 2) * (self.system.N - 1) * self.system.n
+        return max(self.model.lmi_sizes)
 
     @property
     def solved_size(self) -> int:
-        """Side of the LMI given to the solver (``(r + 2)(N-1)n`` for the paper variant)."""
-        return max(c.shape[0] for c in self.model.problem.constraints[:-1])
+        """Side of the largest LMI given to the solver (``(r + 2)(N-1)n`` for the paper)."""
+        return max(self.model.lmi_sizes)
+
+    @property
+    def lmi_sizes(self) -> tuple[int, ...]:
+        """Side of every LMI given to the solver (one per vertex of the form)."""
+        return self.model.lmi_sizes
 
     @property
     def n_variables(self) -> int:
@@ -225,7 +293,7 @@ class Theorem1:
         return self._compiled.shape[1] - 1
 
     def check(self, taubar: ArrayLike, mu: ArrayLike) -> LMIResult:
-        """Decide whether Theorem 1 certifies the bounds ``taubar`` (and rate bounds ``mu``)."""
+        """Decide whether the form certifies the bounds ``taubar`` (and rate bounds ``mu``)."""
         t0 = time.perf_counter()
         tb = validate_taubar(self.system, taubar)
         m = validate_mu(self.system, mu)
@@ -233,47 +301,45 @@ class Theorem1:
                                time_limit=self.time_limit)
         notes = self._notes(tb)
         base = dict(taubar=tuple(float(v) for v in tb), mu=tuple(float(v) for v in m),
-                    variant=self.variant, structure=self.structure, solve_time=sol.solve_time)
+                    variant=self.variant, structure=self.structure, solve_time=sol.solve_time,
+                    order=self.order)
         if not sol.solved or not np.isfinite(sol.margin):
             why = ("it hit its limit" if sol.stopped else "it failed")
             status = f"unknown: the solver stopped with status {sol.status} ({why})" + notes
             return LMIResult(False, False, sol.margin, None, status, **base,
                              total_time=time.perf_counter() - t0)
-        cert = self._certificate(sol.matrices)
-        ver = verify(self.system, cert, tb, m, self.variant)
+        ver = self.model.verify(sol.matrices, tb, m)
         feasible = sol.margin > MARGIN_TOL and ver.passed
+        what = ("Pi + xi^T Gamma xi" if self.variant in theorem1.VARIANTS else
+                "the LMIs")
         if feasible:
             status = (f"certified: {sol.status}, margin {num(sol.margin)}; verified with numpy "
-                      f"(largest eig of Pi + xi^T Gamma xi {num(ver.max_compact_eig)}, smallest "
+                      f"(largest eig of {what} {num(ver.max_compact_eig)}, smallest "
                       f"eig of the variables {num(ver.min_variable_eig)})")
         elif sol.margin <= MARGIN_TOL:
             status = (f"not certified: the optimal margin {sol.margin:.3g} is not above "
                       f"{MARGIN_TOL:g} ({sol.status})")
         else:
             status = (f"not certified: the solver reported margin {num(sol.margin)} but the "
-                      f"numpy check failed (largest eig of Pi + xi^T Gamma xi "
+                      f"numpy check failed (largest eig of {what} "
                       f"{num(ver.max_compact_eig)}, smallest eig of the variables "
                       f"{num(ver.min_variable_eig)}, tolerance {ver.tolerance:.2g})")
-        return LMIResult(feasible, True, sol.margin, cert if feasible else None, status + notes,
+        cert = self.model.certificate(sol.matrices) if feasible else None
+        return LMIResult(feasible, True, sol.margin, cert, status + notes,
                          **base, total_time=time.perf_counter() - t0, verification=ver)
 
     def check_at_zero(self, mu: ArrayLike) -> LMIResult:
-        """Check ``taubar = 0`` (i.e. ``Pi < 0``), once per ``mu``: every search starts there."""
+        """Check ``taubar = 0`` once per ``mu``: every search starts there."""
         m = validate_mu(self.system, mu)
         key = tuple(m.tolist())
         if key not in self._at_zero:
             self._at_zero[key] = self.check(np.zeros(self.system.r), m)
         return self._at_zero[key]
 
-    def _certificate(self, mats: dict[str, np.ndarray]) -> Certificate:
-        r = self.system.r
-        return Certificate(mats["P"], tuple(mats[f"Q{k + 1}"] for k in range(r)),
-                           tuple(mats[f"R{k + 1}"] for k in range(r)),
-                           {(k, j): mats[f"S{k + 1}{j + 1}"] for k, j in pairs(r)},
-                           self.structure)
-
     def _notes(self, taubar: np.ndarray) -> str:
         out = ""
+        if self.variant not in theorem1.VARIANTS:
+            return out
         if not np.any(taubar > 0):
             out += ("; all taubar = 0: Gamma = 0 and the printed Schur form degenerates, so "
                     "this is the compact form Pi < 0")
@@ -287,9 +353,18 @@ class Theorem1:
         return out
 
 
-def verify(system: MultiAgentSystem, certificate: Certificate, taubar: ArrayLike,
-           mu: ArrayLike, variant: str = "paper") -> Verification:
-    """Check a certificate with numpy eigenvalues of the dense matrices of Theorem 1.
+Theorem1 = Engine
+"""The engine under the lessons' name: ``Theorem1(system, variant, structure)``."""
+
+
+def verify(system: MultiAgentSystem, certificate: Certificate | HierarchyCertificate,
+           taubar: ArrayLike, mu: ArrayLike, variant: str | None = None) -> Verification:
+    """Check any form's certificate with numpy eigenvalues, independently of the solver.
+
+    A :class:`lessonlib.theorem1.Certificate` is checked on the dense matrices of Theorem 1
+    (:func:`lessonlib.theorem1.verify`, ``variant`` ``"paper"`` (default) or ``"sound"``); a
+    :class:`lessonlib.hierarchy.Certificate` by its own form's numpy assembly (its form,
+    structure and order are in the certificate; ``variant``, if given, must name that form).
 
     Examples
     --------
@@ -298,35 +373,45 @@ def verify(system: MultiAgentSystem, certificate: Certificate, taubar: ArrayLike
     >>> result = check(ex.system, 0.1, ex.mu)
     >>> verify(ex.system, result.certificate, 0.1, ex.mu).passed
     True
+    >>> bessel = check(ex.system, 0.2, 0.0, "legendre", "kron", order=1)
+    >>> verify(ex.system, bessel.certificate, 0.2, 0.0).passed
+    True
     """
-    tb = validate_taubar(system, taubar)
-    m = validate_mu(system, mu)
-    mats = list(certificate.matrices().values())
-    for name, X in certificate.matrices().items():
-        if not np.allclose(X, X.T, rtol=0, atol=VERIFY_RTOL * max(1.0, float(np.abs(X).max()))):
-            raise ValueError(f"certificate matrix {name} is not symmetric")
-    B = blocks(system, certificate, tb, m, variant)
-    min_var = min(float(np.linalg.eigvalsh(X).min()) for X in mats)
-    max_compact = float(np.linalg.eigvalsh(B.compact).max())
-    max_lmi = float(np.linalg.eigvalsh(B.M).max())
-    min_gamma = float(np.linalg.eigvalsh(B.Gamma).min())
-    scale = max(1.0, float(np.abs(B.compact).max()), max(float(np.abs(X).max()) for X in mats))
-    tol = VERIFY_RTOL * scale
-    gamma_ok = min_gamma > tol * float(np.max(tb) ** 2) if np.any(tb > 0) else True
-    passed = min_var > tol and max_compact < -tol and gamma_ok
-    return Verification(passed, min_var, max_compact, max_lmi, min_gamma, tol)
+    if isinstance(certificate, HierarchyCertificate):
+        if variant not in (None, certificate.form):
+            raise ValueError(f"the certificate belongs to variant {certificate.form!r}; "
+                             f"got variant={variant!r}")
+        mats = certificate.matrices()
+        if certificate.form == "wirtinger":
+            return wirtinger.verify(system, mats, taubar, mu, certificate.structure,
+                                    certificate.order)
+        return legendre.verify(system, mats, taubar, mu, certificate.structure,
+                               certificate.order, certificate.certify or "segment")
+    variant = "paper" if variant is None else variant
+    if variant not in theorem1.VARIANTS:
+        raise ValueError(f"a theorem1.Certificate is checked with variant 'paper' or 'sound'; "
+                         f"got {variant!r}")
+    return theorem1.verify(system, certificate, taubar, mu, variant)
 
 
-@lru_cache(maxsize=8)
-def compiled(system: MultiAgentSystem, variant: str = "paper",
-             structure: str = "kron") -> Theorem1:
-    """Return the compiled :class:`Theorem1` for these options (cached by system identity)."""
-    return Theorem1(system, variant, structure)
+@lru_cache(maxsize=16)
+def _compiled(system: MultiAgentSystem, variant: str, structure: str, order: int | None,
+              certify: str) -> Engine:
+    return Engine(system, variant, structure, order, certify=certify)
+
+
+def compiled(system: MultiAgentSystem, variant: str = "paper", structure: str = "kron", *,
+             order: int | None = None, certify: str = "segment") -> Engine:
+    """Return the compiled :class:`Engine` for these options (cached by system identity)."""
+    _validate_system(system)
+    return _compiled(system, variant, structure, check_form(variant, structure, order, certify),
+                     certify)
 
 
 def check(system: MultiAgentSystem, taubar: ArrayLike, mu: ArrayLike, variant: str = "paper",
-          structure: str = "kron") -> LMIResult:
-    """Decide whether Theorem 1 certifies ``taubar`` with delay-rate bounds ``mu``.
+          structure: str = "kron", *, order: int | None = None,
+          certify: str = "segment") -> LMIResult:
+    """Decide whether a form certifies ``taubar`` with delay-rate bounds ``mu``.
 
     Parameters
     ----------
@@ -335,11 +420,19 @@ def check(system: MultiAgentSystem, taubar: ArrayLike, mu: ArrayLike, variant: s
     taubar : float or sequence of float
         Delay bounds, one per edge in Procedure 1 order (a scalar applies to every edge).
     mu : float or sequence of float
-        Delay-rate bounds in ``[0, 1)``, one per edge.
-    variant : {"paper", "sound"}
-        As printed, or with the V_4 step repaired.
+        Delay-rate bounds in ``[0, 1)``, one per edge (``0`` for ``"legendre"``: constant
+        delays).
+    variant : {"paper", "sound", "wirtinger", "legendre"}
+        Theorem 1 as printed, with the V_4 step repaired, or a form of the hierarchy beyond
+        the paper (module docstring).
     structure : {"kron", "full"}
         ``I kron X`` as printed, or full matrices.
+    order : int, optional
+        The order of ``"wirtinger"`` (0 or 1, default 1) or ``"legendre"`` (0, 1, 2, ...,
+        default 2); Theorem 1 has none.
+    certify : {"segment", "box", "point"}
+        For ``"legendre"``: which constant delays a yes proves (default every ``a taubar``,
+        ``0 <= a <= 1``).
 
     Returns
     -------
@@ -349,8 +442,9 @@ def check(system: MultiAgentSystem, taubar: ArrayLike, mu: ArrayLike, variant: s
     Raises
     ------
     ValueError
-        For mu outside [0, 1), negative taubar, lengths that do not match the number of
-        edges, a single agent, no edges, or unknown variant/structure names.
+        For mu outside [0, 1) (or ``mu != 0`` with ``"legendre"``), negative taubar, lengths
+        that do not match the number of edges, a single agent, no edges, or unknown
+        variant/structure/order names.
 
     Examples
     --------
@@ -360,10 +454,10 @@ def check(system: MultiAgentSystem, taubar: ArrayLike, mu: ArrayLike, variant: s
     'certified'
     >>> check(ex.system, 0.1, ex.mu).verdict.status
     'certified by the LMI as printed (proof has a gap)'
+    >>> check(ex.system, 0.3, 0.0, "legendre", "full", order=1).verdict.status
+    'certified'
     """
-    _validate_system(system)
-    check_options(variant, structure)
-    return compiled(system, variant, structure).check(taubar, mu)
+    return compiled(system, variant, structure, order=order, certify=certify).check(taubar, mu)
 
 
 # ---------------------------------------------------------------- largest delay bounds
@@ -438,38 +532,110 @@ def bisect(feasible: Callable[[float], bool], tol: float, alpha_max: float,
     return Bisection(refine(f, lo, hi, tol), tol, count)
 
 
+def climb(feasible: Callable[[float], bool], known: float, tol: float,
+          alpha_max: float) -> Bisection:
+    """Largest ``alpha`` with ``feasible(alpha)``, given a scale ``known`` certified already.
+
+    For a hierarchy whose certified sets are nested (Bessel-Legendre: order ``N + 1``
+    certifies every delay order ``N`` does, ``docs/hierarchy.md`` §3.4), the bound of the
+    order below is a certified start. The search probes ``known + tol``, ``known + 3 tol``,
+    ``known + 7 tol``, ... (steps doubling) until a probe is not certified, then bisects the
+    last step: when the orders agree within ``tol`` that is two solves. If no probe is
+    certified, ``known`` itself is checked (the answer must be verified by this form); if even
+    that fails numerically, the search falls back to :func:`bisect` below ``known``.
+    """
+    count = 0
+
+    def f(a: float) -> bool:
+        nonlocal count
+        count += 1
+        return feasible(a)
+
+    lo, step, verified = float(known), tol, False
+    while True:
+        probe = min(lo + step, alpha_max)
+        if not f(probe):
+            hi = probe
+            break
+        lo, verified = probe, True
+        if probe >= alpha_max:
+            return Bisection(math.inf, tol, count, unbounded=True)
+        step *= 2
+    if not verified and not f(lo):
+        below = bisect(feasible, tol, lo) if lo > tol else Bisection(0.0, tol, 0)
+        return Bisection(below.alpha, tol, count + below.checks)
+    return Bisection(refine(f, lo, hi, tol), tol, count)
+
+
+def _search_ray(engine: Engine, mu: np.ndarray, d: np.ndarray, tol: float, alpha_max: float,
+                start: float | None = None) -> Bisection:
+    """Search ``taubar = alpha d`` from 0 with ``engine``, once per ray (remembered).
+
+    A Bessel-Legendre form of order ``N >= 1`` starts from the bound of order ``N - 1`` along
+    the same ray (:func:`climb`), computed the same way, so the cheap low orders carry the
+    search; every other form starts with the check at ``taubar = 0`` and bisects
+    (:func:`bisect`, from ``start`` when given).
+    """
+    key = (tuple(d.tolist()), tuple(mu.tolist()), float(tol), float(alpha_max))
+    if key in engine._searches:
+        return engine._searches[key]
+    def feasible(a: float) -> bool:
+        return engine.check(a * d, mu).feasible
+
+    found = None
+    if engine.variant == "legendre" and engine.order:
+        lower = compiled(engine.system, "legendre", engine.structure, order=engine.order - 1,
+                         certify=engine.certify)
+        below = _search_ray(lower, mu, d, tol, alpha_max, start)
+        if below.unbounded:
+            found = (Bisection(math.inf, tol, 1, unbounded=True) if feasible(alpha_max)
+                     else None)
+        elif below.alpha > 0:
+            found = climb(feasible, below.alpha, tol, alpha_max)
+    if found is None:
+        if not engine.check_at_zero(mu).feasible:
+            # A certificate at any alpha > 0 certifies taubar = 0 too (Theorem 1: Pi +
+            # alpha^2 xi^T Gamma(d) xi < 0 gives Pi < 0; the segment forms: by definition; the
+            # Wirtinger forms: Phi(0) is Phi at the corner 0), so one solve settles "nothing".
+            found = Bisection(0.0, tol, 1)
+        else:
+            found = bisect(feasible, tol, alpha_max, start=start)
+            found = Bisection(found.alpha, found.tol, found.checks + 1, found.unbounded)
+    engine._searches[key] = found
+    return found
+
+
 def max_delay_search(
     system: MultiAgentSystem, mu: ArrayLike, direction: ArrayLike | None = None,
     variant: str = "paper", structure: str = "kron", tol: float = 1e-3,
-    alpha_max: float = 100.0, base: ArrayLike | None = None,
+    alpha_max: float = 100.0, base: ArrayLike | None = None, *, order: int | None = None,
+    certify: str = "segment",
 ) -> Bisection:
     """Search ``taubar = base + alpha * direction``; :func:`max_delay` with the details."""
     _validate_system(system)
-    check_options(variant, structure)
+    problem = compiled(system, variant, structure, order=order, certify=certify)
     d = _direction(system, direction)
-    b = np.zeros(system.r) if base is None else validate_taubar(system, base)
     m = validate_mu(system, mu)
-    problem = compiled(system, variant, structure)
-    if base is None and not problem.check_at_zero(m).feasible:
-        # A certificate at any alpha > 0 satisfies Pi + alpha^2 xi^T Gamma(d) xi < 0, hence
-        # Pi < 0, which is the check at taubar = 0: one solve settles "nothing certified".
-        return Bisection(0.0, tol, 1)
-    found = bisect(lambda a: problem.check(b + a * d, m).feasible, tol, alpha_max)
-    return Bisection(found.alpha, found.tol, found.checks + (base is None), found.unbounded)
+    if not (tol > 0 and math.isfinite(tol)):
+        raise ValueError(f"tol must be a positive number; got {tol}")
+    if base is None:
+        return _search_ray(problem, m, d, tol, alpha_max)
+    b = validate_taubar(system, base)
+    return bisect(lambda a: problem.check(b + a * d, m).feasible, tol, alpha_max)
 
 
 def max_delay(
     system: MultiAgentSystem, mu: ArrayLike, direction: ArrayLike | None = None,
     variant: str = "paper", structure: str = "kron", tol: float = 1e-3,
-    alpha_max: float = 100.0,
+    alpha_max: float = 100.0, *, order: int | None = None, certify: str = "segment",
 ) -> float:
-    """Largest ``alpha`` such that ``taubar = alpha * direction`` is certified by Theorem 1.
+    """Largest ``alpha`` such that ``taubar = alpha * direction`` is certified by a form.
 
     Parameters
     ----------
     system : MultiAgentSystem
     mu : float or sequence of float
-        Delay-rate bounds in [0, 1).
+        Delay-rate bounds in [0, 1) (0 for ``"legendre"``).
     direction : sequence of float, optional
         Used as given (not normalised); default all ones, i.e. one uniform bound.
     variant, structure : str
@@ -478,21 +644,33 @@ def max_delay(
         Absolute tolerance on alpha.
     alpha_max : float
         Upper end of the search; ``math.inf`` is returned if it is certified.
+    order, certify : optional
+        See :func:`check`.
 
     Returns
     -------
     float
         ``alpha`` within ``tol`` below the boundary, 0.0 when no positive alpha >= tol is
         certified. Bisection assumes the certified set is an interval, which holds along rays
-        through the origin (see :func:`bisect`).
+        through the origin (see :func:`bisect`; for ``"legendre"`` with ``certify="segment"``
+        by convexity in the delays, docs/hierarchy.md §3.4). A Bessel-Legendre search of
+        order N starts from the bound of order N - 1 (:func:`climb`).
+
+    Examples
+    --------
+    >>> import lessonlib as ll
+    >>> s = ll.examples.repaired().system
+    >>> round(max_delay(s, 0.0, variant="legendre", structure="full", order=1, tol=1e-3), 3)
+    0.368
     """
-    return max_delay_search(system, mu, direction, variant, structure, tol, alpha_max).alpha
+    return max_delay_search(system, mu, direction, variant, structure, tol, alpha_max,
+                            order=order, certify=certify).alpha
 
 
 def max_delay_edge(
     system: MultiAgentSystem, mu: ArrayLike, k: int, taubar: ArrayLike | None = None,
     variant: str = "paper", structure: str = "kron", tol: float = 1e-3,
-    alpha_max: float = 100.0, grid: int = 16,
+    alpha_max: float = 100.0, grid: int = 16, *, order: int | None = None,
 ) -> float:
     """Largest certified ``taubar_k`` (0-based ``k``) with the other bounds held at ``taubar``.
 
@@ -507,7 +685,7 @@ def max_delay_edge(
     base = np.zeros(system.r) if taubar is None else validate_taubar(system, taubar).copy()
     base[int(k)] = 0.0
     m = validate_mu(system, mu)
-    problem = compiled(system, variant, structure)
+    problem = compiled(system, variant, structure, order=order)
     e = np.zeros(system.r)
     e[int(k)] = 1.0
 
@@ -535,7 +713,8 @@ class Region:
 
     ``angles`` (radians, in [0, pi/2]) and ``radii`` give the boundary in polar form;
     ``x``, ``y`` the same points in the plane (taubar_k1, taubar_k2); ``k1, k2`` are 0-based
-    edge indices; ``others`` holds the fixed bounds of the other edges.
+    edge indices; ``others`` holds the fixed bounds of the other edges; ``variant``,
+    ``structure`` and ``order`` name the form.
     """
 
     angles: np.ndarray
@@ -547,21 +726,33 @@ class Region:
     others: np.ndarray
     variant: str
     structure: str
+    order: int | None = None
 
 
 def region(
     system: MultiAgentSystem, mu: ArrayLike, k1: int = 0, k2: int = 1,
     taubar: ArrayLike | None = None, n_rays: int = 32, variant: str = "paper",
-    structure: str = "kron", tol: float = 1e-3, alpha_max: float = 100.0,
+    structure: str = "kron", tol: float = 1e-3, alpha_max: float = 100.0, *,
+    order: int | None = None,
 ) -> Region:
     """Certified region in a 2-D slice: bisection along ``n_rays`` rays of the first quadrant.
 
     The other edges' bounds are held at ``taubar`` (default 0; entries k1, k2 are ignored).
-    With them at 0 the rays go through the origin and bisection is exact (see :func:`bisect`);
-    otherwise a ray whose start is not certified gets radius 0.
+    With them at 0 the rays go through the origin and bisection is exact (see :func:`bisect`;
+    each ray is searched once per engine and remembered, and a Bessel-Legendre ray of order
+    N starts from order N - 1's, :func:`climb`); otherwise a ray whose start is not certified
+    gets radius 0.
+
+    Examples
+    --------
+    >>> import lessonlib as ll
+    >>> s = ll.examples.repaired().system
+    >>> reg = region(s, 0.0, n_rays=3, variant="legendre", structure="kron", order=1, tol=1e-2)
+    >>> [round(float(r), 2) for r in reg.radii]
+    [0.49, 0.31, 0.47]
     """
     _validate_system(system)
-    check_options(variant, structure)
+    problem = compiled(system, variant, structure, order=order)
     k1, k2 = int(k1), int(k2)
     if k1 == k2 or not (0 <= k1 < system.r and 0 <= k2 < system.r):
         raise ValueError(f"k1 and k2 must be two different edges in 0..{system.r - 1}; "
@@ -569,23 +760,27 @@ def region(
     base = np.zeros(system.r) if taubar is None else validate_taubar(system, taubar).copy()
     base[[k1, k2]] = 0.0
     m = validate_mu(system, mu)
-    problem = compiled(system, variant, structure)
     angles = np.linspace(0.0, np.pi / 2, int(n_rays))
     radii = np.zeros_like(angles)
     start = None
     for i, th in enumerate(angles):
         d = np.zeros(system.r)
         d[k1], d[k2] = np.cos(th), np.sin(th)
-        res = bisect(lambda a, d=d: problem.check(base + a * d, m).feasible, tol, alpha_max,
-                     start=start)
+        if np.any(base > 0):
+            res = bisect(lambda a, d=d: problem.check(base + a * d, m).feasible, tol,
+                         alpha_max, start=start)
+        else:
+            res = _search_ray(problem, m, d, tol, alpha_max, start)
         radii[i] = res.alpha
         start = res.alpha if 0 < res.alpha < math.inf else None  # warm start the next ray
     return Region(angles, radii, radii * np.cos(angles), radii * np.sin(angles), k1, k2,
-                  base, variant, structure)
+                  base, variant, structure, problem.order)
 
 
 __all__ = [
-    "MARGIN_TOL", "Bisection", "Blocks", "Certificate", "LMIResult", "Region", "Theorem1",
-    "Verification", "bisect", "block_labels", "blocks", "check", "compiled", "max_delay",
-    "max_delay_edge", "max_delay_search", "refine", "region", "verify",
+    "DEFAULT_ORDER", "MARGIN_TOL", "ORDERS", "VARIANTS", "VERIFY_RTOL", "Bisection", "Blocks",
+    "Certificate", "Engine", "LMIResult", "Region", "Theorem1", "Verification", "bisect",
+    "block_labels", "blocks", "check", "check_form", "climb", "compiled", "form_model",
+    "form_name", "max_delay", "max_delay_edge", "max_delay_search", "refine", "region",
+    "validate_mu", "validate_taubar", "verify",
 ]

@@ -41,7 +41,9 @@ from dataclasses import dataclass, field
 
 import cvxpy as cp
 import numpy as np
+from numpy.typing import ArrayLike
 
+from ._certify import VERIFY_RTOL, Verification, validate_mu, validate_taubar
 from ._conic import LMIModel, margin_problem
 from .system import MultiAgentSystem
 
@@ -198,6 +200,49 @@ def blocks(
     return Blocks(Pi, xi, Gamma, M, compact, [*block_labels(r), "Gamma"], d)
 
 
+def verify(system: MultiAgentSystem, certificate: Certificate, taubar: ArrayLike,
+           mu: ArrayLike, variant: str = "paper") -> Verification:
+    """Check a certificate with numpy eigenvalues of the dense matrices of :func:`blocks`.
+
+    Passed when every matrix is positive definite, ``Pi + xi^T Gamma xi`` is negative
+    definite and Gamma positive definite (when some ``taubar_k > 0``), each by the margin of
+    :func:`lessonlib._certify.eigenvalue_check`. This is the independent check the engine
+    (:mod:`lessonlib.lmi`) applies to every answer of :func:`model`.
+
+    Examples
+    --------
+    >>> import lessonlib as ll
+    >>> ex = ll.examples.repaired()
+    >>> result = ll.lmi.check(ex.system, 0.1, ex.mu)
+    >>> verify(ex.system, result.certificate, 0.1, ex.mu).passed
+    True
+    """
+    tb = validate_taubar(system, taubar)
+    m = validate_mu(system, mu)
+    mats = list(certificate.matrices().values())
+    for name, X in certificate.matrices().items():
+        if not np.allclose(X, X.T, rtol=0, atol=VERIFY_RTOL * max(1.0, float(np.abs(X).max()))):
+            raise ValueError(f"certificate matrix {name} is not symmetric")
+    B = blocks(system, certificate, tb, m, variant)
+    min_var = min(float(np.linalg.eigvalsh(X).min()) for X in mats)
+    max_compact = float(np.linalg.eigvalsh(B.compact).max())
+    max_lmi = float(np.linalg.eigvalsh(B.M).max())
+    min_gamma = float(np.linalg.eigvalsh(B.Gamma).min())
+    scale = max(1.0, float(np.abs(B.compact).max()), max(float(np.abs(X).max()) for X in mats))
+    tol = VERIFY_RTOL * scale
+    gamma_ok = min_gamma > tol * float(np.max(tb) ** 2) if np.any(tb > 0) else True
+    passed = min_var > tol and max_compact < -tol and gamma_ok
+    return Verification(passed, min_var, max_compact, max_lmi, min_gamma, tol)
+
+
+def certificate_from(matrices: Mapping[str, np.ndarray], r: int,
+                     structure: str = "kron") -> Certificate:
+    """Package matrices named ``P``, ``Q1``.., ``R1``.., ``S12``.. as a :class:`Certificate`."""
+    return Certificate(matrices["P"], tuple(matrices[f"Q{k + 1}"] for k in range(r)),
+                       tuple(matrices[f"R{k + 1}"] for k in range(r)),
+                       {(k, j): matrices[f"S{k + 1}{j + 1}"] for k, j in pairs(r)}, structure)
+
+
 # ----------------------------------------------------------------- the LMI in cvxpy
 def model(system: MultiAgentSystem, variant: str = "paper", structure: str = "kron",
           reduce: bool = True) -> LMIModel:
@@ -299,8 +344,14 @@ def model(system: MultiAgentSystem, variant: str = "paper", structure: str = "kr
     matrices = {X.name(): X for X in (P, *Q, *R, *S.values())}
     problem, margin = margin_problem(list(matrices.values()), [M])
     parameters = {"gamma": gamma, "gamma_xi": gamma_xi, "mu": mu}
+
+    def check(found: Mapping[str, np.ndarray], taubar: np.ndarray, mu_: np.ndarray
+              ) -> Verification:  # the independent numpy transcription, blocks()
+        return verify(system, certificate_from(found, r, structure), taubar, mu_, variant)
+
     return LMIModel(problem, margin, matrices, (M,), parameters,
-                    lambda taubar, mu_: _parameter_values(taubar, mu_, r))
+                    lambda taubar, mu_: _parameter_values(taubar, mu_, r), check,
+                    lambda found: certificate_from(found, r, structure), tuple(matrices))
 
 
 def _block(Pi: Mapping[tuple[str, str], cp.Expression], a: str, b: str, d: int):

@@ -1,4 +1,8 @@
-"""The hierarchy beyond Theorem 1: published values, the exact margin, soundness, verification."""
+"""The hierarchy beyond Theorem 1: published values, the exact margin, soundness, verification.
+
+Every form is reached through the one engine, :mod:`lessonlib.lmi` (``variant="wirtinger"``
+or ``"legendre"``, ``order=N``); the forms' own modules only write the LMIs and verify.
+"""
 
 import itertools
 import math
@@ -6,11 +10,17 @@ import math
 import numpy as np
 import pytest
 
-from lessonlib import MultiAgentSystem, examples, graphs
+from lessonlib import MultiAgentSystem, examples, graphs, lmi
 from lessonlib.design import delay_gain
 from lessonlib.exact import spectrum
 from lessonlib.exact.crossings import uniform_delay_margin
 from lessonlib.hierarchy import legendre, wirtinger
+
+
+def bound(system, mu, variant, order, structure="kron", tol=1e-3, alpha_max=100.0, **kw):
+    """The largest certified uniform (or given ``direction``) scale of a form, by lmi."""
+    return lmi.max_delay(system, mu, kw.pop("direction", None), variant, structure, tol,
+                         alpha_max, order=order, **kw)
 
 A_BENCH = np.array([[-2.0, 0.0], [0.0, -0.9]])
 AD_BENCH = np.array([[-1.0, 0.0], [-1.0, -1.0]])
@@ -49,18 +59,17 @@ PUBLISHED_CONSTANT = [(0, 4.472, 5e-4), (1, 6.059, 5e-4)]
 @pytest.mark.parametrize("order, h, digits", PUBLISHED_CONSTANT)
 def test_legendre_reproduces_published_constant_delay_bounds(bench, order, h, digits):
     tol = 1e-4
-    got = legendre.max_delay(bench, 0.0, order=order, tol=tol, alpha_max=20.0,
-                             certify="point")
+    got = bound(bench, 0.0, "legendre", order, tol=tol, alpha_max=20.0, certify="point")
     assert abs(got - h) <= digits + tol
     # with one delay, orders 0 and 1 need no extra LMI at h = 0: the segment gives the same
-    seg = legendre.max_delay(bench, 0.0, order=order, tol=tol, alpha_max=20.0)
+    seg = bound(bench, 0.0, "legendre", order, tol=tol, alpha_max=20.0)
     assert abs(seg - got) <= 2 * tol
 
 
 def test_wirtinger_order_0_at_mu_0_is_jensen(bench):
     # with mu = 0 the time-varying Jensen + reciprocal convexity form reaches the constant-delay
     # Jensen bound 4.472 (above): the box with tau' <= 0 costs nothing here
-    got = wirtinger.max_delay(bench, 0.0, order=0, tol=1e-4, alpha_max=20.0)
+    got = bound(bench, 0.0, "wirtinger", 0, tol=1e-4, alpha_max=20.0)
     assert abs(got - 4.472) <= 5e-4 + 1e-4
 
 
@@ -73,8 +82,8 @@ def test_reciprocal_convexity_improves_on_the_published_jensen_bounds(bench, ben
     Wu, He, She & Liu 2004 (Table 1), order 1 at least order 0 where measured, and nothing
     exceeds the exact constant-delay margin (the certified set contains constant delays).
     """
-    h0 = wirtinger.max_delay(bench, mu, order=0, tol=1e-3, alpha_max=20.0)
-    h1 = wirtinger.max_delay(bench, mu, order=1, tol=1e-3, alpha_max=20.0)
+    h0 = bound(bench, mu, "wirtinger", 0, alpha_max=20.0)
+    h1 = bound(bench, mu, "wirtinger", 1, alpha_max=20.0)
     assert theorem1_published - 1e-3 <= h0 <= h1 + 1e-3
     assert h1 < bench_exact
 
@@ -84,8 +93,8 @@ def test_hierarchy_is_non_decreasing_and_approaches_the_exact_margin(bench, benc
     assert bench_exact == pytest.approx(6.1725, abs=1e-4)  # the classical figure, computed
     tol = 1e-4
     for certify in ("point", "segment"):
-        bounds = [legendre.max_delay(bench, 0.0, order=N, tol=tol, alpha_max=20.0,
-                                     certify=certify) for N in range(5)]
+        bounds = [bound(bench, 0.0, "legendre", N, tol=tol, alpha_max=20.0, certify=certify)
+                  for N in range(5)]
         assert all(b2 >= b1 - tol for b1, b2 in itertools.pairwise(bounds))
         assert bounds[-1] <= bench_exact
         assert bench_exact - bounds[-1] < 2e-3  # N = 4 is within 0.03 % of the exact margin
@@ -94,16 +103,28 @@ def test_hierarchy_is_non_decreasing_and_approaches_the_exact_margin(bench, benc
 
 def test_certified_set_along_a_ray_is_an_interval(bench):
     """Bisection assumes it; for the segment semantics it is proved, check it on a grid."""
-    h = legendre.max_delay(bench, 0.0, order=2, tol=1e-3, alpha_max=20.0)
+    h = bound(bench, 0.0, "legendre", 2, alpha_max=20.0)
     for a in np.linspace(0.05, 1.0, 8) * h:
-        assert legendre.check(bench, a, 0.0, order=2).feasible
+        assert lmi.check(bench, a, 0.0, "legendre", order=2).feasible
     for a in (1.02 * h, 1.2 * h, 1.5 * h):
-        assert not legendre.check(bench, a, 0.0, order=2).feasible
+        assert not lmi.check(bench, a, 0.0, "legendre", order=2).feasible
+
+
+def test_climbing_the_hierarchy_finds_the_same_bound_as_a_plain_search(bench):
+    """max_delay of order N starts from order N - 1's bound (lmi.climb); a bisection from
+    scratch with the same engine lands within the tolerance of it."""
+    tol = 1e-3
+    for N in (1, 2):
+        climbed = bound(bench, 0.0, "legendre", N, tol=tol, alpha_max=20.0)
+        engine = lmi.compiled(bench, "legendre", order=N)
+        plain = lmi.bisect(lambda a, e=engine: e.check(a, 0.0).feasible, tol, 20.0).alpha
+        assert abs(climbed - plain) <= tol
+        assert engine.check(climbed, 0.0).feasible
 
 
 # ------------------------------------------------------------- soundness
-FORMS = [(legendre, N, s) for N in (0, 1, 2) for s in ("kron", "full")] + \
-        [(wirtinger, N, s) for N in (0, 1) for s in ("kron", "full")]
+FORMS = [("legendre", N, s) for N in (0, 1, 2) for s in ("kron", "full")] + \
+        [("wirtinger", N, s) for N in (0, 1) for s in ("kron", "full")]
 
 
 def random_system(seed):
@@ -127,11 +148,11 @@ def random_system(seed):
 
 def assert_sound(system, form, order, structure, tol=1e-3):
     mu = 0.0
-    h = form.max_delay(system, mu, structure=structure, order=order, tol=tol, alpha_max=10.0)
+    h = bound(system, mu, form, order, structure, tol=tol, alpha_max=10.0)
     exact = float(uniform_delay_margin(system)[0])
-    assert h <= exact, (form.__name__, order, structure, h, exact)
+    assert h <= exact, (form, order, structure, h, exact)
     if 0 < h < math.inf:
-        assert form.check(system, h, mu, structure=structure, order=order).feasible
+        assert lmi.check(system, h, mu, form, structure, order=order).feasible
         assert spectrum.spectral_abscissa(system, np.full(system.r, h)) < 0
     return h, exact
 
@@ -147,7 +168,7 @@ def random_pair(seed):
 
 # Wirtinger order 1 with full matrices on three agents (8 corner LMIs) costs ~1 s per solve in
 # Clarabel even with scalar agents; it is checked on the two-agent systems instead.
-CHEAP_FORMS = [f for f in FORMS if not (f[0] is wirtinger and f[1] == 1 and f[2] == "full")]
+CHEAP_FORMS = [f for f in FORMS if not (f[0] == "wirtinger" and f[1] == 1 and f[2] == "full")]
 
 
 @pytest.mark.parametrize("seed", [0, 1, 2])
@@ -174,83 +195,94 @@ def test_every_form_is_below_the_exact_limit_on_the_repaired_example(form, order
 def test_full_structure_reaches_95_percent_of_the_exact_limit():
     s = examples.repaired().system
     exact = float(uniform_delay_margin(s)[0])
-    h = legendre.max_delay(s, 0.0, structure="full", order=1, tol=1e-3)
+    h = bound(s, 0.0, "legendre", 1, "full")
     assert 0.95 * exact <= h <= exact
     # the kron structure is bounded far below, whatever the order (docs/hierarchy.md §5)
-    assert legendre.max_delay(s, 0.0, structure="kron", order=2, tol=1e-3) < 0.6 * exact
+    assert bound(s, 0.0, "legendre", 2, "kron") < 0.6 * exact
 
 
 # ------------------------------------------------------------- verification
-@pytest.mark.parametrize("form, kwargs", [(legendre, {"order": 2, "structure": "kron"}),
-                                          (legendre, {"order": 1, "structure": "full"}),
-                                          (wirtinger, {"order": 1, "structure": "kron"}),
-                                          (wirtinger, {"order": 0, "structure": "full"})])
-def test_numpy_lmis_equal_the_cvxpy_lmis(form, kwargs):
+@pytest.mark.parametrize("form, order, structure", [("legendre", 2, "kron"),
+                                                    ("legendre", 1, "full"),
+                                                    ("wirtinger", 1, "kron"),
+                                                    ("wirtinger", 0, "full")])
+def test_numpy_lmis_equal_the_cvxpy_lmis(form, order, structure):
+    """The solver's LMIs (the form's cvxpy model) and the verifier's (its own numpy assembly)
+    are separate codes: at the matrices the engine found they agree entry by entry."""
     s = examples.repaired().system
     taubar, mu = np.array([0.15, 0.1, 0.12]), np.zeros(3)
-    res = form.check(s, taubar, mu, **kwargs)
-    assert res.feasible
-    extra = ("segment",) if form is legendre else ()  # the cache key of check's model
-    model = form.compiled(s, kwargs["structure"], kwargs["order"], *extra)
-    t = float(model.margin.value)
+    res = lmi.check(s, taubar, mu, form, structure, order=order)
+    assert res.feasible and res.verdict.proven
+    model = lmi.compiled(s, form, structure, order=order).model
+    for name, X in res.certificate.matrices().items():
+        model.matrices[name].value = X
+    for name, value in model.values(taubar, mu).items():
+        model.parameters[name].value = value
     mats = res.certificate.matrices()
-    if form is legendre:
-        dense = [legendre.lmi_matrices(s, mats, np.array(v) * taubar, kwargs["structure"],
-                                       kwargs["order"])
-                 for v in legendre.corners(3, "segment", kwargs["order"])]
+    if form == "legendre":
+        dense = [legendre.lmi_matrices(s, mats, np.array(v) * taubar, structure, order)
+                 for v in legendre.corners(3, "segment", order)]
     else:
-        dense = wirtinger.lmi_matrices(s, mats, taubar, mu, kwargs["structure"], kwargs["order"])
-    # margin_problem's constraints: the Lyapunov matrices, then -Phi - t I >> 0 per LMI
-    first = len(model.lyapunov)
-    cons = model.problem.constraints[first:first + len(model.lmi_sizes)]
-    solved = [-c.expr.value - t * np.eye(c.expr.shape[0]) for c in cons]
-    assert len(solved) == len(dense)
-    for A, B in zip(solved, dense, strict=True):
-        np.testing.assert_allclose(A, B, atol=1e-7 * max(1.0, np.abs(B).max()))
+        dense = wirtinger.lmi_matrices(s, mats, taubar, mu, structure, order)
+    assert len(model.lmis) == len(dense)
+    for expr, B in zip(model.lmis, dense, strict=True):
+        np.testing.assert_allclose(expr.value, B, atol=1e-9 * max(1.0, np.abs(B).max()))
 
 
-@pytest.mark.parametrize("form, order", [(legendre, 1), (wirtinger, 1)])
+@pytest.mark.parametrize("form, order", [("legendre", 1), ("wirtinger", 1)])
 def test_verify_rejects_a_tampered_certificate(form, order):
     s = examples.repaired().system
-    res = form.check(s, 0.15, 0.0, "kron", order=order)
+    res = lmi.check(s, 0.15, 0.0, form, "kron", order=order)
     assert res.feasible and res.verification.passed
+    module = legendre if form == "legendre" else wirtinger
     mats = res.certificate.matrices()
-    assert form.verify(s, mats, 0.15, 0.0, "kron", order).passed
+    assert module.verify(s, mats, 0.15, 0.0, "kron", order).passed
+    assert lmi.verify(s, res.certificate, 0.15, 0.0).passed  # the engine's dispatch
     bad = dict(mats, R1=10 * mats["R1"])  # breaks the LMI, keeps every matrix positive
-    assert not form.verify(s, bad, 0.15, 0.0, "kron", order).passed
+    assert not module.verify(s, bad, 0.15, 0.0, "kron", order).passed
     worse = dict(mats, P=-mats["P"])
-    assert not form.verify(s, worse, 0.15, 0.0, "kron", order).passed
+    assert not module.verify(s, worse, 0.15, 0.0, "kron", order).passed
     # the same certificate does not pass at a much larger delay
-    assert not form.verify(s, mats, 1.5, 0.0, "kron", order).passed
+    assert not module.verify(s, mats, 1.5, 0.0, "kron", order).passed
+    assert not lmi.verify(s, res.certificate, 1.5, 0.0).passed
 
 
 def test_models_are_dpp():
     s = examples.repaired().system
-    for form, order in ((legendre, 0), (legendre, 2), (wirtinger, 0), (wirtinger, 1)):
+    for form, order in (("legendre", 0), ("legendre", 2), ("wirtinger", 0), ("wirtinger", 1)):
         for structure in ("kron", "full"):
-            assert form.build(s, structure, order).problem.is_dpp()
+            assert lmi.form_model(s, form, structure, order).problem.is_dpp()
 
 
 # ------------------------------------------------------------- bad inputs
 def test_bad_inputs_raise_clear_errors(bench):
+    def check(taubar, mu, variant, structure="kron", **kw):
+        return lmi.check(bench, taubar, mu, variant, structure, **kw)
+
     with pytest.raises(ValueError, match="structure"):
-        legendre.check(bench, 1.0, 0.0, "diagonal", 1)
+        check(1.0, 0.0, "legendre", "diagonal", order=1)
     with pytest.raises(ValueError, match="order"):
-        legendre.check(bench, 1.0, 0.0, "kron", -1)
+        check(1.0, 0.0, "legendre", order=-1)
     with pytest.raises(ValueError, match="order"):
-        legendre.check(bench, 1.0, 0.0, "kron", 1.5)
+        check(1.0, 0.0, "legendre", order=1.5)
     with pytest.raises(ValueError, match=r"orders 0\.\.1"):
-        wirtinger.check(bench, 1.0, 0.0, "kron", 2)
+        check(1.0, 0.0, "wirtinger", order=2)
+    with pytest.raises(ValueError, match="has no order"):
+        check(1.0, 0.0, "sound", order=1)
     with pytest.raises(ValueError, match="constant delays only"):
-        legendre.check(bench, 1.0, 0.3, "kron", 1)
+        check(1.0, 0.3, "legendre", order=1)
     with pytest.raises(ValueError, match="mu_1"):
-        wirtinger.check(bench, 1.0, 1.0, "kron", 1)
+        check(1.0, 1.0, "wirtinger", order=1)
     with pytest.raises(ValueError, match="mu_1"):
-        wirtinger.check(bench, 1.0, -0.1, "kron", 1)
+        check(1.0, -0.1, "wirtinger", order=1)
     with pytest.raises(ValueError, match="taubar_1"):
-        wirtinger.check(bench, -1.0, 0.0, "kron", 1)
+        check(-1.0, 0.0, "wirtinger", order=1)
     with pytest.raises(ValueError, match="certify"):
-        legendre.check(bench, 1.0, 0.0, "kron", 1, certify="everything")
+        check(1.0, 0.0, "legendre", order=1, certify="everything")
+    with pytest.raises(ValueError, match="applies to variant='legendre' only"):
+        check(1.0, 0.0, "wirtinger", order=1, certify="point")
+    with pytest.raises(ValueError, match="variant must be one of"):
+        check(1.0, 0.0, "bessel")
     with pytest.raises(ValueError, match="variant"):
         delay_gain(bench.A, bench.B, bench.adjacency, 0.0, variant="paper")
     with pytest.raises(ValueError, match="constant delays only"):
@@ -262,13 +294,13 @@ def test_bad_inputs_raise_clear_errors(bench):
 def test_designed_gain_certifies_more_than_the_given_gain(example):
     ex = example()
     s = ex.system
-    given = legendre.max_delay(s, 0.0, structure="kron", order=1, tol=1e-3)
+    given = bound(s, 0.0, "legendre", 1)
     res = delay_gain(s.A, s.B, s.adjacency, 0.0, structure="kron", order=1,
                      epsilons=(0.5, 1.0, 2.5), tol=1e-3)
     assert res.certified > given + 0.05
     assert res.design_bound <= res.certified + 1e-3 <= res.exact + 1e-3
     # re-checked from scratch with the designed gain
-    assert legendre.check(res.system, res.certified, 0.0, "kron", 1).feasible
+    assert lmi.check(res.system, res.certified, 0.0, "legendre", order=1).feasible
     assert np.array_equal(res.system.K, res.K)
     assert res.exact == pytest.approx(float(uniform_delay_margin(res.system)[0]))
 
@@ -276,7 +308,7 @@ def test_designed_gain_certifies_more_than_the_given_gain(example):
 @pytest.mark.parametrize("example", [examples.repaired, examples.paper_alternative])
 def test_designed_gain_keeps_the_required_decay_rate(example):
     s = example().system
-    given = legendre.max_delay(s, 0.0, structure="kron", order=1, tol=1e-3)
+    given = bound(s, 0.0, "legendre", 1)
     res = delay_gain(s.A, s.B, s.adjacency, 0.0, structure="kron", order=1, decay_rate=0.4,
                      epsilons=(0.2, 0.4, 0.7), tol=1e-3)
     rel = res.system.relative_system

@@ -21,13 +21,13 @@ def modules() -> dict[str, Path]:
 
 
 def layer(module: str) -> str:
-    """``teach`` (widgets, plots, exercises), ``beyond`` (past the paper: the certificate
-    hierarchy and the gain design, which report exact limits), ``exact``, ``engine`` (private)
-    or ``paper``."""
+    """``teach`` (widgets, plots, exercises), ``beyond`` (past the paper and reporting exact
+    limits: the gain design), ``exact``, ``engine`` (private) or ``paper`` (the paper-facing
+    modules, with the LMI forms beyond Theorem 1 in ``hierarchy``: lmi checks every form)."""
     parts = module.split(".")
     if module == "lessonlib.__main__":  # the command line sits on top of everything
         return "teach"
-    if module == "lessonlib.design" or (len(parts) > 1 and parts[1] == "hierarchy"):
+    if module == "lessonlib.design":
         return "beyond"
     if len(parts) > 2 and parts[1] in ("teach", "exact", "_steps"):
         return {"_steps": "engine"}.get(parts[1], parts[1])

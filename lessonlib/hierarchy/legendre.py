@@ -38,42 +38,57 @@ What a feasible LMI certifies (``certify``):
 Time-varying delays are not covered (the augmented state holds integrals over the fixed
 windows ``[t - h_k, t]``; the delayed states at ``t - tau_k(t)`` never appear): ``mu != 0`` is
 refused with a ``ValueError``. Use :mod:`lessonlib.hierarchy.wirtinger` for those.
+
+This module writes the LMIs (:func:`model`) and checks a certificate with numpy
+(:func:`verify`); :mod:`lessonlib.lmi` solves them: ``lmi.check(system, taubar, 0.0,
+variant="legendre", order=N)``, ``lmi.max_delay``, ``lmi.region``.
 """
 
 from __future__ import annotations
 
 import itertools
-from functools import lru_cache
 
 import cvxpy as cp
 import numpy as np
 from numpy.polynomial import legendre as npleg
 from numpy.typing import ArrayLike
 
-from .. import lmi
+from .._arrays import per_edge
+from .._certify import Verification, eigenvalue_check, validate_system, validate_taubar
+from .._conic import LMIModel, margin_problem
 from ..system import MultiAgentSystem
 from ._model import (
-    HierarchyResult,
-    Model,
-    delays,
+    Certificate,
+    Layout,
+    check_order,
+    check_structure,
     embed,
-    lyapunov_matrix,
-    margin_problem,
-    run_check,
-    search,
+    structured_matrix,
     symmetric,
-    validate,
 )
 
 FORM = "legendre"
 CERTIFY = ("segment", "box", "point")
 #: Highest order accepted (the LMI grows like (1 + r + r N) d; beyond this it is pointless).
 MAX_ORDER = 12
+ORDERS = (0, MAX_ORDER)
 
 
-def _check_certify(certify: str) -> None:
+def check_certify(certify: str) -> None:
+    """Raise ``ValueError`` unless ``certify`` is one of :data:`CERTIFY`."""
     if certify not in CERTIFY:
         raise ValueError(f"certify must be one of {CERTIFY}; got {certify!r}")
+
+
+def constant_delays(system: MultiAgentSystem, mu: ArrayLike) -> np.ndarray:
+    """Return ``mu`` (all zeros), or raise ``ValueError``: this form is for constant delays."""
+    m = per_edge("mu", mu, system.r)
+    if np.any(m != 0):
+        raise ValueError(
+            f"mu = {m.tolist()}: the Bessel-Legendre form of lessonlib certifies constant delays "
+            "only (mu = 0 is how the API says so); time-varying delays are not supported by "
+            "this form: use variant='wirtinger' (orders 0 and 1)")
+    return m
 
 
 def corners(r: int, certify: str, order: int = 1) -> list[tuple[int, ...]]:
@@ -94,10 +109,45 @@ def omega_coefficients(j: int) -> list[tuple[int, float]]:
     return [(i, float((2 * i + 1) * (1 - (-1) ** (i + j)))) for i in range(j)]
 
 
+def moment_names(r: int, order: int) -> list[str]:
+    """Return the names of the moments ``chi_{k,i}`` in ``xi``: ``chi1_0, .., chi2_0, ..``."""
+    return [f"chi{k + 1}_{i}" for k in range(r) for i in range(order)]
+
+
+def moment_signals(xi: Layout, r: int, order: int
+                   ) -> tuple[list[list[np.ndarray]], np.ndarray, list[np.ndarray]]:
+    """Return the selection matrices of the Bessel-Legendre functional on a layout of ``xi``.
+
+    ``xi`` must hold the blocks ``z``, ``z_h1..z_hr`` and :func:`moment_names`. Returns
+
+    * ``E[k][j]`` with ``E[k][j] xi = Omega_{k,j}``, ``j = 0..N``, where
+      ``Omega_{k,j} = z - (-1)^j z(t - h_k) - sum_{i<j} c_ij chi_{k,i}`` (docs/hierarchy.md §3.1);
+    * ``G0`` and ``G[k]``: ``zeta = (G0 + sum_k h_k G[k]) xi`` with
+      ``zeta = col(z, h_1 chi_{1,0}, .., h_r chi_{r,N-1})``.
+
+    Used by :func:`model` and by the synthesis LMIs of :mod:`lessonlib.design`.
+    """
+    d, N = xi.d, order
+    E = [[xi.signal({"z": 1.0, f"z_h{k + 1}": -((-1) ** j),
+                     **{f"chi{k + 1}_{i}": -c for i, c in omega_coefficients(j)}})
+          for j in range(N + 1)] for k in range(r)]
+    nzeta = 1 + r * N
+    G0 = np.zeros((nzeta * d, xi.blocks * d))
+    G0[:d] = xi.signal({"z": 1.0})
+    G = []
+    for k in range(r):
+        Gk = np.zeros_like(G0)
+        for i in range(N):
+            a = (1 + k * N + i) * d
+            Gk[a:a + d] = xi.signal({f"chi{k + 1}_{i}": 1.0})
+        G.append(Gk)
+    return E, G0, G
+
+
 # ------------------------------------------------------------------ the cvxpy model
-def build(system: MultiAgentSystem, structure: str = "kron", order: int = 2,
-          certify: str = "segment") -> Model:
-    """Compile the order-``N`` Bessel-Legendre LMIs for ``system`` (module docstring).
+def model(system: MultiAgentSystem, structure: str = "kron", order: int = 2,
+          certify: str = "segment") -> LMIModel:
+    """Write the order-``N`` Bessel-Legendre LMIs for ``system`` (module docstring) in cvxpy.
 
     Parameters
     ----------
@@ -113,58 +163,39 @@ def build(system: MultiAgentSystem, structure: str = "kron", order: int = 2,
 
     Returns
     -------
-    Model
-        DPP problem with Parameters ``taubar`` and ``taubar_sq`` (its squares).
+    LMIModel
+        DPP problem with Parameters ``taubar`` and ``taubar_sq`` (its squares); its ``verify``
+        is :func:`verify`.
 
     Examples
     --------
     >>> from lessonlib import examples
     >>> from lessonlib.hierarchy import legendre
-    >>> model = legendre.build(examples.repaired().system, "kron", order=1)
-    >>> model.problem.is_dpp()
-    True
+    >>> m = legendre.model(examples.repaired().system, "kron", order=1)
+    >>> m.problem.is_dpp(), m.lmi_sizes
+    (True, (28, 28))
     """
-    N = validate(system, structure, order, (0, MAX_ORDER), FORM)
-    _check_certify(certify)
-    r, d = system.r, system.relative_system.d
-    rel = system.relative_system
-    nxi = 1 + r + r * N  # blocks of xi: z, z(t - h_k), chi_{k,i}
+    validate_system(system)
+    check_structure(structure)
+    N = check_order(order, ORDERS, FORM)
+    check_certify(certify)
+    r, rel = system.r, system.relative_system
+    xi = Layout(["z", *(f"z_h{k + 1}" for k in range(r)), *moment_names(r, N)], rel.d)
     nzeta = 1 + r * N  # blocks of zeta: z, h_k chi_{k,i}
-    eye = np.eye(d)
-
-    def row(entries: dict[int, np.ndarray]) -> np.ndarray:
-        out = np.zeros((d, nxi * d))
-        for b, M in entries.items():
-            out[:, b * d:(b + 1) * d] += M
-        return out
-
-    def chi(k: int, i: int) -> int:
-        return 1 + r + k * N + i
-
-    F = row({0: rel.A0, **{1 + k: rel.Ak[k] for k in range(r)}})  # F xi = z'(t)
-    E = [[row({0: eye, 1 + k: -((-1) ** j) * eye,
-               **{chi(k, i): -c * eye for i, c in omega_coefficients(j)}})
-          for j in range(N + 1)] for k in range(r)]
+    E, G0, G = moment_signals(xi, r, N)
+    F = xi.signal({"z": rel.A0, **{f"z_h{k + 1}": rel.Ak[k] for k in range(r)}})  # F xi = z'
     H = np.vstack([F] + [E[k][i] for k in range(r) for i in range(N)])  # H xi = zeta'
-    G0 = np.zeros((nzeta * d, nxi * d))
-    G0[:d, :d] = eye
-    Gk = []
-    for k in range(r):
-        Gk_ = np.zeros((nzeta * d, nxi * d))
-        for i in range(N):
-            a = (1 + k * N + i) * d
-            Gk_[a:a + d, chi(k, i) * d:(chi(k, i) + 1) * d] = eye
-        Gk.append(Gk_)
+    z = xi.signal({"z": 1.0})
+    z_h = [xi.signal({f"z_h{k + 1}": 1.0}) for k in range(r)]
 
-    variables, lyap = {}, {}
-    P, Pe = lyapunov_matrix("P", nzeta, system, structure)
-    variables["P"] = lyap["P"] = P
+    matrices = {}
+    P, Pe = structured_matrix("P", nzeta, system, structure)
+    matrices["P"] = P
     Se, Re = [], []
     for k in range(r):
-        S, S_ = lyapunov_matrix(f"S{k + 1}", 1, system, structure)
-        R, R_ = lyapunov_matrix(f"R{k + 1}", 1, system, structure)
-        variables[f"S{k + 1}"] = lyap[f"S{k + 1}"] = S
-        variables[f"R{k + 1}"] = lyap[f"R{k + 1}"] = R
+        S, S_ = structured_matrix(f"S{k + 1}", 1, system, structure)
+        R, R_ = structured_matrix(f"R{k + 1}", 1, system, structure)
+        matrices[f"S{k + 1}"], matrices[f"R{k + 1}"] = S, R
         Se.append(S_)
         Re.append(R_)
     tau = cp.Parameter(r, nonneg=True, name="taubar")
@@ -173,40 +204,36 @@ def build(system: MultiAgentSystem, structure: str = "kron", order: int = 2,
     # Phi_N(0): the part without h
     Phi0 = G0.T @ Pe @ H
     Phi0 = Phi0 + Phi0.T
-    sel = [row({0: eye}), *[row({1 + k: eye}) for k in range(r)]]
     for k in range(r):
-        Phi0 = Phi0 + sel[0].T @ Se[k] @ sel[0] - sel[1 + k].T @ Se[k] @ sel[1 + k]
+        Phi0 = Phi0 + z.T @ Se[k] @ z - z_h[k].T @ Se[k] @ z_h[k]
         for j in range(N + 1):
             Phi0 = Phi0 - (2 * j + 1) * (E[k][j].T @ Re[k] @ E[k][j])
     linear = []  # He(G_k^T P H), multiplied by h_k
     quadratic = []  # F^T R_k F, multiplied by h_k^2
     for k in range(r):
-        M = Gk[k].T @ Pe @ H
+        M = G[k].T @ Pe @ H
         linear.append(M + M.T)
         quadratic.append(F.T @ Re[k] @ F)
     lmis = []
-    vertices = corners(r, certify, N)
-    for v in vertices:
+    for v in corners(r, certify, N):
         Phi = Phi0
         for k in range(r):
             if v[k]:
                 Phi = Phi + tau[k] * linear[k] + tau_sq[k] * quadratic[k]
         lmis.append(symmetric(Phi))
-    problem, t = margin_problem(lyap, lmis)
+    problem, t = margin_problem(list(matrices.values()), lmis)
 
-    def parameter_values(taubar: ArrayLike, mu: ArrayLike = 0.0) -> dict[str, np.ndarray]:
-        tb, _ = delays(system, taubar, mu, constant_only=True)
+    def values(taubar: np.ndarray, mu: np.ndarray) -> dict[str, np.ndarray]:
+        constant_delays(system, mu)
+        tb = validate_taubar(system, taubar)
         return {"taubar": tb, "taubar_sq": tb ** 2}
 
-    return Model(problem, t, variables, {"taubar": tau, "taubar_sq": tau_sq}, parameter_values,
-                 FORM, structure, N, tuple(nxi * d for _ in vertices), tuple(lyap))
+    def check(found, taubar: np.ndarray, mu: np.ndarray) -> Verification:
+        return verify(system, found, taubar, mu, structure, N, certify)
 
-
-@lru_cache(maxsize=16)
-def compiled(system: MultiAgentSystem, structure: str = "kron", order: int = 2,
-             certify: str = "segment") -> Model:
-    """:func:`build`, cached by system identity and options."""
-    return build(system, structure, order, certify)
+    return LMIModel(problem, t, matrices, tuple(lmis), {"taubar": tau, "taubar_sq": tau_sq},
+                    values, check, lambda found: Certificate(dict(found), FORM, structure, N,
+                                                              certify), tuple(matrices))
 
 
 # ------------------------------------------------------------------ numpy verification
@@ -214,7 +241,7 @@ def lmi_matrices(system: MultiAgentSystem, matrices: dict[str, np.ndarray], h: n
                  structure: str, order: int) -> np.ndarray:
     """numpy: ``Phi_N(h)`` for given matrices, assembled signal by signal.
 
-    Independent of :func:`build`: the integration-by-parts coefficients of ``E_{k,j}`` come
+    Independent of :func:`model`: the integration-by-parts coefficients of ``E_{k,j}`` come
     from numpy's Legendre-series derivative (``L_j' = (2/h) P_j'(s)``), the kron embedding from
     :func:`~lessonlib.hierarchy._model.embed`, and each term of ``Phi_N`` is the quadratic form
     of the signals it involves.
@@ -264,71 +291,34 @@ def lmi_matrices(system: MultiAgentSystem, matrices: dict[str, np.ndarray], h: n
 
 def verify(system: MultiAgentSystem, matrices: dict[str, np.ndarray], taubar: ArrayLike,
            mu: ArrayLike = 0.0, structure: str = "kron", order: int = 2,
-           certify: str = "segment") -> lmi.Verification:
+           certify: str = "segment") -> Verification:
     """Check a certificate with numpy eigenvalues of ``Phi_N`` at every corner (module docstring).
 
     Examples
     --------
-    >>> import numpy as np
-    >>> from lessonlib import examples
+    >>> from lessonlib import examples, lmi
     >>> from lessonlib.hierarchy import legendre
     >>> s = examples.repaired().system
-    >>> res = legendre.check(s, 0.2, 0.0, "full", order=1)
+    >>> res = lmi.check(s, 0.2, 0.0, "legendre", "full", order=1)
     >>> legendre.verify(s, res.certificate.matrices(), 0.2, 0.0, "full", 1).passed
     True
+    >>> legendre.verify(s, res.certificate.matrices(), 0.5, 0.0, "full", 1).passed
+    False
     """
-    N = validate(system, structure, order, (0, MAX_ORDER), FORM)
-    _check_certify(certify)
-    tb, _ = delays(system, taubar, mu, constant_only=True)
+    validate_system(system)
+    check_structure(structure)
+    N = check_order(order, ORDERS, FORM)
+    check_certify(certify)
+    constant_delays(system, mu)
+    tb = validate_taubar(system, taubar)
     r = system.r
     lyap = [embed(matrices["P"], 1 + r * N, system, structure)]
     lyap += [embed(matrices[f"{X}{k + 1}"], 1, system, structure) for X in "SR" for k in range(r)]
     lmis = [lmi_matrices(system, matrices, np.array(v) * tb, structure, N)
             for v in corners(r, certify, N)]
-    from ._model import verification
-    return verification(lyap, lmis, [])
+    return eigenvalue_check(lyap, lmis)
 
 
-# ------------------------------------------------------------------ checks and searches
-def check(system: MultiAgentSystem, taubar: ArrayLike, mu: ArrayLike = 0.0,
-          structure: str = "kron", order: int = 2, certify: str = "segment") -> HierarchyResult:
-    """Decide whether the order-``N`` Bessel-Legendre LMIs certify ``taubar`` (constant delays).
-
-    Feasible only when the optimal margin exceeds :data:`lessonlib.lmi.MARGIN_TOL` and
-    :func:`verify` passes.
-
-    Examples
-    --------
-    >>> from lessonlib import examples
-    >>> from lessonlib.hierarchy import legendre
-    >>> bool(legendre.check(examples.repaired().system, 0.15, 0.0, "kron", order=2))
-    True
-    """
-    N = validate(system, structure, order, (0, MAX_ORDER), FORM)
-    _check_certify(certify)
-    tb, m = delays(system, taubar, mu, constant_only=True)
-    model = compiled(system, structure, N, certify)
-    return run_check(model, system, tb, m,
-                     lambda mats: verify(system, mats, tb, m, structure, N, certify))
-
-
-def max_delay(system: MultiAgentSystem, mu: ArrayLike = 0.0, direction: ArrayLike | None = None,
-              structure: str = "kron", order: int = 2, tol: float = 1e-3,
-              alpha_max: float = 100.0, certify: str = "segment") -> float:
-    """Largest ``alpha`` with ``taubar = alpha d`` certified (bisection, exact for ``segment``).
-
-    Examples
-    --------
-    >>> from lessonlib import examples
-    >>> from lessonlib.hierarchy import legendre
-    >>> round(legendre.max_delay(examples.repaired().system, 0.0, order=1, tol=1e-2), 1)
-    0.2
-    """
-    N = validate(system, structure, order, (0, MAX_ORDER), FORM)
-    delays(system, np.zeros(system.r), mu, constant_only=True)
-    return search(lambda tb: check(system, tb, mu, structure, N, certify).feasible, system,
-                  direction, tol, alpha_max)
-
-
-__all__ = ["CERTIFY", "FORM", "build", "check", "compiled", "corners", "lmi_matrices",
-           "max_delay", "verify"]
+__all__ = ["CERTIFY", "FORM", "MAX_ORDER", "ORDERS", "check_certify", "constant_delays",
+           "corners", "lmi_matrices", "model", "moment_names", "moment_signals",
+           "omega_coefficients", "verify"]

@@ -34,32 +34,38 @@ depend on tau: one LMI of side ``(1 + 2r) d`` (Jensen with reciprocal convexity,
 A feasible LMI certifies every delay with ``0 <= tau_k(t) <= taubar_k`` and
 ``tau_k'(t) <= mu_k`` (no lower bound on the rate is used); with ``mu = 0`` that includes every
 constant delay vector in the box.
+
+This module writes the LMIs (:func:`model`) and checks a certificate with numpy
+(:func:`verify`); :mod:`lessonlib.lmi` solves them: ``lmi.check(system, taubar, mu,
+variant="wirtinger", order=N)``, ``lmi.max_delay``, ``lmi.region``.
 """
 
 from __future__ import annotations
 
 import itertools
-from functools import lru_cache
+from collections.abc import Mapping
 
 import cvxpy as cp
 import numpy as np
 from numpy.typing import ArrayLike
 
-from .. import lmi
+from .._certify import (
+    Verification,
+    eigenvalue_check,
+    validate_mu,
+    validate_system,
+    validate_taubar,
+)
+from .._conic import LMIModel, margin_problem
 from ..system import MultiAgentSystem
 from ._model import (
-    HierarchyResult,
-    Model,
-    delays,
+    Certificate,
+    Layout,
+    check_order,
+    check_structure,
     embed,
-    free_matrix,
-    lyapunov_matrix,
-    margin_problem,
-    run_check,
-    search,
+    structured_matrix,
     symmetric,
-    validate,
-    verification,
 )
 
 FORM = "wirtinger"
@@ -73,18 +79,17 @@ def corners(r: int, order: int) -> list[tuple[int, ...]]:
     return list(itertools.product((0, 1), repeat=r))
 
 
-def blocks_of_xi(r: int, order: int) -> dict[str, list[int]]:
-    """Return the positions of the signals of ``xi`` (module docstring), by name."""
-    out = {"z": [0], "z_tau": [1 + k for k in range(r)], "z_h": [1 + r + k for k in range(r)]}
+def signal_names(r: int, order: int) -> list[str]:
+    """Return the blocks of ``xi`` (module docstring): ``z``, ``z_tau1``, .., ``nu_b<r>``."""
+    names = ["z", *(f"z_tau{k + 1}" for k in range(r)), *(f"z_h{k + 1}" for k in range(r))]
     if order == 1:
-        out["nu_a"] = [1 + 2 * r + 2 * k for k in range(r)]
-        out["nu_b"] = [2 + 2 * r + 2 * k for k in range(r)]
-    return out
+        names += [f"nu_{side}{k + 1}" for k in range(r) for side in "ab"]
+    return names
 
 
 # ------------------------------------------------------------------ the cvxpy model
-def build(system: MultiAgentSystem, structure: str = "kron", order: int = 1) -> Model:
-    """Compile the LMIs of the module docstring for ``system``.
+def model(system: MultiAgentSystem, structure: str = "kron", order: int = 1) -> LMIModel:
+    """Write the LMIs of the module docstring for ``system`` in cvxpy.
 
     Parameters
     ----------
@@ -97,68 +102,66 @@ def build(system: MultiAgentSystem, structure: str = "kron", order: int = 1) -> 
 
     Returns
     -------
-    Model
-        DPP problem with Parameters ``taubar``, ``taubar_sq`` and ``mu``.
+    LMIModel
+        DPP problem with Parameters ``taubar``, ``taubar_sq`` and ``mu``; its ``verify`` is
+        :func:`verify`.
 
     Examples
     --------
     >>> from lessonlib import examples
     >>> from lessonlib.hierarchy import wirtinger
-    >>> model = wirtinger.build(examples.repaired().system, "kron", order=1)
-    >>> model.problem.is_dpp(), model.lmi_sizes
+    >>> m = wirtinger.model(examples.repaired().system, "kron", order=1)
+    >>> m.problem.is_dpp(), m.lmi_sizes
     (True, (52, 52, 52, 52, 52, 52, 52, 52))
     """
-    N = validate(system, structure, order, ORDERS, FORM)
+    validate_system(system)
+    check_structure(structure)
+    N = check_order(order, ORDERS, FORM)
     r, rel = system.r, system.relative_system
     d = rel.d
-    at = blocks_of_xi(r, N)
-    nxi = 1 + 2 * r + 2 * r * N
+    xi = Layout(signal_names(r, N), d)
     nzeta = 1 + r * N
-    eye = np.eye(d)
 
-    def row(entries: dict[int, np.ndarray | float]) -> np.ndarray:
-        out = np.zeros((d, nxi * d))
-        for b, M in entries.items():
-            out[:, b * d:(b + 1) * d] += M if np.ndim(M) else M * eye
-        return out
+    def sig(name: str) -> np.ndarray:
+        return xi.signal({name: 1.0})
 
-    z = row({0: 1.0})
-    z_tau = [row({at["z_tau"][k]: 1.0}) for k in range(r)]
-    z_h = [row({at["z_h"][k]: 1.0}) for k in range(r)]
-    F = row({0: rel.A0, **{at["z_tau"][k]: rel.Ak[k] for k in range(r)}})  # F xi = z'(t)
+    z = sig("z")
+    z_tau = [sig(f"z_tau{k + 1}") for k in range(r)]
+    z_h = [sig(f"z_h{k + 1}") for k in range(r)]
+    F = xi.signal({"z": rel.A0, **{f"z_tau{k + 1}": rel.Ak[k] for k in range(r)}})  # F xi = z'
     H = np.vstack([F] + [z - z_h[k] for k in range(r)] if N == 1 else [F])  # H xi = zeta'
     # Gamma_k xi = [eta_a; eta_b] (Wirtinger) or [z - z_tau; z_tau - z_h] (Jensen)
     Gamma = []
     for k in range(r):
         parts = [z - z_tau[k]]
         if N == 1:
-            nu_a, nu_b = row({at["nu_a"][k]: 1.0}), row({at["nu_b"][k]: 1.0})
-            parts += [z + z_tau[k] - 2 * nu_a]
+            parts += [z + z_tau[k] - 2 * sig(f"nu_a{k + 1}")]
         parts += [z_tau[k] - z_h[k]]
         if N == 1:
-            parts += [z_tau[k] + z_h[k] - 2 * nu_b]
+            parts += [z_tau[k] + z_h[k] - 2 * sig(f"nu_b{k + 1}")]
         Gamma.append(np.vstack(parts))
-    G0 = np.zeros((nzeta * d, nxi * d))
-    G0[:d, :d] = eye
-    # G_{k, corner}: zeta_{1+k} = h_k nu_a (tau_k = h_k) or h_k nu_b (tau_k = 0)
+    G0 = np.zeros((nzeta * d, xi.blocks * d))
+    G0[:d] = z
+
     def G_k(k: int, at_top: int) -> np.ndarray:
-        out = np.zeros((nzeta * d, nxi * d))
-        nu = at["nu_a"][k] if at_top else at["nu_b"][k]
-        out[(1 + k) * d:(2 + k) * d, nu * d:(nu + 1) * d] = eye
+        """zeta_{1+k} = h_k nu_a (tau_k = h_k) or h_k nu_b (tau_k = 0), per unit h_k."""
+        out = np.zeros((nzeta * d, xi.blocks * d))
+        out[(1 + k) * d:(2 + k) * d] = sig(f"nu_{'a' if at_top else 'b'}{k + 1}")
         return out
 
-    variables, lyap = {}, {}
-    P, Pe = lyapunov_matrix("P", nzeta, system, structure)
-    variables["P"] = lyap["P"] = P
+    matrices, lyapunov = {}, []
+    P, Pe = structured_matrix("P", nzeta, system, structure)
+    matrices["P"] = P
     Qe, Se, Re, rcc = [], [], [], []
     for k in range(r):
         for name, store in (("Q", Qe), ("S", Se), ("R", Re)):
-            X, Xe = lyapunov_matrix(f"{name}{k + 1}", 1, system, structure)
-            variables[f"{name}{k + 1}"] = lyap[f"{name}{k + 1}"] = X
+            X, Xe = structured_matrix(f"{name}{k + 1}", 1, system, structure)
+            matrices[f"{name}{k + 1}"] = X
             store.append(Xe)
+    lyapunov = list(matrices)
     for k in range(r):
-        X, Xe = free_matrix(f"X{k + 1}", 1 + N, system, structure)
-        variables[f"X{k + 1}"] = X
+        X, Xe = structured_matrix(f"X{k + 1}", 1 + N, system, structure, symmetric=False)
+        matrices[f"X{k + 1}"] = X
         Rt = Re[k] if N == 0 else cp.bmat([[Re[k], np.zeros((d, d))],
                                            [np.zeros((d, d)), 3 * Re[k]]])
         rcc.append(cp.bmat([[Rt, Xe], [Xe.T, Rt]]))
@@ -173,8 +176,7 @@ def build(system: MultiAgentSystem, structure: str = "kron", order: int = 1) -> 
         base = base - z_tau[k].T @ Qe[k] @ z_tau[k] + mu[k] * (z_tau[k].T @ Qe[k] @ z_tau[k])
         base = base + tau_sq[k] * (F.T @ Re[k] @ F) - Gamma[k].T @ symmetric(rcc[k]) @ Gamma[k]
     lmis = []
-    vertices = corners(r, N)
-    for v in vertices:
+    for v in corners(r, N):
         Phi = base
         if N == 1:
             for k in range(r):
@@ -183,29 +185,37 @@ def build(system: MultiAgentSystem, structure: str = "kron", order: int = 1) -> 
         lmis.append(symmetric(Phi))
     # the reciprocally convex matrices get the margin too (>= t I): a constraint left at >= 0
     # sits on its boundary and fails the numpy check by rounding
-    problem, t = margin_problem(lyap, lmis + [-symmetric(M) for M in rcc])
+    problem, t = margin_problem([matrices[name] for name in lyapunov],
+                                lmis + [-symmetric(M) for M in rcc])
 
-    def parameter_values(taubar: ArrayLike, mu_: ArrayLike) -> dict[str, np.ndarray]:
-        tb, m = delays(system, taubar, mu_, constant_only=False)
-        return {"taubar": tb, "taubar_sq": tb ** 2, "mu": m}
+    def values(taubar: np.ndarray, mu_: np.ndarray) -> dict[str, np.ndarray]:
+        tb = validate_taubar(system, taubar)
+        return {"taubar": tb, "taubar_sq": tb ** 2, "mu": validate_mu(system, mu_)}
 
-    return Model(problem, t, variables, {"taubar": tau, "taubar_sq": tau_sq, "mu": mu},
-                 parameter_values, FORM, structure, N, tuple(nxi * d for _ in vertices),
-                 tuple(lyap))
+    def check(found: Mapping[str, np.ndarray], taubar: np.ndarray, mu_: np.ndarray
+              ) -> Verification:
+        return verify(system, found, taubar, mu_, structure, N)
 
-
-@lru_cache(maxsize=16)
-def compiled(system: MultiAgentSystem, structure: str = "kron", order: int = 1) -> Model:
-    """:func:`build`, cached by system identity and options."""
-    return build(system, structure, order)
+    return LMIModel(problem, t, matrices, tuple(lmis),
+                    {"taubar": tau, "taubar_sq": tau_sq, "mu": mu}, values, check,
+                    lambda found: Certificate(dict(found), FORM, structure, N), tuple(lyapunov))
 
 
 # ------------------------------------------------------------------ numpy verification
+def blocks_of_xi(r: int, order: int) -> dict[str, list[int]]:
+    """Return the positions of the signals of ``xi`` by name, for the numpy side (0-based)."""
+    out = {"z": [0], "z_tau": [1 + k for k in range(r)], "z_h": [1 + r + k for k in range(r)]}
+    if order == 1:
+        out["nu_a"] = [1 + 2 * r + 2 * k for k in range(r)]
+        out["nu_b"] = [2 + 2 * r + 2 * k for k in range(r)]
+    return out
+
+
 def lmi_matrices(system: MultiAgentSystem, matrices: dict[str, np.ndarray], taubar: np.ndarray,
                  mu: np.ndarray, structure: str, order: int) -> list[np.ndarray]:
     """numpy: ``Phi`` at every corner of the box, assembled from the quadratic forms of V'.
 
-    Independent of :func:`build`: the derivative of each term of V is written as the quadratic
+    Independent of :func:`model`: the derivative of each term of V is written as the quadratic
     form of the signals it involves (dicts of named signals), the kron embedding comes from
     :func:`~lessonlib.hierarchy._model.embed`.
     """
@@ -277,66 +287,39 @@ def rcc_matrices(system: MultiAgentSystem, matrices: dict[str, np.ndarray], stru
 
 
 def verify(system: MultiAgentSystem, matrices: dict[str, np.ndarray], taubar: ArrayLike,
-           mu: ArrayLike, structure: str = "kron", order: int = 1) -> lmi.Verification:
+           mu: ArrayLike, structure: str = "kron", order: int = 1) -> Verification:
     """Check a certificate with numpy eigenvalues: Lyapunov matrices, corner LMIs, RCC matrices.
 
     Examples
     --------
-    >>> from lessonlib import examples
+    >>> from lessonlib import examples, lmi
     >>> from lessonlib.hierarchy import wirtinger
     >>> s = examples.repaired().system
-    >>> res = wirtinger.check(s, 0.1, 0.0, "kron", order=1)
-    >>> wirtinger.verify(s, res.certificate.matrices(), 0.1, 0.0, "kron", 1).passed
+    >>> res = lmi.check(s, 0.1, 0.0, "wirtinger", "kron", order=0)
+    >>> wirtinger.verify(s, res.certificate.matrices(), 0.1, 0.0, "kron", 0).passed
     True
+    >>> wirtinger.verify(s, res.certificate.matrices(), 0.3, 0.0, "kron", 0).passed
+    False
     """
-    N = validate(system, structure, order, ORDERS, FORM)
-    tb, m = delays(system, taubar, mu, constant_only=False)
+    validate_system(system)
+    check_structure(structure)
+    N = check_order(order, ORDERS, FORM)
+    tb, m = validate_taubar(system, taubar), validate_mu(system, mu)
     names = ["P"] + [f"{X}{k + 1}" for X in "QSR" for k in range(system.r)]
     lyap = [embed(matrices[name], 1 + system.r * N if name == "P" else 1, system, structure)
             for name in names]
-    return verification(lyap, lmi_matrices(system, matrices, tb, m, structure, N),
-                        rcc_matrices(system, matrices, structure, N))
+    return eigenvalue_check(lyap, lmi_matrices(system, matrices, tb, m, structure, N),
+                            rcc_matrices(system, matrices, structure, N))
 
 
-# ------------------------------------------------------------------ checks and searches
-def check(system: MultiAgentSystem, taubar: ArrayLike, mu: ArrayLike, structure: str = "kron",
-          order: int = 1) -> HierarchyResult:
-    """Decide whether the LMIs certify every delay with ``tau_k <= taubar_k``, ``tau_k' <= mu_k``.
-
-    Feasible only when the optimal margin exceeds :data:`lessonlib.lmi.MARGIN_TOL` and
-    :func:`verify` passes.
-
-    Examples
-    --------
-    >>> from lessonlib import examples
-    >>> from lessonlib.hierarchy import wirtinger
-    >>> bool(wirtinger.check(examples.repaired().system, 0.1, 0.0, "kron", order=1))
-    True
-    """
-    N = validate(system, structure, order, ORDERS, FORM)
-    tb, m = delays(system, taubar, mu, constant_only=False)
-    model = compiled(system, structure, N)
-    return run_check(model, system, tb, m,
-                     lambda mats: verify(system, mats, tb, m, structure, N))
-
-
-def max_delay(system: MultiAgentSystem, mu: ArrayLike, direction: ArrayLike | None = None,
-              structure: str = "kron", order: int = 1, tol: float = 1e-3,
-              alpha_max: float = 100.0) -> float:
-    """Largest certified ``alpha`` along ``taubar = alpha d`` (bisection, :func:`lmi.bisect`).
-
-    Examples
-    --------
-    >>> from lessonlib import examples
-    >>> from lessonlib.hierarchy import wirtinger
-    >>> round(wirtinger.max_delay(examples.repaired().system, 0.0, order=0, tol=1e-2), 1)
-    0.1
-    """
-    N = validate(system, structure, order, ORDERS, FORM)
-    delays(system, np.zeros(system.r), mu, constant_only=False)
-    return search(lambda tb: check(system, tb, mu, structure, N).feasible, system, direction,
-                  tol, alpha_max)
-
-
-__all__ = ["FORM", "ORDERS", "build", "check", "compiled", "corners", "lmi_matrices",
-           "max_delay", "rcc_matrices", "verify"]
+__all__ = [
+    "FORM",
+    "ORDERS",
+    "blocks_of_xi",
+    "corners",
+    "lmi_matrices",
+    "model",
+    "rcc_matrices",
+    "signal_names",
+    "verify",
+]
