@@ -38,7 +38,7 @@ from ._conic import Compiled, margin_problem
 from .exact import spectrum
 from .exact.crossings import uniform_delay_margin
 from .hierarchy import legendre
-from .hierarchy._model import Layout, check_order, check_structure, structured_matrix, symmetric
+from .hierarchy._model import Layout, check_order, check_structure, symmetric
 from .system import MultiAgentSystem
 
 #: The default line search on the descriptor scalar eps (P3 = eps P2, as in Fridman & Shaked).
@@ -107,16 +107,7 @@ def design_model(system: MultiAgentSystem, structure: str, order: int, certify: 
     e_z, e_dz = xi.signal({"z": 1.0}), xi.signal({"zdot": 1.0})
     e_h = [xi.signal({f"z_h{k + 1}": 1.0}) for k in range(r)]
     H = np.vstack([e_dz] + [E[k][i] for k in range(r) for i in range(N)])
-    lyap = {}
-    P, Pe = structured_matrix("Pbar", 1 + r * N, system, structure)
-    lyap["Pbar"] = P
-    Se, Re = [], []
-    for k in range(r):
-        S, S_ = structured_matrix(f"Sbar{k + 1}", 1, system, structure)
-        R, R_ = structured_matrix(f"Rbar{k + 1}", 1, system, structure)
-        lyap[f"Sbar{k + 1}"], lyap[f"Rbar{k + 1}"] = S, R
-        Se.append(S_)
-        Re.append(R_)
+    lyap, Pe, Se, Re = legendre.functional_matrices(system, structure, N, suffix="bar")
     X = cp.Variable((n, n), name="X")  # P2^{-1} = I kron X, not symmetric
     W = cp.Variable((system.m, n), name="W")  # W = K X
     Xbar = cp.kron(np.eye(copies), X) if copies > 1 else X

@@ -22,6 +22,7 @@ from dataclasses import dataclass
 import cvxpy as cp
 import numpy as np
 
+from .._certify import validate_system
 from ..system import MultiAgentSystem
 
 STRUCTURES = ("kron", "full")
@@ -73,6 +74,14 @@ def check_structure(structure: str) -> None:
     """Raise ``ValueError`` unless ``structure`` is ``"kron"`` or ``"full"``."""
     if structure not in STRUCTURES:
         raise ValueError(f"structure must be one of {STRUCTURES}; got {structure!r}")
+
+
+def check_arguments(system: MultiAgentSystem, structure: str, order: int,
+                    orders: tuple[int, int], form: str) -> int:
+    """Check a form's system, structure and order (raising ``ValueError``); return the order."""
+    validate_system(system)
+    check_structure(structure)
+    return check_order(order, orders, form)
 
 
 # ------------------------------------------------------------------ named signals
@@ -177,5 +186,5 @@ def symmetric(expr: cp.Expression) -> cp.Expression:
     return (expr + expr.T) / 2
 
 
-__all__ = ["STRUCTURES", "Certificate", "Layout", "agent_major", "check_order",
+__all__ = ["STRUCTURES", "Certificate", "Layout", "agent_major", "check_arguments", "check_order",
            "check_structure", "embed", "structured_matrix", "symmetric"]

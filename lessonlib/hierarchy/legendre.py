@@ -54,14 +54,13 @@ from numpy.polynomial import legendre as npleg
 from numpy.typing import ArrayLike
 
 from .._arrays import per_edge
-from .._certify import Verification, eigenvalue_check, validate_system, validate_taubar
+from .._certify import Verification, eigenvalue_check, validate_taubar
 from .._conic import LMIModel, margin_problem
 from ..system import MultiAgentSystem
 from ._model import (
     Certificate,
     Layout,
-    check_order,
-    check_structure,
+    check_arguments,
     embed,
     structured_matrix,
     symmetric,
@@ -144,6 +143,29 @@ def moment_signals(xi: Layout, r: int, order: int
     return E, G0, G
 
 
+def functional_matrices(system: MultiAgentSystem, structure: str, order: int,
+                        suffix: str = "") -> tuple[dict[str, cp.Variable], cp.Expression,
+                                                   list[cp.Expression], list[cp.Expression]]:
+    """Return the unknowns ``P, S_k, R_k`` of ``V_N`` by name, and their embeddings.
+
+    ``P`` acts on ``zeta`` (``1 + r N`` blocks), ``S_k`` and ``R_k`` on ``z``; the names are
+    ``P``, ``S1``, ``R1``, ... with ``suffix`` after the letter (``"bar"`` for the
+    congruence-transformed unknowns of :mod:`lessonlib.design`).
+    """
+    r = system.r
+    matrices = {}
+    P, Pe = structured_matrix(f"P{suffix}", 1 + r * order, system, structure)
+    matrices[P.name()] = P
+    Se, Re = [], []
+    for k in range(r):
+        S, S_ = structured_matrix(f"S{suffix}{k + 1}", 1, system, structure)
+        R, R_ = structured_matrix(f"R{suffix}{k + 1}", 1, system, structure)
+        matrices[S.name()], matrices[R.name()] = S, R
+        Se.append(S_)
+        Re.append(R_)
+    return matrices, Pe, Se, Re
+
+
 # ------------------------------------------------------------------ the cvxpy model
 def model(system: MultiAgentSystem, structure: str = "kron", order: int = 2,
           certify: str = "segment") -> LMIModel:
@@ -175,29 +197,17 @@ def model(system: MultiAgentSystem, structure: str = "kron", order: int = 2,
     >>> m.problem.is_dpp(), m.lmi_sizes
     (True, (28, 28))
     """
-    validate_system(system)
-    check_structure(structure)
-    N = check_order(order, ORDERS, FORM)
+    N = check_arguments(system, structure, order, ORDERS, FORM)
     check_certify(certify)
     r, rel = system.r, system.relative_system
     xi = Layout(["z", *(f"z_h{k + 1}" for k in range(r)), *moment_names(r, N)], rel.d)
-    nzeta = 1 + r * N  # blocks of zeta: z, h_k chi_{k,i}
     E, G0, G = moment_signals(xi, r, N)
     F = xi.signal({"z": rel.A0, **{f"z_h{k + 1}": rel.Ak[k] for k in range(r)}})  # F xi = z'
     H = np.vstack([F] + [E[k][i] for k in range(r) for i in range(N)])  # H xi = zeta'
     z = xi.signal({"z": 1.0})
     z_h = [xi.signal({f"z_h{k + 1}": 1.0}) for k in range(r)]
 
-    matrices = {}
-    P, Pe = structured_matrix("P", nzeta, system, structure)
-    matrices["P"] = P
-    Se, Re = [], []
-    for k in range(r):
-        S, S_ = structured_matrix(f"S{k + 1}", 1, system, structure)
-        R, R_ = structured_matrix(f"R{k + 1}", 1, system, structure)
-        matrices[f"S{k + 1}"], matrices[f"R{k + 1}"] = S, R
-        Se.append(S_)
-        Re.append(R_)
+    matrices, Pe, Se, Re = functional_matrices(system, structure, N)
     tau = cp.Parameter(r, nonneg=True, name="taubar")
     tau_sq = cp.Parameter(r, nonneg=True, name="taubar_sq")
 
@@ -296,18 +306,17 @@ def verify(system: MultiAgentSystem, matrices: dict[str, np.ndarray], taubar: Ar
 
     Examples
     --------
+    A certificate the engine found passes; the same matrices with ``S_1`` negated do not:
+
     >>> from lessonlib import examples, lmi
     >>> from lessonlib.hierarchy import legendre
     >>> s = examples.repaired().system
-    >>> res = lmi.check(s, 0.2, 0.0, "legendre", "full", order=1)
-    >>> legendre.verify(s, res.certificate.matrices(), 0.2, 0.0, "full", 1).passed
-    True
-    >>> legendre.verify(s, res.certificate.matrices(), 0.5, 0.0, "full", 1).passed
-    False
+    >>> found = lmi.check(s, 0.2, 0.0, "legendre", "full", order=1).certificate.matrices()
+    >>> tampered = found | {"S1": -found["S1"]}
+    >>> [legendre.verify(s, m, 0.2, 0.0, "full", 1).passed for m in (found, tampered)]
+    [True, False]
     """
-    validate_system(system)
-    check_structure(structure)
-    N = check_order(order, ORDERS, FORM)
+    N = check_arguments(system, structure, order, ORDERS, FORM)
     check_certify(certify)
     constant_delays(system, mu)
     tb = validate_taubar(system, taubar)
@@ -320,5 +329,5 @@ def verify(system: MultiAgentSystem, matrices: dict[str, np.ndarray], taubar: Ar
 
 
 __all__ = ["CERTIFY", "FORM", "MAX_ORDER", "ORDERS", "check_certify", "constant_delays",
-           "corners", "lmi_matrices", "model", "moment_names", "moment_signals",
-           "omega_coefficients", "verify"]
+           "corners", "functional_matrices", "lmi_matrices", "model", "moment_names",
+           "moment_signals", "omega_coefficients", "verify"]

@@ -49,20 +49,13 @@ import cvxpy as cp
 import numpy as np
 from numpy.typing import ArrayLike
 
-from .._certify import (
-    Verification,
-    eigenvalue_check,
-    validate_mu,
-    validate_system,
-    validate_taubar,
-)
+from .._certify import Verification, eigenvalue_check, validate_mu, validate_taubar
 from .._conic import LMIModel, margin_problem
 from ..system import MultiAgentSystem
 from ._model import (
     Certificate,
     Layout,
-    check_order,
-    check_structure,
+    check_arguments,
     embed,
     structured_matrix,
     symmetric,
@@ -114,9 +107,7 @@ def model(system: MultiAgentSystem, structure: str = "kron", order: int = 1) -> 
     >>> m.problem.is_dpp(), m.lmi_sizes
     (True, (52, 52, 52, 52, 52, 52, 52, 52))
     """
-    validate_system(system)
-    check_structure(structure)
-    N = check_order(order, ORDERS, FORM)
+    N = check_arguments(system, structure, order, ORDERS, FORM)
     r, rel = system.r, system.relative_system
     d = rel.d
     xi = Layout(signal_names(r, N), d)
@@ -301,9 +292,7 @@ def verify(system: MultiAgentSystem, matrices: dict[str, np.ndarray], taubar: Ar
     >>> wirtinger.verify(s, res.certificate.matrices(), 0.3, 0.0, "kron", 0).passed
     False
     """
-    validate_system(system)
-    check_structure(structure)
-    N = check_order(order, ORDERS, FORM)
+    N = check_arguments(system, structure, order, ORDERS, FORM)
     tb, m = validate_taubar(system, taubar), validate_mu(system, mu)
     names = ["P"] + [f"{X}{k + 1}" for X in "QSR" for k in range(system.r)]
     lyap = [embed(matrices[name], 1 + system.r * N if name == "P" else 1, system, structure)
