@@ -1,13 +1,20 @@
-"""Benchmark of the Theorem 1 engine (``lessonlib.lmi``); prints tables of measured figures.
+"""Benchmark of the LMI engine (``lessonlib.lmi``), every form; prints tables of measured figures.
 
-    python benchmarks/lmi.py            # everything (several minutes on two cores)
-    python benchmarks/lmi.py --quick    # the 3-agent figures and N = 3, 5 only
+    python benchmarks/lmi.py            # everything but the slowest forms (about 15 minutes)
+    python benchmarks/lmi.py --slow     # also Wirtinger order 1 / full (minutes per check)
+    python benchmarks/lmi.py --quick    # the 3-agent figures, the forms' checks, N = 3, 5 only
 
-Targets: one check on the 3-agent example within 1.5x Clarabel's own solve time for the kron
-structure and 1.2x for the full one; ``max_delay`` and a 32-ray region no slower than the
-reference commit (``--reference``, default the commit before the cvxpy formulation, timed in
-the same run); the kron structure at N = 10 giving a ``max_delay`` in under 30 s and 1 GB. Scaling
-cases run one per subprocess (so peak memory is the case's own) with a time limit.
+Targets, Theorem 1: one check on the 3-agent example within 1.5x Clarabel's own solve time
+for the kron structure and 1.2x for the full one; ``max_delay`` and a 32-ray region no slower
+than the reference commit (``--reference``, default the commit before the cvxpy formulation,
+timed in the same run); the kron structure at N = 10 giving a ``max_delay`` in under 30 s and
+1 GB. Scaling cases run one per subprocess (so peak memory is the case's own) with a time limit.
+
+Targets, the forms beyond the paper (``variant="wirtinger"``, ``"legendre"``): one 3-agent check
+at most 1.5x Clarabel's own solve time; ``max_delay`` of Bessel-Legendre order 2 (kron) on the
+3-agent example within 10x of the paper/kron ``max_delay``, measured in the same run. Then the
+table of certified bounds per form and order beside the published values and the exact limit:
+the single-delay benchmark and ``examples.repaired()`` (mu = 0, uniform, both structures).
 """
 
 from __future__ import annotations
@@ -145,6 +152,146 @@ def three_agent_figures(repeats: int, reference: str | None) -> None:
           f"slower than {reference or 'the reference'} (ratios <= 1)\n")
 
 
+# ------------------------------------------------------------ the forms beyond the paper
+#: (variant, structure, order) of the hierarchy, timed one check each on the 3-agent example.
+HIERARCHY = ([("wirtinger", st, N) for N in (0, 1) for st in ("kron", "full")]
+             + [("legendre", st, N) for st in ("kron", "full") for N in (0, 1, 2, 3)])
+#: Forms whose one check takes minutes (8 corner LMIs of side 52 with full matrices): --slow.
+SLOW = {("wirtinger", "full", 1)}
+
+
+def hierarchy_checks(repeats: int, slow: bool) -> None:
+    """One 3-agent check per form: LMI sizes, Clarabel's time, the whole check, the ratio."""
+    from lessonlib import examples, lmi
+
+    s = examples.repaired().system
+    print(f"Forms beyond the paper, 3-agent example (repaired gain), mu = 0, taubar = 0.1: "
+          f"medians of {repeats} checks (fewer for the slowest forms); Theorem 1 paper/kron "
+          "for scale")
+    print(f"{'form':20} {'LMIs x side':>12} {'scalars':>8} {'compile':>8} {'Clarabel':>10} "
+          f"{'total':>10} {'overhead':>9} {'ratio':>6}")
+    jobs = [("paper", "kron", None), *HIERARCHY]
+    for variant, structure, order in jobs:
+        name = lmi.form_name(variant, structure, order)
+        if (variant, structure, order) in SLOW and not slow:
+            print(f"{name:20} skipped: about 100 s per check here (run with --slow)")
+            continue
+        t0 = time.perf_counter()
+        engine = lmi.Engine(s, variant, structure, order)
+        compile_time = time.perf_counter() - t0
+        first = engine.check(0.1, 0.0)
+        n = repeats if first.total_time < 1.0 else (min(repeats, 3) if first.total_time < 5.0
+                                                     else 1)
+        res = [first] if n == 1 else [engine.check(0.1, 0.0) for _ in range(n)]
+        solve = statistics.median(r.solve_time for r in res)
+        total = statistics.median(r.total_time for r in res)
+        overhead = statistics.median(r.total_time - r.solve_time for r in res)
+        ratio = statistics.median(r.total_time / r.solve_time for r in res)
+        sizes = f"{len(engine.lmi_sizes)} x {engine.solved_size}"
+        print(f"{name:20} {sizes:>12} {engine.model.n_scalars:8d} {compile_time:7.2f}s "
+              f"{solve * 1e3:8.1f}ms {total * 1e3:8.1f}ms {overhead * 1e3:7.2f}ms {ratio:6.2f}",
+              flush=True)
+    print("ratio: the median over the checks of (whole check) / (Clarabel's solve_time); "
+          "target <= 1.5 for every form\n")
+
+
+def timed_max_delay(system, repeats: int, **form) -> tuple[float, float, int]:
+    """Median wall time of ``lmi.max_delay`` (engines compiled, remembered searches forgotten)."""
+    from lessonlib import lmi
+
+    variant, order = form.get("variant", "paper"), form.get("order")
+    engines = [lmi.compiled(system, variant, form.get("structure", "kron"), order=o)
+               for o in ([order] if variant != "legendre" else range(order + 1))]
+    for e in engines:
+        e.check(0.1, 0.0)  # compiled: the search alone is timed
+    times, alpha, checks = [], 0.0, 0
+    for _ in range(repeats):
+        for e in engines:
+            e.forget()
+        t0 = time.perf_counter()
+        alpha = lmi.max_delay(system, 0.0, **form)
+        times.append(time.perf_counter() - t0)
+        checks = sum(e._searches[next(iter(e._searches))].checks for e in engines)
+    return statistics.median(times), alpha, checks
+
+
+def max_delay_ratio(repeats: int) -> None:
+    """max_delay of Bessel-Legendre order 2 (kron) against paper/kron, same run, mu = 0."""
+    from lessonlib import examples
+
+    s = examples.repaired().system
+    print(f"max_delay on the 3-agent example, mu = 0, uniform ray, tol 1e-3 (median of "
+          f"{repeats}; engines compiled beforehand, searches not remembered between runs)")
+    paper, a_paper, c_paper = timed_max_delay(s, repeats)
+    bessel, a_bessel, c_bessel = timed_max_delay(s, repeats, variant="legendre", order=2)
+    print(f"  paper/kron         {a_paper:.4f} in {paper:6.3f} s ({c_paper} checks)")
+    print(f"  legendre N=2/kron  {a_bessel:.4f} in {bessel:6.3f} s ({c_bessel} checks over "
+          f"orders 0, 1, 2: each order climbs from the one below)")
+    print(f"  ratio {bessel / paper:.1f}x (target <= 10x)\n", flush=True)
+
+
+def benchmark_system():
+    """The single-delay benchmark x' = A x + A_d x(t - tau) as two agents (B = I, K = -A_d)."""
+    from lessonlib import MultiAgentSystem, graphs
+
+    A = np.array([[-2.0, 0.0], [0.0, -0.9]])
+    Ad = np.array([[-1.0, 0.0], [-1.0, -1.0]])
+    return MultiAgentSystem(A, np.eye(2), -Ad, graphs.directed_path(2))
+
+
+def bounds_tables(slow: bool) -> None:
+    """Certified bounds per form and order beside the published values and the exact limit."""
+    from lessonlib import examples, lmi
+    from lessonlib.exact import spectrum
+    from lessonlib.exact.crossings import uniform_delay_margin
+
+    s = benchmark_system()
+    exact = float(spectrum.delay_margin(s))
+    print("Single-delay benchmark x' = A x + A_d x(t - tau), A = [[-2, 0], [0, -0.9]], "
+          f"A_d = [[-1, 0], [-1, -1]]: exact constant-delay margin {exact:.4f}; tol 1e-4")
+    print(f"  {'form':28} {'mu':>4} {'bound':>8} {'% exact':>8}  published")
+    jensen = "4.47 (Fridman & Shaked 2002; Wu, He, She & Liu 2004)"
+    rows = [("paper", None, "segment", mu, p) for mu, p in
+            ((0.0, jensen), (0.1, "3.604 (Wu et al. 2004)"), (0.5, "2.008 (Wu et al. 2004)"),
+             (0.9, "1.180 (Wu et al. 2004)"))]
+    rows += [("legendre", 0, "point", 0.0, jensen),
+             ("legendre", 1, "point", 0.0, "6.059 (Seuret & Gouaisbaut 2013, as quoted)")]
+    rows += [("legendre", N, "point", 0.0, "table of the 2015 paper not retrieved")
+             for N in (2, 3, 4)]
+    rows += [("legendre", N, "segment", 0.0, "-") for N in range(5)]
+    rows += [("wirtinger", N, "segment", mu, "not retrieved" if N else
+              ("4.47 (= Jensen)" if mu == 0 else "-"))
+             for N in (0, 1) for mu in (0.0, 0.1, 0.5, 0.9)]
+    for variant, order, certify, mu, published in rows:
+        h = lmi.max_delay(s, mu, variant=variant, tol=1e-4, alpha_max=20.0, order=order,
+                          certify=certify)
+        name = lmi.form_name(variant, "kron", order, certify).replace("/kron", "")
+        print(f"  {name:28} {mu:4.1f} {h:8.4f} {100 * h / exact:7.2f}%  {published}",
+              flush=True)
+    ex = examples.repaired().system
+    exact = float(uniform_delay_margin(ex)[0])
+    print(f"\nexamples.repaired(), mu = 0, uniform ray, tol 1e-3: exact limit {exact:.4f} "
+          "(per-mode crossings)")
+    print(f"  {'form':14} {'order':>5} | {'kron':>7} {'%':>6} {'time':>7} | "
+          f"{'full':>7} {'%':>6} {'time':>7}")
+    jobs = [("paper", None), ("sound", None), ("wirtinger", 0), ("wirtinger", 1),
+            *(("legendre", N) for N in range(4))]
+    for variant, order in jobs:
+        cells = []
+        for structure in ("kron", "full"):
+            if (variant, structure, order) in SLOW and not slow:
+                cells.append(f"{'(--slow)':>7} {'':>6} {'':>7}")
+                continue
+            t0 = time.perf_counter()
+            h = lmi.max_delay(ex, 0.0, variant=variant, structure=structure, order=order)
+            wall = time.perf_counter() - t0
+            cells.append(f"{h:7.4f} {100 * h / exact:5.1f}% {wall:6.1f}s")
+        print(f"  {variant:14} {'-' if order is None else order:>5} | {cells[0]} | {cells[1]}",
+              flush=True)
+    print("  (time: the search of that order alone; a Bessel-Legendre order climbs from the "
+          "order below, searched on the line above)\n")
+
+
 def scaling(sizes: list[int], timeout: float, search_at: set[int]) -> None:
     print(f"Scaling (paper variant, mu = 0.1): {', '.join(FAMILIES)} (see FAMILIES); one "
           f"subprocess per case, limit {timeout:.0f} s; max_delay 0 means nothing certified")
@@ -175,6 +322,8 @@ def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__,
                                      formatter_class=argparse.RawDescriptionHelpFormatter)
     parser.add_argument("--quick", action="store_true", help="small cases only")
+    parser.add_argument("--slow", action="store_true",
+                        help="also the forms that take minutes per check")
     parser.add_argument("--timeout", type=float, default=120.0, help="seconds per case")
     parser.add_argument("--reference", default=_reference.BASELINE,
                         help="commit to time side by side (default %(default)s; '' for none)")
@@ -185,6 +334,10 @@ def main() -> None:
         print(json.dumps(case(int(N), family, structure, variant, bool(int(search)))))
         return
     three_agent_figures(5 if args.quick else 20, args.reference or None)
+    hierarchy_checks(5 if args.quick else 10, args.slow)
+    max_delay_ratio(3 if args.quick else 5)
+    if not args.quick:
+        bounds_tables(args.slow)
     if args.quick:
         scaling([3, 5], args.timeout, {5})
     else:

@@ -14,16 +14,20 @@ returned matrices independently with numpy: a solver's status word is not eviden
 
 The delay bounds and rate bounds enter the models only through cvxpy Parameters, in a
 DPP-compliant way (Agrawal et al., "Differentiable convex optimization layers", NeurIPS
-2019), so cvxpy canonicalises a model once. :class:`Compiled` keeps that canonical form
-(``Problem.get_problem_data``); each :meth:`Compiled.solve` only evaluates the conic data at
-the new parameter values (``apply_parameters``), calls Clarabel (Goulart & Chen, 2024)
-directly and hands the result back to cvxpy (``Problem.unpack_results``), skipping cvxpy's
-per-solve checks. ``benchmarks/lmi.py`` measures the overhead against Clarabel's own time.
+2019), so cvxpy canonicalises a model once and the conic data ``(c, A, b)`` are affine in the
+parameters. :class:`Compiled` keeps that canonical form (``Problem.get_problem_data``) and
+the affine map itself, measured once by evaluating the data at zero and at each unit
+parameter (``apply_parameters``); each :meth:`Compiled.solve` only evaluates that map at the
+new values (one matrix-vector product), calls Clarabel (Goulart & Chen, 2024) directly and
+hands the primal result back to cvxpy (``Problem.unpack_results``, without the dual
+variables, which nothing here reads), skipping cvxpy's per-solve checks.
+``benchmarks/lmi.py`` measures the overhead against Clarabel's own time.
 """
 
 from __future__ import annotations
 
 import time
+import types
 import warnings
 from collections.abc import Callable, Mapping, Sequence
 from dataclasses import dataclass
@@ -145,6 +149,100 @@ class Compiled:
         self._shape = tuple(int(v) for v in data["A"].shape)
         self._quadratic = sp.csc_matrix((data["c"].size, data["c"].size))
         self.problem, self.margin, self.variables = problem, margin, list(variables)
+        self._parameters = list(problem.parameters())
+        self._affine_map()
+        self._primal = self._primal_map()
+
+    def _affine_map(self) -> None:
+        """Measure ``(c, -A, b)`` as affine functions of the flattened parameter values.
+
+        The data at 0 and at each unit parameter give the constant and the columns exactly
+        (DPP: cvxpy's own map is a linear tensor); ``-A`` is stored on the union of the
+        sparsity patterns so that each solve fills a fixed pattern.
+        """
+        saved = [p.value for p in self._parameters]
+        size = sum(int(np.prod(p.shape)) for p in self._parameters)
+        evaluations = []
+        for j in range(size + 1):  # j = 0: every parameter 0; j >= 1: unit parameter j - 1
+            flat = np.zeros(size)
+            if j:
+                flat[j - 1] = 1.0
+            self._assign(flat)
+            c, _, A, b = self._program.apply_parameters()
+            evaluations.append((np.asarray(c, dtype=float), sp.coo_matrix(-A),
+                                np.asarray(b, dtype=float)))
+        for p, value in zip(self._parameters, saved, strict=True):
+            p.value = value
+        rows, cols = self._shape
+        union = sp.csc_matrix((rows, cols))
+        for _, A, _ in evaluations:
+            union = union + sp.csc_matrix((np.ones(A.nnz), (A.row, A.col)), shape=(rows, cols))
+        union.sort_indices()
+        col_of = np.repeat(np.arange(cols), np.diff(union.indptr))
+        keys = col_of.astype(np.int64) * rows + union.indices
+        values = np.zeros((keys.size, size + 1))
+        for j, (_, A, _) in enumerate(evaluations):
+            where = np.searchsorted(keys, A.col.astype(np.int64) * rows + A.row)
+            np.add.at(values[:, j], where, A.data)
+        c0, A0, b0 = values[:, 0].copy(), evaluations[0][0], evaluations[0][2]
+        values[:, 1:] -= c0[:, None]
+        self._A = (values, union.indices.copy(), union.indptr.copy())
+        self._c = (A0, np.column_stack([e[0] - A0 for e in evaluations[1:]])
+                   if size else np.zeros((A0.size, 0)))
+        self._b = (b0, np.column_stack([e[2] - b0 for e in evaluations[1:]])
+                   if size else np.zeros((b0.size, 0)))
+
+    def _unpack(self, x: np.ndarray, status: object = "Solved") -> None:
+        """Hand a primal point back to cvxpy (``unpack_results``, without the duals)."""
+        primal = types.SimpleNamespace(x=x, z=None, status=status, obj_val=0.0,
+                                       solve_time=0.0, iterations=0)
+        with warnings.catch_warnings():  # "may be inaccurate" for AlmostSolved: we verify
+            warnings.simplefilter("ignore", UserWarning)
+            self.problem.unpack_results(primal, self._chain, self._inverse)
+
+    def _primal_map(self) -> dict[str, np.ndarray] | None:
+        """Where each entry of each variable sits in Clarabel's ``x``, or None.
+
+        cvxpy's inverse chain copies entries of ``x`` into the variables (a symmetric matrix
+        from its triangle). Unpacking ``x = 1, 2, .., n`` once shows which entry goes where;
+        a second, random ``x`` confirms it, else each solve keeps using ``unpack_results``.
+        """
+        n = self._shape[1]
+        targets = [*self.variables, self.margin]
+        self._unpack(np.arange(1.0, n + 1.0))
+        index = {}
+        for X in targets:
+            v = np.asarray(X.value, dtype=float)
+            if not (np.all(v == np.round(v)) and v.min() >= 1 and v.max() <= n):
+                return None
+            index[X.id] = v.astype(int) - 1
+        check = np.random.default_rng(0).normal(size=n)
+        self._unpack(check)
+        if not all(np.array_equal(np.asarray(X.value, dtype=float), check[index[X.id]])
+                   for X in targets):
+            return None
+        return index
+
+    def _assign(self, flat: np.ndarray) -> None:
+        at = 0
+        for p in self._parameters:
+            k = int(np.prod(p.shape))
+            p.value = flat[at:at + k].reshape(p.shape) if p.shape else float(flat[at])
+            at += k
+
+    def _flat(self) -> np.ndarray:
+        if not self._parameters:
+            return np.zeros(0)
+        return np.concatenate([np.ravel(np.asarray(p.value, dtype=float))
+                               for p in self._parameters])
+
+    def data(self) -> tuple[np.ndarray, sp.csc_matrix, np.ndarray]:
+        """Clarabel's ``(q, A, b)`` at the parameters' current values (``b - A x`` in the cones)."""
+        theta = self._flat()
+        values, indices, indptr = self._A
+        A = sp.csc_matrix((values[:, 0] + values[:, 1:] @ theta, indices, indptr),
+                          shape=self._shape)
+        return self._c[0] + self._c[1] @ theta, A, self._b[0] + self._b[1] @ theta
 
     @property
     def shape(self) -> tuple[int, int]:
@@ -165,9 +263,9 @@ class Compiled:
         settings.direct_solve_method = DIRECT_SOLVE_METHOD
         try:
             # cvxpy's form is A x + b in K; Clarabel's is b - A x in K (ConicSolver.apply)
-            c, _, A, b = self._program.apply_parameters()
-            result = clarabel.DefaultSolver(self._quadratic, c, -sp.csc_matrix(A), b,
-                                            self._cones, settings).solve()
+            c, A, b = self.data()
+            result = clarabel.DefaultSolver(self._quadratic, c, A, b, self._cones,
+                                            settings).solve()
         except BaseException as exc:  # Clarabel raises Rust panics as BaseException
             if isinstance(exc, KeyboardInterrupt):
                 raise
@@ -175,10 +273,12 @@ class Compiled:
                             time.perf_counter() - start, 0)
         status = str(result.status).split(".")[-1]
         solved = status in SOLVED
-        if solved:
-            with warnings.catch_warnings():  # "may be inaccurate" for AlmostSolved: we verify
-                warnings.simplefilter("ignore", UserWarning)
-                self.problem.unpack_results(result, self._chain, self._inverse)
+        if solved and self._primal is not None:  # read the variables straight from x
+            x = np.asarray(result.x, dtype=float)
+            margin = float(x[self._primal[self.margin.id]])
+            matrices = {X.name(): x[self._primal[X.id]] for X in self.variables}
+        elif solved:
+            self._unpack(result.x, result.status)
             margin = float(self.margin.value)
             matrices = {X.name(): np.array(X.value, dtype=float) for X in self.variables}
         else:

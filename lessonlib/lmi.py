@@ -336,6 +336,11 @@ class Engine:
             self._at_zero[key] = self.check(np.zeros(self.system.r), m)
         return self._at_zero[key]
 
+    def forget(self) -> None:
+        """Forget the remembered ``taubar = 0`` checks and ray searches (to time a search)."""
+        self._at_zero.clear()
+        self._searches.clear()
+
     def _notes(self, taubar: np.ndarray) -> str:
         out = ""
         if self.variant not in theorem1.VARIANTS:
