@@ -46,6 +46,9 @@ if TYPE_CHECKING:
 #: dense (each PSD cone brings a dense scaling block), where faer's supernodal LDL is several
 #: times faster than the default qdldl (measured 96 s -> 15 s on a 5-agent full-structure check).
 DIRECT_SOLVE_METHOD = "faer"
+#: Tried once more when the first method fails numerically: on badly scaled instances (a
+#: vanishing gain at delays of tens of seconds) qdldl still solves where faer's LDL fails.
+FALLBACK_SOLVE_METHOD = "qdldl"
 #: Clarabel statuses whose solution can be used (and then verified).
 SOLVED = ("Solved", "AlmostSolved")
 #: Statuses that mean the solver stopped before deciding: a limit, not an answer.
@@ -260,12 +263,17 @@ class Compiled:
         settings.verbose = False
         settings.max_iter = int(max_iter)
         settings.time_limit = float(time_limit)
-        settings.direct_solve_method = DIRECT_SOLVE_METHOD
+        spent = 0.0
         try:
             # cvxpy's form is A x + b in K; Clarabel's is b - A x in K (ConicSolver.apply)
             c, A, b = self.data()
-            result = clarabel.DefaultSolver(self._quadratic, c, A, b, self._cones,
-                                            settings).solve()
+            for method in (DIRECT_SOLVE_METHOD, FALLBACK_SOLVE_METHOD):
+                settings.direct_solve_method = method
+                result = clarabel.DefaultSolver(self._quadratic, c, A, b, self._cones,
+                                                settings).solve()
+                spent += float(result.solve_time)
+                if str(result.status).split(".")[-1] != "NumericalError":
+                    break
         except BaseException as exc:  # Clarabel raises Rust panics as BaseException
             if isinstance(exc, KeyboardInterrupt):
                 raise
@@ -283,9 +291,8 @@ class Compiled:
             matrices = {X.name(): np.array(X.value, dtype=float) for X in self.variables}
         else:
             margin, matrices = np.nan, nan
-        return Solution(margin, matrices, status, solved, status in STOPPED,
-                        float(result.solve_time), time.perf_counter() - start,
-                        int(result.iterations))
+        return Solution(margin, matrices, status, solved, status in STOPPED, spent,
+                        time.perf_counter() - start, int(result.iterations))
 
 
 @dataclass(frozen=True)
