@@ -489,8 +489,11 @@ def _direction(system: MultiAgentSystem, direction: ArrayLike | None) -> np.ndar
 
 
 def refine(feasible: Callable[[float], bool], lo: float, hi: float, tol: float) -> float:
-    """Bisect between a certified ``lo`` and an uncertified ``hi`` until ``hi - lo <= tol``."""
-    while hi - lo > tol:
+    """Bisect between a certified ``lo`` and an uncertified ``hi`` until ``hi - lo <= tol``.
+
+    (Up to rounding: a bracket of width ``tol`` made of sums of steps is not split again.)
+    """
+    while hi - lo > tol * (1 + 1e-9):
         mid = (lo + hi) / 2
         if feasible(mid):
             lo = mid
@@ -538,16 +541,17 @@ def bisect(feasible: Callable[[float], bool], tol: float, alpha_max: float,
 
 
 def climb(feasible: Callable[[float], bool], known: float, tol: float,
-          alpha_max: float) -> Bisection:
+          alpha_max: float, step: float | None = None) -> Bisection:
     """Largest ``alpha`` with ``feasible(alpha)``, given a scale ``known`` certified already.
 
     For a hierarchy whose certified sets are nested (Bessel-Legendre: order ``N + 1``
     certifies every delay order ``N`` does, ``docs/hierarchy.md`` §3.4), the bound of the
-    order below is a certified start. The search probes ``known + tol``, ``known + 3 tol``,
-    ``known + 7 tol``, ... (steps doubling) until a probe is not certified, then bisects the
-    last step: when the orders agree within ``tol`` that is two solves. If no probe is
-    certified, ``known`` itself is checked (the answer must be verified by this form); if even
-    that fails numerically, the search falls back to :func:`bisect` below ``known``.
+    order below is a certified start. The search probes ``known + s``, ``known + 3 s``,
+    ``known + 7 s``, ... (``s = step``, default ``tol``; the steps double) until a probe is not
+    certified, then bisects the last step: when the orders agree within ``tol`` that is two
+    solves. If no probe is certified, ``known`` itself is checked (the answer must be verified
+    by this form); if even that fails numerically, the search falls back to :func:`bisect`
+    below ``known``.
     """
     count = 0
 
@@ -556,7 +560,8 @@ def climb(feasible: Callable[[float], bool], known: float, tol: float,
         count += 1
         return feasible(a)
 
-    lo, step, verified = float(known), tol, False
+    lo, verified = float(known), False
+    step = tol if step is None else max(float(step), tol)
     while True:
         probe = min(lo + step, alpha_max)
         if not f(probe):
@@ -578,8 +583,10 @@ def _search_ray(engine: Engine, mu: np.ndarray, d: np.ndarray, tol: float, alpha
 
     A Bessel-Legendre form of order ``N >= 1`` starts from the bound of order ``N - 1`` along
     the same ray (:func:`climb`), computed the same way, so the cheap low orders carry the
-    search; every other form starts with the check at ``taubar = 0`` and bisects
-    (:func:`bisect`, from ``start`` when given).
+    search: from Jensen (order 0), which the next orders improve by 10 to 40 % on the
+    examples, the first step is a sixteenth of its bound; above, where the orders agree within
+    a few ``tol``, it is ``tol``. Every other form starts with the check at ``taubar = 0`` and
+    bisects (:func:`bisect`, from ``start`` when given).
     """
     key = (tuple(d.tolist()), tuple(mu.tolist()), float(tol), float(alpha_max))
     if key in engine._searches:
@@ -596,7 +603,8 @@ def _search_ray(engine: Engine, mu: np.ndarray, d: np.ndarray, tol: float, alpha
             found = (Bisection(math.inf, tol, 1, unbounded=True) if feasible(alpha_max)
                      else None)
         elif below.alpha > 0:
-            found = climb(feasible, below.alpha, tol, alpha_max)
+            step = below.alpha / 16 if engine.order == 1 else tol
+            found = climb(feasible, below.alpha, tol, alpha_max, step)
     if found is None:
         if not engine.check_at_zero(mu).feasible:
             # A certificate at any alpha > 0 certifies taubar = 0 too (Theorem 1: Pi +

@@ -9,6 +9,11 @@ as printed, the alternative reading, the repaired gain) the report gives
   structure (:func:`lessonlib.exact.conservatism.compare`, i.e. :func:`lessonlib.lmi.max_delay`),
   with "infeasible" and the reason where nothing can be certified;
 * the exact limits for constant delays along the same rays (:mod:`lessonlib.exact.spectrum`);
+* beyond the paper, one row per form of the hierarchy (:data:`BEYOND`: Theorem 1's sound
+  variant for reference, Jensen and Bessel-Legendre of increasing order, through
+  :func:`lessonlib.lmi.max_delay` with ``variant`` and ``order``) along the uniform ray, for
+  constant delays (``mu = 0``) and, for the forms that cover time-varying delays, with the
+  example's ``mu``;
 * the verdict for the paper's simulation delays ``(0.25, 0.16, 0.16)`` held constant
   (rightmost characteristic root).
 
@@ -31,6 +36,18 @@ FORMS = theorem1.FORMS
 """Every form of Theorem 1: (variant, structure) (:data:`lessonlib.theorem1.FORMS`)."""
 TOL = 1e-3
 """Absolute tolerance of the LMI bisections in the report."""
+BEYOND = (("sound", None), ("wirtinger", 0), ("wirtinger", 1), ("legendre", 1),
+          ("legendre", 2))
+"""The forms of the report's "beyond the paper" table, ``(variant, order)``: one row each."""
+NOT_RUN = {("wirtinger", 1, "kron"): "8 LMIs of side 52, seconds per check",
+           ("wirtinger", 1, "full"): "8 LMIs of side 52, minutes per check",
+           ("legendre", 2, "full"): "2 LMIs of side 40, 466 unknowns, seconds per check "
+                                    "(order 1 is within 0.3 % of the exact limit)"}
+"""Cells of the "beyond" table too slow for the report, ``(variant, order, structure)``, and
+why (``benchmarks/lmi.py`` computes them)."""
+NAMES = {"sound": "Theorem 1, sound", "wirtinger": "Jensen/Wirtinger + RCC",
+         "legendre": "Bessel-Legendre"}
+"""Short names of the forms in the report."""
 
 
 def _why_nothing(report: hypotheses.HypothesisReport, structure: str) -> str:
@@ -93,6 +110,7 @@ def reading_report(example: examples.Example) -> str:
         lines.append("  NOTE: a certified bound exceeds the exact limit: "
                      + "; ".join(f"{v}/{st} along {ray.direction}"
                                  for ray, v, st in cmp.counterexamples))
+    lines += beyond_report(example, structures, report)
     roots = spectrum.rightmost_roots(s, sim, k=2)
     stable = roots[0].real < 0
     lines += ["", f"The paper's simulation delays {tuple(example.sim_delays)} held constant "
@@ -100,6 +118,44 @@ def reading_report(example: examples.Example) -> str:
               f"  {'consensus' if stable else 'NO consensus'}: rightmost characteristic root "
               f"{cnum(complex(roots[0]), 4)}", ""]
     return "\n".join(lines)
+
+
+def beyond_report(example: examples.Example, structures: Sequence[str],
+                  report: hypotheses.HypothesisReport) -> list[str]:
+    """Return the "beyond the paper" table of one reading: a row per form of :data:`BEYOND`."""
+    s, mu = example.system, np.array(example.mu)
+    ones = np.ones(s.r)
+    lines = ["", "Beyond the paper: the hierarchy of certificates (lessonlib.lmi variant, order "
+             f"N), largest certified uniform bound (d = 1, 1, 1; tol {TOL:g})"]
+    if not structures:
+        return [lines[0], lines[1] + ":",
+                f"  nothing to certify in any form ({_why_nothing(report, 'full')})"]
+    exact = float(spectrum.delay_margin(s, ones))
+    lines[1] += f"; the exact limit for constant delays is {exact:.3f}:"
+    header = ["form", "N", "delays", "kron, mu = 0", "full, mu = 0", "kron, example's mu",
+              "full, example's mu"]
+    rows, notes = [], {}
+    for variant, order in BEYOND:
+        cells = []
+        for m in (np.zeros(s.r), mu):
+            for st in ("kron", "full"):
+                if variant == "legendre" and np.any(m > 0):
+                    cells.append("-")
+                elif (variant, order, st) in NOT_RUN:
+                    cells.append("not run (a)")
+                    notes["a"] = "not run here (benchmarks/lmi.py has it): " + "; ".join(
+                        f"{lmi.form_name(*key[::2], key[1])} {why}"
+                        for key, why in NOT_RUN.items())
+                elif st not in structures:
+                    cells.append("infeasible (b)")
+                    notes["b"] = f"infeasible: {_why_nothing(report, st)}"
+                else:
+                    b = lmi.max_delay(s, m, ones, variant, st, TOL, order=order)
+                    cells.append(f"{b:.3f}" if b > 0 else "0")
+        kind = "constant" if variant == "legendre" else "time-varying"
+        rows.append([NAMES[variant], "-" if order is None else str(order), kind, *cells])
+    lines += ["  " + row for row in text_table(header, rows).splitlines()]
+    return lines + [f"  ({key}) {text}" for key, text in sorted(notes.items())]
 
 
 def report(readings: Sequence[examples.Example] | None = None) -> str:
@@ -113,6 +169,10 @@ def report(readings: Sequence[examples.Example] | None = None) -> str:
         "consensus (Figure 1).",
         "Forms of Theorem 1: paper = the LMI as printed, sound = the V4 step repaired; "
         "kron = I kron X as printed, full = full symmetric matrices.",
+        "Beyond the paper (lessonlib.lmi variants): wirtinger = Jensen (order 0) or "
+        "Wirtinger (order 1) with reciprocal convexity (Seuret & Gouaisbaut 2013, Park, Ko & "
+        "Jeong 2011), time-varying delays; legendre = the Bessel-Legendre hierarchy of order "
+        "N (Seuret & Gouaisbaut 2015), constant delays.",
         "",
     ]
     return "\n".join(head) + "\n" + "\n".join(reading_report(ex) for ex in readings)
@@ -150,4 +210,5 @@ def _save(fig, path: Path) -> Path:
     return path
 
 
-__all__ = ["FORMS", "TOL", "reading_report", "report", "write_figures"]
+__all__ = ["BEYOND", "FORMS", "NAMES", "NOT_RUN", "TOL", "beyond_report", "reading_report",
+           "report", "write_figures"]

@@ -72,3 +72,53 @@ def test_unknown_command_is_refused():
     done = subprocess.run([sys.executable, "-m", "lessonlib", "nonsense"], capture_output=True,
                           text=True)
     assert done.returncode == 2 and "invalid choice" in done.stderr
+
+
+def beyond_rows(part):
+    """The rows of a reading's "beyond the paper" table, by (form name, N)."""
+    lines = part[part.index("Beyond the paper:"):].splitlines()
+    rows = {}
+    for line in lines[3:]:
+        if not line.startswith("  ") or line.startswith("  ("):
+            break
+        cells = [c for c in line.strip().split("  ") if c.strip()]
+        rows[cells[0].strip(), cells[1].strip()] = [c.strip() for c in cells[2:]]
+    return rows
+
+
+def test_the_hierarchy_rows_are_the_engines_bounds(run):
+    ex = examples.repaired()
+    part = section(run[0], ex.name)
+    exact = float(spectrum.delay_margin(ex.system))
+    assert f"the exact limit for constant delays is {exact:.3f}" in part
+    rows = beyond_rows(part)
+    assert len(rows) == len(report.BEYOND)  # one row per form
+    for variant, order in report.BEYOND:
+        cells = rows[report.NAMES[variant], "-" if order is None else str(order)]
+        assert cells[0] == ("constant" if variant == "legendre" else "time-varying")
+        for i, (mu, structure) in enumerate([(0.0, "kron"), (0.0, "full"), (ex.mu, "kron"),
+                                             (ex.mu, "full")]):
+            cell = cells[1 + i]
+            if variant == "legendre" and i >= 2:
+                assert cell == "-"  # constant delays only: no time-varying bound
+            elif (variant, order, structure) in report.NOT_RUN:
+                assert cell == "not run (a)"
+            else:
+                b = lmi.max_delay(ex.system, mu, None, variant, structure, report.TOL,
+                                  order=order)
+                assert cell == f"{b:.3f}" and b <= exact
+    # the gap closes: Bessel-Legendre order 1 with full matrices is within 1 % of the limit
+    assert float(rows["Bessel-Legendre", "1"][2]) >= 0.99 * exact
+    assert "(a) not run here" in part
+
+
+def test_the_hierarchy_table_says_why_a_form_cannot_certify(run):
+    alt = section(run[0], "alternative reading")
+    rows = beyond_rows(alt)
+    for variant, order in report.BEYOND:  # kron, mu = 0: the I kron X structure cannot
+        cell = rows[report.NAMES[variant], "-" if order is None else str(order)][1]
+        assert cell == ("not run (a)" if (variant, order, "kron") in report.NOT_RUN
+                        else "infeasible (b)")
+    assert "(b) infeasible: no common Lyapunov matrix for I kron P" in alt
+    printed = section(run[0], "paper (as printed)")
+    assert "nothing to certify in any form (no consensus even without delay)" in printed
