@@ -47,6 +47,7 @@ variant="legendre", order=N)``, ``lmi.max_delay``, ``lmi.region``.
 from __future__ import annotations
 
 import itertools
+from collections.abc import Callable
 
 import cvxpy as cp
 import numpy as np
@@ -61,6 +62,7 @@ from ._model import (
     Certificate,
     Layout,
     check_arguments,
+    check_order,
     embed,
     structured_matrix,
     symmetric,
@@ -101,6 +103,62 @@ def corners(r: int, certify: str, order: int = 1) -> list[tuple[int, ...]]:
     if certify == "segment":
         return [(0,) * r, (1,) * r]
     return list(itertools.product((0, 1), repeat=r))
+
+
+def bessel_legendre_bounds(derivative: Callable[[np.ndarray], ArrayLike], h: float,
+                           order: int, nodes: int = 64) -> tuple[float, np.ndarray]:
+    r"""Return ``int_{-h}^0 |x'(u)|^2 du`` and its Bessel-Legendre lower bounds of order 0..N.
+
+    The inequality of Seuret & Gouaisbaut (2015) (docs/hierarchy.md §3.2), with ``R = I``:
+
+    .. math:: \int_{-h}^0 |\dot x(u)|^2\,du \ge \frac1h \sum_{j=0}^{N} (2j+1)\,|\Omega_j|^2,
+              \qquad \Omega_j = \int_{-h}^0 L_j(u)\,\dot x(u)\,du,
+
+    ``L_j(u) = P_j(1 + 2u/h)`` the Legendre polynomials on ``[-h, 0]``. Order 0 is Jensen's
+    inequality (the paper's Lemma 2, eq. (1)), order 1 the Wirtinger-based one. The bounds
+    increase with ``N`` (each adds a square) towards the integral (Parseval), and order ``N``
+    is an equality when ``x'`` is a polynomial of degree at most ``N``. Integrals by
+    Gauss-Legendre quadrature with ``nodes`` points (exact for polynomials of degree
+    ``< 2 nodes``).
+
+    Parameters
+    ----------
+    derivative : callable
+        ``derivative(u)`` for an array ``u`` of times in ``[-h, 0]``: ``x'(u)``, one value per
+        time (a scalar function) or shape ``(len(u), m)``.
+    h : float
+        The window length, ``> 0``.
+    order : int
+        The highest order ``N >= 0``.
+    nodes : int
+        Quadrature points.
+
+    Returns
+    -------
+    integral, bounds : float, numpy.ndarray
+        The integral and the ``N + 1`` bounds (order 0 first).
+
+    Examples
+    --------
+    >>> integral, bounds = bessel_legendre_bounds(lambda u: 1 + 2 * u, 1.0, 2)
+    >>> round(integral, 12), [round(float(b), 12) for b in bounds]
+    (0.333333333333, [0.0, 0.333333333333, 0.333333333333])
+    """
+    N = check_order(order, ORDERS, FORM)
+    if not (np.isfinite(h) and h > 0):
+        raise ValueError(f"h must be a positive number; got {h!r}")
+    s, weights = npleg.leggauss(int(nodes))
+    u = (s - 1.0) * h / 2.0  # [-1, 1] -> [-h, 0]
+    values = np.asarray(derivative(u), dtype=float)
+    values = values.reshape(len(u), -1)
+    w = weights * h / 2.0
+    integral = float(np.sum(w[:, None] * values ** 2))
+    terms = []
+    for j in range(N + 1):
+        Lj = npleg.legval(s, np.eye(N + 1)[j])  # P_j(1 + 2u/h) = P_j(s)
+        omega = (w * Lj) @ values
+        terms.append((2 * j + 1) * float(omega @ omega) / h)
+    return integral, np.cumsum(terms)
 
 
 def omega_coefficients(j: int) -> list[tuple[int, float]]:
@@ -328,6 +386,7 @@ def verify(system: MultiAgentSystem, matrices: dict[str, np.ndarray], taubar: Ar
     return eigenvalue_check(lyap, lmis)
 
 
-__all__ = ["CERTIFY", "FORM", "MAX_ORDER", "ORDERS", "check_certify", "constant_delays",
+__all__ = ["CERTIFY", "FORM", "MAX_ORDER", "ORDERS", "bessel_legendre_bounds", "check_certify",
+           "constant_delays",
            "corners", "functional_matrices", "lmi_matrices", "model", "moment_names",
            "moment_signals", "omega_coefficients", "verify"]

@@ -6,6 +6,7 @@ mathematics of its own and only calls the modules below it.
 ``demo``          the demo pattern: controls -> compute -> show
 ``widgets``       one slider demo per lesson
 ``example_demo``  the numerical example's demo (lesson 05)
+``hierarchy_demo`` the hierarchy closing the gap, order by order (lesson 07)
 ``plotting``      figures with the paper's notation
 ``exercises``     the exercises' self-checks
 ``report``        ``python -m lessonlib reproduce``: the paper's claims beside computed numbers
@@ -16,7 +17,8 @@ from __future__ import annotations
 import importlib
 from typing import Any
 
-_SUBMODULES = ('demo', 'example_demo', 'exercises', 'plotting', 'report', 'widgets')
+_SUBMODULES = ('demo', 'example_demo', 'exercises', 'hierarchy_demo', 'plotting', 'report',
+               'widgets')
 
 
 def __getattr__(name: str) -> Any:

@@ -21,7 +21,7 @@ import numpy as np
 from matplotlib.figure import Figure
 from numpy.typing import ArrayLike
 
-from .. import graphs
+from .. import graphs, lmi
 from .._format import cnums, num
 
 if TYPE_CHECKING:
@@ -654,34 +654,83 @@ def figure1(trajectory: Any, title: str = "") -> Figure:
 
 _FORM_STYLE = {("paper", "kron"): ("#d62728", "--"), ("paper", "full"): ("#ff7f0e", "--"),
                ("sound", "kron"): ("#1f77b4", "-"), ("sound", "full"): ("#2ca02c", "-")}
+#: One colour per order of the hierarchy (dark to light as the order grows: nested regions).
+_ORDER_COLOURS = ("#08306b", "#2171b5", "#238b45", "#d94801", "#a63603", "#7f2704")
 
 
-def regions_figure(regions: Any, title: str = "") -> Figure:
+def form_style(form: tuple) -> tuple[str, str]:
+    """Return the colour and line style of a form ``(variant, structure[, order])``.
+
+    Theorem 1: one colour per form, dashed for the LMI as printed (unproven). The hierarchy:
+    one colour per order, solid with full matrices and dash-dotted with ``I kron X``.
+    """
+    if len(form) == 2:
+        return _FORM_STYLE.get(tuple(form), ("#555555", "-"))
+    order = int(form[2] or 0)
+    return _ORDER_COLOURS[min(order, len(_ORDER_COLOURS) - 1)], ("-" if form[1] == "full"
+                                                                  else "-.")
+
+
+def form_label(form: tuple) -> str:
+    """Return a form's label: ``"sound/kron"``, ``"legendre N=2/full"``, ..."""
+    return lmi.form_name(form[0], form[1], form[2] if len(form) == 3 else None)
+
+
+def trajectories_figure(trajectories: Sequence[Any], titles: Sequence[str]) -> Figure:
+    """Return simulations one above the other, each laid out like the paper's Figure 1.
+
+    ``trajectories`` are :class:`lessonlib.simulation.Trajectory` objects (for instance the
+    same network with two gains), ``titles`` one per row; the alt text describes each row.
+    """
+    if len(trajectories) != len(titles) or not trajectories:
+        raise ValueError("give one title per trajectory (and at least one trajectory)")
+    fig = new_figure(9.6, 3.0 * len(trajectories))
+    rows = fig.subfigures(len(trajectories), 1) if len(trajectories) > 1 else [fig]
+    texts = []
+    for row, traj, title in zip(rows, trajectories, titles, strict=True):
+        N, n = traj.x.shape[1:]
+        plot = TrajectoryPlot(row, N, n)
+        plot.update(traj.t, traj.x, traj.delays)
+        row.suptitle(title, fontsize=10)
+        row.subplots_adjust(top=0.78, bottom=0.18)
+        verdict = getattr(traj, "verdict", None)
+        status = verdict().status if callable(verdict) else None
+        texts.append(f"{title}: " + plot.describe(
+            f"the simulation's verdict is {status}" if status else None))
+    fig.alt_text = " ".join(f"Row {i + 1}: {t}." for i, t in enumerate(texts))
+    return fig
+
+
+def regions_figure(regions: Any, title: str = "", forms: Sequence[tuple] | None = None
+                   ) -> Figure:
     """Return the exact stable region and each form's certified region in one slice.
 
     ``regions`` is a :class:`lessonlib.regions.SliceRegions`: the exact boundary is shaded
-    grey, each form of Theorem 1 is a line (dashed: the LMI as printed, unproven).
+    grey, each form is a line (:func:`form_style`; dashed: the LMI as printed, unproven).
+    ``forms`` draws only those (default every form of ``regions``), in that order.
     """
     fig = new_figure(5.2, 4.4)
     ax = fig.subplots()
     ex_x, ex_y = regions.points(np.where(np.isfinite(regions.exact), regions.exact, np.nan))
     ax.fill(np.append(ex_x, 0.0), np.append(ex_y, 0.0), color="#dddddd",
             label="exact (constant delays)")
-    for form, radii in regions.certified.items():
-        colour, ls = _FORM_STYLE.get(form, ("#555555", "-"))
-        x, y = regions.points(radii)
-        ax.plot(x, y, ls, color=colour, lw=1.6, marker=".", label=f"{form[0]}/{form[1]}")
+    shown = list(regions.certified) if forms is None else [tuple(f) for f in forms]
+    for form in shown:
+        colour, ls = form_style(form)
+        x, y = regions.points(regions.certified[form])
+        ax.plot(x, y, ls, color=colour, lw=1.6, marker=".", label=form_label(form))
     ax.set_xlabel(f"$\\bar\\tau_{regions.k1 + 1}$")
     ax.set_ylabel(f"$\\bar\\tau_{regions.k2 + 1}$")
     ax.set_xlim(0, None)
     ax.set_ylim(0, None)
     ax.legend(fontsize=8, loc="upper right")
     ax.set_title(title or "certified (lines) and exact (grey) regions", fontsize=9)
-    fig.alt_text = describe_regions(regions, ax.get_title())
+    fig.alt_text = describe_regions(regions, ax.get_title(), shown)
     return fig
 
 
-def describe_regions(regions: Any, title: str = "") -> str:
+def describe_regions(regions: Any, title: str = "", forms: Sequence[tuple] | None = None
+                     ) -> str:
     """Return what :func:`regions_figure` shows: each region's reach along the two axes.
 
     ``regions`` is a :class:`lessonlib.regions.SliceRegions`. The reach of a region along an
@@ -714,7 +763,8 @@ def describe_regions(regions: Any, title: str = "") -> str:
     text = ((f"{title}: " if title else "") + f"in the plane of the delay bounds {a} and {b}: "
             f"the exact stable region for constant delays (shaded grey) reaches {ex[0]} on "
             f"the {a} axis and {ex[1]} on the {b} axis")
-    line = {"--": "dashed", "-": "solid"}
-    forms = [f"{form[0]}/{form[1]} ({line[_FORM_STYLE.get(form, ('', '-'))[1]]} line): "
-             + " and ".join(reach(radii)) for form, radii in regions.certified.items()]
-    return text + ("; certified by " + "; ".join(forms) if forms else "")
+    line = {"--": "dashed", "-": "solid", "-.": "dash-dotted"}
+    shown = list(regions.certified) if forms is None else [tuple(f) for f in forms]
+    parts = [f"{form_label(form)} ({line[form_style(form)[1]]} line): "
+             + " and ".join(reach(regions.certified[form])) for form in shown]
+    return text + ("; certified by " + "; ".join(parts) if parts else "")

@@ -71,7 +71,7 @@ def test_numbers_and_scores_are_validated():
 def test_every_lesson_has_exercises_numbered_in_order():
     numbers = [e.number for e in exercises.catalogue()]
     lessons = sorted({n[:2] for n in numbers})
-    assert lessons == ["00", "01", "02", "03", "04", "05", "06"]
+    assert lessons == ["00", "01", "02", "03", "04", "05", "06", "07"]
     for lesson in lessons:
         ks = [int(n[3:]) for n in numbers if n[:2] == lesson]
         assert ks == list(range(1, len(ks) + 1)), (lesson, ks)

@@ -13,7 +13,7 @@ reasoning in Markdown), which the student edition leaves out; then an untagged c
 calls the check and displays its verdict. A cell tagged ``slip`` shows what a common
 mistake gets back.
 
-Modules: :mod:`.lesson00` ... :mod:`.lesson06`; :mod:`.functional` evaluates Theorem 1's
+Modules: :mod:`.lesson00` ... :mod:`.lesson07`; :mod:`.functional` evaluates Theorem 1's
 Lyapunov-Krasovskii functional on functions (lesson 04 and its checks).
 :func:`catalogue` lists every exercise with its points.
 """
@@ -26,7 +26,8 @@ from typing import Any
 from ._template import REGISTRY, Exercise
 
 #: One module per lesson.
-LESSONS = ("lesson00", "lesson01", "lesson02", "lesson03", "lesson04", "lesson05", "lesson06")
+LESSONS = ("lesson00", "lesson01", "lesson02", "lesson03", "lesson04", "lesson05", "lesson06",
+           "lesson07")
 _SUBMODULES = (*LESSONS, "functional")
 
 
