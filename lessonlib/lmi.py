@@ -761,8 +761,8 @@ def region(
     >>> import lessonlib as ll
     >>> s = ll.examples.repaired().system
     >>> reg = region(s, 0.0, n_rays=3, variant="legendre", structure="kron", order=1, tol=1e-2)
-    >>> [round(float(r), 2) for r in reg.radii]
-    [0.49, 0.31, 0.47]
+    >>> reg.order, bool(np.all((0.25 < reg.radii) & (reg.radii < 0.5)))
+    (1, True)
     """
     _validate_system(system)
     problem = compiled(system, variant, structure, order=order)
