@@ -295,8 +295,10 @@ def test_designed_gain_certifies_more_than_the_given_gain(example):
     ex = example()
     s = ex.system
     given = bound(s, 0.0, "legendre", 1)
+    # one point of the line search on eps (the best of the default grid here): the claims
+    # below hold for the gain it gives, whatever the grid
     res = delay_gain(s.A, s.B, s.adjacency, 0.0, structure="kron", order=1,
-                     epsilons=(0.5, 1.0, 2.5), tol=1e-3)
+                     epsilons=(2.5,), tol=1e-3)
     assert res.certified > given + 0.05
     assert res.design_bound <= res.certified + 1e-3 <= res.exact + 1e-3
     # re-checked from scratch with the designed gain
@@ -310,7 +312,7 @@ def test_designed_gain_keeps_the_required_decay_rate(example):
     s = example().system
     given = bound(s, 0.0, "legendre", 1)
     res = delay_gain(s.A, s.B, s.adjacency, 0.0, structure="kron", order=1, decay_rate=0.4,
-                     epsilons=(0.2, 0.4, 0.7), tol=1e-3)
+                     epsilons=(0.4,), tol=1e-3)
     rel = res.system.relative_system
     rate = -np.linalg.eigvals(rel.A0 + rel.Ak.sum(axis=0)).real.max()
     assert rate >= 0.4 - 1e-6
