@@ -245,6 +245,7 @@ class Compiled:
         values, indices, indptr = self._A
         A = sp.csc_matrix((values[:, 0] + values[:, 1:] @ theta, indices, indptr),
                           shape=self._shape)
+        A.eliminate_zeros()  # a weight that is 0 here (taubar_k = taubar_j) is no structure
         return self._c[0] + self._c[1] @ theta, A, self._b[0] + self._b[1] @ theta
 
     @property
