@@ -243,9 +243,9 @@ class Compiled:
         """Clarabel's ``(q, A, b)`` at the parameters' current values (``b - A x`` in the cones)."""
         theta = self._flat()
         values, indices, indptr = self._A
-        A = sp.csc_matrix((values[:, 0] + values[:, 1:] @ theta, indices, indptr),
+        A = sp.csc_matrix((values[:, 0] + values[:, 1:] @ theta, indices.copy(), indptr.copy()),
                           shape=self._shape)
-        A.eliminate_zeros()  # a weight that is 0 here (taubar_k = taubar_j) is no structure
+        A.eliminate_zeros()  # in place (hence the copies): a weight 0 here is no structure
         return self._c[0] + self._c[1] @ theta, A, self._b[0] + self._b[1] @ theta
 
     @property

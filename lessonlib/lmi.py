@@ -399,7 +399,7 @@ def verify(system: MultiAgentSystem, certificate: Certificate | HierarchyCertifi
     return theorem1.verify(system, certificate, taubar, mu, variant)
 
 
-@lru_cache(maxsize=16)
+@lru_cache(maxsize=32)  # a lesson uses about twenty forms and systems
 def _compiled(system: MultiAgentSystem, variant: str, structure: str, order: int | None,
               certify: str) -> Engine:
     return Engine(system, variant, structure, order, certify=certify)

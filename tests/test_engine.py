@@ -43,6 +43,26 @@ def test_fast_path_equals_cvxpy_solving_the_same_model(variant, structure, order
     assert model.verify(found, taubar, mu).passed
 
 
+SEQUENCE = [f for f in FORMS if f != ("wirtinger", "kron", 1)]  # 4 corners: slow, same code
+
+
+@pytest.mark.parametrize("variant, structure, order", SEQUENCE,
+                         ids=[lmi.form_name(*f) for f in SEQUENCE])
+def test_one_engine_answers_a_sequence_of_bounds_as_fresh_engines_do(variant, structure, order):
+    """The compiled data are evaluated anew for every check: after zero weights (taubar = 0,
+    where entries are dropped from the pattern) and nonzero ones, an engine that has answered
+    other bounds gives, bit for bit, what a fresh engine gives at the same bounds (the same
+    data reach the same deterministic solver)."""
+    s, _, mu = bounds_for(variant)
+    engine = lmi.Engine(s, variant, structure, order)
+    sequence = ([0.0, 0.0, 0.0], [0.1, 0.1, 0.1], [0.0, 0.0, 0.0], [0.12, 0.0, 0.05])
+    answers = [engine.check(taubar, mu) for taubar in sequence]
+    for taubar, ours in zip(sequence, answers, strict=True):
+        fresh = lmi.Engine(s, variant, structure, order).check(taubar, mu)
+        assert ours.margin == fresh.margin
+        assert ours.feasible == fresh.feasible
+
+
 @pytest.mark.parametrize("variant, structure, order", FORMS, ids=IDS)
 def test_every_form_is_one_model_type_dpp_and_verified_independently(variant, structure, order):
     s, taubar, mu = bounds_for(variant)
