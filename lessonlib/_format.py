@@ -7,8 +7,8 @@ from collections.abc import Iterable, Sequence
 
 import numpy as np
 
-
-#: In a matrix or a list of eigenvalues, entries below this fraction of the largest entry are rounding noise.
+#: In a matrix or a list of eigenvalues, entries below this fraction of the largest entry
+#: are rounding noise.
 MATRIX_NOISE = 1e-12
 
 

@@ -209,7 +209,7 @@ class MultiAgentSystem:
     # ------------------------------------------------------------ the dynamics
     @cached_property
     def delay_free_matrix(self) -> np.ndarray:
-        """``I_{N-1} kron A - Lbar kron BK``: eq. (z_dynamics) with every delay zero.
+        """``I_{N-1} kron A - Lbar kron BK``: eq. (7) with every delay zero.
 
         The same matrix as ``relative_system.delay_free_matrix``, without building one dense
         ``(N-1)n x (N-1)n`` matrix per edge.

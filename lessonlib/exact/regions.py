@@ -1,10 +1,12 @@
-"""Certified regions of every form of Theorem 1 beside the exact stable region, in a 2-D slice.
+"""Certified regions of LMI forms beside the exact stable region, in a 2-D slice.
 
 Along each ray ``taubar = alpha (cos theta e_k1 + sin theta e_k2)`` (the other bounds 0)
 this records the exact limit for constant delays (:func:`lessonlib.exact.spectrum.delay_margin`)
-and each form's largest certified scale (:func:`lessonlib.lmi.max_delay`). Since Theorem 1
-covers constant delays, a sound form's radius can never exceed the exact one
-(``docs/theory.md``, "What Theorem 1 can be compared with"); lesson 06 draws them on one picture
+and each form's largest certified scale (:func:`lessonlib.lmi.max_delay`). A form is
+``(variant, structure)`` for Theorem 1 or ``(variant, structure, order)`` for the hierarchy
+beyond it (:mod:`lessonlib.hierarchy`). Since every form covers constant delays, a sound
+form's radius can never exceed the exact one (``docs/theory.md``, "What Theorem 1 can be
+compared with"); lessons 06 and 07 draw them on one picture
 (:func:`lessonlib.teach.plotting.regions_figure`).
 """
 
@@ -36,7 +38,8 @@ class SliceRegions:
     exact : numpy.ndarray
         Exact limit along each ray (``inf`` where stability is never lost in the search).
     certified : dict
-        ``(variant, structure) -> radii`` of Theorem 1's certified region.
+        ``form -> radii`` of each form's certified region; a form is ``(variant,
+        structure)`` for Theorem 1, ``(variant, structure, order)`` for the hierarchy.
     mu : tuple of float
         The rate bounds used by the LMI.
     decided : dict
@@ -48,7 +51,7 @@ class SliceRegions:
     k2: int
     angles: np.ndarray
     exact: np.ndarray
-    certified: dict[tuple[str, str], np.ndarray]
+    certified: dict[tuple, np.ndarray]
     mu: tuple[float, ...]
     decided: dict[tuple[str, str], np.ndarray] | None = None
 
@@ -57,7 +60,7 @@ class SliceRegions:
         r = np.asarray(radii, dtype=float)
         return r * np.cos(self.angles), r * np.sin(self.angles)
 
-    def area_ratio(self, form: tuple[str, str]) -> float:
+    def area_ratio(self, form: tuple) -> float:
         """Area of a form's certified region over the exact region's (polygons via rays)."""
 
         def area(r: np.ndarray) -> float:
@@ -72,7 +75,7 @@ class SliceRegions:
 
 def slice_regions(
     system: MultiAgentSystem, mu: ArrayLike, k1: int = 0, k2: int = 1, n_rays: int = 9,
-    forms: Sequence[tuple[str, str]] | None = None, tol: float = 5e-3, *,
+    forms: Sequence[tuple] | None = None, tol: float = 5e-3, *,
     allow_large: bool = False, progress: Progress | None = None,
 ) -> SliceRegions:
     """Return the exact and certified radii along ``n_rays`` rays of the slice ``(k1, k2)``.
@@ -86,21 +89,34 @@ def slice_regions(
         Two different 0-based edges.
     n_rays : int
         Rays from theta = 0 to pi/2, ``>= 2``.
-    forms : sequence of (variant, structure), optional
-        Default every variant and structure.
+    forms : sequence of tuples, optional
+        ``(variant, structure)`` or ``(variant, structure, order)`` (:func:`lessonlib.lmi.check`);
+        default every form of Theorem 1. A form of the hierarchy is searched after the
+        orders below it on each ray, so list the orders from low to high.
     tol : float
         Absolute tolerance of each bisection.
     allow_large, progress
         The rays are estimated first (a margin and a search per form on each): above the
         default limits of :mod:`lessonlib._cost` the call is refused with the estimate
         unless ``allow_large``; ``progress(fraction, text)`` after each ray.
+
+    Examples
+    --------
+    >>> import lessonlib as ll
+    >>> s = ll.examples.repaired().system
+    >>> reg = slice_regions(s, 0.0, 0, 2, n_rays=2, forms=[("legendre", "kron", 0)], tol=0.05)
+    >>> bool(np.all(reg.certified[("legendre", "kron", 0)] <= reg.exact))
+    True
     """
     system = as_system(system)
     n_rays = integer("n_rays", n_rays, minimum=2)
     k1, k2 = lmi._slice_edges(k1, k2, system.r)
     forms = list(theorem1.FORMS) if forms is None else [tuple(f) for f in forms]
-    for v, s in forms:
-        theorem1.check_options(v, s)
+    for form in forms:
+        if len(form) not in (2, 3):
+            raise ValueError(f"a form is (variant, structure) or (variant, structure, order); "
+                             f"got {form!r}")
+        lmi.check_form(*form)
     m = lmi.validate_mu(system, mu)
     tol, _ = lmi._limits(tol, 1.0)
     angles = np.linspace(0.0, np.pi / 2, int(n_rays))
@@ -111,17 +127,19 @@ def slice_regions(
         dirs.append(d)
     checks = lmi._search_checks(100.0, tol)
     seconds = sum(spectrum.margin_cost(system, d).seconds for d in dirs)
-    seconds += n_rays * sum(lmi.lmi_cost(system, v, s, checks).seconds for v, s in forms)
+    seconds += sum(lmi.search_cost(system, *f, tol=tol, rays=n_rays).seconds for f in forms)
     cost = Cost("slice_regions", seconds, f"{n_rays} rays, each an exact margin and "
                 f"{len(forms)} searches of about {checks} LMI checks")
     cost.check(allow_large)
     tell = cost.reporter(progress)
     exact = np.empty(n_rays)
-    bounds: dict[tuple[str, str], list[lmi.CertifiedBound]] = {f: [] for f in forms}
+    bounds: dict[tuple, list[lmi.CertifiedBound]] = {f: [] for f in forms}
     for i, d in enumerate(dirs):
         exact[i] = float(spectrum.delay_margin(system, d, allow_large=True))
-        for f in forms:
-            bounds[f].append(lmi.max_delay(system, m, d, f[0], f[1], tol=tol, allow_large=True))
+        for f in forms:  # a Legendre order after the orders below it (its search climbs)
+            bounds[f].append(lmi.max_delay(system, m, d, f[0], f[1], tol=tol,
+                                           order=f[2] if len(f) == 3 else None,
+                                           allow_large=True))
         if tell is not None:
             tell((i + 1) / n_rays, f"ray {i + 1} of {n_rays}")
     certified = {f: np.array([float(b) for b in bs]) for f, bs in bounds.items()}
