@@ -16,8 +16,8 @@
 # | **Time** | about 80 minutes (55 reading and running, 25 for the three exercises, 6 points) |
 #
 # Lesson 06 measured the gap between what Theorem 1 certifies and what is true: on the
-# repaired example with constant delays the best form certifies 0.333 for one uniform delay
-# where the exact limit is 0.369. This lesson closes that gap with results published after
+# repaired example with constant delays even the best form certifies clearly less than the
+# exact limit for one uniform delay (section 5 recomputes both). This lesson closes that gap with results published after
 # the paper, each one more LMI form of the same engine, `ll.lmi.check(..., variant=...,
 # order=N)`:
 #
@@ -90,10 +90,12 @@ print(f"integral of x'(u)^2 on [-1, 0]: {integral:.4f}")
 for N, b in enumerate(bounds):
     print(f"  order N = {N}: lower bound {b:.4f}  ({100 * b / integral:5.1f} % of it)")
 assert bounds[0] < 1e-12 and np.all(np.diff(bounds) >= 0) and bounds[-1] <= integral
+assert bounds[1] > 0.5 * integral and bounds[3] > 0.95 * integral     # the claims below
+assert abs(bounds[2] - bounds[1]) < 1e-12 and abs(bounds[4] - bounds[3]) < 1e-12
 
 # %% [markdown]
-# Jensen sees nothing at all here; order 1 recovers 61 % of the energy and order 3 99 %
-# (the even orders add nothing: this $\dot x$ is odd about the middle of the window, the
+# Jensen sees nothing at all here; order 1 recovers more than half of the energy and order 3
+# nearly all of it (the percentages above; the even orders add nothing: this $\dot x$ is odd about the middle of the window, the
 # even $L_j$ are even about it). In the LMI this means: the state may swing inside a delay
 # window without the bound on $\dot V$ losing what the functional paid for it.
 #
@@ -190,7 +192,7 @@ print(f"{'form':20s} {'LMIs':>4} {'side':>5} {'unknowns':>8} {'Clarabel':>9}")
 for form, count, side, unknowns, seconds in price:
     print(f"{form:20s} {count:4d} {side:5d} {unknowns:8d} {1e3 * seconds:7.0f} ms")
 print(f"{'wirtinger N=1/kron':20s} {len(wirtinger.lmis):4d} {max(wirtinger.lmi_sizes):5d} "
-      f"{wirtinger.n_scalars:8d}   (2^r corners; about 3 s a check, not solved here)")
+      f"{wirtinger.n_scalars:8d}   (2^r corner LMIs: not solved here, benchmarks/lmi.py times it)")
 sides = [side for form, _, side, _, _ in price if form.startswith("legendre") and "kron" in form]
 assert sides == [16, 28, 40, 52]                      # (1 + r + r N) d with r = 3, d = 4
 
@@ -243,9 +245,11 @@ for N, b in enumerate(bench_bounds):
     print(f"  Bessel-Legendre N = {N}: {b:.4f}   published: {published.get(N, '-')}")
 assert abs(bench_bounds[0] - 4.472) < 1e-3 and abs(bench_bounds[1] - 6.059) < 1e-3
 assert np.all(np.diff(bench_bounds) > -1e-4) and bench_bounds[-1] <= exact_bench
+print(f"order 4 is {100 * (exact_bench - bench_bounds[-1]) / exact_bench:.2g} % below the "
+      "exact limit")
 
 # %% [markdown]
-# Order 4 is within 0.01 % of the exact limit: for one delay the hierarchy closes the gap.
+# For one delay the hierarchy closes the gap (the last line above).
 
 # %% [markdown]
 # ## 5. The 3-agent example: the structure is the wall
@@ -269,13 +273,16 @@ for (variant, structure, order), b in uniform.items():
 assert all(b <= exact_uniform for b in uniform.values())               # every form is sound
 assert uniform["legendre", "full", 1] >= 0.98 * exact_uniform          # the gap closes ...
 assert uniform["legendre", "kron", 2] < 0.6 * exact_uniform            # ... but not with I x X
+assert uniform["legendre", "kron", 2] - uniform["legendre", "kron", 1] < 0.05 * exact_uniform
+lam = np.sort(np.real(ll.graphs.laplacian_spectrum(system.adjacency)))[1:]
+print("the Laplacian modes lambda_i of this graph:", ", ".join(f"{x:.3f}" for x in lam))
 
 # %% [markdown]
-# With full matrices order 1 already certifies 99 % of the limit. With $I\otimes X$ the
+# With full matrices order 1 already certifies nearly all of the limit. With $I\otimes X$ the
 # orders barely move: one matrix $X$ must serve every relative state, and the two Laplacian
-# modes of this graph ($\lambda = 2.618$ and $0.382$) pull it apart. Each mode alone is
-# certified to within 0.3 % of its own limit at order 1, so it is not the inequality that
-# stops the kron structure but the structure itself (`docs/hierarchy.md`, section 5, has the
+# modes of this graph (printed above, far apart) pull it apart. Each mode alone is certified
+# almost to its own limit at order 1, so it is not the inequality that stops the kron
+# structure but the structure itself (`docs/hierarchy.md`, section 5, has the
 # measured decomposition). Raising $N$ cannot remove a restriction of the unknowns.
 
 # %% [markdown]
@@ -283,10 +290,10 @@ assert uniform["legendre", "kron", 2] < 0.6 * exact_uniform            # ... but
 #
 # In the slice $(\bar\tau_1, \bar\tau_3)$ with $\bar\tau_2 = 0$: the exact stable region
 # (grey, from the characteristic roots) and the certified region of each order, along five
-# rays. The demo below computes every order once, when it is built (10 to 20 s, reported
-# order by order); after that a move of its sliders only looks up the computed radius on
+# rays. The demo below computes every order once, when it is built (its progress is printed
+# ray by ray); after that a move of its sliders only looks up the computed radius on
 # the chosen ray and computes the rightmost characteristic root at the point. (Order 2
-# with $I\otimes X$ is left out of it: in section 5 it adds 1 % to order 1.)
+# with $I\otimes X$ is left out of it: in section 5 it adds almost nothing to order 1.)
 
 # %%
 demo = ll.teach.hierarchy_demo.hierarchy_demo()
@@ -385,17 +392,22 @@ print(f"{'designed':9s} {design.certified:9.3f} {design.exact:11.3f} {rate:22.3f
 # The designed gain certifies more under the same form, yet its exact limit is a little
 # *lower* and it decays more slowly without delay: the design optimises the certificate, and
 # the certificate is conservative (here with $I\otimes X$, far from the exact limit). Both
-# networks at the constant delays $\tau = (0.21, 0.21, 0.21)$, which the form certifies for
-# the designed gain and not for the LQR gain, and which are stable for both:
+# networks at one uniform constant delay between the two certified bounds (certified by the
+# form for the designed gain, not for the LQR gain), where both are stable:
 
 # %% tags=["figure"]
-tau = [0.21] * 3
+tau = np.floor(1000 * design.certified) / 1000 * np.ones(3)     # just below the designed bound
+assert lqr_bound < tau[0] <= design.certified
 x0 = np.array(ll.examples.X0)
 runs = [ll.simulation.simulate(s, tau, x0, 20.0) for s in (system, design.system)]
 assert all(run.verdict().status == "converging" for run in runs)
+said = [ll.lmi.check(s, tau, 0.0, "legendre", "kron", order=1).answer
+        for s in (system, design.system)]
+assert said == ["not certified", "certified"]
 ll.teach.plotting.trajectories_figure(runs, [
-    f"LQR gain: not certified at τ = 0.21 by N = 1 (I ⊗ X), {runs[0].verdict().status}",
-    f"designed gain: certified at τ = 0.21, {runs[1].verdict().status}"])
+    f"{name} gain: {word} at τ = {tau[0]:.3f} by N = 1 (I ⊗ X), simulation "
+    f"{run.verdict().status}"
+    for name, word, run in zip(("LQR", "designed"), said, runs, strict=True)])
 
 # %% [markdown]
 # ## Summary
@@ -404,8 +416,9 @@ ll.teach.plotting.trajectories_figure(runs, [
 #   Bessel-Legendre inequality of order $N$ keeps $N$ Legendre moments more, and the LMIs
 #   built on it form a hierarchy whose certified sets are nested.
 # * For one delay the hierarchy reproduces the published bounds and reaches the exact limit
-#   (6.1725) by order 4. On the 3-agent example full matrices reach 99 % at order 1; the
-#   printed $I\otimes X$ structure stalls near 56 %, whatever the order.
+#   by order 4 (section 4). On the 3-agent example full matrices come within a hair of it at
+#   order 1; the printed $I\otimes X$ structure stalls about halfway, whatever the order
+#   (section 5).
 # * The price grows fast: the LMI's side grows linearly in $N$, the solver's work much
 #   faster; the Wirtinger form for time-varying delays needs $2^r$ corner LMIs.
 # * A gain can be designed for delay, but what it maximises is the certificate, not the

@@ -67,7 +67,8 @@ class HierarchyDemo(Demo):
             raise ValueError(f"orders must map 'kron' and/or 'full' to orders; got {orders}")
         forms = [("legendre", st, o) for st, os in self.orders.items() for o in sorted(os)]
         self.tol = float(tol)
-        tell = None if progress is None else (lambda fraction, text: progress(text))
+        tell = None if progress is None else (lambda fraction, text: progress(
+            f"certified regions of every order: {text}"))
         self.regions = exact_regions.slice_regions(self.system, 0.0, k1, k2, n_rays, forms,
                                                    self.tol, progress=tell)
         degrees = np.degrees(self.regions.angles)

@@ -20,7 +20,8 @@ def demo():
 
 
 def test_the_regions_are_the_engines_bounds_and_lie_inside_the_exact_region(demo):
-    assert demo.progress_lines == [f"ray {i} of 3" for i in (1, 2, 3)]
+    assert demo.progress_lines == [f"certified regions of every order: ray {i} of 3"
+                                   for i in (1, 2, 3)]
     s = examples.repaired().system
     reg = demo.regions
     for (variant, structure, order), radii in reg.certified.items():
