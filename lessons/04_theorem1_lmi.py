@@ -513,7 +513,7 @@ assert report["zero_delay_consensus"].holds and not report["common_lyapunov"].ho
 small = 0.01
 assert not ll.lmi.check(alt, small, mu, structure="kron").feasible
 assert ll.lmi.check(alt, small, mu, structure="full").feasible
-print(report["common_lyapunov"].detail)
+print(report["common_lyapunov"].sentence)
 
 # %% [markdown]
 # ## The LMI, live
