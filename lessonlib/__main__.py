@@ -19,7 +19,8 @@ def main(argv: list[str] | None = None) -> int:
     matplotlib.use("Agg")
     from .teach import report
 
-    print(report.report(), flush=True)
+    for section in report.sections():  # each reading as soon as it is computed
+        print(section, flush=True)
     if args.figures:
         for path in report.write_figures(args.figures):
             print(f"wrote {path}")

@@ -23,7 +23,7 @@ The text contains no timings, so two runs print the same thing (a test checks it
 
 from __future__ import annotations
 
-from collections.abc import Sequence
+from collections.abc import Iterator, Sequence
 from pathlib import Path
 
 import numpy as np
@@ -93,7 +93,7 @@ def reading_report(example: examples.Example) -> str:
         rows.append([f"{v}/{st}", res.answer if res is not None else
                      f"not certified ({_why_nothing(report, st)})"])
     lines += ["  " + row for row in text_table(["form", "verdict"], rows).splitlines()]
-    cmp = conservatism.compare(s, [np.ones(s.r), claimed], mu=mu, tol=TOL,
+    cmp = conservatism.compare(s, [np.ones(s.r), claimed], mu=mu, tol=TOL, progress=_quiet,
                                structures=structures)
     lines += ["", f"Largest certified scale alpha (taubar = alpha d, tol {TOL:g}) beside the "
               "exact limit for constant delays:"]
@@ -154,7 +154,8 @@ def beyond_report(example: examples.Example, structures: Sequence[str],
                     cells.append("infeasible (b)")
                     notes["b"] = f"infeasible: {_why_nothing(report, st)}"
                 else:
-                    b = lmi.max_delay(s, m, ones, variant, st, TOL, order=order)
+                    b = lmi.max_delay(s, m, ones, variant, st, TOL, order=order,
+                                      progress=_quiet)
                     cells.append((f"{b:.3f}" if b > 0 else "0")
                                  + ("" if b.decided else " (lower bound: the solver stopped)"))
         kind = "constant" if variant == "legendre" else "time-varying"
@@ -163,8 +164,28 @@ def beyond_report(example: examples.Example, structures: Sequence[str],
     return lines + [f"  ({key}) {text}" for key, text in sorted(notes.items())]
 
 
+def _quiet(fraction: float, text: str) -> None:
+    """Progress of a search inside the report: not printed (the report prints per section)."""
+
+
 def report(readings: Sequence[examples.Example] | None = None) -> str:
     """Return the whole report (stable text: no timings)."""
+    return "\n".join(sections(readings))
+
+
+def sections(readings: Sequence[examples.Example] | None = None) -> Iterator[str]:
+    """Yield the report's header, then one section per reading as it is computed.
+
+    ``python -m lessonlib reproduce`` prints each as it comes, so a reader sees the report
+    grow (each reading takes a few to a few tens of seconds) instead of waiting for all.
+
+    Examples
+    --------
+    >>> import lessonlib as ll
+    >>> first = next(sections([ll.examples.paper()]))
+    >>> first.splitlines()[0].startswith("Bhusal & Subbarao")
+    True
+    """
     readings = examples.all_examples() if readings is None else list(readings)
     head = [
         "Bhusal & Subbarao, 'Consensus Control of Linear Multi-Agent Systems with Non-uniform",
@@ -180,7 +201,9 @@ def report(readings: Sequence[examples.Example] | None = None) -> str:
         "N (Seuret & Gouaisbaut 2015), constant delays.",
         "",
     ]
-    return "\n".join(head) + "\n" + "\n".join(reading_report(ex) for ex in readings)
+    yield "\n".join(head)
+    for ex in readings:
+        yield reading_report(ex)
 
 
 def write_figures(folder: str | Path) -> list[Path]:
