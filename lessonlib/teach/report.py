@@ -42,7 +42,7 @@ BEYOND = (("sound", None), ("wirtinger", 0), ("wirtinger", 1), ("legendre", 1),
 NOT_RUN = {("wirtinger", 1, "kron"): "8 LMIs of side 52, seconds per check",
            ("wirtinger", 1, "full"): "8 LMIs of side 52, minutes per check",
            ("legendre", 2, "full"): "2 LMIs of side 40, 466 unknowns, seconds per check "
-                                    "(order 1 is within 0.3 % of the exact limit)"}
+                                    "(compare order 1 above with the exact limit)"}
 """Cells of the "beyond" table too slow for the report, ``(variant, order, structure)``, and
 why (``benchmarks/lmi.py`` computes them)."""
 NAMES = {"sound": "Theorem 1, sound", "wirtinger": "Jensen/Wirtinger + RCC",
