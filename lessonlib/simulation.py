@@ -506,7 +506,7 @@ def _state(name: str, value: ArrayLike, shape: tuple[int, ...], what: str) -> np
 
 def _run(coupling: Coupling, profiles: tuple[DelayProfile, ...], X0: np.ndarray, t_end: float,
          dt: float | None, history: History | None, shape: tuple[int, ...],
-         size_cap: float | None, track: bool, measure: Any = None,
+         size_cap: float | None, measure: Any = None,
          progress: Any = None) -> Solution:
     past_user, jump, past_max = _past(history, X0.reshape(shape), shape)
     P, nb = coupling.blocks, coupling.nb
@@ -519,7 +519,7 @@ def _run(coupling: Coupling, profiles: tuple[DelayProfile, ...], X0: np.ndarray,
     if jump.size != P:  # one block holding the whole state
         jump = np.array([bool(jump.any())])
     sol = method_of_steps.integrate(coupling, profiles, X0.reshape(P, nb), t_end, dt, past,
-                    np.where(jump, 0, 1), size_cap, track, measure=measure,
+                    np.where(jump, 0, 1), size_cap, measure=measure,
                     guard=GROWTH_GUARD * scale, progress=progress)
     if jump.any():
         sol.notes.append("the history does not end at x0: the solution jumps at t = 0")
@@ -614,7 +614,6 @@ def simulate(
     history: History | None = None,
     *,
     size_cap: float | None = None,
-    track_breakpoints: bool = True,
     allow_large: bool = False,
     progress: Progress | None = None,
 ) -> Trajectory:
@@ -650,10 +649,6 @@ def simulate(
         True and ``.notes`` says so. The cap acts on the error, the quantity the verdict is
         about: unstable agents that agree may grow freely, up to
         ``GROWTH_GUARD max(1, max |x0|)`` (far below overflow), where the run also stops.
-    track_breakpoints : bool, optional
-        Put the breakpoints (where the solution's first three derivatives jump) on the
-        grid, which keeps the order 4 (default). ``False`` is for showing why: with
-        time-varying delays the observed order then falls to about 2.
     allow_large : bool, optional
         The run is estimated first (steps, state size, memory: :func:`simulation_cost`);
         above the default limits of :mod:`lessonlib._cost` it is refused with the estimate
@@ -690,7 +685,7 @@ def simulate(
               report: Progress | None = None) -> Trajectory:
         tell = _started(_cost(coupling, profiles, t_end, step, "simulate"), allow, report)
         sol = _run(coupling, profiles, X0, t_end, step, history, shape, size_cap,
-                   track_breakpoints, measure=_resolved_error, progress=tell)
+                   measure=_resolved_error, progress=tell)
         return Trajectory(system, sol, profiles, rerun)
 
     return rerun(dt_, allow_large, progress)
@@ -705,7 +700,6 @@ def simulate_dde(
     history: History | None = None,
     *,
     size_cap: float | None = None,
-    track_breakpoints: bool = True,
     allow_large: bool = False,
     progress: Progress | None = None,
 ) -> DDETrajectory:
@@ -728,7 +722,7 @@ def simulate_dde(
               report: Progress | None = None) -> DDETrajectory:
         tell = _started(_cost(coupling, profiles, t_end, step, "simulate_dde"), allow, report)
         sol = _run(coupling, profiles, X0, t_end, step, history, (dde.d,), size_cap,
-                   track_breakpoints, progress=tell)
+                   progress=tell)
         return DDETrajectory(dde, sol, profiles, rerun)
 
     return rerun(dt_, allow_large, progress)

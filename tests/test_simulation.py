@@ -7,9 +7,16 @@ from scipy.linalg import expm
 from scipy.special import lambertw
 
 from lessonlib import MultiAgentSystem, delays, examples, graphs, hypotheses
+from lessonlib._steps import method_of_steps
 from lessonlib.dde import LinearDDE
 from lessonlib.exact import spectrum
-from lessonlib.simulation import DEMO_DT, consensus_verdict, simulate, simulate_dde
+from lessonlib.simulation import (
+    DEMO_DT,
+    consensus_verdict,
+    network_coupling,
+    simulate,
+    simulate_dde,
+)
 
 X0 = np.array([[1.0, 0.0], [-1.0, 2.0], [0.5, -1.0]])
 SINES = [(0.2, 0.05, 0.5), (0.12, 0.04, 0.7), (0.12, 0.04, 0.9)]
@@ -88,14 +95,20 @@ def test_order_four_with_sinusoidal_delays(repaired):
 
 
 def test_breakpoints_are_what_keeps_the_error_small(repaired):
-    # without them, every kink of the solution inside a step costs O(h^2) locally
+    # without them, every kink of the solution inside a step costs O(h^2) locally. The
+    # switch is the engine's (lessonlib._steps), not the public simulate's: called directly
+    # with the network's coupling, with and without breakpoint tracking
     profiles = [delays.Sinusoidal(*p) for p in SINES]
     ref = simulate(repaired, profiles, X0, 4.0, dt=0.0025)
+    coupling = network_coupling(repaired)
     for h in (0.04, 0.02, 0.01):
-        runs = [simulate(repaired, profiles, X0, 4.0, dt=h, track_breakpoints=track)
+        runs = [method_of_steps.integrate(coupling, profiles, X0, 4.0, dt=h,
+                                          track_breakpoints=track)
                 for track in (True, False)]
-        tracked, untracked = (np.abs(tr.x - ref.at(tr.t)).max() for tr in runs)
+        tracked, untracked = (np.abs(sol.X - ref.at(sol.t)).max() for sol in runs)
         assert untracked > 100 * tracked, (h, tracked, untracked)
+    tracked_run = simulate(repaired, profiles, X0, 4.0, dt=0.01)  # the public run tracks them
+    np.testing.assert_array_equal(tracked_run.x, runs[0].X)
     assert any("not tracked" in n for n in runs[1].notes)
 
 
