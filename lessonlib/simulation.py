@@ -28,7 +28,7 @@ from __future__ import annotations
 
 import math
 from collections.abc import Callable, Sequence
-from functools import cached_property
+from functools import cached_property, partial
 from typing import Any
 
 import numpy as np
@@ -434,9 +434,17 @@ class DDETrajectory(_Run):
 
 
 # ------------------------------------------------------------------------- validation
-def _profiles(delays: Any, r: int, t_end: float, labels: Sequence[str]) -> tuple[DelayProfile,
-                                                                                  ...]:
-    profiles = as_profiles(delays, r, t_end, labels)
+def _inputs(delays: Any, t_end: float, dt: float | None, labels: Sequence[str]
+            ) -> tuple[float, float | None, tuple[DelayProfile, ...]]:
+    """Check ``t_end``, ``dt`` and one delay per label (``len(labels)`` edges or delays).
+
+    Shared by :func:`simulate`, :func:`simulate_dde` and :func:`simulation_cost`: returns
+    ``t_end``, ``dt`` (``None`` for the automatic step) and the delay profiles, each with
+    ``tau >= 0`` and ``sup tau' < 1``.
+    """
+    t_end = positive_scalar("t_end", t_end)
+    dt_ = None if dt is None else positive_scalar("dt", dt)
+    profiles = as_profiles(delays, len(labels), t_end, labels)
     for label, p in zip(labels, profiles, strict=True):
         if p.tau_min < 0:
             raise ValueError(f"{label}: the delay is negative (min {p.tau_min:g})")
@@ -444,7 +452,7 @@ def _profiles(delays: Any, r: int, t_end: float, labels: Sequence[str]) -> tuple
             est = " (estimated by sampling)" if p.estimated else ""
             raise ValueError(f"{label}: sup tau'(t) = {p.rate_bound:g}{est} reaches 1; the method "
                              "of steps and Theorem 1 both need tau'(t) < 1")
-    return profiles
+    return t_end, dt_, profiles
 
 
 def _past(history: History | None, x0: np.ndarray, shape: tuple[int, ...]) -> tuple[
@@ -504,26 +512,42 @@ def _state(name: str, value: ArrayLike, shape: tuple[int, ...], what: str) -> np
     return arr
 
 
-def _run(coupling: Coupling, profiles: tuple[DelayProfile, ...], X0: np.ndarray, t_end: float,
-         dt: float | None, history: History | None, shape: tuple[int, ...],
-         size_cap: float | None, measure: Any = None,
-         progress: Any = None) -> Solution:
-    past_user, jump, past_max = _past(history, X0.reshape(shape), shape)
+def _simulation(name: str, coupling: Coupling, labels: Sequence[str], delays: Any,
+                x0: ArrayLike, x0_shape: tuple[int, ...], x0_what: str, t_end: float,
+                dt: float | None, history: History | None, size_cap: float | None,
+                allow_large: bool, progress: Progress | None,
+                result: Callable[..., _Run], measure: Any = None) -> Any:
+    """Check the inputs of a run, estimate it, integrate it and wrap it with ``result``.
+
+    The one body of :func:`simulate` and :func:`simulate_dde` (``name`` is the one in the
+    messages). Every input is checked before any work: ``t_end``, ``dt`` and the delays
+    (:func:`_inputs`), ``x0`` of shape ``x0_shape``, the history (probed at
+    ``t = -1, -0.5, 0``) and ``size_cap``. Each run, the first and the reruns of
+    :meth:`Trajectory.estimate_error` at another step, is estimated first
+    (:func:`_cost`; refused above the limits unless allowed). ``result(sol, profiles,
+    rerun)`` makes the trajectory.
+    """
+    t_end, dt_, profiles = _inputs(delays, t_end, dt, labels)
+    X0 = _state("x0", x0, x0_shape, x0_what)
+    past_user, jump, past_max = _past(history, X0, x0_shape)
     P, nb = coupling.blocks, coupling.nb
     past = None if past_user is None else (lambda ts: past_user(ts).reshape(ts.size, P, nb))
     scale = max(1.0, float(np.abs(X0).max()), past_max)
-    if size_cap is None:
-        size_cap = SIZE_CAP * scale
-    else:
-        size_cap = positive_scalar("size_cap", size_cap)
+    cap = SIZE_CAP * scale if size_cap is None else positive_scalar("size_cap", size_cap)
     if jump.size != P:  # one block holding the whole state
         jump = np.array([bool(jump.any())])
-    sol = method_of_steps.integrate(coupling, profiles, X0.reshape(P, nb), t_end, dt, past,
-                    np.where(jump, 0, 1), size_cap, measure=measure,
-                    guard=GROWTH_GUARD * scale, progress=progress)
-    if jump.any():
-        sol.notes.append("the history does not end at x0: the solution jumps at t = 0")
-    return sol
+
+    def rerun(step: float | None, allow: bool = allow_large,
+              report: Progress | None = None) -> _Run:
+        tell = _started(_cost(coupling, profiles, t_end, step, name), allow, report)
+        sol = method_of_steps.integrate(coupling, profiles, X0.reshape(P, nb), t_end, step,
+                                        past, np.where(jump, 0, 1), cap, measure=measure,
+                                        guard=GROWTH_GUARD * scale, progress=tell)
+        if jump.any():
+            sol.notes.append("the history does not end at x0: the solution jumps at t = 0")
+        return result(sol, profiles, rerun)
+
+    return rerun(dt_, allow_large, progress)
 
 
 # -------------------------------------------------------------------------- the cost
@@ -575,9 +599,7 @@ def simulation_cost(system: MultiAgentSystem, delays: Sequence[Any], t_end: floa
     (True, True)
     """
     system = as_system(system)
-    t_end = positive_scalar("t_end", t_end)
-    dt_ = None if dt is None else positive_scalar("dt", dt)
-    profiles = _profiles(delays, system.r, t_end, [f"delay {k + 1}" for k in range(system.r)])
+    t_end, dt_, profiles = _inputs(delays, t_end, dt, _edge_labels(system))
     return _cost(network_coupling(system), profiles, t_end, dt_, "simulate")
 
 
@@ -587,6 +609,12 @@ def _started(cost: Cost, allow_large: bool, progress: Progress | None) -> Progre
 
 
 # ---------------------------------------------------------------------------- the API
+def _edge_labels(system: MultiAgentSystem) -> list[str]:
+    """Name each edge's delay in the messages, in Procedure 1 order."""
+    return [f"delay of edge k = {k + 1} (agent {i + 1} listens to agent {j + 1})"
+            for k, (i, j) in enumerate(system.edges)]
+
+
 def network_coupling(system: MultiAgentSystem) -> Coupling:
     """Return eq. (6) in block form: two terms per edge ``k = (i, j)``.
 
@@ -672,23 +700,10 @@ def simulate(
         raise ValueError("system must be a MultiAgentSystem; got a LinearDDE (use "
                          "simulate_dde for it)")
     system = as_system(system)
-    t_end = positive_scalar("t_end", t_end)
-    dt_ = None if dt is None else positive_scalar("dt", dt)
-    labels = [f"delay of edge k = {k + 1} (agent {i + 1} listens to agent {j + 1})"
-              for k, (i, j) in enumerate(system.edges)]
-    profiles = _profiles(delays, system.r, t_end, labels)
-    shape = (system.N, system.n)
-    X0 = _state("x0", x0, shape, "one row per agent, N x n")
-    coupling = network_coupling(system)
-
-    def rerun(step: float | None, allow: bool = allow_large,
-              report: Progress | None = None) -> Trajectory:
-        tell = _started(_cost(coupling, profiles, t_end, step, "simulate"), allow, report)
-        sol = _run(coupling, profiles, X0, t_end, step, history, shape, size_cap,
-                   measure=_resolved_error, progress=tell)
-        return Trajectory(system, sol, profiles, rerun)
-
-    return rerun(dt_, allow_large, progress)
+    return _simulation("simulate", network_coupling(system), _edge_labels(system), delays, x0,
+                       (system.N, system.n), "one row per agent, N x n", t_end, dt, history,
+                       size_cap, allow_large, progress, partial(Trajectory, system),
+                       measure=_resolved_error)
 
 
 def simulate_dde(
@@ -712,17 +727,7 @@ def simulate_dde(
     """
     if not isinstance(dde, LinearDDE):
         raise ValueError(f"dde must be a LinearDDE; got {type(dde).__name__}")
-    t_end = positive_scalar("t_end", t_end)
-    dt_ = None if dt is None else positive_scalar("dt", dt)
-    profiles = _profiles(delays, dde.r, t_end, [f"delay {k + 1}" for k in range(dde.r)])
-    X0 = _state("x0", x0, (dde.d,), "the state at t = 0")
-    coupling = Coupling.from_matrices(dde.A0, dde.Ak)
-
-    def rerun(step: float | None, allow: bool = allow_large,
-              report: Progress | None = None) -> DDETrajectory:
-        tell = _started(_cost(coupling, profiles, t_end, step, "simulate_dde"), allow, report)
-        sol = _run(coupling, profiles, X0, t_end, step, history, (dde.d,), size_cap,
-                   progress=tell)
-        return DDETrajectory(dde, sol, profiles, rerun)
-
-    return rerun(dt_, allow_large, progress)
+    return _simulation("simulate_dde", Coupling.from_matrices(dde.A0, dde.Ak),
+                       [f"delay {k + 1}" for k in range(dde.r)], delays, x0, (dde.d,),
+                       "the state at t = 0", t_end, dt, history, size_cap, allow_large,
+                       progress, partial(DDETrajectory, dde))
