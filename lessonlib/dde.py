@@ -28,6 +28,25 @@ class LinearDDE:
         The undelayed part.
     Ak : array_like, shape (r, d, d)
         One matrix per delay, in Procedure 1 order when the equation comes from a graph.
+
+    Examples
+    --------
+    The test equation ``x'(t) = -x(t - tau)``: stable without delay, and ``s = i`` is a
+    characteristic root when ``tau = pi / 2`` (its stability limit):
+
+    >>> import numpy as np
+    >>> dde = LinearDDE([[0.0]], [[[-1.0]]])
+    >>> dde.d, dde.r, dde.delay_free_matrix.tolist(), dde.rhs([1.0], [[2.0]]).tolist()
+    (1, 1, [[-1.0]], [-2.0])
+    >>> bool(abs(dde.characteristic_matrix(1j, [np.pi / 2])[0, 0]) < 1e-12)
+    True
+
+    Eq. (7) of the paper's example is one of these, with ``d = (N-1) n = 4``:
+
+    >>> from lessonlib import examples
+    >>> rel = examples.paper().system.relative_system
+    >>> rel.d, rel.r
+    (4, 3)
     """
 
     A0: np.ndarray

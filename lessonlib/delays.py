@@ -55,7 +55,14 @@ def _out(t: ArrayLike, values: np.ndarray) -> float | np.ndarray:
 
 @dataclass(frozen=True)
 class Fit:
-    """Whether a delay profile sits inside Theorem 1's bounds, and why (truthy when it does)."""
+    """Whether a delay profile sits inside Theorem 1's bounds, and why (truthy when it does).
+
+    Examples
+    --------
+    >>> fit = Constant(0.25).fits(taubar=0.2, mu=0.7)
+    >>> bool(fit), str(fit)
+    (False, 'REFUSED: sup tau = 0.25 exceeds taubar = 0.2')
+    """
 
     holds: bool
     reason: str
@@ -74,6 +81,16 @@ class DelayProfile:
     (``sup tau'``) and ``timescale`` (the time over which ``tau`` changes appreciably;
     ``inf`` for a constant), and implement ``__call__`` and ``derivative``, both vectorised
     over numpy arrays.
+
+    Examples
+    --------
+    Every profile answers the two questions of Theorem 1, ``sup tau`` and ``sup tau'``:
+
+    >>> profiles = [Constant(0.25), Sinusoidal(0.2, 0.05, 0.5), Sawtooth(0.1, 0.25, 0.5)]
+    >>> all(isinstance(p, DelayProfile) for p in profiles)
+    True
+    >>> [(round(p.taubar, 4), round(p.rate_bound, 4)) for p in profiles]
+    [(0.25, 0.0), (0.25, 0.1571), (0.25, 0.5)]
     """
 
     #: True when the bounds are estimates from sampling rather than exact.
@@ -185,7 +202,18 @@ class DelayProfile:
 # ---------------------------------------------------------------------------- profiles
 @dataclass(frozen=True)
 class Constant(DelayProfile):
-    """A constant delay ``tau(t) = value >= 0`` (zero is allowed: the edge is undelayed)."""
+    """A constant delay ``tau(t) = value >= 0`` (zero is allowed: the edge is undelayed).
+
+    Examples
+    --------
+    The delay of edge 1 in the paper's Figure 1 against its claimed bound:
+
+    >>> tau = Constant(0.25)
+    >>> tau(3.0), tau.taubar, tau.rate_bound, Constant(0.0).is_zero
+    (0.25, 0.25, 0.0, True)
+    >>> print(tau.fits(taubar=0.29, mu=0.7))
+    fits: 0 <= 0.25 <= tau(t) <= 0.25 <= taubar = 0.29 and tau'(t) <= 0 <= mu = 0.7
+    """
 
     value: float
 
@@ -249,6 +277,16 @@ class Sinusoidal(DelayProfile):
     Notes
     -----
     ``taubar = mean + |amplitude|``; ``rate_bound = 2 pi frequency |amplitude|`` (exact).
+
+    Examples
+    --------
+    >>> tau = Sinusoidal(mean=0.2, amplitude=0.05, frequency=0.5)
+    >>> round(tau.taubar, 6), round(tau.tau_min, 6), round(tau.rate_bound, 6)  # 2 pi 0.5 0.05
+    (0.25, 0.15, 0.15708)
+    >>> round(tau(0.5), 6), round(tau.derivative(0.0), 6)
+    (0.25, 0.15708)
+    >>> bool(tau.fits(taubar=0.29, mu=0.7)), bool(tau.fits(taubar=0.29, mu=0.1))
+    (True, False)
     """
 
     mean: float
@@ -321,6 +359,20 @@ class Sawtooth(DelayProfile):
     the drops (at ``t = m P - offset``) are where ``tau`` jumps down, a standard test case
     for time-varying delays: ``tau' = rate`` between drops, so ``rate_bound = rate``.
     ``tau`` is right-continuous: it equals ``low`` at a drop.
+
+    Examples
+    --------
+    From 0.1 up to 0.25 at slope 0.5, then back: period 0.3, ``tau' = 0.5`` between drops:
+
+    >>> tau = Sawtooth(low=0.1, high=0.25, rate=0.5)
+    >>> tau.period, tau.taubar, tau.rate_bound
+    (0.3, 0.25, 0.5)
+    >>> round(tau(0.15), 6), tau.left(0.3), tau(0.3)  # at the drop t = 0.3: high, then low
+    (0.175, 0.25, 0.1)
+    >>> [round(float(t), 6) for t in tau.kinks(0.0, 1.0)[0]]
+    [0.3, 0.6, 0.9]
+    >>> print(tau.fits(taubar=0.29, mu=0.4))
+    REFUSED: sup tau' = 0.5 exceeds mu = 0.4
     """
 
     low: float
@@ -421,6 +473,14 @@ class RandomPiecewiseLinear(DelayProfile):
     ``[low, high]`` (clipping only shortens a move, so the slope bound holds). After
     ``horizon`` the delay stays at its last value. ``taubar``, ``tau_min`` and
     ``rate_bound`` are those of the realised knots (exact, and within the requested bounds).
+
+    Examples
+    --------
+    >>> tau = RandomPiecewiseLinear(low=0.1, high=0.3, max_rate=0.5, segment=0.7, seed=0)
+    >>> 0.1 <= tau.tau_min <= tau.taubar <= 0.3, tau.rate_bound <= 0.5
+    (True, True)
+    >>> tau.knots[0][:3].tolist()
+    [0.0, 0.7, 1.4]
     """
 
     low: float
@@ -531,6 +591,17 @@ class Sampled(DelayProfile):
     difference quotient between neighbouring samples. They can miss narrow peaks, so
     :meth:`fits` says the verdict rests on estimates. Kinks are not known, so a simulation
     with such a delay tracks only the breakpoints that come from ``t = 0``.
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> tau = Sampled(lambda t: 0.2 + 0.05 * np.sin(t), t_end=20.0)
+    >>> tau
+    Sampled(<lambda>, estimated from 4001 samples on [0, 20])
+    >>> tau.estimated, round(tau.taubar, 4), round(tau.rate_bound, 4)
+    (True, 0.25, 0.05)
+    >>> str(tau.fits(taubar=0.29, mu=0.7)).endswith("(bounds estimated by sampling, not proven)")
+    True
     """
 
     estimated = True
@@ -636,6 +707,16 @@ def evaluate(profiles: Sequence[DelayProfile], t: ArrayLike, left: bool = False)
     Constant and sinusoidal profiles are evaluated together in one numpy expression (a ring
     of hundreds of edges has hundreds of them); other profiles one by one, each distinct
     object once. ``left=True`` gives the left limits ``tau_k(t-)``.
+
+    Examples
+    --------
+    One row per time, one column per edge (Procedure 1 order):
+
+    >>> profiles = [Constant(0.1), Sinusoidal(0.2, 0.05, 0.5), Sawtooth(0.1, 0.25, 0.5)]
+    >>> evaluate(profiles, [0.0, 0.3]).round(4).tolist()
+    [[0.1, 0.2, 0.1], [0.1, 0.2405, 0.1]]
+    >>> float(evaluate(profiles, [0.3], left=True)[0, 2])  # the sawtooth just before its drop
+    0.25
     """
     t = np.atleast_1d(np.asarray(t, dtype=float))
     out = np.empty((t.size, len(profiles)))
@@ -663,6 +744,13 @@ def as_profile(value: Any, t_end: float | None = None) -> DelayProfile:
 
     A profile is returned as it is, a real number becomes :class:`Constant`, and a callable
     becomes :class:`Sampled` on ``[0, t_end]`` (which is then required).
+
+    Examples
+    --------
+    >>> as_profile(0.16)
+    Constant(value=0.16)
+    >>> type(as_profile(lambda t: 0.1, t_end=5.0)).__name__
+    'Sampled'
     """
     if isinstance(value, DelayProfile):
         return value
@@ -693,6 +781,15 @@ def as_profiles(delays: Any, r: int, t_end: float | None = None,
         Sampling interval for callables.
     labels : sequence of str, optional
         A name per edge for the error messages.
+
+    Examples
+    --------
+    >>> as_profiles([0.29, 0.18, Sawtooth(0.1, 0.25, 0.5)], r=3)
+    (Constant(value=0.29), Constant(value=0.18), Sawtooth(low=0.1, high=0.25, rate=0.5, offset=0.0))
+    >>> as_profiles([0.1, 0.1], r=3)
+    Traceback (most recent call last):
+    ...
+    ValueError: delays needs one delay per edge (r = 3, in Procedure 1 order); got 2
     """
     if isinstance(delays, (DelayProfile, int, float, np.integer, np.floating)) or callable(delays):
         raise ValueError(f"delays needs one delay per edge (r = {r}, in Procedure 1 order); "
@@ -718,7 +815,19 @@ def as_profiles(delays: Any, r: int, t_end: float | None = None,
 # ---------------------------------------------------------------------- Theorem 1 table
 @dataclass(frozen=True)
 class BoundsReport:
-    """Per-edge :class:`Fit` of the delays against ``(taubar_k, mu_k)``; truthy if all fit."""
+    """Per-edge :class:`Fit` of the delays against ``(taubar_k, mu_k)``; truthy if all fit.
+
+    Examples
+    --------
+    A sinusoidal delay on edge 2 that exceeds both of the paper's bounds for that edge:
+
+    >>> report = fits([0.25, Sinusoidal(0.15, 0.05, 3.0), 0.16], (0.29, 0.18, 0.18),
+    ...               (0.7, 0.8, 0.9))
+    >>> bool(report), [bool(f) for f in report.fits]
+    (False, [True, False, True])
+    >>> print(report.fits[1])
+    REFUSED: sup tau = 0.2 exceeds taubar = 0.18; sup tau' = 0.9425 exceeds mu = 0.8
+    """
 
     profiles: tuple[DelayProfile, ...]
     taubar: tuple[float, ...]
@@ -761,6 +870,18 @@ def fits(delays: Any, taubar: ArrayLike, mu: ArrayLike, t_end: float | None = No
         The bounds, one per edge.
     t_end : float, optional
         Sampling interval for callables.
+
+    Examples
+    --------
+    The delays of the paper's Figure 1 against the bounds it claims from its LMI:
+
+    >>> from lessonlib import examples
+    >>> report = fits(examples.SIM_DELAYS, examples.CLAIMED_TAUBAR, examples.MU_PAPER)
+    >>> report.holds
+    True
+    >>> print(report)  # doctest: +ELLIPSIS, +NORMALIZE_WHITESPACE
+    k  tau_k(t)              taubar_k  mu_k  fits  why
+    -  --------------------  --------  ----  ----  ---------------------------------------...
     """
     tb = np.atleast_1d(np.asarray(taubar, dtype=float))
     mu_ = np.atleast_1d(np.asarray(mu, dtype=float))

@@ -71,6 +71,21 @@ class DesignResult:
         The descriptor scalar of the best design.
     variant, structure : str
     order : int
+
+    Examples
+    --------
+    A quick design (order 0, one ``eps``, searched up to ``alpha_max = 1``): the design LMI's
+    bound, the re-checked bound of the new gain and the exact limit come in that order:
+
+    >>> import numpy as np
+    >>> from lessonlib import examples
+    >>> s = examples.repaired().system
+    >>> res = delay_gain(s.A, s.B, s.adjacency, order=0, epsilons=(0.5,), tol=2e-2,
+    ...                  alpha_max=1.0)
+    >>> res.K.shape, res.order, res.epsilon, bool(np.array_equal(res.system.K, res.K))
+    ((1, 2), 0, 0.5, True)
+    >>> bool(res.design_bound <= res.certified <= res.exact)
+    True
     """
 
     K: np.ndarray
@@ -95,6 +110,16 @@ def design_model(system: MultiAgentSystem, structure: str, order: int, certify: 
     A, B and the graph). The Legendre signals ``E_{k,j}``, ``G0``, ``G_k`` are those of the
     analysis (:func:`lessonlib.hierarchy.legendre.moment_signals`) on a layout of ``xi``
     with the extra block ``z'(t)``.
+
+    Examples
+    --------
+    The unknowns are ``X`` (``n x n``) and ``W = K X`` (``m x n``); ``K = W X^{-1}``:
+
+    >>> from lessonlib import examples
+    >>> problem, margin, parameters, X, W = design_model(examples.repaired().system, "kron",
+    ...                                                  0, "segment")
+    >>> problem.is_dpp(), sorted(parameters), X.shape, W.shape
+    (True, ['decay_rate', 'eps', 'eps_decay_rate', 'taubar', 'taubar_sq'], (2, 2), (1, 2))
     """
     r, N, n = system.r, order, system.n
     copies = system.N - 1

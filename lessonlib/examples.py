@@ -44,7 +44,18 @@ X0 = ((1.0, -1.0), (-2.0, 0.5), (0.5, 2.0))
 
 @dataclass(frozen=True)
 class Example:
-    """A multi-agent system with its delay-rate bounds and where it comes from."""
+    """A multi-agent system with its delay-rate bounds and where it comes from.
+
+    Examples
+    --------
+    Every reading carries the paper's published numbers, to be judged against:
+
+    >>> ex = paper()
+    >>> ex.name, ex.mu
+    ('paper (as printed)', (0.7, 0.8, 0.9))
+    >>> ex.claimed_taubar, ex.sim_delays
+    ((0.29, 0.18, 0.18), (0.25, 0.16, 0.16))
+    """
 
     name: str
     system: MultiAgentSystem
@@ -62,6 +73,14 @@ def paper() -> Example:
 
     The printed text asks for ``A - BK`` Hurwitz, which is lessonlib's convention, so ``K`` is
     taken as printed.
+
+    Examples
+    --------
+    >>> s = paper().system
+    >>> s.A.tolist(), s.B.tolist(), s.K.tolist()
+    ([[-2.0, 2.0], [-1.0, 1.0]], [[1.0], [0.0]], [[-2.0, -0.5]])
+    >>> s.laplacian.tolist()  # eq. (22)
+    [[0.0, 0.0, 0.0], [-1.0, 2.0, -1.0], [0.0, -1.0, 1.0]]
     """
     return Example(
         "paper (as printed)",
@@ -72,7 +91,14 @@ def paper() -> Example:
 
 
 def paper_alternative() -> Example:
-    """Return the reading ``B = [0, 1]^T`` with the protocol's printed sign (``K -> -K`` here)."""
+    """Return the reading ``B = [0, 1]^T`` with the protocol's printed sign (``K -> -K`` here).
+
+    Examples
+    --------
+    >>> s = paper_alternative().system
+    >>> s.B.tolist(), s.K.tolist()
+    ([[0.0], [1.0]], [[2.0, 0.5]])
+    """
     return Example(
         "alternative reading",
         MultiAgentSystem(A_PAPER, np.array([[0.0], [1.0]]), -K_PAPER, graphs.paper_graph()),
@@ -88,6 +114,20 @@ def lqr_consensus_gain(A: np.ndarray, B: np.ndarray, lambda_min: float) -> np.nd
     LQR's gain margin ``[1/2, inf)`` makes ``A - lambda K_lqr B / (2 lambda_min)`` Hurwitz for
     every real ``lambda >= lambda_min``, with the Riccati solution as a common Lyapunov matrix:
     ``(A - g B K_lqr)^T X + X (A - g B K_lqr) = -I - (2g - 1) X B B^T X`` for ``g >= 1/2``.
+
+    Examples
+    --------
+    The gain of :func:`repaired`: every mode ``A - lambda_i B K`` of the paper's graph is then
+    Hurwitz:
+
+    >>> import numpy as np
+    >>> lam = (3 - np.sqrt(5)) / 2  # the smallest nonzero eigenvalue of eq. (22)'s L
+    >>> K = lqr_consensus_gain(A_PAPER, B_PAPER, lam)
+    >>> np.round(K, 4).tolist()
+    [[1.5674, -3.4186]]
+    >>> [bool(np.linalg.eigvals(A_PAPER - li * B_PAPER @ K).real.max() < 0)
+    ...  for li in (lam, (3 + np.sqrt(5)) / 2)]
+    [True, True]
     """
     import control  # slow to import; only needed here
 
@@ -96,7 +136,19 @@ def lqr_consensus_gain(A: np.ndarray, B: np.ndarray, lambda_min: float) -> np.nd
 
 
 def repaired() -> Example:
-    """Return ``A, B, L, mu`` as printed with an LQR consensus gain (``docs/theory.md`` s. 5)."""
+    """Return ``A, B, L, mu`` as printed with an LQR consensus gain (``docs/theory.md`` s. 5).
+
+    Examples
+    --------
+    Unlike the printed gain, this one gives consensus without delay:
+
+    >>> from lessonlib import hypotheses
+    >>> ex = repaired()
+    >>> ex.name, [round(float(k), 4) for k in ex.system.K.ravel()]
+    ('repaired gain', [1.5674, -3.4186])
+    >>> bool(hypotheses.report(ex.system)["zero_delay_consensus"])
+    True
+    """
     adj = graphs.paper_graph()
     lam = graphs.laplacian_spectrum(adj)
     lambda_min = float(np.real(lam[1]))  # smallest nonzero eigenvalue, (3 - sqrt 5) / 2
@@ -111,7 +163,13 @@ def repaired() -> Example:
 
 
 def all_examples() -> list[Example]:
-    """Return the three readings, in the order the lessons use them."""
+    """Return the three readings, in the order the lessons use them.
+
+    Examples
+    --------
+    >>> [ex.name for ex in all_examples()]
+    ['paper (as printed)', 'alternative reading', 'repaired gain']
+    """
     return [paper(), paper_alternative(), repaired()]
 
 
@@ -125,6 +183,12 @@ def v4_counterexample() -> tuple[MultiAgentSystem, np.ndarray, np.ndarray]:
     ``corner = d`` with its third entry set to 0, a point of the certified box
     ``0 <= tau_k <= taubar_k``. The sound variant certifies no such ``taubar``
     (``docs/errata.md`` E6; lesson 06).
+
+    Examples
+    --------
+    >>> system, d, corner = v4_counterexample()
+    >>> system.N, system.r, corner.tolist()
+    (3, 4, [0.01007793, 1.0, 0.0, 0.03450639])
     """
     A = [[1.2193545887326338, 0.5090590847395515], [-1.9174640434564942, -0.5968275940478756]]
     B = [[-0.670438599903074], [-0.6909441281685968]]
@@ -138,7 +202,15 @@ def v4_counterexample() -> tuple[MultiAgentSystem, np.ndarray, np.ndarray]:
 
 @lru_cache(maxsize=1)
 def by_name() -> dict[str, Example]:
-    """Return the three readings of the example by name (computed once, on first use)."""
+    """Return the three readings of the example by name (computed once, on first use).
+
+    Examples
+    --------
+    >>> sorted(by_name())
+    ['alternative reading', 'paper (as printed)', 'repaired gain']
+    >>> by_name()["repaired gain"].mu
+    (0.7, 0.8, 0.9)
+    """
     return {ex.name: ex for ex in all_examples()}
 
 
@@ -150,6 +222,16 @@ def delay_profile(tau: float, kind: str, rate: float, phase: float = 0.0) -> del
     ``taubar = tau`` and ``mu = rate`` (:class:`lessonlib.delays.Sinusoidal`). It stays at or
     above ``tau / 2`` because a delay shorter than the simulation step makes the method of
     steps iterate, which would slow every slider move (``benchmarks/widgets.py``).
+
+    Examples
+    --------
+    The bounds of the profile are exactly the ``taubar`` and ``mu`` asked for:
+
+    >>> p = delay_profile(0.2, "time-varying", rate=0.5)
+    >>> round(p.tau_min, 6), round(p.taubar, 6), round(p.rate_bound, 6)
+    (0.1, 0.2, 0.5)
+    >>> delay_profile(0.2, "constant", rate=0.5)
+    Constant(value=0.2)
     """
     if kind not in ("constant", "time-varying"):
         raise ValueError(f"delay kind must be 'constant' or 'time-varying'; got {kind!r}")
@@ -163,6 +245,16 @@ def delay_profiles(taus: ArrayLike, kind: str, rates: ArrayLike) -> list[delays.
     """Return one :func:`delay_profile` per edge, edge ``k`` with phase ``2 k`` (out of step).
 
     ``taus`` and ``rates`` give one value per edge (a scalar rate applies to every edge).
+
+    Examples
+    --------
+    Delays at the paper's claimed bounds, varying at its rate bounds ``mu``:
+
+    >>> profiles = delay_profiles(CLAIMED_TAUBAR, "time-varying", MU_PAPER)
+    >>> [(round(p.taubar, 4), round(p.rate_bound, 4)) for p in profiles]
+    [(0.29, 0.7), (0.18, 0.8), (0.18, 0.9)]
+    >>> delays.fits(profiles, CLAIMED_TAUBAR, MU_PAPER).holds
+    True
     """
     t = np.atleast_1d(real_array("taus", taus))
     if t.ndim != 1:

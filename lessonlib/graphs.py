@@ -34,6 +34,17 @@ def validate_adjacency(adjacency: ArrayLike) -> np.ndarray:
     ------
     ValueError
         If it is not square, not finite, has a negative weight or a self-loop.
+
+    Examples
+    --------
+    Agent 1 listening to itself is refused, with the entry named as in the paper (1-based):
+
+    >>> validate_adjacency([[0, 1], [1, 0]]).tolist()
+    [[0.0, 1.0], [1.0, 0.0]]
+    >>> validate_adjacency([[1, 0], [0, 0]])  # doctest: +ELLIPSIS
+    Traceback (most recent call last):
+    ...
+    ValueError: adjacency: self-loops are not allowed: a_11 = 1 at agent 1 ...
     """
     adj = real_array("adjacency", adjacency)
     if adj.ndim != 2 or adj.shape[0] != adj.shape[1]:
@@ -60,7 +71,20 @@ def validate_adjacency(adjacency: ArrayLike) -> np.ndarray:
 
 # ------------------------------------------------------------------ Laplacian, Procedure 1
 def laplacian(adjacency: ArrayLike) -> np.ndarray:
-    """Return the graph Laplacian ``L = D - adjacency`` with ``D = diag(d_i)`` the in-degrees."""
+    """Return the graph Laplacian ``L = D - adjacency`` with ``D = diag(d_i)`` the in-degrees.
+
+    Examples
+    --------
+    The Laplacian of the paper's example, eq. (22); every row sums to zero (``L 1 = 0``):
+
+    >>> L = laplacian(paper_graph())
+    >>> L
+    array([[ 0.,  0.,  0.],
+           [-1.,  2., -1.],
+           [ 0., -1.,  1.]])
+    >>> L.sum(axis=1).tolist()
+    [0.0, 0.0, 0.0]
+    """
     adj = validate_adjacency(adjacency)
     return np.diag(adj.sum(axis=1)) - adj
 
@@ -76,6 +100,14 @@ def procedure1_edges(adjacency: ArrayLike) -> list[Edge]:
     list of (int, int)
         0-based pairs ``(i, j)``, "agent i listens to agent j"; position ``k - 1`` of the
         list holds edge ``k`` of the paper.
+
+    Examples
+    --------
+    The paper's graph has ``r = 3`` edges: ``tau_1 = tau_21``, ``tau_2 = tau_23``,
+    ``tau_3 = tau_32`` (here 0-based):
+
+    >>> procedure1_edges(paper_graph())
+    [(1, 0), (1, 2), (2, 1)]
     """
     adj = validate_adjacency(adjacency)
     rows, cols = np.nonzero(adj)  # row-major order is exactly Procedure 1's
@@ -87,6 +119,19 @@ def edge_laplacians(adjacency: ArrayLike) -> np.ndarray:
 
     ``L_k`` is the Laplacian of the subgraph made of edge ``k = (i, j)`` alone: ``+a_ij``
     at ``(i, i)`` and ``-a_ij`` at ``(i, j)``, so that ``sum_k L_k = L`` (Section III).
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> Lk = edge_laplacians(paper_graph())
+    >>> Lk.shape
+    (3, 3, 3)
+    >>> Lk[0]  # edge 1: agent 2 listens to agent 1
+    array([[ 0.,  0.,  0.],
+           [-1.,  1.,  0.],
+           [ 0.,  0.,  0.]])
+    >>> bool(np.array_equal(Lk.sum(axis=0), laplacian(paper_graph())))
+    True
     """
     adj = validate_adjacency(adjacency)
     edges = procedure1_edges(adj)
@@ -101,6 +146,20 @@ def laplacian_spectrum(adjacency: ArrayLike) -> np.ndarray:
     """Return the Laplacian eigenvalues sorted by real part, then imaginary part.
 
     On directed graphs they may be complex; a real spectrum is returned as real numbers.
+
+    Examples
+    --------
+    The paper's graph: one zero (a spanning tree), then ``(3 -+ sqrt 5) / 2``:
+
+    >>> lam = laplacian_spectrum(paper_graph())
+    >>> bool(abs(lam[0]) < 1e-12), [round(float(v), 4) for v in lam[1:]]
+    (True, [0.382, 2.618])
+
+    A directed ring has complex eigenvalues, ``1 - exp(2 pi i k / N)``:
+
+    >>> lam = laplacian_spectrum(directed_ring(3))
+    >>> bool(abs(lam[0]) < 1e-12), [complex(round(v.real, 4), round(v.imag, 4)) for v in lam[1:]]
+    (True, [(1.5-0.866j), (1.5+0.866j)])
     """
     vals = np.linalg.eigvals(laplacian(adjacency))
     vals = vals[np.lexsort((vals.imag, vals.real))]
@@ -111,7 +170,15 @@ def laplacian_spectrum(adjacency: ArrayLike) -> np.ndarray:
 
 # ------------------------------------------------------------------- connectivity checks
 def reachable_from(adjacency: ArrayLike, source: int) -> np.ndarray:
-    """Return a mask of the agents that receive agent ``source``'s state, directly or not."""
+    """Return a mask of the agents that receive agent ``source``'s state, directly or not.
+
+    Examples
+    --------
+    In the paper's graph agent 1 (index 0) reaches everyone, agent 2 does not reach agent 1:
+
+    >>> reachable_from(paper_graph(), 0).tolist(), reachable_from(paper_graph(), 1).tolist()
+    ([True, True, True], [False, True, True])
+    """
     adj = validate_adjacency(adjacency)
     source = index("source", source, adj.shape[0], "agent (0-based)")
     seen = np.zeros(adj.shape[0], dtype=bool)
@@ -127,18 +194,38 @@ def reachable_from(adjacency: ArrayLike, source: int) -> np.ndarray:
 
 
 def roots(adjacency: ArrayLike) -> list[int]:
-    """Return the 0-based agents from which every agent can be reached (spanning-tree roots)."""
+    """Return the 0-based agents from which every agent can be reached (spanning-tree roots).
+
+    Examples
+    --------
+    >>> roots(paper_graph()), roots(directed_ring(3)), roots(from_edges([], 2))
+    ([0], [0, 1, 2], [])
+    """
     adj = validate_adjacency(adjacency)
     return [s for s in range(adj.shape[0]) if reachable_from(adj, s).all()]
 
 
 def has_spanning_tree(adjacency: ArrayLike) -> bool:
-    """Return whether the graph contains a directed spanning tree (some root exists)."""
+    """Return whether the graph contains a directed spanning tree (some root exists).
+
+    Examples
+    --------
+    >>> has_spanning_tree(paper_graph()), has_spanning_tree(from_edges([(1, 0)], 3))
+    (True, False)
+    """
     return bool(roots(adjacency))
 
 
 def is_strongly_connected(adjacency: ArrayLike) -> bool:
-    """Return whether every agent reaches every other (every agent is a root)."""
+    """Return whether every agent reaches every other (every agent is a root).
+
+    Examples
+    --------
+    The paper's own example is not strongly connected (Assumption 1 as printed fails):
+
+    >>> is_strongly_connected(paper_graph()), is_strongly_connected(directed_ring(3))
+    (False, True)
+    """
     adj = validate_adjacency(adjacency)
     return len(roots(adj)) == adj.shape[0]
 
@@ -171,6 +258,15 @@ def from_edges(
         ``a_ij`` for each edge (default 1).
     one_based : bool
         Read labels as the paper's ``1..N`` instead of ``0..N-1``.
+
+    Examples
+    --------
+    Agent 2 listens to agent 1 with weight 2, agent 3 to agent 2 (the paper's labels):
+
+    >>> from_edges([(2, 1), (3, 2)], weights=[2.0, 1.0], one_based=True)
+    array([[0., 0., 0.],
+           [2., 0., 0.],
+           [0., 1., 0.]])
     """
     pairs = []
     for e in edges:
@@ -208,7 +304,17 @@ def from_edges(
 def from_neighbours(
     neighbours: Mapping[int, Iterable[int]], N: int | None = None, *, one_based: bool = False
 ) -> np.ndarray:
-    """Build an adjacency matrix from ``{i: neighbours of i}`` (the agents ``i`` listens to)."""
+    """Build an adjacency matrix from ``{i: neighbours of i}`` (the agents ``i`` listens to).
+
+    Examples
+    --------
+    The paper's graph: agent 2 listens to agents 1 and 3, agent 3 to agent 2:
+
+    >>> import numpy as np
+    >>> A = from_neighbours({2: [1, 3], 3: [2]}, N=3, one_based=True)
+    >>> bool(np.array_equal(A, paper_graph()))
+    True
+    """
     edges = [(integer("neighbours: agent label", i), integer(
         f"neighbours of {i}: agent label (edge)", j)) for i, js in neighbours.items() for j in js]
     if N is None:
@@ -229,26 +335,63 @@ def _need(N: int, least: int, family: str) -> int:
 
 
 def directed_path(N: int) -> np.ndarray:
-    """Return the path 1 -> 2 -> ... -> N (agent i+1 listens to agent i); agent 1 is the root."""
+    """Return the path 1 -> 2 -> ... -> N (agent i+1 listens to agent i); agent 1 is the root.
+
+    Examples
+    --------
+    >>> directed_path(3)
+    array([[0., 0., 0.],
+           [1., 0., 0.],
+           [0., 1., 0.]])
+    >>> roots(directed_path(3))
+    [0]
+    """
     N = _need(N, 1, "path")
     return from_edges([(i + 1, i) for i in range(N - 1)], N)
 
 
 def undirected_path(N: int) -> np.ndarray:
-    """Return the path 1 - 2 - ... - N with both directions of every link."""
+    """Return the path 1 - 2 - ... - N with both directions of every link.
+
+    Examples
+    --------
+    >>> undirected_path(3)
+    array([[0., 1., 0.],
+           [1., 0., 1.],
+           [0., 1., 0.]])
+    >>> is_strongly_connected(undirected_path(3))
+    True
+    """
     N = _need(N, 1, "path")
     adj = directed_path(N)
     return adj + adj.T
 
 
 def directed_ring(N: int) -> np.ndarray:
-    """Return the cycle 1 -> 2 -> ... -> N -> 1 (agent i+1 listens to agent i, 1 listens to N)."""
+    """Return the cycle 1 -> 2 -> ... -> N -> 1 (agent i+1 listens to agent i, 1 listens to N).
+
+    Examples
+    --------
+    >>> directed_ring(3)
+    array([[0., 0., 1.],
+           [1., 0., 0.],
+           [0., 1., 0.]])
+    >>> procedure1_edges(directed_ring(3))  # one edge, one delay, per agent
+    [(0, 2), (1, 0), (2, 1)]
+    """
     N = _need(N, 2, "ring")
     return from_edges([((i + 1) % N, i) for i in range(N)], N)
 
 
 def undirected_ring(N: int) -> np.ndarray:
-    """Return the cycle on N agents with both directions of every link."""
+    """Return the cycle on N agents with both directions of every link.
+
+    Examples
+    --------
+    >>> A = undirected_ring(4)
+    >>> A.sum(axis=1).tolist(), len(procedure1_edges(A))
+    ([2.0, 2.0, 2.0, 2.0], 8)
+    """
     N = _need(N, 2, "ring")
     adj = directed_ring(N)
     return np.minimum(adj + adj.T, 1.0)
@@ -258,6 +401,15 @@ def star(N: int, directed: bool = True) -> np.ndarray:
     """Return a star centred on agent 1: every other agent listens to agent 1.
 
     With ``directed=False`` agent 1 also listens to every other agent.
+
+    Examples
+    --------
+    >>> star(3)
+    array([[0., 0., 0.],
+           [1., 0., 0.],
+           [1., 0., 0.]])
+    >>> roots(star(3)), roots(star(3, directed=False))
+    ([0], [0, 1, 2])
     """
     N = _need(N, 1, "star")
     adj = from_edges([(i, 0) for i in range(1, N)], N)
@@ -265,7 +417,17 @@ def star(N: int, directed: bool = True) -> np.ndarray:
 
 
 def complete(N: int) -> np.ndarray:
-    """Return the complete graph: every agent listens to every other agent."""
+    """Return the complete graph: every agent listens to every other agent.
+
+    Examples
+    --------
+    >>> complete(3)
+    array([[0., 1., 1.],
+           [1., 0., 1.],
+           [1., 1., 0.]])
+    >>> [round(float(v), 6) for v in laplacian_spectrum(complete(3))[1:]]  # after the zero: N
+    [3.0, 3.0]
+    """
     N = _need(N, 1, "complete graph")
     return np.ones((N, N)) - np.eye(N)
 
@@ -275,6 +437,18 @@ def paper_graph() -> np.ndarray:
 
     ``L = [[0, 0, 0], [-1, 2, -1], [0, -1, 1]]``: agent 2 listens to agents 1 and 3,
     agent 3 listens to agent 2. Agent 1 is the only root; the graph is not strongly connected.
+
+    Examples
+    --------
+    >>> A = paper_graph()
+    >>> A
+    array([[0., 0., 0.],
+           [1., 0., 1.],
+           [0., 1., 0.]])
+    >>> laplacian(A).tolist()
+    [[0.0, 0.0, 0.0], [-1.0, 2.0, -1.0], [0.0, -1.0, 1.0]]
+    >>> roots(A), is_strongly_connected(A)
+    ([0], False)
     """
     return from_edges([(2, 1), (2, 3), (3, 2)], 3, one_based=True)
 
@@ -285,6 +459,15 @@ def random_digraph(N: int, p: float = 0.3, seed: int | None = 0) -> np.ndarray:
     A random tree is grown from agent 1 (each new agent listens to an earlier one, after a
     random relabelling of agents 2..N), then every other ordered pair is added with
     probability ``p``.
+
+    Examples
+    --------
+    The same seed gives the same graph; agent 1 is always a root:
+
+    >>> import numpy as np
+    >>> A = random_digraph(6, p=0.2, seed=1)
+    >>> bool(np.array_equal(A, random_digraph(6, p=0.2, seed=1))), 0 in roots(A)
+    (True, True)
     """
     N = _need(N, 1, "random digraph")
     p = finite_scalar("p (the edge probability)", p)

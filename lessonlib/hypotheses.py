@@ -72,7 +72,20 @@ def _verdict(label: str, holds: bool | None, sentence: str, **evidence: Any) -> 
 
 
 class HypothesisReport(Mapping[str, Verdict]):
-    """Mapping of hypothesis keys to :class:`~lessonlib.verdict.Verdict`; renders as a table."""
+    """Mapping of hypothesis keys to :class:`~lessonlib.verdict.Verdict`; renders as a table.
+
+    Examples
+    --------
+    The repaired example meets every hypothesis the theory needs; only Assumption 1 as
+    printed ("strongly connected") fails, as it does for the paper's own graph:
+
+    >>> from lessonlib import examples
+    >>> rep = report(examples.repaired().system)
+    >>> len(rep), rep.failed, rep.undecided
+    (7, ['strongly_connected'], [])
+    >>> print(rep["spanning_tree"])
+    directed spanning tree: ✔ holds: roots (agents reaching all others): 1
+    """
 
     def __init__(self, checks: Mapping[str, Verdict]) -> None:
         self._checks = dict(checks)
@@ -112,7 +125,19 @@ class HypothesisReport(Mapping[str, Verdict]):
 
 
 def is_hurwitz(M: np.ndarray) -> tuple[bool, np.ndarray]:
-    """Return whether ``M`` is Hurwitz (with :data:`HURWITZ_TOL`) and its eigenvalues."""
+    """Return whether ``M`` is Hurwitz (with :data:`HURWITZ_TOL`) and its eigenvalues.
+
+    Examples
+    --------
+    The paper asks for ``A - BK`` Hurwitz (Section III); with the printed data it is not:
+
+    >>> from lessonlib import examples
+    >>> ok, ev = is_hurwitz(examples.A_PAPER - examples.B_PAPER @ examples.K_PAPER)
+    >>> ok, sorted((complex(round(v.real, 4), round(v.imag, 4)) for v in ev), key=lambda v: v.imag)
+    (False, [(0.5-1.5j), (0.5+1.5j)])
+    >>> is_hurwitz([[-1.0, 5.0], [0.0, -2.0]])[0]
+    True
+    """
     M = np.asarray(M)
     if not np.iscomplexobj(M):
         M = real_array("M", M)
@@ -124,7 +149,19 @@ def is_hurwitz(M: np.ndarray) -> tuple[bool, np.ndarray]:
 
 
 def stabilizable(A: np.ndarray, B: np.ndarray) -> tuple[bool, list[complex]]:
-    """PBH test: return whether (A, B) is stabilizable and the uncontrollable modes with Re >= 0."""
+    """PBH test: return whether (A, B) is stabilizable and the uncontrollable modes with Re >= 0.
+
+    Examples
+    --------
+    Assumption 2 holds for the paper's ``A``, ``B`` (eq. (21)); an unstable mode that ``B``
+    cannot reach is reported:
+
+    >>> from lessonlib import examples
+    >>> stabilizable(examples.A_PAPER, examples.B_PAPER)
+    (True, [])
+    >>> stabilizable([[1.0, 0.0], [0.0, -1.0]], [[0.0], [1.0]])
+    (False, [(1+0j)])
+    """
     A = real_array("A", A, ndim=2)
     B = real_array("B", B, ndim=2)
     n = A.shape[0]
@@ -147,6 +184,15 @@ class CommonLyapunov:
 
     ``holds`` is ``None`` when nothing was decided (the solver stopped or failed, or the best
     margin is within :data:`MARGIN_TOL` of 0).
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> from lessonlib import examples
+    >>> s = examples.repaired().system
+    >>> found = common_lyapunov(s.A, s.BK, np.linalg.eigvals(s.reduced_laplacian))
+    >>> found.holds, found.margin > 0, found.P.shape
+    (True, True, (2, 2))
     """
 
     holds: bool | None
@@ -161,6 +207,20 @@ def common_lyapunov(A: np.ndarray, BK: np.ndarray, lambdas: np.ndarray) -> Commo
     A complex Hermitian condition ``H < 0`` is imposed through its real form
     ``[[Re H, -Im H], [Im H, Re H]] < 0``. Solved as a margin SDP (:mod:`lessonlib._conic`); the
     verdict comes from numpy eigenvalues of the returned ``P``, never from the status word.
+
+    Examples
+    --------
+    The paper's printed gain has an unstable mode, so no common ``P`` exists and Theorem 1
+    with ``I kron P`` certifies nothing (``docs/errata.md`` E5):
+
+    >>> import numpy as np
+    >>> from lessonlib import examples
+    >>> s = examples.paper().system
+    >>> found = common_lyapunov(s.A, s.BK, np.linalg.eigvals(s.reduced_laplacian))
+    >>> found.holds, found.margin < 0, found.P is None
+    (False, True, True)
+    >>> found.detail.startswith("no common P exists")
+    True
     """
     A = real_array("A", A, ndim=2)
     BK = real_array("BK", BK, ndim=2)

@@ -72,6 +72,16 @@ class VectorFunction:
         Vectorised: an array ``s`` of shape ``(M,)`` gives an array of shape ``(M, n)``.
     n : int
         Dimension of the values.
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> f = VectorFunction("circle", lambda s: np.c_[np.cos(s), np.sin(s)],
+    ...                    lambda s: np.c_[-np.sin(s), np.cos(s)], 2)
+    >>> f(0.0).tolist(), f(np.zeros(3)).shape
+    ([1.0, 0.0], (3, 2))
+    >>> bool(abs(f(1.0) @ f.derivative(1.0)) < 1e-15)  # on a circle, z is orthogonal to zdot
+    True
     """
 
     name: str
@@ -126,6 +136,14 @@ def random_function(family: str = "trigonometric", n: int = 2, seed: int = 0) ->
         Dimension of ``z`` (the paper's ``z`` has ``(N - 1) n`` components; any ``n >= 1``).
     seed : int
         Seed of the random coefficients (standard normal unless said otherwise).
+
+    Examples
+    --------
+    >>> f = random_function("damped oscillation", n=3, seed=2)
+    >>> f.name, f.n, f(0.5).shape
+    ('damped oscillation (seed 2)', 3, (3,))
+    >>> sorted(FAMILIES)
+    ['affine', 'constant', 'damped oscillation', 'polynomial', 'trigonometric']
     """
     if family not in FAMILIES:
         raise ValueError(f"unknown function family {family!r}; choose one of {list(FAMILIES)}")
@@ -178,7 +196,16 @@ def random_function(family: str = "trigonometric", n: int = 2, seed: int = 0) ->
 
 
 def affine_function(c: ArrayLike, v: ArrayLike, name: str | None = None) -> VectorFunction:
-    """Return ``z(s) = c + v s`` (so ``zdot = v``): the equality case of Lemma 2."""
+    """Return ``z(s) = c + v s`` (so ``zdot = v``): the equality case of Lemma 2.
+
+    Examples
+    --------
+    >>> f = affine_function([1.0, 0.0], [0.5, -1.0])
+    >>> f(2.0).tolist(), f.derivative(7.0).tolist()
+    ([2.0, -2.0], [0.5, -1.0])
+    >>> abs(jensen(f, gamma=2.0).gap) < 1e-12  # Jensen is tight on affine functions
+    True
+    """
     c_ = real_array("c", c, ndim=1)
     v_ = real_array("v", v, ndim=1)
     if c_.shape != v_.shape:
@@ -198,6 +225,15 @@ def from_callables(
 
     Convenient for functions written by hand, e.g. ``lambda s: [np.sin(s), s]``; they are
     evaluated point by point, so they need not be vectorised.
+
+    Examples
+    --------
+    >>> import math
+    >>> f = from_callables(lambda s: [math.sin(s), s], lambda s: [math.cos(s), 1.0], "sin")
+    >>> f.n, f(0.0).tolist(), f.derivative(0.0).tolist()
+    (2, [0.0, 0.0], [1.0, 1.0])
+    >>> jensen(f, gamma=1.0).holds
+    True
     """
     probe = np.atleast_1d(np.asarray(z(0.0), dtype=float))
     if probe.ndim != 1:
@@ -215,6 +251,13 @@ def random_spd(n: int, seed: int = 0, condition: float = 10.0) -> np.ndarray:
     """Return a seeded random symmetric positive definite ``n x n`` matrix (for ``X``, ``Y``).
 
     Its eigenvalues are spread geometrically over ``[1, condition]``.
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> X = random_spd(3, seed=1, condition=100.0)
+    >>> [round(float(v), 6) for v in np.linalg.eigvalsh(X)], bool(np.allclose(X, X.T))
+    ([1.0, 10.0, 100.0], True)
     """
     if int(n) != n or n < 1:
         raise ValueError(f"n must be a positive integer; got {n}")
@@ -234,7 +277,18 @@ def _gauss_legendre(m: int) -> tuple[np.ndarray, np.ndarray]:
 
 @dataclass(frozen=True)
 class Quadrature:
-    """An integral and an estimate of its error (the change between the last two levels)."""
+    """An integral and an estimate of its error (the change between the last two levels).
+
+    Examples
+    --------
+    ``int_0^pi (cos^2 s + 1) ds = 3 pi / 2``:
+
+    >>> import math
+    >>> f = from_callables(lambda s: [math.sin(s), s], lambda s: [math.cos(s), 1.0])
+    >>> q = quadratic_integral(f, 0.0, math.pi)
+    >>> round(q.value, 12) == round(1.5 * math.pi, 12), q.error < 1e-12
+    (True, True)
+    """
 
     value: float
     error: float
@@ -250,6 +304,15 @@ def quadratic_integral(
     (relative) or ``max_nodes`` is reached; the last difference is the error estimate.
     For the smooth families of :func:`random_function` 64 nodes already give machine
     precision.
+
+    Examples
+    --------
+    For ``z(s) = c + v s`` the integrand is the constant ``v^T X v``:
+
+    >>> f = affine_function([0.0, 0.0], [1.0, 2.0])
+    >>> q = quadratic_integral(f, 0.0, 3.0, X=[[2.0, 0.0], [0.0, 1.0]])
+    >>> round(q.value, 12), q.nodes  # 3 (2 * 1 + 1 * 4)
+    (18.0, 64)
     """
     Xm = _spd("X", X, f.n)
     a, b = float(a), float(b)
@@ -276,7 +339,13 @@ def quadratic_integral(
 
 # ------------------------------------------------------------------------ the lemmas
 def jensen_matrix(X: ArrayLike) -> np.ndarray:
-    """Return ``[[-X, X], [X, -X]]``, the right-hand side of Lemma 2 as a quadratic form."""
+    """Return ``[[-X, X], [X, -X]]``, the right-hand side of Lemma 2 as a quadratic form.
+
+    Examples
+    --------
+    >>> jensen_matrix([[1.0]]).tolist()
+    [[-1.0, 1.0], [1.0, -1.0]]
+    """
     Xm = _spd("X", X)
     return np.block([[-Xm, Xm], [Xm, -Xm]])
 
@@ -287,6 +356,13 @@ def split_matrix(Y: ArrayLike, *, printed: bool = False) -> np.ndarray:
     ``M = [[-Y, Y, 0], [Y, -2Y, Y], [0, Y, -Y]]`` as the proof of Theorem 1 uses it
     (eq. (19)); ``printed=True`` gives the statement's misprint, ``+Y`` in the (3, 3)
     entry.
+
+    Examples
+    --------
+    >>> split_matrix([[1.0]]).tolist()
+    [[-1.0, 1.0, 0.0], [1.0, -2.0, 1.0], [0.0, 1.0, -1.0]]
+    >>> float(split_matrix([[1.0]], printed=True)[2, 2])  # docs/errata.md E7
+    1.0
     """
     Ym = _spd("Y", Y)
     Z = np.zeros_like(Ym)
@@ -309,6 +385,14 @@ class Bound:
     samples : numpy.ndarray
         The sample vector of the quadratic form (``col(z(t), z(t-gamma))`` for Lemma 2,
         ``zeta`` for Lemma 3), shape ``(2 n,)`` or ``(3 n,)``.
+
+    Examples
+    --------
+    >>> b = jensen(random_function("trigonometric", n=2, seed=0), gamma=1.0)
+    >>> b.lemma, round(b.lhs, 4), round(b.rhs, 4)
+    ('Lemma 2 (Jensen)', -13.7862, -12.3061)
+    >>> b.holds, b.gap > 0, b.samples.shape
+    (True, True, (4,))
     """
 
     lemma: str
@@ -359,6 +443,16 @@ def jensen(
         ``X = X^T > 0`` (default the identity).
     t : float
         Right end of the interval (the lemma is invariant under shifts of ``t``).
+
+    Examples
+    --------
+    Lemma 2, eq. (1), on a smooth function, and its equality case, an affine ``z``:
+
+    >>> b = jensen(random_function("polynomial", n=2, seed=3), gamma=0.5)
+    >>> b.holds, b.gap > 0
+    (True, True)
+    >>> abs(jensen(affine_function([1.0, 2.0], [3.0, -1.0]), gamma=0.5).gap) < 1e-12
+    True
     """
     gamma = positive_scalar("gamma", gamma)
     Xm = _spd("X", X, f.n)
@@ -397,6 +491,24 @@ def split_bound(
         Current time (the lemma is invariant under shifts of ``t``).
     printed : bool
         Use the statement's misprint ``+Y`` in the (3, 3) entry instead of ``-Y``.
+
+    Examples
+    --------
+    Lemma 3, eq. (2), on an affine ``z``: the gap is ``2 (tau - h1)(h2 - tau) v^T Y v``,
+    zero with ``tau`` at either end of ``[h1, h2]``:
+
+    >>> f = affine_function([1.0, 0.0], [0.5, -1.0])  # v^T v = 1.25
+    >>> b = split_bound(f, h1=0.0, h2=1.0, tau=0.5)
+    >>> b.holds, round(b.gap, 12)  # 2 * 0.5 * 0.5 * 1.25
+    (True, 0.625)
+    >>> abs(split_bound(f, 0.0, 1.0, tau=1.0).gap) < 1e-12
+    True
+
+    The misprinted statement (``docs/errata.md`` E7) is a weaker bound:
+
+    >>> g = random_function("trigonometric", n=2, seed=0)
+    >>> split_bound(g, 0.2, 1.0, 0.6, printed=True).rhs >= split_bound(g, 0.2, 1.0, 0.6).rhs
+    True
     """
     h1, h2, tau, t = (finite_scalar(k, v)
                       for k, v in (("h1", h1), ("h2", h2), ("tau", tau), ("t", t)))

@@ -30,13 +30,31 @@ if TYPE_CHECKING:
 
 
 def U(N: int) -> np.ndarray:
-    """Return ``U = [1_{N-1}, -I_{N-1}]``, shape ``(N-1, N)`` (Lemma 1)."""
+    """Return ``U = [1_{N-1}, -I_{N-1}]``, shape ``(N-1, N)`` (Lemma 1).
+
+    Examples
+    --------
+    ``U 1 = 0``: a common motion of the agents does not change their relative states.
+
+    >>> U(3).astype(int).tolist()
+    [[1, -1, 0], [1, 0, -1]]
+    >>> U(3).sum(axis=1).tolist()
+    [0.0, 0.0]
+    """
     N = integer("N (the number of agents)", N, minimum=1)
     return np.hstack([np.ones((N - 1, 1)), -np.eye(N - 1)])
 
 
 def W(N: int) -> np.ndarray:
-    """Return ``W = [0^T_{N-1}; -I_{N-1}]``, shape ``(N, N-1)``, with ``U W = I`` (Lemma 1)."""
+    """Return ``W = [0^T_{N-1}; -I_{N-1}]``, shape ``(N, N-1)``, with ``U W = I`` (Lemma 1).
+
+    Examples
+    --------
+    >>> W(3).astype(int).tolist()
+    [[0, 0], [-1, 0], [0, -1]]
+    >>> (U(3) @ W(3)).tolist()
+    [[1.0, 0.0], [0.0, 1.0]]
+    """
     N = integer("N (the number of agents)", N, minimum=1)
     return np.vstack([np.zeros((1, N - 1)), -np.eye(N - 1)])
 
@@ -47,6 +65,19 @@ def reduced_laplacians(edge_laplacians: ArrayLike) -> np.ndarray:
     Computed entrywise: ``(U L W)_{m,c} = L_{m+1,c+1} - L_{1,c+1}`` (1-based), since row
     ``m`` of ``U L`` is ``L_1 - L_{m+1}`` and ``W`` picks columns ``2..N`` with a minus sign.
     The same numbers as the two matrix products, without their ``O(r N^3)`` cost.
+
+    Examples
+    --------
+    The paper's three edges; their sum ``Lbar = U L W`` has the eigenvalues of ``L`` less
+    its zero, ``(3 -+ sqrt 5) / 2``:
+
+    >>> import numpy as np
+    >>> from lessonlib import graphs
+    >>> Lbar = reduced_laplacians(graphs.edge_laplacians(graphs.paper_graph()))
+    >>> Lbar.tolist()
+    [[[1.0, 0.0], [0.0, 0.0]], [[1.0, -1.0], [0.0, 0.0]], [[0.0, 0.0], [-1.0, 1.0]]]
+    >>> sorted(round(float(v), 4) for v in np.linalg.eigvals(Lbar.sum(axis=0)).real)
+    [0.382, 2.618]
     """
     Lk = real_array("edge_laplacians", edge_laplacians)
     if Lk.ndim < 2 or Lk.shape[-1] != Lk.shape[-2] or Lk.shape[-1] < 1:
@@ -59,6 +90,13 @@ def to_relative(x: ArrayLike) -> np.ndarray:
     """Return ``z = (U kron I_n) x``, i.e. ``z_i = x_1 - x_{i+1}`` (eq. (23)).
 
     ``x`` has shape ``(..., N, n)`` (agents on the second-last axis); ``z`` has ``(..., N-1, n)``.
+
+    Examples
+    --------
+    Three agents with two states each: ``z_1 = x_1 - x_2``, ``z_2 = x_1 - x_3``.
+
+    >>> to_relative([[1.0, 2.0], [0.0, 1.0], [3.0, -1.0]]).tolist()
+    [[1.0, 1.0], [-2.0, 3.0]]
     """
     x = real_array("x", x)
     if x.ndim < 2:
@@ -71,6 +109,17 @@ def from_relative(z: ArrayLike, x1: ArrayLike | None = None) -> np.ndarray:
 
     ``x1`` (shape ``(..., n)``) is agent 1's state; without it agent 1 is put at the origin,
     which is the paper's ``x = (W kron I) z``.
+
+    Examples
+    --------
+    With agent 1's state the agents come back exactly; without it, only up to a common shift:
+
+    >>> x = [[1.0, 2.0], [0.0, 1.0], [3.0, -1.0]]
+    >>> z = to_relative(x)
+    >>> from_relative(z, x1=x[0]).tolist()
+    [[1.0, 2.0], [0.0, 1.0], [3.0, -1.0]]
+    >>> from_relative(z).tolist()
+    [[0.0, 0.0], [-1.0, -1.0], [2.0, -3.0]]
     """
     z = real_array("z", z)
     if z.ndim < 2:
@@ -95,6 +144,13 @@ class Lemma1Check:
         Number of random states tried.
     holds : bool
         ``residual <= 1e-12``.
+
+    Examples
+    --------
+    >>> from lessonlib import examples
+    >>> check = verify_lemma1(examples.paper().system, trials=3)
+    >>> check.holds, check.trials, check.residual < 1e-12
+    (True, 3, True)
     """
 
     residual: float
@@ -110,6 +166,18 @@ def verify_lemma1(system: MultiAgentSystem, trials: int = 5, seed: int = 0, *,
     compares ``(U kron I)`` applied to the global right-hand side with the relative-state
     right-hand side evaluated at ``z = (U kron I) x`` and
     ``z(t - tau_k) = (U kron I) x(t - tau_k)``.
+
+    Examples
+    --------
+    Eq. (7) holds for the paper's example (whose gain does not even give consensus: the
+    reduction needs nothing of the gain or the graph) and for any graph:
+
+    >>> from lessonlib import examples, graphs
+    >>> verify_lemma1(examples.paper().system).holds
+    True
+    >>> ring = examples.repaired().system.replace(adjacency=graphs.directed_ring(4))
+    >>> verify_lemma1(ring).holds
+    True
     """
     system = as_system(system)
     trials = integer("trials", trials, minimum=1)  # no trial compares nothing: not "holds"
@@ -148,6 +216,15 @@ class ModeDecomposition:
     mismatch : float
         Largest distance in the best one-to-one matching of the two sets of eigenvalues,
         relative to their size.
+
+    Examples
+    --------
+    >>> from lessonlib import examples
+    >>> modes = mode_decomposition(examples.repaired().system)
+    >>> [round(float(lam), 4) for lam in modes.laplacian_eigenvalues]
+    [0.382, 2.618]
+    >>> [round(float(a), 4) for a in modes.abscissae], modes.hurwitz
+    ([-0.7993, -1.2615], True)
     """
 
     laplacian_eigenvalues: np.ndarray
@@ -174,6 +251,16 @@ def mode_decomposition(system: MultiAgentSystem, *, allow_large: bool = False
     triangular matrix with diagonal blocks ``A - lambda_i BK``, so the spectra agree.
     Estimated first (the eigenvalues of the ``(N-1)n`` matrix and the matching):
     ``allow_large=True`` lifts the default limits of :mod:`lessonlib._cost`.
+
+    Examples
+    --------
+    The paper's printed gain: the mode of ``lambda_2 = (3 + sqrt 5) / 2`` is unstable, so
+    there is no consensus even without delay (``docs/errata.md`` E2):
+
+    >>> from lessonlib import examples
+    >>> modes = mode_decomposition(examples.paper().system)
+    >>> [round(float(a), 3) for a in modes.abscissae], modes.hurwitz, modes.mismatch < 1e-12
+    ([-0.118, 2.118], False, True)
     """
     system = as_system(system)
     d = (system.N - 1) * system.n

@@ -121,7 +121,22 @@ def check_form(variant: str, structure: str, order: int | None = None,
 
 def form_model(system: MultiAgentSystem, variant: str = "paper", structure: str = "kron",
                order: int | None = None, certify: str = "segment") -> LMIModel:
-    """Return the cvxpy model of a form (not compiled): what :class:`Engine` solves."""
+    """Return the cvxpy model of a form (not compiled): what :class:`Engine` solves.
+
+    Examples
+    --------
+    Theorem 1 as printed solves one LMI of side ``(r + 2)(N-1)n = 20`` for the paper's
+    example (the ``z(t - taubar_k)`` rows dropped by their exact Schur complement); the
+    Wirtinger form of order 1 has one LMI per vertex of the delay box:
+
+    >>> from lessonlib import examples
+    >>> s = examples.repaired().system
+    >>> form_model(s).lmi_sizes
+    (20,)
+    >>> m = form_model(s, "wirtinger", "kron", order=1)
+    >>> len(m.lmi_sizes), sorted(m.matrices)[:3]
+    (8, ['P', 'Q1', 'Q2'])
+    """
     order = check_form(variant, structure, order, certify)
     if variant in theorem1.VARIANTS:
         return theorem1.model(system, variant, structure)
@@ -175,6 +190,18 @@ class LMIResult:
         The order of the form (``None`` for Theorem 1).
     solver : str
         Clarabel's status word (``""`` when no solver ran).
+
+    Examples
+    --------
+    >>> from lessonlib import examples
+    >>> ex = examples.repaired()
+    >>> yes, no = check(ex.system, 0.1, ex.mu, "sound"), check(ex.system, 0.5, ex.mu, "sound")
+    >>> bool(yes), yes.answer, yes.form, yes.taubar
+    (True, 'certified', 'sound/kron', (0.1, 0.1, 0.1))
+    >>> yes.verification.passed, sorted(yes.certificate.matrices())[:3]
+    (True, ['P', 'Q1', 'Q2'])
+    >>> bool(no), no.decided, no.answer, no.certificate is None
+    (False, True, 'not certified', True)
     """
 
     feasible: bool
@@ -613,6 +640,16 @@ def compiled(system: MultiAgentSystem, variant: str = "paper", structure: str = 
 
     The LMI is estimated first (:func:`lmi_cost`; ``allow_large=True`` lifts the default
     limits).
+
+    Examples
+    --------
+    One compilation per system and form, reused by every :func:`check` and search:
+
+    >>> from lessonlib import examples
+    >>> s = examples.repaired().system
+    >>> engine = compiled(s, "sound")
+    >>> engine is compiled(s, "sound"), engine.form, engine.lmi_size
+    (True, 'sound/kron', 32)
     """
     system = _validate_system(system)
     order = check_form(variant, structure, order, certify)
@@ -688,6 +725,14 @@ class Bisection:
     limit) and ``stopped`` their solver statuses. The search treats such a scale as not
     certified, so ``alpha`` stays a certified bound, but a larger one may exist:
     ``decided`` is False when an undecided check lies below every scale shown not certified.
+
+    Examples
+    --------
+    >>> found = bisect(lambda a: a <= 0.3, tol=1e-3, alpha_max=10.0)
+    >>> round(found.alpha, 3), found.checks, found.capped, found.decided
+    (0.3, 10, False, True)
+    >>> Bisection(0.2, 1e-3, 12, undecided=(0.25,), refuted=0.3).decided  # 0.25 < 0.3
+    False
     """
 
     alpha: float
@@ -827,6 +872,11 @@ def refine(feasible: Callable[[float], bool | None], lo: float, hi: float, tol: 
     ``feasible`` may return ``None`` (undecided); that counts as not certified here, so the
     result is always a certified value (the caller records the undecided ones). (Up to
     rounding: a bracket of width ``tol`` made of sums of steps is not split again.)
+
+    Examples
+    --------
+    >>> round(refine(lambda a: a * a <= 2.0, lo=1.0, hi=2.0, tol=1e-6), 5)  # sqrt 2
+    1.41421
     """
     while hi - lo > tol * (1 + 1e-9):
         mid = (lo + hi) / 2
@@ -850,6 +900,14 @@ def bisect(feasible: Callable[[float], bool | None], tol: float, alpha_max: floa
     solver), which is treated as not certified so that ``alpha`` is always certified. When
     ``alpha_max`` itself is certified the result is ``alpha_max`` with ``capped=True``: a
     certificate there proves every smaller scale and nothing beyond it.
+
+    Examples
+    --------
+    >>> round(bisect(lambda a: a <= 0.3, tol=1e-3, alpha_max=10.0).alpha, 3)
+    0.3
+    >>> found = bisect(lambda a: True, tol=1e-3, alpha_max=10.0)
+    >>> found.alpha, found.capped  # never claims infinity
+    (10.0, True)
     """
     tol, alpha_max = _limits(tol, alpha_max)
     count = 0
@@ -973,7 +1031,25 @@ def max_delay_search(
     alpha_max: float = 100.0, base: ArrayLike | None = None, *, order: int | None = None,
     certify: str = "segment", allow_large: bool = False, progress: Progress | None = None,
 ) -> Bisection:
-    """Search ``taubar = base + alpha * direction``; :func:`max_delay` with the details."""
+    """Search ``taubar = base + alpha * direction``; :func:`max_delay` with the details.
+
+    Examples
+    --------
+    The search behind :func:`max_delay` (each ray from the origin is searched once per
+    engine and remembered), and a ray that starts at ``taubar_1 = 0.05``:
+
+    >>> from lessonlib import examples
+    >>> ex = examples.repaired()
+    >>> found = max_delay_search(ex.system, ex.mu, variant="sound", tol=1e-2)
+    >>> 0.1 < found.alpha < 0.3, found.decided, found.alpha < found.refuted
+    (True, True, True)
+    >>> found.alpha == max_delay(ex.system, ex.mu, variant="sound", tol=1e-2)
+    True
+    >>> shifted = max_delay_search(ex.system, ex.mu, [0, 1, 1], "sound", tol=1e-2,
+    ...                            base=[0.05, 0, 0])
+    >>> bool(shifted.alpha > found.alpha)
+    True
+    """
     system = _validate_system(system)
     order = check_form(variant, structure, order, certify)
     tol, alpha_max = _limits(tol, alpha_max)
@@ -1067,6 +1143,17 @@ def max_delay_edge(
     :class:`CertifiedBound` (``alpha_max`` with ``.capped`` when that is certified; not
     ``.decided`` when an undecided check could have changed it). Estimated first, like
     :func:`max_delay` (``allow_large``, ``progress``).
+
+    Examples
+    --------
+    With ``taubar_2 = taubar_3 = 0.05`` held, edge 1 (agent 2 listening to agent 1) is
+    certified for a longer delay than the uniform bound:
+
+    >>> from lessonlib import examples
+    >>> ex = examples.repaired()
+    >>> edge = max_delay_edge(ex.system, ex.mu, 0, [0, 0.05, 0.05], "sound", tol=1e-2, grid=4)
+    >>> 0.3 < edge < 0.45, edge.decided, edge.capped
+    (True, True, False)
     """
     system = _validate_system(system)
     order = check_form(variant, structure, order)
@@ -1122,6 +1209,22 @@ class Region:
     on a ray where a stopped solver left a larger radius undecided, ``capped`` True where
     ``alpha_max`` itself was certified (the radius is then ``alpha_max``); ``variant``,
     ``structure`` and ``order`` name the form.
+
+    Examples
+    --------
+    Two rays in the (taubar_1, taubar_2) plane, ``taubar_3 = 0``: along the taubar_1 axis
+    and along the taubar_2 axis:
+
+    >>> import numpy as np
+    >>> from lessonlib import examples
+    >>> ex = examples.repaired()
+    >>> reg = region(ex.system, ex.mu, 0, 1, n_rays=2, variant="sound", tol=1e-2)
+    >>> (reg.k1, reg.k2), reg.variant, [round(float(a), 4) for a in reg.angles]
+    ((0, 1), 'sound', [0.0, 1.5708])
+    >>> bool(np.allclose(reg.x[0], reg.radii[0])), bool(np.allclose(reg.y[1], reg.radii[1]))
+    (True, True)
+    >>> bool(reg.decided.all()), bool(reg.capped.any())
+    (True, False)
     """
 
     angles: np.ndarray

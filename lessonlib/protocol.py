@@ -42,6 +42,22 @@ def control_inputs(
     printed_sign : bool
         Use the sign printed in eq. (4),
         ``u_i = K sum_j a_ij (x_i - x_j)``, instead of lessonlib's ``(x_j - x_i)``.
+
+    Examples
+    --------
+    In the paper's example, only agent 1 away from the origin, at every delayed time: agent 2
+    (which listens to agent 1, edge 1) reacts with ``K x_1 = -2``, the others not at all;
+    the printed sign of eq. (4) gives the opposite input:
+
+    >>> import numpy as np
+    >>> from lessonlib import examples
+    >>> s = examples.paper().system
+    >>> x_delayed = np.zeros((s.r, s.N, s.n))
+    >>> x_delayed[:, 0] = [1.0, 0.0]
+    >>> control_inputs(s, x_delayed).ravel().tolist()
+    [0.0, -2.0, 0.0]
+    >>> control_inputs(s, x_delayed, printed_sign=True)[1].tolist()  # agent 2
+    [2.0]
     """
     system = as_system(system)
     xd = real_array("x_delayed", x_delayed)
@@ -66,6 +82,20 @@ def agent_derivatives(
     ``x`` has shape ``(N, n)``; ``x_delayed`` and ``printed_sign`` are as in
     :func:`control_inputs`. Flattened, the result equals
     ``system.global_system.rhs(x.ravel(), x_delayed.reshape(r, -1))`` (eq. (6)).
+
+    Examples
+    --------
+    Agent by agent (eq. (5)) against the Kronecker form (eq. (6)), for random states:
+
+    >>> import numpy as np
+    >>> from lessonlib import examples
+    >>> s = examples.repaired().system
+    >>> rng = np.random.default_rng(0)
+    >>> x, x_delayed = rng.normal(size=(s.N, s.n)), rng.normal(size=(s.r, s.N, s.n))
+    >>> long_way = agent_derivatives(s, x, x_delayed)
+    >>> kron = s.global_system.rhs(x.ravel(), x_delayed.reshape(s.r, -1))
+    >>> long_way.shape, bool(np.allclose(long_way.ravel(), kron))
+    ((3, 2), True)
     """
     system = as_system(system)
     x_ = real_array("x", x)

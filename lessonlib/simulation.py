@@ -342,6 +342,20 @@ class Trajectory(_Run):
         What was simulated.
     profiles : tuple of DelayProfile
         ``tau_k``, one per edge (Procedure 1 order).
+
+    Examples
+    --------
+    The repaired example with the delays of the paper's Figure 1, over 20 s:
+
+    >>> from lessonlib import examples
+    >>> ex = examples.repaired()
+    >>> tr = simulate(ex.system, ex.sim_delays, examples.X0, 20.0, dt=DEMO_DT)
+    >>> tr.x.shape, tr.z.shape, tr.delays.shape, tr.edges  # z: Lemma 1's relative states
+    ((1335, 3, 2), (1335, 2, 2), (1335, 3), [(1, 0), (1, 2), (2, 1)])
+    >>> float(tr.t[-1]), tr.stopped, tr.at([0.5, 1.5]).shape
+    (20.0, False, (2, 3, 2))
+    >>> tr.verdict().status, bool(tr.consensus_error[-1] < 1e-4 * tr.consensus_error[0])
+    ('converging', True)
     """
 
     def __init__(self, system: MultiAgentSystem, sol: Solution,
@@ -410,7 +424,18 @@ class Trajectory(_Run):
 
 
 class DDETrajectory(_Run):
-    """A simulated :class:`lessonlib.dde.LinearDDE`: ``.t``, ``.x`` of shape (len(t), d)."""
+    """A simulated :class:`lessonlib.dde.LinearDDE`: ``.t``, ``.x`` of shape (len(t), d).
+
+    Examples
+    --------
+    ``x' = -x(t - 1)`` with ``x = 1`` in the past: ``x = 1 - t`` on ``[0, 1]``, then
+    ``x(2) = -1/2`` (the method is exact for these piecewise polynomials, up to rounding):
+
+    >>> from lessonlib.dde import LinearDDE
+    >>> run = simulate_dde(LinearDDE([[0.0]], [[[-1.0]]]), [1.0], [1.0], 3.0, dt=0.1)
+    >>> run.x.shape, round(float(run.at(0.5)[0]), 10), round(float(run.at(2.0)[0]), 10)
+    ((31, 1), 0.5, -0.5)
+    """
 
     def __init__(self, dde: LinearDDE, sol: Solution, profiles: tuple[DelayProfile, ...],
                  rerun: Callable[..., _Run]) -> None:
@@ -620,6 +645,18 @@ def network_coupling(system: MultiAgentSystem) -> Coupling:
 
     ``-(L_k kron BK) x(t - tau_k)`` has block row ``i`` only:
     ``-a_ij BK x_i(t - tau_k) + a_ij BK x_j(t - tau_k)``.
+
+    Examples
+    --------
+    The paper's graph: six terms, all written to agents 2 and 3 (0-based 1 and 2), agent 1
+    listens to nobody:
+
+    >>> from lessonlib import examples
+    >>> c = network_coupling(examples.repaired().system)
+    >>> c.blocks, c.nb, c.coef.tolist()
+    (3, 2, [-1.0, -1.0, -1.0, 1.0, 1.0, 1.0])
+    >>> c.dst.tolist(), c.src.tolist(), c.delay.tolist()
+    ([1, 1, 2, 1, 1, 2], [1, 1, 2, 0, 2, 1], [0, 1, 2, 0, 1, 2])
     """
     system = as_system(system)
     edges = np.array(system.edges, dtype=int).reshape(-1, 2)
@@ -695,6 +732,27 @@ def simulate(
         For the wrong number of delays, a negative delay, a delay whose rate reaches 1,
         ``x0`` of the wrong shape, non-finite values, ``t_end <= 0`` or ``dt <= 0``, or a
         history of the wrong shape.
+
+    Examples
+    --------
+    The paper's Figure 1 delays: the repaired gain reaches consensus, the printed one
+    diverges (no consensus even without delay, ``docs/errata.md`` E2):
+
+    >>> from lessonlib import examples
+    >>> [simulate(ex.system, ex.sim_delays, examples.X0, 20.0, dt=DEMO_DT).verdict().status
+    ...  for ex in (examples.repaired(), examples.paper())]
+    ['converging', 'diverging']
+
+    A delay whose rate reaches 1 is refused (Theorem 1 and the method of steps need
+    ``tau' < 1``):
+
+    >>> from lessonlib import delays
+    >>> fast = delays.Sinusoidal(0.5, 0.4, 0.5)  # tau' up to 2 pi 0.5 0.4 = 1.26
+    >>> simulate(examples.repaired().system, [0.1, fast, 0.1], examples.X0, 1.0)
+    ... # doctest: +ELLIPSIS
+    Traceback (most recent call last):
+    ...
+    ValueError: delay of edge k = 2 (agent 2 listens to agent 3): sup tau'(t) = 1.25664 ...
     """
     if isinstance(system, LinearDDE):
         raise ValueError("system must be a MultiAgentSystem; got a LinearDDE (use "
@@ -724,6 +782,20 @@ def simulate_dde(
     and ``history(t)`` returning shape ``(d,)``. The state is one block: every delayed term
     reads the whole state. Use it for ``system.relative_system`` (Lemma 1) or for test
     equations such as ``x' = -x(t - 1)``.
+
+    Examples
+    --------
+    Lemma 1 in a simulation: eq. (7) run on its own gives the relative states of the network
+    run, eq. (6), to rounding:
+
+    >>> import numpy as np
+    >>> from lessonlib import examples, lemma1
+    >>> ex = examples.repaired()
+    >>> net = simulate(ex.system, ex.sim_delays, examples.X0, 10.0, dt=DEMO_DT)
+    >>> z0 = lemma1.to_relative(np.array(examples.X0)).ravel()
+    >>> rel = simulate_dde(ex.system.relative_system, ex.sim_delays, z0, 10.0, dt=DEMO_DT)
+    >>> bool(np.allclose(rel.x.reshape(net.z.shape), net.z, rtol=0, atol=1e-9))
+    True
     """
     if not isinstance(dde, LinearDDE):
         raise ValueError(f"dde must be a LinearDDE; got {type(dde).__name__}")

@@ -62,6 +62,27 @@ class MultiAgentSystem:
     eq. (6), global dynamics           ``global_system`` (``A0``, ``Ak``)
     eq. (7), relative states           ``relative_system`` (``A0``, ``Ak``)
     ================================  ==========================================
+
+    Examples
+    --------
+    The paper's example, eqs. (21) and (22), with the gain printed in Section V:
+
+    >>> from lessonlib import graphs
+    >>> s = MultiAgentSystem([[-2, 2], [-1, 1]], [[1], [0]], [[-2, -0.5]], graphs.paper_graph())
+    >>> s.N, s.n, s.m, s.r
+    (3, 2, 1, 3)
+    >>> s.edges, s.edge_laplacians.shape  # Procedure 1 order, 0-based
+    ([(1, 0), (1, 2), (2, 1)], (3, 3, 3))
+
+    Lemma 1's reduced Laplacian has the eigenvalues of ``L`` less one zero; eq. (6) has one
+    ``Nn x Nn`` matrix per edge, eq. (7) one ``(N-1)n x (N-1)n``:
+
+    >>> s.reduced_laplacian.tolist()
+    [[2.0, -1.0], [-1.0, 1.0]]
+    >>> s.global_system.Ak.shape, s.relative_system.Ak.shape
+    ((3, 6, 6), (3, 4, 4))
+    >>> s.replace(K=[[1.0, 0.0]]).K.tolist()
+    [[1.0, 0.0]]
     """
 
     #: Marks the class for :func:`lessonlib._arrays.as_system` (which cannot import it).

@@ -55,7 +55,16 @@ FORMS = tuple((v, s) for v in VARIANTS for s in STRUCTURES)
 
 
 def check_options(variant: str, structure: str) -> None:
-    """Raise ``ValueError`` unless ``variant`` and ``structure`` are known names."""
+    """Raise ``ValueError`` unless ``variant`` and ``structure`` are known names.
+
+    Examples
+    --------
+    >>> check_options("sound", "full")
+    >>> check_options("paper", "dense")
+    Traceback (most recent call last):
+    ...
+    ValueError: structure must be one of ('kron', 'full'); got 'dense'
+    """
     if not isinstance(variant, str) or variant not in VARIANTS:
         raise ValueError(f"variant must be one of {VARIANTS}; got {variant!r}")
     if not isinstance(structure, str) or structure not in STRUCTURES:
@@ -63,13 +72,29 @@ def check_options(variant: str, structure: str) -> None:
 
 
 def pairs(r: int) -> list[tuple[int, int]]:
-    """Return the 0-based pairs ``(k, j)``, ``k < j``, of the S_kj matrices in the paper's order."""
+    """Return the 0-based pairs ``(k, j)``, ``k < j``, of the S_kj matrices in the paper's order.
+
+    Examples
+    --------
+    The paper's example has ``r = 3`` edges, so ``S_12``, ``S_13`` and ``S_23``:
+
+    >>> pairs(3)
+    [(0, 1), (0, 2), (1, 2)]
+    """
     r = integer("r (the number of edges)", r, minimum=0)
     return [(k, j) for k in range(r) for j in range(k + 1, r)]
 
 
 def block_labels(r: int) -> list[str]:
-    """Names of the blocks of Sigma, in order: z(t), z(t - tau_1(t)), z(t - taubar_1), ..."""
+    """Names of the blocks of Sigma, in order: z(t), z(t - tau_1(t)), z(t - taubar_1), ...
+
+    Examples
+    --------
+    ``2r + 1`` blocks: the paper's block 1, then blocks ``2k`` and ``2k + 1`` for each edge:
+
+    >>> block_labels(2)
+    ['z(t)', 'z(t-τ1(t))', 'z(t-τ̄1)', 'z(t-τ2(t))', 'z(t-τ̄2)']
+    """
     labels = ["z(t)"]
     for k in range(1, r + 1):
         labels += [f"z(t-τ{k}(t))", f"z(t-τ̄{k})"]
@@ -82,6 +107,16 @@ class Certificate:
 
     ``P``, ``Q[k]``, ``R[k]`` and ``S[(k, j)]`` (0-based ``k < j``) are n x n for the kron
     structure and (N-1)n x (N-1)n for the full structure.
+
+    Examples
+    --------
+    Identity matrices for the paper's three edges (a candidate, not a certificate):
+
+    >>> import numpy as np
+    >>> eye = np.eye(2)
+    >>> cert = Certificate(eye, (eye,) * 3, (eye,) * 3, {kj: eye for kj in pairs(3)})
+    >>> list(cert.matrices())
+    ['P', 'Q1', 'Q2', 'Q3', 'R1', 'R2', 'R3', 'S12', 'S13', 'S23']
     """
 
     P: np.ndarray
@@ -116,6 +151,21 @@ class Blocks:
         Names of the blocks of Sigma (``block_labels``), then ``"Gamma"`` for M's last block.
     d : int
         Block size ``(N-1)n``.
+
+    Examples
+    --------
+    The shapes for the paper's example (``N = 3``, ``n = 2``, ``r = 3``: ``d = 4``), with
+    the certificate the sound LMI finds at ``taubar = 0.1``:
+
+    >>> import numpy as np
+    >>> from lessonlib import examples, lmi
+    >>> ex = examples.repaired()
+    >>> cert = lmi.check(ex.system, 0.1, ex.mu, "sound").certificate
+    >>> b = blocks(ex.system, cert, 0.1, ex.mu, "sound")
+    >>> b.d, b.Pi.shape, b.xi.shape, b.Gamma.shape, b.M.shape
+    (4, (28, 28), (4, 28), (4, 4), (32, 32))
+    >>> bool(np.linalg.eigvalsh(b.compact).max() < 0), bool(np.linalg.eigvalsh(b.M).max() < 0)
+    (True, True)
     """
 
     Pi: np.ndarray
@@ -183,7 +233,21 @@ def _embed(X: np.ndarray, copies: int, structure: str) -> np.ndarray:
 
 
 def xi_matrix(system: MultiAgentSystem) -> np.ndarray:
-    """``xi = [I kron A, -Lbar_1 kron BK, 0, ..., -Lbar_r kron BK, 0]``, eq. (10)."""
+    """``xi = [I kron A, -Lbar_1 kron BK, 0, ..., -Lbar_r kron BK, 0]``, eq. (10).
+
+    Examples
+    --------
+    ``xi Sigma`` is the right-hand side of eq. (7): the ``z(t - taubar_k)`` columns are zero.
+
+    >>> import numpy as np
+    >>> from lessonlib import examples
+    >>> s = examples.repaired().system
+    >>> xi = xi_matrix(s)
+    >>> xi.shape
+    (4, 28)
+    >>> bool(np.array_equal(xi[:, 4:8], s.relative_system.Ak[0])), bool(np.all(xi[:, 8:12] == 0))
+    (True, True)
+    """
     rel = as_system(system).relative_system
     d = rel.d
     cols = [rel.A0]
@@ -202,6 +266,22 @@ def blocks(
     :mod:`lessonlib.lmi` uses it to verify every certificate the solver returns.
     ``taubar`` and ``mu`` are one bound per edge, or a scalar for every edge (as in
     ``lmi.check``); the certificate is checked first (:func:`check_certificate`).
+
+    Examples
+    --------
+    Identity matrices do not certify the paper's bounds (``Pi + xi^T Gamma xi`` has a
+    positive eigenvalue), but every block has the shape of eqs. (8) to (12):
+
+    >>> import numpy as np
+    >>> from lessonlib import examples
+    >>> ex = examples.repaired()
+    >>> eye = np.eye(2)
+    >>> cert = Certificate(eye, (eye,) * 3, (eye,) * 3, {kj: eye for kj in pairs(3)})
+    >>> b = blocks(ex.system, cert, ex.claimed_taubar, ex.mu)
+    >>> b.Pi.shape, b.M.shape, b.labels[-1], bool(np.allclose(b.Pi, b.Pi.T))
+    ((28, 28), (32, 32), 'Gamma', True)
+    >>> bool(np.linalg.eigvalsh(b.compact).max() > 0)
+    True
     """
     system = as_system(system)
     certificate = check_certificate(system, certificate)
@@ -329,7 +409,19 @@ def verify(system: MultiAgentSystem, certificate: Certificate, taubar: ArrayLike
 
 def certificate_from(matrices: Mapping[str, np.ndarray], r: int,
                      structure: str = "kron") -> Certificate:
-    """Package matrices named ``P``, ``Q1``.., ``R1``.., ``S12``.. as a :class:`Certificate`."""
+    """Package matrices named ``P``, ``Q1``.., ``R1``.., ``S12``.. as a :class:`Certificate`.
+
+    Examples
+    --------
+    The inverse of :meth:`Certificate.matrices`:
+
+    >>> import numpy as np
+    >>> eye = np.eye(2)
+    >>> names = ["P", "Q1", "Q2", "R1", "R2", "S12"]
+    >>> cert = certificate_from({name: eye for name in names}, r=2)
+    >>> len(cert.Q), sorted(cert.S), list(cert.matrices()) == names
+    (2, [(0, 1)], True)
+    """
     return Certificate(matrices["P"], tuple(matrices[f"Q{k + 1}"] for k in range(r)),
                        tuple(matrices[f"R{k + 1}"] for k in range(r)),
                        {(k, j): matrices[f"S{k + 1}{j + 1}"] for k, j in pairs(r)}, structure)

@@ -54,6 +54,16 @@ class Verdict:
         ``False`` when a yes rests on an unproven criterion (shown as "✔?", not "✔").
     subject : str
         What was judged (a hypothesis's name, an exercise's title); may be empty.
+
+    Examples
+    --------
+    A yes of the LMI as printed rests on the unproven V_4 step: it is shown as "✔?":
+
+    >>> v = Verdict("certified", True, "margin 0.02", proven=False, subject="Theorem 1")
+    >>> bool(v), v.kind, str(v)
+    (True, 'unproven', 'Theorem 1: ✔? certified: margin 0.02')
+    >>> Verdict("undecided", None, "the solver stopped").kind
+    'undecided'
     """
 
     status: str
