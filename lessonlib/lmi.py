@@ -1210,6 +1210,11 @@ class Region:
     ``alpha_max`` itself was certified (the radius is then ``alpha_max``); ``variant``,
     ``structure`` and ``order`` name the form.
 
+    The one type of a form's certified region: :func:`region` returns it, and
+    :class:`lessonlib.exact.regions.SliceRegions` holds one per form beside the exact
+    radii on the same rays (lmi knows no exact limits: :mod:`lessonlib.exact` imports
+    lmi, never the reverse).
+
     Examples
     --------
     Two rays in the (taubar_1, taubar_2) plane, ``taubar_3 = 0``: along the taubar_1 axis

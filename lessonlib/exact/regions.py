@@ -27,7 +27,12 @@ from . import spectrum
 
 @dataclass(frozen=True)
 class SliceRegions:
-    """Exact and certified radii along the rays of one slice ``(taubar_k1, taubar_k2)``.
+    """The exact radii and several forms' certified regions on the same rays of one slice.
+
+    Each form's certified region is a :class:`lessonlib.lmi.Region`, the type
+    :func:`lessonlib.lmi.region` returns for one form (its radii, boundary points and, per
+    ray, ``decided`` and ``capped``); this adds what only :mod:`lessonlib.exact` can
+    compute, the exact limit on each ray, and the comparisons with it.
 
     Attributes
     ----------
@@ -37,31 +42,64 @@ class SliceRegions:
         Ray angles theta in ``[0, pi/2]``.
     exact : numpy.ndarray
         Exact limit along each ray (``inf`` where stability is never lost in the search).
-    certified : dict
-        ``form -> radii`` of each form's certified region; a form is ``(variant,
-        structure)`` for Theorem 1, ``(variant, structure, order)`` for the hierarchy.
+    regions : dict
+        ``form -> lmi.Region`` on these rays; a form is ``(variant, structure)`` for
+        Theorem 1, ``(variant, structure, order)`` for the hierarchy.
     mu : tuple of float
         The rate bounds used by the LMI.
-    decided : dict
-        ``(variant, structure) -> booleans``: False on a ray where a stopped solver left a
-        larger certified radius undecided (the radius is then a certified lower bound).
+
+    Examples
+    --------
+    A hand-made slice: the exact radius 2 on every ray, one form certifying radius 1:
+
+    >>> from lessonlib import lmi
+    >>> angles = np.linspace(0, np.pi / 2, 3)
+    >>> ones = np.ones(3)
+    >>> sound = lmi.Region(angles, ones, np.cos(angles), np.sin(angles), 0, 1, np.zeros(3),
+    ...                    "sound", "kron", ones > 0, ones < 0)
+    >>> reg = SliceRegions(0, 1, angles, np.full(3, 2.0), {("sound", "kron"): sound}, (0.0,))
+    >>> reg.certified[("sound", "kron")].tolist(), reg.area_ratio(("sound", "kron"))
+    ([1.0, 1.0, 1.0], 0.25)
     """
 
     k1: int
     k2: int
     angles: np.ndarray
     exact: np.ndarray
-    certified: dict[tuple, np.ndarray]
+    regions: dict[tuple, lmi.Region]
     mu: tuple[float, ...]
-    decided: dict[tuple[str, str], np.ndarray] | None = None
+
+    @property
+    def certified(self) -> dict[tuple, np.ndarray]:
+        """``form -> radii`` of each form's certified region (``regions[form].radii``)."""
+        return {form: reg.radii for form, reg in self.regions.items()}
+
+    @property
+    def decided(self) -> dict[tuple, np.ndarray]:
+        """``form -> booleans`` (``regions[form].decided``): False on a ray left undecided.
+
+        A stopped solver left a larger radius undecided there: the radius is then a
+        certified lower bound.
+        """
+        return {form: reg.decided for form, reg in self.regions.items()}
 
     def points(self, radii: ArrayLike) -> tuple[np.ndarray, np.ndarray]:
-        """Return the boundary points ``(x, y)`` of ``radii`` along the rays."""
+        """Return the boundary points ``(x, y)`` of ``radii`` along the rays.
+
+        Examples
+        --------
+        >>> reg = SliceRegions(0, 1, np.array([0.0, np.pi / 2]), np.ones(2), {}, (0.0,))
+        >>> [np.round(v, 12).tolist() for v in reg.points([1.0, 2.0])]
+        [[1.0, 0.0], [0.0, 2.0]]
+        """
         r = np.asarray(radii, dtype=float)
         return r * np.cos(self.angles), r * np.sin(self.angles)
 
     def area_ratio(self, form: tuple) -> float:
-        """Area of a form's certified region over the exact region's (polygons via rays)."""
+        """Area of a form's certified region over the exact region's (polygons via rays).
+
+        ``nan`` when the exact region is unbounded on some ray.
+        """
 
         def area(r: np.ndarray) -> float:
             x, y = self.points(r)
@@ -142,9 +180,16 @@ def slice_regions(
                                            allow_large=True))
         if tell is not None:
             tell((i + 1) / n_rays, f"ray {i + 1} of {n_rays}")
-    certified = {f: np.array([float(b) for b in bs]) for f, bs in bounds.items()}
-    decided = {f: np.array([b.decided for b in bs]) for f, bs in bounds.items()}
-    return SliceRegions(k1, k2, angles, exact, certified, tuple(float(x) for x in m), decided)
+    zeros = np.zeros(system.r)
+
+    def region(form: tuple, found: list[lmi.CertifiedBound]) -> lmi.Region:
+        radii = np.array([float(b) for b in found])
+        return lmi.Region(angles, radii, radii * np.cos(angles), radii * np.sin(angles), k1, k2,
+                          zeros, form[0], form[1], np.array([b.decided for b in found]),
+                          np.array([b.capped for b in found]), form[2] if len(form) == 3 else None)
+
+    return SliceRegions(k1, k2, angles, exact, {f: region(f, bs) for f, bs in bounds.items()},
+                        tuple(float(x) for x in m))
 
 
 __all__ = ["SliceRegions", "slice_regions"]

@@ -705,7 +705,7 @@ def regions_figure(regions: Any, title: str = "", forms: Sequence[tuple] | None 
                    ) -> Figure:
     """Return the exact stable region and each form's certified region in one slice.
 
-    ``regions`` is a :class:`lessonlib.regions.SliceRegions`: the exact boundary is shaded
+    ``regions`` is a :class:`lessonlib.exact.regions.SliceRegions`: the exact boundary is shaded
     grey, each form is a line (:func:`form_style`; dashed: the LMI as printed, unproven).
     ``forms`` draws only those (default every form of ``regions``), in that order.
     """
@@ -733,7 +733,7 @@ def describe_regions(regions: Any, title: str = "", forms: Sequence[tuple] | Non
                      ) -> str:
     """Return what :func:`regions_figure` shows: each region's reach along the two axes.
 
-    ``regions`` is a :class:`lessonlib.regions.SliceRegions`. The reach of a region along an
+    ``regions`` is a :class:`lessonlib.exact.regions.SliceRegions`. The reach of a region along an
     axis is its radius on the ray at angle 0 (the ``taubar_k1`` axis) or pi/2 (``taubar_k2``),
     when the slice has such rays.
 

@@ -11,7 +11,10 @@ from lessonlib.exact import regions, spectrum
 
 def test_polygon_area_has_its_closed_form():
     angles = np.linspace(0, np.pi / 2, 5)
-    reg = regions.SliceRegions(0, 1, angles, np.full(5, 2.0), {("sound", "kron"): np.ones(5)},
+    ones = np.ones(5)
+    sound = lmi.Region(angles, ones, np.cos(angles), np.sin(angles), 0, 1, np.zeros(3),
+                       "sound", "kron", ones > 0, ones < 0)
+    reg = regions.SliceRegions(0, 1, angles, np.full(5, 2.0), {("sound", "kron"): sound},
                                (0.0,))
     # both polygons are fans of triangles: area 0.5 r^2 sum sin(dtheta); ratio (1/2)^2
     assert reg.area_ratio(("sound", "kron")) == pytest.approx(0.25)
@@ -30,6 +33,12 @@ def test_sound_forms_lie_inside_the_exact_region_on_each_ray():
         assert cert == pytest.approx(lmi.max_delay(ex.system, 0.0, d, "sound", "kron",
                                                    tol=1e-2))
         assert 0 < cert <= exact
+    # each form's region is the one region type of lmi.region, on the same rays
+    sound = reg.regions[("sound", "kron")]
+    assert isinstance(sound, lmi.Region) and (sound.variant, sound.order) == ("sound", None)
+    np.testing.assert_array_equal(sound.angles, reg.angles)
+    np.testing.assert_allclose(np.hypot(sound.x, sound.y), sound.radii)
+    assert sound.decided.all() and not sound.capped.any() and not sound.others.any()
 
 
 def test_bad_slices_are_refused():
