@@ -28,7 +28,7 @@ from __future__ import annotations
 
 import math
 from collections.abc import Callable, Sequence
-from functools import cached_property
+from functools import cached_property, partial
 from typing import Any
 
 import numpy as np
@@ -342,6 +342,20 @@ class Trajectory(_Run):
         What was simulated.
     profiles : tuple of DelayProfile
         ``tau_k``, one per edge (Procedure 1 order).
+
+    Examples
+    --------
+    The repaired example with the delays of the paper's Figure 1, over 20 s:
+
+    >>> from lessonlib import examples
+    >>> ex = examples.repaired()
+    >>> tr = simulate(ex.system, ex.sim_delays, examples.X0, 20.0, dt=DEMO_DT)
+    >>> tr.x.shape, tr.z.shape, tr.delays.shape, tr.edges  # z: Lemma 1's relative states
+    ((1335, 3, 2), (1335, 2, 2), (1335, 3), [(1, 0), (1, 2), (2, 1)])
+    >>> float(tr.t[-1]), tr.stopped, tr.at([0.5, 1.5]).shape
+    (20.0, False, (2, 3, 2))
+    >>> tr.verdict().status, bool(tr.consensus_error[-1] < 1e-4 * tr.consensus_error[0])
+    ('converging', True)
     """
 
     def __init__(self, system: MultiAgentSystem, sol: Solution,
@@ -410,7 +424,18 @@ class Trajectory(_Run):
 
 
 class DDETrajectory(_Run):
-    """A simulated :class:`lessonlib.dde.LinearDDE`: ``.t``, ``.x`` of shape (len(t), d)."""
+    """A simulated :class:`lessonlib.dde.LinearDDE`: ``.t``, ``.x`` of shape (len(t), d).
+
+    Examples
+    --------
+    ``x' = -x(t - 1)`` with ``x = 1`` in the past: ``x = 1 - t`` on ``[0, 1]``, then
+    ``x(2) = -1/2`` (the method is exact for these piecewise polynomials, up to rounding):
+
+    >>> from lessonlib.dde import LinearDDE
+    >>> run = simulate_dde(LinearDDE([[0.0]], [[[-1.0]]]), [1.0], [1.0], 3.0, dt=0.1)
+    >>> run.x.shape, round(float(run.at(0.5)[0]), 10), round(float(run.at(2.0)[0]), 10)
+    ((31, 1), 0.5, -0.5)
+    """
 
     def __init__(self, dde: LinearDDE, sol: Solution, profiles: tuple[DelayProfile, ...],
                  rerun: Callable[..., _Run]) -> None:
@@ -434,9 +459,17 @@ class DDETrajectory(_Run):
 
 
 # ------------------------------------------------------------------------- validation
-def _profiles(delays: Any, r: int, t_end: float, labels: Sequence[str]) -> tuple[DelayProfile,
-                                                                                  ...]:
-    profiles = as_profiles(delays, r, t_end, labels)
+def _inputs(delays: Any, t_end: float, dt: float | None, labels: Sequence[str]
+            ) -> tuple[float, float | None, tuple[DelayProfile, ...]]:
+    """Check ``t_end``, ``dt`` and one delay per label (``len(labels)`` edges or delays).
+
+    Shared by :func:`simulate`, :func:`simulate_dde` and :func:`simulation_cost`: returns
+    ``t_end``, ``dt`` (``None`` for the automatic step) and the delay profiles, each with
+    ``tau >= 0`` and ``sup tau' < 1``.
+    """
+    t_end = positive_scalar("t_end", t_end)
+    dt_ = None if dt is None else positive_scalar("dt", dt)
+    profiles = as_profiles(delays, len(labels), t_end, labels)
     for label, p in zip(labels, profiles, strict=True):
         if p.tau_min < 0:
             raise ValueError(f"{label}: the delay is negative (min {p.tau_min:g})")
@@ -444,7 +477,7 @@ def _profiles(delays: Any, r: int, t_end: float, labels: Sequence[str]) -> tuple
             est = " (estimated by sampling)" if p.estimated else ""
             raise ValueError(f"{label}: sup tau'(t) = {p.rate_bound:g}{est} reaches 1; the method "
                              "of steps and Theorem 1 both need tau'(t) < 1")
-    return profiles
+    return t_end, dt_, profiles
 
 
 def _past(history: History | None, x0: np.ndarray, shape: tuple[int, ...]) -> tuple[
@@ -504,26 +537,42 @@ def _state(name: str, value: ArrayLike, shape: tuple[int, ...], what: str) -> np
     return arr
 
 
-def _run(coupling: Coupling, profiles: tuple[DelayProfile, ...], X0: np.ndarray, t_end: float,
-         dt: float | None, history: History | None, shape: tuple[int, ...],
-         size_cap: float | None, track: bool, measure: Any = None,
-         progress: Any = None) -> Solution:
-    past_user, jump, past_max = _past(history, X0.reshape(shape), shape)
+def _simulation(name: str, coupling: Coupling, labels: Sequence[str], delays: Any,
+                x0: ArrayLike, x0_shape: tuple[int, ...], x0_what: str, t_end: float,
+                dt: float | None, history: History | None, size_cap: float | None,
+                allow_large: bool, progress: Progress | None,
+                result: Callable[..., _Run], measure: Any = None) -> Any:
+    """Check the inputs of a run, estimate it, integrate it and wrap it with ``result``.
+
+    The one body of :func:`simulate` and :func:`simulate_dde` (``name`` is the one in the
+    messages). Every input is checked before any work: ``t_end``, ``dt`` and the delays
+    (:func:`_inputs`), ``x0`` of shape ``x0_shape``, the history (probed at
+    ``t = -1, -0.5, 0``) and ``size_cap``. Each run, the first and the reruns of
+    :meth:`Trajectory.estimate_error` at another step, is estimated first
+    (:func:`_cost`; refused above the limits unless allowed). ``result(sol, profiles,
+    rerun)`` makes the trajectory.
+    """
+    t_end, dt_, profiles = _inputs(delays, t_end, dt, labels)
+    X0 = _state("x0", x0, x0_shape, x0_what)
+    past_user, jump, past_max = _past(history, X0, x0_shape)
     P, nb = coupling.blocks, coupling.nb
     past = None if past_user is None else (lambda ts: past_user(ts).reshape(ts.size, P, nb))
     scale = max(1.0, float(np.abs(X0).max()), past_max)
-    if size_cap is None:
-        size_cap = SIZE_CAP * scale
-    else:
-        size_cap = positive_scalar("size_cap", size_cap)
+    cap = SIZE_CAP * scale if size_cap is None else positive_scalar("size_cap", size_cap)
     if jump.size != P:  # one block holding the whole state
         jump = np.array([bool(jump.any())])
-    sol = method_of_steps.integrate(coupling, profiles, X0.reshape(P, nb), t_end, dt, past,
-                    np.where(jump, 0, 1), size_cap, track, measure=measure,
-                    guard=GROWTH_GUARD * scale, progress=progress)
-    if jump.any():
-        sol.notes.append("the history does not end at x0: the solution jumps at t = 0")
-    return sol
+
+    def rerun(step: float | None, allow: bool = allow_large,
+              report: Progress | None = None) -> _Run:
+        tell = _started(_cost(coupling, profiles, t_end, step, name), allow, report)
+        sol = method_of_steps.integrate(coupling, profiles, X0.reshape(P, nb), t_end, step,
+                                        past, np.where(jump, 0, 1), cap, measure=measure,
+                                        guard=GROWTH_GUARD * scale, progress=tell)
+        if jump.any():
+            sol.notes.append("the history does not end at x0: the solution jumps at t = 0")
+        return result(sol, profiles, rerun)
+
+    return rerun(dt_, allow_large, progress)
 
 
 # -------------------------------------------------------------------------- the cost
@@ -575,9 +624,7 @@ def simulation_cost(system: MultiAgentSystem, delays: Sequence[Any], t_end: floa
     (True, True)
     """
     system = as_system(system)
-    t_end = positive_scalar("t_end", t_end)
-    dt_ = None if dt is None else positive_scalar("dt", dt)
-    profiles = _profiles(delays, system.r, t_end, [f"delay {k + 1}" for k in range(system.r)])
+    t_end, dt_, profiles = _inputs(delays, t_end, dt, _edge_labels(system))
     return _cost(network_coupling(system), profiles, t_end, dt_, "simulate")
 
 
@@ -587,11 +634,29 @@ def _started(cost: Cost, allow_large: bool, progress: Progress | None) -> Progre
 
 
 # ---------------------------------------------------------------------------- the API
+def _edge_labels(system: MultiAgentSystem) -> list[str]:
+    """Name each edge's delay in the messages, in Procedure 1 order."""
+    return [f"delay of edge k = {k + 1} (agent {i + 1} listens to agent {j + 1})"
+            for k, (i, j) in enumerate(system.edges)]
+
+
 def network_coupling(system: MultiAgentSystem) -> Coupling:
     """Return eq. (6) in block form: two terms per edge ``k = (i, j)``.
 
     ``-(L_k kron BK) x(t - tau_k)`` has block row ``i`` only:
     ``-a_ij BK x_i(t - tau_k) + a_ij BK x_j(t - tau_k)``.
+
+    Examples
+    --------
+    The paper's graph: six terms, all written to agents 2 and 3 (0-based 1 and 2), agent 1
+    listens to nobody:
+
+    >>> from lessonlib import examples
+    >>> c = network_coupling(examples.repaired().system)
+    >>> c.blocks, c.nb, c.coef.tolist()
+    (3, 2, [-1.0, -1.0, -1.0, 1.0, 1.0, 1.0])
+    >>> c.dst.tolist(), c.src.tolist(), c.delay.tolist()
+    ([1, 1, 2, 1, 1, 2], [1, 1, 2, 0, 2, 1], [0, 1, 2, 0, 1, 2])
     """
     system = as_system(system)
     edges = np.array(system.edges, dtype=int).reshape(-1, 2)
@@ -614,7 +679,6 @@ def simulate(
     history: History | None = None,
     *,
     size_cap: float | None = None,
-    track_breakpoints: bool = True,
     allow_large: bool = False,
     progress: Progress | None = None,
 ) -> Trajectory:
@@ -650,10 +714,6 @@ def simulate(
         True and ``.notes`` says so. The cap acts on the error, the quantity the verdict is
         about: unstable agents that agree may grow freely, up to
         ``GROWTH_GUARD max(1, max |x0|)`` (far below overflow), where the run also stops.
-    track_breakpoints : bool, optional
-        Put the breakpoints (where the solution's first three derivatives jump) on the
-        grid, which keeps the order 4 (default). ``False`` is for showing why: with
-        time-varying delays the observed order then falls to about 2.
     allow_large : bool, optional
         The run is estimated first (steps, state size, memory: :func:`simulation_cost`);
         above the default limits of :mod:`lessonlib._cost` it is refused with the estimate
@@ -672,28 +732,36 @@ def simulate(
         For the wrong number of delays, a negative delay, a delay whose rate reaches 1,
         ``x0`` of the wrong shape, non-finite values, ``t_end <= 0`` or ``dt <= 0``, or a
         history of the wrong shape.
+
+    Examples
+    --------
+    The paper's Figure 1 delays: the repaired gain reaches consensus, the printed one
+    diverges (no consensus even without delay, ``docs/errata.md`` E2):
+
+    >>> from lessonlib import examples
+    >>> [simulate(ex.system, ex.sim_delays, examples.X0, 20.0, dt=DEMO_DT).verdict().status
+    ...  for ex in (examples.repaired(), examples.paper())]
+    ['converging', 'diverging']
+
+    A delay whose rate reaches 1 is refused (Theorem 1 and the method of steps need
+    ``tau' < 1``):
+
+    >>> from lessonlib import delays
+    >>> fast = delays.Sinusoidal(0.5, 0.4, 0.5)  # tau' up to 2 pi 0.5 0.4 = 1.26
+    >>> simulate(examples.repaired().system, [0.1, fast, 0.1], examples.X0, 1.0)
+    ... # doctest: +ELLIPSIS
+    Traceback (most recent call last):
+    ...
+    ValueError: delay of edge k = 2 (agent 2 listens to agent 3): sup tau'(t) = 1.25664 ...
     """
     if isinstance(system, LinearDDE):
         raise ValueError("system must be a MultiAgentSystem; got a LinearDDE (use "
                          "simulate_dde for it)")
     system = as_system(system)
-    t_end = positive_scalar("t_end", t_end)
-    dt_ = None if dt is None else positive_scalar("dt", dt)
-    labels = [f"delay of edge k = {k + 1} (agent {i + 1} listens to agent {j + 1})"
-              for k, (i, j) in enumerate(system.edges)]
-    profiles = _profiles(delays, system.r, t_end, labels)
-    shape = (system.N, system.n)
-    X0 = _state("x0", x0, shape, "one row per agent, N x n")
-    coupling = network_coupling(system)
-
-    def rerun(step: float | None, allow: bool = allow_large,
-              report: Progress | None = None) -> Trajectory:
-        tell = _started(_cost(coupling, profiles, t_end, step, "simulate"), allow, report)
-        sol = _run(coupling, profiles, X0, t_end, step, history, shape, size_cap,
-                   track_breakpoints, measure=_resolved_error, progress=tell)
-        return Trajectory(system, sol, profiles, rerun)
-
-    return rerun(dt_, allow_large, progress)
+    return _simulation("simulate", network_coupling(system), _edge_labels(system), delays, x0,
+                       (system.N, system.n), "one row per agent, N x n", t_end, dt, history,
+                       size_cap, allow_large, progress, partial(Trajectory, system),
+                       measure=_resolved_error)
 
 
 def simulate_dde(
@@ -705,7 +773,6 @@ def simulate_dde(
     history: History | None = None,
     *,
     size_cap: float | None = None,
-    track_breakpoints: bool = True,
     allow_large: bool = False,
     progress: Progress | None = None,
 ) -> DDETrajectory:
@@ -715,20 +782,24 @@ def simulate_dde(
     and ``history(t)`` returning shape ``(d,)``. The state is one block: every delayed term
     reads the whole state. Use it for ``system.relative_system`` (Lemma 1) or for test
     equations such as ``x' = -x(t - 1)``.
+
+    Examples
+    --------
+    Lemma 1 in a simulation: eq. (7) run on its own gives the relative states of the network
+    run, eq. (6), to rounding:
+
+    >>> import numpy as np
+    >>> from lessonlib import examples, lemma1
+    >>> ex = examples.repaired()
+    >>> net = simulate(ex.system, ex.sim_delays, examples.X0, 10.0, dt=DEMO_DT)
+    >>> z0 = lemma1.to_relative(np.array(examples.X0)).ravel()
+    >>> rel = simulate_dde(ex.system.relative_system, ex.sim_delays, z0, 10.0, dt=DEMO_DT)
+    >>> bool(np.allclose(rel.x.reshape(net.z.shape), net.z, rtol=0, atol=1e-9))
+    True
     """
     if not isinstance(dde, LinearDDE):
         raise ValueError(f"dde must be a LinearDDE; got {type(dde).__name__}")
-    t_end = positive_scalar("t_end", t_end)
-    dt_ = None if dt is None else positive_scalar("dt", dt)
-    profiles = _profiles(delays, dde.r, t_end, [f"delay {k + 1}" for k in range(dde.r)])
-    X0 = _state("x0", x0, (dde.d,), "the state at t = 0")
-    coupling = Coupling.from_matrices(dde.A0, dde.Ak)
-
-    def rerun(step: float | None, allow: bool = allow_large,
-              report: Progress | None = None) -> DDETrajectory:
-        tell = _started(_cost(coupling, profiles, t_end, step, "simulate_dde"), allow, report)
-        sol = _run(coupling, profiles, X0, t_end, step, history, (dde.d,), size_cap,
-                   track_breakpoints, progress=tell)
-        return DDETrajectory(dde, sol, profiles, rerun)
-
-    return rerun(dt_, allow_large, progress)
+    return _simulation("simulate_dde", Coupling.from_matrices(dde.A0, dde.Ak),
+                       [f"delay {k + 1}" for k in range(dde.r)], delays, x0, (dde.d,),
+                       "the state at t = 0", t_end, dt, history, size_cap, allow_large,
+                       progress, partial(DDETrajectory, dde))
