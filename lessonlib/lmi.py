@@ -394,9 +394,16 @@ def lmi_cost(system: MultiAgentSystem, variant: str = "paper", structure: str = 
 
 
 def _search_checks(alpha_max: float, tol: float) -> int:
-    """About how many checks a bisection search makes: bracketing, then halving to ``tol``."""
-    ratio = min(max(alpha_max / tol, 1.0), 2.0 ** 1000)  # at most ~1000 halvings of a double
-    return 8 + max(0, math.ceil(math.log2(ratio)))
+    """About how many checks a bisection search makes: bracketing, then halving to ``tol``.
+
+    :func:`bisect` starts at ``alpha_max / 64``, brackets the boundary in a few doublings or
+    halvings and then halves a bracket of about that size down to ``tol``: about
+    ``2 + log2(alpha_max / (64 tol))`` checks. Measured on the repaired example (every form
+    of Theorem 1, defaults ``alpha_max = 100``, ``tol = 1e-3``): 13 checks for
+    ``max_delay``, 10 to 12 per ray of a 32-ray ``region`` (this gives 13).
+    """
+    ratio = min(max(alpha_max / (64 * tol), 1.0), 2.0 ** 1000)  # at most ~1000 halvings
+    return 2 + math.ceil(math.log2(ratio))
 
 
 #: About how many checks a Bessel-Legendre order climbs from the order below (:func:`climb`).
@@ -1094,7 +1101,7 @@ def max_delay(
     order, certify : optional
         See :func:`check`.
     allow_large, progress
-        The search is estimated first (about ``8 + log2(alpha_max / tol)`` checks of
+        The search is estimated first (about ``2 + log2(alpha_max / (64 tol))`` checks of
         :func:`lmi_cost`); above the default limits of :mod:`lessonlib._cost` it is refused
         with the estimate unless ``allow_large``; ``progress(fraction, text)`` after each
         check (a long allowed search prints its progress by default).
