@@ -14,6 +14,7 @@ pytest_plugins = ["tests.notebook_outputs"]  # looks at what each executed noteb
 BUDGET_SECONDS = 180.0
 BUDGET_MIB = 1500.0
 _seen: dict[str, float] = {}
+_others: set[str] = set()  # other test files: their subprocesses count in RUSAGE_CHILDREN too
 
 
 def pytest_runtest_logreport(report):
@@ -21,6 +22,8 @@ def pytest_runtest_logreport(report):
     path = report.nodeid.split("::")[0]
     if path.endswith(".ipynb"):
         _seen[path] = _seen.get(path, 0.0) + report.duration
+    else:
+        _others.add(path)
 
 
 def pytest_terminal_summary(terminalreporter):
@@ -36,7 +39,12 @@ def pytest_terminal_summary(terminalreporter):
     else:
         peak = resource.getrusage(resource.RUSAGE_CHILDREN).ru_maxrss
         mib = peak / 2**20 if sys.platform == "darwin" else peak / 1024  # bytes vs KiB
-        line += f"; largest kernel {mib:.0f} MiB (budget {BUDGET_MIB:.0f} MiB)"
+        if _others:  # site builds, Binder's pip, chromium... ran as children as well
+            line += (f"; largest child process {mib:.0f} MiB (kernels and the other tests' "
+                     f"subprocesses: run the notebooks alone to see the kernels' own against "
+                     f"the budget of {BUDGET_MIB:.0f} MiB)")
+        else:
+            line += f"; largest kernel {mib:.0f} MiB (budget {BUDGET_MIB:.0f} MiB)"
     slowest = max(_seen, key=_seen.get)
     line += f"; slowest {slowest.rsplit('/', 1)[-1]} {_seen[slowest]:.1f} s"
     terminalreporter.write_line(line)
