@@ -26,6 +26,7 @@ import statistics
 import subprocess
 import sys
 import time
+from inspect import signature
 from pathlib import Path
 
 import numpy as np
@@ -113,7 +114,9 @@ def three_agent(repeats: str) -> list[dict]:
             alpha = lmi.max_delay(ex.system, ex.mu, variant=variant, structure=structure)
             t_search = time.perf_counter() - t0
             t0 = time.perf_counter()
-            lmi.region(ex.system, ex.mu, 0, 1, n_rays=32, variant=variant, structure=structure)
+            big = {"allow_large": True} if "allow_large" in signature(lmi.region).parameters else {}
+            lmi.region(ex.system, ex.mu, 0, 1, n_rays=32, variant=variant, structure=structure,
+                       **big)  # timed on purpose (the reference commit has no cost limits)
             rows.append(dict(variant=variant, structure=structure,
                              solve=statistics.median(r.solve_time for r in res),
                              total=statistics.median(r.total_time for r in res),
