@@ -553,12 +553,14 @@ def region(
     system: MultiAgentSystem, mu: ArrayLike, k1: int = 0, k2: int = 1,
     taubar: ArrayLike | None = None, n_rays: int = 32, variant: str = "paper",
     structure: str = "kron", tol: float = 1e-3, alpha_max: float = 100.0,
+    progress: Callable[[int, int], None] | None = None,
 ) -> Region:
     """Certified region in a 2-D slice: bisection along ``n_rays`` rays of the first quadrant.
 
     The other edges' bounds are held at ``taubar`` (default 0; entries k1, k2 are ignored).
     With them at 0 the rays go through the origin and bisection is exact (see :func:`bisect`);
-    otherwise a ray whose start is not certified gets radius 0.
+    otherwise a ray whose start is not certified gets radius 0. ``progress(i, n_rays)``, if
+    given, is called after the i-th ray (for a progress display; it must not raise).
     """
     _validate_system(system)
     check_options(variant, structure)
@@ -580,6 +582,8 @@ def region(
                      start=start)
         radii[i] = res.alpha
         start = res.alpha if 0 < res.alpha < math.inf else None  # warm start the next ray
+        if progress is not None:
+            progress(i + 1, angles.size)
     return Region(angles, radii, radii * np.cos(angles), radii * np.sin(angles), k1, k2,
                   base, variant, structure)
 
