@@ -4,7 +4,8 @@
 
 Each move is one ``control.value = v`` (the observers run synchronously, exactly as when the
 browser sends a slider move to the kernel), timed from the assignment to the new PNG. The
-target is < 0.2 s per move on the paper's 3-agent example. Prints one row per control:
+target is < 0.2 s per move on the paper's 3-agent example (``benchmarks/sliders.py`` compares
+a move with the reference commit, in the kernel and in JupyterLab). Prints one row per control:
 moves, median, 90th percentile and worst wall-clock time, the median CPU time of this
 process (what an idle machine would take; the two differ when other jobs share the cores,
 so the load average is printed too), and the share spent computing vs drawing.
@@ -49,7 +50,7 @@ def moves():
          ["polynomial", "damped oscillation", "affine", "constant", "trigonometric"], {}),
         ("inequality_demo", widgets.inequality_demo, "h2", [1.5, 2.0, 2.5, 3.0, 1.0], {}),
         ("theorem1_demo", widgets.theorem1_demo, "taubar1",
-         [0.0, 0.05, 0.15, 0.25, 0.35, 1.0, widgets.TAUBAR_MAX, 0.1], {}),
+         [0.0, 0.05, 0.15, 0.25, 0.35, 0.6, widgets.TAUBAR_MAX, 0.1], {}),
         ("theorem1_demo", widgets.theorem1_demo, "mu1",
          [0.0, 0.3, 0.6, 0.9, widgets.MU_MAX, 0.7], {}),
         ("theorem1_demo", widgets.theorem1_demo, "variant", ["sound", "paper"], {}),
@@ -99,7 +100,7 @@ def main() -> None:
         print(f"{label:16} {control:9} {len(times):5d} {statistics.median(times):8.3f} "
               f"{q[-1]:8.3f} {max(times):8.3f} {statistics.median(cpu):8.3f} "
               f"{statistics.median(comp):8.3f} "
-              f"{statistics.median(draw):8.3f}  {demo.verdict.level}")
+              f"{statistics.median(draw):8.3f}  {demo.outcome}")
     print(f"\nseconds per move; worst over all moves {worst_all:.3f} s "
           f"({'within' if worst_all < TARGET else 'ABOVE'} the {TARGET} s target)")
     demo = cache.get(f"theorem1_demo:{id(widgets.theorem1_demo)}") or widgets.theorem1_demo()

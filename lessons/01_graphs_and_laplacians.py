@@ -162,12 +162,12 @@ demo
 
 # %%
 demo.set(family="directed ring", N=4)
-assert demo.verdict.level == "ok" and "strongly connected" in demo.verdict.text
+assert demo.verdict and "strongly connected" in demo.status_text
 demo.set(listener=0, source=3)  # agent 1 listens to agent 4
 demo.controls["edge"].value = False
 assert not ll.graphs.is_strongly_connected(demo.adjacency)
 assert ll.graphs.roots(demo.adjacency) == [0]
-print(demo.verdict.text)
+print(demo.status_text)
 
 # %% [markdown]
 # ## Exercises

@@ -172,10 +172,10 @@ demo
 # graph, `ll.examples.repaired()`, not the paper's) gives consensus without delay.
 
 # %%
-assert demo.verdict.level == "fail"
+assert demo.verdict.holds is False
 demo.set(example="repaired gain")
-assert demo.verdict.level == "ok"
-print(demo.verdict.text)
+assert demo.verdict.holds
+print(demo.status_text)
 
 # %% [markdown]
 # ## Exercises

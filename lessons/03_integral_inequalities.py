@@ -154,7 +154,7 @@ assert np.isclose(values[0], values[1], rtol=1e-9) and np.isclose(values[0], val
 demo.set(tau=0.5)
 values = list(demo.artists["bars"].data().values())
 assert np.isclose(values[0], values[1], rtol=1e-9) and values[2] > values[0] + 1e-6
-print(demo.verdict.text)
+print(demo.status_text)
 
 # %% [markdown]
 # ## Exercises

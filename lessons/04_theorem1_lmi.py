@@ -211,12 +211,12 @@ demo
 # %%
 a = uniform["paper"]
 demo.set(taubar1=a - 0.005, taubar2=a - 0.005, taubar3=a - 0.005)
-assert demo.verdict.level == "ok"
+assert demo.verdict.holds
 demo.set(taubar1=a + 0.005, taubar2=a + 0.005, taubar3=a + 0.005)
-assert demo.verdict.level == "fail"
+assert demo.verdict.holds is False
 demo.set(example="alternative reading", structure="full", taubar1=0.01, taubar2=0.01, taubar3=0.01)
-assert demo.verdict.level == "ok"
-print(demo.verdict.text)
+assert demo.verdict.holds
+print(demo.status_text)
 
 # %% [markdown]
 # ## Exercises

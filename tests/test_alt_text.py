@@ -22,7 +22,8 @@ import pytest
 import lessonlib as ll
 from lessonlib._format import cnums
 from lessonlib.teach import plotting
-from lessonlib.teach.demo import LEVELS, ScreenReaderLabels, Verdict
+from lessonlib.teach.demo import PROBLEMS, ScreenReaderLabels, problem, status_html
+from lessonlib.verdict import STYLES, Verdict
 
 DEMOS = {"graph": ll.teach.widgets.graph_demo, "modes": ll.teach.widgets.modes_demo,
          "inequality": ll.teach.widgets.inequality_demo, "theorem1": ll.teach.widgets.theorem1_demo,
@@ -164,12 +165,15 @@ def test_example_demo_alt_text_says_what_the_trajectories_do():
 
 
 def test_theorem1_demo_alt_text_has_both_panels_and_the_point():
-    demo = ll.teach.widgets.theorem1_demo()
+    demo = ll.teach.widgets.theorem1_demo(precompile=False)
     assert demo.alt_text.startswith("Left: M of eq. (8)")
+    assert ("the sliders' point (0.1, 0.1) is certified only by the LMI as printed, whose "
+            "proof has a gap (purple diamond)") in demo.alt_text
+    demo.controls["variant"].value = "sound"
     assert "the sliders' point (0.1, 0.1) is certified (green dot)" in demo.alt_text
-    demo.set(taubar1=4.0)
-    assert demo.verdict.level == "fail"
-    assert "the sliders' point (4, 0.1) is not certified (red cross)" in demo.alt_text
+    demo.set(taubar1=0.7)
+    assert demo.verdict.holds is False
+    assert "the sliders' point (0.7, 0.1) is not certified (red cross)" in demo.alt_text
     assert demo.artists["region"].point.get_marker() == "X"  # a shape, not colour alone
 
 
@@ -195,9 +199,17 @@ def test_demo_snapshot_image_has_the_alt_text_and_controls_have_labels(name):
         assert _contrast(colour) >= 4.5, f"{colour} on white: {_contrast(colour):.2f}"
 
 
-@pytest.mark.parametrize("level", LEVELS)
-def test_a_verdict_never_relies_on_colour_alone(level):
-    colour, mark = LEVELS[level]
-    assert _contrast(colour) >= 4.5, f"{level}: {colour} on white is {_contrast(colour):.2f}"
-    text = html.unescape(re.sub(r"<[^>]+>", "", Verdict(level, "certified").html()))
+_STATUS_LINES = {"yes": Verdict("certified", True), "unproven": Verdict("certified", True,
+                                                                      proven=False),
+                 "no": Verdict("certified", False), "undecided": Verdict("certified", None),
+                 **{kind: problem(kind, "certified") for kind in PROBLEMS}}
+
+
+@pytest.mark.parametrize("kind", _STATUS_LINES)
+def test_a_status_line_never_relies_on_colour_alone(kind):
+    colour, mark = {**STYLES, **{k: v[:2] for k, v in PROBLEMS.items()}}[kind]
+    assert _contrast(colour) >= 4.5, f"{kind}: {colour} on white is {_contrast(colour):.2f}"
+    text = html.unescape(re.sub(r"<[^>]+>", "", status_html(_STATUS_LINES[kind])))
     assert mark.strip() and text.startswith(mark) and text.endswith("certified")
+    marks = [m for _, m in STYLES.values()] + [m for _, m, _ in PROBLEMS.values()]
+    assert marks.count(mark) == 1  # each kind has a mark of its own

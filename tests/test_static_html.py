@@ -17,7 +17,6 @@ import sys
 from pathlib import Path
 
 import lessonlib as ll
-from lessonlib.teach.demo import LEVELS
 
 ROOT = Path(__file__).resolve().parents[1]
 LESSON = ROOT / "notebooks" / "01_graphs_and_laplacians.ipynb"
@@ -47,8 +46,7 @@ def test_html_command_renders_the_lesson_with_the_demo_snapshot(tmp_path):
     text = re.sub(r"\s+", " ", text)
     demo = ll.teach.widgets.graph_demo()  # what the lesson's cell displays, computed here
     assert demo.title in text
-    mark = LEVELS[demo.verdict.level][1]
-    assert f"{mark} {demo.verdict.text}" in text  # the initial verdict, word for word
+    assert demo.status_text in text  # the initial verdict, word for word
     # the controls as the student sees them: a dropdown shows its label (agent "2", not 1)
     assert "agent i = 2 · listens to agent j = 1" in text
     assert f"agents N = {demo.controls['N'].value}" in text

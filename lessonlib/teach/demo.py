@@ -22,10 +22,20 @@ flickers nor duplicates the plot in JupyterLab 4 (pyplot is never involved, so t
 backend never shows the figure a second time), it needs no front-end extension beyond
 ipywidgets itself (so it works the same under Voila, in VS Code and on Binder), and the
 PNG is part of the widget state, so a notebook saved with widget state shows the last
-picture without a kernel. Displaying a demo also offers a ``text/html`` snapshot
-(:meth:`Demo.snapshot_html`: the controls' values, the verdict, the picture and the
-details), which nbconvert uses when no widget state was saved: a static HTML export shows
-the demo's initial state.
+picture without a kernel. A move redraws only the artists that moved over the background
+saved at the last full draw (:class:`lessonlib.teach.plotting.Picture`, blitting); the
+axis limits stay put while the data still suit them, so a full draw (ticks, labels,
+legends) happens only when they must change. Displaying a demo also offers a ``text/html``
+snapshot (:meth:`Demo.snapshot_html`: the controls' values, the verdict, the picture and
+the details), which nbconvert uses when no widget state was saved: a static HTML export
+shows the demo's initial state.
+
+The status line shows the demo's answer, a :class:`lessonlib.verdict.Verdict` (the one
+result type of lessonlib): a mark and words first, then the colour of its kind
+(:data:`lessonlib.verdict.STYLES`: ✔ yes, ✔? a yes resting on an unproven criterion such as
+the LMI as printed, ✘ no, ? undecided). A demo may answer in two steps: :meth:`Demo.show`
+draws the picture and gives a first verdict, :meth:`Demo.finish` (slow parts, such as an
+LMI) completes it; the picture reaches the page before the second step starts.
 
 Accessibility: every control has a ``description`` that is its visible label, the verdict
 starts with a mark and a word (never colour alone), and the picture has an alt text,
@@ -38,22 +48,26 @@ a polite live region, so a screen reader announces a new verdict.
 
 Errors: an exception inside a callback never escapes (ipywidgets would only print it to a
 log the student does not see). ``ValueError`` and ``ArithmeticError`` (overflow, division
-by zero; numpy's are raised too, with ``numpy.errstate``) become a warning in the status
-line; anything else becomes an
-"internal error" message with its type, and the traceback is kept in
-``demo.last_traceback``. The figure keeps showing the last valid state.
+by zero; numpy's are raised too, with ``numpy.errstate``) become a *warning* in the status
+line (⚠); anything else becomes an *internal error* (⛔) with its type, and the traceback
+is kept in ``demo.last_traceback``. Both are :func:`problem` verdicts, styled apart from
+every answer. The figure keeps showing the last valid state.
+
+Long work (a button's search of many LMIs) can run as a *job* (:meth:`Demo.run_job`): in
+a background thread when asked from the page, so that the sliders keep answering, with
+its progress ("ray 3 of 12") in the status line as it goes; from code it runs at once.
+One lock serialises every update of a demo (its figure is drawn by one thread at a time).
 """
 
 from __future__ import annotations
 
 import base64
 import html
-import io
+import threading
 import time
 import traceback
 from collections.abc import Callable, Iterator, Mapping
 from contextlib import contextmanager
-from dataclasses import dataclass
 from typing import Any
 
 import anywidget
@@ -61,32 +75,69 @@ import ipywidgets as w
 import numpy as np
 import traitlets
 
-LEVELS = {
-    "ok": ("#1b7837", "✔"),
-    "fail": ("#b2182b", "✘"),
-    "info": ("#404040", "ℹ"),
-    "warning": ("#b35806", "⚠"),
-    "error": ("#b2182b", "internal error:"),
+from ..verdict import STYLES, Verdict
+from .plotting import Picture
+
+PROBLEMS = {
+    "warning": ("#b35806", "⚠", "warning"),
+    "error": ("#b2182b", "⛔", "internal error"),
 }
-"""Verdict levels: colour and mark of the status line."""
+"""Colour, mark and word of the two kinds of problem a status line can show."""
 
 
-@dataclass(frozen=True)
-class Verdict:
-    """The one-line answer of a demo: a level (a key of :data:`LEVELS`) and a sentence."""
+def problem(kind: str, sentence: str) -> Verdict:
+    """Return the status line's verdict for a problem: ``"warning"`` or ``"error"``.
 
-    level: str
-    text: str
+    A problem is not an answer: it says why there is none (a choice that makes no sense,
+    numerical trouble, a bug). Its ``holds`` is ``None`` and its evidence names the kind,
+    which the status line shows with its own mark (⚠ or ⛔), never as an answer.
 
-    def __post_init__(self) -> None:
-        if self.level not in LEVELS:
-            raise ValueError(f"verdict level must be one of {list(LEVELS)}; got {self.level!r}")
+    Examples
+    --------
+    >>> v = problem("warning", "h1 must be below h2")
+    >>> status_text(v), v.holds
+    ('⚠ warning: h1 must be below h2', None)
+    """
+    if kind not in PROBLEMS:
+        raise ValueError(f"a problem is one of {list(PROBLEMS)}; got {kind!r}")
+    return Verdict(PROBLEMS[kind][2], None, sentence, {"problem": kind})
 
-    def html(self) -> str:
-        """Return the verdict as a coloured HTML line."""
-        colour, mark = LEVELS[self.level]
-        return (f"<span style='color:{colour};font-weight:bold'>{html.escape(mark)}</span> "
-                f"<span style='color:{colour}'>{html.escape(self.text)}</span>")
+
+def status_style(verdict: Verdict) -> tuple[str, str]:
+    """Return the colour and mark of a verdict in a status line (a problem's, or its kind's)."""
+    kind = verdict.evidence.get("problem") if isinstance(verdict.evidence, Mapping) else None
+    if kind in PROBLEMS:
+        return PROBLEMS[kind][0], PROBLEMS[kind][1]
+    return STYLES[verdict.kind]
+
+
+def _words(verdict: Verdict) -> str:
+    head = f"{verdict.subject}: " if verdict.subject else ""
+    sep = " · " if verdict.subject else ": "
+    return head + verdict.status + (sep + verdict.sentence if verdict.sentence else "")
+
+
+def status_text(verdict: Verdict) -> str:
+    """Return a status line as plain text: the mark, then the words.
+
+    ``"mark status: sentence"``, or with a subject ``"mark subject: status · sentence"``.
+
+    Examples
+    --------
+    >>> status_text(Verdict("certified by the LMI as printed (proof has a gap)", True,
+    ...                     proven=False))
+    '✔? certified by the LMI as printed (proof has a gap)'
+    >>> status_text(Verdict("converging", True, "Theorem 1: ✔ certified", subject="simulation"))
+    '✔ simulation: converging · Theorem 1: ✔ certified'
+    """
+    return f"{status_style(verdict)[1]} {_words(verdict)}"
+
+
+def status_html(verdict: Verdict) -> str:
+    """Return a status line as HTML: the mark in bold, then the words, in the verdict's colour."""
+    colour, mark = status_style(verdict)
+    return (f"<span style='color:{colour};font-weight:bold'>{html.escape(mark)}</span> "
+            f"<span style='color:{colour}'>{html.escape(_words(verdict))}</span>")
 
 
 _ARIA_ESM = """
@@ -199,7 +250,8 @@ class Demo:
 
     Subclasses build their controls and artists, then call ``super().__init__`` last and
     implement :meth:`compute` and :meth:`show` (and :meth:`on_control` when a control
-    changes the demo's own state, or other controls, before computing).
+    changes the demo's own state, or other controls, before computing; :meth:`finish` when
+    part of the answer is slow and may follow the picture).
 
     Parameters
     ----------
@@ -210,10 +262,22 @@ class Demo:
     figure : matplotlib.figure.Figure, optional
         The picture; ``None`` for a demo without one.
     artists : mapping, optional
-        Handles to what is drawn (plot helpers, axes), for tests and subclasses.
+        Handles to what is drawn (plot helpers, axes), for tests and subclasses. Those with
+        a ``moving()`` method (:mod:`lessonlib.teach.plotting`) are redrawn alone on a move.
     layout : list of list of str, optional
         Rows of control names (default: two controls per row).
+
+    Attributes
+    ----------
+    verdict : lessonlib.verdict.Verdict
+        The answer shown in the status line (a :func:`problem` when there is none).
+    timings : dict
+        Seconds of the last update: ``compute``, ``draw`` (picture, PNG included),
+        ``picture`` (from the start until the picture was sent), ``finish`` and ``total``.
     """
+
+    busy_text = "computing…"
+    """What the busy indicator says while a move is computed."""
 
     def __init__(self, title: str, controls: Mapping[str, w.Widget], figure: Any = None,
                  artists: Mapping[str, Any] | None = None,
@@ -223,7 +287,7 @@ class Demo:
         self.figure = figure
         self.artists = dict(artists or {})
         self.state: Any = None
-        self.verdict = Verdict("info", "")
+        self.verdict = Verdict("starting", None)
         self.last_error: BaseException | None = None
         self.last_traceback = ""
         self.timings: dict[str, float] = {}
@@ -231,6 +295,9 @@ class Demo:
         self._pending = False
         self._held_error = False
         self._quiet_depth = 0
+        self._lock = threading.RLock()
+        self._job: threading.Thread | None = None
+        self._progress = ""
         self.projector_scale: float | None = None
         self._projector_style: w.HTML | None = None
         self.alt_text = title
@@ -238,16 +305,18 @@ class Demo:
 
         self.status = w.HTML(layout=w.Layout(min_height="1.6em"))
         self.status.add_class("lessonlib-status")
-        self.busy = w.HTML(layout=w.Layout(width="9em"))
+        self.busy = w.HTML(layout=w.Layout(width="11em"))
         self.details = w.HTML()
         if figure is not None:
             self.png_dpi = float(figure.dpi)
+            self.picture: Picture | None = Picture(figure, self._moving_artists)
             wpx, hpx = (round(float(v) * self.png_dpi) for v in figure.get_size_inches())
             self.image = w.Image(format="png", width=str(wpx), height=str(hpx),
                                  layout=w.Layout(max_width="100%", height="auto"))
             picture: list[w.Widget] = [self.image]
         else:
             self.image = None
+            self.picture = None
             self.png_dpi = 0.0
             picture = []
         rows = layout or [list(self.controls)[i:i + 2] for i in range(0, len(self.controls), 2)]
@@ -270,6 +339,14 @@ class Demo:
         """Move the artists and the details to ``state``; return the verdict."""
         raise NotImplementedError
 
+    def finish(self, state: Any) -> Verdict | None:
+        """Complete the answer after the picture is out (slow parts); None: nothing to add.
+
+        Called after :meth:`show` and the picture; may add to ``state`` and the details and
+        return the final verdict. By default there is nothing to complete.
+        """
+        return None
+
     def on_control(self, name: str, value: Any) -> bool:
         """React to control ``name`` taking ``value`` before computing; False skips the update."""
         return True
@@ -284,6 +361,13 @@ class Demo:
         parts = [a.describe() for a in self.artists.values() if callable(getattr(a, "describe",
                                                                                   None))]
         return panels(parts) if parts else self.title
+
+    def _moving_artists(self) -> list[Any]:
+        moving: list[Any] = []
+        for helper in self.artists.values():
+            if callable(getattr(helper, "moving", None)):
+                moving += helper.moving()
+        return moving
 
     # ------------------------------------------------------------------ driving
     def values(self) -> dict[str, Any]:
@@ -335,13 +419,101 @@ class Demo:
         """
         self._update(action=action)
 
+    @property
+    def status_text(self) -> str:
+        """The status line as plain text (mark and words), as a reader sees it."""
+        return status_text(self.verdict) + (f" {self._progress}" if self._progress else "")
+
+    @property
+    def problem(self) -> str | None:
+        """``"warning"`` or ``"error"`` when the status line shows a problem, else None."""
+        kind = self.verdict.evidence.get("problem")
+        return kind if kind in PROBLEMS else None
+
+    @property
+    def outcome(self) -> str:
+        """The status line in one word: a verdict's kind, or the problem shown.
+
+        ``"yes"``, ``"unproven"`` (a yes from an unproven criterion), ``"no"``,
+        ``"undecided"`` (:attr:`lessonlib.verdict.Verdict.kind`), ``"warning"`` or ``"error"``.
+        """
+        return self.problem or self.verdict.kind
+
+    # ------------------------------------------------------------------ jobs
+    @property
+    def job_running(self) -> bool:
+        """Whether a background job (:meth:`run_job`) is running."""
+        job = self._job
+        return job is not None and job.is_alive()
+
+    def run_job(self, label: str, unit: str, work: Callable[[Callable[[int, int], None]], Any],
+                done: Callable[[Any], None], *, wait: bool = True) -> bool:
+        """Run ``work(progress)``, then ``done(result)`` and a redraw; show progress as it goes.
+
+        ``work`` calls ``progress(i, n)`` after each of its ``n`` steps; the status line then
+        reads "⏳ label: unit i of n". With ``wait=False`` the job runs in a background thread
+        (what a button asks for: the demo's controls keep answering meanwhile; :meth:`wait`
+        joins it); otherwise it runs now. Errors are shown as in :meth:`act`. Returns False
+        (and does nothing) while another job runs.
+        """
+        if self.job_running:
+            return False
+
+        def progress(i: int, n: int) -> None:
+            with self._lock:
+                self._progress = f"⏳ {label}: {unit} {i} of {n}"
+                self._show_status()
+
+        def run() -> None:
+            try:
+                with np.errstate(over="raise", invalid="raise", divide="raise"):
+                    result = work(progress)
+            except Exception as exc:
+                with self._lock:
+                    self._progress = ""
+                    self.on_job(False)
+                    self._fail(exc, f"{label}: ")
+            else:
+                with self._lock:
+                    self._progress = ""
+                    self.on_job(False)
+                    done(result)
+                    self._update_locked()
+
+        with self._lock:
+            self._progress = f"⏳ {label}: starting"
+            self.on_job(True)
+            self._show_status()
+        if wait:
+            run()
+            return True
+        self._job = threading.Thread(target=run, name=f"lessonlib {label}", daemon=True)
+        self._job.start()
+        return True
+
+    def on_job(self, running: bool) -> None:
+        """React to a job starting or ending (say, disable its button); called under the lock."""
+
+    def wait(self, timeout: float | None = None) -> bool:
+        """Wait for a background job to end; return True when none is running any more."""
+        job = self._job
+        if job is not None:
+            job.join(timeout)
+        return not self.job_running
+
     # ------------------------------------------------------------------ pipeline
     def _update(self, name: str | None = None, value: Any = None,
                 action: Callable[[], Any] | None = None) -> None:
         if self._quiet_depth:
             return
-        self.busy.value = "<span style='color:#666'>⏳ computing…</span>"
+        with self._lock:
+            self._update_locked(name, value, action)
+
+    def _update_locked(self, name: str | None = None, value: Any = None,
+                       action: Callable[[], Any] | None = None) -> None:
+        self._set_busy(self.busy_text)
         start = time.perf_counter()
+        drawn = False
         try:
             with np.errstate(over="raise", invalid="raise", divide="raise"):
                 if action is not None:
@@ -352,44 +524,69 @@ class Demo:
                     self._pending = True
                     return
                 state = self.compute(self.values())
-            mid = time.perf_counter()
-            verdict = self.show(state)
-            self._render()
-            self.alt_text = self.describe(state) if self.figure is not None else self.title
-            self.screen_reader.image_alt = self.alt_text
+                mid = time.perf_counter()
+                verdict = self.show(state)
+                self._render()
+                drawn = True
+                self.alt_text = self.describe(state) if self.figure is not None else self.title
+                self.screen_reader.image_alt = self.alt_text
+                pictured = time.perf_counter()
+                self.verdict = verdict
+                self._show_status()
+                final = self.finish(state)
+                if final is not None:
+                    verdict = final
             end = time.perf_counter()
-            self.timings = {"compute": mid - start, "draw": end - mid, "total": end - start}
-        except (ValueError, ArithmeticError) as exc:
-            self._held_error = self._hold_depth > 0
-            self.last_error = exc
-            self.last_traceback = traceback.format_exc()
-            what = (f"numerical trouble at these values ({type(exc).__name__}: {exc})"
-                    if isinstance(exc, ArithmeticError) else str(exc))
-            verdict = Verdict("warning", f"{what} (the picture still shows the last valid "
-                              "choice)")
+            self.timings = {"compute": mid - start, "draw": pictured - mid,
+                            "picture": pictured - start, "finish": end - pictured,
+                            "total": end - start}
         except Exception as exc:
             self._held_error = self._hold_depth > 0
-            self.last_error = exc
-            self.last_traceback = traceback.format_exc()
-            verdict = Verdict("error", f"{type(exc).__name__}: {exc}. The demo stays usable; "
-                              "please report this with demo.last_traceback")
+            self._fail(exc, "", drawn)
+            return
         else:
             self.state = state
             self.last_error = None
             self.last_traceback = ""
         finally:
-            self.busy.value = ""
+            self._set_busy("")
         self.verdict = verdict
-        self.status.value = self._verdict_html(verdict)
+        self._show_status()
+
+    def _fail(self, exc: Exception, prefix: str = "", drawn: bool = False) -> None:
+        """Show ``exc`` as a problem in the status line and keep its traceback."""
+        self.last_error = exc
+        self.last_traceback = traceback.format_exc()
+        where = ("the picture shows this choice, its answer could not be completed" if drawn
+                 else "the picture still shows the last valid choice")
+        if isinstance(exc, (ValueError, ArithmeticError)):
+            what = (f"numerical trouble at these values ({type(exc).__name__}: {exc})"
+                    if isinstance(exc, ArithmeticError) else str(exc))
+            self.verdict = problem("warning", f"{prefix}{what} ({where})")
+        else:
+            self.verdict = problem("error", f"{prefix}{type(exc).__name__}: {exc}. The demo "
+                                   "stays usable; please report this with demo.last_traceback")
+        self._show_status()
+
+    def _set_busy(self, text: str) -> None:
+        self.busy.value = (f"<span style='color:#595959'>⏳ {html.escape(text)}</span>" if text
+                           else "")
+
+    def _show_status(self) -> None:
+        self.status.value = self._verdict_html(self.verdict)
 
     def _verdict_html(self, verdict: Verdict) -> str:
+        line = status_html(verdict)
+        if self._progress:
+            line += (f" <span class='lessonlib-progress' style='color:#595959'>"
+                     f"{html.escape(self._progress)}</span>")
         if self.projector_scale is None:
-            return verdict.html()
-        colour = LEVELS[verdict.level][0]
+            return line
+        colour = status_style(verdict)[0]
         size = round(_BASE_FONT_PX * self.projector_scale * _VERDICT_FONT_RATIO)
         return (f"<div class='lessonlib-verdict' style='font-size:{size}px;line-height:1.3;"
                 f"border-left:0.35em solid {colour};padding:0.15em 0 0.15em 0.5em'>"
-                f"{verdict.html()}</div>")
+                f"{line}</div>")
 
     # ------------------------------------------------------------------ layout
     def for_projector(self, scale: float = 1.5) -> Demo:
@@ -406,45 +603,43 @@ class Demo:
         scale = float(scale)
         if not 1.0 <= scale <= 3.0:
             raise ValueError(f"the projector scale must be between 1 and 3; got {scale}")
-        old = self.projector_scale or 1.0
-        self.projector_scale = scale
-        ratio = scale / old
-        for ctl in self.controls.values():
-            width = ctl.layout.width
-            if isinstance(width, str) and width.endswith("px"):
-                ctl.layout.width = f"{round(float(width[:-2]) * ratio)}px"
-        if self.figure is not None and self.image is not None:
-            # the PNG's resolution, not the figure's dpi: savefig renders at the dpi the
-            # figure was created with whatever set_dpi says (matplotlib's _original_dpi)
-            self.png_dpi *= ratio
-            wpx, hpx = (round(float(v) * self.png_dpi)
-                        for v in self.figure.get_size_inches())
-            self.image.width, self.image.height = str(wpx), str(hpx)
-            self._render()
-        self.widget.add_class("lessonlib-projector")
-        css = _projector_css(scale)
-        if self._projector_style is None:
-            self._projector_style = w.HTML(css)
-            self.widget.children = (*self.widget.children, self._projector_style)
-        else:
-            self._projector_style.value = css
-        self.status.value = self._verdict_html(self.verdict)
+        with self._lock:
+            old = self.projector_scale or 1.0
+            self.projector_scale = scale
+            ratio = scale / old
+            for ctl in self.controls.values():
+                width = ctl.layout.width
+                if isinstance(width, str) and width.endswith("px"):
+                    ctl.layout.width = f"{round(float(width[:-2]) * ratio)}px"
+            if self.figure is not None and self.image is not None:
+                self.png_dpi *= ratio
+                self.figure.set_dpi(self.png_dpi)  # the canvas is drawn at the figure's dpi
+                wpx, hpx = (round(float(v) * self.png_dpi)
+                            for v in self.figure.get_size_inches())
+                self.image.width, self.image.height = str(wpx), str(hpx)
+                self._render()
+            self.widget.add_class("lessonlib-projector")
+            css = _projector_css(scale)
+            if self._projector_style is None:
+                self._projector_style = w.HTML(css)
+                self.widget.children = (*self.widget.children, self._projector_style)
+            else:
+                self._projector_style.value = css
+            self._show_status()
         return self
 
     def _render(self) -> None:
-        if self.figure is None or self.image is None:
+        if self.picture is None or self.image is None:
             return
-        self.image.value = self.png()
+        self.image.value = self.picture.png()
 
     # ------------------------------------------------------------------ output
     def png(self) -> bytes:
         """Return the current picture as PNG bytes (empty without a figure)."""
-        if self.figure is None:
+        if self.picture is None:
             return b""
-        buf = io.BytesIO()
-        self.figure.savefig(buf, format="png", dpi=self.png_dpi,
-                            pil_kwargs={"compress_level": 1})  # fast
-        return buf.getvalue()
+        with self._lock:
+            return self.picture.png()
 
     def snapshot_html(self) -> str:
         """Return a static HTML picture of the demo as it is now (no kernel needed to view it)."""
@@ -457,7 +652,7 @@ class Demo:
                    f"style='max-width:100%;height:auto' alt='{html.escape(self.alt_text)}'>")
         return (f"<div class='lessonlib-demo'><b>{html.escape(self.title)}</b>"
                 f"<div style='color:#555;font-size:90%'>{vals}</div>"
-                f"<div>{self.verdict.html()}</div>{img}<div>{self.details.value}</div>"
+                f"<div>{status_html(self.verdict)}</div>{img}<div>{self.details.value}</div>"
                 "<div style='color:#595959;font-size:85%'><i>A static picture of this demo; "
                 "run the notebook to move its controls.</i></div></div>")
 
@@ -466,11 +661,11 @@ class Demo:
         data = bundle[0] if isinstance(bundle, tuple) else bundle
         data = dict(data)
         data["text/html"] = self.snapshot_html()
-        data["text/plain"] = f"{self.title}: {self.verdict.text}"
+        data["text/plain"] = f"{self.title}: {status_text(self.verdict)}"
         return data
 
     def __repr__(self) -> str:
-        return f"<{type(self).__name__} {self.title!r}: {self.verdict.level}: {self.verdict.text}>"
+        return f"<{type(self).__name__} {self.title!r}: {status_text(self.verdict)}>"
 
 
 def panels(descriptions: list[str]) -> str:

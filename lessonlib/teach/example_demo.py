@@ -19,6 +19,7 @@ modules above.
 
 from __future__ import annotations
 
+import math
 from collections.abc import Mapping, Sequence
 from typing import Any
 
@@ -29,13 +30,51 @@ from .. import delays as dl
 from .. import examples, lmi, simulation, theorem1
 from .._format import html_table, num
 from ..exact import spectrum
+from ..verdict import Verdict
 from . import plotting
-from .demo import Demo, Verdict, dropdown, float_slider, panels
+from ._engines import Engines, solver_status
+from .demo import Demo, dropdown, float_slider, panels
 
 TAU_MAX = 0.8
-"""Largest value of the delay sliders."""
+"""Largest value of the delay sliders: about twice the repaired example's exact uniform
+delay margin (0.369), as the taubar sliders of lesson 04."""
 RATE_MAX = 0.95
 """Largest delay rate offered (Theorem 1 and the method of steps need tau' < 1)."""
+_FORMS = [("sound", "kron"), ("sound", "full"), ("paper", "kron"), ("paper", "full")]
+
+
+def as_verdict(answer: Any) -> Verdict:
+    """Return a simulation's consensus verdict as a :class:`lessonlib.verdict.Verdict`.
+
+    A Verdict is returned as it is; an older verdict with ``status``, ``rate`` and
+    ``reason`` becomes one ("converging" holds, "diverging" fails, anything else, such as
+    "undecided", is undecided).
+    """
+    if isinstance(answer, Verdict):
+        return answer
+    holds = {"converging": True, "diverging": False}.get(answer.status)
+    return Verdict(answer.status, holds, getattr(answer, "reason", ""),
+                   {"rate": getattr(answer, "rate", math.nan)})
+
+
+def exact_verdict(roots: Any) -> Verdict:
+    """Return the exact oracle's answer for constant delays from their characteristic roots.
+
+    The roots' own verdict when they have one (stable, unstable, or marginal: a root on the
+    imaginary axis to within the roots' accuracy); otherwise the sign of the abscissa.
+    """
+    own = getattr(roots, "verdict", None)
+    if isinstance(own, Verdict):
+        return own
+    absc = float(roots.abscissa)
+    return Verdict("stable" if absc < 0 else "unstable", absc < 0,
+                   f"rightmost root Re s = {num(absc, 3)}", {"abscissa": absc})
+
+
+def _short(verdict: Verdict) -> str:
+    """Return a sub-answer of the status line: its mark and its status word."""
+    return f"{verdict.mark} {verdict.status}"
+
 
 class ExampleDemo(Demo):
     """Lesson 05's demo; build it with :func:`example_demo`.
@@ -43,12 +82,16 @@ class ExampleDemo(Demo):
     Controls: ``example`` (a reading), ``tau1..tau_r``, ``kind`` (constant or time-varying),
     ``rate`` (for time-varying delays), ``variant``, ``structure`` and ``t_end``. Artists:
     ``states`` (:class:`lessonlib.teach.plotting.TrajectoryPlot`). The state holds the
-    trajectory, Theorem 1's result, the exact abscissa and the bounds report.
+    trajectory, its verdict and the bounds report (from :meth:`compute`, drawn first),
+    then Theorem 1's result and the exact answer (from :meth:`finish`, which completes the
+    status line and the details once the picture is out).
     """
+
+    busy_text = "simulating…"
 
     def __init__(self, example: str = "repaired gain", tau: Sequence[float] | None = None,
                  kind: str = "constant", rate: float = 0.5, variant: str = "sound",
-                 structure: str = "kron", t_end: float = 20.0) -> None:
+                 structure: str = "kron", t_end: float = 20.0, precompile: bool = True) -> None:
         if example not in examples.by_name():
             raise ValueError(f"unknown example {example!r}; choose one of "
                              f"{list(examples.by_name())}")
@@ -58,8 +101,10 @@ class ExampleDemo(Demo):
         tau = ex.sim_delays if tau is None else tuple(float(t) for t in tau)
         if len(tau) != r:
             raise ValueError(f"tau needs one delay per edge (r = {r}); got {len(tau)}")
+        self.precompile = bool(precompile)
+        self._engines = Engines()
         self._lmi_cache: dict[tuple, lmi.LMIResult] = {}
-        self._exact_cache: dict[tuple, float] = {}
+        self._exact_cache: dict[tuple, tuple[float, Verdict]] = {}
         controls: dict[str, w.Widget] = {
             "example": dropdown("example", list(examples.by_name()), example),
             "kind": dropdown("delays", ["constant", "time-varying"], kind),
@@ -79,6 +124,7 @@ class ExampleDemo(Demo):
                   ["variant", "structure", "t_end"]]
         super().__init__("The numerical example: delays, trajectories, three verdicts "
                          "(lesson 05)", controls, fig, {"states": states}, layout=layout)
+        self._prepare()
 
     # ------------------------------------------------------------------ helpers
     def reading(self, values: Mapping[str, Any] | None = None) -> examples.Example:
@@ -90,23 +136,40 @@ class ExampleDemo(Demo):
         v = values or self.values()
         return np.array([v[f"tau{k + 1}"] for k in range(self.reading(v).system.r)])
 
+    def _prepare(self) -> None:
+        """Compile the chosen reading's other forms of Theorem 1 in the background."""
+        if self.precompile:
+            system = self.reading().system
+            self._engines.prepare([(system, v, st) for v, st in _FORMS])
+
+    def on_control(self, name: str, value: Any) -> bool:
+        """Compile a newly chosen reading's forms of Theorem 1 ahead."""
+        if name == "example":
+            self._prepare()
+        return True
+
     def _theorem1(self, v: Mapping[str, Any], taus: np.ndarray) -> lmi.LMIResult:
         ex = self.reading(v)
         key = (v["example"], v["variant"], v["structure"], tuple(taus))
         if key not in self._lmi_cache:
-            self._lmi_cache[key] = lmi.check(ex.system, taus, ex.mu, v["variant"],
-                                             v["structure"])
+            engine = self._engines.get(ex.system, v["variant"], v["structure"])
+            self._lmi_cache[key] = engine.check(taus, ex.mu)
         return self._lmi_cache[key]
 
-    def _exact(self, v: Mapping[str, Any], taus: np.ndarray) -> float:
+    def _exact(self, v: Mapping[str, Any], taus: np.ndarray) -> tuple[float, Verdict]:
         key = (v["example"], tuple(taus))
         if key not in self._exact_cache:
-            self._exact_cache[key] = spectrum.spectral_abscissa(self.reading(v).system, taus)
+            try:
+                roots = spectrum.characteristic_roots(self.reading(v).system, taus, 1)
+            except RuntimeError as exc:  # the roots could not be certified: say so
+                self._exact_cache[key] = (math.nan, Verdict("undecided", None, str(exc)))
+            else:
+                self._exact_cache[key] = (float(roots.abscissa), exact_verdict(roots))
         return self._exact_cache[key]
 
     # ----------------------------------------------------------------- pipeline
     def compute(self, values: Mapping[str, Any]) -> dict[str, Any]:
-        """Simulate, check Theorem 1 and ask the exact oracle at the sliders' delays."""
+        """Simulate at the sliders' delays, and check whether they fit Theorem 1's bounds."""
         ex = self.reading(values)
         taus = self.taus(values)
         profiles = examples.delay_profiles(taus, values["kind"], float(values["rate"]))
@@ -114,37 +177,49 @@ class ExampleDemo(Demo):
         traj = simulation.simulate(ex.system, profiles, x0, float(values["t_end"]),
                                    dt=simulation.DEMO_DT,
                                    size_cap=1e3 * float(np.abs(x0).max()))
-        return {"example": ex, "taus": taus, "trajectory": traj,
+        return {"example": ex, "taus": taus, "trajectory": traj, "values": dict(values),
                 "verdict": traj.verdict(),
-                "theorem1": self._theorem1(values, taus),
                 "fits": dl.fits(profiles, taus, ex.mu, t_end=float(values["t_end"])),
-                "abscissa": self._exact(values, taus), "kind": values["kind"]}
+                "kind": values["kind"]}
 
     def show(self, state: Mapping[str, Any]) -> Verdict:
-        """Draw the trajectories; list the three answers; the verdict is the simulation's."""
-        traj, sim, res = state["trajectory"], state["verdict"], state["theorem1"]
+        """Draw the trajectories; the first verdict is the simulation's alone."""
+        traj = state["trajectory"]
         self.artists["states"].update(traj.t, traj.x, traj.delays)
-        absc = state["abscissa"]
-        exact = (f"stable (rightmost root Re s = {num(absc, 3)})" if absc < 0 else
-                 f"unstable (rightmost root Re s = {num(absc, 3)})")
+        return self._verdict(state, "… checking", "… checking")
+
+    def finish(self, state: dict[str, Any]) -> Verdict:
+        """Ask Theorem 1 and the exact oracle; list the three answers; complete the verdict."""
+        self._set_busy("checking Theorem 1…")
+        values, taus = state["values"], state["taus"]
+        res = state["theorem1"] = self._theorem1(values, taus)
+        absc, exact = self._exact(values, taus)
+        state["abscissa"], state["exact"] = absc, exact
+        t1 = res.verdict
+        if not res.decided:
+            t1 = Verdict(f"unknown (solver stopped: {solver_status(res)})", None, res.status)
         fits = state["fits"]
-        inside = bool(fits)
+        sim = as_verdict(state["verdict"])
         rows = [
-            ["simulation", str(sim)],
+            ["simulation", f"{sim.mark} {sim.status}: {sim.sentence}"],
             [f"Theorem 1 ({res.variant}, {res.structure}) at τ̄ = τ, μ = "
-             f"{tuple(state['example'].mu)}", res.status],
-            ["the delays used fit (τ̄, μ)", "yes" if inside else "no: " + "; ".join(
+             f"{tuple(state['example'].mu)}", f"{_short(t1)}: {res.status}"],
+            ["the delays used fit (τ̄, μ)", "yes" if fits else "no: " + "; ".join(
                 f"edge {k + 1}: {f.reason}" for k, f in enumerate(fits.fits) if not f)],
-            ["exact, delays held constant at τ", exact],
+            ["exact, delays held constant at τ", f"{_short(exact)} (rightmost root Re s = "
+                                                 f"{num(absc, 3)})"],
         ]
         self.details.value = html_table(["question", "answer"], rows,
                                         state["example"].provenance)
-        t1 = "certified" if res.feasible else "not certified"
-        text = (f"simulation: {sim.status} · Theorem 1: {t1}"
-                f"{'' if inside else ' (delays outside its bounds)'} · exact (constant τ): "
-                f"{'stable' if absc < 0 else 'unstable'}")
-        level = {"converging": "ok", "diverging": "fail"}.get(sim.status, "info")
-        return Verdict(level, text)
+        return self._verdict(state, _short(t1), _short(exact))
+
+    def _verdict(self, state: Mapping[str, Any], theorem1_text: str, exact_text: str
+                 ) -> Verdict:
+        sim = as_verdict(state["verdict"])
+        inside = "" if state["fits"] else " (delays outside its bounds)"
+        return Verdict(sim.status, sim.holds, f"Theorem 1 at τ̄ = τ: {theorem1_text}{inside} · "
+                       f"exact (constant τ): {exact_text}", dict(sim.evidence),
+                       subject="simulation")
 
     def describe(self, state: Mapping[str, Any]) -> str:
         """Return the alt text: the trajectories drawn, with the simulation's verdict."""
@@ -154,7 +229,8 @@ class ExampleDemo(Demo):
 
 def example_demo(example: str = "repaired gain", tau: Sequence[float] | None = None,
                  kind: str = "constant", rate: float = 0.5, variant: str = "sound",
-                 structure: str = "kron", t_end: float = 20.0) -> ExampleDemo:
+                 structure: str = "kron", t_end: float = 20.0,
+                 precompile: bool = True) -> ExampleDemo:
     """Return lesson 05's slider demo (the numerical example, three verdicts side by side).
 
     Parameters
@@ -172,13 +248,24 @@ def example_demo(example: str = "repaired gain", tau: Sequence[float] | None = N
         The form of Theorem 1 checked (:func:`lessonlib.lmi.check`).
     t_end : float
         Simulated horizon.
+    precompile : bool
+        Compile the reading's forms of Theorem 1 in a background thread, so that the
+        first switch of variant or structure does not wait for cvxpy.
+
+    Examples
+    --------
+    >>> demo = example_demo(precompile=False)
+    >>> demo.status_text.split(" · ")[0]
+    '✔ simulation: converging'
     """
-    return ExampleDemo(example, tau, kind, rate, variant, structure, t_end)
+    return ExampleDemo(example, tau, kind, rate, variant, structure, t_end, precompile)
 
 
 __all__ = [
     "RATE_MAX",
     "TAU_MAX",
     "ExampleDemo",
+    "as_verdict",
+    "exact_verdict",
     "example_demo",
 ]

@@ -14,8 +14,9 @@ from __future__ import annotations
 import base64
 import html
 import io
+import math
 from collections.abc import Sequence
-from typing import TYPE_CHECKING, Any
+from typing import TYPE_CHECKING, Any, ClassVar
 
 import numpy as np
 from matplotlib.figure import Figure
@@ -193,6 +194,10 @@ def graph_figure(graph: MultiAgentSystem | ArrayLike, title: str | None = None) 
     return draw_graph(graph, title=title).figure
 
 
+#: Legends of the demos' plots: opaque and square, so that a quick redraw pastes their pixels
+#: back (:class:`Picture`) instead of laying out their text on every move.
+_LEGEND = {"fontsize": 7, "framealpha": 1.0, "fancybox": False}
+
 _SERIES_COLOURS = ("#1f77b4", "#d62728", "#2ca02c", "#9467bd", "#ff7f0e", "#8c564b",
                    "#e377c2", "#17becf", "#bcbd22", "#7f7f7f")
 
@@ -203,6 +208,239 @@ def new_figure(width: float, height: float, dpi: float = 90) -> DescribedFigure:
     It is a :class:`DescribedFigure`: set its ``alt_text`` to say what it shows.
     """
     return DescribedFigure(figsize=(width, height), dpi=dpi)
+
+
+# ------------------------------------------------------- a picture redrawn after every move
+class Picture:
+    """A figure rendered to PNG after every move, redrawing only the artists that moved.
+
+    A full matplotlib draw lays out every tick, label and legend again: most of a slider
+    move's time (measured in ``benchmarks/sliders.py``). The plot helpers below change only
+    their data on a move (:meth:`moving` lists those artists) and keep their axis limits
+    while the data still suit them (:func:`steady_limits`), so most moves change nothing
+    else. Then :meth:`png` does what matplotlib calls *blitting*: it restores the background
+    saved at the last full draw (``copy_from_bbox`` / ``restore_region`` on the Agg canvas),
+    draws the moving artists over it, and encodes the pixels once.
+
+    Whether anything else changed is matplotlib's own bookkeeping: changing a visible
+    artist marks the figure *stale*; an *animated* artist does not (it is redrawn by hand).
+    A stale figure gets a full draw: the moving artists and everything above them in their
+    axes (legends, spines, titles, by ``zorder``) are set animated, the rest is drawn and
+    saved as the background, and the animated ones are drawn on top in ``zorder`` order,
+    as a full draw would. A PNG made by ``savefig`` draws the animated artists as usual.
+
+    Parameters
+    ----------
+    figure : matplotlib.figure.Figure
+        The figure (an Agg canvas is attached to it).
+    moving : callable, optional
+        Returns the artists that change on a move (called at every full draw).
+
+    Attributes
+    ----------
+    full_draws, quick_draws : int
+        How many renders needed a full draw, and how many only redrew the moving artists.
+
+    Examples
+    --------
+    >>> fig = new_figure(3, 2)
+    >>> plot = BarPanel(fig.subplots(), ["x"])
+    >>> picture = Picture(fig, plot.moving)
+    >>> plot.update([1.0]); first = picture.png()
+    >>> plot.update([0.9]); second = picture.png()
+    >>> first[1:4], picture.full_draws, picture.quick_draws
+    (b'PNG', 1, 1)
+    """
+
+    def __init__(self, figure: Figure, moving: Any = None) -> None:
+        from matplotlib.backends.backend_agg import FigureCanvasAgg
+
+        self.figure = figure
+        self.canvas = FigureCanvasAgg(figure)
+        self._moving = moving if moving is not None else (lambda: ())
+        self._background: Any = None
+        self._layers: list[Any] = []
+        self._stamps: list[Any] = []
+        self.full_draws = 0
+        self.quick_draws = 0
+
+    def invalidate(self) -> None:
+        """Make the next :meth:`png` a full draw."""
+        self._background = None
+
+    def draw(self) -> None:
+        """Bring the canvas up to date (a full draw only when something static changed)."""
+        fig = self.figure
+        if self._background is None or fig.stale:
+            self._full_draw()
+        else:
+            self.canvas.restore_region(self._background)
+            self.quick_draws += 1
+        renderer = self.canvas.get_renderer()
+        for artist in self._layers:
+            if artist.get_visible():
+                artist.draw(renderer)
+        for stamp in self._stamps:  # each opaque legend on top, as in the full draw
+            self.canvas.restore_region(stamp)
+        # drawing a legend or a title moves its own parts, which marks the figure stale:
+        # that is drawing, not a change, and what is drawn now is up to date
+        self.figure.stale = False
+
+    def _full_draw(self) -> None:
+        from matplotlib.axis import Axis
+        from matplotlib.legend import Legend
+        from matplotlib.transforms import Bbox
+
+        for artist in self._layers:
+            artist.set_animated(False)
+        self.canvas.draw()  # lays everything out (ticks, legends) for the extents below
+        renderer = self.canvas.get_renderer()
+        moving = {id(a): a for a in self._moving()}
+        layers: list[Any] = []
+        stamped: list[Any] = []
+        for ax in self.figure.axes:
+            children = ax.get_children()
+            mine = [c for c in children if id(c) in moving]
+            if not mine:
+                continue
+            lowest = min(c.get_zorder() for c in mine)
+            # where the moving artists can draw: their clip box, else anywhere
+            reach = [c.get_clip_box() if c.get_clip_on() and c.get_clip_box() is not None
+                     else self.figure.bbox for c in mine]
+            above = [c for c in children if id(c) in moving or (
+                c is not ax.patch and not isinstance(c, Axis) and c.get_visible()
+                and c.get_zorder() >= lowest and _overlaps(c, reach, renderer))]
+            above.sort(key=lambda c: c.get_zorder())  # stable, as in Axes.draw
+            # An opaque square legend on top hides what lies under it: its pixels from the
+            # full draw (frame included) are pasted back after the moving artists are drawn.
+            # Laying out its text on every move would cost more than the rest of the move's
+            # drawing; only the antialiased pixel just outside its frame line can lag.
+            while above and isinstance(above[-1], Legend) and _opaque(above[-1]) and \
+                    id(above[-1]) not in moving:
+                legend = above.pop()
+                box = legend.get_window_extent(renderer)
+                stamped.append(self.canvas.copy_from_bbox(Bbox.from_extents(
+                    math.floor(box.x0) - 1, math.floor(box.y0) - 1, math.ceil(box.x1) + 1,
+                    math.ceil(box.y1) + 1)))
+            layers += above
+            for c in above:
+                moving.pop(id(c), None)
+        layers += list(moving.values())  # not in an Axes: drawn last
+        for artist in layers:
+            artist.set_animated(True)
+        self._layers = layers
+        self.canvas.draw()  # everything that is not animated: the background
+        self._background = self.canvas.copy_from_bbox(self.figure.bbox)
+        self._stamps = stamped
+        self.full_draws += 1
+
+    def pixels(self) -> np.ndarray:
+        """Return the canvas as an (height, width, 4) uint8 array, drawn up to date."""
+        self.draw()
+        return np.asarray(self.canvas.buffer_rgba()).copy()
+
+    def png(self, compress_level: int = 1) -> bytes:
+        """Draw (see :meth:`draw`) and return the canvas as PNG bytes.
+
+        The default compression is zlib's fastest (level 1): on these line drawings it is
+        about as small as the default level 6 and a few times faster. An opaque figure is
+        encoded without its alpha channel.
+        """
+        from PIL import Image
+
+        self.draw()
+        width, height = self.canvas.get_width_height(physical=True)
+        image = Image.frombuffer("RGBA", (width, height), self.canvas.buffer_rgba(), "raw",
+                                 "RGBA", 0, 1)
+        if self.figure.get_facecolor()[3] == 1.0:
+            image = image.convert("RGB")
+        buf = io.BytesIO()
+        image.save(buf, format="png", compress_level=compress_level)
+        return buf.getvalue()
+
+
+def _opaque(legend: Any) -> bool:
+    """Whether a legend's frame is a fully opaque rectangle (so it hides what is under it)."""
+    frame = legend.get_frame()
+    alpha = frame.get_alpha()
+    square = getattr(frame.get_boxstyle(), "pad", None) is not None and \
+        type(frame.get_boxstyle()).__name__ == "Square"
+    return (legend.get_frame_on() and square and (alpha is None or alpha >= 1)
+            and frame.get_facecolor()[3] >= 1)
+
+
+def _overlaps(artist: Any, regions: list[Any], renderer: Any) -> bool:
+    """Whether an artist's extent meets one of ``regions`` (when unknown: yes)."""
+    try:
+        box = artist.get_window_extent(renderer)
+    except Exception:  # an artist without an extent: assume the worst
+        return True
+    if not (np.all(np.isfinite(box.get_points())) and box.width >= 0 and box.height >= 0):
+        return True
+    return any(box.overlaps(region) for region in regions)
+
+
+def nice_ceil(x: float) -> float:
+    """Return the smallest of 1, 2, 5 times a power of ten that is >= ``x`` (> 0).
+
+    Examples
+    --------
+    >>> nice_ceil(0.275), nice_ceil(0.16), nice_ceil(3.0), nice_ceil(0.5)
+    (0.5, 0.2, 5.0, 0.5)
+    """
+    if not (x > 0 and math.isfinite(x)):
+        raise ValueError(f"nice_ceil needs a positive finite number; got {x}")
+    power = 10.0 ** math.floor(math.log10(x))
+    for factor in (1.0, 2.0, 5.0, 10.0):
+        if factor * power >= x * (1 - 1e-12):
+            return float(f"{factor * power:.12g}")
+    raise AssertionError("unreachable")
+
+
+def steady_limits(current: tuple[float, float] | None, lo: float, hi: float, *,
+                  pad: tuple[float, float] = (0.08, 0.08), margin: float = 0.0,
+                  fill: float = 0.5) -> tuple[float, float]:
+    """Return axis limits for data in ``[lo, hi]``: the current ones while they still suit.
+
+    New limits are the data's range widened by ``pad`` (fractions of the data's span,
+    below and above) and by ``margin`` (absolute). The current limits are kept instead
+    when the data lie inside them and the new limits would be at least ``fill`` of their
+    width. Keeping them means no relayout of ticks on a move (see :class:`Picture`).
+    Non-finite bounds keep the current limits.
+
+    Examples
+    --------
+    >>> steady_limits(None, 0.0, 1.0)
+    (-0.08, 1.08)
+    >>> steady_limits((-0.08, 1.08), 0.1, 0.9)  # still inside and wide enough: kept
+    (-0.08, 1.08)
+    >>> steady_limits((-0.08, 1.08), 0.1, 0.3, pad=(0.0, 0.1))  # too narrow now: new limits
+    (0.1, 0.32)
+    """
+    if not (math.isfinite(lo) and math.isfinite(hi)):
+        return current if current is not None else (0.0, 1.0)
+    lo, hi = min(lo, hi), max(lo, hi)
+    span = max(hi - lo, 1e-9 * max(1.0, abs(lo), abs(hi)))
+    new = (lo - pad[0] * span - margin, hi + pad[1] * span + margin)
+    if current is not None:
+        c_lo, c_hi = current
+        if c_lo <= lo and hi <= c_hi and new[1] - new[0] >= fill * (c_hi - c_lo):
+            return current
+    return new
+
+
+def set_limits(ax: Axes, x: tuple[float, float] | None = None,
+               y: tuple[float, float] | None = None) -> None:
+    """Set the axes' limits only where they change (a change means a full redraw)."""
+    if x is not None and tuple(ax.get_xlim()) != tuple(x):
+        ax.set_xlim(*x)
+    if y is not None and tuple(ax.get_ylim()) != tuple(y):
+        ax.set_ylim(*y)
+
+
+def _set_text(text: Any, value: str) -> None:
+    if text.get_text() != value:
+        text.set_text(value)
 
 
 class EigenvaluePlot:
@@ -224,6 +462,8 @@ class EigenvaluePlot:
         self.ax = ax
         self._series: list = []
         self._labels: list[str] = []
+        self._legend: tuple = ()
+        self._scaled = False
         ax.axhline(0, color="#999999", lw=0.8, zorder=0)
         ax.axvline(0, color="#999999", lw=0.8, zorder=0)
         self._shade = Rectangle((0, 0), 1, 1, transform=ax.get_xaxis_transform(),
@@ -258,19 +498,31 @@ class EigenvaluePlot:
                 coll.set_label("_hidden")
         allpts = np.concatenate(pts) if pts else np.zeros(0, complex)
         self._autoscale(allpts)
-        self._shade.set_x(0.0)
-        self._shade.set_width(max(self.ax.get_xlim()[1], 0.0))
-        if self._labels:
-            self.ax.legend(loc="upper left", fontsize=7, framealpha=0.8)
+        width = max(self.ax.get_xlim()[1], 0.0)
+        if self._shade.get_width() != width:
+            self._shade.set_x(0.0)
+            self._shade.set_width(width)
+        legend = (tuple(self._labels), tuple(markers[:len(groups)]))
+        if self._labels and legend != self._legend:
+            self.ax.legend(loc="upper left", **_LEGEND)
+        self._legend = legend
+
+    def moving(self) -> list[Any]:
+        """Return the artists a move changes (for :class:`Picture`): the points."""
+        return list(self._series)
 
     def _autoscale(self, z: np.ndarray) -> None:
         re = np.append(z.real, 0.0)
         im = np.append(z.imag, 0.0)
         span = max(float(np.ptp(re)), float(np.ptp(im)), 1e-3)
         pad = 0.15 * span + 0.1
-        self.ax.set_xlim(re.min() - pad, re.max() + pad)
-        half = max(float(np.abs(im).max()) + pad, 0.5 * (re.max() - re.min() + 2 * pad) * 0.4)
-        self.ax.set_ylim(-half, half)
+        x = steady_limits(self.ax.get_xlim() if self._scaled else None, float(re.min()),
+                          float(re.max()), pad=(0.0, 0.0), margin=pad)
+        half = max(float(np.abs(im).max()) + pad, 0.5 * (x[1] - x[0]) * 0.4)
+        y = steady_limits(self.ax.get_ylim() if self._scaled else None, -half, half,
+                          pad=(0.0, 0.0))
+        set_limits(self.ax, x, y)
+        self._scaled = True
 
     def data(self) -> dict[str, np.ndarray]:
         """Return the plotted eigenvalues by group label (complex arrays)."""
@@ -322,10 +574,11 @@ class SampledFunctionPlot:
                                      ha="center", va="bottom", fontsize=7)
                        for name in sample_names}
         self.dots = ax.scatter([], [], s=25, color="black", zorder=4)
-        ax.legend(loc="lower left", fontsize=7, framealpha=0.8)
+        ax.legend(loc="lower left", **_LEGEND)
         ax.tick_params(labelsize=7)
         ax.set_xlabel("s", fontsize=8)
         ax.set_title(title, fontsize=9, pad=14)
+        self._scaled = False
 
     def update(self, s: np.ndarray, values: np.ndarray, interval: tuple[float, float],
                samples: dict[str, float], sample_values: np.ndarray) -> None:
@@ -339,10 +592,16 @@ class SampledFunctionPlot:
             self.labels[name].set_x(x)
         xs = np.repeat(list(samples.values()), values.shape[1])
         self.dots.set_offsets(np.column_stack([xs, np.ravel(sample_values)]))
-        self.ax.set_xlim(float(s.min()), float(s.max()))
         lo, hi = float(values.min()), float(values.max())
-        pad = 0.1 * max(hi - lo, 1e-6)
-        self.ax.set_ylim(lo - pad, hi + pad)
+        y = steady_limits(self.ax.get_ylim() if self._scaled else None, lo, hi,
+                          pad=(0.1, 0.1), margin=1e-7)
+        set_limits(self.ax, (float(s.min()), float(s.max())), y)
+        self._scaled = True
+
+    def moving(self) -> list[Any]:
+        """Return the artists a move changes (for :class:`Picture`)."""
+        return [*self.lines, self.span, *self.markers.values(), *self.labels.values(),
+                self.dots]
 
     def data(self) -> dict[str, np.ndarray]:
         """Return the plotted curves (``s`` and one array per component) and sample positions."""
@@ -380,6 +639,7 @@ class BarPanel:
         ax.axvline(0, color="#555555", lw=0.8)
         ax.tick_params(axis="x", labelsize=7)
         ax.set_title(title, fontsize=9)
+        self._scaled = False
 
     def update(self, values: Sequence[float], texts: Sequence[str] | None = None) -> None:
         """Set each bar's length (its sign is its direction) and its label."""
@@ -393,7 +653,15 @@ class BarPanel:
             txt.set_ha("left" if v >= 0 else "right")
         lo, hi = min(0.0, float(vals.min())), max(0.0, float(vals.max()))
         pad = 0.35 * max(hi - lo, 1e-12)
-        self.ax.set_xlim(lo - (pad if lo < 0 else 0.05 * pad), hi + (pad if hi > 0 else 0.05 * pad))
+        x = (lo - (pad if lo < 0 else 0.05 * pad), hi + (pad if hi > 0 else 0.05 * pad))
+        # the padded range (room for the numbers) must fit in limits that are kept
+        set_limits(self.ax, steady_limits(self.ax.get_xlim() if self._scaled else None, *x,
+                                          pad=(0.0, 0.0)))
+        self._scaled = True
+
+    def moving(self) -> list[Any]:
+        """Return the artists a move changes (for :class:`Picture`): the bars and their numbers."""
+        return [*self.bars, *self.texts]
 
     def data(self) -> dict[str, float]:
         """Return each bar's plotted value by label."""
@@ -434,8 +702,8 @@ class BlockMatrixPlot:
         scale = float(np.abs(Mm).max(initial=0.0))
         shown = np.sign(Mm) * np.cbrt(np.abs(Mm) / scale) if scale > 0 else Mm
         self.image.set_data(shown)
-        self.image.set_extent((-0.5, size - 0.5, size - 0.5, -0.5))
         if list(labels) != self._labels or size != self._matrix.shape[0]:
+            self.image.set_extent((-0.5, size - 0.5, size - 0.5, -0.5))
             for line in self._grid:
                 line.remove()
             edges = np.arange(1, len(labels)) * block - 0.5
@@ -447,8 +715,12 @@ class BlockMatrixPlot:
             self.ax.set_xlim(-0.5, size - 0.5)
             self.ax.set_ylim(size - 0.5, -0.5)
         if title is not None:
-            self.ax.set_title(title, fontsize=9)
+            _set_text(self.ax.title, title)
         self._matrix, self._labels = Mm, list(labels)
+
+    def moving(self) -> list[Any]:
+        """Return the artists a move changes (for :class:`Picture`): the matrix's image."""
+        return [self.image]
 
     def data(self) -> dict[str, Any]:
         """Return the matrix shown (unscaled) and the block labels."""
@@ -469,31 +741,59 @@ class RegionPlot:
     """A certified region in a plane of two delay bounds, and the current point.
 
     The region is the polygon through the origin and the boundary points found along rays
-    (:func:`lessonlib.lmi.region`); the point is a green dot when certified, a red cross
-    when not.
+    (:func:`lessonlib.lmi.region`). The point shows the answer at the sliders' bounds by
+    shape and colour (never colour alone), as the kinds of :class:`lessonlib.verdict.Verdict`:
+    a green dot when certified, a purple diamond when certified only by the LMI as printed
+    (whose proof has a gap), a red cross when not certified, a brown square when the
+    solver could not decide. The axes show at least ``[0, extent]`` (the sliders' range),
+    so that they stay put while the point moves.
     """
 
-    def __init__(self, ax: Axes, title: str = "") -> None:
+    STYLE: ClassVar[dict[str, tuple[str, str, str]]] = {
+        "yes": ("#1b7837", "o", "certified (green dot)"),
+        "unproven": ("#6a3d9a", "D", "certified only by the LMI as printed, whose proof has a "
+                                     "gap (purple diamond)"),
+        "no": ("#b2182b", "X", "not certified (red cross)"),
+        "undecided": ("#8c510a", "s", "undecided: the solver stopped (brown square)")}
+    """Colour, marker and words of the point for each kind of verdict."""
+
+    def __init__(self, ax: Axes, title: str = "", extent: float = 0.05) -> None:
         from matplotlib.patches import Polygon
 
         self.ax = ax
+        self.extent = float(extent)
         self.patch = Polygon(np.zeros((1, 2)), closed=True, color="#b8e0b8", zorder=1)
         ax.add_patch(self.patch)
         (self.boundary,) = ax.plot([], [], color="#1b7837", lw=1.5, zorder=2,
                                    label="certified region (Theorem 1)")
         (self.point,) = ax.plot([], [], "o", ms=8, zorder=3, color="#777777",
-                                label="the sliders' bounds (green ●: certified, red ✕: not)")
+                                label="the sliders' bounds: ● certified,\n◆ by the LMI "
+                                      "as printed only, ✕ not")
+        # below the region and the point, so a move need not draw its text again
         self.note = ax.text(0.5, 0.5, "", transform=ax.transAxes, ha="center", va="center",
-                            fontsize=8, color="#555555", wrap=True)
+                            fontsize=8, color="#555555", wrap=True, zorder=0.5)
         ax.tick_params(labelsize=7)
         ax.set_title(title, fontsize=9)
-        ax.legend(loc="upper right", fontsize=7, framealpha=0.8)
+        ax.set_xlabel("", fontsize=8)
+        ax.set_ylabel("", fontsize=8)
+        ax.legend(loc="upper right", **_LEGEND)
         self._region = (np.zeros(0), np.zeros(0))
+        self._kind = "no"
+        self._scaled = False
 
-    def update(self, point: tuple[float, float], certified: bool,
+    def update(self, point: tuple[float, float], certified: bool | str,
                region: tuple[ArrayLike, ArrayLike] | None, axis_labels: tuple[str, str],
                note: str = "") -> None:
-        """Draw the region's boundary (``None``: none computed) and the current point."""
+        """Draw the region's boundary (``None``: none computed) and the current point.
+
+        ``certified`` is a bool, or the kind of the verdict at the point: ``"yes"``,
+        ``"unproven"``, ``"no"`` or ``"undecided"`` (:attr:`STYLE`).
+        """
+        kind = ({True: "yes", False: "no"}[certified] if isinstance(certified, bool)
+                else str(certified))
+        if kind not in self.STYLE:
+            raise ValueError(f"certified must be a bool or one of {list(self.STYLE)}; "
+                             f"got {certified!r}")
         x0, y0 = float(point[0]), float(point[1])
         if region is None:
             xs, ys = np.zeros(0), np.zeros(0)
@@ -505,23 +805,31 @@ class RegionPlot:
         self.boundary.set_data(xs, ys)
         self.patch.set_xy(np.column_stack([np.append(xs, 0.0), np.append(ys, 0.0)])
                           if xs.size else np.zeros((1, 2)))
+        colour, marker, _ = self.STYLE[kind]
         self.point.set_data([x0], [y0])
-        self.point.set_color("#1b7837" if certified else "#b2182b")
-        self.point.set_marker("o" if certified else "X")  # not by colour alone
-        self.note.set_text(note)
-        top = max([x0, y0, *(xs if xs.size else [0.0]), *(ys if ys.size else [0.0]), 0.05])
-        self.ax.set_xlim(0, 1.15 * top)
-        self.ax.set_ylim(0, 1.15 * top)
-        self.ax.set_xlabel(axis_labels[0], fontsize=8)
-        self.ax.set_ylabel(axis_labels[1], fontsize=8)
-        self._region = (xs, ys)
+        self.point.set_color(colour)
+        self.point.set_marker(marker)  # not by colour alone
+        _set_text(self.note, note)
+        top = max([x0, y0, *(xs if xs.size else [0.0]), *(ys if ys.size else [0.0]),
+                   self.extent / 1.15, 0.05])
+        lims = steady_limits(self.ax.get_xlim() if self._scaled else None, 0.0, top,
+                             pad=(0.0, 0.15))
+        set_limits(self.ax, lims, lims)
+        self._scaled = True
+        _set_text(self.ax.xaxis.label, axis_labels[0])
+        _set_text(self.ax.yaxis.label, axis_labels[1])
+        self._region, self._kind = (xs, ys), kind
+
+    def moving(self) -> list[Any]:
+        """Return the artists a move changes (for :class:`Picture`): region and point."""
+        return [self.patch, self.boundary, self.point]
 
     def data(self) -> dict[str, Any]:
-        """Return the boundary points, the point and whether it is drawn as certified."""
+        """Return the boundary points, the point, its kind and whether it is drawn certified."""
         px, py = self.point.get_data()
         return {"x": self._region[0], "y": self._region[1],
-                "point": (float(px[0]), float(py[0])),
-                "certified": self.point.get_color() == "#1b7837"}
+                "point": (float(px[0]), float(py[0])), "kind": self._kind,
+                "certified": self._kind in ("yes", "unproven")}
 
     def describe(self) -> str:
         """Return what the plot shows now: the point, its verdict, and the region if any."""
@@ -529,8 +837,7 @@ class RegionPlot:
         xl, yl = self.ax.get_xlabel(), self.ax.get_ylabel()
         x0, y0 = d["point"]
         text = (f"{self.ax.get_title()}: in the plane of {xl} and {yl}, the sliders' point "
-                f"({num(x0, 3)}, {num(y0, 3)}) is "
-                + ("certified (green dot)" if d["certified"] else "not certified (red cross)"))
+                f"({num(x0, 3)}, {num(y0, 3)}) is " + self.STYLE[d["kind"]][2])
         if d["x"].size:
             text += (f"; the certified region (shaded green) has {d['x'].size} boundary points "
                      f"and reaches {xl} = {num(float(d['x'].max()), 3)} and {yl} = "
@@ -557,8 +864,8 @@ class TrajectoryPlot:
                       for ax in self.axes[:n]]
         from matplotlib.ticker import MaxNLocator
 
-        # A slider redraws the whole figure: text layout is most of the cost, so few ticks,
-        # no mathtext, and titles at a fixed height (no automatic title placement).
+        # A full redraw (when the limits change) is mostly text layout: few ticks, no
+        # mathtext, and titles at a fixed height (no automatic title placement).
         titles = [f"state {c + 1}: x_i,{c + 1}(t)" for c in range(n)] + ["delays τ_k(t)"]
         for ax, title in zip(self.axes, titles, strict=True):
             ax.set_title(title, fontsize=9, y=1.01)
@@ -566,9 +873,10 @@ class TrajectoryPlot:
             ax.tick_params(labelsize=7)
             ax.xaxis.set_major_locator(MaxNLocator(5))
             ax.yaxis.set_major_locator(MaxNLocator(5))
-        self.axes[0].legend(loc="upper right", fontsize=7, framealpha=0.8)
+        self.axes[0].legend(loc="upper right", **_LEGEND)
         self.delay_ax = self.axes[n]
         self.delay_lines: list[Any] = []
+        self._scaled = False
         if r is not None:
             self._delay_lines(r)
 
@@ -578,7 +886,7 @@ class TrajectoryPlot:
             self.delay_lines.append(self.delay_ax.plot([], [], lw=1.2,
                                                        color=_SERIES_COLOURS[(k + 5) % 10],
                                                        label=f"τ{k + 1}")[0])
-            self.delay_ax.legend(loc="upper right", fontsize=7, framealpha=0.8)
+            self.delay_ax.legend(loc="upper right", **_LEGEND)
 
     def update(self, t: ArrayLike, x: ArrayLike, delays: ArrayLike) -> None:
         """Draw ``x`` (shape (len(t), N, n)) and ``delays`` (shape (len(t), r)) against ``t``."""
@@ -586,17 +894,26 @@ class TrajectoryPlot:
         x = np.asarray(x, dtype=float)
         tau = np.asarray(delays, dtype=float)
         self._delay_lines(tau.shape[1])
+        end = float(t[-1]) if t[-1] > 0 else 1.0
         for c, ax in enumerate(self.axes[:self.n]):
             for i, line in enumerate(self.lines[c]):
                 line.set_data(t, x[:, i, c])
-            lo, hi = float(x[:, :, c].min()), float(x[:, :, c].max())
-            pad = 0.08 * max(hi - lo, 1e-9)
-            ax.set_ylim(lo - pad, hi + pad)
-            ax.set_xlim(0.0, float(t[-1]) if t[-1] > 0 else 1.0)
+            values = x[:, :, c][np.isfinite(x[:, :, c])]
+            lo, hi = ((float(values.min()), float(values.max())) if values.size else
+                      (math.nan, math.nan))
+            set_limits(ax, (0.0, end), steady_limits(ax.get_ylim() if self._scaled else None,
+                                                     lo, hi))
         for k, line in enumerate(self.delay_lines):
             line.set_data(t, tau[:, k]) if k < tau.shape[1] else line.set_data([], [])
-        self.delay_ax.set_xlim(0.0, float(t[-1]) if t[-1] > 0 else 1.0)
-        self.delay_ax.set_ylim(0.0, 1.1 * max(float(tau.max()) if tau.size else 0.0, 0.05))
+        top = nice_ceil(1.1 * max(float(tau.max()) if tau.size else 0.0, 0.05))
+        set_limits(self.delay_ax, (0.0, end),
+                   steady_limits(self.delay_ax.get_ylim() if self._scaled else None, 0.0, top,
+                                 pad=(0.0, 0.0)))
+        self._scaled = True
+
+    def moving(self) -> list[Any]:
+        """Return the artists a move changes (for :class:`Picture`): every line."""
+        return [line for lines in self.lines for line in lines] + list(self.delay_lines)
 
     def data(self) -> dict[str, np.ndarray]:
         """Return the plotted time grid, states (len(t), N, n) and delays (len(t), r)."""

@@ -34,8 +34,10 @@ from .. import lmi as lessonlib_lmi
 from .._arrays import per_edge
 from .._format import cnum, html_table, matrices_html, num
 from ..system import MultiAgentSystem
+from ..verdict import Verdict
 from . import plotting
-from .demo import Demo, Verdict, dropdown, float_slider, int_slider, panels, set_bounds
+from ._engines import Engines, solver_status
+from .demo import Demo, dropdown, float_slider, int_slider, panels, set_bounds
 from .example_demo import ExampleDemo, example_demo  # lesson 05's demo, in its own module
 
 __all__ = ["Demo", "ExampleDemo", "GraphDemo", "InequalityDemo", "ModesDemo", "Theorem1Demo",
@@ -177,17 +179,20 @@ class GraphDemo(Demo):
                 + f"; sum of the L_k equals L: {'yes' if summed else 'NO'}; eig(L) = {spec}")
         self.details.value = f"<div style='font-size:90%'>{note}</div>" + matrices_html(named)
         roots = [v + 1 for v in state["roots"]]
+        evidence = {"agents": N, "edges": r, "roots": roots}
         if N == 1:
-            return Verdict("info", "one agent: there is nothing to agree on")
+            return Verdict("one agent", True, "there is nothing to agree on", evidence)
         if state["strong"]:
-            return Verdict("ok", "strongly connected: every agent is a root (Assumption 1 as "
-                           "printed holds)")
+            return Verdict("strongly connected", True, "every agent is a root (Assumption 1 "
+                           "as printed holds)", evidence)
         if roots:
-            return Verdict("ok", f"directed spanning tree, root(s) {roots}; not strongly "
+            return Verdict("directed spanning tree", True, f"root(s) {roots}; not strongly "
                            "connected, so Assumption 1 as printed fails, but Lemma 1 only "
-                           "needs the tree")
-        return Verdict("fail", "no directed spanning tree: no agent reaches all others, so the "
-                       "zero eigenvalue of L is repeated and consensus is impossible")
+                           "needs the tree", evidence)
+        return Verdict("no directed spanning tree", False, "no agent reaches all others, so "
+                       "the zero eigenvalue of L is repeated: no gain K can make the groups "
+                       "agree (unless A itself is Hurwitz, when every agent decays to 0)",
+                       evidence)
 
     def describe(self, state: Mapping[str, Any]) -> str:
         """Return the alt text: the graph drawn (agents, arrows, roots) and the spectrum of L."""
@@ -286,18 +291,22 @@ class ModesDemo(Demo):
             self._drawn = system.adjacency
         self.details.value = report._repr_html_()
         zdc, cl = report["zero_delay_consensus"], report["common_lyapunov"]
-        tail = ("; a common Lyapunov P exists, so Theorem 1 can certify small delays"
-                if cl.holds else "; but no common Lyapunov P: Theorem 1 (I⊗P) certifies no delay")
+        tail = {True: "; a common Lyapunov P exists, so Theorem 1 can certify small delays",
+                False: "; but no common Lyapunov P: Theorem 1 (I⊗P) certifies no delay",
+                None: "; whether a common Lyapunov P exists could not be decided"}[cl.holds]
+        evidence = {"abscissae": [float(a) for a in modes.abscissae]}
         if zdc.holds:
             slow = num(float(modes.abscissae.max()), 3)
-            return Verdict("ok", f"consensus without delay: every A − λ_i BK is Hurwitz "
-                           f"(slowest mode Re = {slow})" + tail)
-        if not report["spanning_tree"].holds:
-            return Verdict("fail", "no directed spanning tree: no consensus whatever K is")
+            return Verdict("consensus without delay", True, f"every A − λ_i BK is Hurwitz "
+                           f"(slowest mode Re = {slow})" + tail, evidence)
         worst = int(np.argmax(modes.abscissae))
-        return Verdict("fail", f"no consensus even without delay: the mode λ_{worst + 1} = "
-                       f"{cnum(modes.laplacian_eigenvalues[worst], 3)} has Re eig = "
-                       f"{num(float(modes.abscissae[worst]), 3)} ≥ 0")
+        tree = ("" if report["spanning_tree"].holds else
+                "; no directed spanning tree: L has a repeated zero eigenvalue, whose mode is "
+                "A itself, whatever K is")
+        return Verdict("no consensus even without delay", False,
+                       f"the mode λ_{worst + 1} = {cnum(modes.laplacian_eigenvalues[worst], 3)}"
+                       f" has Re eig = {num(float(modes.abscissae[worst]), 3)} ≥ 0" + tree,
+                       evidence)
 
     def describe(self, state: Mapping[str, Any]) -> str:
         """Return the alt text: the modes in the complex plane, then the graph drawn."""
@@ -393,14 +402,15 @@ class InequalityDemo(Demo):
         self.details.value = html_table(["inequality", "left", "right", "gap", "gap / |side|",
                                          "holds"], rows,
                                         f"{state['f'].name}; Y = {Ytxt}; t = 0")
+        evidence = {"lemma2_gap": l2.gap, "lemma3_gap": l3.gap, "printed_extra": pr.rhs - l3.rhs}
         if not (l2.holds and l3.holds):  # would be a bug in the lemma or the quadrature
-            return Verdict("fail", f"an inequality fails: {l2}; {l3}")
+            return Verdict("an inequality fails", False, f"{l2}; {l3}", evidence)
         tight = [b.lemma for b in (l2, l3) if abs(b.gap) <= 1e-9 * max(1.0, abs(b.lhs))]
-        text = (f"both hold: gap of Lemma 2 = {num(l2.gap, 3)}, of Lemma 3 = {num(l3.gap, 3)}"
+        text = (f"gap of Lemma 2 = {num(l2.gap, 3)}, of Lemma 3 = {num(l3.gap, 3)}"
                 + (f"; equality (to quadrature accuracy) in {' and '.join(tight)}" if tight
                    else "")
                 + f"; the printed +Y version adds {num(pr.rhs - l3.rhs, 3)} to Lemma 3's side")
-        return Verdict("ok", text)
+        return Verdict("both hold", True, text, evidence)
 
 
 def inequality_demo(family: str = "trigonometric", seed: int = 0, h1: float = 0.0,
@@ -420,10 +430,14 @@ def inequality_demo(family: str = "trigonometric", seed: int = 0, h1: float = 0.
 
 
 # ------------------------------------------------------------------------ lesson 04
-TAUBAR_MAX = 5.0
-"""Largest delay bound offered by the taubar sliders (seconds)."""
+TAUBAR_MAX = 0.8
+"""Largest value of the taubar sliders (seconds): about twice the repaired example's exact
+uniform delay margin (0.369, :func:`lessonlib.exact.spectrum.delay_margin`), past which no
+constant delays, and so no bounds, keep consensus; Theorem 1's uniform bounds lie below it
+(0.18 to 0.27 by form). The certified region's plot widens beyond it when a region does."""
 MU_MAX = 0.99
 """Largest delay-rate bound offered by the mu sliders (Theorem 1 needs mu_k < 1)."""
+_FORM_NAMES = {"paper": "as printed", "sound": "V4 repaired"}
 
 
 def _unit_certificate(system: MultiAgentSystem, structure: str) -> theorem1.Certificate:
@@ -435,21 +449,50 @@ def _unit_certificate(system: MultiAgentSystem, structure: str) -> theorem1.Cert
                                 {kj: eye for kj in theorem1.pairs(r)}, structure)
 
 
+def theorem1_verdict(result: lessonlib_lmi.LMIResult, why_not: str = "") -> Verdict:
+    """Return the demo's verdict on one check of Theorem 1 (its form and bounds in words).
+
+    Certified by the sound variant: "certified" (✔). Certified by the LMI as printed, whose
+    V4 step has a gap: "certified by the LMI as printed (proof has a gap)", not proven (✔?).
+    A solver stopped by a limit: "unknown (solver stopped: <status>)", undecided (?), never
+    "not certified". Otherwise "not certified" (✘) and ``why_not``.
+    """
+    answer = result.verdict
+    form = f"Theorem 1 ({_FORM_NAMES[result.variant]}, {result.structure})"
+    tb = ", ".join(f"{t:.3g}" for t in result.taubar)
+    evidence = {**answer.evidence, "taubar": list(result.taubar), "mu": list(result.mu)}
+    if result.feasible:
+        gap = "" if answer.proven else "; not a proof of consensus (lesson 06)"
+        return Verdict(answer.status, True, f"{form} for τ̄ = ({tb}): margin "
+                       f"{num(result.margin, 3)}, verified with numpy" + gap, evidence,
+                       proven=answer.proven)
+    if not result.decided:
+        return Verdict(f"unknown (solver stopped: {solver_status(result)})", None,
+                       f"{form} at τ̄ = ({tb}): the solver hit a limit, so nothing is decided "
+                       "either way", evidence)
+    return Verdict("not certified", False, f"by {form} for τ̄ = ({tb})"
+                   + (f": {why_not}" if why_not else ""), evidence)
+
+
 class Theorem1Demo(Demo):
     """Lesson 04: Theorem 1's verdict for the sliders' ``taubar_k`` and ``mu_k``, live.
 
-    Every move solves the LMI of eq. (8) (label lmi_delay) once, compiled once per example,
-    variant and structure by :func:`lessonlib.lmi.compiled`, and verifies it with numpy.
-    The left panel is the LMI matrix ``M`` block by block (with the solver's certificate
-    when there is one, else with every matrix variable set to ``I``, which shows the block
-    structure only). The right panel is a 2-D slice of delay-bound space: the sliders'
-    point, and the certified region, computed along rays when the button is pressed and
-    kept (per example, variant, structure, mu, slice and the other bounds) for later.
+    Every move solves the LMI of eq. (8) (label lmi_delay) once and verifies it with
+    numpy; the LMI is compiled once per example, variant and structure (the current
+    example's other forms are compiled ahead, in a background thread). The left panel is
+    the LMI matrix ``M`` block by block (with the solver's certificate when there is one,
+    else with every matrix variable set to ``I``, which shows the block structure only).
+    The right panel is a 2-D slice of delay-bound space: the sliders' point, and the
+    certified region, computed along rays when the button is pressed (in the background,
+    ray by ray in the status line, while the sliders keep answering) and kept (per example,
+    variant, structure, mu, slice and the other bounds) for later.
     """
+
+    busy_text = "solving the LMI…"
 
     def __init__(self, example: str = "repaired gain", variant: str = "paper",
                  structure: str = "kron", taubar: Any = 0.1, mu: Any = None,
-                 n_rays: int = 12) -> None:
+                 n_rays: int = 12, precompile: bool = True) -> None:
         if example not in _EXAMPLES:
             raise ValueError(f"unknown example {example!r}; choose one of {list(_EXAMPLES)}")
         theorem1.check_options(variant, structure)
@@ -464,6 +507,9 @@ class Theorem1Demo(Demo):
         if int(n_rays) < 2:
             raise ValueError(f"the region needs at least 2 rays; got n_rays = {n_rays}")
         self.n_rays = int(n_rays)
+        self.precompile = bool(precompile)
+        self._engines = Engines()
+        self._region_systems: dict[str, MultiAgentSystem] = {}
         self._reports: dict[str, hypotheses.HypothesisReport] = {}
         self._regions: dict[tuple, lessonlib_lmi.Region] = {}
         controls: dict[str, w.Widget] = {
@@ -483,13 +529,13 @@ class Theorem1Demo(Demo):
                                                   0.01, ".2f")
         self.region_button = w.Button(description="certified region", icon="map",
                                       tooltip="compute the certified region in this slice "
-                                      "(a few seconds)")
-        self.region_button.on_click(lambda _b: self.compute_region())
+                                      "(a few seconds; the sliders keep answering)")
+        self.region_button.on_click(lambda _b: self.compute_region(wait=False))
         fig = plotting.new_figure(8.6, 4.0)
         ax_m, ax_r = fig.subplots(1, 2, gridspec_kw={"width_ratios": [1.1, 1]})
         fig.subplots_adjust(left=0.12, right=0.97, bottom=0.22, top=0.9, wspace=0.3)
         blocks = plotting.BlockMatrixPlot(ax_m, "the LMI M of eq. (8)")
-        region = plotting.RegionPlot(ax_r, "delay bounds: certified or not")
+        region = plotting.RegionPlot(ax_r, "delay bounds: certified or not", extent=TAUBAR_MAX)
         layout = [["example", "variant", "structure"],
                   [f"taubar{k + 1}" for k in range(r)], [f"mu{k + 1}" for k in range(r)],
                   ["slice"]]
@@ -498,6 +544,7 @@ class Theorem1Demo(Demo):
         box = self.widget.children[1]
         last = box.children[-1]
         box.children = (*box.children[:-1], w.HBox([*last.children, self.region_button]))
+        self._prepare(example)
 
     # ---------------------------------------------------------------- helpers
     def system(self, values: Mapping[str, Any] | None = None) -> MultiAgentSystem:
@@ -511,6 +558,17 @@ class Theorem1Demo(Demo):
         return (np.array([v[f"taubar{k + 1}"] for k in range(r)]),
                 np.array([v[f"mu{k + 1}"] for k in range(r)]))
 
+    def _prepare(self, example: str) -> None:
+        """Compile the example's other forms of Theorem 1 in the background (if asked)."""
+        if not self.precompile:
+            return
+        v, st = self.controls["variant"].value, self.controls["structure"].value
+        other = {"paper": "sound", "sound": "paper"}[v]
+        system = self._examples[example]
+        self._engines.prepare([(system, other, st), (system, v, "full" if st == "kron" else
+                                                     "kron"), (system, other, "full"),
+                               (system, other, "kron")])
+
     def _region_key(self, values: Mapping[str, Any]) -> tuple:
         taubar, mu = self.bounds(values)
         k1, k2 = values["slice"]
@@ -518,28 +576,55 @@ class Theorem1Demo(Demo):
         return (values["example"], values["variant"], values["structure"],
                 tuple(float(m) for m in mu), (k1, k2), others)
 
-    def compute_region(self) -> None:
-        """Compute the certified region in the chosen slice (the button), then redraw."""
+    def compute_region(self, wait: bool = True) -> bool:
+        """Compute the certified region in the chosen slice (the button), then redraw.
 
-        def work() -> None:
-            values = self.values()
-            key = self._region_key(values)
-            if key not in self._regions:
-                taubar, mu = self.bounds(values)
-                k1, k2 = values["slice"]
-                self._regions[key] = lessonlib_lmi.region(
-                    self.system(values), mu, k1, k2, taubar=taubar, n_rays=self.n_rays,
-                    variant=values["variant"], structure=values["structure"], tol=2e-3,
-                    alpha_max=4 * TAUBAR_MAX)
+        Ray by ray (:func:`lessonlib.lmi.region`), with "ray i of n" in the status line.
+        ``wait=False`` (the button) runs it in a background thread: the sliders keep
+        answering meanwhile, and the region is drawn when it is done (:meth:`wait` joins
+        it). A region already computed for these settings is drawn at once. Returns False
+        when a region is being computed already.
+        """
+        values = self.values()
+        key = self._region_key(values)
+        if key in self._regions:
+            self.refresh()
+            return True
+        taubar, mu = self.bounds(values)
+        k1, k2 = values["slice"]
+        name = values["example"]
+        if name not in self._region_systems:
+            # its own copy, hence its own compiled LMI in lmi.compiled's cache: the job's
+            # solver is never the one the sliders use from the main thread
+            s = self._examples[name]
+            self._region_systems[name] = MultiAgentSystem(s.A, s.B, s.K, s.adjacency)
+        system = self._region_systems[name]
 
-        self.act(work)
+        def work(progress: Callable[[int, int], None]) -> lessonlib_lmi.Region:
+            return lessonlib_lmi.region(
+                system, mu, k1, k2, taubar=taubar, n_rays=self.n_rays,
+                variant=values["variant"], structure=values["structure"], tol=2e-3,
+                alpha_max=4 * TAUBAR_MAX, progress=progress)
+
+        def done(found: lessonlib_lmi.Region) -> None:
+            self._regions[key] = found
+
+        return self.run_job("certified region", "ray", work, done, wait=wait)
+
+    def on_job(self, running: bool) -> None:
+        """Disable the region button while its region is computed."""
+        self.region_button.disabled = running
+        self.region_button.description = ("computing the region…" if running else
+                                          "certified region")
 
     def on_control(self, name: str, value: Any) -> bool:
-        """Reset mu to the printed bounds of a newly chosen example."""
+        """Reset mu to the printed bounds of a newly chosen example (and compile ahead)."""
         if name == "example":
             with self.quiet():
                 for k, m in enumerate(self._default_mu[value]):
                     self.controls[f"mu{k + 1}"].value = float(m)
+        if name in ("example", "variant", "structure"):
+            self._prepare(self.controls["example"].value)
         return True
 
     # ---------------------------------------------------------------- pipeline
@@ -547,7 +632,10 @@ class Theorem1Demo(Demo):
         """Solve and verify Theorem 1 at the sliders' bounds; assemble M for the picture."""
         system = self.system(values)
         taubar, mu = self.bounds(values)
-        problem = lessonlib_lmi.compiled(system, values["variant"], values["structure"])
+        form = (system, values["variant"], values["structure"])
+        if not self._engines.ready(*form):
+            self._set_busy("compiling this form of the LMI (once)…")
+        problem = self._engines.get(*form)
         result = problem.check(taubar, mu)
         cert = result.certificate or _unit_certificate(system, values["structure"])
         blocks = theorem1.blocks(system, cert, taubar, mu, values["variant"])
@@ -558,9 +646,19 @@ class Theorem1Demo(Demo):
                 "region": self._regions.get(self._region_key(values)),
                 "slice": values["slice"], "problem": problem}
 
+    def _why_not(self, state: Mapping[str, Any]) -> str:
+        report, res = state["report"], state["result"]
+        if report["zero_delay_consensus"].holds is False:
+            return "no consensus even without delay, so no τ̄ can be certified"
+        if res.structure == "kron" and report["common_lyapunov"].holds is False:
+            return ("no common Lyapunov P for the modes A − λ_i BK, so the I ⊗ X form "
+                    "certifies no τ̄ at all; try full matrices")
+        return "try smaller bounds, or the other variant or structure"
+
     def show(self, state: Mapping[str, Any]) -> Verdict:
         """Draw M and the slice; list the certificate; say certified or not, and why."""
         res, B = state["result"], state["blocks"]
+        verdict = theorem1_verdict(res, self._why_not(state))
         title = ("M of eq. (8) with the certificate found" if res.feasible else
                  "block structure of M (P = Q = R = S = I: no certificate)")
         self.artists["blocks"].update(B.M, B.labels, B.d, title)
@@ -568,11 +666,12 @@ class Theorem1Demo(Demo):
         reg = state["region"]
         taubar = state["taubar"]
         note = "" if reg is not None else "press “certified region”\nto compute it here"
-        self.artists["region"].update((taubar[k1], taubar[k2]), res.feasible,
+        self.artists["region"].update((taubar[k1], taubar[k2]), verdict.kind,
                                       None if reg is None else (reg.x, reg.y),
                                       (f"τ̄{k1 + 1}", f"τ̄{k2 + 1}"), note)
         prob = state["problem"]
-        rows = [["margin (normalised, > 0 when certified)", num(res.margin, 4)],
+        rows = [["answer", f"{verdict.mark} {verdict.status}"],
+                ["margin (normalised, > 0 when certified)", num(res.margin, 4)],
                 ["LMI size, scalar variables", f"{prob.lmi_size}, {prob.n_variables}"],
                 ["solve time (Clarabel), total", f"{res.solve_time * 1e3:.1f} ms, "
                  f"{res.total_time * 1e3:.1f} ms"]]
@@ -584,26 +683,12 @@ class Theorem1Demo(Demo):
         if res.certificate is not None:
             html_out += matrices_html(list(res.certificate.matrices().items()))
         self.details.value = html_out
-        tb = ", ".join(f"{t:.3g}" for t in taubar)
-        names = {"paper": "as printed", "sound": "V4 repaired"}
-        which = f"Theorem 1 ({names[res.variant]}, {res.structure})"
-        if res.feasible:
-            return Verdict("ok", f"certified by {which} for τ̄ = ({tb}): margin "
-                           f"{num(res.margin, 3)}, verified with numpy")
-        report = state["report"]
-        if not report["zero_delay_consensus"].holds:
-            why = "no consensus even without delay, so no τ̄ can be certified"
-        elif res.structure == "kron" and not report["common_lyapunov"].holds:
-            why = ("no common Lyapunov P for the modes A − λ_i BK, so the I ⊗ X form certifies "
-                   "no τ̄ at all; try full matrices")
-        else:
-            why = "try smaller bounds, or the other variant or structure"
-        return Verdict("fail", f"not certified by {which} for τ̄ = ({tb}): {why}")
+        return verdict
 
 
 def theorem1_demo(example: str = "repaired gain", variant: str = "paper",
                   structure: str = "kron", taubar: Any = 0.1, mu: Any = None,
-                  n_rays: int = 12) -> Theorem1Demo:
+                  n_rays: int = 12, precompile: bool = True) -> Theorem1Demo:
     """Return lesson 04's demo: sliders for each taubar_k and mu_k, Theorem 1's live verdict.
 
     Parameters
@@ -612,7 +697,8 @@ def theorem1_demo(example: str = "repaired gain", variant: str = "paper",
         ``"repaired gain"`` (default; Theorem 1 works for it), ``"paper (as printed)"`` or
         ``"alternative reading"`` (:mod:`lessonlib.examples`).
     variant : {"paper", "sound"}
-        The LMI as printed, or with the V4 step repaired (:mod:`lessonlib.theorem1`).
+        The LMI as printed (its verdict reads "certified by the LMI as printed (proof has a
+        gap)"), or with the V4 step repaired (:mod:`lessonlib.theorem1`).
     structure : {"kron", "full"}
         ``I kron X`` matrices as printed, or full symmetric matrices.
     taubar, mu : float or sequence of float
@@ -620,5 +706,17 @@ def theorem1_demo(example: str = "repaired gain", variant: str = "paper",
         defaults to the example's printed bounds (0.7, 0.8, 0.9).
     n_rays : int
         Rays used for the certified region (more rays: finer boundary, longer wait).
+    precompile : bool
+        Compile the example's other forms of the LMI in a background thread, so that the
+        first switch of variant or structure does not wait for cvxpy.
+
+    Examples
+    --------
+    >>> demo = theorem1_demo(precompile=False)
+    >>> demo.verdict.status, demo.verdict.proven
+    ('certified by the LMI as printed (proof has a gap)', False)
+    >>> demo.controls["variant"].value = "sound"
+    >>> demo.status_text.startswith("✔ certified: Theorem 1 (V4 repaired, kron)")
+    True
     """
-    return Theorem1Demo(example, variant, structure, taubar, mu, n_rays)
+    return Theorem1Demo(example, variant, structure, taubar, mu, n_rays, precompile)

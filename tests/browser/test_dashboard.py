@@ -179,14 +179,16 @@ def _example_demo():
 
 
 DASHBOARDS = [
-    # Theorem 1 (as printed, I kron X) certifies tau1 up to about 0.42 with tau2 = tau3 = 0.1
-    Dashboard("theorem1", "Theorem 1, live", _theorem1_demo, "✔ certified",
+    # Theorem 1 (as printed, I kron X) certifies tau1 up to about 0.42 with tau2 = tau3 = 0.1;
+    # the LMI as printed is unproven (its V4 step has a gap): never a plain tick
+    Dashboard("theorem1", "Theorem 1, live", _theorem1_demo,
+              "✔? certified by the LMI as printed (proof has a gap)",
               ("τ̄1",), lambda text: text.startswith("✘ not certified")),
     # the repaired example: with tau1 = 0.25 and tau2 pushed to 0.56, the exact oracle finds
     # the delays (held constant) unstable once tau3 passes about 0.33
     Dashboard("numerical_example", "The numerical example", _example_demo,
               "✔ simulation: converging", ("τ2", "τ3"),
-              lambda text: "exact (constant τ): unstable" in text),
+              lambda text: "exact (constant τ): ✘ unstable" in text),
 ]
 
 
@@ -211,7 +213,7 @@ def _python_verdict(dash: Dashboard, readouts: dict[str, float]) -> str:
     demo = dash.build()
     by_label = {ctl.description: name for name, ctl in demo.controls.items()}
     demo.set(**{by_label[label]: value for label, value in readouts.items()})
-    return demo.verdict.text
+    return demo.status_text
 
 
 @pytest.mark.parametrize("dash", DASHBOARDS, ids=lambda d: d.name)
@@ -249,6 +251,11 @@ def test_dashboard_slider_past_the_limit(voila_url, page, dash):
                 page.wait_for_function(
                     "old => document.querySelector('.lessonlib-projector img')?.src !== old",
                     arg=src, timeout=MOVE_WAIT_MS)
+                # the move is over when nothing is computing any more (a demo may send its
+                # picture before the rest of its answer)
+                page.wait_for_function(
+                    "() => !document.querySelector('.lessonlib-projector').innerText"
+                    ".includes('⏳')", timeout=MOVE_WAIT_MS)
                 text = verdict.inner_text()
                 if dash.passed(text):
                     break
@@ -262,7 +269,7 @@ def test_dashboard_slider_past_the_limit(voila_url, page, dash):
         values = _readouts(demo)
         moved = {k for k in values if values[k] != start_values[k]}
         assert moved and moved <= set(dash.sliders), f"sliders moved: {moved}"
-        assert end_text[2:] == _python_verdict(dash, values), \
+        assert end_text == _python_verdict(dash, values), \
             "the browser's verdict is not lessonlib's at the sliders' values"
         end_png = _png(page, img)
         assert end_png[0] != start_png[0], "the figure did not change"
