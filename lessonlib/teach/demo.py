@@ -278,6 +278,8 @@ class Demo:
 
     busy_text = "computing…"
     """What the busy indicator says while a move is computed."""
+    idle_seconds = 1.0
+    """After a move made in the page, the pause before :meth:`idle_work` starts (seconds)."""
 
     def __init__(self, title: str, controls: Mapping[str, w.Widget], figure: Any = None,
                  artists: Mapping[str, Any] | None = None,
@@ -298,6 +300,8 @@ class Demo:
         self._lock = threading.RLock()
         self._job: threading.Thread | None = None
         self._progress = ""
+        self._page_moves = 0
+        self._idle_timer: threading.Timer | None = None
         self.projector_scale: float | None = None
         self._projector_style: w.HTML | None = None
         self.alt_text = title
@@ -326,7 +330,7 @@ class Demo:
                               *picture, self.details, self.screen_reader])
         self.widget.add_class("lessonlib-demo-widget")
         for name, ctl in self.controls.items():
-            ctl.observe(lambda change, name=name: self._update(name, change["new"]),
+            ctl.observe(lambda change, name=name: self._on_change(name, change["new"]),
                         names="value")
         self._update()
 
@@ -350,6 +354,16 @@ class Demo:
     def on_control(self, name: str, value: Any) -> bool:
         """React to control ``name`` taking ``value`` before computing; False skips the update."""
         return True
+
+    def idle_work(self) -> bool:
+        """Do one piece of optional work ahead of need (say, compile an LMI); False: none left.
+
+        Called in a timer thread :attr:`idle_seconds` after a move made in the page (never
+        after moves made from code, so a notebook run or a grader does not pay for it), and
+        again while it returns True and no control has moved meanwhile. Its errors are
+        ignored: the work is redone, and the error shown, when it is needed.
+        """
+        return False
 
     def describe(self, state: Any) -> str:
         """Return the picture's alt text for ``state``, once :meth:`show` has drawn it.
@@ -500,6 +514,34 @@ class Demo:
         if job is not None:
             job.join(timeout)
         return not self.job_running
+
+    # ------------------------------------------------------------------ idle work
+    def _on_change(self, name: str, value: Any) -> None:
+        # ipywidgets locks a property while it applies a change sent by the page
+        from_page = bool(getattr(self.controls[name], "_property_lock", None))
+        self._update(name, value)
+        if from_page and not self._quiet_depth:
+            with self._lock:
+                self._page_moves += 1
+                self._arm_idle(self._page_moves)
+
+    def _arm_idle(self, moves: int) -> None:
+        if self._idle_timer is not None:
+            self._idle_timer.cancel()
+        self._idle_timer = threading.Timer(self.idle_seconds, self._on_idle, args=(moves,))
+        self._idle_timer.daemon = True
+        self._idle_timer.start()
+
+    def _on_idle(self, moves: int) -> None:
+        if moves != self._page_moves:  # moved again meanwhile: that move re-armed the timer
+            return
+        try:
+            more = self.idle_work()
+        except Exception:  # optional work: redone (and its error shown) when it is needed
+            return
+        with self._lock:
+            if more and moves == self._page_moves:
+                self._arm_idle(moves)
 
     # ------------------------------------------------------------------ pipeline
     def _update(self, name: str | None = None, value: Any = None,

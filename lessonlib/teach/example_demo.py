@@ -91,7 +91,8 @@ class ExampleDemo(Demo):
 
     def __init__(self, example: str = "repaired gain", tau: Sequence[float] | None = None,
                  kind: str = "constant", rate: float = 0.5, variant: str = "sound",
-                 structure: str = "kron", t_end: float = 20.0, precompile: bool = True) -> None:
+                 structure: str = "kron", t_end: float = 20.0,
+                 precompile: bool | None = None) -> None:
         if example not in examples.by_name():
             raise ValueError(f"unknown example {example!r}; choose one of "
                              f"{list(examples.by_name())}")
@@ -101,7 +102,7 @@ class ExampleDemo(Demo):
         tau = ex.sim_delays if tau is None else tuple(float(t) for t in tau)
         if len(tau) != r:
             raise ValueError(f"tau needs one delay per edge (r = {r}); got {len(tau)}")
-        self.precompile = bool(precompile)
+        self.precompile = precompile
         self._engines = Engines()
         self._lmi_cache: dict[tuple, lmi.LMIResult] = {}
         self._exact_cache: dict[tuple, tuple[float, Verdict]] = {}
@@ -125,6 +126,8 @@ class ExampleDemo(Demo):
         super().__init__("The numerical example: delays, trajectories, three verdicts "
                          "(lesson 05)", controls, fig, {"states": states}, layout=layout)
         self._prepare()
+        if precompile:
+            self._engines.work_all()
 
     # ------------------------------------------------------------------ helpers
     def reading(self, values: Mapping[str, Any] | None = None) -> examples.Example:
@@ -136,16 +139,25 @@ class ExampleDemo(Demo):
         v = values or self.values()
         return np.array([v[f"tau{k + 1}"] for k in range(self.reading(v).system.r)])
 
-    def _prepare(self) -> None:
-        """Compile the chosen reading's other forms of Theorem 1 in the background."""
-        if self.precompile:
-            system = self.reading().system
-            self._engines.prepare([(system, v, st) for v, st in _FORMS])
+    def _prepare(self, first: bool = False) -> None:
+        """Queue what the next choices need: the other forms, then the other readings'."""
+        if self.precompile is False:
+            return
+        v = self.values()
+        system = self.reading().system
+        others = [ex.system for ex in examples.by_name().values() if ex.system is not system]
+        self._engines.prepare([(system, *form) for form in _FORMS]
+                              + [(s, v["variant"], v["structure"]) for s in others],
+                              first=first)
+
+    def idle_work(self) -> bool:
+        """Compile one queued form of Theorem 1 ahead of need."""
+        return self.precompile is None and self._engines.work_one()
 
     def on_control(self, name: str, value: Any) -> bool:
-        """Compile a newly chosen reading's forms of Theorem 1 ahead."""
-        if name == "example":
-            self._prepare()
+        """Queue a newly chosen reading's (or form's) needs first."""
+        if name in ("example", "variant", "structure"):
+            self._prepare(first=True)
         return True
 
     def _theorem1(self, v: Mapping[str, Any], taus: np.ndarray) -> lmi.LMIResult:
@@ -230,7 +242,7 @@ class ExampleDemo(Demo):
 def example_demo(example: str = "repaired gain", tau: Sequence[float] | None = None,
                  kind: str = "constant", rate: float = 0.5, variant: str = "sound",
                  structure: str = "kron", t_end: float = 20.0,
-                 precompile: bool = True) -> ExampleDemo:
+                 precompile: bool | None = None) -> ExampleDemo:
     """Return lesson 05's slider demo (the numerical example, three verdicts side by side).
 
     Parameters
@@ -248,9 +260,11 @@ def example_demo(example: str = "repaired gain", tau: Sequence[float] | None = N
         The form of Theorem 1 checked (:func:`lessonlib.lmi.check`).
     t_end : float
         Simulated horizon.
-    precompile : bool
-        Compile the reading's forms of Theorem 1 in a background thread, so that the
-        first switch of variant or structure does not wait for cvxpy.
+    precompile : bool or None
+        When to compile the other forms of Theorem 1 (and the other readings'), so that
+        the first switch does not wait for cvxpy: None (default) one at a time while the
+        demo is idle after a move made in the page; True at once, in a background thread;
+        False never ahead of need.
 
     Examples
     --------

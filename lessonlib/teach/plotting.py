@@ -293,8 +293,7 @@ class Picture:
 
         for artist in self._layers:
             artist.set_animated(False)
-        self.canvas.draw()  # lays everything out (ticks, legends) for the extents below
-        renderer = self.canvas.get_renderer()
+        renderer = self.canvas.get_renderer()  # extents below are laid out on the fly
         moving = {id(a): a for a in self._moving()}
         layers: list[Any] = []
         stamped: list[Any] = []
@@ -311,17 +310,14 @@ class Picture:
                 c is not ax.patch and not isinstance(c, Axis) and c.get_visible()
                 and c.get_zorder() >= lowest and _overlaps(c, reach, renderer))]
             above.sort(key=lambda c: c.get_zorder())  # stable, as in Axes.draw
-            # An opaque square legend on top hides what lies under it: its pixels from the
-            # full draw (frame included) are pasted back after the moving artists are drawn.
-            # Laying out its text on every move would cost more than the rest of the move's
-            # drawing; only the antialiased pixel just outside its frame line can lag.
+            # An opaque square legend on top hides what lies under it: it stays in the
+            # background, and its pixels there (frame included) are pasted back after the
+            # moving artists are drawn. Laying out its text on every move would cost more
+            # than the rest of the move's drawing; only the antialiased pixels just outside
+            # its frame line show the background there instead of a line passing under it.
             while above and isinstance(above[-1], Legend) and _opaque(above[-1]) and \
                     id(above[-1]) not in moving:
-                legend = above.pop()
-                box = legend.get_window_extent(renderer)
-                stamped.append(self.canvas.copy_from_bbox(Bbox.from_extents(
-                    math.floor(box.x0) - 1, math.floor(box.y0) - 1, math.ceil(box.x1) + 1,
-                    math.ceil(box.y1) + 1)))
+                stamped.append(above.pop())
             layers += above
             for c in above:
                 moving.pop(id(c), None)
@@ -331,7 +327,11 @@ class Picture:
         self._layers = layers
         self.canvas.draw()  # everything that is not animated: the background
         self._background = self.canvas.copy_from_bbox(self.figure.bbox)
-        self._stamps = stamped
+        self._stamps = []
+        for legend in stamped:
+            box = legend.get_window_extent(renderer)
+            self._stamps.append(self.canvas.copy_from_bbox(Bbox.from_extents(
+                math.floor(box.x0), math.floor(box.y0), math.ceil(box.x1), math.ceil(box.y1))))
         self.full_draws += 1
 
     def pixels(self) -> np.ndarray:
@@ -399,14 +399,16 @@ def nice_ceil(x: float) -> float:
 
 def steady_limits(current: tuple[float, float] | None, lo: float, hi: float, *,
                   pad: tuple[float, float] = (0.08, 0.08), margin: float = 0.0,
-                  fill: float = 0.5) -> tuple[float, float]:
+                  fill: float = 0.5, nice: bool = False) -> tuple[float, float]:
     """Return axis limits for data in ``[lo, hi]``: the current ones while they still suit.
 
     New limits are the data's range widened by ``pad`` (fractions of the data's span,
-    below and above) and by ``margin`` (absolute). The current limits are kept instead
-    when the data lie inside them and the new limits would be at least ``fill`` of their
-    width. Keeping them means no relayout of ticks on a move (see :class:`Picture`).
-    Non-finite bounds keep the current limits.
+    below and above) and by ``margin`` (absolute); with ``nice``, rounded outwards to a
+    multiple of 1, 2 or 5 times a power of ten (a fifth of their width or less), so that
+    the next data, a little wider, still fit. The current limits are kept instead when the
+    data lie inside them and the new limits would be at least ``fill`` of their width.
+    Keeping them means no relayout of ticks on a move (see :class:`Picture`). Non-finite
+    bounds keep the current limits.
 
     Examples
     --------
@@ -416,12 +418,18 @@ def steady_limits(current: tuple[float, float] | None, lo: float, hi: float, *,
     (-0.08, 1.08)
     >>> steady_limits((-0.08, 1.08), 0.1, 0.3, pad=(0.0, 0.1))  # too narrow now: new limits
     (0.1, 0.32)
+    >>> steady_limits(None, -3.2, 5.1, nice=True)
+    (-4.0, 6.0)
     """
     if not (math.isfinite(lo) and math.isfinite(hi)):
         return current if current is not None else (0.0, 1.0)
     lo, hi = min(lo, hi), max(lo, hi)
     span = max(hi - lo, 1e-9 * max(1.0, abs(lo), abs(hi)))
     new = (lo - pad[0] * span - margin, hi + pad[1] * span + margin)
+    if nice:
+        step = nice_ceil((new[1] - new[0]) / 5)
+        new = (math.floor(new[0] / step + 1e-9) * step, math.ceil(new[1] / step - 1e-9) * step)
+        new = (float(f"{new[0]:.12g}"), float(f"{new[1]:.12g}"))
     if current is not None:
         c_lo, c_hi = current
         if c_lo <= lo and hi <= c_hi and new[1] - new[0] >= fill * (c_hi - c_lo):
@@ -902,7 +910,7 @@ class TrajectoryPlot:
             lo, hi = ((float(values.min()), float(values.max())) if values.size else
                       (math.nan, math.nan))
             set_limits(ax, (0.0, end), steady_limits(ax.get_ylim() if self._scaled else None,
-                                                     lo, hi))
+                                                     lo, hi, pad=(0.05, 0.05), nice=True))
         for k, line in enumerate(self.delay_lines):
             line.set_data(t, tau[:, k]) if k < tau.shape[1] else line.set_data([], [])
         top = nice_ceil(1.1 * max(float(tau.max()) if tau.size else 0.0, 0.05))

@@ -438,6 +438,8 @@ constant delays, and so no bounds, keep consensus; Theorem 1's uniform bounds li
 MU_MAX = 0.99
 """Largest delay-rate bound offered by the mu sliders (Theorem 1 needs mu_k < 1)."""
 _FORM_NAMES = {"paper": "as printed", "sound": "V4 repaired"}
+SLOW_SOLVE_S = 0.12
+"""A form whose last check took longer than this says so while it solves (seconds)."""
 
 
 def _unit_certificate(system: MultiAgentSystem, structure: str) -> theorem1.Certificate:
@@ -478,8 +480,9 @@ class Theorem1Demo(Demo):
     """Lesson 04: Theorem 1's verdict for the sliders' ``taubar_k`` and ``mu_k``, live.
 
     Every move solves the LMI of eq. (8) (label lmi_delay) once and verifies it with
-    numpy; the LMI is compiled once per example, variant and structure (the current
-    example's other forms are compiled ahead, in a background thread). The left panel is
+    numpy; the LMI is compiled once per example, variant and structure (the other forms,
+    and the other examples' hypothesis reports, are built ahead while the demo is idle:
+    ``precompile``). The left panel is
     the LMI matrix ``M`` block by block (with the solver's certificate when there is one,
     else with every matrix variable set to ``I``, which shows the block structure only).
     The right panel is a 2-D slice of delay-bound space: the sliders' point, and the
@@ -492,7 +495,7 @@ class Theorem1Demo(Demo):
 
     def __init__(self, example: str = "repaired gain", variant: str = "paper",
                  structure: str = "kron", taubar: Any = 0.1, mu: Any = None,
-                 n_rays: int = 12, precompile: bool = True) -> None:
+                 n_rays: int = 12, precompile: bool | None = None) -> None:
         if example not in _EXAMPLES:
             raise ValueError(f"unknown example {example!r}; choose one of {list(_EXAMPLES)}")
         theorem1.check_options(variant, structure)
@@ -507,10 +510,10 @@ class Theorem1Demo(Demo):
         if int(n_rays) < 2:
             raise ValueError(f"the region needs at least 2 rays; got n_rays = {n_rays}")
         self.n_rays = int(n_rays)
-        self.precompile = bool(precompile)
+        self.precompile = precompile
         self._engines = Engines()
+        self._solve_times: dict[tuple, float] = {}
         self._region_systems: dict[str, MultiAgentSystem] = {}
-        self._reports: dict[str, hypotheses.HypothesisReport] = {}
         self._regions: dict[tuple, lessonlib_lmi.Region] = {}
         controls: dict[str, w.Widget] = {
             "example": dropdown("example", list(_EXAMPLES), example),
@@ -545,6 +548,8 @@ class Theorem1Demo(Demo):
         last = box.children[-1]
         box.children = (*box.children[:-1], w.HBox([*last.children, self.region_button]))
         self._prepare(example)
+        if precompile:
+            self._engines.work_all()
 
     # ---------------------------------------------------------------- helpers
     def system(self, values: Mapping[str, Any] | None = None) -> MultiAgentSystem:
@@ -558,16 +563,22 @@ class Theorem1Demo(Demo):
         return (np.array([v[f"taubar{k + 1}"] for k in range(r)]),
                 np.array([v[f"mu{k + 1}"] for k in range(r)]))
 
-    def _prepare(self, example: str) -> None:
-        """Compile the example's other forms of Theorem 1 in the background (if asked)."""
-        if not self.precompile:
+    def _prepare(self, example: str, first: bool = False) -> None:
+        """Queue what the next choices need: other forms, then other examples and reports."""
+        if self.precompile is False:
             return
         v, st = self.controls["variant"].value, self.controls["structure"].value
-        other = {"paper": "sound", "sound": "paper"}[v]
+        other_v = {"paper": "sound", "sound": "paper"}[v]
+        other_st = {"kron": "full", "full": "kron"}[st]
         system = self._examples[example]
-        self._engines.prepare([(system, other, st), (system, v, "full" if st == "kron" else
-                                                     "kron"), (system, other, "full"),
-                               (system, other, "kron")])
+        others = [s for name, s in self._examples.items() if name != example]
+        self._engines.prepare([(system, other_v, st), (system, v, other_st),
+                               (system, other_v, other_st)] + [(s, v, st) for s in others],
+                              reports=others, first=first)
+
+    def idle_work(self) -> bool:
+        """Compile one queued form of Theorem 1 (or compute one report) ahead of need."""
+        return self.precompile is None and self._engines.work_one()
 
     def _region_key(self, values: Mapping[str, Any]) -> tuple:
         taubar, mu = self.bounds(values)
@@ -624,7 +635,7 @@ class Theorem1Demo(Demo):
                 for k, m in enumerate(self._default_mu[value]):
                     self.controls[f"mu{k + 1}"].value = float(m)
         if name in ("example", "variant", "structure"):
-            self._prepare(self.controls["example"].value)
+            self._prepare(self.controls["example"].value, first=True)
         return True
 
     # ---------------------------------------------------------------- pipeline
@@ -635,14 +646,16 @@ class Theorem1Demo(Demo):
         form = (system, values["variant"], values["structure"])
         if not self._engines.ready(*form):
             self._set_busy("compiling this form of the LMI (once)…")
+        elif self._solve_times.get(form, 0.0) > SLOW_SOLVE_S:
+            self._set_busy(f"solving the LMI (the last solve took "
+                           f"{self._solve_times[form]:.2g} s)…")
         problem = self._engines.get(*form)
         result = problem.check(taubar, mu)
+        self._solve_times[form] = result.total_time
         cert = result.certificate or _unit_certificate(system, values["structure"])
         blocks = theorem1.blocks(system, cert, taubar, mu, values["variant"])
-        if values["example"] not in self._reports:
-            self._reports[values["example"]] = hypotheses.report(system)
         return {"system": system, "taubar": taubar, "mu": mu, "result": result,
-                "blocks": blocks, "report": self._reports[values["example"]],
+                "blocks": blocks, "report": self._engines.report(system),
                 "region": self._regions.get(self._region_key(values)),
                 "slice": values["slice"], "problem": problem}
 
@@ -688,7 +701,7 @@ class Theorem1Demo(Demo):
 
 def theorem1_demo(example: str = "repaired gain", variant: str = "paper",
                   structure: str = "kron", taubar: Any = 0.1, mu: Any = None,
-                  n_rays: int = 12, precompile: bool = True) -> Theorem1Demo:
+                  n_rays: int = 12, precompile: bool | None = None) -> Theorem1Demo:
     """Return lesson 04's demo: sliders for each taubar_k and mu_k, Theorem 1's live verdict.
 
     Parameters
@@ -706,9 +719,12 @@ def theorem1_demo(example: str = "repaired gain", variant: str = "paper",
         defaults to the example's printed bounds (0.7, 0.8, 0.9).
     n_rays : int
         Rays used for the certified region (more rays: finer boundary, longer wait).
-    precompile : bool
-        Compile the example's other forms of the LMI in a background thread, so that the
-        first switch of variant or structure does not wait for cvxpy.
+    precompile : bool or None
+        When to compile the LMI's other forms (and the other examples' reports), so that
+        the first switch of variant, structure or example does not wait for cvxpy: None
+        (default) one at a time while the demo is idle after a move made in the page (a
+        notebook run from code never pays for it); True at once, in a background thread;
+        False never ahead of need.
 
     Examples
     --------

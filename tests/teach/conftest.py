@@ -29,15 +29,35 @@ def picture_is_a_full_draw(demo) -> None:
     assert shown.shape == full.shape
     differ = np.abs(shown - full).max(axis=2) > 0
     assert not differ.any(), f"{int(differ.sum())} pixels differ from a full draw"
+    frames = _legend_frames(demo, full.shape[:2])
     buf = io.BytesIO()
     demo.figure.savefig(buf, format="png", dpi=demo.png_dpi)
     saved = _pixels(buf.getvalue())
     assert saved.shape == full.shape
-    off = np.abs(saved - full).max(axis=2)
-    assert (off > 0).mean() < 2e-3 and (off > 64).sum() == 0, \
-        f"{int((off > 0).sum())} pixels differ from savefig, by up to {off.max()}"
+    off = np.abs(saved - full).max(axis=2) > 0
+    assert not (off & ~frames).any(), \
+        f"{int((off & ~frames).sum())} pixels away from a legend's frame differ from savefig"
     demo.picture.png()  # savefig marks the figure stale: draw it again, then forget
     demo.picture.full_draws, demo.picture.quick_draws = counts  # this check's own draws
+
+
+def _legend_frames(demo, shape: tuple[int, int]) -> np.ndarray:
+    """Mask of the pixels within 2.5 px of an opaque legend's frame line."""
+    rows, cols = np.mgrid[0:shape[0], 0:shape[1]]
+    x, y = cols + 0.5, shape[0] - rows - 0.5  # pixel centres in display coordinates
+    mask = np.zeros(shape, dtype=bool)
+    renderer = demo.picture.canvas.get_renderer()
+    for ax in demo.figure.axes:
+        legend = ax.get_legend()
+        if legend is None:
+            continue
+        box = legend.get_window_extent(renderer)
+        near_x = (x >= box.x0 - 2.5) & (x <= box.x1 + 2.5)
+        near_y = (y >= box.y0 - 2.5) & (y <= box.y1 + 2.5)
+        inside = (x > box.x0 + 2.5) & (x < box.x1 - 2.5) & (y > box.y0 + 2.5) & \
+            (y < box.y1 - 2.5)
+        mask |= near_x & near_y & ~inside
+    return mask
 
 
 @pytest.fixture

@@ -245,3 +245,42 @@ def test_bad_arguments_are_refused():
         widgets.theorem1_demo(taubar=[0.1, 0.2])
     with pytest.raises(ValueError, match="rays"):
         widgets.theorem1_demo(n_rays=1)
+
+
+def test_other_forms_are_compiled_while_idle_after_a_move_in_the_page():
+    import time
+
+    demo = widgets.theorem1_demo()
+    demo.idle_seconds = 0.05
+    system = demo.system()
+    forms = [("sound", "kron"), ("paper", "full"), ("sound", "full")]
+    demo.controls["taubar1"].value = 0.12  # from code (a notebook, a grader): nothing ahead
+    time.sleep(0.5)
+    assert not any(demo._engines.ready(system, *form) for form in forms)
+    demo.controls["taubar1"].set_state({"value": 0.13})  # as a message from the page
+    assert demo.state["taubar"][0] == pytest.approx(0.13)
+    deadline = time.monotonic() + 60
+    while time.monotonic() < deadline and not all(demo._engines.ready(system, *f)
+                                                   for f in forms):
+        time.sleep(0.05)
+    assert all(demo._engines.ready(system, *form) for form in forms)
+    before = demo.timings
+    demo.controls["structure"].value = "full"  # compiled already: no compile in this move
+    assert "compiling" not in demo.busy.value and demo.timings is not before
+    assert demo.verdict
+
+
+def test_precompile_true_compiles_ahead_at_once_and_false_never():
+    import time
+
+    eager = widgets.theorem1_demo(precompile=True)
+    system = eager.system()
+    deadline = time.monotonic() + 60
+    while time.monotonic() < deadline and not eager._engines.ready(system, "sound", "full"):
+        time.sleep(0.05)
+    assert eager._engines.ready(system, "sound", "full")
+    never = widgets.theorem1_demo(precompile=False)
+    never.idle_seconds = 0.01
+    never.controls["taubar1"].set_state({"value": 0.13})
+    time.sleep(0.3)
+    assert not never._engines.ready(never.system(), "sound", "kron")
