@@ -447,8 +447,13 @@ def set_limits(ax: Axes, x: tuple[float, float] | None = None,
 
 
 def _set_text(text: Any, value: str) -> None:
+    """Change a text only when it differs (a change makes the next picture a full draw)."""
     if text.get_text() != value:
         text.set_text(value)
+        if text.stale_callback is None:  # an axis label tells no parent that it changed
+            figure = text.get_figure()
+            if figure is not None:
+                figure.stale = True
 
 
 class EigenvaluePlot:

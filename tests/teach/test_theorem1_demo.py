@@ -1,6 +1,15 @@
-"""Lesson 04's demo driven from Python: the verdict follows the sliders as the maths says."""
+"""Lesson 04's demo as a student sees it: after every move, the verdict lmi.check gives.
 
-import math
+Each test moves the demo's controls one at a time, as a student does in the page, and reads
+what the page shows: the status line's words, mark and colour, the picture (its PNG bytes,
+the sliders' point in the region plot, the matrix M) and its alt text. The expected answer
+is computed apart from the demo, by :class:`lessonlib.lmi.Theorem1` on the examples built
+afresh from :mod:`lessonlib.examples` (never the demo's own compiled LMIs), so a demo that
+read a slider into the wrong edge, kept a stale form or example, or worded a verdict wrong
+fails here.
+"""
+
+import html
 import threading
 
 import numpy as np
@@ -8,13 +17,89 @@ import pytest
 
 from lessonlib import examples, lmi, theorem1
 from lessonlib.exact import spectrum
-from lessonlib.teach import widgets
+from lessonlib.teach import plotting, widgets
+from lessonlib.teach._engines import solver_status
+from lessonlib.teach.demo import PROBLEMS
 from lessonlib.verdict import STYLES
+
+BUILD = {"paper (as printed)": examples.paper, "alternative reading": examples.paper_alternative,
+         "repaired gain": examples.repaired}
+PRINTED = "certified by the LMI as printed (proof has a gap)"
+PROBLEM_COLOURS = {kind: style[0] for kind, style in PROBLEMS.items()}
+_REFERENCE: dict[tuple, lmi.Theorem1] = {}
+_SYSTEMS = {name: build().system for name, build in BUILD.items()}  # not the demo's objects
+
+
+def reference(demo, **limits) -> lmi.LMIResult:
+    """Theorem 1 at the demo's controls, checked apart from the demo (its own compiled LMI)."""
+    v = demo.values()
+    system = _SYSTEMS[v["example"]]
+    key = (v["example"], v["variant"], v["structure"], tuple(sorted(limits.items())))
+    if key not in _REFERENCE:
+        _REFERENCE[key] = lmi.Theorem1(system, v["variant"], v["structure"], **limits)
+    taubar = [v[f"taubar{k + 1}"] for k in range(system.r)]
+    mu = [v[f"mu{k + 1}"] for k in range(system.r)]
+    return _REFERENCE[key].check(taubar, mu)
+
+
+def expected_words(res: lmi.LMIResult) -> tuple[str, str]:
+    """The status words and the kind the page must show for the check ``res``."""
+    if res.feasible:
+        if res.variant == "paper":
+            return PRINTED, "unproven"
+        return "certified", "yes"
+    if not res.decided:
+        return f"unknown (solver stopped: {solver_status(res)})", "undecided"
+    return "not certified", "no"
+
+
+def assert_shows(demo, res: lmi.LMIResult) -> None:
+    """Assert that the page shows the answer of ``res`` (words, mark, colour, picture)."""
+    words, kind = expected_words(res)
+    v = demo.verdict
+    assert demo.last_error is None, demo.last_traceback
+    assert (v.status, v.kind) == (words, kind), demo.status_text
+    assert v.holds is (True if res.feasible else None if not res.decided else False)
+    mark, colour = STYLES[kind][1], STYLES[kind][0]
+    assert demo.status_text.startswith(f"{mark} {words}")
+    assert html.escape(words) in demo.status.value and colour in demo.status.value
+    form = f"Theorem 1 ({widgets._FORM_NAMES[res.variant]}, {res.structure})"
+    assert form in demo.status_text
+    assert "τ̄ = (" + ", ".join(f"{t:.3g}" for t in res.taubar) + ")" in demo.status_text
+    shown = demo.state["result"]
+    assert shown.taubar == res.taubar and shown.mu == res.mu
+    if res.decided:
+        assert shown.margin == pytest.approx(res.margin, rel=1e-4, abs=1e-7)
+    # the picture: the sliders' point, drawn in the shape and colour of the verdict
+    k1, k2 = demo.values()["slice"]
+    region = demo.artists["region"]
+    assert region.data()["point"] == pytest.approx((res.taubar[k1], res.taubar[k2]))
+    assert region.data()["kind"] == kind
+    assert region.point.get_marker() == plotting.RegionPlot.STYLE[kind][1]
+    assert plotting.RegionPlot.STYLE[kind][2] in demo.alt_text
+    # the matrix M: negative definite with the certificate; else the block structure of I's
+    M = demo.artists["blocks"].data()["M"]
+    system = _SYSTEMS[demo.values()["example"]]
+    if res.feasible:
+        if min(res.taubar) > 0:  # taubar_k = 0 zeroes Gamma's blocks: M is then singular
+            assert np.linalg.eigvalsh(M).max() < 0
+        assert "P" in demo.details.value
+    else:
+        unit = widgets._unit_certificate(system, res.structure)
+        B = theorem1.blocks(system, unit, res.taubar, res.mu, res.variant)
+        np.testing.assert_array_equal(M, B.M)
+
+
+def drawn(demo) -> tuple:
+    """What the picture shows, as data: M, the point and its kind, the axes' labels."""
+    region = demo.artists["region"]
+    return (demo.artists["blocks"].data()["M"].tobytes(), region.data()["point"],
+            region.data()["kind"], region.ax.get_xlabel(), region.ax.get_ylabel())
 
 
 @pytest.fixture(scope="module")
 def demo():
-    return widgets.theorem1_demo(n_rays=4)
+    return widgets.theorem1_demo(n_rays=4, precompile=False)
 
 
 def reset(demo, **values):
@@ -24,6 +109,45 @@ def reset(demo, **values):
     demo.set(**(base | values))
     return demo
 
+
+# A student's session: one control at a time, across the certified boundary and back
+# (Theorem 1's uniform limits for the repaired gain at mu = (0.7, 0.8, 0.9): 0.250 as
+# printed, 0.180 repaired, with I kron X), per edge, every form, every example.
+SESSION = [("taubar1", 0.3), ("taubar2", 0.3), ("taubar3", 0.25), ("taubar3", 0.05),
+           ("taubar2", 0.05), ("variant", "sound"), ("taubar1", 0.15), ("taubar2", 0.15),
+           ("taubar3", 0.15), ("slice", (1, 2)), ("mu2", 0.0), ("taubar2", 0.3),
+           ("structure", "full"), ("variant", "paper"), ("taubar1", 0.0),
+           ("example", "alternative reading"), ("structure", "kron"), ("taubar2", 0.02),
+           ("example", "paper (as printed)"), ("example", "repaired gain")]
+
+
+def test_every_move_shows_the_answer_of_lmi_check_and_a_new_picture(demo, same_as_full_draw):
+    reset(demo)
+    assert_shows(demo, reference(demo))
+    seen = set()
+    for name, value in SESSION:
+        before, drew = bytes(demo.image.value), drawn(demo)
+        demo.controls[name].value = value
+        res = reference(demo)
+        assert_shows(demo, res)
+        seen.add(expected_words(res)[1])
+        if drawn(demo) != drew:  # something else is drawn: the page gets another picture
+            assert bytes(demo.image.value) != before, f"the picture did not change at {name}"
+        same_as_full_draw(demo)  # and what a move redrew is what a full draw shows
+    assert seen == {"yes", "unproven", "no"}  # the session crosses every boundary
+
+
+def test_a_move_to_one_edge_changes_that_edge_only(demo):
+    # the printed LMI is not symmetric in the edges: (0.3, 0.05, 0.05) and (0.05, 0.05, 0.3)
+    # have different margins; a slider read into the wrong edge would show the other one
+    answers = []
+    for tb in [(0.3, 0.05, 0.05), (0.05, 0.3, 0.05), (0.05, 0.05, 0.3)]:
+        reset(demo, taubar1=tb[0], taubar2=tb[1], taubar3=tb[2])
+        res = reference(demo)
+        assert_shows(demo, res)
+        assert demo.state["taubar"].tolist() == list(tb)
+        answers.append(res.margin)
+    assert len({round(m, 6) for m in answers}) == 3
 
 def test_a_certified_verdict_comes_with_a_negative_definite_M(demo, same_as_full_draw):
     reset(demo)
@@ -43,18 +167,31 @@ def test_a_certified_verdict_comes_with_a_negative_definite_M(demo, same_as_full
 
 
 def test_the_printed_lmi_is_never_a_plain_tick_and_the_sound_one_is(demo):
-    reset(demo, variant="paper")
-    v = demo.verdict
-    assert v.holds is True and v.proven is False and demo.outcome == "unproven"
-    assert v.status == "certified by the LMI as printed (proof has a gap)"
-    assert demo.status_text.startswith("✔? certified by the LMI as printed (proof has a gap)")
-    colour = STYLES["unproven"][0]
-    assert colour in demo.status.value and colour != STYLES["yes"][0]
-    assert demo.artists["region"].data()["kind"] == "unproven"
-    assert demo.artists["region"].point.get_marker() == "D"  # a shape of its own
-    demo.controls["variant"].value = "sound"
+    # wherever the LMI as printed certifies (both structures, uniform and per-edge bounds),
+    # every place that shows the answer says so with its own words, mark, colour and shape
+    shown = 0
+    for structure in ("kron", "full"):
+        for tb in [(0.1, 0.1, 0.1), (0.2, 0.05, 0.0), (0.24, 0.24, 0.24)]:
+            reset(demo, structure=structure, taubar1=tb[0], taubar2=tb[1], taubar3=tb[2])
+            res = reference(demo)
+            assert_shows(demo, res)  # a yes of lmi.check, as "certified by the LMI as printed"
+            if not res.feasible:
+                continue
+            shown += 1
+            v = demo.verdict
+            assert v.holds is True and v.proven is False and demo.outcome == "unproven"
+            assert demo.status_text.startswith(f"✔? {PRINTED}: ")
+            assert "not a proof of consensus" in demo.status_text
+            assert STYLES["unproven"][0] in demo.status.value
+            assert STYLES["yes"][0] not in demo.status.value
+            assert f"✔? {PRINTED}" in demo.details.value  # the table's answer row
+            assert f"✔? {PRINTED}" in html.unescape(demo.snapshot_html())  # a static export
+            assert demo.artists["region"].point.get_marker() == "D"  # a shape of its own
+            assert "✔ certified" not in demo.status_text + repr(demo)
+    assert shown >= 4
+    demo.controls["variant"].value = "sound"  # the repaired LMI: a proven, plain tick
+    assert_shows(demo, reference(demo))
     assert demo.outcome == "yes" and demo.status_text.startswith("✔ certified: ")
-    assert STYLES["yes"][0] in demo.status.value
     assert demo.artists["region"].point.get_marker() == "o"
 
 
@@ -117,22 +254,62 @@ def test_a_new_example_resets_mu_to_its_printed_bounds(demo):
     assert [demo.controls[f"mu{k}"].value for k in (1, 2, 3)] == [0.7, 0.8, 0.9]
 
 
-def test_extreme_slider_values_keep_the_demo_answering(demo):
+EXTREMES = [("mu1", widgets.MU_MAX), ("mu2", widgets.MU_MAX), ("taubar1", 0.0),
+            ("taubar2", 0.0), ("taubar3", 0.0), ("mu3", 0.0), ("taubar1", widgets.TAUBAR_MAX),
+            ("taubar2", widgets.TAUBAR_MAX), ("structure", "full"), ("variant", "sound"),
+            ("taubar3", widgets.TAUBAR_MAX), ("mu3", widgets.MU_MAX),
+            ("example", "paper (as printed)"), ("taubar1", 0.0), ("taubar2", 0.0),
+            ("taubar3", 0.0), ("example", "alternative reading"), ("taubar1", 0.005),
+            ("structure", "kron"), ("variant", "paper")]
+
+
+def test_extreme_slider_values_give_the_answer_with_its_reason(demo, same_as_full_draw):
+    # the ends of every slider: the answer of lmi.check, in words with the bounds and why
     reset(demo)
-    for name, value in [("mu1", widgets.MU_MAX), ("mu2", widgets.MU_MAX), ("taubar1", 0.0),
-                        ("taubar2", 0.0), ("taubar3", 0.0), ("taubar1", widgets.TAUBAR_MAX),
-                        ("taubar2", widgets.TAUBAR_MAX), ("structure", "full"),
-                        ("variant", "sound"), ("taubar3", widgets.TAUBAR_MAX),
-                        ("mu3", widgets.MU_MAX), ("example", "paper (as printed)"),
-                        ("example", "alternative reading"), ("taubar1", 0.005),
-                        ("structure", "kron"), ("variant", "paper")]:
+    for name, value in EXTREMES:
         demo.controls[name].value = value
-        assert demo.outcome in ("yes", "unproven", "no"), (name, value, demo.status_text)
-        assert demo.last_error is None
+        res = reference(demo)
+        assert_shows(demo, res)
+        words = expected_words(res)[0]
+        sentence = demo.status_text.split(words, 1)[1]
+        assert len(sentence) > 20, (name, value, demo.status_text)  # the bounds, and why
+        if not res.feasible:
+            assert demo._why_not(demo.state) in demo.status_text
+    same_as_full_draw(demo)
+    # taubar = 0: the LMI is Pi < 0, which the repaired gain meets even at mu = 0.99
     reset(demo, taubar1=0.0, taubar2=0.0, taubar3=0.0, mu1=widgets.MU_MAX)
-    assert demo.verdict  # taubar = 0: Pi < 0 only, which the repaired gain meets
+    assert_shows(demo, reference(demo))
+    assert demo.verdict.holds is True
     demo.controls["taubar1"].value = 7.0  # beyond the slider: ipywidgets clamps it
-    assert demo.controls["taubar1"].value == widgets.TAUBAR_MAX and demo.last_error is None
+    assert demo.controls["taubar1"].value == widgets.TAUBAR_MAX
+    assert_shows(demo, reference(demo))
+    demo.controls["mu2"].set_state({"value": 1.5})  # the same from the page
+    assert demo.controls["mu2"].value == widgets.MU_MAX
+    assert_shows(demo, reference(demo))
+
+
+def test_numerical_trouble_gives_a_warning_and_the_demo_stays_usable(demo, monkeypatch):
+    reset(demo)
+    picture, answer = bytes(demo.image.value), demo.verdict
+    engine = demo._engines.get(demo.system(), "paper", "kron")
+
+    def overflow(taubar, mu):
+        raise FloatingPointError("overflow encountered in matmul")
+
+    monkeypatch.setattr(engine, "check", overflow)
+    demo.controls["taubar1"].value = 0.2
+    assert demo.outcome == "warning" and demo.verdict.holds is None
+    assert demo.status_text.startswith("⚠ warning: numerical trouble at these values "
+                                       "(FloatingPointError: overflow encountered in matmul)")
+    assert "the picture still shows the last valid choice" in demo.status_text
+    assert PROBLEM_COLOURS["warning"] in demo.status.value
+    assert bytes(demo.image.value) == picture and demo.state["result"].taubar[0] == 0.1
+    assert answer.status not in demo.status_text
+    monkeypatch.undo()
+    demo.controls["taubar2"].value = 0.2  # the next move answers again, both bounds moved
+    res = reference(demo)
+    assert res.taubar[:2] == (0.2, 0.2)
+    assert_shows(demo, res)
 
 
 def test_the_taubar_sliders_span_about_twice_the_exact_limit():
@@ -200,22 +377,30 @@ def test_the_region_button_computes_in_the_background_and_the_sliders_answer(dem
     assert demo.artists["region"].data()["x"].size == 4
 
 
-def test_a_stopped_solver_is_shown_as_unknown_not_as_not_certified(monkeypatch):
-    real = lmi.Theorem1.check
-
-    def stopped(self, taubar, mu):
-        res = real(self, taubar, mu)
-        return lmi.LMIResult(False, False, math.nan, None, "unknown: the solver stopped "
-                             "with status MaxTime (it hit its limit)", res.taubar, res.mu,
-                             res.variant, res.structure, 0.0, 0.0)
-
-    monkeypatch.setattr(lmi.Theorem1, "check", stopped)
-    demo = widgets.theorem1_demo(precompile=False)
-    assert demo.verdict.holds is None and demo.outcome == "undecided"
-    assert demo.status_text.startswith("? unknown (solver stopped: MaxTime)")
-    assert "not certified" not in demo.status_text
-    assert STYLES["undecided"][0] in demo.status.value
-    assert demo.artists["region"].data()["kind"] == "undecided"
+@pytest.mark.parametrize("limit, value, word", [("max_iter", 2, "MaxIterations"),
+                                                ("time_limit", 1e-6, "MaxTime")])
+def test_a_stopped_solver_is_shown_as_unknown_not_as_not_certified(demo, limit, value, word,
+                                                                   same_as_full_draw):
+    # Clarabel really stopped by its limit (not a mocked result): neither yes nor no
+    reset(demo)
+    engine = demo._engines.get(demo.system(), "paper", "kron")
+    setattr(engine, limit, value)
+    try:
+        demo.controls["taubar1"].value = 0.12
+        res = reference(demo, **{limit: value})
+        assert not res.decided and solver_status(res) == word
+        assert_shows(demo, res)
+        assert demo.verdict.holds is None and demo.outcome == "undecided"
+        assert demo.status_text.startswith(f"? unknown (solver stopped: {word})")
+        assert "not certified" not in demo.status_text
+        assert "nothing is decided either way" in demo.status_text
+        assert demo.artists["region"].point.get_marker() == "s"
+        same_as_full_draw(demo)
+    finally:
+        setattr(engine, limit, {"max_iter": 200, "time_limit": 60.0}[limit])
+    demo.controls["taubar1"].value = 0.1
+    assert_shows(demo, reference(demo))
+    assert demo.outcome == "unproven"
 
 
 def test_errors_in_callbacks_are_shown_and_the_demo_recovers(demo, monkeypatch):
