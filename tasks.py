@@ -70,7 +70,7 @@ def cmd_lab(args: argparse.Namespace) -> None:
     py = ensure_env(EXTRAS)
     # The server's root is the repository, so that jupytext can save each lesson's text
     # source in lessons/ beside its notebook (pyproject.toml, [tool.jupytext]).
-    lab = [py, "-m", "jupyter", "lab", f"--ServerApp.root_dir={ROOT}",
+    lab = [py, "-m", "jupyterlab", f"--ServerApp.root_dir={ROOT}",
            "--LabApp.default_url=/lab/tree/notebooks/00_start_here.ipynb", f"--port={args.port}"]
     if args.no_browser:
         lab.append("--no-browser")
@@ -179,9 +179,12 @@ def nbconvert_html_command(py: os.PathLike | str, notebooks: list[Path], out: Pa
 
     Without the widget state nbconvert shows each demo's ``text/html`` snapshot (its initial
     controls, verdict and picture, in the page itself) instead of widget views that a script
-    from unpkg.com would have to rebuild from the state: the pages work offline.
+    from unpkg.com would have to rebuild from the state: the pages work offline. nbconvert
+    runs as a module of ``py`` (not through the ``jupyter`` launcher, which runs the
+    ``jupyter-nbconvert`` script with whatever interpreter its first line names: in a
+    virtualenv copied from another checkout, that checkout's lessonlib).
     """
-    return [str(py), "-m", "jupyter", "nbconvert", "--to", "html", "--execute",
+    return [str(py), "-m", "nbconvert", "--to", "html", "--execute",
             "--ExecutePreprocessor.store_widget_state=False", f"--output-dir={out}",
             *map(str, notebooks)]
 

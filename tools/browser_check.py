@@ -108,7 +108,7 @@ def main() -> int:
         (settings / "tracker.jupyterlab-settings").write_text('{"windowingMode": "none"}')
         env = dict(os.environ, JUPYTERLAB_SETTINGS_DIR=str(Path(tmp, "settings")))
         server = subprocess.Popen(
-            [args.python, "-m", "jupyter", "lab", "--no-browser", f"--port={args.port}",
+            [args.python, "-m", "jupyterlab", "--no-browser", f"--port={args.port}",
              "--ip=127.0.0.1", "--ServerApp.token=browsercheck", f"--ServerApp.root_dir={tmp}",
              "--allow-root"], stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL, env=env)
         try:

@@ -119,7 +119,7 @@ def execute(notebook: Path, target: Path, root: Path, cache: Path | None, env_ke
         [str(root), *filter(None, [os.environ.get("PYTHONPATH")])]),
         PYDEVD_DISABLE_FILE_VALIDATION="1")
     env.pop("MPLBACKEND", None)  # the kernel's inline backend, as in JupyterLab
-    cmd = [sys.executable, "-m", "jupyter", "nbconvert", "--to", "notebook", "--execute",
+    cmd = [sys.executable, "-m", "nbconvert", "--to", "notebook", "--execute",
            "--ExecutePreprocessor.store_widget_state=False",
            f"--ExecutePreprocessor.timeout={timeout}", f"--output-dir={target.parent}",
            f"--output={target.stem}", str(notebook)]
