@@ -7,11 +7,21 @@ from collections.abc import Iterable, Sequence
 
 import numpy as np
 
+#: In a matrix or a list of eigenvalues, entries below this fraction of the largest entry
+#: are rounding noise.
+MATRIX_NOISE = 1e-12
+
 
 def num(x: float, digits: int = 4) -> str:
-    """Format a real number with ``digits`` significant digits (``-0`` printed as ``0``)."""
+    """Format a real number with ``digits`` significant digits (``-0`` printed as ``0``).
+
+    Only an exact zero prints as ``0``: a tiny number keeps its sign and size
+    (``num(-7.45e-9) == "-7.45e-09"``), because the sign of a spectral abscissa or of an
+    LMI margin is the answer. Displays that want rounding noise hidden (a matrix) decide
+    what is noise relative to their own scale (:func:`matrix`).
+    """
     x = float(x)
-    if x == 0 or abs(x) < 10.0 ** (-2 * digits):
+    if x == 0:
         return "0"
     return f"{x:.{digits}g}"
 
@@ -27,8 +37,26 @@ def cnum(z: complex, digits: int = 4) -> str:
 
 
 def cnums(values: Iterable[complex], digits: int = 4) -> str:
-    """Format several (possibly complex) numbers, conjugate pairs as ``a ± bj``."""
-    vals = sorted((complex(v) for v in values), key=lambda z: (-z.real, -z.imag))
+    """Format several (possibly complex) numbers, conjugate pairs as ``a ± bj``.
+
+    A real or imaginary part smaller than :data:`MATRIX_NOISE` times the largest modulus in
+    the list prints as ``0``: computed eigenvalues carry errors of about 1e-16 of that
+    scale, so such a part has no meaningful sign (the zero eigenvalue of a Laplacian comes
+    out as +-2e-16). Every larger part keeps its sign and size, as in :func:`num`.
+
+    Examples
+    --------
+    >>> cnums([2, 1 + 1j, 1 - 1j, -2.04e-16])
+    '2, 1 ± 1j, 0'
+    >>> cnums([-7.45e-9, 0.5])
+    '0.5, -7.45e-09'
+    """
+    vals = [complex(v) for v in values]
+    finite = [abs(z) for z in vals if np.isfinite(z)]
+    noise = MATRIX_NOISE * max(finite, default=0.0)
+    vals = [complex(0.0 if abs(z.real) < noise else z.real, 0.0 if abs(z.imag) < noise
+                    else z.imag) for z in vals]
+    vals.sort(key=lambda z: (-z.real, -z.imag))
     out, used = [], [False] * len(vals)
     for a, za in enumerate(vals):
         if used[a]:
@@ -81,9 +109,15 @@ def max_real(values: np.ndarray) -> float:
 
 
 def matrix(M: np.ndarray, digits: int = 3) -> str:
-    """Format a real matrix as aligned text rows (numbers via :func:`num`)."""
+    """Format a real matrix as aligned text rows (numbers via :func:`num`).
+
+    Entries smaller than :data:`MATRIX_NOISE` times the largest entry are printed as ``0``
+    (rounding noise of the matrix's own scale); every other entry keeps its sign.
+    """
     M = np.atleast_2d(np.asarray(M, dtype=float))
-    cells = [[num(v, digits) for v in row] for row in M]
+    finite = np.abs(M[np.isfinite(M)])
+    noise = MATRIX_NOISE * float(finite.max()) if finite.size else 0.0
+    cells = [[num(0.0 if abs(v) < noise else v, digits) for v in row] for row in M]
     width = max((len(c) for row in cells for c in row), default=1)
     return "\n".join("[ " + "  ".join(c.rjust(width) for c in row) + " ]" for row in cells)
 

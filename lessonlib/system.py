@@ -9,8 +9,10 @@ import numpy as np
 from numpy.typing import ArrayLike
 
 from . import graphs, lemma1
-from ._arrays import frozen, real_array
+from ._arrays import as_system, frozen, real_array
 from .dde import LinearDDE
+
+__all__ = ["MultiAgentSystem", "as_system"]
 
 
 class MultiAgentSystem:
@@ -21,7 +23,7 @@ class MultiAgentSystem:
         u_i(t) = K sum_j a_ij ( x_j(t - tau_ij(t)) - x_i(t - tau_ij(t)) )
         x'(t)  = (I_N kron A) x(t) - sum_k (L_k kron BK) x(t - tau_k(t))
 
-    The protocol printed in eq. (control_protoc_delay_nonuniform) is this one with ``K``
+    The protocol printed in eq. (4) is this one with ``K``
     replaced by ``-K``.
 
     Parameters
@@ -57,10 +59,13 @@ class MultiAgentSystem:
     L, L_k                             ``laplacian``, ``edge_laplacians[k - 1]``
     U, W, Lbar_k, Lbar = sum Lbar_k    ``U``, ``W``, ``reduced_laplacians[k - 1]``,
                                        ``reduced_laplacian``
-    eq. (global_state_dyn_wdelay)      ``global_system`` (``A0``, ``Ak``)
-    eq. (z_dynamics)                   ``relative_system`` (``A0``, ``Ak``)
+    eq. (6), global dynamics           ``global_system`` (``A0``, ``Ak``)
+    eq. (7), relative states           ``relative_system`` (``A0``, ``Ak``)
     ================================  ==========================================
     """
+
+    #: Marks the class for :func:`lessonlib._arrays.as_system` (which cannot import it).
+    _lessonlib_system = True
 
     def __init__(self, A: ArrayLike, B: ArrayLike, K: ArrayLike, adjacency: ArrayLike) -> None:
         A_ = real_array("A", A)
@@ -194,24 +199,41 @@ class MultiAgentSystem:
 
     @cached_property
     def reduced_laplacian(self) -> np.ndarray:
-        """``Lbar = U L W = sum_k Lbar_k``; its eigenvalues are those of ``L`` less one zero."""
-        return frozen(self.reduced_laplacians.sum(axis=0))
+        """``Lbar = U L W = sum_k Lbar_k``; its eigenvalues are those of ``L`` less one zero.
+
+        Computed from ``L`` itself (``lemma1.reduced_laplacians`` of one matrix), without
+        the stack of one ``Lbar_k`` per edge.
+        """
+        return frozen(lemma1.reduced_laplacians(self.laplacian[None])[0])
 
     # ------------------------------------------------------------ the dynamics
     @cached_property
+    def delay_free_matrix(self) -> np.ndarray:
+        """``I_{N-1} kron A - Lbar kron BK``: eq. (7) with every delay zero.
+
+        The same matrix as ``relative_system.delay_free_matrix``, without building one dense
+        ``(N-1)n x (N-1)n`` matrix per edge.
+        """
+        M = self.N - 1
+        return frozen(np.kron(np.eye(M), self._A) - np.kron(self.reduced_laplacian, self.BK))
+
+    @cached_property
     def global_system(self) -> LinearDDE:
-        """Eq. (global_state_dyn_wdelay): ``A0 = I_N kron A``, ``A_k = -(L_k kron BK)``."""
+        """Eq. (6): ``A0 = I_N kron A``, ``A_k = -(L_k kron BK)``."""
         return _delay_system(self._A, self.BK, self.edge_laplacians)
 
     @cached_property
     def relative_system(self) -> LinearDDE:
-        """Eq. (z_dynamics), Lemma 1: ``A0 = I_{N-1} kron A``, ``A_k = -(Lbar_k kron BK)``."""
+        """Eq. (7), Lemma 1: ``A0 = I_{N-1} kron A``, ``A_k = -(Lbar_k kron BK)``."""
         return _delay_system(self._A, self.BK, self.reduced_laplacians)
 
 
 def _delay_system(A: np.ndarray, BK: np.ndarray, laplacians: np.ndarray) -> LinearDDE:
     """``x' = (I kron A) x - sum_k (L_k kron BK) x(t - tau_k)`` for the given ``L_k``."""
     r, M = laplacians.shape[0], laplacians.shape[-1]
-    d = M * A.shape[0]
-    Ak = -np.array([np.kron(Lk, BK) for Lk in laplacians]).reshape(r, d, d)
+    n = A.shape[0]
+    d = M * n
+    # -(L_k kron BK) for every k at once, in one array (no list of r dense products)
+    Ak = np.einsum("kij,ab->kiajb", laplacians, BK).reshape(r, d, d)
+    np.negative(Ak, out=Ak)
     return LinearDDE(np.kron(np.eye(M), A), Ak)

@@ -4,7 +4,7 @@ Sigma(t) = col(z(t), z(t - tau_1(t)), z(t - taubar_1), ..., z(t - tau_r(t)), z(t
 the paper's block 1 is z(t), block 2k is z(t - tau_k(t)) and block 2k+1 is z(t - taubar_k).
 In 0-based Python indexing (edge k = 0..r-1) these are blocks 0, 2k+1 and 2k+2.
 
-As printed (``variant="paper"``), eqs. (gamma_mat), (pi_mat) and the block formulas below them:
+As printed (``variant="paper"``), eqs. (10), (11) and the block formulas below them:
 
     Pi_11       = I kron [A^T P + P A + sum_k (Q_k - R_k)]
     Pi_{1,2k}   = I kron R_k - Lbar_k kron P B K
@@ -12,7 +12,7 @@ As printed (``variant="paper"``), eqs. (gamma_mat), (pi_mat) and the block formu
     Pi_{2k,2k+1} = I kron R_k,   Pi_{2k+1,2k+1} = -I kron R_k,   Pi_{2k,2j} = I kron S_kj (k < j)
     xi          = [I kron A, -Lbar_1 kron BK, 0, ..., -Lbar_r kron BK, 0]
     Gamma       = I kron (sum_k taubar_k^2 R_k + sum_{k<j} (taubar_k - taubar_j)^2 S_kj)
-    LMI (lmi_delay):  [[Pi, xi^T Gamma], [Gamma xi, -Gamma]] < 0.
+    LMI (8):  [[Pi, xi^T Gamma], [Gamma xi, -Gamma]] < 0.
 
 ``variant="sound"`` applies Lemma 2 (Jensen) to V_4 as it stands (``docs/errata.md``
 E6): the S_kj terms then couple z(t - taubar_k) and z(t - taubar_j),
@@ -41,7 +41,10 @@ from dataclasses import dataclass, field
 
 import cvxpy as cp
 import numpy as np
+from numpy.typing import ArrayLike
 
+from ._arrays import as_system, integer, per_edge
+from ._certify import VERIFY_RTOL, Verification, validate_mu, validate_taubar
 from ._conic import LMIModel, margin_problem
 from .system import MultiAgentSystem
 
@@ -53,14 +56,15 @@ FORMS = tuple((v, s) for v in VARIANTS for s in STRUCTURES)
 
 def check_options(variant: str, structure: str) -> None:
     """Raise ``ValueError`` unless ``variant`` and ``structure`` are known names."""
-    if variant not in VARIANTS:
+    if not isinstance(variant, str) or variant not in VARIANTS:
         raise ValueError(f"variant must be one of {VARIANTS}; got {variant!r}")
-    if structure not in STRUCTURES:
+    if not isinstance(structure, str) or structure not in STRUCTURES:
         raise ValueError(f"structure must be one of {STRUCTURES}; got {structure!r}")
 
 
 def pairs(r: int) -> list[tuple[int, int]]:
     """Return the 0-based pairs ``(k, j)``, ``k < j``, of the S_kj matrices in the paper's order."""
+    r = integer("r (the number of edges)", r, minimum=0)
     return [(k, j) for k in range(r) for j in range(k + 1, r)]
 
 
@@ -102,10 +106,10 @@ class Blocks:
     Attributes
     ----------
     Pi, xi, Gamma : numpy.ndarray
-        As in eqs. (pi_mat), (gamma_mat) and Gamma's definition; shapes ``(2r+1)d``,
+        As in eqs. (11), (10) and Gamma's definition; shapes ``(2r+1)d``,
         ``d x (2r+1)d`` and ``d x d`` with ``d = (N-1)n``.
     M : numpy.ndarray
-        The LMI of eq. (lmi_delay), ``[[Pi, xi^T Gamma], [Gamma xi, -Gamma]]``.
+        The LMI of eq. (8), ``[[Pi, xi^T Gamma], [Gamma xi, -Gamma]]``.
     compact : numpy.ndarray
         ``Pi + xi^T Gamma xi``, negative definite exactly when ``M`` is (for Gamma > 0).
     labels : list of str
@@ -123,13 +127,64 @@ class Blocks:
     d: int
 
 
+#: A certificate matrix may differ from its transpose by this much, relative to its largest
+#: entry (rounding in the solver's output), before it is refused as not symmetric.
+SYMMETRY_RTOL = 1e-11
+
+
+def check_certificate(system: MultiAgentSystem, certificate: Certificate) -> Certificate:
+    """Return ``certificate`` after checking it fits ``system``, or raise ``ValueError``.
+
+    Checked: it is a :class:`Certificate` of a known structure, with one ``Q_k`` and one
+    ``R_k`` per edge and one ``S_kj`` per pair ``k < j``, every matrix of the structure's
+    size (``n`` for kron, ``(N-1) n`` for full), finite and symmetric up to
+    :data:`SYMMETRY_RTOL` of its largest entry.
+
+    Examples
+    --------
+    >>> import numpy as np, lessonlib as ll
+    >>> s = ll.examples.repaired().system
+    >>> eye = np.eye(2)
+    >>> cert = Certificate(eye, (eye,) * 3, (eye,) * 3, {kj: eye for kj in pairs(3)})
+    >>> check_certificate(s, cert) is cert
+    True
+    """
+    system = as_system(system)
+    if not isinstance(certificate, Certificate):
+        raise ValueError(f"certificate must be a lessonlib.theorem1.Certificate; got "
+                         f"{type(certificate).__name__}")
+    if certificate.structure not in STRUCTURES:
+        raise ValueError(f"certificate structure must be one of {STRUCTURES}; got "
+                         f"{certificate.structure!r}")
+    r = system.r
+    if len(certificate.Q) != r or len(certificate.R) != r:
+        raise ValueError(f"certificate needs one Q_k and one R_k per edge (r = {r}); got "
+                         f"{len(certificate.Q)} Q and {len(certificate.R)} R")
+    if set(certificate.S) != set(pairs(r)):
+        raise ValueError(f"certificate needs one S_kj per pair k < j (0-based keys "
+                         f"{pairs(r)[:3]}...); got keys {sorted(certificate.S)[:3]}")
+    size = system.n if certificate.structure == "kron" else (system.N - 1) * system.n
+    for name, X in certificate.matrices().items():
+        arr = np.asarray(X)
+        if arr.shape != (size, size):
+            raise ValueError(f"certificate matrix {name} must have shape ({size}, {size}) for the "
+                             f"{certificate.structure} structure; got shape {arr.shape}")
+        if not np.all(np.isfinite(arr)):
+            raise ValueError(f"certificate matrix {name} must be finite; it contains NaN or inf")
+        scale = max(1.0, float(np.abs(arr).max()))
+        if np.abs(arr - arr.T).max() > SYMMETRY_RTOL * scale:
+            raise ValueError(f"certificate matrix {name} is not symmetric (max |{name} - "
+                             f"{name}^T| = {np.abs(arr - arr.T).max():.3g})")
+    return certificate
+
+
 def _embed(X: np.ndarray, copies: int, structure: str) -> np.ndarray:
     return np.kron(np.eye(copies), X) if structure == "kron" else np.asarray(X)
 
 
 def xi_matrix(system: MultiAgentSystem) -> np.ndarray:
-    """``xi = [I kron A, -Lbar_1 kron BK, 0, ..., -Lbar_r kron BK, 0]``, eq. (gamma_mat)."""
-    rel = system.relative_system
+    """``xi = [I kron A, -Lbar_1 kron BK, 0, ..., -Lbar_r kron BK, 0]``, eq. (10)."""
+    rel = as_system(system).relative_system
     d = rel.d
     cols = [rel.A0]
     for Ak in rel.Ak:
@@ -145,11 +200,19 @@ def blocks(
 
     This is an independent numpy transcription of the printed formulas (module docstring);
     :mod:`lessonlib.lmi` uses it to verify every certificate the solver returns.
+    ``taubar`` and ``mu`` are one bound per edge, or a scalar for every edge (as in
+    ``lmi.check``); the certificate is checked first (:func:`check_certificate`).
     """
+    system = as_system(system)
+    certificate = check_certificate(system, certificate)
     check_options(variant, certificate.structure)
     r, N = system.r, system.N
-    taubar = np.asarray(taubar, dtype=float)
-    mu = np.asarray(mu, dtype=float)
+    taubar = per_edge("taubar", taubar, r)
+    mu = per_edge("mu", mu, r)
+    if np.any(taubar < 0):
+        raise ValueError(f"taubar must be >= 0; got {taubar.tolist()}")
+    if np.any((mu < 0) | (mu >= 1)):
+        raise ValueError(f"mu must lie in [0, 1) (Theorem 1 needs mu_k < 1); got {mu.tolist()}")
     c = N - 1
     d = c * system.n
     st = certificate.structure
@@ -179,7 +242,7 @@ def blocks(
         Pi[blk(a, b)] = R[k]  # Pi_{2k,2k+1}
         Pi[blk(b, b)] = -R[k]  # Pi_{2k+1,2k+1}
     for (k, j), Skj in S.items():
-        if variant == "paper":  # Jensen on z(t - tau_j(t)), z(t - tau_k(t)): eq. (eqn_lem_S)
+        if variant == "paper":  # Jensen on z(t - tau_j(t)), z(t - tau_k(t)): eq. (18)
             p, q = tau_blk(k), tau_blk(j)
         else:  # Jensen on z(t - taubar_j), z(t - taubar_k): V4 as it stands
             p, q = bar_blk(k), bar_blk(j)
@@ -196,6 +259,80 @@ def blocks(
     M = np.vstack([top, bottom])
     compact = Pi + xi.T @ Gamma @ xi
     return Blocks(Pi, xi, Gamma, M, compact, [*block_labels(r), "Gamma"], d)
+
+
+def gamma_hat(system: MultiAgentSystem, certificate: Certificate,
+              weights: np.ndarray) -> np.ndarray:
+    """``I kron (sum_k w_k^2 R_k + sum_{k<j} (w_k - w_j)^2 S_kj)``: Gamma with ``taubar = w``.
+
+    With ``w = taubar / max_k taubar_k`` this is ``Gamma / alpha^2``, ``alpha = max taubar``,
+    the form whose entries stay of order 1 however small the bounds are.
+
+    Examples
+    --------
+    >>> import numpy as np, lessonlib as ll
+    >>> s = ll.examples.repaired().system
+    >>> eye = np.eye(2)
+    >>> cert = Certificate(eye, (eye,) * 3, (eye,) * 3, {kj: eye for kj in pairs(3)})
+    >>> float(gamma_hat(s, cert, np.array([1.0, 0.5, 0.5]))[0, 0])  # 1 + 2 (1/4) + (1/2)^2 * 2
+    2.0
+    """
+    c, st = system.N - 1, certificate.structure
+    out = sum(w ** 2 * _embed(R, c, st) for w, R in zip(weights, certificate.R, strict=True))
+    out = out + sum((weights[k] - weights[j]) ** 2 * _embed(S, c, st)
+                    for (k, j), S in certificate.S.items())
+    d = c * system.n
+    return np.asarray(out) if np.ndim(out) else np.zeros((d, d))
+
+
+def verify(system: MultiAgentSystem, certificate: Certificate, taubar: ArrayLike,
+           mu: ArrayLike, variant: str = "paper") -> Verification:
+    """Check a certificate with numpy eigenvalues of the dense matrices of :func:`blocks`.
+
+    Passed when every matrix is positive definite, ``Pi + xi^T Gamma xi`` is negative
+    definite and Gamma positive definite (when some ``taubar_k > 0``), each by the margin of
+    :func:`lessonlib._certify.eigenvalue_check`. This is the independent check the engine
+    (:mod:`lessonlib.lmi`) applies to every answer of :func:`model`.
+
+    Examples
+    --------
+    >>> import lessonlib as ll
+    >>> ex = ll.examples.repaired()
+    >>> result = ll.lmi.check(ex.system, 0.1, ex.mu)
+    >>> verify(ex.system, result.certificate, 0.1, ex.mu).passed
+    True
+    """
+    system = as_system(system)
+    tb = validate_taubar(system, taubar)
+    m = validate_mu(system, mu)
+    certificate = check_certificate(system, certificate)
+    mats = [(X + X.T) / 2 for X in certificate.matrices().values()]
+    B = blocks(system, certificate, tb, m, variant)
+    min_var = min(float(np.linalg.eigvalsh(X).min()) for X in mats)
+    max_compact = float(np.linalg.eigvalsh(B.compact).max())
+    max_lmi = float(np.linalg.eigvalsh(B.M).max())
+    scale = max(1.0, float(np.abs(B.compact).max()), max(float(np.abs(X).max()) for X in mats))
+    tol = VERIFY_RTOL * scale
+    alpha = float(np.max(tb))
+    if alpha > 0:
+        # Gamma > 0 is checked on Gamma / alpha^2 (the weights (taubar_k / alpha)^2 stay of
+        # order 1): taubar^2 underflows to 0 below about 1e-162, and Gamma itself with it
+        hat = gamma_hat(system, certificate, tb / alpha)
+        hat_min = float(np.linalg.eigvalsh(hat).min())
+        gamma_ok = hat_min > tol
+        min_gamma = hat_min * alpha ** 2
+    else:
+        gamma_ok, min_gamma = True, float(np.linalg.eigvalsh(B.Gamma).min())
+    passed = min_var > tol and max_compact < -tol and gamma_ok
+    return Verification(passed, min_var, max_compact, max_lmi, min_gamma, tol)
+
+
+def certificate_from(matrices: Mapping[str, np.ndarray], r: int,
+                     structure: str = "kron") -> Certificate:
+    """Package matrices named ``P``, ``Q1``.., ``R1``.., ``S12``.. as a :class:`Certificate`."""
+    return Certificate(matrices["P"], tuple(matrices[f"Q{k + 1}"] for k in range(r)),
+                       tuple(matrices[f"R{k + 1}"] for k in range(r)),
+                       {(k, j): matrices[f"S{k + 1}{j + 1}"] for k, j in pairs(r)}, structure)
 
 
 # ----------------------------------------------------------------- the LMI in cvxpy
@@ -247,6 +384,7 @@ def model(system: MultiAgentSystem, variant: str = "paper", structure: str = "kr
     >>> sorted(m.matrices)[:4], m.problem.is_dpp()
     (['P', 'Q1', 'Q2', 'Q3'], True)
     """
+    system = as_system(system)
     check_options(variant, structure)
     r, copies, n = system.r, system.N - 1, system.n
     d = copies * n
@@ -299,8 +437,14 @@ def model(system: MultiAgentSystem, variant: str = "paper", structure: str = "kr
     matrices = {X.name(): X for X in (P, *Q, *R, *S.values())}
     problem, margin = margin_problem(list(matrices.values()), [M])
     parameters = {"gamma": gamma, "gamma_xi": gamma_xi, "mu": mu}
+
+    def check(found: Mapping[str, np.ndarray], taubar: np.ndarray, mu_: np.ndarray
+              ) -> Verification:  # the independent numpy transcription, blocks()
+        return verify(system, certificate_from(found, r, structure), taubar, mu_, variant)
+
     return LMIModel(problem, margin, matrices, (M,), parameters,
-                    lambda taubar, mu_: _parameter_values(taubar, mu_, r))
+                    lambda taubar, mu_: _parameter_values(taubar, mu_, r), check,
+                    lambda found: certificate_from(found, r, structure), tuple(matrices))
 
 
 def _block(Pi: Mapping[tuple[str, str], cp.Expression], a: str, b: str, d: int):

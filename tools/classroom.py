@@ -14,9 +14,9 @@ environment. The lessons are the notebooks ``NN_name.ipynb`` of ``notebooks/`` (
 - a cell tagged ``solution`` (code or text) belongs to the worked solution: the student
   edition, the slides and the handouts leave it out;
 - a cell tagged ``answer`` is the one the student edits (``None`` placeholders);
-- a check cell after it displays a :class:`lessonlib.teach.exercises.Feedback`, whose
-  machine-readable display (:data:`lessonlib.teach.exercises.FEEDBACK_MIME`) carries the exercise
-  id, the score and the maximum.
+- a check cell after it displays a :class:`lessonlib.verdict.Verdict` (the checks of
+  :mod:`lessonlib.teach.exercises`), whose machine-readable display
+  (:data:`lessonlib.verdict.MIME`) carries the exercise id, the score and the maximum.
 
 Grading runs, for each submission, the instructor's lesson with the student's ``answer``
 cells (and the cells the student added after them) put in: the check cells are the
@@ -52,7 +52,7 @@ from typing import Any
 import nbformat
 from nbformat import NotebookNode
 
-from lessonlib.teach.exercises import FEEDBACK_MIME
+from lessonlib.verdict import MIME as FEEDBACK_MIME
 
 ROOT = Path(__file__).resolve().parents[1]
 LESSONS = ROOT / "notebooks"
@@ -330,7 +330,7 @@ def run_cells(nb: NotebookNode, *, cell_timeout: float, notebook_timeout: float,
 # ------------------------------------------------------------------------------- grading
 @dataclass(frozen=True)
 class Exercise:
-    """One exercise of a lesson: its id (the Feedback's name), points and check cell."""
+    """One exercise of a lesson: its id (the verdict's exercise), points and check cell."""
 
     lesson: str
     name: str
@@ -369,18 +369,28 @@ class Submission:
 
 
 def feedback_records(cell: NotebookNode) -> list[dict[str, Any]]:
-    """Return the Feedback records a cell displayed (its :data:`FEEDBACK_MIME` outputs).
+    """Return the exercise verdicts a cell displayed (its :data:`FEEDBACK_MIME` outputs).
+
+    Each record has the verdict's fields, with ``correct`` (the verdict holds) and
+    ``message`` (its sentence) for the grader; verdicts that are not an exercise's are left out.
 
     Examples
     --------
     >>> cell = nbformat.v4.new_code_cell("check()", outputs=[nbformat.v4.new_output(
-    ...     "display_data", data={FEEDBACK_MIME: {"exercise": "e", "score": 1}})])
-    >>> feedback_records(cell)
-    [{'exercise': 'e', 'score': 1}]
+    ...     "display_data", data={FEEDBACK_MIME: {"exercise": "e", "score": 1, "holds": True,
+    ...                                          "sentence": "well done"}})])
+    >>> feedback_records(cell)[0]["correct"], feedback_records(cell)[0]["message"]
+    (True, 'well done')
     """
-    return [dict(o.data[FEEDBACK_MIME]) for o in cell.get("outputs", [])
-            if o.output_type in ("display_data", "execute_result")
-            and FEEDBACK_MIME in o.get("data", {})]
+    out = []
+    for o in cell.get("outputs", []):
+        if o.output_type in ("display_data", "execute_result") and FEEDBACK_MIME in o.get(
+                "data", {}):
+            record = dict(o.data[FEEDBACK_MIME])
+            if "exercise" in record:
+                out.append({**record, "correct": record.get("holds") is True,
+                            "message": record.get("sentence", "")})
+    return out
 
 
 def assemble(lesson: NotebookNode, submission: NotebookNode) -> NotebookNode:
@@ -449,7 +459,7 @@ def _grading_env() -> dict[str, str]:
 def exercises_of(lesson_path: Path, limits: Limits) -> tuple[list[Exercise], list[str]]:
     """Run a lesson with its solutions; return its exercises and what went wrong.
 
-    The exercises are the Feedbacks that the lesson's check cells (not its ``solution``
+    The exercises are the verdicts that the lesson's check cells (not its ``solution``
     cells) display, in order; their names must be unique in the lesson. The solutions are
     expected to earn every point: anything less is reported.
     """
@@ -476,7 +486,8 @@ def exercises_of(lesson_path: Path, limits: Limits) -> tuple[list[Exercise], lis
                 problems.append(f"{lesson}: the solution does not earn every point of "
                                 f"{name!r} ({record.get('message', '')})")
     if not found:
-        problems.append(f"{lesson}: no check cell displayed a Feedback: nothing to grade")
+        problems.append(f"{lesson}: no check cell displayed an exercise's verdict: "
+                        "nothing to grade")
     return found, problems
 
 
@@ -506,7 +517,7 @@ def score(executed: NotebookNode, runs: dict[int, CellRun],
             results[ex.name] = Result(0.0, ex.max_score, run.status, run.detail)
         else:
             results[ex.name] = Result(0.0, ex.max_score, "no feedback",
-                                      "the check cell displayed no Feedback")
+                                      "the check cell displayed no verdict")
     return results
 
 

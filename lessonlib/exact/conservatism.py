@@ -19,9 +19,12 @@ import numpy as np
 from numpy.typing import ArrayLike
 
 from .. import lmi
+from .._arrays import as_system, integer
+from .._cost import Cost, Progress
 from .._format import html_table, num, text_table
 from ..system import MultiAgentSystem
 from ..theorem1 import STRUCTURES, VARIANTS, check_options
+from ..verdict import Verdict
 from . import spectrum
 from .crossings import DelayMargin, ray_direction
 
@@ -41,7 +44,8 @@ class RayComparison:
         ``spectrum.delay_margin(system, d)``: the exact limit for constant delays.
     bounds : dict
         ``(variant, structure) -> lmi.max_delay(system, mu, d, variant, structure, tol)``:
-        a certified scale, within ``tol`` below the LMI's own boundary.
+        a certified scale (:class:`lessonlib.lmi.CertifiedBound`), within ``tol`` below the
+        LMI's own boundary, or a lower bound of it when ``.decided`` is False.
     """
 
     direction: tuple[float, ...]
@@ -84,6 +88,10 @@ class Comparison:
             for v, s in self.forms:
                 b, q = ray.bounds[(v, s)], ray.ratio(v, s)
                 flag = " EXCEEDS" if ray.exceeds(v, s) else ""
+                if not getattr(b, "decided", True):
+                    flag += " (lower bound: solver stopped)"
+                if getattr(b, "capped", False):
+                    flag += " (alpha_max certified)"
                 cells.append(f"{num(b, 5)} ({'-' if math.isnan(q) else num(q, 3)}){flag}")
             rows.append(cells)
         return rows
@@ -108,7 +116,7 @@ class Comparison:
 def compare(
     system: MultiAgentSystem, directions: Iterable[ArrayLike] | None = None, mu: ArrayLike = 0.0,
     variants: Sequence[str] = VARIANTS, structures: Sequence[str] = STRUCTURES,
-    tol: float = 1e-3,
+    tol: float = 1e-3, *, allow_large: bool = False, progress: Progress | None = None,
 ) -> Comparison:
     """Return Theorem 1's bound (each variant and structure) beside the exact limit per ray.
 
@@ -124,13 +132,17 @@ def compare(
         Forms of Theorem 1 (``theorem1.VARIANTS``, ``theorem1.STRUCTURES``).
     tol : float
         Absolute tolerance of the LMI bisection.
+    allow_large, progress
+        Every margin and search is estimated first (:mod:`lessonlib._cost`); above the
+        default limits the comparison is refused with the estimate unless ``allow_large``;
+        ``progress(fraction, text)`` after each bound (a long allowed run prints its
+        progress by default).
 
     Returns
     -------
     Comparison
     """
-    if not isinstance(system, MultiAgentSystem):
-        raise ValueError(f"expected a MultiAgentSystem; got {type(system).__name__}")
+    system = as_system(system)
     dirs = [None] if directions is None else list(directions)
     if not dirs:
         raise ValueError("directions is empty: give at least one ray d")
@@ -138,12 +150,24 @@ def compare(
     for v, s in forms:
         check_options(v, s)
     mu_arr = lmi.validate_mu(system, mu)
-    rays = []
-    for d in dirs:
-        dd = ray_direction(system.relative_system, d)
-        exact = spectrum.delay_margin(system, dd)
-        bounds = {(v, s): float(lmi.max_delay(system, mu_arr, dd, v, s, tol=tol))
-                  for v, s in forms}
+    tol, _ = lmi._limits(tol, 1.0)
+    dds = [ray_direction(system.relative_system, d) for d in dirs]
+    checks = lmi._search_checks(100.0, tol)
+    seconds = sum(spectrum.margin_cost(system, dd).seconds for dd in dds)
+    seconds += len(dds) * sum(lmi.lmi_cost(system, v, s, checks).seconds for v, s in forms)
+    cost = Cost("compare", seconds, f"{len(dds)} rays, each an exact margin and {len(forms)} "
+                f"searches of about {checks} LMI checks")
+    cost.check(allow_large)
+    tell = cost.reporter(progress)
+    rays, done = [], 0
+    for dd in dds:
+        exact = spectrum.delay_margin(system, dd, allow_large=True)
+        bounds = {}
+        for v, s in forms:
+            bounds[(v, s)] = lmi.max_delay(system, mu_arr, dd, v, s, tol=tol, allow_large=True)
+            done += 1
+            if tell is not None:
+                tell(done / (len(dds) * len(forms)), f"{v}/{s} along ray {len(rays) + 1}")
         rays.append(RayComparison(tuple(float(x) for x in dd), exact, bounds))
     return Comparison(tuple(rays), forms, tuple(float(x) for x in mu_arr), float(tol))
 
@@ -153,35 +177,72 @@ class BoxCheck:
     """The least stable constant delay vector on a grid of the box ``0 <= tau_k <= taubar_k``.
 
     Theorem 1 at ``taubar`` claims consensus for every delay in the box, so in particular
-    for every constant ``tau`` there; ``abscissa >= 0`` at ``tau`` refutes the claim.
+    for every constant ``tau`` there; an unstable ``tau`` refutes the claim. ``tau`` and
+    ``abscissa`` are the grid point with the largest spectral abscissa; ``worst`` is the
+    verdict that decides the box (the first unstable point, else a marginal one, else the
+    least stable point).
     """
 
     taubar: tuple[float, ...]
     tau: tuple[float, ...]
     abscissa: float
     points: int
+    worst: Verdict | None = None
+
+    @property
+    def verdict(self) -> Verdict:
+        """The box as a :class:`~lessonlib.verdict.Verdict`: stable, unstable or marginal."""
+        if self.worst is None:
+            holds = True if self.abscissa < 0 else False
+            return Verdict(spectrum.STABLE if holds else spectrum.UNSTABLE, holds)
+        point = tuple(round(t, 6) for t in self.worst.evidence["delays"])
+        where = f"at the grid point tau = {point}"
+        sentence = {True: f"every grid point of the box is stable (least stable {where}: "
+                          f"{self.worst.sentence})",
+                    False: f"unstable {where}: {self.worst.sentence}",
+                    None: f"marginal {where}: {self.worst.sentence}"}[self.worst.holds]
+        return Verdict(self.worst.status, self.worst.holds, sentence,
+                       {**self.worst.evidence, "points": self.points}, subject="the box")
 
     @property
     def stable(self) -> bool:
-        """Whether every grid point of the box is exponentially stable."""
-        return self.abscissa < 0
+        """True only when every grid point of the box is certainly stable."""
+        return self.verdict.holds is True
 
 
-def worst_in_box(system: MultiAgentSystem, taubar: ArrayLike, points: int = 2) -> BoxCheck:
+def worst_in_box(system: MultiAgentSystem, taubar: ArrayLike, points: int = 2, *,
+                 allow_large: bool = False, progress: Progress | None = None) -> BoxCheck:
     """Return the largest spectral abscissa over a grid of constant delays in ``[0, taubar]``.
 
     ``points`` values per delay, ``linspace(0, taubar_k, points)`` (2: the ``2^r`` corners).
     Theorem 1 certifies the whole box, not only the ray through ``taubar``; the corners,
     where some delays are 0 and others at their bound, are where the paper's V4 step
     (it needs ``tau_j(t) >= taubar_j``, ``docs/errata.md`` E6) is furthest from true.
+    The ``points ** r`` root computations are estimated first (``allow_large=True`` lifts
+    the default limits; ``progress(fraction, text)`` as it goes).
     """
-    tb = spectrum.constant_delays(system.relative_system, taubar)
-    if int(points) != points or points < 2:
-        raise ValueError(f"points must be an integer >= 2; got {points!r}")
-    axes = [np.linspace(0.0, t, int(points)) for t in tb]
+    system = as_system(system)
+    tb = spectrum.constant_delays(system, taubar, "taubar")
+    points = integer("points", points, minimum=2)
+    total = points ** len(tb)
+    each = spectrum.roots_cost(system, tb, name="taubar", allow_large=allow_large)
+    count = f"{total:,}" if total < 10**12 else f"{float(total):.3g}"
+    cost = Cost("worst_in_box", each.seconds * float(total), f"{count} grid points "
+                f"({points} per delay, {len(tb)} delays), each {each.detail}", each.nbytes)
+    cost.check(allow_large)
+    axes = [np.linspace(0.0, t, points) for t in tb]
+    tell = cost.reporter(progress)
     best_tau, best = tb, -math.inf
-    for tau in itertools.product(*axes):
-        a = spectrum.spectral_abscissa(system, np.array(tau))
-        if a > best:
-            best_tau, best = np.array(tau), a
-    return BoxCheck(tuple(map(float, tb)), tuple(map(float, best_tau)), float(best), int(points))
+    deciding, rank = None, -1  # the first unstable point, else a marginal one, else the worst
+    for i, tau in enumerate(itertools.product(*axes)):
+        if tell is not None and i % max(1, total // 100) == 0:
+            tell(i / total, f"point {i} of {total}")
+        roots = spectrum.characteristic_roots(system, np.array(tau), 1, allow_large=True)
+        v = roots.verdict
+        order = {False: 2, None: 1, True: 0}[v.holds]
+        if roots.abscissa > best:
+            best_tau, best = np.array(tau), roots.abscissa
+        if order > rank or (order == rank == 0 and roots.abscissa >= best):
+            deciding, rank = v, order
+    return BoxCheck(tuple(map(float, tb)), tuple(map(float, best_tau)), float(best), points,
+                    deciding)

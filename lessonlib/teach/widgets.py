@@ -612,10 +612,13 @@ class Theorem1Demo(Demo):
         system = self._region_systems[name]
 
         def work(progress: Callable[[int, int], None]) -> lessonlib_lmi.Region:
+            def tell(fraction: float, _text: str) -> None:  # lmi's convention: (fraction, text)
+                progress(round(fraction * self.n_rays), self.n_rays)
+
             return lessonlib_lmi.region(
                 system, mu, k1, k2, taubar=taubar, n_rays=self.n_rays,
                 variant=values["variant"], structure=values["structure"], tol=2e-3,
-                alpha_max=4 * TAUBAR_MAX, progress=progress)
+                alpha_max=4 * TAUBAR_MAX, progress=tell)
 
         def done(found: lessonlib_lmi.Region) -> None:
             self._regions[key] = found
