@@ -181,12 +181,12 @@ demo
 
 # %%
 probe = ll.teach.widgets.graph_demo(family="directed ring", N=4)
-assert probe.verdict.level == "ok" and "strongly connected" in probe.verdict.text
+assert probe.verdict.holds and "strongly connected" in probe.status_text
 probe.set(listener=0, source=3)  # agent 1 listens to agent 4
 probe.controls["edge"].value = False
 assert not ll.graphs.is_strongly_connected(probe.adjacency)
 assert ll.graphs.roots(probe.adjacency) == [0]
-print(probe.verdict.text)
+print(probe.status_text)
 
 # %% [markdown]
 # ## Exercises

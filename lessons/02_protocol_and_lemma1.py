@@ -229,10 +229,10 @@ demo
 
 # %%
 probe = ll.teach.widgets.modes_demo()
-assert probe.verdict.level == "fail"
+assert probe.verdict.holds is False
 probe.set(example="repaired gain")
-assert probe.verdict.level == "ok"
-print(probe.verdict.text)
+assert probe.verdict.holds
+print(probe.status_text)
 
 # %% [markdown]
 # ## Exercises

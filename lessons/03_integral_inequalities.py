@@ -173,7 +173,7 @@ assert np.isclose(values[0], values[1], rtol=1e-9) and np.isclose(values[0], val
 probe.set(tau=0.5)
 values = list(probe.artists["bars"].data().values())
 assert np.isclose(values[0], values[1], rtol=1e-9) and values[2] > values[0] + 1e-6
-print(probe.verdict.text)
+print(probe.status_text)
 
 # %% [markdown]
 # ## Exercises

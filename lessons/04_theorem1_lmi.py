@@ -538,12 +538,12 @@ demo
 probe = ll.teach.widgets.theorem1_demo(variant="sound")
 a = uniform["sound"]
 probe.set(taubar1=a - 0.005, taubar2=a - 0.005, taubar3=a - 0.005)
-assert probe.verdict.level == "ok"
+assert probe.verdict.holds
 probe.set(taubar1=a + 0.005, taubar2=a + 0.005, taubar3=a + 0.005)
-assert probe.verdict.level == "fail"
+assert probe.verdict.holds is False
 probe.set(example="alternative reading", structure="full", taubar1=0.01, taubar2=0.01, taubar3=0.01)
-assert probe.verdict.level == "ok"
-print(probe.verdict.text)
+assert probe.verdict.holds
+print(probe.status_text)
 
 # %% [markdown]
 # ## One more exercise

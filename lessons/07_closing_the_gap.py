@@ -331,10 +331,10 @@ demo
 # %%
 start = time.perf_counter()
 demo.set(ray=0, scale=1.5)
-assert time.perf_counter() - start < 0.2 and demo.verdict.level == "ok"   # a lookup, fast
+assert time.perf_counter() - start < 0.2 and demo.verdict.holds   # a lookup, fast
 demo.set(structure="kron", order=1)
-assert demo.verdict.level == "fail"            # I x X does not certify it; it is stable
-print(demo.verdict.text)
+assert demo.verdict.holds is False             # I x X does not certify it; it is stable
+print(demo.status_text)
 
 # %% [markdown]
 # ## 7. A gain designed for delay

@@ -29,12 +29,31 @@ from .._format import num
 from ..exact import regions as exact_regions
 from ..exact import spectrum
 from ..system import MultiAgentSystem
+from ..verdict import Verdict
 from . import plotting
-from .demo import Demo, Verdict, dropdown, float_slider, int_slider, set_bounds
+from .demo import Demo, dropdown, float_slider, int_slider, set_bounds
 
 #: The orders computed per structure by default (full matrices cost much more per order).
 ORDERS = {"kron": (0, 1), "full": (0, 1)}
 STRUCTURE_NAMES = {"kron": "I ⊗ X, as printed", "full": "full matrices"}
+#: The answer of a lookup -> the kind of its verdict (the point's colour, marker, words).
+_KINDS = {"certified": "yes", "not certified": "no", "within the search tolerance": "undecided"}
+
+
+_POINT_WORDS = {"certified": "certified (green dot)", "not certified": "not certified (red cross)",
+                "within the search tolerance": "within the search tolerance of the certified "
+                                               "interval's end (brown square)"}
+
+
+class _Moving:
+    """The artists a move changes (lines, ray, point): redrawn alone (plotting.Picture)."""
+
+    def __init__(self, artists: list[Any]) -> None:
+        self.artists = artists
+
+    def moving(self) -> list[Any]:
+        """Return the moving artists."""
+        return list(self.artists)
 
 
 class HierarchyDemo(Demo):
@@ -111,8 +130,10 @@ class HierarchyDemo(Demo):
         ax.set_ylim(0, 1.25 * top)
         ax.tick_params(labelsize=8)
         ax.legend(fontsize=7, loc="upper right", framealpha=0.85)
+        moving = _Moving([*self.lines.values(), self.ray_line, self.point])
         super().__init__("Closing the gap: the Bessel-Legendre hierarchy (lesson 07)", controls,
-                         fig, {"ax": ax}, layout=[["structure", "order"], ["ray", "scale"]])
+                         fig, {"ax": ax, "moving": moving},
+                         layout=[["structure", "order"], ["ray", "scale"]])
         self.widget.children = (*self.widget.children, w.HTML(
             "<i>Each order's certified region was computed once, when the demo was built; a "
             "move only looks the radius up on the chosen ray and computes the rightmost "
@@ -159,33 +180,40 @@ class HierarchyDemo(Demo):
             visible = structure == state["structure"] and order <= state["order"]
             x, y = self.regions.points(self.regions.certified["legendre", structure, order])
             line.set_data(x, y) if visible else line.set_data([], [])
-            line.set_linewidth(2.6 if order == state["order"] else 1.2)
+            width = 2.6 if order == state["order"] else 1.2
+            if line.get_linewidth() != width:
+                line.set_linewidth(width)
         k1, k2 = self.regions.k1, self.regions.k2
         reach = 1.25 * max(self.ax.get_xlim()[1], state["alpha"])
         d = state["direction"]
         self.ray_line.set_data([0, reach * d[k1]], [0, reach * d[k2]])
         p = state["point"]
         certified = state["answer"] == "certified"
+        colour, marker, _ = plotting.RegionPlot.STYLE[_KINDS[state["answer"]]]
         self.point.set_data([p[k1]], [p[k2]])
-        self.point.set_color("#1b7837" if certified else "#b2182b")
-        self.point.set_marker("o" if certified else "X")
-        self.ax.set_title(f"Bessel-Legendre N = {state['order']}, "
-                          f"{STRUCTURE_NAMES[state['structure']]}", fontsize=9)
+        self.point.set_color(colour)
+        self.point.set_marker(marker)  # not by colour alone
+        title = f"Bessel-Legendre N = {state['order']}, {STRUCTURE_NAMES[state['structure']]}"
+        if self.ax.get_title() != title:  # a new title needs a full draw; the same does not
+            self.ax.set_title(title, fontsize=9)
         stable = state["abscissa"] < 0
         exact = (f"exact: rightmost root Re s = {num(state['abscissa'], 3)} "
                  f"({'stable' if stable else 'unstable'} at this point; the whole segment "
                  f"is stable up to α = {num(state['exact'], 3)})")
         who = f"order {state['order']} ({STRUCTURE_NAMES[state['structure']]})"
+        evidence = {"alpha": state["alpha"], "radius": state["radius"],
+                    "abscissa": state["abscissa"], "exact_radius": state["exact"]}
         if certified:
             text = (f"{who} certifies every constant delay a·τ̄, 0 ≤ a ≤ 1, with α = "
                     f"{num(state['alpha'], 3)} (its radius on this ray: "
                     f"{num(state['radius'], 3)}, looked up); {exact}")
-            return Verdict("ok", text)
+            return Verdict("certified", True, text, evidence)
         how = ("does not certify" if state["answer"] == "not certified" else
                "is at the end of its certified interval (within the search tolerance) for")
         text = (f"{who} {how} α = {num(state['alpha'], 3)} on this ray (radius "
                 f"{num(state['radius'], 3)}, looked up); {exact}")
-        return Verdict("fail" if state["answer"] == "not certified" else "info", text)
+        holds = False if state["answer"] == "not certified" else None
+        return Verdict(state["answer"], holds, text, evidence)
 
     def describe(self, state: Mapping[str, Any]) -> str:
         """Return the picture's alt text: the slice, the orders drawn, the point."""
@@ -197,8 +225,7 @@ class HierarchyDemo(Demo):
         return (f"{text}; the point ({num(float(p[self.regions.k1]), 3)}, "
                 f"{num(float(p[self.regions.k2]), 3)}) on the ray at "
                 f"{np.degrees(self.regions.angles[state['ray']]):.1f}° is "
-                + ("certified (green dot)" if state["answer"] == "certified"
-                   else "not certified (red cross)"))
+                + _POINT_WORDS[state["answer"]])
 
 
 def hierarchy_demo(system: MultiAgentSystem | None = None, k1: int = 0, k2: int = 2,
