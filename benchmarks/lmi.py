@@ -267,7 +267,7 @@ def bounds_tables(slow: bool) -> None:
              for N in (0, 1) for mu in (0.0, 0.1, 0.5, 0.9)]
     for variant, order, certify, mu, published in rows:
         h = lmi.max_delay(s, mu, variant=variant, tol=1e-4, alpha_max=20.0, order=order,
-                          certify=certify)
+                          certify=certify, allow_large=True, progress=_quiet)
         name = lmi.form_name(variant, "kron", order, certify).replace("/kron", "")
         print(f"  {name:28} {mu:4.1f} {h:8.4f} {100 * h / exact:7.2f}%  {published}",
               flush=True)
@@ -286,13 +286,18 @@ def bounds_tables(slow: bool) -> None:
                 cells.append(f"{'(--slow)':>7} {'':>6} {'':>7}")
                 continue
             t0 = time.perf_counter()
-            h = lmi.max_delay(ex, 0.0, variant=variant, structure=structure, order=order)
+            h = lmi.max_delay(ex, 0.0, variant=variant, structure=structure, order=order,
+                              allow_large=True, progress=_quiet)
             wall = time.perf_counter() - t0
             cells.append(f"{h:7.4f} {100 * h / exact:5.1f}% {wall:6.1f}s")
         print(f"  {variant:14} {'-' if order is None else order:>5} | {cells[0]} | {cells[1]}",
               flush=True)
     print("  (time: the search of that order alone; a Bessel-Legendre order climbs from the "
           "order below, searched on the line above)\n")
+
+
+def _quiet(fraction: float, text: str) -> None:
+    """No progress lines inside a table (the table prints a row at a time)."""
 
 
 def scaling(sizes: list[int], timeout: float, search_at: set[int]) -> None:
