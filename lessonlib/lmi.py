@@ -894,6 +894,17 @@ def refine(feasible: Callable[[float], bool | None], lo: float, hi: float, tol: 
     return lo
 
 
+class _Counted:
+    """A feasibility test that counts its calls; an undecided answer (None) is not certified."""
+
+    def __init__(self, feasible: Callable[[float], bool | None]) -> None:
+        self.feasible, self.count = feasible, 0
+
+    def __call__(self, alpha: float) -> bool:
+        self.count += 1
+        return self.feasible(alpha) is True
+
+
 def bisect(feasible: Callable[[float], bool | None], tol: float, alpha_max: float,
            start: float | None = None) -> Bisection:
     """Largest ``alpha`` in ``(0, alpha_max]`` with ``feasible(alpha)``, assuming an interval.
@@ -917,19 +928,14 @@ def bisect(feasible: Callable[[float], bool | None], tol: float, alpha_max: floa
     (10.0, True)
     """
     tol, alpha_max = _limits(tol, alpha_max)
-    count = 0
-
-    def f(a: float) -> bool:
-        nonlocal count
-        count += 1
-        return feasible(a) is True
+    f = _Counted(feasible)
 
     a = min(start or max(tol, alpha_max / 64), alpha_max)
     if f(a):  # certified at the first trial: double until not
         lo = a
         while True:
             if lo >= alpha_max:
-                return Bisection(alpha_max, tol, count, capped=True)
+                return Bisection(alpha_max, tol, f.count, capped=True)
             hi = min(2 * lo, alpha_max)
             if not f(hi):
                 break
@@ -939,9 +945,9 @@ def bisect(feasible: Callable[[float], bool | None], tol: float, alpha_max: floa
         while not f(hi / 2):
             hi /= 2
             if hi <= tol:
-                return Bisection(0.0, tol, count)
+                return Bisection(0.0, tol, f.count)
         lo = hi / 2
-    return Bisection(refine(f, lo, hi, tol), tol, count)
+    return Bisection(refine(f, lo, hi, tol), tol, f.count)
 
 
 def climb(feasible: Callable[[float], bool | None], known: float, tol: float,
@@ -965,12 +971,7 @@ def climb(feasible: Callable[[float], bool | None], known: float, tol: float,
     (0.5, 7)
     """
     tol, alpha_max = _limits(tol, alpha_max)
-    count = 0
-
-    def f(a: float) -> bool:
-        nonlocal count
-        count += 1
-        return feasible(a) is True
+    f = _Counted(feasible)
 
     lo, verified = float(known), False
     step = tol if step is None else max(float(step), tol)
@@ -981,12 +982,12 @@ def climb(feasible: Callable[[float], bool | None], known: float, tol: float,
             break
         lo, verified = probe, True
         if probe >= alpha_max:
-            return Bisection(alpha_max, tol, count, capped=True)
+            return Bisection(alpha_max, tol, f.count, capped=True)
         step *= 2
     if not verified and not f(lo):
         below = bisect(f, tol, lo) if lo > tol else Bisection(0.0, tol, 0)
-        return Bisection(below.alpha, tol, count)
-    return Bisection(refine(f, lo, hi, tol), tol, count)
+        return Bisection(below.alpha, tol, f.count)
+    return Bisection(refine(f, lo, hi, tol), tol, f.count)
 
 
 def _search_ray(engine: Engine, mu: np.ndarray, d: np.ndarray, tol: float, alpha_max: float,
@@ -1178,16 +1179,11 @@ def max_delay_edge(
     e = np.zeros(system.r)
     e[k] = 1.0
     search = _Search(problem, lambda a: base + a * e, m, cost.reporter(progress), expected)
-    count = 0
-
-    def ok(a: float) -> bool:
-        nonlocal count
-        count += 1
-        return search(a) is True
+    ok = _Counted(search)
 
     def done(alpha: float, capped: bool = False) -> CertifiedBound:
         # not interval-shaped: any undecided check leaves the answer undecided
-        found = Bisection(alpha, tol, count, capped, tuple(search.undecided), math.inf,
+        found = Bisection(alpha, tol, ok.count, capped, tuple(search.undecided), math.inf,
                           tuple(search.stopped))
         return CertifiedBound.of(found, alpha_max)
 
