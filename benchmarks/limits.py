@@ -15,16 +15,13 @@ from __future__ import annotations
 
 import argparse
 import os
-import pickle
-import resource
-import select
-import signal
 import time
 from collections.abc import Callable
 
 os.environ.setdefault("OPENBLAS_NUM_THREADS", "1")
 
 import numpy as np
+from _child import CRASHED, TIMEOUT, in_child  # benchmarks/ is on sys.path when run
 
 import lessonlib as ll
 from lessonlib import _cost, examples, graphs, hypotheses, lmi, simulation
@@ -91,31 +88,18 @@ def largest(make: Callable[[float], Callable[[], object]], lo: float, hi: float,
 
 def timed(call: Callable[[], object], timeout: float) -> str:
     """Run ``call`` in a forked child; return its time, or how it ended."""
-    r, w = os.pipe()
-    pid = os.fork()
-    if pid == 0:
-        os.close(r)
+    def work() -> str:
+        start = time.perf_counter()
         try:
-            resource.setrlimit(resource.RLIMIT_AS, (16 * 2**30, 16 * 2**30))
-            start = time.perf_counter()
             call()
-            out = f"{time.perf_counter() - start:.3g} s"
         except BaseException as exc:
-            out = f"{type(exc).__name__}: {str(exc)[:60]}"
-        with os.fdopen(w, "wb") as fh:
-            pickle.dump(out, fh)
-        os._exit(0)
-    os.close(w)
-    ready, _, _ = select.select([r], [], [], timeout)
-    if not ready:
-        os.kill(pid, signal.SIGKILL)
-        os.waitpid(pid, 0)
-        os.close(r)
+            return f"{type(exc).__name__}: {str(exc)[:60]}"
+        return f"{time.perf_counter() - start:.3g} s"
+
+    out = in_child(work, timeout, 16 * 2**30)
+    if out == TIMEOUT:
         return f"over {timeout:g} s"
-    with os.fdopen(r, "rb") as fh:
-        data = fh.read()
-    os.waitpid(pid, 0)
-    return pickle.loads(data) if data else "crashed (the process died)"
+    return "crashed (the process died)" if out == CRASHED else out
 
 
 def ring(N: int, n: int = 2) -> ll.MultiAgentSystem:

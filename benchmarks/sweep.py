@@ -24,10 +24,6 @@ from __future__ import annotations
 import argparse
 import math
 import os
-import pickle
-import resource
-import select
-import signal
 import sys
 import time
 import traceback
@@ -38,6 +34,7 @@ os.environ.setdefault("OPENBLAS_NUM_THREADS", "1")  # forked children and BLAS t
 os.environ.setdefault("OMP_NUM_THREADS", "1")
 
 import numpy as np
+from _child import CRASHED, TIMEOUT, in_child  # benchmarks/ is on sys.path when run
 
 import lessonlib as ll
 from lessonlib import (
@@ -795,32 +792,20 @@ def _short(value: object, width: int = 90) -> str:
 
 
 def run_case(case: Case, timeout: float) -> tuple[str, str, float]:
-    r, w = os.pipe()
     start = time.perf_counter()
-    pid = os.fork()
-    if pid == 0:  # the child
-        os.close(r)
+
+    def work() -> tuple[str, str]:
         try:
-            resource.setrlimit(resource.RLIMIT_AS, (MEMORY_LIMIT, MEMORY_LIMIT))
-            out = classify(case)
+            return classify(case)
         except BaseException as exc:
-            out = ("obscure", f"{type(exc).__name__}: {exc}")
-        with os.fdopen(w, "wb") as fh:
-            pickle.dump(out, fh)
-        os._exit(0)
-    os.close(w)
-    ready, _, _ = select.select([r], [], [], timeout)
-    if not ready:
-        os.kill(pid, signal.SIGKILL)
-        os.waitpid(pid, 0)
-        os.close(r)
+            return "obscure", f"{type(exc).__name__}: {exc}"
+
+    out = in_child(work, timeout, MEMORY_LIMIT)
+    if out == TIMEOUT:
         return "hang", f"no answer within {timeout:g} s", time.perf_counter() - start
-    with os.fdopen(r, "rb") as fh:
-        data = fh.read()
-    os.waitpid(pid, 0)
-    if not data:
+    if out == CRASHED:
         return "hang", "the child died (memory limit?)", time.perf_counter() - start
-    cat, msg = pickle.loads(data)
+    cat, msg = out
     return cat, msg, time.perf_counter() - start
 
 
