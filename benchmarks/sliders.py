@@ -31,9 +31,7 @@ from __future__ import annotations
 import argparse
 import json
 import os
-import socket
 import statistics
-import subprocess
 import sys
 import tempfile
 import time
@@ -41,6 +39,9 @@ from pathlib import Path
 
 sys.path.insert(0, str(Path(__file__).resolve().parent))
 import _reference
+
+sys.path.insert(0, str(Path(__file__).resolve().parents[1] / "tools"))
+from headless_lab import headless_lab
 
 ROOT = Path(__file__).resolve().parents[1]
 CHROMIUM = "/usr/bin/chromium"
@@ -99,12 +100,6 @@ def kernel_moves(name: str, moves: str) -> dict:
 
 
 # ------------------------------------------------------------------------- browser
-def _free_port() -> int:
-    with socket.socket() as s:
-        s.bind(("127.0.0.1", 0))
-        return s.getsockname()[1]
-
-
 def _notebook(name: str) -> str:
     module, factory = FACTORIES[name]
     source = CELL.format(module=module, factory=factory, settle=SETTLE_S)
@@ -141,28 +136,9 @@ def browser_moves(context, tree: Path, name: str, moves: int, shots: Path, tag: 
     bench = tree / "artifacts" / "bench"
     bench.mkdir(parents=True, exist_ok=True)
     (bench / f"sliders_{name}.ipynb").write_text(_notebook(name))
-    port = _free_port()
-    with tempfile.TemporaryDirectory() as settings:
-        ext = Path(settings, "@jupyterlab", "notebook-extension")
-        ext.mkdir(parents=True)
-        (ext / "tracker.jupyterlab-settings").write_text('{"windowingMode": "none"}')
-        # a fresh workspace each time: JupyterLab would reopen the last server's notebook
-        env = dict(os.environ, PYTHONPATH=str(tree), JUPYTERLAB_SETTINGS_DIR=settings,
-                   JUPYTERLAB_WORKSPACES_DIR=str(Path(settings, "workspaces")))
-        cmd = [sys.executable, "-m", "jupyterlab", f"--ServerApp.root_dir={tree}",
-               f"--port={port}", "--no-browser", "--ip=127.0.0.1", "--ServerApp.token=bench"]
-        if hasattr(os, "geteuid") and os.geteuid() == 0:
-            cmd.append("--allow-root")
-        server = subprocess.Popen(cmd, cwd=tree, env=env, stdout=subprocess.DEVNULL,
-                                  stderr=subprocess.DEVNULL)
+    with headless_lab(sys.executable, tree, "bench", pythonpath=str(tree)) as port:
         page = None
         try:
-            for _ in range(600):
-                try:
-                    socket.create_connection(("127.0.0.1", port), timeout=1).close()
-                    break
-                except OSError:
-                    time.sleep(0.2)
             page = context.new_page()
             page.goto(f"http://127.0.0.1:{port}/lab/tree/artifacts/bench/sliders_{name}.ipynb"
                       "?token=bench&reset", timeout=120_000)
@@ -198,12 +174,6 @@ def browser_moves(context, tree: Path, name: str, moves: int, shots: Path, tag: 
         finally:
             if page is not None:
                 page.close()
-            server.terminate()
-            try:
-                server.wait(timeout=30)
-            except subprocess.TimeoutExpired:
-                server.kill()
-                server.wait(timeout=10)
 
 
 # --------------------------------------------------------------------------- report

@@ -1,30 +1,31 @@
 #!/usr/bin/env python3
 """Drive every lesson demo in a real browser (JupyterLab 4 + Chromium): a manual check.
 
-    python tools/browser_check.py [--port 8899] [--python .venv/bin/python]
+    python tools/browser_check.py [--python .venv/bin/python]
 
 Needs Python Playwright for the python that runs this script (``pip install playwright``;
 the browser download ``playwright install`` is not needed), Debian's ``chromium`` at
 ``/usr/bin/chromium``, and the project's environment for JupyterLab and the kernel
 (``--python``, default this interpreter; ``python3 tasks.py test`` creates ``.venv``).
-Starts JupyterLab on 127.0.0.1 in a temporary folder holding one notebook that displays the
-four demos, runs it, and for each demo checks what a student would see: one picture per
-demo (no duplicated plot), a picture that changes in place when a slider is moved with the
-keyboard, a status line, and no "Error displaying widget". Then presses lesson 04's
-"certified region" button. Prints one line per check and exits 1 if one fails; stops the
-server it started. Not part of the test suite (it needs a browser).
+Starts JupyterLab on a free port of 127.0.0.1 (tools/headless_lab.py) in a temporary folder
+holding one notebook that displays the four demos, runs it, and for each demo checks what
+a student would see: one picture per demo (no duplicated plot), a picture that changes in
+place when a slider is moved with the keyboard, a status line, and no "Error displaying
+widget". Then presses lesson 04's "certified region" button. Prints one line per check and
+exits 1 if one fails; stops the server it started. Not part of the test suite (it needs a
+browser).
 """
 
 from __future__ import annotations
 
 import argparse
 import json
-import os
-import subprocess
 import sys
 import tempfile
 import time
 from pathlib import Path
+
+from headless_lab import headless_lab  # tools/ is on sys.path when run
 
 CELLS = [
     "import lessonlib as ll",
@@ -93,7 +94,6 @@ def main() -> int:
     """Start JupyterLab, run the check in Chromium, stop the server; return the exit code."""
     parser = argparse.ArgumentParser(description=__doc__,
                                      formatter_class=argparse.RawDescriptionHelpFormatter)
-    parser.add_argument("--port", type=int, default=8899)
     parser.add_argument("--python", default=sys.executable,
                         help="the project environment's python (runs JupyterLab and the kernel)")
     args = parser.parse_args()
@@ -102,29 +102,15 @@ def main() -> int:
     failures: list[str] = []
     with tempfile.TemporaryDirectory() as tmp:
         Path(tmp, "check.ipynb").write_text(notebook())
-        # render every cell, not only those in view (JupyterLab 4 windows long notebooks)
-        settings = Path(tmp, "settings", "@jupyterlab", "notebook-extension")
-        settings.mkdir(parents=True)
-        (settings / "tracker.jupyterlab-settings").write_text('{"windowingMode": "none"}')
-        env = dict(os.environ, JUPYTERLAB_SETTINGS_DIR=str(Path(tmp, "settings")))
-        server = subprocess.Popen(
-            [args.python, "-m", "jupyterlab", "--no-browser", f"--port={args.port}",
-             "--ip=127.0.0.1", "--ServerApp.token=browsercheck", f"--ServerApp.root_dir={tmp}",
-             "--allow-root"], stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL, env=env)
-        try:
-            time.sleep(8)
+        with headless_lab(args.python, tmp, "browsercheck") as port:
             with sync_playwright() as p:
                 browser = p.chromium.launch(executable_path="/usr/bin/chromium", args=[
                     "--no-sandbox", "--disable-gpu", "--disable-background-networking",
                     "--disable-component-update", "--disable-sync"])
                 page = browser.new_page(viewport={"width": 1400, "height": 1000})
-                page.goto(f"http://127.0.0.1:{args.port}/lab/tree/check.ipynb"
-                          "?token=browsercheck")
+                page.goto(f"http://127.0.0.1:{port}/lab/tree/check.ipynb?token=browsercheck")
                 check(page, failures)
                 browser.close()
-        finally:
-            server.terminate()
-            server.wait(timeout=30)
     print(f"{len(failures)} check(s) failed" if failures else "every check passed")
     return 1 if failures else 0
 

@@ -23,13 +23,13 @@ import argparse
 import json
 import os
 import shutil
-import socket
-import subprocess
 import sys
 import tempfile
 import time
 import urllib.request
 from pathlib import Path
+
+from headless_lab import headless_lab  # tools/ is on sys.path when run
 
 ROOT = Path(__file__).resolve().parents[1]
 CHROMIUM = os.environ.get("LESSONLIB_CHROMIUM", "/usr/bin/chromium")
@@ -44,23 +44,6 @@ _DONE = """() => {
   const idle = document.body.innerText.includes('| Idle');
   return prompts.length > 0 && !busy && idle;
 }"""
-
-
-def _free_port() -> int:
-    with socket.socket() as s:
-        s.bind(("127.0.0.1", 0))
-        return s.getsockname()[1]
-
-
-def _wait_for_port(port: int, seconds: float) -> None:
-    deadline = time.monotonic() + seconds
-    while time.monotonic() < deadline:
-        try:
-            socket.create_connection(("127.0.0.1", port), timeout=1).close()
-            return
-        except OSError:
-            time.sleep(0.3)
-    raise SystemExit(f"JupyterLab did not listen on port {port} within {seconds:.0f} s")
 
 
 def _api(port: int, path: str, method: str = "GET") -> object:
@@ -132,27 +115,7 @@ def main() -> int:
     with tempfile.TemporaryDirectory(prefix="lesson-screenshots-") as tmp:
         for nb in notebooks:
             shutil.copy(nb, Path(tmp, nb.name))
-        settings = Path(tmp, ".settings")
-        tracker = settings / "@jupyterlab" / "notebook-extension"
-        tracker.mkdir(parents=True)
-        # render every cell, not only those in view (JupyterLab 4 windows long notebooks)
-        (tracker / "tracker.jupyterlab-settings").write_text('{"windowingMode": "none"}')
-        docs = settings / "@jupyterlab" / "docmanager-extension"
-        docs.mkdir(parents=True)
-        (docs / "plugin.jupyterlab-settings").write_text('{"autosave": false}')
-        port = _free_port()
-        env = dict(os.environ, PYTHONPATH=os.pathsep.join(
-            [str(ROOT), *filter(None, [os.environ.get("PYTHONPATH")])]),
-            JUPYTERLAB_SETTINGS_DIR=str(settings),
-            JUPYTERLAB_WORKSPACES_DIR=str(Path(tmp, ".workspaces")))
-        cmd = [args.python, "-m", "jupyterlab", "--no-browser", "--ip=127.0.0.1",
-               f"--port={port}", f"--ServerApp.token={TOKEN}", f"--ServerApp.root_dir={tmp}"]
-        if hasattr(os, "geteuid") and os.geteuid() == 0:
-            cmd.append("--allow-root")
-        server = subprocess.Popen(cmd, cwd=tmp, env=env, stdout=subprocess.DEVNULL,
-                                  stderr=subprocess.DEVNULL)
-        try:
-            _wait_for_port(port, 120)
+        with headless_lab(args.python, tmp, TOKEN, pythonpath=str(ROOT), autosave=False) as port:
             with sync_playwright() as p:
                 browser = p.chromium.launch(executable_path=CHROMIUM, headless=True,
                                             args=CHROMIUM_ARGS)
@@ -173,13 +136,6 @@ def main() -> int:
                     print(f"{nb.stem}: {png if png else '(no screenshot)'}  ({note})",
                           flush=True)
                 browser.close()
-        finally:
-            server.terminate()
-            try:
-                server.wait(timeout=30)
-            except subprocess.TimeoutExpired:
-                server.kill()
-                server.wait(timeout=10)
     return 1 if failed else 0
 
 
