@@ -3,6 +3,7 @@ import subprocess
 from pathlib import Path
 
 import matplotlib
+import property_budget  # noqa: F401  (loads the Hypothesis profile before any test module)
 import pytest
 
 matplotlib.use("Agg")

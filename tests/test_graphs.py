@@ -5,6 +5,7 @@ import numpy as np
 import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
+from property_budget import cases
 
 from lessonlib import graphs
 
@@ -86,7 +87,7 @@ def test_from_neighbours_matches_from_edges():
 
 
 @given(st.integers(2, 9), st.floats(0, 1), st.integers(0, 10_000))
-@settings(max_examples=60, deadline=None)
+@settings(max_examples=cases(60), deadline=None)
 def test_random_digraph_has_spanning_tree_rooted_at_agent_1(N, p, seed):
     adj = graphs.random_digraph(N, p, seed)
     assert 0 in graphs.roots(adj)
@@ -95,7 +96,7 @@ def test_random_digraph_has_spanning_tree_rooted_at_agent_1(N, p, seed):
 
 
 @given(st.integers(1, 7), st.integers(0, 10_000), st.floats(0.0, 0.6))
-@settings(max_examples=80, deadline=None)
+@settings(max_examples=cases(80), deadline=None)
 def test_connectivity_agrees_with_networkx(N, seed, p):
     rng = np.random.default_rng(seed)
     adj = ((rng.random((N, N)) < p) & ~np.eye(N, dtype=bool)).astype(float)
@@ -109,7 +110,7 @@ def test_connectivity_agrees_with_networkx(N, seed, p):
 
 
 @given(st.integers(1, 7), st.integers(0, 10_000))
-@settings(max_examples=50, deadline=None)
+@settings(max_examples=cases(50), deadline=None)
 def test_edge_laplacians_sum_to_laplacian(N, seed):
     adj = graphs.random_digraph(N, 0.4, seed) * np.random.default_rng(seed).uniform(0.5, 2, (N, N))
     Lk = graphs.edge_laplacians(adj)

@@ -4,6 +4,7 @@ import numpy as np
 import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
+from property_budget import cases
 from scipy.integrate import quad
 
 from lessonlib import inequalities as iq
@@ -63,7 +64,7 @@ def test_jensen_on_a_parabola():
 
 
 @given(st.integers(1, 4), st.integers(0, 10_000), st.floats(0.05, 3.0))
-@settings(max_examples=40, deadline=None)
+@settings(max_examples=cases(40), deadline=None)
 def test_jensen_is_an_equality_for_affine_functions(n, seed, gamma):
     f = iq.random_function("affine", n, seed)
     b = iq.jensen(f, gamma, iq.random_spd(n, seed), t=0.7)
@@ -72,7 +73,7 @@ def test_jensen_is_an_equality_for_affine_functions(n, seed, gamma):
 
 @given(st.integers(1, 4), st.integers(0, 10_000), st.floats(0.0, 2.0), st.floats(0.05, 2.0),
        st.floats(0.0, 1.0))
-@settings(max_examples=60, deadline=None)
+@settings(max_examples=cases(60), deadline=None)
 def test_split_gap_of_an_affine_function_in_closed_form(n, seed, h1, width, frac):
     # zdot = v: gap = (h2-h1)^2 v'Yv - (tau-h1)^2 v'Yv - (h2-tau)^2 v'Yv = 2 (tau-h1)(h2-tau) v'Yv
     h2 = h1 + width
@@ -105,7 +106,7 @@ def test_near_equality_gap_shrinks_linearly_as_tau_reaches_h1():
 # --------------------------------------------------------- the inequalities hold
 @given(st.sampled_from(FAMILIES), st.integers(1, 4), st.integers(0, 100_000),
        st.floats(0.0, 2.0), st.floats(0.01, 3.0), st.floats(0.0, 1.0), st.floats(-5, 5))
-@settings(max_examples=150, deadline=None)
+@settings(max_examples=cases(150), deadline=None)
 def test_lemmas_2_and_3_hold_on_random_functions(family, n, seed, h1, width, frac, t):
     f = iq.random_function(family, n, seed)
     Y = iq.random_spd(n, seed + 1, condition=100.0)

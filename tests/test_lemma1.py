@@ -4,6 +4,7 @@ import numpy as np
 import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
+from property_budget import cases
 
 from lessonlib import MultiAgentSystem, examples, graphs, lemma1
 
@@ -41,7 +42,7 @@ def test_to_and_from_relative():
 
 
 @given(st.integers(2, 7), st.integers(1, 3), st.integers(1, 2), st.integers(0, 10_000))
-@settings(max_examples=60, deadline=None)
+@settings(max_examples=cases(60), deadline=None)
 def test_lemma1_on_random_digraphs(N, n, m, seed):
     s = random_system(N, n, m, seed)
     check = lemma1.verify_lemma1(s, trials=3, seed=seed)
@@ -54,7 +55,7 @@ def test_lemma1_on_random_digraphs(N, n, m, seed):
 
 
 @given(st.integers(2, 6), st.integers(1, 3), st.integers(0, 10_000))
-@settings(max_examples=40, deadline=None)
+@settings(max_examples=cases(40), deadline=None)
 def test_mode_decomposition_on_random_digraphs(N, n, seed):
     s = random_system(N, n, 1, seed)
     modes = lemma1.mode_decomposition(s)

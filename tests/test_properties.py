@@ -21,14 +21,16 @@ import numpy as np
 import pytest
 from hypothesis import HealthCheck, assume, given, settings
 from hypothesis import strategies as st
+from property_budget import cases
 from scipy.optimize import linear_sum_assignment
 
 import lessonlib as ll
 from lessonlib import graphs, hypotheses, inequalities, lemma1, lmi, protocol, simulation, theorem1
 from lessonlib.exact import conservatism, crossings, spectrum
 
-FAST = settings(max_examples=40, deadline=None, suppress_health_check=[HealthCheck.too_slow])
-SLOW = settings(max_examples=20, deadline=None, suppress_health_check=[HealthCheck.too_slow])
+SLOW_OK = [HealthCheck.too_slow]
+FAST = settings(max_examples=cases(40), deadline=None, suppress_health_check=SLOW_OK)
+SLOW = settings(max_examples=cases(20), deadline=None, suppress_health_check=SLOW_OK)
 
 
 # --------------------------------------------------------------------------- strategies
@@ -207,7 +209,7 @@ BAD = st.one_of(
 )
 
 
-@settings(max_examples=250, deadline=None, suppress_health_check=[HealthCheck.too_slow])
+@settings(max_examples=cases(250), deadline=None, suppress_health_check=[HealthCheck.too_slow])
 @given(st.sampled_from(CALLS), BAD)
 def test_every_public_function_answers_or_names_the_bad_argument(call, value):
     name, argument, run = call

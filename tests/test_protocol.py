@@ -4,13 +4,14 @@ import numpy as np
 import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
+from property_budget import cases
 
 from lessonlib import examples, protocol
 from tests.test_lemma1 import random_system
 
 
 @given(st.integers(2, 6), st.integers(1, 3), st.integers(1, 2), st.integers(0, 10_000))
-@settings(max_examples=50, deadline=None)
+@settings(max_examples=cases(50), deadline=None)
 def test_agent_by_agent_equals_the_kronecker_form(N, n, m, seed):
     s = random_system(N, n, m, seed)
     rng = np.random.default_rng(seed)

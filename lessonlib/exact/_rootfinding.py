@@ -20,6 +20,15 @@ from . import _collocation as col
 CLUSTER_TOL = 1e-2
 #: Newton may move a simple root's estimate at most this far (relative) before M grows.
 MOVE_TOL = 1e-4
+#: Below this ``rho tau_max`` (``rho = ||A0|| + sum_k ||A_k||``) the roots in ``|s| <= 2 rho``
+#: are seeded from the eigenvalues of ``A0 + sum_k A_k`` instead of the collocation. The
+#: collocation matrix has norm about ``M^2 / tau_max``, so its eigenvalues of size ``rho``
+#: carry errors of about ``eps M^2 / (rho tau_max)`` relative (measured: 3e-3 at ``rho tau_max
+#: = 2.3e-12`` with ``M = 12``, far beyond :data:`MOVE_TOL`, and growing ``M`` makes it
+#: worse), while ``Delta(s) = s I - (A0 + sum_k A_k) + sum_k A_k (1 - e^{-s tau_k})`` differs
+#: from the delay-free matrix by at most ``rho |s| tau_max e^{|s| tau_max}``: the roots there
+#: sit within about ``cond rho tau_max |s|`` of those eigenvalues.
+SHORT_DELAY = 1e-6
 
 
 class Found(NamedTuple):
@@ -111,6 +120,22 @@ def _multiple_root(
     return f"argument principle counts {c} roots near {cnum(centre)}, expected {len(g)}"
 
 
+def estimates(p: col.Problem, M: int) -> np.ndarray:
+    """Root estimates sorted by decreasing real part: the collocation's eigenvalues.
+
+    For short delays (``rho tau_max`` below :data:`SHORT_DELAY`) those in ``|s| <= 2 rho``
+    are replaced by the eigenvalues of ``A0 + sum_k A_k``, which are closer there.
+    """
+    mu = col.generator_eigenvalues(p, M)
+    n0, nk = p.norms
+    rho = n0 + float(nk.sum())
+    if rho * p.tau_max >= SHORT_DELAY:
+        return mu
+    near = np.linalg.eigvals(p.A0 + p.Ak.sum(axis=0))
+    mu = np.concatenate([near, mu[np.abs(mu) > 2.0 * rho]])
+    return mu[np.lexsort((-mu.imag, -mu.real))]
+
+
 def attempt(p: col.Problem, M: int, k: int) -> Found | str:
     """One collocation with ``M`` intervals, polished and checked; a reason string on failure.
 
@@ -119,7 +144,7 @@ def attempt(p: col.Problem, M: int, k: int) -> Found | str:
     discretisation and are dropped; a true root that is dropped or missed shows up in the
     count check, which then fails and makes the caller refine.
     """
-    mu_all = col.generator_eigenvalues(p, M)
+    mu_all = estimates(p, M)
     n_pool = min(mu_all.size, 2 * k + 4)
     while n_pool < mu_all.size and (  # keep conjugate partners and clusters together
         mu_all[n_pool].real == mu_all[n_pool - 1].real

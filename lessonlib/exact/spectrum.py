@@ -30,7 +30,9 @@ Theorem 1's bound beside the exact limit  :func:`lessonlib.exact.conservatism.co
 How the roots are computed and checked (``docs/methods.md``, section 3):
 
 1. Spectral collocation of the infinitesimal generator (Breda, Maset & Vermiglio 2005) on
-   ``M + 1`` Chebyshev nodes gives estimates (:mod:`lessonlib.exact._collocation`).
+   ``M + 1`` Chebyshev nodes gives estimates (:mod:`lessonlib.exact._collocation`); for
+   very short delays those near the origin are the delay-free eigenvalues instead
+   (:data:`lessonlib.exact._rootfinding.SHORT_DELAY`).
 2. Each estimate is polished by Newton's method on ``[Delta(s) v = 0, c^H v = 1]``.
    Estimates closer than ``1e-2 max(1, |s|)`` form a cluster; when Newton does not
    separate its members into distinct simple roots, it is a multiple root (repeated

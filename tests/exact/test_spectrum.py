@@ -327,6 +327,33 @@ def test_tiny_delays_rightmost_roots_stay_certified(tau):
     assert spectrum.spectral_abscissa(scalar(1.0), tau) == pytest.approx(want[0].real, rel=1e-12)
 
 
+# Delays with rho tau between the "acts as zero" limit (spectrum.TINY_DELAY) and about 1e-9:
+# the collocation's estimates near the origin are off by ~eps M^2 / (rho tau) there, so the
+# rightmost roots are seeded from the delay-free matrix (_rootfinding.SHORT_DELAY). The case
+# a = 0.1257, b = 0.1036, tau = 1e-11 was found by the property test of the simulation
+# verdict (a CI run failed with "no estimate could be polished"); before the fix 112 of 900
+# random calls with delays in [1e-14, 1] failed this way.
+@pytest.mark.parametrize("tau", [4.4e-12, 1e-11, 3e-11, 1e-10, 1e-9, 1e-7])
+@pytest.mark.parametrize("a, b", [(0.12573022, 0.10363551), (0.0, -1.0), (-3.0, 2.5)])
+def test_short_delays_have_the_lambert_w_rightmost_root(tau, a, b):
+    # s = a + b exp(-s tau): (s - a) tau exp((s - a) tau) = b tau exp(-a tau), so
+    # s = a + W_0(b tau exp(-a tau)) / tau is the rightmost root (Lambert W, principal branch)
+    res = spectrum.characteristic_roots(LinearDDE([[a]], [[[b]]]), tau, k=1)
+    want = a + complex(lambertw(b * tau * np.exp(-a * tau), 0)) / tau
+    assert_roots(res.roots[:1], np.array([want]), rtol=1e-10)
+
+
+@pytest.mark.parametrize("tau", [1e-11, 1e-9])
+def test_short_uniform_delay_on_a_network_gives_one_lambert_root_per_mode(tau):
+    # integrators on a directed cycle with a chord: each mode of Lbar is s + lambda e^{-s tau}
+    adj = np.array([[0, 0, 1.0], [1.5, 0, 0], [0.5, 2.0, 0]])
+    system = integrators(adj)
+    lam = np.linalg.eigvals(system.reduced_laplacian)
+    want = np.array([complex(lambertw(-x * tau, 0)) / tau for x in lam])
+    res = spectrum.characteristic_roots(system, tau, k=lam.size)
+    assert_roots(res.roots[:lam.size], want, rtol=1e-10)
+
+
 # -------------------------------------------- stability with a tolerance (issue 12)
 MARGINAL = "marginal (not decidable at this accuracy)"
 
