@@ -50,7 +50,7 @@ from functools import lru_cache
 import numpy as np
 from numpy.typing import ArrayLike
 
-from ._arrays import finite_scalar, positive_scalar, real_array
+from ._arrays import finite_scalar, integer, positive_scalar, real_array
 from ._format import num
 
 Curve = Callable[[np.ndarray], np.ndarray]
@@ -147,9 +147,7 @@ def random_function(family: str = "trigonometric", n: int = 2, seed: int = 0) ->
     """
     if family not in FAMILIES:
         raise ValueError(f"unknown function family {family!r}; choose one of {list(FAMILIES)}")
-    if int(n) != n or n < 1:
-        raise ValueError(f"the dimension n must be a positive integer; got {n}")
-    n = int(n)
+    n = integer("n", n, minimum=1)
     rng = np.random.default_rng(seed)
     c = rng.standard_normal(n)
     label = f"{family} (seed {seed})"
@@ -259,13 +257,12 @@ def random_spd(n: int, seed: int = 0, condition: float = 10.0) -> np.ndarray:
     >>> [round(float(v), 6) for v in np.linalg.eigvalsh(X)], bool(np.allclose(X, X.T))
     ([1.0, 10.0, 100.0], True)
     """
-    if int(n) != n or n < 1:
-        raise ValueError(f"n must be a positive integer; got {n}")
+    n = integer("n", n, minimum=1)
     if not condition >= 1:
         raise ValueError(f"condition must be >= 1; got {condition}")
     rng = np.random.default_rng(seed)
-    Qm, _ = np.linalg.qr(rng.standard_normal((int(n), int(n))))
-    eig = np.geomspace(1.0, condition, int(n))
+    Qm, _ = np.linalg.qr(rng.standard_normal((n, n)))
+    eig = np.geomspace(1.0, condition, n)
     return (Qm * eig) @ Qm.T
 
 

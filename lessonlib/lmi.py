@@ -489,7 +489,12 @@ class Engine:
         lmi_cost(system, variant, structure, order=self.order).check(allow_large)
         self.system, self.variant, self.structure = system, variant, structure
         self.certify = certify
-        self.max_iter, self.time_limit = int(max_iter), float(time_limit)
+        self.max_iter = integer("max_iter", max_iter, minimum=1)
+        if (isinstance(time_limit, (bool, np.bool_))
+                or not isinstance(time_limit, (int, float, np.integer, np.floating))
+                or not time_limit > 0):  # inf is allowed: no limit
+            raise ValueError(f"time_limit must be a number of seconds > 0; got {time_limit!r}")
+        self.time_limit = float(time_limit)
         self.model = form_model(system, variant, structure, self.order, certify)
         self._compiled = self.model.compile()
         self._at_zero: dict[tuple[float, ...], LMIResult] = {}  # by mu: every search asks it

@@ -174,3 +174,19 @@ def test_root_counts_and_nodes_are_integers(example, k, nodes):
 def test_theorem1_pairs_refuses_a_negative_count():
     with pytest.raises(ValueError, match="r"):
         theorem1.pairs(-1)
+
+
+@pytest.mark.parametrize("kw, message", [
+    ({"max_iter": float("inf")}, "max_iter must be an integer"),  # was int(inf): OverflowError
+    ({"max_iter": 2.5}, "max_iter must be an integer"),  # was truncated to 2
+    ({"max_iter": 0}, "max_iter must be >= 1"),
+    ({"time_limit": "60"}, "time_limit must be a number"),
+    ({"time_limit": 0.0}, "time_limit must be a number of seconds > 0"),
+])
+def test_the_engine_solver_limits_are_checked_by_name(example, kw, message):
+    with pytest.raises(ValueError, match=message):
+        lmi.Engine(example.system, **kw)
+
+
+def test_an_infinite_time_limit_means_no_limit(example):
+    assert lmi.Engine(example.system, time_limit=float("inf")).check(0.1, MU).feasible is True

@@ -1,5 +1,7 @@
 """Lemmas 2 and 3 against closed forms, an independent quadrature, and many random functions."""
 
+import math
+
 import numpy as np
 import pytest
 from hypothesis import given, settings
@@ -187,8 +189,13 @@ def test_other_bad_input():
         iq.jensen(f, 0.0)
     with pytest.raises(ValueError, match="unknown function family"):
         iq.random_function("wavelet")
-    with pytest.raises(ValueError, match="positive integer"):
+    with pytest.raises(ValueError, match="n must be >= 1; got 0"):
         iq.random_function("affine", n=0)
+    for bad_n in (math.inf, math.nan, 2.5):  # inf once raised OverflowError (found by Hypothesis)
+        with pytest.raises(ValueError, match="n must be an integer"):
+            iq.random_function("affine", n=bad_n)
+        with pytest.raises(ValueError, match="n must be an integer"):
+            iq.random_spd(bad_n)
     bad = iq.VectorFunction("bad", lambda s: np.zeros((len(s), 3)), lambda s: np.zeros(len(s)), 2)
     with pytest.raises(ValueError, match=r"shape \(len\(s\), n\)"):
         iq.jensen(bad, 1.0)

@@ -31,7 +31,7 @@ import numpy as np
 
 from .. import examples, graphs, hypotheses, inequalities, lemma1, theorem1
 from .. import lmi as lessonlib_lmi
-from .._arrays import per_edge
+from .._arrays import integer, per_edge
 from .._format import cnum, html_table, matrices_html, num
 from ..system import MultiAgentSystem
 from ..verdict import Verdict
@@ -507,9 +507,7 @@ class Theorem1Demo(Demo):
             raise ValueError("the examples must share the number of edges r")
         tb = per_edge("taubar", taubar, r)
         mus = per_edge("mu", self._default_mu[example] if mu is None else mu, r)
-        if int(n_rays) < 2:
-            raise ValueError(f"the region needs at least 2 rays; got n_rays = {n_rays}")
-        self.n_rays = int(n_rays)
+        self.n_rays = integer("n_rays", n_rays, minimum=2)  # a region needs two rays
         self.precompile = precompile
         self._engines = Engines()
         self._solve_times: dict[tuple, float] = {}
