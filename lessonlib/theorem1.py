@@ -331,9 +331,13 @@ def blocks(
         Pi[blk(p, q)] = Skj
     Pi = np.triu(Pi) + np.triu(Pi, 1).T  # the printed matrix lists the upper triangle; * = sym.
     xi = xi_matrix(system)
-    Gamma = sum((taubar[k] ** 2) * R[k] for k in range(r))
-    Gamma = Gamma + sum(((taubar[k] - taubar[j]) ** 2) * X for (k, j), X in S.items())
+    with np.errstate(over="ignore", invalid="ignore"):
+        Gamma = sum((taubar[k] ** 2) * R[k] for k in range(r))
+        Gamma = Gamma + sum(((taubar[k] - taubar[j]) ** 2) * X for (k, j), X in S.items())
     Gamma = np.asarray(Gamma) if np.ndim(Gamma) else np.zeros((d, d))
+    if not np.all(np.isfinite(Gamma)):
+        raise ValueError(f"taubar = {taubar.tolist()} is too large: Gamma = sum_k taubar_k^2 R_k "
+                         "+ ... (eq. (9)) overflows double precision")
     top = np.hstack([Pi, xi.T @ Gamma])
     bottom = np.hstack([Gamma @ xi, -Gamma])
     M = np.vstack([top, bottom])

@@ -190,3 +190,14 @@ def test_the_engine_solver_limits_are_checked_by_name(example, kw, message):
 
 def test_an_infinite_time_limit_means_no_limit(example):
     assert lmi.Engine(example.system, time_limit=float("inf")).check(0.1, MU).feasible is True
+
+
+@pytest.mark.parametrize("taubar", [1e160, 1e308])
+def test_a_taubar_whose_square_overflows_is_refused_by_name(example, certificate, taubar):
+    # found by an exploring Hypothesis run: blocks(taubar=1e308) warned "overflow in scalar
+    # power" and returned a Gamma of inf; the LMI search itself answers "not certified"
+    with pytest.raises(ValueError, match=r"taubar = .* is too large: Gamma .*eq. \(9\)"):
+        theorem1.blocks(example.system, certificate, taubar, MU, "sound")
+    with pytest.raises(ValueError, match="too large"):
+        theorem1.verify(example.system, certificate, taubar, MU, "sound")
+    assert lmi.check(example.system, taubar, MU, "sound").feasible is False
