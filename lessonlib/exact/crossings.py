@@ -139,6 +139,8 @@ def _positive_alpha_max(alpha_max: object) -> float:
 def _period(d: np.ndarray, max_den: int = 64) -> float:
     """Return the common period in ``phi`` of ``exp(-i phi d_k)`` (``inf``: incommensurate)."""
     base = float(d.min())
+    if float(d.max()) > 1e12 * base:  # the ratios are not resolved as fractions (and x / base
+        return math.inf               # could overflow): a period as long as incommensurate
     fr = [Fraction(float(x / base)).limit_denominator(max_den) for x in d]
     if any(abs(float(f) - x / base) > 1e-12 * (x / base) for f, x in zip(fr, d, strict=True)):
         return math.inf

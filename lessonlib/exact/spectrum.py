@@ -519,8 +519,9 @@ def delay_margin(
     system : MultiAgentSystem or LinearDDE
         The multi-agent system (its relative-state system is used) or a delay equation.
     direction : array_like, shape (r,), optional
-        The ray ``d``, ``d_k >= 0`` in Procedure 1 order, used as given (not normalised),
-        as in ``lmi.max_delay``; default all ones, i.e. one uniform delay ``alpha``.
+        The ray ``d``, ``d_k >= 0`` in Procedure 1 order, in its own units as in
+        ``lmi.max_delay`` (not normalised: ``2 d`` halves the margin); default all ones,
+        i.e. one uniform delay ``alpha``.
     alpha_max : float, optional
         End of the search. Default :func:`lessonlib.exact.crossings.default_alpha_max`:
         ``100 / (rho max_k d_k)``, ``rho = ||A0|| + sum_k ||A_k||`` the bound on the
@@ -562,6 +563,20 @@ def delay_margin(
     """
     owner = system if isinstance(system, LinearDDE) else _system_or_dde(system)
     d = cr.ray_direction(owner, direction)
+    # The margin along d is the margin along d / max_k d_k divided by max_k d_k: searching
+    # the normalised ray keeps alpha of the order of the delays themselves, however d is
+    # scaled (d = (0, 0, 1e303) once overflowed inside the sweep).
+    unit = float(d.max())
+    d = d / unit
+
+    def margin(alpha: float, omega: float, reason: str, searched: float) -> DelayMargin:
+        return DelayMargin(alpha / unit, omega, reason, searched / unit)
+
+    if alpha_max is not None:
+        alpha_max = cr._positive_alpha_max(alpha_max) * unit
+        if not math.isfinite(alpha_max):
+            raise ValueError(f"alpha_max times max(direction) overflows; scale the direction "
+                             f"{(d * unit).tolist()} or alpha_max down")
     if method not in MARGIN_METHODS:
         raise ValueError(f"method must be one of {MARGIN_METHODS}; got {method!r}")
     uniform = bool(np.all(d == d[0]))
@@ -569,23 +584,20 @@ def delay_margin(
         raise ValueError("method='modes' needs a uniform direction (every d_k equal); got "
                          f"{d.tolist()}")
     if method == "modes" or (method == "auto" and uniform):
-        if alpha_max is not None:
-            _ = cr._positive_alpha_max(alpha_max)
-        margin, _ = cr.uniform_delay_margin(owner, allow_large=allow_large)
-        c = float(d[0])
-        exact_for_all = math.inf if margin > 0 else 0.0
+        found, _ = cr.uniform_delay_margin(owner, allow_large=allow_large)
+        exact_for_all = math.inf if found > 0 else 0.0
         # real data: the roots of the whole system come in pairs +-i omega (a complex mode's
         # crossing at -i omega has its conjugate mode's at +i omega)
-        return DelayMargin(float(margin) / c, abs(margin.omega), margin.reason + " (per-mode "
-                           "route, exact for every uniform delay)", exact_for_all)
+        return margin(float(found), abs(found.omega), found.reason + " (per-mode route, exact "
+                      "for every uniform delay)", exact_for_all)
     dde = as_dde(owner, allow_large=allow_large)
     H = dde.delay_free_matrix
     a0 = float(np.linalg.eigvals(H).real.max())
     scale = max(1.0, float(np.linalg.norm(H, 2)))
     if a0 >= -1e-12 * scale:
-        return DelayMargin(0.0, math.nan, f"not stable without delay (spectral abscissa "
-                           f"{num(a0)} >= 0)", 0.0)
-    amax = cr.default_alpha_max(dde, d) if alpha_max is None else cr._positive_alpha_max(alpha_max)
+        return margin(0.0, math.nan, f"not stable without delay (spectral abscissa "
+                      f"{num(a0)} >= 0)", 0.0)
+    amax = cr.default_alpha_max(dde, d) if alpha_max is None else alpha_max
     found, searched, exhaustive = cr.ray_crossings(dde, d, amax, allow_large=allow_large)
     top = found[0].alpha if found else (amax if math.isinf(searched) else searched)
     checks = MARGIN_CHECKS if found else np.linspace(0.1, 1.0, 10)
@@ -599,14 +611,14 @@ def delay_margin(
         if spectral_abscissa(dde, f * top * d, allow_large=allow_large) >= 0:  # missed one
             alpha = _first_sign_change(dde, d, prev, f * top, allow_large)
             roots = characteristic_roots(dde, alpha * d, 1, allow_large=allow_large).roots
-            return DelayMargin(alpha, float(abs(roots[0].imag)), "spectral abscissa reaches 0 "
-                               "(found by collocation; the frequency sweep missed it)", amax)
+            return margin(alpha, float(abs(roots[0].imag)), "spectral abscissa reaches 0 "
+                          "(found by collocation; the frequency sweep missed it)", amax)
         prev = f * top
     if not found:
         where = "any alpha (one full period of the commensurate delays swept)" if exhaustive \
-            else f"alpha <= {num(top, 6)}"
-        return DelayMargin(math.inf, math.nan, f"no root reaches the imaginary axis for {where}",
-                           math.inf if exhaustive else top)
+            else f"alpha <= {num(top / unit, 6)}"
+        return margin(math.inf, math.nan, f"no root reaches the imaginary axis for {where}",
+                      math.inf if exhaustive else top)
     c = found[0]
     roots = characteristic_roots(dde, c.alpha * d, 2, allow_large=allow_large)
     near = np.abs(roots.roots - 1j * c.omega).min()
@@ -615,8 +627,7 @@ def delay_margin(
             f"the frequency sweep puts a root at {c.omega:.6g}j for alpha = {c.alpha:.6g}, "
             f"but the rightmost roots there are {roots.roots.tolist()}"
         )
-    return DelayMargin(c.alpha, c.omega, f"roots {num(c.omega, 6)}j cross the imaginary axis",
-                       amax)
+    return margin(c.alpha, c.omega, f"roots {num(c.omega, 6)}j cross the imaginary axis", amax)
 
 
 def margin_cost(system: MultiAgentSystem | LinearDDE, direction: ArrayLike | None = None,

@@ -209,6 +209,23 @@ def test_direction_is_used_as_given():
         spectrum.delay_margin(system, d) / 2, rel=1e-10)
 
 
+@pytest.mark.parametrize("scale", [1e-200, 1e200, 1e303])
+def test_a_direction_of_any_scale_gives_the_same_delays(scale):
+    # found by an exploring Hypothesis run: d = (0, 0, 2.4e303) put the sweep's root at
+    # alpha = 8e-304 where collocation could not confirm it, and (0, 1.2e148, 6.9e-161)
+    # overflowed a ratio; the ray is searched normalised and the margin given in d's units
+    system = examples.repaired().system
+    for d in (np.array([1.0, 0.64, 0.64]), np.array([0.0, 0.0, 1.0])):
+        m = spectrum.delay_margin(system, scale * d)
+        want = spectrum.delay_margin(system, d)
+        assert float(m) * scale == pytest.approx(float(want), rel=1e-10)
+        assert m.alpha_max * scale == pytest.approx(want.alpha_max, rel=1e-10)
+        assert m.omega == pytest.approx(want.omega, rel=1e-10)
+    far = spectrum.delay_margin(system, [0.0, 1.25e148, 6.9e-161])
+    ref = spectrum.delay_margin(system, [0.0, 1.0, 0.0])
+    assert float(far) == float(ref) == math.inf
+
+
 def test_margin_is_infinite_when_no_root_reaches_the_axis():
     # x' = -2x - x(t - tau): |i omega + 2| > 1 for all omega, stable for every delay
     m = spectrum.delay_margin(LinearDDE([[-2.0]], [[[-1.0]]]))
