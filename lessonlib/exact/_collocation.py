@@ -83,6 +83,16 @@ class Problem:
         nk = np.array([norm2(a) for a in self.Ak])
         return n0, nk
 
+    @property
+    def rho(self) -> float:
+        """``||A0|| + sum_k ||A_k||``: every root with ``Re s >= 0`` has ``|s| <= rho``.
+
+        So ``rho tau_max`` bounds the phase ``|s| tau_max`` the delays give such roots: below
+        about ``1e-12`` the delays act as zero.
+        """
+        n0, nk = self.norms
+        return n0 + float(nk.sum())
+
     @cached_property
     def absolute_norm(self) -> float:
         """``|| sum_k |A_k| ||_2`` (entrywise absolute values): a bound on ``||sum_k A_k z_k||``.

@@ -127,12 +127,10 @@ def estimates(p: col.Problem, M: int) -> np.ndarray:
     are replaced by the eigenvalues of ``A0 + sum_k A_k``, which are closer there.
     """
     mu = col.generator_eigenvalues(p, M)
-    n0, nk = p.norms
-    rho = n0 + float(nk.sum())
-    if rho * p.tau_max >= SHORT_DELAY:
+    if p.rho * p.tau_max >= SHORT_DELAY:
         return mu
     near = np.linalg.eigvals(p.A0 + p.Ak.sum(axis=0))
-    mu = np.concatenate([near, mu[np.abs(mu) > 2.0 * rho]])
+    mu = np.concatenate([near, mu[np.abs(mu) > 2.0 * p.rho]])
     return mu[np.lexsort((-mu.imag, -mu.real))]
 
 

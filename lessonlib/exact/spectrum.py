@@ -393,7 +393,7 @@ def characteristic_roots(
     tau = constant_delays(dde, delays)
     k = _check_k(k)
     p = col.Problem.build(dde.A0, dde.Ak, tau)
-    if p.tau.size and (p.norms[0] + float(p.norms[1].sum())) * p.tau_max <= TINY_DELAY:
+    if p.tau.size and p.rho * p.tau_max <= TINY_DELAY:
         p = col.Problem(p.A0 + p.Ak.sum(axis=0), np.zeros((0, p.d, p.d)), np.zeros(0))
     if p.tau.size == 0:  # no delayed term (or delays below TINY_DELAY): matrix eigenvalues
         Cost("characteristic_roots", eig_seconds(p.d) * 3, f"the eigenvalues and eigenvectors "
