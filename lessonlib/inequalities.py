@@ -382,6 +382,10 @@ class Bound:
     samples : numpy.ndarray
         The sample vector of the quadratic form (``col(z(t), z(t-gamma))`` for Lemma 2,
         ``zeta`` for Lemma 3), shape ``(2 n,)`` or ``(3 n,)``.
+    terms : float
+        ``|samples|^T |M| |samples|`` for the form's matrix ``M``: the size of the terms
+        summed into ``rhs``, which sets its rounding error (``rhs`` itself may be much
+        smaller, e.g. where the bound is an equality).
 
     Examples
     --------
@@ -397,6 +401,7 @@ class Bound:
     rhs: float
     quadrature_error: float
     samples: np.ndarray
+    terms: float = 0.0
 
     @property
     def gap(self) -> float:
@@ -405,13 +410,22 @@ class Bound:
 
     @property
     def tolerance(self) -> float:
-        """Round-off allowance for :attr:`holds`: quadrature error plus ``1e-12`` relative."""
-        return 10 * self.quadrature_error + 1e-12 * max(1.0, abs(self.lhs), abs(self.rhs))
+        """Round-off allowance for :attr:`holds`.
+
+        Ten times the quadrature error, ``1e-12`` relative to the sides, and the rounding
+        bound of the quadratic form, ``2 m eps`` :attr:`terms` for ``m`` samples (Higham,
+        *Accuracy and Stability of Numerical Algorithms*, 2002, section 3.1) taken twice:
+        where the bound is an equality (an affine ``z`` with ``tau`` at an end of
+        ``[h1, h2]``) the form cancels terms far larger than its value.
+        """
+        form_rounding = 4 * self.samples.size * float(np.finfo(float).eps) * self.terms
+        return (10 * self.quadrature_error + 1e-12 * max(1.0, abs(self.lhs), abs(self.rhs))
+                + form_rounding)
 
     @property
     def holds(self) -> bool:
         """Whether ``lhs <= rhs`` up to :attr:`tolerance`."""
-        return self.lhs <= self.rhs + self.tolerance
+        return bool(self.lhs <= self.rhs + self.tolerance)
 
     @property
     def relative_gap(self) -> float:
@@ -458,14 +472,15 @@ def jensen(
         with np.errstate(over="ignore", invalid="ignore"):
             q = quadratic_integral(f, t - gamma, t, Xm)
             samples = np.concatenate([f(t), f(t - gamma)])
-            rhs = float(samples @ jensen_matrix(Xm) @ samples)
+            form = jensen_matrix(Xm)
+            rhs, terms = float(samples @ form @ samples), _terms(form, samples)
             lhs, err = -gamma * q.value, gamma * q.error
     except ValueError as exc:
         raise ValueError(f"gamma = {gamma:g}, t = {t:g}: {exc}") from None
     if not all(np.isfinite([lhs, rhs, err])):
         raise ValueError(f"gamma = {gamma:g}: the sides of Lemma 2 overflow (lhs {lhs:g}, rhs "
                          f"{rhs:g}); use a shorter interval")
-    return Bound("Lemma 2 (Jensen)", lhs, rhs, err, samples)
+    return Bound("Lemma 2 (Jensen)", lhs, rhs, err, samples, terms)
 
 
 def split_bound(
@@ -522,7 +537,8 @@ def split_bound(
             q1 = quadratic_integral(f, t - tau, t - h1, Ym)
             q2 = quadratic_integral(f, t - h2, t - tau, Ym)
             samples = np.concatenate([f(t - h1), f(t - tau), f(t - h2)])
-            rhs = float(samples @ split_matrix(Ym, printed=printed) @ samples)
+            form = split_matrix(Ym, printed=printed)
+            rhs, terms = float(samples @ form @ samples), _terms(form, samples)
             width = h2 - h1
             lhs, err = -width * (q1.value + q2.value), width * (q1.error + q2.error)
     except ValueError as exc:
@@ -531,7 +547,13 @@ def split_bound(
         raise ValueError(f"h1 = {h1:g}, h2 = {h2:g}, tau = {tau:g}: the sides of Lemma 3 "
                          f"overflow (lhs {lhs:g}, rhs {rhs:g}); use a shorter interval")
     name = "Lemma 3 as printed (+Y)" if printed else "Lemma 3 (split bound)"
-    return Bound(name, lhs, rhs, err, samples)
+    return Bound(name, lhs, rhs, err, samples, terms)
+
+
+def _terms(form: np.ndarray, samples: np.ndarray) -> float:
+    """``|samples|^T |form| |samples|``: the size of the terms of ``samples^T form samples``."""
+    a = np.abs(samples)
+    return float(a @ np.abs(form) @ a)
 
 
 # ------------------------------------------------------------------------ validation

@@ -205,3 +205,20 @@ def test_other_bad_input():
         iq.jensen(nan, 1.0)
     with pytest.raises(ValueError, match="same length"):
         iq.affine_function([1.0, 2.0], [1.0])
+
+
+def test_an_equality_case_holds_despite_the_rounding_of_the_quadratic_form():
+    # found by an exploring Hypothesis run: affine z, tau = h1 (Lemma 3 is then an equality)
+    # and Y of condition 100; the form's terms are ~5e4 against a value of 0.52, so rounding
+    # put lhs 1.3e-12 above rhs, beyond the old allowance of 1e-12 relative to the sides
+    f = iq.random_function("affine", 2, 2)
+    Y = iq.random_spd(2, 3, condition=100.0)
+    h1 = 0.0625
+    b = iq.split_bound(f, h1, h1 + 0.03125, h1, Y, 2.977232581722224)
+    assert b.terms > 1e4 * abs(b.rhs)
+    assert abs(b.gap) < 4 * b.samples.size * np.finfo(float).eps * b.terms
+    assert b.holds
+    # the allowance is the form's rounding, not a wider relative tolerance: a violation of
+    # 1e-9 (far below 1e-12 of the terms' size, far above their rounding) is still caught
+    worse = iq.Bound(b.lemma, b.rhs + 1e-9, b.rhs, b.quadrature_error, b.samples, b.terms)
+    assert not worse.holds
