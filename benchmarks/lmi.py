@@ -4,6 +4,8 @@
     python benchmarks/lmi.py --slow     # also Wirtinger order 1 / full (minutes per check)
     python benchmarks/lmi.py --quick    # the 3-agent figures, the forms' checks, N = 3, 5 only
 
+First a table of Clarabel's threads (its own choice against ``_conic.SOLVER_THREADS``).
+
 Targets, Theorem 1: one check on the 3-agent example within 1.5x Clarabel's own solve time
 for the kron structure and 1.2x for the full one; ``max_delay`` and a 32-ray region no slower
 than the reference commit (``--reference``, default the commit before the cvxpy formulation,
@@ -198,6 +200,57 @@ def hierarchy_checks(repeats: int, slow: bool) -> None:
           "target <= 1.5 for every form\n")
 
 
+#: (name, system factory, form, taubar, mu) of the threads table: small to large checks.
+THREAD_CASES = [
+    ("paper/kron 3 agents", "repaired", {"variant": "paper"}, 0.1, (0.7, 0.8, 0.9)),
+    ("paper/full 3 agents", "repaired", {"variant": "paper", "structure": "full"}, 0.1,
+     (0.7, 0.8, 0.9)),
+    ("sound/full 3 agents", "repaired", {"variant": "sound", "structure": "full"}, 0.1,
+     (0.7, 0.8, 0.9)),
+    ("legendre N=1/kron 3", "repaired", {"variant": "legendre", "order": 1}, 0.19, 0.0),
+    ("legendre N=2/kron 3", "repaired", {"variant": "legendre", "order": 2}, 0.19, 0.0),
+    ("legendre N=2/full 3", "repaired", {"variant": "legendre", "order": 2,
+                                          "structure": "full"}, 0.19, 0.0),
+    ("paper/kron ring 10", ("ring", 10), {"variant": "paper"}, 0.05, 0.0),
+    ("paper/full ring 5", ("ring", 5), {"variant": "paper", "structure": "full"}, 0.05, 0.0),
+]
+
+
+def threads_table(rounds: int, quick: bool) -> None:
+    """Clarabel with ``max_threads = 0`` (its choice) against ``_conic.SOLVER_THREADS``.
+
+    The same engine solves the same checks alternately both ways, ``rounds`` times, so the
+    ratio is measured side by side; medians per check.
+    """
+    from lessonlib import _conic, examples, lmi
+
+    chosen = _conic.SOLVER_THREADS
+    print(f"Clarabel threads: max_threads = 0 (Clarabel's choice) against {chosen} "
+          f"(lessonlib._conic.SOLVER_THREADS), medians over {rounds} alternating rounds")
+    cases = THREAD_CASES[:5] if quick else THREAD_CASES
+    try:
+        for name, which, form, taubar, mu in cases:
+            system = (examples.repaired().system if which == "repaired"
+                      else family_system(*which))
+            engine = lmi.Engine(system, **form, allow_large=True)
+            engine.check(taubar, mu)
+            times: dict[int, list[float]] = {0: [], chosen: []}
+            for _ in range(rounds):
+                for threads in times:
+                    _conic.SOLVER_THREADS = threads
+                    t0 = time.perf_counter()
+                    for i in range(3):
+                        engine.check(taubar * (1 + 0.01 * i), mu)
+                    times[threads].append((time.perf_counter() - t0) / 3)
+            auto, own = (statistics.median(times[k]) for k in (0, chosen))
+            print(f"  {name:22} {auto * 1e3:9.1f} ms  {own * 1e3:9.1f} ms  "
+                  f"{auto / own:5.2f}x", flush=True)
+    finally:
+        _conic.SOLVER_THREADS = chosen
+    print("  (ratio: time with Clarabel's choice / time with SOLVER_THREADS; > 1: ours is "
+          "faster)\n")
+
+
 def timed_max_delay(system, repeats: int, **form) -> tuple[float, float, int]:
     """Median wall time of ``lmi.max_delay`` (engines compiled, remembered searches forgotten)."""
     from lessonlib import lmi
@@ -341,6 +394,7 @@ def main() -> None:
         N, family, structure, variant, search = args.case
         print(json.dumps(case(int(N), family, structure, variant, bool(int(search)))))
         return
+    threads_table(2 if args.quick else 3, args.quick)
     three_agent_figures(5 if args.quick else 20, args.reference or None)
     hierarchy_checks(5 if args.quick else 10, args.slow)
     max_delay_ratio(3 if args.quick else 5)

@@ -49,6 +49,13 @@ DIRECT_SOLVE_METHOD = "faer"
 #: Tried once more when the first method fails numerically: on badly scaled instances (a
 #: vanishing gain at delays of tens of seconds) qdldl still solves where faer's LDL fails.
 FALLBACK_SOLVE_METHOD = "qdldl"
+#: Threads for Clarabel's factorisation (its ``max_threads``; 0 lets it choose). One thread is
+#: faster on every form measured on our 2-core machines, never slower: 1.0x on the small
+#: kron checks, 1.25-1.5x on paper/full and sound/full, 1.7-1.8x on Bessel-Legendre orders
+#: 1-3, 1.05-1.3x on 10-agent kron and 5-agent full checks (``benchmarks/lmi.py``, "threads";
+#: the same checks solved alternately both ways in one run). It also leaves the other core
+#: to a demo's background job.
+SOLVER_THREADS = 1
 #: Clarabel statuses whose solution can be used (and then verified).
 SOLVED = ("Solved", "AlmostSolved")
 #: Statuses that mean the solver stopped before deciding: a limit, not an answer.
@@ -263,6 +270,7 @@ class Compiled:
         settings = clarabel.DefaultSettings()
         settings.verbose = False
         settings.max_iter = int(max_iter)
+        settings.max_threads = SOLVER_THREADS
         settings.time_limit = float(time_limit)
         spent = 0.0
         try:
