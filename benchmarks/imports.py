@@ -13,6 +13,7 @@ Prints, as medians over fresh interpreters:
 from __future__ import annotations
 
 import argparse
+import os
 import statistics
 import subprocess
 import sys
@@ -23,8 +24,24 @@ sys.path.insert(0, str(Path(__file__).parent))
 import _reference
 
 
+def user_env(**extra: str) -> dict[str, str]:
+    """This environment as a user's: bytecode caching on (``PYTHONDONTWRITEBYTECODE`` unset).
+
+    With it set (as on some build machines) every run compiles lessonlib from source while
+    the dependencies' ``.pyc`` files were written when pip installed them: measured here,
+    ``import lessonlib.lmi`` 0.93-1.18 s with it against its dependencies' 0.84-0.88 s.
+    """
+    env = {k: v for k, v in os.environ.items() if k != "PYTHONDONTWRITEBYTECODE"}
+    return {**env, **extra}
+
+
 def seconds(cmd: list[str], cwd: Path, repeats: int, env: dict | None = None) -> float:
-    """Median wall time of ``cmd`` over ``repeats`` runs (each a fresh interpreter)."""
+    """Median wall time of ``cmd`` over ``repeats`` runs (each a fresh interpreter).
+
+    One untimed run first writes the bytecode caches, as a user's first import does.
+    """
+    env = user_env() if env is None else env
+    subprocess.run(cmd, cwd=cwd, check=True, capture_output=True, env=env)
     times = []
     for _ in range(repeats):
         t0 = time.perf_counter()
@@ -57,7 +74,7 @@ def main() -> None:
     report = [sys.executable, "-m", "lessonlib", "reproduce"]
     ours = seconds(report, root, max(1, n // 2))
     with _reference.checkout(args.reference) as tree:
-        env = dict(__import__("os").environ, PYTHONPATH=str(tree))
+        env = user_env(PYTHONPATH=str(tree))
         old = seconds(report, tree, max(1, n // 2), env)
     label = f"{args.reference} (same run)"
     print(f"{'python -m lessonlib reproduce':26} {ours:7.3f}s   {label:28} "
