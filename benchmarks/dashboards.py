@@ -28,9 +28,9 @@ matplotlib.use("Agg")
 import lessonlib as ll
 
 ROOT = Path(__file__).resolve().parents[1]
-CHROMIUM = "/usr/bin/chromium"
-ARGS = ["--no-sandbox", "--disable-gpu", "--disable-background-networking",
-        "--disable-component-update", "--disable-sync"]
+sys.path.insert(0, str(ROOT / "tools"))
+from headless_browser import ARGS, CHROMIUM, local_only  # noqa: E402
+
 DEMOS = {  # dashboard -> (factory, delay control pushed, its description)
     "theorem1": (ll.teach.widgets.theorem1_demo, "taubar1", "τ̄1"),
     "numerical_example": (ll.teach.widgets.example_demo, "tau2", "τ2"),
@@ -73,11 +73,9 @@ def in_browser(moves: int) -> None:
                 time.sleep(0.2)
         print(f"\n{'dashboard':<18} {'first verdict':>14} {'move median':>12} {'worst':>8}")
         with sync_playwright() as p, tempfile.TemporaryDirectory() as profile:
-            ctx = p.chromium.launch_persistent_context(
+            ctx = local_only(p.chromium.launch_persistent_context(
                 profile, executable_path=CHROMIUM, headless=True, args=ARGS,
-                viewport={"width": 1600, "height": 1200})
-            ctx.route("**/*", lambda r: r.continue_() if r.request.url.startswith(
-                ("http://127.0.0.1", "ws://127.0.0.1")) else r.fulfill(status=200, body=""))
+                viewport={"width": 1600, "height": 1200}))
             for name, (_, _, label) in DEMOS.items():
                 page = ctx.new_page()
                 start = time.perf_counter()

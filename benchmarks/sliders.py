@@ -41,12 +41,10 @@ sys.path.insert(0, str(Path(__file__).resolve().parent))
 import _reference
 
 sys.path.insert(0, str(Path(__file__).resolve().parents[1] / "tools"))
+from headless_browser import ARGS, CHROMIUM, local_only
 from headless_lab import headless_lab
 
 ROOT = Path(__file__).resolve().parents[1]
-CHROMIUM = "/usr/bin/chromium"
-ARGS = ["--no-sandbox", "--disable-gpu", "--disable-background-networking",
-        "--disable-component-update", "--disable-sync"]
 STEP = 0.025  # one PageUp: five slider steps of 0.005
 SETTLE_S = 3.0  # after building a demo: background compiles (if any) finish meanwhile
 
@@ -238,11 +236,9 @@ def main() -> None:
         shots = ROOT / "artifacts" / "browser"
         shots.mkdir(parents=True, exist_ok=True)
         with sync_playwright() as p, tempfile.TemporaryDirectory() as profile:
-            context = p.chromium.launch_persistent_context(
+            context = local_only(p.chromium.launch_persistent_context(
                 profile, executable_path=CHROMIUM, headless=True, args=ARGS,
-                viewport={"width": 1500, "height": 1100})
-            context.route("**/*", lambda r: r.continue_() if r.request.url.startswith(
-                ("http://127.0.0.1", "ws://127.0.0.1")) else r.fulfill(status=200, body=""))
+                viewport={"width": 1500, "height": 1100}))
             try:
                 for rnd in range(args.rounds):
                     for which, tree in trees.items():

@@ -21,7 +21,6 @@ from __future__ import annotations
 
 import argparse
 import json
-import os
 import shutil
 import sys
 import tempfile
@@ -29,12 +28,10 @@ import time
 import urllib.request
 from pathlib import Path
 
-from headless_lab import headless_lab  # tools/ is on sys.path when run
+from headless_browser import ARGS, CHROMIUM, local_only  # tools/ is on sys.path when run
+from headless_lab import headless_lab
 
 ROOT = Path(__file__).resolve().parents[1]
-CHROMIUM = os.environ.get("LESSONLIB_CHROMIUM", "/usr/bin/chromium")
-CHROMIUM_ARGS = ["--no-sandbox", "--disable-gpu", "--disable-background-networking",
-                 "--disable-component-update", "--disable-sync"]
 TOKEN = "screenshots"
 
 #: every code cell has run: none queued ([*]) and the kernel idle
@@ -117,11 +114,9 @@ def main() -> int:
             shutil.copy(nb, Path(tmp, nb.name))
         with headless_lab(args.python, tmp, TOKEN, pythonpath=str(ROOT), autosave=False) as port:
             with sync_playwright() as p:
-                browser = p.chromium.launch(executable_path=CHROMIUM, headless=True,
-                                            args=CHROMIUM_ARGS)
-                context = browser.new_context(viewport={"width": 1400, "height": 1000})
-                context.route("**/*", lambda r: r.continue_() if r.request.url.startswith(
-                    ("http://127.0.0.1", "ws://127.0.0.1")) else r.fulfill(status=200, body=""))
+                browser = p.chromium.launch(executable_path=CHROMIUM, headless=True, args=ARGS)
+                context = local_only(browser.new_context(viewport={"width": 1400,
+                                                                   "height": 1000}))
                 for nb in notebooks:
                     page = context.new_page()
                     try:
