@@ -15,7 +15,7 @@ from dataclasses import dataclass
 import numpy as np
 from numpy.typing import ArrayLike
 
-from ._arrays import frozen, real_array
+from ._validate import frozen, real_array
 
 
 @dataclass(frozen=True, eq=False)

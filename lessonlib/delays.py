@@ -39,7 +39,7 @@ from typing import Any
 import numpy as np
 from numpy.typing import ArrayLike
 
-from ._arrays import finite_scalar
+from ._validate import finite_scalar
 from ._format import html_table, num, text_table
 
 #: Slack allowed when comparing a profile's bound with ``taubar`` or ``mu``.

@@ -17,13 +17,11 @@ so every reading can be judged against the same claims.
 from __future__ import annotations
 
 from dataclasses import dataclass
-from functools import lru_cache
-
 import numpy as np
 from numpy.typing import ArrayLike
 
 from . import delays, graphs
-from ._arrays import real_array
+from ._validate import real_array
 from .system import MultiAgentSystem
 
 A_PAPER = np.array([[-2.0, 2.0], [-1.0, 1.0]])
@@ -198,20 +196,6 @@ def v4_counterexample() -> tuple[MultiAgentSystem, np.ndarray, np.ndarray]:
     d = np.array([0.01007793, 1.0, 0.08017662, 0.03450639])
     corner = d * np.array([1.0, 1.0, 0.0, 1.0])
     return MultiAgentSystem(A, B, K, adj), d, corner
-
-
-@lru_cache(maxsize=1)
-def by_name() -> dict[str, Example]:
-    """Return the three readings of the example by name (computed once, on first use).
-
-    Examples
-    --------
-    >>> sorted(by_name())
-    ['alternative reading', 'paper (as printed)', 'repaired gain']
-    >>> by_name()["repaired gain"].mu
-    (0.7, 0.8, 0.9)
-    """
-    return {ex.name: ex for ex in all_examples()}
 
 
 def delay_profile(tau: float, kind: str, rate: float, phase: float = 0.0) -> delays.DelayProfile:

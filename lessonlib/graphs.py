@@ -1,212 +1,124 @@
 """Communication graphs: adjacency, Laplacian, Procedure 1 and the per-edge Laplacians L_k.
 
-Conventions (Section II.B of the paper): ``a_ij > 0`` means that agent ``i`` receives the
-state of agent ``j`` ("i listens to j", j is a neighbour of i); the in-degree is
-``d_i = sum_j a_ij`` and the Laplacian is ``L = D - adjacency``. Information flows from
-``j`` to ``i``, so a *root* is an agent from which every agent can be reached along the
-flow of information, and the graph has a directed spanning tree when a root exists.
-
-Agents are 0-based in code (``0 .. N-1``) and 1-based in every message and drawing,
-as in the paper. Functions that read edge lists accept the paper's 1-based labels
-when called with ``one_based=True``.
-
-Every builder returns a plain ``(N, N)`` float adjacency matrix, ready for
-:class:`lessonlib.MultiAgentSystem`.
+Conventions (Section II.B): ``a_ij > 0`` means that agent ``i`` receives the state of agent
+``j`` ("i listens to j"); the in-degree is ``d_i = sum_j a_ij`` and ``L = D - adjacency``.
+Information flows from ``j`` to ``i``: a *root* reaches every agent along that flow, and the
+graph has a directed spanning tree when a root exists. Agents are 0-based in code and
+1-based in every message, as in the paper.
 """
 
 from __future__ import annotations
 
-from collections.abc import Iterable, Mapping, Sequence
+from collections.abc import Iterable, Sequence
 
 import numpy as np
 from numpy.typing import ArrayLike
 
-from ._arrays import finite_scalar, index, integer, real_array
-
-Edge = tuple[int, int]
+from ._validate import finite_scalar, integer, real_array
 
 
-# --------------------------------------------------------------------------- validation
 def validate_adjacency(adjacency: ArrayLike) -> np.ndarray:
     """Return ``adjacency`` as a float matrix after checking it is a weighted digraph.
 
-    Raises
-    ------
-    ValueError
-        If it is not square, not finite, has a negative weight or a self-loop.
-
     Examples
     --------
-    Agent 1 listening to itself is refused, with the entry named as in the paper (1-based):
-
-    >>> validate_adjacency([[0, 1], [1, 0]]).tolist()
-    [[0.0, 1.0], [1.0, 0.0]]
     >>> validate_adjacency([[1, 0], [0, 0]])  # doctest: +ELLIPSIS
     Traceback (most recent call last):
     ...
-    ValueError: adjacency: self-loops are not allowed: a_11 = 1 at agent 1 ...
+    ValueError: adjacency: a_11 = 1 is a self-loop (an agent does not listen to itself)
     """
     adj = real_array("adjacency", adjacency)
-    if adj.ndim != 2 or adj.shape[0] != adj.shape[1]:
+    if adj.ndim != 2 or adj.shape[0] != adj.shape[1] or adj.shape[0] < 1:
         raise ValueError(f"adjacency must be a square N x N matrix; got shape {adj.shape}")
-    if adj.shape[0] < 1:
-        raise ValueError("adjacency must describe at least one agent; got a 0 x 0 matrix")
-    neg = np.argwhere(adj < 0)
-    if neg.size:
-        i, j = neg[0]
-        raise ValueError(
-            f"adjacency weights must be non-negative; a_{i + 1}{j + 1} = {adj[i, j]:g} "
-            f"(agent {i + 1} listening to agent {j + 1})"
-        )
-    loops = np.flatnonzero(np.diag(adj))
-    if loops.size:
-        i = loops[0]
-        raise ValueError(
-            f"adjacency: self-loops are not allowed: a_{i + 1}{i + 1} = {adj[i, i]:g} at agent "
-            f"{i + 1} "
-            "(an agent does not listen to itself)"
-        )
+    if np.any(adj < 0):
+        i, j = np.argwhere(adj < 0)[0]
+        raise ValueError(f"adjacency weights must be >= 0; a_{i + 1}{j + 1} = {adj[i, j]:g}")
+    if np.any(np.diag(adj)):
+        i = int(np.flatnonzero(np.diag(adj))[0])
+        raise ValueError(f"adjacency: a_{i + 1}{i + 1} = {adj[i, i]:g} is a self-loop (an "
+                         "agent does not listen to itself)")
     return adj
 
 
-# ------------------------------------------------------------------ Laplacian, Procedure 1
 def laplacian(adjacency: ArrayLike) -> np.ndarray:
-    """Return the graph Laplacian ``L = D - adjacency`` with ``D = diag(d_i)`` the in-degrees.
+    """Return ``L = D - adjacency``, ``D = diag(d_i)`` the in-degrees (Section II.B).
 
     Examples
     --------
-    The Laplacian of the paper's example, eq. (22); every row sums to zero (``L 1 = 0``):
+    The Laplacian of the paper's example, eq. (22):
 
-    >>> L = laplacian(paper_graph())
-    >>> L
-    array([[ 0.,  0.,  0.],
-           [-1.,  2., -1.],
-           [ 0., -1.,  1.]])
-    >>> L.sum(axis=1).tolist()
-    [0.0, 0.0, 0.0]
+    >>> laplacian(paper_graph()).tolist()
+    [[0.0, 0.0, 0.0], [-1.0, 2.0, -1.0], [0.0, -1.0, 1.0]]
     """
     adj = validate_adjacency(adjacency)
     return np.diag(adj.sum(axis=1)) - adj
 
 
-def procedure1_edges(adjacency: ArrayLike) -> list[Edge]:
-    """Return the edges in the order of Procedure 1 (Appendix of the paper).
+def procedure1_edges(adjacency: ArrayLike) -> list[tuple[int, int]]:
+    """Return the edges ``(i, j)`` (0-based, i listens to j) in the order of Procedure 1.
 
-    For ``i = 1..N`` in order and for each neighbour ``j`` of ``i`` in increasing order,
-    the counter ``k`` is incremented and ``tau_k = tau_ij``.
-
-    Returns
-    -------
-    list of (int, int)
-        0-based pairs ``(i, j)``, "agent i listens to agent j"; position ``k - 1`` of the
-        list holds edge ``k`` of the paper.
+    For ``i = 1..N`` and each neighbour ``j`` of ``i`` in increasing order, ``k`` is
+    incremented and ``tau_k = tau_ij``: position ``k - 1`` holds the paper's edge ``k``.
 
     Examples
     --------
-    The paper's graph has ``r = 3`` edges: ``tau_1 = tau_21``, ``tau_2 = tau_23``,
-    ``tau_3 = tau_32`` (here 0-based):
-
-    >>> procedure1_edges(paper_graph())
+    >>> procedure1_edges(paper_graph())  # tau_1 = tau_21, tau_2 = tau_23, tau_3 = tau_32
     [(1, 0), (1, 2), (2, 1)]
     """
-    adj = validate_adjacency(adjacency)
-    rows, cols = np.nonzero(adj)  # row-major order is exactly Procedure 1's
+    rows, cols = np.nonzero(validate_adjacency(adjacency))  # row-major: Procedure 1's order
     return [(int(i), int(j)) for i, j in zip(rows, cols, strict=True)]
 
 
 def edge_laplacians(adjacency: ArrayLike) -> np.ndarray:
-    """Return the per-edge Laplacians ``L_k``, shape ``(r, N, N)``, in Procedure 1 order.
+    """Return ``L_k``, shape ``(r, N, N)``: ``+a_ij`` at ``(i, i)``, ``-a_ij`` at ``(i, j)``.
 
-    ``L_k`` is the Laplacian of the subgraph made of edge ``k = (i, j)`` alone: ``+a_ij``
-    at ``(i, i)`` and ``-a_ij`` at ``(i, j)``, so that ``sum_k L_k = L`` (Section III).
+    ``L_k`` is the Laplacian of edge ``k = (i, j)`` alone, so ``sum_k L_k = L`` (Section III).
 
     Examples
     --------
-    >>> import numpy as np
-    >>> Lk = edge_laplacians(paper_graph())
-    >>> Lk.shape
-    (3, 3, 3)
-    >>> Lk[0]  # edge 1: agent 2 listens to agent 1
-    array([[ 0.,  0.,  0.],
-           [-1.,  1.,  0.],
-           [ 0.,  0.,  0.]])
-    >>> bool(np.array_equal(Lk.sum(axis=0), laplacian(paper_graph())))
-    True
+    >>> edge_laplacians(paper_graph())[0].tolist()  # edge 1: agent 2 listens to agent 1
+    [[0.0, 0.0, 0.0], [-1.0, 1.0, 0.0], [0.0, 0.0, 0.0]]
     """
     adj = validate_adjacency(adjacency)
     edges = procedure1_edges(adj)
-    out = np.zeros((len(edges), adj.shape[0], adj.shape[0]))
+    out = np.zeros((len(edges), *adj.shape))
     for k, (i, j) in enumerate(edges):
-        out[k, i, i] = adj[i, j]
-        out[k, i, j] = -adj[i, j]
+        out[k, i, i], out[k, i, j] = adj[i, j], -adj[i, j]
     return out
 
 
 def laplacian_spectrum(adjacency: ArrayLike) -> np.ndarray:
-    """Return the Laplacian eigenvalues sorted by real part, then imaginary part.
-
-    On directed graphs they may be complex; a real spectrum is returned as real numbers.
+    """Return the eigenvalues of ``L`` by real, then imaginary part (real when they are).
 
     Examples
     --------
-    The paper's graph: one zero (a spanning tree), then ``(3 -+ sqrt 5) / 2``:
-
-    >>> lam = laplacian_spectrum(paper_graph())
-    >>> bool(abs(lam[0]) < 1e-12), [round(float(v), 4) for v in lam[1:]]
-    (True, [0.382, 2.618])
-
-    A directed ring has complex eigenvalues, ``1 - exp(2 pi i k / N)``:
-
-    >>> lam = laplacian_spectrum(directed_ring(3))
-    >>> bool(abs(lam[0]) < 1e-12), [complex(round(v.real, 4), round(v.imag, 4)) for v in lam[1:]]
-    (True, [(1.5-0.866j), (1.5+0.866j)])
+    >>> [round(float(v), 4) for v in laplacian_spectrum(paper_graph())]  # 0, (3 -+ sqrt 5)/2
+    [0.0, 0.382, 2.618]
     """
     vals = np.linalg.eigvals(laplacian(adjacency))
     vals = vals[np.lexsort((vals.imag, vals.real))]
     if np.all(np.abs(vals.imag) <= 1e-12 * max(1.0, np.abs(vals).max())):
-        return np.real(vals)
+        return vals.real
     return vals
 
 
-# ------------------------------------------------------------------- connectivity checks
-def reachable_from(adjacency: ArrayLike, source: int) -> np.ndarray:
-    """Return a mask of the agents that receive agent ``source``'s state, directly or not.
-
-    Examples
-    --------
-    In the paper's graph agent 1 (index 0) reaches everyone, agent 2 does not reach agent 1:
-
-    >>> reachable_from(paper_graph(), 0).tolist(), reachable_from(paper_graph(), 1).tolist()
-    ([True, True, True], [False, True, True])
-    """
-    adj = validate_adjacency(adjacency)
-    source = index("source", source, adj.shape[0], "agent (0-based)")
-    seen = np.zeros(adj.shape[0], dtype=bool)
-    seen[source] = True
-    frontier = [source]
-    while frontier:
-        j = frontier.pop()
-        for i in np.flatnonzero(adj[:, j] > 0):  # i listens to j: information j -> i
-            if not seen[i]:
-                seen[i] = True
-                frontier.append(int(i))
-    return seen
-
-
 def roots(adjacency: ArrayLike) -> list[int]:
-    """Return the 0-based agents from which every agent can be reached (spanning-tree roots).
+    """Return the 0-based agents whose state reaches every agent (spanning-tree roots).
 
     Examples
     --------
-    >>> roots(paper_graph()), roots(directed_ring(3)), roots(from_edges([], 2))
+    >>> roots(paper_graph()), roots(ring(3)), roots(from_edges([], 2))
     ([0], [0, 1, 2], [])
     """
-    adj = validate_adjacency(adjacency)
-    return [s for s in range(adj.shape[0]) if reachable_from(adj, s).all()]
+    adj = validate_adjacency(adjacency) > 0
+    reach = np.eye(len(adj), dtype=bool) | adj.T  # reach[j, i]: j's state reaches i
+    for _ in range(int(np.log2(len(adj))) + 1):  # paths of length 2, 4, 8, ...
+        reach = reach | (reach.astype(int) @ reach.astype(int) > 0)
+    return [int(j) for j in np.flatnonzero(reach.all(axis=1))]
 
 
 def has_spanning_tree(adjacency: ArrayLike) -> bool:
-    """Return whether the graph contains a directed spanning tree (some root exists).
+    """Return whether the graph has a directed spanning tree (a root exists).
 
     Examples
     --------
@@ -217,279 +129,132 @@ def has_spanning_tree(adjacency: ArrayLike) -> bool:
 
 
 def is_strongly_connected(adjacency: ArrayLike) -> bool:
-    """Return whether every agent reaches every other (every agent is a root).
+    """Return whether every agent is a root (Assumption 1 as printed).
 
     Examples
     --------
-    The paper's own example is not strongly connected (Assumption 1 as printed fails):
-
-    >>> is_strongly_connected(paper_graph()), is_strongly_connected(directed_ring(3))
+    >>> is_strongly_connected(paper_graph()), is_strongly_connected(ring(3))
     (False, True)
     """
-    adj = validate_adjacency(adjacency)
-    return len(roots(adj)) == adj.shape[0]
+    return len(roots(adjacency)) == np.shape(adjacency)[0]
 
 
-# -------------------------------------------------------------------------- builders
-def _check_agent(label: int, N: int, one_based: bool) -> int:
-    idx = label - (1 if one_based else 0)
-    if not 0 <= idx < N:
-        lo, hi = (1, N) if one_based else (0, N - 1)
-        raise ValueError(f"agent label {label} is outside {lo}..{hi} for N = {N} agents")
-    return idx
-
-
-def from_edges(
-    edges: Iterable[Sequence[int]],
-    N: int | None = None,
-    weights: Iterable[float] | None = None,
-    *,
-    one_based: bool = False,
-) -> np.ndarray:
+def from_edges(edges: Iterable[Sequence[int]], N: int | None = None,
+               weights: Iterable[float] | None = None, *, one_based: bool = False) -> np.ndarray:
     """Build an adjacency matrix from edges ``(i, j)``, "agent i listens to agent j".
 
-    Parameters
-    ----------
-    edges : iterable of (int, int)
-        Listener first, then the agent it listens to.
-    N : int, optional
-        Number of agents; by default the largest label seen.
-    weights : iterable of float, optional
-        ``a_ij`` for each edge (default 1).
-    one_based : bool
-        Read labels as the paper's ``1..N`` instead of ``0..N-1``.
+    ``N`` defaults to the largest label; ``weights`` to 1; ``one_based`` reads the paper's
+    labels ``1..N``.
 
     Examples
     --------
-    Agent 2 listens to agent 1 with weight 2, agent 3 to agent 2 (the paper's labels):
-
-    >>> from_edges([(2, 1), (3, 2)], weights=[2.0, 1.0], one_based=True)
-    array([[0., 0., 0.],
-           [2., 0., 0.],
-           [0., 1., 0.]])
+    >>> from_edges([(2, 1), (3, 2)], weights=[2.0, 1.0], one_based=True).tolist()
+    [[0.0, 0.0, 0.0], [2.0, 0.0, 0.0], [0.0, 1.0, 0.0]]
     """
+    shift = 1 if one_based else 0
     pairs = []
     for e in edges:
-        try:
-            items = list(e)
-        except TypeError:
-            raise ValueError(f"each edge must be a pair (i, j): agent i listens to agent j; "
-                             f"got {e!r}") from None
-        if len(items) != 2:
-            raise ValueError(f"each edge must be a pair (i, j): agent i listens to agent j; "
-                             f"got {e!r}")
-        pairs.append(tuple(integer(f"edge {tuple(items)!r}: agent label", v) for v in items))
-    w = [1.0] * len(pairs) if weights is None else [float(v) for v in weights]
+        if isinstance(e, (str, bytes)) or not hasattr(e, "__len__") or len(e) != 2:
+            raise ValueError(f"each edge is a pair (i, j), agent i listens to agent j; got {e!r}")
+        pairs.append(tuple(integer("an agent label of an edge", v) - shift for v in e))
+    w = [1.0] * len(pairs) if weights is None else [finite_scalar("weight", v) for v in weights]
     if len(w) != len(pairs):
         raise ValueError(f"got {len(w)} weights for {len(pairs)} edges")
-    bad = [k for k, v in enumerate(w) if not (np.isfinite(v) and v >= 0)]
-    if bad:
-        raise ValueError(f"weights must be finite and >= 0; the weight of edge {pairs[bad[0]]} "
-                         f"is {w[bad[0]]}")
-    if N is None:
-        top = max((max(p) for p in pairs), default=0 if one_based else -1)
-        N = top if one_based else top + 1
-    N = integer("N (the number of agents)", N)
-    if N < 1:
-        raise ValueError(f"a graph needs at least one agent; got N = {N}")
-    adj = np.zeros((N, N))
+    top = max((max(p) for p in pairs), default=-1) + 1
+    N = top if N is None else integer("N (the number of agents)", N, minimum=1)
+    adj = np.zeros((max(N, 1), max(N, 1)))
     for (i, j), wij in zip(pairs, w, strict=True):
-        a, b = _check_agent(i, N, one_based), _check_agent(j, N, one_based)
-        if adj[a, b]:
-            raise ValueError(f"edge ({i}, {j}) is listed twice")
-        adj[a, b] = wij
+        if not (0 <= i < N and 0 <= j < N):
+            raise ValueError(f"edge ({i + shift}, {j + shift}) names an agent outside "
+                             f"{shift}..{N - 1 + shift}")
+        if adj[i, j]:
+            raise ValueError(f"edge ({i + shift}, {j + shift}) is listed twice")
+        adj[i, j] = wij
     return validate_adjacency(adj)
 
 
-def from_neighbours(
-    neighbours: Mapping[int, Iterable[int]], N: int | None = None, *, one_based: bool = False
-) -> np.ndarray:
-    """Build an adjacency matrix from ``{i: neighbours of i}`` (the agents ``i`` listens to).
+def path(N: int, directed: bool = True) -> np.ndarray:
+    """Return the path 1 -> 2 -> ... -> N (agent i+1 listens to i); both ways if undirected.
 
     Examples
     --------
-    The paper's graph: agent 2 listens to agents 1 and 3, agent 3 to agent 2:
-
-    >>> import numpy as np
-    >>> A = from_neighbours({2: [1, 3], 3: [2]}, N=3, one_based=True)
-    >>> bool(np.array_equal(A, paper_graph()))
-    True
+    >>> path(3).tolist(), roots(path(3))
+    ([[0.0, 0.0, 0.0], [1.0, 0.0, 0.0], [0.0, 1.0, 0.0]], [0])
     """
-    edges = [(integer("neighbours: agent label", i), integer(
-        f"neighbours of {i}: agent label (edge)", j)) for i, js in neighbours.items() for j in js]
-    if N is None:
-        labels = [integer("neighbours: agent label", i) for i in neighbours]
-        labels += [j for _, j in edges]
-        top = max(labels, default=0 if one_based else -1)
-        N = top if one_based else top + 1
-    return from_edges(edges, N, one_based=one_based)
+    N = integer("N (the number of agents)", N, minimum=1)
+    adj = from_edges([(i + 1, i) for i in range(N - 1)], N)
+    return adj if directed else adj + adj.T
 
 
-def _need(N: int, least: int, family: str) -> int:
-    """Return ``N`` as an int (``4.0`` is accepted), or raise naming ``N``."""
-    try:
-        return integer("N", N, minimum=least)
-    except ValueError:
-        raise ValueError(f"a {family} needs an integer number of agents N >= {least}; "
-                         f"got {N!r}") from None
-
-
-def directed_path(N: int) -> np.ndarray:
-    """Return the path 1 -> 2 -> ... -> N (agent i+1 listens to agent i); agent 1 is the root.
+def ring(N: int, directed: bool = True) -> np.ndarray:
+    """Return the cycle 1 -> 2 -> ... -> N -> 1; both ways if undirected.
 
     Examples
     --------
-    >>> directed_path(3)
-    array([[0., 0., 0.],
-           [1., 0., 0.],
-           [0., 1., 0.]])
-    >>> roots(directed_path(3))
-    [0]
-    """
-    N = _need(N, 1, "path")
-    return from_edges([(i + 1, i) for i in range(N - 1)], N)
-
-
-def undirected_path(N: int) -> np.ndarray:
-    """Return the path 1 - 2 - ... - N with both directions of every link.
-
-    Examples
-    --------
-    >>> undirected_path(3)
-    array([[0., 1., 0.],
-           [1., 0., 1.],
-           [0., 1., 0.]])
-    >>> is_strongly_connected(undirected_path(3))
-    True
-    """
-    N = _need(N, 1, "path")
-    adj = directed_path(N)
-    return adj + adj.T
-
-
-def directed_ring(N: int) -> np.ndarray:
-    """Return the cycle 1 -> 2 -> ... -> N -> 1 (agent i+1 listens to agent i, 1 listens to N).
-
-    Examples
-    --------
-    >>> directed_ring(3)
-    array([[0., 0., 1.],
-           [1., 0., 0.],
-           [0., 1., 0.]])
-    >>> procedure1_edges(directed_ring(3))  # one edge, one delay, per agent
+    >>> procedure1_edges(ring(3))  # agent 1 listens to agent 3, 2 to 1, 3 to 2
     [(0, 2), (1, 0), (2, 1)]
     """
-    N = _need(N, 2, "ring")
-    return from_edges([((i + 1) % N, i) for i in range(N)], N)
-
-
-def undirected_ring(N: int) -> np.ndarray:
-    """Return the cycle on N agents with both directions of every link.
-
-    Examples
-    --------
-    >>> A = undirected_ring(4)
-    >>> A.sum(axis=1).tolist(), len(procedure1_edges(A))
-    ([2.0, 2.0, 2.0, 2.0], 8)
-    """
-    N = _need(N, 2, "ring")
-    adj = directed_ring(N)
-    return np.minimum(adj + adj.T, 1.0)
+    N = integer("N (the number of agents)", N, minimum=2)
+    adj = from_edges([((i + 1) % N, i) for i in range(N)], N)
+    return adj if directed else np.minimum(adj + adj.T, 1.0)
 
 
 def star(N: int, directed: bool = True) -> np.ndarray:
-    """Return a star centred on agent 1: every other agent listens to agent 1.
-
-    With ``directed=False`` agent 1 also listens to every other agent.
+    """Return a star: every agent listens to agent 1 (and agent 1 to all if undirected).
 
     Examples
     --------
-    >>> star(3)
-    array([[0., 0., 0.],
-           [1., 0., 0.],
-           [1., 0., 0.]])
     >>> roots(star(3)), roots(star(3, directed=False))
     ([0], [0, 1, 2])
     """
-    N = _need(N, 1, "star")
+    N = integer("N (the number of agents)", N, minimum=1)
     adj = from_edges([(i, 0) for i in range(1, N)], N)
     return adj if directed else adj + adj.T
 
 
 def complete(N: int) -> np.ndarray:
-    """Return the complete graph: every agent listens to every other agent.
+    """Return the complete graph: every agent listens to every other.
 
     Examples
     --------
-    >>> complete(3)
-    array([[0., 1., 1.],
-           [1., 0., 1.],
-           [1., 1., 0.]])
-    >>> [round(float(v), 6) for v in laplacian_spectrum(complete(3))[1:]]  # after the zero: N
-    [3.0, 3.0]
+    >>> [round(float(v), 6) for v in laplacian_spectrum(complete(3))]
+    [0.0, 3.0, 3.0]
     """
-    N = _need(N, 1, "complete graph")
+    N = integer("N (the number of agents)", N, minimum=1)
     return np.ones((N, N)) - np.eye(N)
 
 
 def paper_graph() -> np.ndarray:
-    """Return the 3-agent graph of the numerical example, eq. (22).
-
-    ``L = [[0, 0, 0], [-1, 2, -1], [0, -1, 1]]``: agent 2 listens to agents 1 and 3,
-    agent 3 listens to agent 2. Agent 1 is the only root; the graph is not strongly connected.
+    """Return the graph of the numerical example, eq. (22): 2 listens to 1 and 3, 3 to 2.
 
     Examples
     --------
-    >>> A = paper_graph()
-    >>> A
-    array([[0., 0., 0.],
-           [1., 0., 1.],
-           [0., 1., 0.]])
-    >>> laplacian(A).tolist()
-    [[0.0, 0.0, 0.0], [-1.0, 2.0, -1.0], [0.0, -1.0, 1.0]]
-    >>> roots(A), is_strongly_connected(A)
-    ([0], False)
+    >>> paper_graph().tolist()
+    [[0.0, 0.0, 0.0], [1.0, 0.0, 1.0], [0.0, 1.0, 0.0]]
     """
     return from_edges([(2, 1), (2, 3), (3, 2)], 3, one_based=True)
 
 
-def random_digraph(N: int, p: float = 0.3, seed: int | None = 0) -> np.ndarray:
-    """Return a seeded random digraph that has a directed spanning tree rooted at agent 1.
+def random_digraph(N: int, p: float = 0.3, seed: int | None = 0,
+                   weights: tuple[float, float] = (1.0, 1.0)) -> np.ndarray:
+    """Return a seeded random digraph with a spanning tree rooted at agent 1.
 
-    A random tree is grown from agent 1 (each new agent listens to an earlier one, after a
-    random relabelling of agents 2..N), then every other ordered pair is added with
-    probability ``p``.
+    A random tree is grown from agent 1, then every other ordered pair is added with
+    probability ``p``; weights are uniform in ``weights``.
 
     Examples
     --------
-    The same seed gives the same graph; agent 1 is always a root:
-
-    >>> import numpy as np
     >>> A = random_digraph(6, p=0.2, seed=1)
-    >>> bool(np.array_equal(A, random_digraph(6, p=0.2, seed=1))), 0 in roots(A)
+    >>> 0 in roots(A), bool((A == random_digraph(6, p=0.2, seed=1)).all())
     (True, True)
     """
-    N = _need(N, 1, "random digraph")
+    N = integer("N (the number of agents)", N, minimum=1)
     p = finite_scalar("p (the edge probability)", p)
-    if not 0.0 <= p <= 1.0:
-        raise ValueError(f"edge probability p must lie in [0, 1]; got {p}")
+    if not 0 <= p <= 1:
+        raise ValueError(f"p (the edge probability) must lie in [0, 1]; got {p:g}")
     rng = np.random.default_rng(seed)
     order = np.concatenate(([0], 1 + rng.permutation(N - 1)))
-    adj = np.zeros((N, N))
+    mask = (rng.random((N, N)) < p) & ~np.eye(N, dtype=bool)
     for pos in range(1, N):
-        adj[order[pos], order[rng.integers(pos)]] = 1.0
-    extra = (rng.random((N, N)) < p) & ~np.eye(N, dtype=bool)
-    adj[extra] = 1.0
-    return validate_adjacency(adj)
-
-
-FAMILIES = {
-    "directed path": directed_path,
-    "undirected path": undirected_path,
-    "directed ring": directed_ring,
-    "undirected ring": undirected_ring,
-    "star": star,
-    "complete": complete,
-    "random": random_digraph,
-}
-"""Named graph families by their display name, each a function of N (for the widgets)."""
+        mask[order[pos], order[rng.integers(pos)]] = True
+    return validate_adjacency(mask * rng.uniform(*weights, size=(N, N)))

@@ -1,88 +1,52 @@
-"""The paper's hypotheses, checked with the numbers behind each verdict.
+"""The paper's hypotheses, each a :class:`~lessonlib.verdict.Verdict` with the numbers behind it.
 
-:func:`report` returns a :class:`HypothesisReport`, a mapping from these keys to a
-:class:`lessonlib.verdict.Verdict` (``.holds``: ``True``, ``False``, or ``None`` when it
-could not be decided; ``.sentence`` with the numbers; ``.evidence`` the numbers by name;
-``.subject`` the hypothesis in words):
+:func:`report` maps these keys to verdicts:
 
-``stabilizable``
-    Assumption 2: (A, B) stabilizable (PBH test on the eigenvalues with Re >= 0).
-``feedback_hurwitz``
-    Section III: "K such that A - BK is Hurwitz", as the paper states it.
-``spanning_tree``
-    The graph has a directed spanning tree (what Lemma 1 and consensus need).
-``root_is_agent_1``
-    Agent 1 is a root. Informational: Lemma 1 does not need it (see :mod:`lessonlib.lemma1`),
-    but when agent 1 is the only root it is the leader whose state everybody follows.
-``strongly_connected``
-    Assumption 1 as printed ("strongly connected"); the paper's own example is not.
-``zero_delay_consensus``
-    Every ``A - lambda_i BK`` Hurwitz, lambda_i the eigenvalues of Lbar (the nonzero
-    Laplacian eigenvalues when the graph has a spanning tree; complex on some digraphs):
-    consensus without delay. Without a spanning tree Lbar has the eigenvalue 0, whose mode
-    is ``A`` itself: consensus then needs ``A`` Hurwitz (every agent decays to 0).
-``common_lyapunov``
-    One ``P > 0`` with ``(A - lambda_i BK)^H P + P (A - lambda_i BK) < 0`` for every
-    lambda_i: the restriction that Theorem 1's ``I kron P`` imposes
-    (``docs/errata.md`` E5). A small LMI (cvxpy, solved by
-    Clarabel) verified with numpy eigenvalues.
+``stabilizable``          Assumption 2, (A, B) stabilizable (PBH test).
+``feedback_hurwitz``      Section III, "K such that A - BK is Hurwitz", as printed.
+``spanning_tree``         a directed spanning tree: what Lemma 1 and consensus need.
+``root_is_agent_1``       informational: Lemma 1 does not need it.
+``strongly_connected``    Assumption 1 as printed; the paper's own example fails it.
+``zero_delay_consensus``  every ``A - lambda_i BK`` Hurwitz: consensus without delay.
+``common_lyapunov``       one ``P > 0`` with ``(A - lambda_i BK)^H P + P (A - lambda_i BK) < 0``
+                          for every ``lambda_i``: what Theorem 1's ``I kron P`` needs.
 
-Why the last two are necessary for Theorem 1 at *every* delay bound (with ``mu_k >= 0``):
-put the same vector ``v`` in every block of Sigma (``Sigma = 1 kron v``). The R_k and S_kj
-terms of Pi then cancel (in both variants), and ``Sigma^T Pi Sigma = v^T (Pbig F + F^T Pbig
-+ sum_k mu_k Qbig_k) v`` with ``F = I kron A - Lbar kron BK``, while ``xi Sigma = F v`` makes
-the Gamma term non-negative. So the LMI forces ``Pbig F + F^T Pbig < 0``: ``F`` must be
-Hurwitz (``zero_delay_consensus``), and with ``Pbig = I kron P`` and ``v = w kron u``,
-``Lbar w = lambda w``, ``P`` must be a common Lyapunov matrix of every ``A - lambda BK``
-(``common_lyapunov``). When either fails, no taubar can be certified.
+The last two are necessary for Theorem 1 at every bound: with ``Sigma = 1 kron v`` the R_k
+and S_kj terms of Pi cancel and ``xi Sigma = F v``, ``F = I kron A - Lbar kron BK``, so the LMI
+forces ``Pbig F + F^T Pbig < 0`` (lesson 04 derives it).
 """
 
 from __future__ import annotations
 
 from collections.abc import Iterator, Mapping
-from dataclasses import dataclass
 from typing import Any
 
 import cvxpy as cp
 import numpy as np
+from numpy.typing import ArrayLike
 
 from . import graphs
-from ._arrays import as_system, real_array
-from ._conic import Compiled, margin_problem
-from ._cost import Cost, eig_seconds
-from ._format import agents, cnum, cnums, html_table, max_real, num, text_table
-from .lemma1 import mode_decomposition
+from ._format import agents, cnum, cnums, html_table, num, text_table
+from ._validate import as_system, real_array
+from .lemma1 import modes as delay_free_modes
 from .system import MultiAgentSystem
 from .verdict import Verdict
 
 #: Real parts above ``-HURWITZ_TOL * max(1, ||M||)`` do not count as stable.
 HURWITZ_TOL = 1e-9
-#: A common-Lyapunov margin (with trace P = 1) must exceed this to count as feasible.
+#: The common-Lyapunov margin (trace P = 1) must be beyond this, either way, to decide.
 MARGIN_TOL = 1e-7
 
 
-def _verdict(label: str, holds: bool | None, sentence: str, **evidence: Any) -> Verdict:
-    """Return one hypothesis as a :class:`~lessonlib.verdict.Verdict` ("holds", "fails", ...).
-
-    ``holds=None`` (a solver that did not finish, a margin within the tolerance of 0) is
-    "undecided", never counted as a failure.
-    """
-    status = {True: "holds", False: "fails", None: "undecided"}[holds]
-    return Verdict(status, holds, sentence, evidence, subject=label)
-
-
 class HypothesisReport(Mapping[str, Verdict]):
-    """Mapping of hypothesis keys to :class:`~lessonlib.verdict.Verdict`; renders as a table.
+    """Hypothesis keys to verdicts; prints as a table.
 
     Examples
     --------
-    The repaired example meets every hypothesis the theory needs; only Assumption 1 as
-    printed ("strongly connected") fails, as it does for the paper's own graph:
-
     >>> from lessonlib import examples
-    >>> rep = report(examples.repaired().system)
-    >>> len(rep), rep.failed, rep.undecided
-    (7, ['strongly_connected'], [])
+    >>> rep = report(examples.repaired())
+    >>> rep.failed, rep.undecided
+    (['strongly_connected'], [])
     >>> print(rep["spanning_tree"])
     directed spanning tree: ✔ holds: roots (agents reaching all others): 1
     """
@@ -102,183 +66,133 @@ class HypothesisReport(Mapping[str, Verdict]):
     @property
     def failed(self) -> list[str]:
         """Keys of the hypotheses that fail (not those left undecided)."""
-        return [k for k, c in self._checks.items() if c.holds is False]
+        return [k for k, v in self._checks.items() if v.holds is False]
 
     @property
     def undecided(self) -> list[str]:
-        """Keys of the hypotheses that could not be decided (``holds is None``)."""
-        return [k for k, c in self._checks.items() if c.holds is None]
+        """Keys of the hypotheses that could not be decided."""
+        return [k for k, v in self._checks.items() if v.holds is None]
 
     def _rows(self) -> list[list[str]]:
         word = {True: "yes", False: "NO", None: "undecided"}
-        return [[k, word[c.holds], c.sentence] for k, c in self._checks.items()]
-
-    def __str__(self) -> str:
-        return text_table(["hypothesis", "holds", "detail"], self._rows())
+        return [[k, word[v.holds], v.sentence] for k, v in self._checks.items()]
 
     def __repr__(self) -> str:
-        return str(self)
+        return text_table(["hypothesis", "holds", "detail"], self._rows())
 
     def _repr_html_(self) -> str:
         return html_table(["hypothesis", "holds", "detail"], self._rows(),
                           "The paper's hypotheses, computed")
 
 
-def is_hurwitz(M: np.ndarray) -> tuple[bool, np.ndarray]:
+def is_hurwitz(M: ArrayLike) -> tuple[bool, np.ndarray]:
     """Return whether ``M`` is Hurwitz (with :data:`HURWITZ_TOL`) and its eigenvalues.
 
     Examples
     --------
-    The paper asks for ``A - BK`` Hurwitz (Section III); with the printed data it is not:
-
     >>> from lessonlib import examples
-    >>> ok, ev = is_hurwitz(examples.A_PAPER - examples.B_PAPER @ examples.K_PAPER)
-    >>> ok, sorted((complex(round(v.real, 4), round(v.imag, 4)) for v in ev), key=lambda v: v.imag)
-    (False, [(0.5-1.5j), (0.5+1.5j)])
-    >>> is_hurwitz([[-1.0, 5.0], [0.0, -2.0]])[0]
-    True
+    >>> s = examples.paper().system
+    >>> ok, ev = is_hurwitz(s.A - s.BK)  # Section III says it is; it is not
+    >>> ok, cnums(ev)
+    (False, '0.5 ± 1.5j')
     """
-    M = np.asarray(M)
-    if not np.iscomplexobj(M):
-        M = real_array("M", M)
+    M = np.asarray(M) if np.iscomplexobj(M) else real_array("M", M)
     if M.ndim != 2 or M.shape[0] != M.shape[1]:
         raise ValueError(f"M must be a square matrix; got shape {M.shape}")
     ev = np.linalg.eigvals(M)
     scale = max(1.0, float(np.linalg.norm(M, 2))) if M.size else 1.0
-    return bool(max_real(ev) < -HURWITZ_TOL * scale), ev
+    return bool(ev.real.max(initial=-np.inf) < -HURWITZ_TOL * scale), ev
 
 
-def stabilizable(A: np.ndarray, B: np.ndarray) -> tuple[bool, list[complex]]:
-    """PBH test: return whether (A, B) is stabilizable and the uncontrollable modes with Re >= 0.
+def stabilizable(A: ArrayLike, B: ArrayLike) -> tuple[bool, list[complex]]:
+    """PBH test: whether (A, B) is stabilizable, and the uncontrollable modes with Re >= 0.
 
     Examples
     --------
-    Assumption 2 holds for the paper's ``A``, ``B`` (eq. (21)); an unstable mode that ``B``
-    cannot reach is reported:
-
-    >>> from lessonlib import examples
-    >>> stabilizable(examples.A_PAPER, examples.B_PAPER)
-    (True, [])
     >>> stabilizable([[1.0, 0.0], [0.0, -1.0]], [[0.0], [1.0]])
     (False, [(1+0j)])
     """
-    A = real_array("A", A, ndim=2)
-    B = real_array("B", B, ndim=2)
+    A, B = real_array("A", A, ndim=2), real_array("B", B, ndim=2)
     n = A.shape[0]
     if A.shape != (n, n) or B.shape[0] != n:
-        raise ValueError(f"A must be square and B have as many rows; got A {A.shape}, B "
-                         f"{B.shape}")
+        raise ValueError(f"A must be square and B have as many rows; got {A.shape}, {B.shape}")
     bad = []
     for lam in np.linalg.eigvals(A):
-        if lam.real < -HURWITZ_TOL * max(1.0, abs(lam)):
-            continue
-        s = np.linalg.svd(np.hstack([A - lam * np.eye(n), B]), compute_uv=False)
-        if s[-1] <= 1e-10 * max(1.0, s[0]):  # [A - lam I, B] loses rank: uncontrollable
-            bad.append(complex(lam))
+        if lam.real >= -HURWITZ_TOL * max(1.0, abs(lam)):
+            s = np.linalg.svd(np.hstack([A - lam * np.eye(n), B]), compute_uv=False)
+            if s[-1] <= 1e-10 * max(1.0, s[0]):  # [A - lam I, B] loses rank
+                bad.append(complex(lam))
     return not bad, bad
 
 
-@dataclass(frozen=True)
-class CommonLyapunov:
-    """Result of the common-Lyapunov LMI: the margin, the verified ``P`` (or None), a sentence.
-
-    ``holds`` is ``None`` when nothing was decided (the solver stopped or failed, or the best
-    margin is within :data:`MARGIN_TOL` of 0).
-
-    Examples
-    --------
-    >>> import numpy as np
-    >>> from lessonlib import examples
-    >>> s = examples.repaired().system
-    >>> found = common_lyapunov(s.A, s.BK, np.linalg.eigvals(s.reduced_laplacian))
-    >>> found.holds, found.margin > 0, found.P.shape
-    (True, True, (2, 2))
-    """
-
-    holds: bool | None
-    margin: float
-    P: np.ndarray | None
-    detail: str
-
-
-def common_lyapunov(A: np.ndarray, BK: np.ndarray, lambdas: np.ndarray) -> CommonLyapunov:
+def common_lyapunov(A: ArrayLike, BK: ArrayLike, lambdas: ArrayLike) -> Verdict:
     """Look for ``P > 0`` with ``F_i^H P + P F_i < 0``, ``F_i = A - lambda_i BK``, for all i.
 
-    A complex Hermitian condition ``H < 0`` is imposed through its real form
-    ``[[Re H, -Im H], [Im H, Re H]] < 0``. Solved as a margin SDP (:mod:`lessonlib._conic`); the
-    verdict comes from numpy eigenvalues of the returned ``P``, never from the status word.
+    A margin SDP (maximise ``t``: ``P >= t I``, every ``F_i^H P + P F_i <= -t I`` in its
+    real form ``[[Re H, -Im H], [Im H, Re H]]``, ``trace P = 1``); the verdict comes from
+    numpy eigenvalues of the returned ``P``, never from the solver's status word.
+    ``evidence`` holds ``margin`` and ``P`` (None unless verified).
 
     Examples
     --------
-    The paper's printed gain has an unstable mode, so no common ``P`` exists and Theorem 1
-    with ``I kron P`` certifies nothing (``docs/errata.md`` E5):
-
     >>> import numpy as np
     >>> from lessonlib import examples
-    >>> s = examples.paper().system
-    >>> found = common_lyapunov(s.A, s.BK, np.linalg.eigvals(s.reduced_laplacian))
-    >>> found.holds, found.margin < 0, found.P is None
-    (False, True, True)
-    >>> found.detail.startswith("no common P exists")
-    True
+    >>> s = examples.paper().system  # an unstable mode: no common P (docs/errata.md E5)
+    >>> v = common_lyapunov(s.A, s.BK, np.linalg.eigvals(s.reduced_laplacian))
+    >>> v.holds, v.sentence.startswith("no common P exists")
+    (False, True)
     """
-    A = real_array("A", A, ndim=2)
-    BK = real_array("BK", BK, ndim=2)
+    A, BK = real_array("A", A, ndim=2), real_array("BK", BK, ndim=2)
     n = A.shape[0]
     if A.shape != (n, n) or BK.shape != (n, n):
-        raise ValueError(f"A and BK must be square of one size; got A {A.shape} and BK "
-                         f"{BK.shape}")
-    lambdas = np.asarray(lambdas)
-    # one condition per conjugate pair is enough: conjugate F gives the conjugate H
-    lams = [lam for lam in lambdas if lam.imag >= 0] if np.iscomplexobj(lambdas) else list(lambdas)
+        raise ValueError(f"A and BK must be square of one size; got {A.shape} and {BK.shape}")
+    lams = [complex(v) for v in np.atleast_1d(lambdas) if np.imag(v) >= 0]  # one per pair
+    subject = "common Lyapunov P for all modes (I kron P)"
     if not lams:
-        return CommonLyapunov(True, np.inf, np.eye(n), "no modes to stabilise (N = 1)")
-    P = cp.Variable((n, n), symmetric=True, name="P")
-    negative = []
+        return Verdict("holds", True, "no modes to stabilise (N = 1)", subject=subject)
+    P, t = cp.Variable((n, n), symmetric=True), cp.Variable()
+    constraints = [P >> t * np.eye(n), cp.trace(P) == 1]
     for lam in lams:
         F = A - lam * BK
-        Fr, Fi = np.real(F), np.imag(F)
-        re_H = Fr.T @ P + P @ Fr
-        if np.abs(Fi).max(initial=0.0) == 0:
-            negative.append(re_H)
-        else:  # H = F^H P + P F = Re H + i Im H, Im H = P Fi - Fi^T P
-            im_H = P @ Fi - Fi.T @ P
-            negative.append(cp.bmat([[re_H, -im_H], [im_H, re_H]]))
-    problem, margin = margin_problem([P], negative)
-    sol = Compiled(problem, margin, [P]).solve({})
-    if not sol.solved or not np.isfinite(sol.margin):
-        return CommonLyapunov(None, sol.margin, None,
-                              f"undecided: the solver did not finish ({sol.status}); no P "
-                              "verified")
-    Pm = sol.matrices["P"]
-    worst = max(
-        float(np.linalg.eigvalsh(_hermitian_lyap(A - lam * BK, Pm)).max()) for lam in lams
-    )
+        re_H = F.real.T @ P + P @ F.real
+        im_H = P @ F.imag - F.imag.T @ P
+        H = re_H if lam.imag == 0 else cp.bmat([[re_H, -im_H], [im_H, re_H]])
+        constraints.append((H + H.T) / 2 << -t * np.eye(H.shape[0]))
+    problem = cp.Problem(cp.Maximize(t), constraints)
+    try:
+        problem.solve(solver=cp.CLARABEL)
+    except cp.SolverError as exc:
+        return Verdict("undecided", None, f"the solver failed ({exc})", subject=subject)
+    if t.value is None or P.value is None:
+        return Verdict("undecided", None, f"the solver stopped ({problem.status})",
+                       subject=subject)
+    margin, Pm = float(t.value), (P.value + P.value.T) / 2
+    worst = max(float(np.linalg.eigvalsh(_hermitian(F.conj().T @ Pm + Pm @ F)).max())
+                for F in (A - lam * BK for lam in lams))
     pmin = float(np.linalg.eigvalsh(Pm).min())
-    scale = max(1.0, float(np.abs(Pm).max()) * max(1.0, float(np.abs(A).max() + np.abs(BK).max())))
-    tol = 1e-9 * scale
-    verified = sol.margin > MARGIN_TOL and pmin > tol and worst < -tol
-    if verified:
-        detail = (f"found P > 0 (min eig {num(pmin)}) with every F_i^H P + P F_i < 0 "
-                  f"(largest eig {num(worst)}); LMI margin {num(sol.margin)}")
-    elif sol.margin < -MARGIN_TOL:
-        detail = (f"no common P exists: the best LMI margin is {num(sol.margin)} < 0 "
-                  f"(largest eig of F_i^H P + P F_i at the optimum {num(worst)}), so Theorem 1 "
-                  "with I kron P certifies no delay bound at all")
-    else:
-        detail = (f"undecided: the best LMI margin {num(sol.margin)} is within {MARGIN_TOL:g} of 0 "
-                  f"(min eig P {num(pmin)}, largest eig of F_i^H P + P F_i {num(worst)})")
-        return CommonLyapunov(None, sol.margin, None, detail)
-    return CommonLyapunov(verified, sol.margin, Pm if verified else None, detail)
+    tol = 1e-9 * max(1.0, float(np.abs(Pm).max()) * (1 + float(np.abs(A).max() + np.abs(BK).max())))
+    if margin > MARGIN_TOL and pmin > tol and worst < -tol:
+        return Verdict("holds", True, f"found P > 0 (min eig {num(pmin)}) with every "
+                       f"F_i^H P + P F_i < 0 (largest eig {num(worst)}); LMI margin "
+                       f"{num(margin)}", {"margin": margin, "P": Pm}, subject=subject)
+    if margin < -MARGIN_TOL:
+        return Verdict("fails", False, f"no common P exists: the best LMI margin is "
+                       f"{num(margin)} < 0, so Theorem 1 with I kron P certifies no delay bound",
+                       {"margin": margin, "P": None}, subject=subject)
+    return Verdict("undecided", None, f"the best LMI margin {num(margin)} is within "
+                   f"{MARGIN_TOL:g} of 0", {"margin": margin, "P": None}, subject=subject)
 
 
-def _hermitian_lyap(F: np.ndarray, P: np.ndarray) -> np.ndarray:
-    H = F.conj().T @ P + P @ F
+def _hermitian(H: np.ndarray) -> np.ndarray:
     return (H + H.conj().T) / 2
 
 
-def report(system: MultiAgentSystem, *, allow_large: bool = False) -> HypothesisReport:
-    """Check the paper's hypotheses for ``system``; see the module docstring for the keys.
+def _verdict(subject: str, holds: bool, sentence: str) -> Verdict:
+    return Verdict("holds" if holds else "fails", holds, sentence, subject=subject)
+
+
+def report(system: MultiAgentSystem) -> HypothesisReport:
+    """Check the paper's hypotheses for ``system`` (the keys of the module docstring).
 
     Examples
     --------
@@ -290,79 +204,49 @@ def report(system: MultiAgentSystem, *, allow_large: bool = False) -> Hypothesis
     A - BK Hurwitz (Section III): ✘ fails: eig(A - BK) = 0.5 ± 1.5j
     """
     system = as_system(system)
-    A, B, BK = system.A, system.B, system.BK
-    d = (system.N - 1) * system.n
-    Cost("hypotheses.report", 3 * eig_seconds(d) + 3e-6 * system.N ** 2
-         + 2e-2 * system.N * system.n ** 2, f"the {d} x {d} relative-state matrix, its "
-         f"{system.N - 1} modes and a common-Lyapunov LMI with as many blocks",
-         8.0 * 3 * d * d).check(allow_large)
+    A, BK = system.A, system.BK
     out: dict[str, Verdict] = {}
-
-    ok, bad = stabilizable(A, B)
-    eig_A = np.linalg.eigvals(A)
+    ok, bad = stabilizable(A, system.B)
     out["stabilizable"] = _verdict(
-        "(A, B) stabilizable (Assumption 2)", ok,
-        f"eig(A) = {cnums(eig_A)}; " + ("every mode with Re >= 0 is controllable" if ok else
-                                       f"uncontrollable modes with Re >= 0: {cnums(bad)}"),
-        eigenvalues=tuple(eig_A), uncontrollable=tuple(bad))
-
+        "(A, B) stabilizable (Assumption 2)", ok, f"eig(A) = {cnums(np.linalg.eigvals(A))}; "
+        + ("every mode with Re >= 0 is controllable" if ok else
+           f"uncontrollable modes with Re >= 0: {cnums(bad)}"))
     ok, ev = is_hurwitz(A - BK)
     out["feedback_hurwitz"] = _verdict("A - BK Hurwitz (Section III)", ok,
-                                       f"eig(A - BK) = {cnums(ev)}", eigenvalues=tuple(ev),
-                                       max_real_part=max_real(ev))
-
+                                       f"eig(A - BK) = {cnums(ev)}")
     rts = graphs.roots(system.adjacency)
     out["spanning_tree"] = _verdict(
-        "directed spanning tree", bool(rts),
-        f"roots (agents reaching all others): {agents(rts)}" if rts else
-        "no agent reaches all others, so the Laplacian has a repeated zero", roots=tuple(rts))
-    if 0 in rts:
-        msg = ("agent 1 is the only root: it listens to nobody and leads"
-               if rts == [0] else f"agent 1 is a root (roots: {agents(rts)})")
-    else:
-        msg = (f"agent 1 is not a root (roots: {agents(rts)}); Lemma 1 still holds: "
-               "eig(Lbar) = eig(L) minus one zero for every Laplacian")
-    out["root_is_agent_1"] = _verdict("agent 1 is a root", 0 in rts, msg, roots=tuple(rts))
-
-    strong = len(rts) == system.N
+        "directed spanning tree", bool(rts), f"roots (agents reaching all others): "
+        f"{agents(rts)}" if rts else "no agent reaches all others: L has a repeated zero")
+    out["root_is_agent_1"] = _verdict(
+        "agent 1 is a root", 0 in rts,
+        ("agent 1 is the only root: it listens to nobody and leads" if rts == [0] else
+         f"roots: {agents(rts)}") + ("" if 0 in rts else "; Lemma 1 still holds"))
     out["strongly_connected"] = _verdict(
-        "strongly connected (Assumption 1 as printed)", strong,
-        "every agent reaches every other" if strong else
-        f"only {len(rts)} of {system.N} agents reach all others", roots=tuple(rts))
-
-    modes = mode_decomposition(system, allow_large=True)  # estimated above
-    lam = modes.laplacian_eigenvalues
-    if system.N == 1:
-        out["zero_delay_consensus"] = _verdict("consensus without delay", True,
-                                            "a single agent is trivially in consensus")
-    else:
-        out["zero_delay_consensus"] = _zero_delay_consensus(system, modes, bool(rts))
-
-    cl = common_lyapunov(A, BK, lam)
-    out["common_lyapunov"] = _verdict("common Lyapunov P for all modes (I kron P)", cl.holds,
-                                   cl.detail, margin=cl.margin)
+        "strongly connected (Assumption 1 as printed)", len(rts) == system.N,
+        "every agent reaches every other" if len(rts) == system.N else
+        f"only {len(rts)} of {system.N} agents reach all others")
+    m = delay_free_modes(system)
+    out["zero_delay_consensus"] = _zero_delay(system, m, bool(rts))
+    out["common_lyapunov"] = common_lyapunov(A, BK, m.laplacian_eigenvalues)
     return HypothesisReport(out)
 
 
-def _zero_delay_consensus(system: MultiAgentSystem, modes: Any, tree: bool) -> Verdict:
-    """Consensus without delay: every mode ``A - lambda_i BK`` Hurwitz, each with its numbers."""
-    A, BK = system.A, system.BK
-    lam, absc = modes.laplacian_eigenvalues, modes.abscissae
-    tol = HURWITZ_TOL * max(1.0, float(np.abs(A).max() + np.abs(BK).max()))
-    ok = bool(np.all(absc < -tol))
-    # one entry per mode, each lambda beside its own eigenvalues (a conjugate pair once)
-    listed = [(li, ai) for li, ai in zip(lam, absc, strict=True)
-              if not (np.iscomplexobj(lam) and li.imag < 0)]
-    detail = "; ".join(f"lambda = {cnum(li)}: max Re eig(A - lambda BK) = {num(ai)}"
-                       for li, ai in listed)
+def _zero_delay(system: MultiAgentSystem, m: Any, tree: bool) -> Verdict:
+    subject = "consensus without delay"
+    if system.N == 1:
+        return _verdict(subject, True, "a single agent is trivially in consensus")
+    tol = HURWITZ_TOL * max(1.0, float(np.abs(system.A).max() + np.abs(system.BK).max()))
+    ok = bool(np.all(m.abscissae < -tol))
+    lam = m.laplacian_eigenvalues
+    text = "; ".join(f"lambda = {cnum(li)}: max Re eig(A - lambda BK) = {num(ai)}"
+                     for li, ai in zip(lam, m.abscissae, strict=True) if np.imag(li) >= 0)
     if not tree:
-        a_ok, _ = is_hurwitz(A)
-        detail += ("; no spanning tree, so Lbar has the eigenvalue 0, whose mode is A itself: "
-                   + ("A is Hurwitz, so every agent decays to 0 and they agree in the limit"
-                      if a_ok else "A is not Hurwitz, so consensus fails whatever K is"))
+        text += ("; no spanning tree, so Lbar has the eigenvalue 0, whose mode is A itself"
+                 + (" (Hurwitz: every agent decays to 0)" if is_hurwitz(system.A)[0] else
+                    ", not Hurwitz: consensus fails whatever K is"))
     if not ok:
-        worst = int(np.argmax(absc))
-        detail += (f"; the mode lambda = {cnum(lam[worst])} has eigenvalues "
-                   f"{cnums(modes.mode_eigenvalues[worst])}")
-    return _verdict("consensus without delay", ok, detail, lambdas=tuple(lam),
-                 mode_abscissae=tuple(float(a) for a in absc))
+        worst = int(np.argmax(m.abscissae))
+        text += (f"; the mode lambda = {cnum(lam[worst])} has eigenvalues "
+                 f"{cnums(m.mode_eigenvalues[worst])}")
+    return _verdict(subject, ok, text)

@@ -45,12 +45,11 @@ from __future__ import annotations
 
 from collections.abc import Callable
 from dataclasses import dataclass
-from functools import lru_cache
 
 import numpy as np
 from numpy.typing import ArrayLike
 
-from ._arrays import finite_scalar, integer, positive_scalar, real_array
+from ._validate import finite_scalar, integer, real_array
 from ._format import num
 
 Curve = Callable[[np.ndarray], np.ndarray]
@@ -216,35 +215,6 @@ def affine_function(c: ArrayLike, v: ArrayLike, name: str | None = None) -> Vect
     )
 
 
-def from_callables(
-    z: Callable[[float], ArrayLike], zdot: Callable[[float], ArrayLike], name: str = "z"
-) -> VectorFunction:
-    """Wrap plain functions of one real ``s`` (returning a vector or a number) as a VectorFunction.
-
-    Convenient for functions written by hand, e.g. ``lambda s: [np.sin(s), s]``; they are
-    evaluated point by point, so they need not be vectorised.
-
-    Examples
-    --------
-    >>> import math
-    >>> f = from_callables(lambda s: [math.sin(s), s], lambda s: [math.cos(s), 1.0], "sin")
-    >>> f.n, f(0.0).tolist(), f.derivative(0.0).tolist()
-    (2, [0.0, 0.0], [1.0, 1.0])
-    >>> jensen(f, gamma=1.0).holds
-    True
-    """
-    probe = np.atleast_1d(np.asarray(z(0.0), dtype=float))
-    if probe.ndim != 1:
-        raise ValueError(f"z(s) must return a number or a 1-D vector; got shape {probe.shape}")
-    n = probe.size
-
-    def pointwise(fun: Callable[[float], ArrayLike]) -> Curve:
-        return lambda s: np.array([np.atleast_1d(np.asarray(fun(float(x)), dtype=float))
-                                   for x in s]).reshape(len(s), -1)
-
-    return VectorFunction(name, pointwise(z), pointwise(zdot), n)
-
-
 def random_spd(n: int, seed: int = 0, condition: float = 10.0) -> np.ndarray:
     """Return a seeded random symmetric positive definite ``n x n`` matrix (for ``X``, ``Y``).
 
@@ -267,71 +237,35 @@ def random_spd(n: int, seed: int = 0, condition: float = 10.0) -> np.ndarray:
 
 
 # ------------------------------------------------------------------------ quadrature
-@lru_cache(maxsize=16)
-def _gauss_legendre(m: int) -> tuple[np.ndarray, np.ndarray]:
-    return np.polynomial.legendre.leggauss(m)
+def quadratic_integral(f: VectorFunction, a: float, b: float, X: ArrayLike | None = None
+                       ) -> tuple[float, float]:
+    """Return ``int_a^b zdot(s)^T X zdot(s) ds`` and an error estimate (Gauss-Legendre).
 
-
-@dataclass(frozen=True)
-class Quadrature:
-    """An integral and an estimate of its error (the change between the last two levels).
+    The nodes double from 32 until two levels agree to :data:`QUAD_RTOL` (at most 2048);
+    the last change is the error estimate.
 
     Examples
     --------
-    ``int_0^pi (cos^2 s + 1) ds = 3 pi / 2``:
-
-    >>> import math
-    >>> f = from_callables(lambda s: [math.sin(s), s], lambda s: [math.cos(s), 1.0])
-    >>> q = quadratic_integral(f, 0.0, math.pi)
-    >>> round(q.value, 12) == round(1.5 * math.pi, 12), q.error < 1e-12
-    (True, True)
-    """
-
-    value: float
-    error: float
-    nodes: int
-
-
-def quadratic_integral(
-    f: VectorFunction, a: float, b: float, X: ArrayLike | None = None, *, max_nodes: int = 2048
-) -> Quadrature:
-    """Return ``int_a^b zdot(s)^T X zdot(s) ds`` by Gauss-Legendre quadrature.
-
-    The number of nodes doubles from 32 until two levels agree to :data:`QUAD_RTOL`
-    (relative) or ``max_nodes`` is reached; the last difference is the error estimate.
-    For the smooth families of :func:`random_function` 64 nodes already give machine
-    precision.
-
-    Examples
-    --------
-    For ``z(s) = c + v s`` the integrand is the constant ``v^T X v``:
-
-    >>> f = affine_function([0.0, 0.0], [1.0, 2.0])
-    >>> q = quadratic_integral(f, 0.0, 3.0, X=[[2.0, 0.0], [0.0, 1.0]])
-    >>> round(q.value, 12), q.nodes  # 3 (2 * 1 + 1 * 4)
-    (18.0, 64)
+    >>> f = affine_function([0.0, 0.0], [1.0, 2.0])  # the integrand is v^T X v = 6
+    >>> value, error = quadratic_integral(f, 0.0, 3.0, X=[[2.0, 0.0], [0.0, 1.0]])
+    >>> round(value, 12), error < 1e-12
+    (18.0, True)
     """
     Xm = _spd("X", X, f.n)
-    a, b = float(a), float(b)
-    if not (np.isfinite(a) and np.isfinite(b)):
-        raise ValueError(f"the interval must be finite; got [{a}, {b}]")
     if b == a:
-        return Quadrature(0.0, 0.0, 0)
+        return 0.0, 0.0
 
     def level(m: int) -> float:
-        x, w = _gauss_legendre(m)
-        s = 0.5 * (b - a) * x + 0.5 * (a + b)
-        d = f.derivative(s)
+        x, w = np.polynomial.legendre.leggauss(m)
+        d = f.derivative(0.5 * (b - a) * x + 0.5 * (a + b))
         return 0.5 * (b - a) * float(w @ np.einsum("ij,jk,ik->i", d, Xm, d))
 
-    m, prev = 32, level(32)
+    m, prev = 64, level(32)
     while True:
-        cur = level(2 * m)
-        err = abs(cur - prev)
-        m *= 2
-        if err <= QUAD_RTOL * max(1.0, abs(cur)) or 2 * m > max_nodes:
-            return Quadrature(cur, err, m)
-        prev = cur
+        cur = level(m)
+        if abs(cur - prev) <= QUAD_RTOL * max(1.0, abs(cur)) or m >= 2048:
+            return cur, abs(cur - prev)
+        m, prev = 2 * m, cur
 
 
 # ------------------------------------------------------------------------ the lemmas
@@ -465,16 +399,16 @@ def jensen(
     >>> abs(jensen(affine_function([1.0, 2.0], [3.0, -1.0]), gamma=0.5).gap) < 1e-12
     True
     """
-    gamma = positive_scalar("gamma", gamma)
+    gamma = finite_scalar("gamma", gamma, minimum=0.0)
     Xm = _spd("X", X, f.n)
     t = finite_scalar("t", t)
     try:
         with np.errstate(over="ignore", invalid="ignore"):
-            q = quadratic_integral(f, t - gamma, t, Xm)
+            value, error = quadratic_integral(f, t - gamma, t, Xm)
             samples = np.concatenate([f(t), f(t - gamma)])
             form = jensen_matrix(Xm)
             rhs, terms = float(samples @ form @ samples), _terms(form, samples)
-            lhs, err = -gamma * q.value, gamma * q.error
+            lhs, err = -gamma * value, gamma * error
     except ValueError as exc:
         raise ValueError(f"gamma = {gamma:g}, t = {t:g}: {exc}") from None
     if not all(np.isfinite([lhs, rhs, err])):
@@ -534,13 +468,13 @@ def split_bound(
     try:
         with np.errstate(over="ignore", invalid="ignore"):
             # integrate each piece separately so that the quadrature sees smooth integrands
-            q1 = quadratic_integral(f, t - tau, t - h1, Ym)
-            q2 = quadratic_integral(f, t - h2, t - tau, Ym)
+            (v1, e1), (v2, e2) = (quadratic_integral(f, t - tau, t - h1, Ym),
+                                  quadratic_integral(f, t - h2, t - tau, Ym))
             samples = np.concatenate([f(t - h1), f(t - tau), f(t - h2)])
             form = split_matrix(Ym, printed=printed)
             rhs, terms = float(samples @ form @ samples), _terms(form, samples)
             width = h2 - h1
-            lhs, err = -width * (q1.value + q2.value), width * (q1.error + q2.error)
+            lhs, err = -width * (v1 + v2), width * (e1 + e2)
     except ValueError as exc:
         raise ValueError(f"h1 = {h1:g}, h2 = {h2:g}, tau = {tau:g}, t = {t:g}: {exc}") from None
     if not all(np.isfinite([lhs, rhs, err])):

@@ -1,9 +1,8 @@
 r"""The distributed protocol agent by agent: eqs. (4), (5).
 
-The Kronecker form of the global dynamics, eq. (6), is a compact way
-of writing N agents that each apply the protocol to what they receive. This module computes
-the same right-hand side the long way, one agent and one edge at a time, so that the lessons
-can check the Kronecker form against it (:attr:`MultiAgentSystem.global_system`).
+The Kronecker form of eq. (6) is a compact way of writing N agents that each apply the
+protocol to what they receive; here the same right-hand side is computed one agent and one
+edge at a time, to check the Kronecker form against.
 
 lessonlib's convention (the form of Theorem 1)::
 
@@ -21,7 +20,7 @@ from typing import TYPE_CHECKING
 import numpy as np
 from numpy.typing import ArrayLike
 
-from ._arrays import as_system, real_array
+from ._validate import as_system, real_array
 
 if TYPE_CHECKING:
     from .system import MultiAgentSystem
