@@ -1,26 +1,24 @@
 """lessonlib: Bhusal & Subbarao's consensus paper, computed.
 
-The model is :class:`MultiAgentSystem`; the paper-facing modules each ask one question of it:
+The model is :class:`MultiAgentSystem`; each paper-facing module asks one question of it:
 
 =================  ==========================================================
 ``graphs``         the communication graph, Laplacians, Procedure 1
 ``protocol``       the protocol, eqs. (4)-(5), agent by agent
-``lemma1``         Lemma 1: the relative states and the Kronecker reduction
+``lemma1``         Lemma 1: relative states and the Kronecker reduction
 ``hypotheses``     the paper's hypotheses, each with the numbers behind it
 ``examples``       the numerical example as printed, another reading, a repair
 ``inequalities``   Lemmas 2 and 3 (Jensen-type integral inequalities)
-``theorem1``       Theorem 1's matrices, block by block, and its LMI in cvxpy
-``lmi``            every LMI form solved and verified: ``check``, ``max_delay``, ``region``
+``theorem1``       Theorem 1's LMI in cvxpy, block by block, and its numpy check
+``lmi``            the verified engine: ``check``, ``max_delay``, ``region``
 ``delays``         delay profiles tau_k(t) and their bounds
 ``simulation``     what the agents do: the delayed network simulated
-``design``         beyond the paper: a consensus gain designed for delay
 =================  ==========================================================
 
-Subpackages: ``hierarchy`` (beyond the paper: the Wirtinger and Bessel-Legendre LMIs that
-``lmi`` checks as ``variant="wirtinger"`` and ``"legendre"``),
-``exact`` (exact stability for constant delays, and Theorem 1's bounds beside it) and
-``teach`` (demos, plots, exercises and the report: the only part that imports ipywidgets or
-matplotlib). Submodules load on first use, so ``import lessonlib`` is fast.
+``beyond`` holds what lies beyond the paper (exact stability for constant delays, the
+certificates sharper than Jensen, a gain designed for delay) and ``teach`` the demos,
+figures, exercises and report; the paper's modules import neither. Submodules load on first
+use, so ``import lessonlib`` is fast.
 """
 
 from __future__ import annotations
@@ -28,15 +26,14 @@ from __future__ import annotations
 import importlib
 from typing import Any
 
+from ._guard import TooLarge, no_limits
 from .system import MultiAgentSystem
 
-__version__ = "0.1.0"
-__all__ = ["MultiAgentSystem", "__version__"]
+__version__ = "0.2.0"
+__all__ = ["MultiAgentSystem", "TooLarge", "__version__", "no_limits"]
 
-_SUBMODULES = (
-    "dde", "delays", "design", "examples", "exact", "graphs", "hierarchy", "hypotheses",
-    "inequalities", "lemma1", "lmi", "protocol", "simulation", "teach", "theorem1",
-)
+_SUBMODULES = ("beyond", "dde", "delays", "examples", "graphs", "hypotheses", "inequalities",
+               "lemma1", "lmi", "protocol", "simulation", "teach", "theorem1")
 
 
 def __getattr__(name: str) -> Any:

@@ -194,7 +194,7 @@ def certificate_matrices(system: MultiAgentSystem, matrices: Mapping[str, ArrayL
     if set(matrices) != set(names):
         raise ValueError(f"a certificate of Theorem 1 for r = {r} edges holds {names}; got "
                          f"{sorted(matrices)}")
-    out = {}
+    out, sides = {}, set()
     for name in names:
         X = np.asarray(matrices[name], dtype=float)
         if X.shape not in ((n, n), (copies * n, copies * n)):
@@ -203,7 +203,8 @@ def certificate_matrices(system: MultiAgentSystem, matrices: Mapping[str, ArrayL
         if not np.all(np.isfinite(X)) or np.abs(X - X.T).max() > 1e-11 * max(1, np.abs(X).max()):
             raise ValueError(f"certificate matrix {name} must be finite and symmetric")
         out[name] = np.kron(np.eye(copies), X) if X.shape == (n, n) else X
-    if len({X.shape for X in out.values()}) > 1:
+        sides.add(X.shape)
+    if len(sides) > 1:
         raise ValueError("certificate matrices mix the kron and full structures")
     return out
 
