@@ -217,7 +217,7 @@ def complete(N: int) -> np.ndarray:
 
     Examples
     --------
-    >>> [round(float(v), 6) for v in laplacian_spectrum(complete(3))]
+    >>> (laplacian_spectrum(complete(3)).round(6) + 0.0).tolist()  # 0 and N, N - 1 times
     [0.0, 3.0, 3.0]
     """
     N = integer("N (the number of agents)", N, minimum=1)

@@ -18,6 +18,7 @@ forces ``Pbig F + F^T Pbig < 0`` (lesson 04 derives it).
 
 from __future__ import annotations
 
+import warnings
 from collections.abc import Iterator, Mapping
 from typing import Any
 
@@ -160,7 +161,9 @@ def common_lyapunov(A: ArrayLike, BK: ArrayLike, lambdas: ArrayLike) -> Verdict:
         constraints.append((H + H.T) / 2 << -t * np.eye(H.shape[0]))
     problem = cp.Problem(cp.Maximize(t), constraints)
     try:
-        problem.solve(solver=cp.CLARABEL)
+        with warnings.catch_warnings():  # "inaccurate": numpy's check of P decides
+            warnings.filterwarnings("ignore", "Solution may be inaccurate")
+            problem.solve(solver=cp.CLARABEL)
     except cp.SolverError as exc:
         return Verdict("undecided", None, f"the solver failed ({exc})", subject=subject)
     if t.value is None or P.value is None:
@@ -175,20 +178,20 @@ def common_lyapunov(A: ArrayLike, BK: ArrayLike, lambdas: ArrayLike) -> Verdict:
         return Verdict("holds", True, f"found P > 0 (min eig {num(pmin)}) with every "
                        f"F_i^H P + P F_i < 0 (largest eig {num(worst)}); LMI margin "
                        f"{num(margin)}", {"margin": margin, "P": Pm}, subject=subject)
-    if margin < -MARGIN_TOL:
+    if margin < -MARGIN_TOL and problem.status == cp.OPTIMAL:  # an inaccurate optimum proves nothing
         return Verdict("fails", False, f"no common P exists: the best LMI margin is "
                        f"{num(margin)} < 0, so Theorem 1 with I kron P certifies no delay bound",
                        {"margin": margin, "P": None}, subject=subject)
-    return Verdict("undecided", None, f"the best LMI margin {num(margin)} is within "
-                   f"{MARGIN_TOL:g} of 0", {"margin": margin, "P": None}, subject=subject)
+    return Verdict("undecided", None, f"the best LMI margin {num(margin)} ({problem.status}) "
+                   f"decides nothing", {"margin": margin, "P": None}, subject=subject)
 
 
 def _hermitian(H: np.ndarray) -> np.ndarray:
     return (H + H.conj().T) / 2
 
 
-def _verdict(subject: str, holds: bool, sentence: str) -> Verdict:
-    return Verdict("holds" if holds else "fails", holds, sentence, subject=subject)
+def _verdict(subject: str, holds: bool, sentence: str, **evidence: Any) -> Verdict:
+    return Verdict("holds" if holds else "fails", holds, sentence, evidence, subject=subject)
 
 
 def report(system: MultiAgentSystem) -> HypothesisReport:
@@ -213,7 +216,8 @@ def report(system: MultiAgentSystem) -> HypothesisReport:
            f"uncontrollable modes with Re >= 0: {cnums(bad)}"))
     ok, ev = is_hurwitz(A - BK)
     out["feedback_hurwitz"] = _verdict("A - BK Hurwitz (Section III)", ok,
-                                       f"eig(A - BK) = {cnums(ev)}")
+                                       f"eig(A - BK) = {cnums(ev)}", eigenvalues=tuple(ev),
+                                       max_real_part=float(ev.real.max()))
     rts = graphs.roots(system.adjacency)
     out["spanning_tree"] = _verdict(
         "directed spanning tree", bool(rts), f"roots (agents reaching all others): "
@@ -243,10 +247,11 @@ def _zero_delay(system: MultiAgentSystem, m: Any, tree: bool) -> Verdict:
                      for li, ai in zip(lam, m.abscissae, strict=True) if np.imag(li) >= 0)
     if not tree:
         text += ("; no spanning tree, so Lbar has the eigenvalue 0, whose mode is A itself"
-                 + (" (Hurwitz: every agent decays to 0)" if is_hurwitz(system.A)[0] else
+                 + ("; A is Hurwitz, so every agent decays to 0" if is_hurwitz(system.A)[0] else
                     ", not Hurwitz: consensus fails whatever K is"))
     if not ok:
         worst = int(np.argmax(m.abscissae))
         text += (f"; the mode lambda = {cnum(lam[worst])} has eigenvalues "
                  f"{cnums(m.mode_eigenvalues[worst])}")
-    return _verdict(subject, ok, text)
+    return _verdict(subject, ok, text, lambdas=tuple(lam),
+                    mode_abscissae=tuple(float(a) for a in m.abscissae))

@@ -215,6 +215,26 @@ def affine_function(c: ArrayLike, v: ArrayLike, name: str | None = None) -> Vect
     )
 
 
+def from_callables(z: Callable[[float], ArrayLike], zdot: Callable[[float], ArrayLike],
+                   name: str = "z") -> VectorFunction:
+    """Wrap functions of one real ``s`` (a number or a vector each) as a VectorFunction.
+
+    Examples
+    --------
+    >>> import math
+    >>> f = from_callables(lambda s: [math.sin(s), s], lambda s: [math.cos(s), 1.0])
+    >>> f.n, f.derivative(0.0).tolist(), jensen(f, gamma=1.0).holds
+    (2, [1.0, 1.0], True)
+    """
+    n = np.atleast_1d(np.asarray(z(0.0), dtype=float)).size
+
+    def pointwise(fun: Callable[[float], ArrayLike]) -> Curve:
+        return lambda s: np.array([np.atleast_1d(np.asarray(fun(float(x)), dtype=float))
+                                   for x in s]).reshape(len(s), -1)
+
+    return VectorFunction(name, pointwise(z), pointwise(zdot), n)
+
+
 def random_spd(n: int, seed: int = 0, condition: float = 10.0) -> np.ndarray:
     """Return a seeded random symmetric positive definite ``n x n`` matrix (for ``X``, ``Y``).
 

@@ -175,7 +175,7 @@ def modes(system: MultiAgentSystem) -> Modes:
     lam = np.linalg.eigvals(system.reduced_laplacian)
     lam = lam[np.lexsort((lam.imag, lam.real))]
     per_mode = [np.linalg.eigvals(system.A - li * system.BK) for li in lam]
-    whole = np.linalg.eigvals(system.relative_system.delay_free_matrix)
+    whole = np.linalg.eigvals(system.delay_free_matrix)
     mismatch = 0.0
     if per_mode:
         cost = np.abs(np.concatenate(per_mode)[:, None] - whole[None, :])

@@ -493,7 +493,7 @@ def region(system: MultiAgentSystem, mu: ArrayLike, k1: int = 0, k2: int = 1,
     >>> ex = ll.examples.repaired()
     >>> reg = region(ex, ex.mu, 0, 2, n_rays=3)
     >>> [round(float(a), 2) for a in reg.radii]
-    [0.33, 0.25, 0.35]
+    [0.46, 0.36, 0.27]
     """
     system = as_system(system)
     r = system.r

@@ -151,6 +151,11 @@ class MultiAgentSystem:
         return frozen(lemma1.reduced_laplacians(self.laplacian))
 
     @cached_property
+    def delay_free_matrix(self) -> np.ndarray:
+        """``I_{N-1} kron A - Lbar kron BK``: eq. (7) with every delay zero (no per-edge products)."""
+        return frozen(np.kron(np.eye(self.N - 1), self.A) - np.kron(self.reduced_laplacian, self.BK))
+
+    @cached_property
     def global_system(self) -> LinearDDE:
         """Eq. (6): ``A0 = I_N kron A``, ``A_k = -(L_k kron BK)``."""
         return _kronecker_dde(self.A, self.BK, self.edge_laplacians)

@@ -45,10 +45,10 @@ def test_procedure1_order_on_a_weighted_graph():
 @pytest.mark.parametrize(
     "builder, N, L",
     [
-        (graphs.directed_path, 3, [[0, 0, 0], [-1, 1, 0], [0, -1, 1]]),
-        (graphs.undirected_path, 3, [[1, -1, 0], [-1, 2, -1], [0, -1, 1]]),
-        (graphs.directed_ring, 3, [[1, 0, -1], [-1, 1, 0], [0, -1, 1]]),
-        (graphs.undirected_ring, 3, [[2, -1, -1], [-1, 2, -1], [-1, -1, 2]]),
+        (lambda N: graphs.path(N), 3, [[0, 0, 0], [-1, 1, 0], [0, -1, 1]]),
+        (lambda N: graphs.path(N, directed=False), 3, [[1, -1, 0], [-1, 2, -1], [0, -1, 1]]),
+        (graphs.ring, 3, [[1, 0, -1], [-1, 1, 0], [0, -1, 1]]),
+        (lambda N: graphs.ring(N, directed=False), 3, [[2, -1, -1], [-1, 2, -1], [-1, -1, 2]]),
         (graphs.star, 3, [[0, 0, 0], [-1, 1, 0], [-1, 0, 1]]),
         (graphs.complete, 3, [[2, -1, -1], [-1, 2, -1], [-1, -1, 2]]),
     ],
@@ -62,8 +62,8 @@ def test_families_laplacians(builder, N, L):
     [
         # undirected path: 2 - 2 cos(pi k / N); ring: 2 - 2 cos(2 pi k / N);
         # complete: 0 and N (N - 1 times); undirected star: 0, 1 (N - 2 times), N
-        (graphs.undirected_path(5), 2 - 2 * np.cos(np.pi * np.arange(5) / 5)),
-        (graphs.undirected_ring(6), 2 - 2 * np.cos(2 * np.pi * np.arange(6) / 6)),
+        (graphs.path(5, directed=False), 2 - 2 * np.cos(np.pi * np.arange(5) / 5)),
+        (graphs.ring(6, directed=False), 2 - 2 * np.cos(2 * np.pi * np.arange(6) / 6)),
         (graphs.complete(4), [0, 4, 4, 4]),
         (graphs.star(4, directed=False), [0, 1, 1, 4]),
     ],
@@ -73,17 +73,10 @@ def test_closed_form_spectra(adj, eigs):
 
 
 def test_directed_ring_spectrum_is_complex():
-    lam = graphs.laplacian_spectrum(graphs.directed_ring(5))
+    lam = graphs.laplacian_spectrum(graphs.ring(5))
     expected = 1 - np.exp(2j * np.pi * np.arange(5) / 5)
     assert np.iscomplexobj(lam)
     np.testing.assert_allclose(np.sort_complex(lam), np.sort_complex(expected), atol=1e-12)
-
-
-def test_from_neighbours_matches_from_edges():
-    a = graphs.from_neighbours({2: [1, 3], 3: [2]}, 3, one_based=True)
-    np.testing.assert_array_equal(a, graphs.paper_graph())
-    b = graphs.from_neighbours({1: [0, 2], 2: [1]})
-    np.testing.assert_array_equal(b, graphs.paper_graph())
 
 
 @given(st.integers(2, 9), st.floats(0, 1), st.integers(0, 10_000))
@@ -123,11 +116,11 @@ def test_edge_laplacians_sum_to_laplacian(N, seed):
     "adj, message",
     [
         (np.ones((2, 3)), "square"),
-        ([[0, -1], [1, 0]], "non-negative"),
+        ([[0, -1], [1, 0]], ">= 0"),
         ([[1, 1], [1, 0]], "self-loop"),
         ([[0, np.nan], [1, 0]], "finite"),
         ([["a", "b"], ["c", "d"]], "numeric"),
-        (np.zeros((0, 0)), "at least one agent"),
+        (np.zeros((0, 0)), "square"),
     ],
 )
 def test_bad_adjacency(adj, message):
@@ -140,9 +133,17 @@ def test_bad_builders():
         graphs.from_edges([(0, 1)], 3, one_based=True)
     with pytest.raises(ValueError, match="listed twice"):
         graphs.from_edges([(1, 0), (1, 0)])
-    with pytest.raises(ValueError, match="N >= 2"):
-        graphs.directed_ring(1)
+    with pytest.raises(ValueError, match="must be >= 2"):
+        graphs.ring(1)
     with pytest.raises(ValueError, match=r"\[0, 1\]"):
         graphs.random_digraph(4, p=1.5)
     with pytest.raises(ValueError, match="weights"):
         graphs.from_edges([(1, 0)], weights=[1, 2])
+    with pytest.raises(ValueError, match="pair"):
+        graphs.from_edges([(1, 0, 2)])
+
+
+def test_random_digraph_weights():
+    adj = graphs.random_digraph(5, 0.5, seed=3, weights=(0.5, 2.0))
+    w = adj[adj > 0]
+    assert w.min() >= 0.5 and w.max() <= 2.0 and len(set(w)) > 1

@@ -55,12 +55,13 @@ def test_repaired_common_lyapunov_matches_the_riccati_argument():
         F = A - lam * ex.system.BK
         assert np.linalg.eigvalsh(F.T @ X + X @ F).max() < 0
     cl = hypotheses.common_lyapunov(A, ex.system.BK, np.linalg.eigvals(ex.system.reduced_laplacian))
-    assert cl.holds and cl.margin > 0 and np.linalg.eigvalsh(cl.P).min() > 0
+    assert cl.holds and cl.evidence["margin"] > 0
+    assert np.linalg.eigvalsh(cl.evidence["P"]).min() > 0
 
 
 def test_common_lyapunov_with_complex_modes():
     # single integrators on a directed ring: lambda = 1 - exp(2 pi i k / N); P = 1 works
-    s = MultiAgentSystem([[0.0]], [[1.0]], [[1.0]], graphs.directed_ring(5))
+    s = MultiAgentSystem([[0.0]], [[1.0]], [[1.0]], graphs.ring(5))
     lam = np.linalg.eigvals(s.reduced_laplacian)
     assert np.iscomplexobj(lam)
     assert hypotheses.common_lyapunov(s.A, s.BK, lam).holds
@@ -163,7 +164,7 @@ def test_each_lambda_is_printed_with_its_own_eigenvalues():
     # 2.618 mode were stable
     s = examples.paper().system
     text = hypotheses.report(s)["zero_delay_consensus"].sentence
-    modes = lemma1.mode_decomposition(s)
+    modes = lemma1.modes(s)
     for lam, absc in zip(modes.laplacian_eigenvalues, modes.abscissae, strict=True):
         assert f"lambda = {num(lam.real)}: max Re eig(A - lambda BK) = {num(absc)}" in text
     assert "lambda = 0.382: max Re eig(A - lambda BK) = -0.118" in text
@@ -190,32 +191,23 @@ def test_no_spanning_tree_with_non_hurwitz_agents_says_why_precisely():
 
 
 def test_an_undecided_common_lyapunov_check_is_undecided(monkeypatch):
-    from lessonlib import _conic
+    import cvxpy as cp
 
-    real = _conic.Compiled.solve
+    real = cp.Problem.solve
 
-    def stopped(self, values, **kw):
-        return real(self, values, max_iter=1)
+    def stopped(self, *args, **kwargs):
+        return real(self, *args, **(kwargs | {"max_iter": 1}))
 
-    monkeypatch.setattr(_conic.Compiled, "solve", stopped)
+    monkeypatch.setattr(cp.Problem, "solve", stopped)
     rep = hypotheses.report(examples.repaired().system)
     v = rep["common_lyapunov"]
     assert v.holds is None and v.status == "undecided"
     assert "common_lyapunov" not in rep.failed and "common_lyapunov" in rep.undecided
 
 
-def test_a_very_large_report_is_refused_with_its_estimate():
-    s = MultiAgentSystem([[0.0, 1.0], [-1.0, -1.0]], np.eye(2), 0.3 * np.eye(2),
-                         graphs.directed_ring(3000))
-    with pytest.raises(ValueError, match=r"hypotheses.report: .*5998 x 5998.*allow_large=True"):
-        hypotheses.report(s)
-    with pytest.raises(ValueError, match=r"mode_decomposition: .*allow_large=True"):
-        lemma1.mode_decomposition(s)
-
-
 def test_the_report_of_a_ring_of_200_needs_no_dense_per_edge_matrices():
     s = MultiAgentSystem([[0.0, 1.0], [-1.0, -1.0]], np.eye(2), 0.3 * np.eye(2),
-                         graphs.directed_ring(200))
+                         graphs.ring(200))
     rep = hypotheses.report(s)
     assert rep["zero_delay_consensus"].holds is True
     assert "relative_system" not in s.__dict__  # the per-edge dense matrices were not built

@@ -36,11 +36,11 @@ def test_from_callables_matches_a_vectorised_function():
 def test_quadrature_agrees_with_scipy_quad():
     f = iq.random_function("damped oscillation", 2, seed=5)
     X = iq.random_spd(2, seed=3)
-    ours = iq.quadratic_integral(f, -2.3, -0.4, X)
+    value, error = iq.quadratic_integral(f, -2.3, -0.4, X)
     ref, _err = quad(lambda s: f.derivative(s) @ X @ f.derivative(s), -2.3, -0.4,
                     epsabs=1e-13, epsrel=1e-13)
-    assert abs(ours.value - ref) <= 1e-11 * abs(ref)
-    assert ours.error <= 1e-12 * abs(ref)
+    assert abs(value - ref) <= 1e-11 * abs(ref)
+    assert error <= 1e-12 * abs(ref)
 
 
 # ---------------------------------------------------------------- closed forms

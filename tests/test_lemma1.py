@@ -35,10 +35,10 @@ def test_to_and_from_relative():
     np.testing.assert_array_equal(z[:, 1], x[:, 0] - x[:, 2])
     U = lemma1.U(3)
     np.testing.assert_allclose(z[1].ravel(), np.kron(U, np.eye(2)) @ x[1].ravel())
-    np.testing.assert_allclose(lemma1.from_relative(z, x[:, 0]), x)
-    # without x1: the paper's x = (W kron I) z, agent 1 at the origin
-    np.testing.assert_allclose(lemma1.from_relative(z[1]).ravel(),
-                               np.kron(lemma1.W(3), np.eye(2)) @ z[1].ravel())
+    # x = 1 kron x_1 + (W kron I) z: the paper's x = (W kron I) z holds only when x_1 = 0
+    W = np.kron(lemma1.W(3), np.eye(2))
+    np.testing.assert_allclose(np.tile(x[1, 0], 3) + W @ z[1].ravel(), x[1].ravel())
+    assert not np.allclose(W @ z[1].ravel(), x[1].ravel())
 
 
 @given(st.integers(2, 7), st.integers(1, 3), st.integers(1, 2), st.integers(0, 10_000))
@@ -58,7 +58,7 @@ def test_lemma1_on_random_digraphs(N, n, m, seed):
 @settings(max_examples=cases(40), deadline=None)
 def test_mode_decomposition_on_random_digraphs(N, n, seed):
     s = random_system(N, n, 1, seed)
-    modes = lemma1.mode_decomposition(s)
+    modes = lemma1.modes(s)
     assert modes.mismatch < 1e-8
     assert len(modes.laplacian_eigenvalues) == N - 1
 

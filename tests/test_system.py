@@ -63,8 +63,8 @@ def test_no_spanning_tree_is_accepted():
         (dict(K=np.ones((1, 3))), r"K must be m x n = 1 x 2"),
         (dict(A=[[np.inf, 0], [0, 0]]), "A must be finite"),
         (dict(adjacency=np.ones((3, 2))), r"square N x N matrix; got shape \(3, 2\)"),
-        (dict(adjacency=[[0, -1], [1, 0]]), "non-negative; a_12 = -1"),
-        (dict(adjacency=[[0, 1], [1, 1]]), "self-loops .* agent 2"),
+        (dict(adjacency=[[0, -1], [1, 0]]), ">= 0; a_12 = -1"),
+        (dict(adjacency=[[0, 1], [1, 1]]), "a_22 = 1 is a self-loop"),
         (dict(adjacency=[[0, np.nan], [1, 0]]), "adjacency must be finite"),
         (dict(B=[[1j], [0]]), "B must be real"),
     ],
@@ -83,8 +83,7 @@ def test_replace_rejects_unknown_fields():
 def test_submodules_reachable_from_the_package():
     import lessonlib
 
-    for name in ("graphs", "lemma1", "hypotheses", "examples", "dde", "exact.spectrum",
-                 "teach.widgets"):
+    for name in ("graphs", "lemma1", "hypotheses", "examples", "dde", "theorem1", "lmi"):
         module = lessonlib
         for part in name.split("."):
             module = getattr(module, part)
