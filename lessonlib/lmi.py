@@ -138,14 +138,18 @@ def as_form(variant: Any) -> Form:
 
 
 def check_seconds(system: MultiAgentSystem, form: Form, structure: str) -> tuple[float, float]:
-    """Estimate one check's seconds and bytes from the form's sizes (``benchmarks/lmi.py``).
+    """Estimate one check's seconds and bytes from the form's sizes, building nothing.
 
-    Clarabel's work per iteration grows with the unknowns times the cone rows (each
-    semidefinite cone of side ``m`` is a dense block of ``m(m+1)/2`` rows).
+    Fitted on rings of 3 to 16 agents (``benchmarks/lmi.py`` prints estimate beside time):
+    with ``I kron X`` Clarabel's time grows a little faster than the cone rows (each
+    semidefinite cone of side ``m`` is ``m(m+1)/2`` rows); with full matrices like rows times
+    unknowns.
     """
     sides, unknowns = form.sizes(system, structure)
     rows = sum(m * (m + 1) // 2 for m in sides) + unknowns
-    return 0.01 + 3e-9 * rows * unknowns ** 1.3 + 2e-6 * rows, 300.0 * rows * unknowns ** 0.5
+    if structure == "kron":
+        return 0.01 + 2e-5 * rows * (1 + rows / 3e5), 2e3 * rows
+    return 0.01 + 2.5e-6 * rows * unknowns, 150.0 * rows * unknowns
 
 
 # ------------------------------------------------------------------------- the engine
@@ -234,7 +238,7 @@ class Engine:
         self.system = theorem1.checked(system, "sound", structure)
         self.form, self.structure = as_form(variant), structure
         seconds, nbytes = check_seconds(self.system, self.form, structure)
-        _guard.check(f"the {self.name} LMI", 20 * seconds, nbytes)  # compiling: ~20 checks
+        _guard.check(f"compiling the {self.name} LMI", 0.3 + 2 * seconds, nbytes)
         self.model = self.form.model(self.system, structure)
         self.margin = cp.Variable(name="margin")
         t = self.margin
@@ -293,6 +297,7 @@ class Engine:
             try:
                 with warnings.catch_warnings():  # "inaccurate": the numpy check decides
                     warnings.filterwarnings("ignore", "Solution may be inaccurate")
+                    warnings.filterwarnings("ignore", ".*too many subexpressions")
                     self.problem.solve(solver=cp.CLARABEL, **SOLVER_OPTIONS, **extra)
                 return self.problem.status, float(self.problem.solver_stats.solve_time or 0)
             except (KeyboardInterrupt, SystemExit):

@@ -1,4 +1,4 @@
-"""Exercises of lesson 00 (start here): reading a Laplacian and a hypothesis report."""
+"""Exercises of lesson 00 (start here): read a Laplacian and a hypothesis report."""
 
 from __future__ import annotations
 
@@ -9,27 +9,21 @@ from numpy.typing import ArrayLike
 
 from ... import graphs, hypotheses
 from ...system import MultiAgentSystem
-from ._template import Mark, close, exercise, first_difference, matrix, names, set_score
+from ._template import Mark, close, exercise, matrix, names
 
 
 @exercise("00.1", "the adjacency matrix behind a Laplacian", max_score=2)
 def check_adjacency_from_laplacian(L: ArrayLike, adjacency: Any) -> Mark:
-    """Exercise 00.1: recover the weighted adjacency matrix ``[a_ij]`` from ``L = D - A``.
-
-    Full marks for the adjacency matrix; 1 point for its transpose (the weights are right,
-    the direction "i listens to j" is not).
+    """Exercise 00.1: recover the weighted adjacency ``[a_ij]`` from ``L = D - A``.
 
     Examples
     --------
-    >>> L = [[1, -1], [0, 0]]
-    >>> check_adjacency_from_laplacian(L, [[0, 1], [0, 0]]).status
+    >>> check_adjacency_from_laplacian([[1, -1], [0, 0]], [[0, 1], [0, 0]]).status
     'correct'
-    >>> check_adjacency_from_laplacian(L, [[0, 0], [1, 0]]).evidence["score"]
-    1
+    >>> check_adjacency_from_laplacian([[1, -1], [0, 0]], [[0, 0], [1, 0]]).evidence["score"]
+    0
     """
     Lm = np.asarray(L, dtype=float)
-    if Lm.ndim != 2 or Lm.shape[0] != Lm.shape[1]:
-        raise ValueError(f"L must be a square N x N matrix; got shape {Lm.shape}")
     expected = graphs.validate_adjacency(np.diag(np.diag(Lm)) - Lm)
     if not np.allclose(graphs.laplacian(expected), Lm):
         raise ValueError("L is not a Laplacian: its rows do not sum to zero")
@@ -37,39 +31,33 @@ def check_adjacency_from_laplacian(L: ArrayLike, adjacency: Any) -> Mark:
     if close(A, expected):
         return Mark(2, "off the diagonal a_ij = -l_ij, and the diagonal of A is zero.", A)
     if np.any(np.diag(A) != 0):
-        return Mark(0, "the diagonal of an adjacency matrix is zero (an agent does not listen "
-                    "to itself); the diagonal of L holds the in-degrees D")
+        return Mark(0, "wrong: the diagonal of an adjacency matrix is zero (no agent listens "
+                    "to itself); the diagonal of L holds the in-degrees")
     if np.any(A < 0):
-        return Mark(0, "weights a_ij are never negative: mind the sign of the off-diagonal "
-                    "entries of L = D - A")
+        return Mark(0, "wrong: weights are never negative; mind the sign in L = D - A")
     if close(A.T, expected):
-        return Mark(1, "the weights are right but you have the transpose: row i of L "
-                    "describes the agents that agent i listens to")
-    return Mark(0, f"entry {first_difference(A, expected)} (row, column, 1-based) differs")
+        return Mark(0, "wrong: that is the transpose; row i of L describes whom agent i "
+                    "listens to")
+    return Mark(0, "wrong: some entries differ from -l_ij")
 
 
 @exercise("00.2", "the hypotheses that fail for the alternative reading", max_score=2)
 def check_failed_hypotheses(system: MultiAgentSystem, keys: Any) -> Mark:
-    """Exercise 00.2: name the hypotheses (keys of :func:`lessonlib.hypotheses.report`) that fail.
+    """Exercise 00.2: the keys of :func:`lessonlib.hypotheses.report` that fail.
 
-    Two points, less one for each name too many or missing (never below 0).
+    Two points, less one per name too many or missing.
 
     Examples
     --------
     >>> import lessonlib as ll
-    >>> s = ll.examples.paper().system
-    >>> check_failed_hypotheses(s, ["stabilizable"]).status
+    >>> check_failed_hypotheses(ll.examples.paper(), ["stabilizable"]).status
     'not yet'
     """
     report = hypotheses.report(system)
-    expected = set(report.failed)
-    given = names(keys, list(report), "hypothesis names")
-    score, holding, missing = set_score(given, expected, 2)
-    if not holding and not missing:
+    expected, given = set(report.failed), names(keys, list(report), "hypothesis names")
+    extra, missing = given - expected, expected - given
+    if not extra and not missing:
         return Mark(2, "those are exactly the ones that fail.", sorted(given))
-    parts = []
-    if holding:
-        parts.append(f"{holding} hold(s) for this system: read its detail in the report")
-    if missing:
-        parts.append(f"{len(missing)} more hypothesis(es) fail(s): look at every row")
-    return Mark(score, "; ".join(parts))
+    parts = ([f"{sorted(extra)} hold(s) here: read its row again"] if extra else []) + (
+        [f"{len(missing)} more fail(s): read every row"] if missing else [])
+    return Mark(max(0, 2 - len(extra) - len(missing)), "; ".join(parts))

@@ -1,6 +1,7 @@
-"""Exercises of lesson 01 (graphs and Laplacians): L, Procedure 1, one L_k, the roots.
+"""Exercises of lesson 01: write the Laplacian, Procedure 1, the L_k and the roots yourself.
 
-Agents and edges are numbered from 1 in every answer and message, as in the paper.
+Each answer is a function, run on seeded random weighted digraphs the lesson does not show,
+beside lessonlib's; the lessonlib function it replaces raises while it runs.
 """
 
 from __future__ import annotations
@@ -8,152 +9,144 @@ from __future__ import annotations
 from typing import Any
 
 import numpy as np
-from numpy.typing import ArrayLike
 
 from ... import graphs
-from ..._format import agents
-from ._template import Hint, Mark, close, exercise, first_difference, labels, matrix, set_score
+from ._template import Mark, exercise, on_cases, share
 
 
-@exercise("01.1", "the Laplacian of a weighted digraph", max_score=2)
-def check_laplacian(adjacency: ArrayLike, L: Any) -> Mark:
-    """Exercise 01.1: the Laplacian ``L = D - A`` (``D`` the in-degrees) of a weighted graph.
-
-    Full marks for ``L``; 1 point when a single row is wrong (the idea is right).
-
-    Examples
-    --------
-    >>> adj = [[0, 0], [2, 0]]
-    >>> check_laplacian(adj, [[0, 0], [-2, 2]]).status
-    'correct'
-    >>> check_laplacian(adj, [[0, 0], [2, -2]]).sentence.split(":")[0]
-    'the signs are reversed'
-    """
-    adj = graphs.validate_adjacency(adjacency)
-    expected = graphs.laplacian(adj)
-    M = matrix(L, expected.shape, "Laplacian")
-    if close(M, expected):
-        return Mark(2, "every row sums to zero and the diagonal holds the in-degrees.", M)
-    if close(M, -expected):
-        return Mark(0, "the signs are reversed: L = D - A has the in-degrees (non-negative) on "
-                    "its diagonal")
-    if close(M, np.diag(adj.sum(axis=0)) - adj.T) or close(M.T, expected):
-        return Mark(0, "you have the transpose (or the out-degrees): row i of L belongs to "
-                    "agent i and the agents it listens to, row i of the adjacency")
-    rows = [i for i in range(M.shape[0]) if not close(M[i], expected[i])]
-    unbalanced = [i for i in range(M.shape[0]) if not np.isclose(M[i].sum(), 0)]
-    why = (f"row(s) {agents(unbalanced)} do not sum to zero, as every row of a Laplacian does"
-           if unbalanced else f"entry {first_difference(M, expected)} (row, column, 1-based) "
-           "differs")
-    return Mark(1 if len(rows) == 1 else 0, why)
+def _graphs(seed: int, tree: bool = True) -> list[tuple[np.ndarray]]:
+    rng = np.random.default_rng(seed)
+    out = []
+    for k in range(6):
+        N = int(rng.integers(2, 7))
+        if tree:
+            adj = graphs.random_digraph(N, 0.3, seed=seed + k, weights=(0.5, 3.0))
+        else:  # any digraph: with or without a spanning tree
+            adj = (rng.random((N, N)) < 0.35) * rng.uniform(0.5, 3.0, (N, N))
+            np.fill_diagonal(adj, 0.0)
+        out.append((adj,))
+    return out
 
 
-def _pairs(answer: Any, N: int) -> list[tuple[int, int]]:
-    if answer is None:
-        raise Hint("no answer yet: replace None by a list of pairs (i, j)")
+def _pairs_equal(got: Any, want: list) -> bool:
     try:
-        given = [tuple(labels(e, "edge")) for e in answer]
-    except (Hint, TypeError):
-        raise Hint("give a list of pairs of agent numbers, like [(2, 1), ...]") from None
-    if any(len(e) != 2 for e in given):
-        raise Hint("every edge is a pair (i, j): agent i listens to agent j")
-    bad = sorted({v for e in given for v in e if not 1 <= v <= N})
-    if bad:
-        raise Hint(f"{bad} are not agents: they are numbered 1..{N}")
-    return given  # type: ignore[return-value]
+        return [tuple(int(v) for v in e) for e in got] == [tuple(e) for e in want]
+    except Exception:
+        return False
 
 
-@exercise("01.2", "the edges in the order of Procedure 1", max_score=2)
-def check_procedure1_edges(adjacency: ArrayLike, edges: Any) -> Mark:
-    """Exercise 01.2: the edges ``(i, j)`` ("i listens to j"), 1-based, in Procedure 1's order.
-
-    Full marks for the list; 1 point for the right edges in another order.
+@exercise("01.1", "write L = D - A", max_score=2)
+def check_laplacian(laplacian: Any) -> Mark:
+    """Exercise 01.1: ``laplacian(adjacency)`` returns ``L = D - A``, D the in-degrees.
 
     Examples
     --------
-    >>> adj = [[0, 1, 0], [0, 0, 0], [1, 1, 0]]
-    >>> check_procedure1_edges(adj, [(1, 2), (3, 1), (3, 2)]).status
-    'correct'
-    >>> check_procedure1_edges(adj, [(3, 1), (1, 2), (3, 2)]).evidence["score"]
-    1
-    """
-    adj = graphs.validate_adjacency(adjacency)
-    expected = [(i + 1, j + 1) for i, j in graphs.procedure1_edges(adj)]
-    given = _pairs(edges, adj.shape[0])
-    if given == expected:
-        return Mark(2, f"r = {len(expected)} edges, numbered k = 1..r.", given)
-    if sorted(given) == sorted(expected):
-        return Mark(1, "the edges are right but not in Procedure 1's order: the outer loop "
-                    "runs over the listener i = 1..N, the inner one over its neighbours j in "
-                    "increasing order")
-    if set(given) == {(j, i) for i, j in expected}:
-        return Mark(0, "the direction is reversed: (i, j) means that agent i listens to agent "
-                    "j, i.e. a_ij > 0 in row i")
-    wrong = [e for e in given if e not in expected]
-    if wrong:
-        return Mark(0, f"{wrong[0]} is not an edge of this graph"
-                    + (" (though the reverse is)" if wrong[0][::-1] in expected else ""))
-    return Mark(0, f"you listed {len(given)} edges; count the nonzero a_ij again")
-
-
-@exercise("01.3", "one per-edge Laplacian", max_score=1)
-def check_edge_laplacian(adjacency: ArrayLike, k: int, Lk: Any) -> Mark:
-    """Exercise 01.3: the per-edge Laplacian ``L_k`` of edge ``k`` (1-based, Procedure 1).
-
-    Examples
-    --------
-    >>> adj = [[0, 1, 0], [0, 0, 0], [1, 1, 0]]
-    >>> check_edge_laplacian(adj, 2, [[0, 0, 0], [0, 0, 0], [-1, 0, 1]]).status
+    >>> import numpy as np
+    >>> check_laplacian(lambda A: np.diag(A.sum(axis=1)) - A).status
     'correct'
     """
-    adj = graphs.validate_adjacency(adjacency)
-    stack = graphs.edge_laplacians(adj)
-    if not 1 <= int(k) <= stack.shape[0]:
-        raise ValueError(f"k must be an edge number 1..{stack.shape[0]}; got {k}")
-    expected = stack[int(k) - 1]
-    got = matrix(Lk, expected.shape, f"L_{k}")
-    if close(got, expected):
-        return Mark(1, "one nonzero row, that of the listener, summing to zero.", got)
-    other = [m + 1 for m in range(stack.shape[0]) if close(got, stack[m])]
-    if other:
-        return Mark(0, f"that is the L_k of another edge: number the edges with Procedure 1 "
-                    f"and take edge {k}")
-    if close(got, -expected) or close(got.T, expected):
-        return Mark(0, "right edge, but L_k is the Laplacian of the graph with that edge "
-                    "alone: +a_ij at (i, i) and -a_ij at (i, j)")
-    return Mark(0, f"entry {first_difference(got, expected)} (row, column, 1-based) differs")
+    cases = _graphs(101)
+    right, why = on_cases(laplacian, "laplacian(adjacency)", cases, graphs.laplacian, {
+        "the signs are reversed": lambda A: -graphs.laplacian(A),
+        "the out-degrees (column sums) are on the diagonal":
+            lambda A: np.diag(A.sum(axis=0)) - A,
+        "that is the transpose of L": lambda A: graphs.laplacian(A).T,
+    }, replaces=[graphs.laplacian])
+    if right == len(cases):
+        return Mark(2, f"right on all {len(cases)} random weighted digraphs.", laplacian)
+    return Mark(share(2, right, len(cases)), f"wrong on {len(cases) - right} of {len(cases)} "
+                f"random weighted digraphs" + (f": {why}" if why else ""))
 
 
-@exercise("01.4", "the roots of a digraph", max_score=2)
-def check_roots(adjacency: ArrayLike, roots: Any) -> Mark:
-    """Exercise 01.4: the roots (agents whose state reaches every agent), 1-based.
-
-    Two points, less one for each agent too many or missing (never below 0).
+@exercise("01.2", "write Procedure 1", max_score=2)
+def check_procedure1(procedure1: Any) -> Mark:
+    """Exercise 01.2: ``procedure1(adjacency)``: the edges ``(i, j)``, 1-based, in order.
 
     Examples
     --------
-    >>> adj = [[0, 1], [0, 0]]   # agent 1 listens to agent 2: agent 2 is the root
-    >>> check_roots(adj, [2]).status, check_roots(adj, [1]).evidence["score"]
-    ('correct', 0)
+    >>> check_procedure1(lambda A: [(i + 1, j + 1) for i in range(len(A))
+    ...                             for j in range(len(A)) if A[i, j] > 0]).status
+    'correct'
     """
-    adj = graphs.validate_adjacency(adjacency)
-    N = adj.shape[0]
-    expected = {r + 1 for r in graphs.roots(adj)}
-    given = set(labels(roots, "list of roots"))
-    bad = sorted(v for v in given if not 1 <= v <= N)
-    if bad:
-        raise Hint(f"{bad} are not agents: they are numbered 1..{N}")
-    if given == expected:
-        tail = ("no agent reaches every other, so the graph has no directed spanning tree"
-                if not expected else "a directed spanning tree can grow from any of them")
-        return Mark(2, tail + ".", sorted(given))
-    score, extra, missing = set_score(given, expected, 2)
-    parts = []
-    for v in extra[:1]:
-        missed = np.flatnonzero(~graphs.reachable_from(adj, v - 1))
-        parts.append(f"agent {v} is not a root: its state never reaches agent(s) "
-                     f"{agents(missed)} (follow the arrows j -> i, the direction in which "
-                     "information flows)")
-    if missing:
-        parts.append(f"{len(missing)} more agent(s) reach every other one")
-    return Mark(score, "; ".join(parts))
+    cases = _graphs(202)
+
+    def paper(A: np.ndarray) -> list[tuple[int, int]]:
+        return [(i + 1, j + 1) for i, j in graphs.procedure1_edges(A)]
+
+    right, why = on_cases(procedure1, "procedure1(adjacency)", cases, paper, {
+        "the pairs are 0-based; the paper numbers agents from 1":
+            lambda A: graphs.procedure1_edges(A),
+        "each pair is written (j, i), as an arrow; Procedure 1 writes (listener, neighbour)":
+            lambda A: [(j, i) for i, j in paper(A)],
+        "the edges are in column order; Procedure 1 goes listener by listener":
+            lambda A: sorted(paper(A), key=lambda e: (e[1], e[0])),
+    }, replaces=[graphs.procedure1_edges], same=_pairs_equal)
+    if right == len(cases):
+        return Mark(2, f"right on all {len(cases)} random digraphs.", procedure1)
+    return Mark(share(2, right, len(cases)), f"wrong on {len(cases) - right} of {len(cases)} "
+                "random digraphs" + (f": {why}" if why else ""))
+
+
+@exercise("01.3", "write the per-edge Laplacians L_k", max_score=2)
+def check_edge_laplacians(edge_laplacians: Any) -> Mark:
+    """Exercise 01.3: ``edge_laplacians(adjacency)``: the stack ``L_k``, shape ``(r, N, N)``.
+
+    Examples
+    --------
+    >>> import lessonlib as ll
+    >>> def mine(A):
+    ...     out = []
+    ...     for i, j in ll.graphs.procedure1_edges(A):
+    ...         L = np.zeros_like(A)
+    ...         L[i, i], L[i, j] = A[i, j], -A[i, j]
+    ...         out.append(L)
+    ...     return np.array(out)
+    >>> import numpy as np
+    >>> check_edge_laplacians(mine).status
+    'correct'
+    """
+    cases = _graphs(303)
+    right, why = on_cases(edge_laplacians, "edge_laplacians(adjacency)", cases,
+                          graphs.edge_laplacians, {
+        "the signs are reversed": lambda A: -graphs.edge_laplacians(A),
+        "each L_k is transposed": lambda A: np.swapaxes(graphs.edge_laplacians(A), 1, 2),
+    }, replaces=[graphs.edge_laplacians])
+    if right == len(cases):
+        return Mark(2, f"right on all {len(cases)} random digraphs; they sum to L.",
+                    edge_laplacians)
+    return Mark(share(2, right, len(cases)), f"wrong on {len(cases) - right} of {len(cases)} "
+                "random digraphs" + (f": {why}" if why else ""))
+
+
+@exercise("01.4", "write the search for roots", max_score=2)
+def check_roots(roots: Any) -> Mark:
+    """Exercise 01.4: ``roots(adjacency)``: the agents (1-based) whose state reaches everyone.
+
+    Examples
+    --------
+    >>> import lessonlib as ll
+    >>> check_roots(lambda A: [r + 1 for r in ll.graphs.roots(A)]).status  # it must not call it
+    'not yet'
+    """
+    cases = _graphs(404, tree=False)
+
+    def paper(A: np.ndarray) -> list[int]:
+        return [r + 1 for r in graphs.roots(A)]
+
+    def same(got: Any, want: list[int]) -> bool:
+        try:
+            return sorted(int(v) for v in got) == want
+        except Exception:
+            return False
+
+    right, why = on_cases(roots, "roots(adjacency)", cases, paper, {
+        "the labels are 0-based; agents are numbered from 1": lambda A: graphs.roots(A),
+        "those agents are reached by everyone: information flows from j to i when a_ij > 0":
+            lambda A: [r + 1 for r in graphs.roots(np.asarray(A).T)],
+    }, replaces=[graphs.roots, graphs.has_spanning_tree, graphs.is_strongly_connected],
+        same=same)
+    if right == len(cases):
+        return Mark(2, f"right on all {len(cases)} random digraphs, with and without a "
+                    "spanning tree.", roots)
+    return Mark(share(2, right, len(cases)), f"wrong on {len(cases) - right} of {len(cases)} "
+                "random digraphs" + (f": {why}" if why else ""))
