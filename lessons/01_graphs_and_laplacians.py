@@ -11,15 +11,17 @@
 #
 # | | |
 # |---|---|
-# | **You will** | read "who listens to whom" off a directed graph and its adjacency matrix; build the Laplacian $L = \mathcal D - \mathcal A$ and know why $0$ is always an eigenvalue; tell a directed spanning tree from strong connectivity; number the edges with Procedure 1 and build the per-edge Laplacians $L_k$ |
-# | **You need** | lesson 00; eigenvalues of a small matrix by hand |
-# | **Time** | about 60 minutes (35 reading and running, 25 for the four exercises, 7 points) |
+# | **You will** | read "who listens to whom" off a directed graph and its adjacency matrix; build the Laplacian $L = \mathcal D - \mathcal A$ in numpy and see why $0$ is always an eigenvalue; tell a directed spanning tree from strong connectivity; number the edges with Procedure 1 and build the per-edge Laplacians $L_k$; then write each of these as a function that works on any weighted digraph |
+# | **You need** | lesson 00; eigenvalues of a small matrix by hand; numpy arrays and loops |
+# | **Time** | about 60 minutes (30 reading and running, 30 for the four exercises, 8 points) |
 #
-# The agents talk over a **directed graph**. This lesson builds the objects the paper uses
-# to describe it (Section II and the Appendix): the adjacency matrix $\mathcal A$, the
-# in-degrees, the Laplacian $L = \mathcal D - \mathcal A$, directed spanning trees,
-# Procedure 1 (the numbering $k$ of the edges) and the per-edge Laplacians $L_k$ with
-# $\sum_k L_k = L$. Every claim is computed and checked by an `assert`.
+# The agents talk over a **directed graph**. This lesson builds, in a few lines of numpy each,
+# the objects the paper uses to describe it (Section II and the Appendix): the adjacency
+# matrix $\mathcal A$, the in-degrees, the Laplacian $L = \mathcal D - \mathcal A$, directed
+# spanning trees, Procedure 1 (the numbering $k$ of the edges) and the per-edge Laplacians
+# $L_k$ with $\sum_k L_k = L$. `lessonlib` holds the same constructions, tested; each cell
+# compares what it built with it. In the exercises you write them yourself, for any weighted
+# digraph: the checks run your functions on random graphs this page does not show.
 
 # %%
 # On Colab (or wherever lessonlib is missing), install it from the repository.
@@ -29,7 +31,7 @@ import sys
 
 if importlib.util.find_spec("lessonlib") is None:
     subprocess.run([sys.executable, "-m", "pip", "install", "-q",
-                    "lessonlib @ git+https://github.com/OWNER/lessonlib"], check=True)
+                    "lessonlib @ git+https://github.com/OWNER/lessonlib@v0.2.0"], check=True)
 
 # %%
 import numpy as np
@@ -40,108 +42,101 @@ import lessonlib as ll
 # ## Who listens to whom
 #
 # $a_{ij} > 0$ means that **agent $i$ receives the state of agent $j$** ("$i$ listens to $j$";
-# $j$ is a neighbour of $i$, $j \in \mathcal N_i$). Information flows from $j$ to $i$. The
-# graph of the paper's example has agent 2 listening to agents 1 and 3, and agent 3 listening
-# to agent 2; nobody talks to agent 1.
+# $j$ is a neighbour of $i$, $j \in \mathcal N_i$). Information flows from $j$ to $i$. In the
+# paper's example agent 2 listens to agents 1 and 3, agent 3 listens to agent 2, and nobody
+# talks to agent 1. Row $i$ of $\mathcal A$ lists whom agent $i$ listens to:
 
 # %%
-adjacency = ll.graphs.paper_graph()
-print(adjacency)
+adjacency = np.array([[0.0, 0.0, 0.0],     # agent 1 listens to nobody
+                      [1.0, 0.0, 1.0],     # agent 2 listens to agents 1 and 3
+                      [0.0, 1.0, 0.0]])    # agent 3 listens to agent 2
+assert np.array_equal(adjacency, ll.graphs.paper_graph())
 
 # %% [markdown]
 # ## In-degree and Laplacian
 #
-# The in-degree of agent $i$ is $d_i = \sum_j a_{ij}$ (the sum of row $i$), $\mathcal D =
-# \mathrm{diag}(d_i)$, and $L = \mathcal D - \mathcal A$. Every row of $L$ sums to zero,
-# $L\,\mathbf 1_N = 0$, so $0$ is always an eigenvalue with eigenvector $\mathbf 1_N$: a
-# consensus ($x_1 = \dots = x_N$) is invisible to $L$.
-#
-# The paper prints the Laplacian of its example as eq. (22). We type that printed matrix in
-# (it is the paper's data, not a result) and check that the graph above has it.
+# The in-degree of agent $i$ is $d_i = \sum_j a_{ij}$, the sum of row $i$; $\mathcal D =
+# \mathrm{diag}(d_i)$ and $L = \mathcal D - \mathcal A$. Every row of $L$ sums to zero,
+# $L\mathbf 1_N = 0$: $0$ is always an eigenvalue, with eigenvector $\mathbf 1_N$, so a
+# consensus $x_1 = \dots = x_N$ is invisible to $L$. The paper prints this Laplacian as
+# eq. (22); we type that printed matrix in (it is the paper's data) and compare.
 
 # %%
-L = ll.graphs.laplacian(adjacency)
-D = np.diag(adjacency.sum(axis=1))
-L_printed = np.array([[0, 0, 0], [-1, 2, -1], [0, -1, 1]])  # eq. (22), as printed
-assert np.array_equal(L, D - adjacency)
+in_degrees = adjacency.sum(axis=1)
+L = np.diag(in_degrees) - adjacency
+L_printed = np.array([[0, 0, 0], [-1, 2, -1], [0, -1, 1]])      # eq. (22), as printed
 assert np.array_equal(L, L_printed)
 assert np.allclose(L @ np.ones(3), 0)
+assert np.array_equal(L, ll.graphs.laplacian(adjacency))
 L
 
 # %% [markdown]
 # ## The spectrum of $L$
 #
-# For this $L$, expanding along the first row, $\det(sI - L) = s\,\big((s-2)(s-1) - 1\big)
-# = s\,(s^2 - 3s + 1)$, so the eigenvalues are $0$ and $(3 \pm \sqrt 5)/2$. With a
-# directed spanning tree, $0$ is a *simple* eigenvalue and the others have positive real
-# part ([Ren & Beard 2005](../docs/references.md#ren-and-beard-2005); the paper's Remark II.2
-# says "$\lambda_j > 0$", which is right only when the eigenvalues are real). These nonzero
-# eigenvalues are the $\lambda_i$ that set the zero-delay modes $A - \lambda_i BK$ of
-# lesson 02.
+# Expanding along the first row, $\det(sI - L) = s\,\big((s-2)(s-1) - 1\big) = s\,(s^2 - 3s +
+# 1)$: the eigenvalues are $0$ and $(3 \pm \sqrt 5)/2$. With a directed spanning tree, $0$ is a
+# *simple* eigenvalue and the others have positive real part
+# ([Ren & Beard 2005](../docs/references.md#ren-and-beard-2005); the paper's Remark II.2 says
+# "$\lambda_j > 0$", which is right only when they are real). These nonzero eigenvalues are the
+# $\lambda_i$ of the modes $A - \lambda_i BK$ of lesson 02.
 
 # %%
-spectrum = ll.graphs.laplacian_spectrum(adjacency)
-closed_form = np.array([0, (3 - np.sqrt(5)) / 2, (3 + np.sqrt(5)) / 2])
-assert np.allclose(np.sort(spectrum.real), closed_form, atol=1e-12)
-assert np.allclose(spectrum.imag, 0, atol=1e-12)
-
-# %%
-print("eig(L) =", np.round(np.sort(spectrum.real), 4))
-
+eigenvalues = np.sort(np.linalg.eigvals(L).real)
+assert np.allclose(eigenvalues, [0, (3 - np.sqrt(5)) / 2, (3 + np.sqrt(5)) / 2], atol=1e-12)
+print("eig(L) =", np.round(eigenvalues, 4))
 
 # %% [markdown]
 # ## Spanning trees versus strong connectivity
 #
-# A **root** is an agent whose state reaches every other agent along the arrows; the graph
-# has a **directed spanning tree** when a root exists. The graph is **strongly connected**
-# when every agent is a root.
+# A **root** is an agent whose state reaches every other agent along the arrows $j \to i$;
+# the graph has a **directed spanning tree** when a root exists, and is **strongly connected**
+# when every agent is a root. Here agent 1's state reaches agent 2 (who listens to it) and,
+# through agent 2, agent 3; agent 2's state never reaches agent 1, who listens to nobody.
 #
-# Assumption 1 of the paper asks for a strongly connected graph. **The paper's own example
-# is not strongly connected**: agent 1 listens to nobody, so no information ever reaches
-# it. It does have a spanning tree rooted at agent 1, and that is all Lemma 1 (lesson 02)
-# needs.
+# Assumption 1 of the paper asks for a strongly connected graph. **The paper's own example is
+# not strongly connected.** It has a spanning tree rooted at agent 1, and that is all Lemma 1
+# (lesson 02) needs. (Exercise 01.4 asks you to write the search for roots.)
 
 # %%
 roots = ll.graphs.roots(adjacency)
 print("roots (1-based):", [r + 1 for r in roots])
-assert roots == [0]
-assert ll.graphs.has_spanning_tree(adjacency)
-assert not ll.graphs.is_strongly_connected(adjacency)
+assert roots == [0] and not ll.graphs.is_strongly_connected(adjacency)
 
 # %% [markdown]
-# Without a spanning tree, two groups of agents never hear from each other and the zero
-# eigenvalue of $L$ is repeated: consensus is impossible whatever the gain. Here agents
-# 1 and 2 both listen to nobody, and agent 3 listens to both: two leaders.
+# Without a spanning tree two groups of agents never hear from each other, and the zero
+# eigenvalue of $L$ is repeated: consensus is impossible whatever the gain. Here agents 1 and 2
+# both listen to nobody, and agent 3 listens to both:
 
 # %%
-two_leaders = ll.graphs.from_edges([(3, 1), (3, 2)], 3, one_based=True)
-zero_eigenvalues = np.sum(np.abs(ll.graphs.laplacian_spectrum(two_leaders)) < 1e-12)
-assert ll.graphs.roots(two_leaders) == []
-assert zero_eigenvalues == 2
-ring = ll.graphs.directed_ring(4)
-assert ll.graphs.is_strongly_connected(ring) and ll.graphs.roots(ring) == [0, 1, 2, 3]
+two_leaders = np.array([[0.0, 0.0, 0.0], [0.0, 0.0, 0.0], [1.0, 1.0, 0.0]])
+zeros = np.sum(np.abs(np.linalg.eigvals(np.diag(two_leaders.sum(axis=1)) - two_leaders)) < 1e-12)
+assert ll.graphs.roots(two_leaders) == [] and zeros == 2
+print("eigenvalue 0 of L repeated", zeros, "times: no spanning tree")
 
 # %% [markdown]
 # ## Procedure 1: one index $k$ per edge
 #
-# Every edge carries its own delay $\tau_{ij}(t)$. The Appendix numbers the edges so that
-# each delay gets one index:
+# Every edge carries its own delay $\tau_{ij}(t)$. The Appendix numbers the edges so that each
+# delay gets one index:
 #
 # > $k = 0$; **for** $i = 1, \dots, N$: **for** $j \in \mathcal N_i$ (increasing):
 # > $k \leftarrow k + 1$, $\tau_k = \tau_{ij}$.
 #
-# So edge $k = (i, j)$ has listener $i$ first, and the edges come row by row of
-# $\mathcal A$. We write the procedure out literally and compare with `lessonlib`.
+# Written literally (0-based in Python, printed 1-based as in the paper):
 
 # %%
-N = adjacency.shape[0]
-by_hand = [(i, j) for i in range(N) for j in range(N) if adjacency[i, j] > 0]
-edges = ll.graphs.procedure1_edges(adjacency)
-assert edges == by_hand
-print("k: (i, j), 1-based:", {k + 1: (i + 1, j + 1) for k, (i, j) in enumerate(edges)})
+N = len(adjacency)
+edges = []
+for i in range(N):                      # the listeners, in order
+    for j in range(N):                  # its neighbours, in increasing order
+        if adjacency[i, j] > 0:
+            edges.append((i, j))        # edge k = len(edges): tau_k = tau_ij
+print({k + 1: (i + 1, j + 1) for k, (i, j) in enumerate(edges)})
+assert edges == ll.graphs.procedure1_edges(adjacency)
 
 # %% [markdown]
-# The drawing labels every arrow $j \to i$ with its $k$; roots are dark.
+# So $\tau_1 = \tau_{21}$, $\tau_2 = \tau_{23}$, $\tau_3 = \tau_{32}$: listener first, row by
+# row of $\mathcal A$. The drawing labels every arrow $j \to i$ with its $k$; roots are dark.
 
 # %% tags=["figure"]
 ll.teach.plotting.graph_figure(adjacency)
@@ -149,17 +144,18 @@ ll.teach.plotting.graph_figure(adjacency)
 # %% [markdown]
 # ## Per-edge Laplacians $L_k$
 #
-# $L_k$ is the Laplacian of the graph made of edge $k = (i, j)$ alone: $+a_{ij}$ at
-# $(i, i)$, $-a_{ij}$ at $(i, j)$, zero elsewhere. The delayed term of eq. (6) is
-# $\sum_k (L_k \otimes BK)\,x(t - \tau_k)$, and $\sum_k L_k = L$.
+# $L_k$ is the Laplacian of the graph made of edge $k = (i, j)$ alone: $+a_{ij}$ at $(i, i)$,
+# $-a_{ij}$ at $(i, j)$, zero elsewhere. The delayed term of eq. (6) is
+# $\sum_k (L_k \otimes BK)\,x(t - \tau_k)$: edge $k$ acts with its own delay. Built from the
+# edges above, they add up to $L$:
 
 # %%
-Lk = ll.graphs.edge_laplacians(adjacency)
+Lk = np.zeros((len(edges), N, N))
 for k, (i, j) in enumerate(edges):
-    expected = np.zeros((N, N))
-    expected[i, i], expected[i, j] = adjacency[i, j], -adjacency[i, j]
-    assert np.array_equal(Lk[k], expected)
+    Lk[k, i, i] = adjacency[i, j]
+    Lk[k, i, j] = -adjacency[i, j]
 assert np.array_equal(Lk.sum(axis=0), L)
+assert np.array_equal(Lk, ll.graphs.edge_laplacians(adjacency))
 Lk
 
 # %% [markdown]
@@ -170,118 +166,113 @@ Lk
 # spectrum and the connectivity verdict follow.
 
 # %%
-demo = ll.teach.widgets.graph_demo()
+demo = ll.teach.demos.graph_demo()
 demo
 
 # %% [markdown]
-# The same demo can be driven from code (here a second copy, so that the one above keeps
-# showing the paper's graph). Cutting the ring $1 \to 2 \to 3 \to 4 \to 1$ at the arrow
-# $4 \to 1$ leaves the path $1 \to 2 \to 3 \to 4$: still a spanning tree (root 1), no
-# longer strongly connected.
+# The same demo driven from code (a second copy, so that the one above keeps the paper's
+# graph): cutting the ring $1 \to 2 \to 3 \to 4 \to 1$ at the arrow $4 \to 1$ leaves the path
+# $1 \to 2 \to 3 \to 4$, still a spanning tree (root 1), no longer strongly connected.
 
 # %%
-probe = ll.teach.widgets.graph_demo(family="directed ring", N=4)
-assert probe.verdict.holds and "strongly connected" in probe.status_text
-probe.set(listener=0, source=3)  # agent 1 listens to agent 4
-probe.controls["edge"].value = False
-assert not ll.graphs.is_strongly_connected(probe.adjacency)
+probe = ll.teach.demos.graph_demo(family="directed ring", N=4)
+assert probe.verdict.holds and ll.graphs.is_strongly_connected(probe.adjacency)
+probe.set(listener=1, source=4, edge=False)     # agent 1 stops listening to agent 4
 assert ll.graphs.roots(probe.adjacency) == [0]
 print(probe.status_text)
 
 # %% [markdown]
-# ## Exercises
+# ## Exercises: write them yourself
 #
-# All four use the weighted graph below, given (as in the paper) by its adjacency matrix:
-# row $i$ holds the weights $a_{ij}$ of the agents that agent $i$ listens to. Replace each
-# `None`, run the cell and the check below it.
-
-# %%
-exercise_graph = np.array([[0.0, 0.0, 1.0, 0.0],
-                           [2.0, 0.0, 0.0, 1.0],
-                           [0.0, 0.0, 0.0, 1.0],
-                           [0.0, 0.0, 0.5, 0.0]])
-
-# %% [markdown]
-# **Exercise 01.1** (2 points). Write down its Laplacian $L = \mathcal D - \mathcal A$ (a
-# 4 x 4 list of lists or array). One point if a single row is wrong.
+# Each exercise asks for a **function** of a weighted adjacency matrix (a numpy array, row
+# $i$ holding the weights $a_{ij}$ of the agents that agent $i$ listens to). Replace `None` by
+# your function and run the check below it: it calls your function on random weighted digraphs
+# of 2 to 6 agents that this page does not show and compares with `lessonlib`. Calling the
+# `lessonlib` function you are asked to write scores 0. Full points when every graph is right,
+# half when at least half are.
+#
+# **Exercise 01.1** (2 points). `laplacian(adjacency)` returns $L = \mathcal D - \mathcal A$.
 
 # %% tags=["answer"]
-my_L = None
-
-# %% [markdown] tags=["solution"]
-# *Solution.* Row $i$ of $L$ has the weighted in-degree $d_i = \sum_j a_{ij}$ on the diagonal
-# and $-a_{ij}$ at column $j$: $d_1 = 1$, $d_2 = 2 + 1 = 3$, $d_3 = 1$, $d_4 = 0.5$.
+my_laplacian = None
 
 # %% tags=["solution"]
-my_L = [[1, 0, -1, 0],
-        [-2, 3, 0, -1],
-        [0, 0, 1, -1],
-        [0, 0, -0.5, 0.5]]
+def my_laplacian(adjacency):
+    return np.diag(adjacency.sum(axis=1)) - adjacency
+
 
 # %%
-ll.teach.exercises.lesson01.check_laplacian(exercise_graph, my_L)
+ll.teach.exercises.lesson01.check_laplacian(my_laplacian)
 
 # %% [markdown]
-# **Exercise 01.2** (2 points). List its edges $(i, j)$, 1-based, in the order of
-# Procedure 1. One point for the right edges in another order.
+# **Exercise 01.2** (2 points). `procedure1(adjacency)` returns the list of edges $(i, j)$,
+# **1-based** as in the paper, in the order of Procedure 1.
 
 # %% tags=["answer"]
-my_edges = None
-
-# %% [markdown] tags=["solution"]
-# *Solution.* Procedure 1 runs over the listeners $i = 1, \dots, 4$ and, for each, over its
-# neighbours $j$ in increasing order: agent 1 listens to 3; agent 2 to 1 and 4; agent 3 to
-# 4; agent 4 to 3. So $r = 5$ and, e.g., $\tau_3 = \tau_{24}$.
+my_procedure1 = None
 
 # %% tags=["solution"]
-my_edges = [(1, 3), (2, 1), (2, 4), (3, 4), (4, 3)]
+def my_procedure1(adjacency):
+    N = len(adjacency)
+    return [(i + 1, j + 1) for i in range(N) for j in range(N) if adjacency[i, j] > 0]
+
 
 # %%
-ll.teach.exercises.lesson01.check_procedure1_edges(exercise_graph, my_edges)
+ll.teach.exercises.lesson01.check_procedure1(my_procedure1)
 
 # %% [markdown]
-# A common slip is to write the edges as arrows $j \to i$ instead of pairs (listener,
-# neighbour): the check recognises it.
+# A common slip is to write each edge as the arrow $(j, i)$ instead of (listener, neighbour):
+# the check names it.
 
 # %% tags=["solution", "slip"]
-ll.teach.exercises.lesson01.check_procedure1_edges(exercise_graph, [(j, i) for i, j in my_edges])
+ll.teach.exercises.lesson01.check_procedure1(
+    lambda adjacency: [(j, i) for i, j in my_procedure1(adjacency)])
 
 # %% [markdown]
-# **Exercise 01.3** (1 point). Write down $L_3$, the per-edge Laplacian of edge $k = 3$ of
-# Procedure 1 (a 4 x 4 array).
+# **Exercise 01.3** (2 points). `edge_laplacians(adjacency)` returns the stack of $L_k$, an
+# array of shape $(r, N, N)$, edge $k$ in the order of Procedure 1.
 
 # %% tags=["answer"]
-my_L3 = None
-
-# %% [markdown] tags=["solution"]
-# *Solution.* Edge 3 is $(2, 4)$, "agent 2 listens to agent 4" with $a_{24} = 1$: $L_3$ is the
-# Laplacian of the graph with that edge alone, $+1$ at $(2, 2)$ and $-1$ at $(2, 4)$.
+my_edge_laplacians = None
 
 # %% tags=["solution"]
-my_L3 = np.zeros((4, 4))
-my_L3[1, 1], my_L3[1, 3] = 1.0, -1.0
+def my_edge_laplacians(adjacency):
+    N = len(adjacency)
+    stack = []
+    for i, j in [(i, j) for i in range(N) for j in range(N) if adjacency[i, j] > 0]:
+        Lk = np.zeros((N, N))
+        Lk[i, i], Lk[i, j] = adjacency[i, j], -adjacency[i, j]
+        stack.append(Lk)
+    return np.array(stack).reshape(len(stack), N, N)
+
 
 # %%
-ll.teach.exercises.lesson01.check_edge_laplacian(exercise_graph, 3, my_L3)
+ll.teach.exercises.lesson01.check_edge_laplacians(my_edge_laplacians)
 
 # %% [markdown]
-# **Exercise 01.4** (2 points). Which agents are roots? (A list of 1-based agent numbers;
-# it may be empty. One point off for each agent too many or missing.)
+# **Exercise 01.4** (2 points). `roots(adjacency)` returns the roots, 1-based (a list, empty
+# when there is no spanning tree). The check's graphs are any digraphs, with and without a
+# spanning tree. (Hint: from a candidate root, follow the flow of information $j \to i$,
+# i.e. the agents $i$ with $a_{ij} > 0$, until nothing new is reached.)
 
 # %% tags=["answer"]
 my_roots = None
 
-# %% [markdown] tags=["solution"]
-# *Solution.* Follow the arrows $j \to i$ (from the agent heard to the listener). From
-# agent 3: $3 \to 1 \to 2$ and $3 \to 4$; from agent 4: $4 \to 3 \to 1$ and $4 \to 2$.
-# So agents 3 and 4 reach everybody. Nobody listens to agent 2, so it reaches nobody, and
-# agent 1 reaches only agent 2. The roots are 3 and 4: a spanning tree, not strongly
-# connected.
-
 # %% tags=["solution"]
-my_roots = [3, 4]
-assert ll.graphs.has_spanning_tree(exercise_graph)
-assert not ll.graphs.is_strongly_connected(exercise_graph)
+def my_roots(adjacency):
+    N, found = len(adjacency), []
+    for root in range(N):
+        reached, frontier = {root}, [root]
+        while frontier:
+            j = frontier.pop()
+            for i in range(N):
+                if adjacency[i, j] > 0 and i not in reached:   # i listens to j
+                    reached.add(i)
+                    frontier.append(i)
+        if len(reached) == N:
+            found.append(root + 1)
+    return found
+
 
 # %%
-ll.teach.exercises.lesson01.check_roots(exercise_graph, my_roots)
+ll.teach.exercises.lesson01.check_roots(my_roots)

@@ -103,7 +103,7 @@ t = 1.0
 parts = V.value(history, delays, t)
 print("V_1..V_4 at t = 1:", np.round(parts.as_tuple(), 4))
 assert min(parts.as_tuple()) >= 0
-assert parts.total >= np.linalg.eigvalsh(certificate.P).min() * history(t) @ history(t)
+assert parts.total >= np.linalg.eigvalsh(certificate["P"]).min() * history(t) @ history(t)
 
 # %% [markdown]
 # ## Differentiating term by term, eq. (15)
@@ -303,21 +303,23 @@ for variant in ("sound", "paper"):
 # $\xi = [\,I\otimes A,\ -\bar L_1 \otimes BK,\ 0,\ \dots,\ -\bar L_r\otimes BK,\ 0\,]$
 # (eq. (10)) is eq. (7) written as a matrix acting on $\Sigma$: $\dot z(t) = \xi\,
 # \Sigma(t)$. The $z(t - \bar\tau_k)$ blocks are zero because the dynamics never reads them.
-# Check it on random samples:
+# Built in numpy and checked on random samples:
 
 # %%
+A0, Ak = system.relative_system.A0, system.relative_system.Ak        # eq. (7), lesson 02
+n = system.n
+xi = np.hstack([A0, *(np.hstack([Ak[k], np.zeros((d, d))]) for k in range(r))])
 rng = np.random.default_rng(0)
 z_now = rng.standard_normal(d)
 z_tau = rng.standard_normal((r, d))     # z(t - tau_k(t))
 z_bar = rng.standard_normal((r, d))     # z(t - taubar_k): no influence on zdot
-Sigma = np.concatenate([z_now, *[np.concatenate([a, b]) for a, b in zip(z_tau, z_bar, strict=True)]])
-xi = theorem1.xi_matrix(system)
+Sigma = np.concatenate([z_now, *(np.concatenate([a, b]) for a, b in zip(z_tau, z_bar, strict=True))])
 assert np.allclose(xi @ Sigma, system.relative_system.rhs(z_now, z_tau), atol=1e-12)
 
 # %% [markdown]
-# ## $\Gamma$ and $\Pi$, block by block
+# ## The LMI in cvxpy, block by block
 #
-# $\Gamma$ (eq. (9)) is the only place where the bounds $\bar\tau_k$ enter. $\Pi$
+# $\Gamma$ (eq. (9)) is the only place where the bounds $\bar\tau_k$ enter; $\Pi$
 # (eqs. (11)–(12)) collects everything else:
 #
 # $$\Pi_{11} = I\otimes\big[A^TP + PA + \textstyle\sum_k (Q_k - R_k)\big],\quad
@@ -325,19 +327,96 @@ assert np.allclose(xi @ Sigma, system.relative_system.rhs(z_now, z_tau), atol=1e
 # $$\Pi_{2k,2k} = I\otimes\big(-(1-\mu_k)Q_k - 2R_k - \textstyle\sum_{j<k} S_{jk} -
 # \sum_{j>k} S_{kj}\big),\quad \Pi_{2k,2k+1} = I\otimes R_k,\quad \Pi_{2k+1,2k+1} = -I\otimes R_k,$$
 #
-# and $\Pi_{2k,2j} = I \otimes S_{kj}$: the Jensen terms of eq. (18) couple $z(t-\tau_k)$
-# and $z(t-\tau_j)$ (as printed; the sound variant moves the $S_{kj}$ terms to the blocks
-# $2k+1$, $2j+1$). The $R_k$ pattern is Lemma 3's matrix on
-# $(z(t), z(t-\tau_k), z(t-\bar\tau_k))$, the $-Y$ version (the printed $+Y$ would put
-# $+R_k$ on the last block, lesson 03).
+# and $\Pi_{2k,2j} = I \otimes S_{kj}$: the Jensen terms of eq. (18) couple $z(t-\tau_k)$ and
+# $z(t-\tau_j)$ (as printed; the sound variant puts the $S_{kj}$ terms on the blocks $2k+1$,
+# $2j+1$ instead). The $R_k$ pattern is Lemma 3's matrix on $(z(t), z(t-\tau_k),
+# z(t-\bar\tau_k))$, with $-Y$ (lesson 03).
 #
-# To *see* the structure, put every matrix variable equal to $I$:
+# Here is the whole LMI in [cvxpy](https://www.cvxpy.org), one line per block, in the paper's
+# notation: the unknowns $P, Q_k, R_k, S_{kj}$ are symmetric `Variable`s, the bounds are
+# `Parameter`s, and `I(X)` is $I_{N-1} \otimes X$. (A `Parameter` must enter affinely for cvxpy
+# to re-solve without compiling again, so the parameters are $\bar\tau_k^2$ and
+# $(\bar\tau_k - \bar\tau_j)^2$ rather than $\bar\tau_k$ itself.) Read it beside the formulas,
+# and change it if you like: `lessonlib` solves exactly this function, and the cell after it
+# checks that it is the same text.
 
 # %%
-n = system.n
-eye = np.eye(n)
-unit = theorem1.Certificate(eye, (eye,) * r, (eye,) * r, {kj: eye for kj in theorem1.pairs(r)})
-B = theorem1.blocks(system, unit, taubar, mu)
+import inspect
+
+import cvxpy as cp
+
+from lessonlib import MultiAgentSystem
+from lessonlib.theorem1 import Theorem1LMI, checked, pairs
+
+
+# %%
+def model(system: MultiAgentSystem, variant: str = "sound", structure: str = "kron"
+          ) -> Theorem1LMI:
+    """Write Theorem 1's LMI, eqs. (8)-(12), in cvxpy in the paper's blocks (lesson 04)."""
+    system = checked(system, variant, structure)         # a clear error for a wrong name
+    r, N, n = system.r, system.N, system.n
+    d = (N - 1) * n                                      # the size of z(t)
+    size = n if structure == "kron" else d               # each matrix is I kron X, or full
+
+    def unknown(name):                                   # a symmetric matrix variable
+        return cp.Variable((size, size), symmetric=True, name=name)
+
+    def I(X):                                            # I_{N-1} kron X (X itself if full)
+        return cp.kron(np.eye(N - 1), X) if structure == "kron" else X
+
+    P = unknown("P")
+    Q = [unknown(f"Q{k + 1}") for k in range(r)]
+    R = [unknown(f"R{k + 1}") for k in range(r)]
+    S = {(k, j): unknown(f"S{k + 1}{j + 1}") for k, j in pairs(r)}
+    taubar_sq = cp.Parameter(r, nonneg=True, name="taubar_sq")    # taubar_k^2
+    gap_sq = cp.Parameter(len(S), nonneg=True, name="gap_sq")     # (taubar_k - taubar_j)^2
+    mu = cp.Parameter(r, nonneg=True, name="mu")
+
+    A0, Ak = system.relative_system.A0, system.relative_system.Ak  # eq. (7)
+    # the blocks of Sigma: 0 is z(t); 2k+1 is z(t - tau_k(t)); 2k+2 is z(t - taubar_k)
+    Pi = [[np.zeros((d, d))] * (2 * r + 1) for _ in range(2 * r + 1)]
+
+    def add(p, q, X):                                    # Pi is symmetric: X and X^T
+        Pi[p][q] = Pi[p][q] + X
+        if p != q:
+            Pi[q][p] = Pi[q][p] + X.T
+
+    add(0, 0, A0.T @ I(P) + I(P) @ A0 + sum(I(Q[k]) - I(R[k]) for k in range(r)))   # Pi_11
+    for k in range(r):
+        tau, bar = 2 * k + 1, 2 * k + 2
+        add(0, tau, I(R[k]) + I(P) @ Ak[k])         # Pi_{1,2k} = I kron R_k - Lbar_k kron PBK
+        add(tau, tau, -(1 - mu[k]) * I(Q[k]) - 2 * I(R[k]))                       # Pi_{2k,2k}
+        add(tau, bar, I(R[k]))                                                  # Pi_{2k,2k+1}
+        add(bar, bar, -I(R[k]))                                               # Pi_{2k+1,2k+1}
+    for (k, j), X in S.items():           # Jensen on V_4: as printed (eq. (18)), or as it stands
+        p, q = (2 * k + 1, 2 * j + 1) if variant == "paper" else (2 * k + 2, 2 * j + 2)
+        add(p, p, -I(X))
+        add(q, q, -I(X))
+        add(p, q, I(X))
+    Pi = cp.bmat(Pi)                                                          # eqs. (11)-(12)
+    xi = np.hstack([A0, *(np.hstack([Ak[k], np.zeros((d, d))]) for k in range(r))])  # eq. (10)
+    Gamma = (sum(taubar_sq[k] * I(R[k]) for k in range(r))
+             + sum(gap_sq[i] * I(X) for i, X in enumerate(S.values())))               # eq. (9)
+    schur = cp.bmat([[Pi, xi.T @ Gamma], [Gamma @ xi, -Gamma]])                       # LMI (8)
+    compact = Pi + xi.T @ Gamma @ xi                                                 # eq. (20)
+    variables = {X.name(): X for X in (P, *Q, *R, *S.values())}
+    return Theorem1LMI(variables, Pi, xi, Gamma, schur, compact, taubar_sq, gap_sq, mu)
+
+
+# %%
+assert inspect.getsource(model) == inspect.getsource(ll.theorem1.model)   # one text
+lmi = model(system, "sound")
+print(f"{len(lmi.variables)} unknown matrices {list(lmi.variables)}; Pi is "
+      f"{lmi.Pi.shape[0]} x {lmi.Pi.shape[1]}, LMI (8) is {lmi.schur.shape[0]} x {lmi.schur.shape[1]}")
+
+# %% [markdown]
+# To *see* the structure, give every unknown the value $I$ and evaluate the blocks:
+
+# %%
+for X in lmi.variables.values():
+    X.value = np.eye(n)
+lmi.set_bounds(taubar, mu)
+Pi = lmi.Pi.value
 
 
 def blk(M, p, q):
@@ -346,19 +425,24 @@ def blk(M, p, q):
 
 
 I_d = np.eye(d)
-assert np.allclose(blk(B.Pi, 2, 2), -I_d)                    # Pi_{2k+1,2k+1} = -I kron R_1
-assert np.allclose(blk(B.Pi, 1, 2), I_d)                     # Pi_{2k,2k+1} = I kron R_1
-assert np.allclose(blk(B.Pi, 1, 3), I_d)                     # Pi_{2,4} = I kron S_12
-assert np.allclose(blk(B.Pi, 1, 1), -(1 - mu[0]) * I_d - 2 * I_d - 2 * I_d)  # S_12 and S_13
-weight = sum(taubar**2) + sum((taubar[k] - taubar[j]) ** 2 for k, j in theorem1.pairs(r))
-assert np.allclose(B.Gamma, weight * I_d)                      # eq. (9) with R = S = I
+assert np.allclose(blk(Pi, 2, 2), -I_d - 2 * I_d)          # -I kron R_1, then S_12 and S_13
+assert np.allclose(blk(Pi, 1, 2), I_d)                     # Pi_{2k,2k+1} = I kron R_1
+assert np.allclose(blk(Pi, 2, 4), I_d)                     # sound: S_12 couples the taubar blocks
+assert np.allclose(blk(Pi, 1, 1), -(1 - mu[0]) * I_d - 2 * I_d)
+weight = sum(taubar ** 2) + sum((taubar[k] - taubar[j]) ** 2 for k, j in pairs(r))
+assert np.allclose(lmi.Gamma.value, weight * I_d)           # eq. (9) with R = S = I
 
 # %% [markdown]
-# ## The Schur complement
+# ## The Schur complement: what it is for
 #
-# The proof ends with $\Pi + \xi^T\Gamma\xi < 0$, which is not linear in the unknowns
-# ($\Gamma$ appears twice). The paper turns it into the LMI (8) "using the Schur
-# complement". Work it out before reading on.
+# The proof ends with $\Pi + \xi^T\Gamma\xi < 0$ (eq. (20)) and the paper states Theorem 1 as
+# the LMI (8) "using the Schur complement". Both are linear in the unknowns: $\xi$ is data and
+# $\Gamma$ is linear in $R_k, S_{kj}$, so $\xi^T\Gamma\xi$ is linear too. The Schur form matters
+# when $\xi$ itself holds an unknown: to *design* $K$ (lesson 07) $\xi$ contains $BK$ and
+# $\xi^T\Gamma\xi$ becomes a product of unknowns, while (8) keeps $\Gamma$ and $\Gamma\xi$
+# apart, which a change of variables can then make linear. To check a given $K$, eq. (20) is the
+# smaller LMI (one block row less) and, unlike (8), still meaningful at $\bar\tau = 0$, where
+# $\Gamma = 0$ and (8) cannot be strictly negative. Work the equivalence out first.
 #
 # **Exercise 04.3** (1 point). For a symmetric block matrix
 # $\begin{bmatrix} M_{11} & C^T \\ C & D \end{bmatrix}$ with $D < 0$, the Schur complement of
@@ -383,64 +467,85 @@ def my_schur(Pi, xi, Gamma):
 ll.teach.exercises.lesson04.check_schur_complement(my_schur)
 
 # %% [markdown]
-# So, since $\Gamma > 0$ (as soon as one $\bar\tau_k > 0$),
+# ## Ask the solver
 #
-# $$\Pi + \xi^T \Gamma\,\xi < 0 \;\Longleftrightarrow\; M = \begin{bmatrix} \Pi & \xi^T\Gamma
-# \\ \Gamma\,\xi & -\Gamma \end{bmatrix} < 0 ,$$
-#
-# which is linear in $P, Q_k, R_k, S_{kj}$: an LMI
-# ([Boyd et al. 1994](../docs/references.md#boyd-el-ghaoui-feron-and-balakrishnan-1994)).
-# Now ask the solver. `ll.lmi.check` maximises a margin (every variable $\ge$ margin $\cdot I$,
-# $M \le -$margin$\cdot I$, traces normalised), then verifies the returned matrices with
-# numpy; the verdict is *certified* only when both agree. A "yes" from the LMI **as printed**
-# rests on the unproven $V_4$ step, and the verdict says so:
+# The LMI is homogeneous in its unknowns (scaling every matrix by 2 keeps every sign), so
+# "feasible" means strictly feasible, which an interior-point solver cannot decide as posed.
+# The standard fix: maximise a margin $t$ with every unknown $\succeq tI$, the LMI $\preceq -tI$
+# and the traces summing to 1; the bounds are certified when $t^\star > 0$. Then numpy checks
+# the matrices the solver returned (never trust the status word). Here with eq. (20), solved by
+# [Clarabel](https://clarabel.org):
 
 # %%
-results = {v: ll.lmi.check(system, taubar, mu, variant=v) for v in ("paper", "sound")}
+def solve(lmi, taubar, mu, form="compact"):
+    """Maximise the margin t of an LMI of `model` at the given bounds; return t."""
+    M = lmi.compact if form == "compact" else lmi.schur
+    t = cp.Variable()
+    unknowns = list(lmi.variables.values())
+    constraints = [X >> t * np.eye(X.shape[0]) for X in unknowns]
+    constraints += [(M + M.T) / 2 << -t * np.eye(M.shape[0]),
+                    sum(cp.trace(X) for X in unknowns) == 1]
+    lmi.set_bounds(taubar, mu)
+    cp.Problem(cp.Maximize(t), constraints).solve(solver=cp.CLARABEL)
+    return t.value
+
+
+lmi = model(system, "sound")
+margin = solve(lmi, taubar, mu)
+found = {name: X.value for name, X in lmi.variables.items()}
+check = ll.theorem1.blocks(system, found, taubar, mu, "sound")     # numpy, from the matrices
+print(f"margin {margin:.3g}; largest eigenvalue of Pi + xi' Gamma xi "
+      f"{np.linalg.eigvalsh(check.compact).max():.3g}; smallest of the unknowns "
+      f"{min(np.linalg.eigvalsh(X).min() for X in found.values()):.3g}")
+assert margin > 0 and np.linalg.eigvalsh(check.compact).max() < 0
+
+# %% [markdown]
+# `ll.lmi.check` does exactly this (it compiles `model` once and re-solves it for each bound)
+# and says it in words; a "yes" from the LMI **as printed** rests on the unproven $V_4$ step,
+# and the verdict says so:
+
+# %%
+results = {v: ll.lmi.check(system, taubar, mu, variant=v) for v in ("sound", "paper")}
 for variant, result in results.items():
-    print(f"{variant:5}: {result.verdict.mark} {result.verdict.status} "
-          f"(check and verification took {1e3 * result.total_time:.0f} ms)")
-    assert result.feasible and result.margin > 0
-    Bc = theorem1.blocks(system, result.certificate, taubar, mu, variant)
-    assert np.linalg.eigvalsh(Bc.M).max() < 0                  # the LMI, eq. (8)
-    assert np.linalg.eigvalsh(Bc.compact).max() < 0            # Pi + xi' Gamma xi
-    assert all(np.linalg.eigvalsh(X).min() > 0 for X in result.certificate.matrices().values())
-
-# %% [markdown]
-# With the sound certificate, the constants of the Lyapunov–Krasovskii theorem:
-
-# %%
+    print(f"{variant:5}: {result.verdict.mark} {result.verdict.status} ({result.status})")
+    assert result.feasible
 certified = results["sound"].certificate
-Bc = theorem1.blocks(system, certified, taubar, mu, "sound")
-epsilon_1 = np.linalg.eigvalsh(certified.P).min()
+Bc = ll.theorem1.blocks(system, certified, taubar, mu, "sound")
+epsilon_1 = np.linalg.eigvalsh(certified["P"]).min()
 epsilon_3 = -np.linalg.eigvalsh(Bc.compact).max()
-print(f"V >= {epsilon_1:.3g} |z(t)|^2 and V-dot <= -{epsilon_3:.3g} |z(t)|^2 for every delay "
-      f"with tau_k(t) <= {taubar} and rates <= {mu}")
+print(f"Lyapunov-Krasovskii constants: V >= {epsilon_1:.3g} |z(t)|^2 and V-dot <= "
+      f"-{epsilon_3:.3g} |z(t)|^2 for every delay with tau_k(t) <= {taubar}, rates <= {mu}")
 
 # %% [markdown]
-# ## The largest certified bounds
+# ## The largest certified bounds, and (8) against (20)
 #
-# Scaling every bound by $\alpha < 1$ scales $\Gamma$ by $\alpha^2$, and
-# $\xi^T\Gamma\xi \ge 0$, so a certificate at $\bar\tau$ also works at $\alpha\bar\tau$: along a
-# ray the certified set is an interval, and bisection finds its end. For one uniform bound
-# $\bar\tau_k = \alpha$, both variants:
+# Scaling every bound by $\alpha < 1$ scales $\Gamma$ by $\alpha^2$, and $\xi^T\Gamma\xi
+# \succeq 0$, so a certificate at $\bar\tau$ also works at $\alpha\bar\tau$: along a ray the
+# certified set is an interval and bisection finds its end (`ll.lmi.max_delay`). Around each
+# variant's largest uniform bound, our `solve` with (8) and with (20) and `ll.lmi.check` give
+# the same verdict at every one of 20 points:
 
 # %%
-uniform = {v: ll.lmi.max_delay(system, mu, variant=v, tol=1e-3) for v in ("paper", "sound")}
-for v, alpha in uniform.items():
-    assert ll.lmi.check(system, alpha, mu, variant=v).feasible
-    assert not ll.lmi.check(system, alpha + 2e-3, mu, variant=v).feasible
-    print(f"{v:5}: largest uniform bound taubar_k = {alpha:.2f}")
+uniform = {v: ll.lmi.max_delay(system, mu, variant=v, tol=1e-4) for v in ("sound", "paper")}
+for v, bound in uniform.items():
+    lmi_v = model(system, v)
+    grid = bound + np.linspace(-0.005, 0.005, 10)
+    ours = [(solve(lmi_v, np.full(r, a), mu) > ll.lmi.MARGIN_TOL,
+             solve(lmi_v, np.full(r, a), mu, "schur") > ll.lmi.MARGIN_TOL) for a in grid]
+    library = [ll.lmi.check(system, a, mu, variant=v).feasible for a in grid]
+    assert all(c == s == lib for (c, s), lib in zip(ours, library, strict=True))
+    print(f"{v:5}: largest uniform bound {bound:.4f}; eqs. (8), (20) and ll.lmi.check agree "
+          f"at {len(grid)} points in [{grid[0]:.4f}, {grid[-1]:.4f}]")
 
 # %% [markdown]
 # What about the paper's numbers? It reports $\bar\tau = (0.29, 0.18, 0.18)$ and simulates
-# $(0.25, 0.16, 0.16)$. For the printed data nothing is certified (lesson 02: no consensus
-# even without delay), so those numbers cannot come from them. For the repaired gain, which
-# is *not* the paper's, here is what each variant says:
+# $(0.25, 0.16, 0.16)$. For the printed data nothing is certified (lesson 02: no consensus even
+# without delay), so those numbers cannot come from them. For the repaired gain, which is *not*
+# the paper's:
 
 # %%
 for label, tb in (("reported bounds", example.claimed_taubar), ("simulated delays", example.sim_delays)):
-    verdicts = {v: ll.lmi.check(system, tb, mu, variant=v).verdict for v in ("paper", "sound")}
+    verdicts = {v: ll.lmi.check(system, tb, mu, variant=v).verdict for v in ("sound", "paper")}
     print(f"{label} {tb}: " + "; ".join(f"{v}: {x.mark} {x.status}" for v, x in verdicts.items()))
 printed = ll.examples.paper().system
 assert not any(ll.lmi.check(printed, tb, mu).feasible for tb in (0.0, 0.01, 0.1))
@@ -492,14 +597,15 @@ ll.teach.exercises.lesson04.check_common_lyapunov(system, my_P)
 v = rng.standard_normal(d)
 ones_v = np.tile(v, 2 * r + 1)
 F = system.relative_system.delay_free_matrix
-Pbig = np.kron(np.eye(system.N - 1), certified.P)
-Qbig = [np.kron(np.eye(system.N - 1), Q) for Q in certified.Q]
+P_cert = certified["P"]
+Pbig = np.kron(np.eye(system.N - 1), P_cert)
+Qbig = [np.kron(np.eye(system.N - 1), certified[f"Q{k + 1}"]) for k in range(r)]
 expected = v @ (Pbig @ F + F.T @ Pbig + sum(m * Q for m, Q in zip(mu, Qbig, strict=True))) @ v
 assert np.isclose(ones_v @ Bc.Pi @ ones_v, expected)
 for lam_i in np.linalg.eigvals(system.reduced_laplacian).real:
     mode = system.A - lam_i * system.BK
     print(f"lambda = {lam_i:.3f}: largest eigenvalue of mode'P + P mode = "
-          f"{np.linalg.eigvalsh(mode.T @ certified.P + certified.P @ mode).max():.3g} < 0")
+          f"{np.linalg.eigvalsh(mode.T @ P_cert + P_cert @ mode).max():.3g} < 0")
 
 # %% [markdown]
 # The "alternative reading" of the example ($B = [0, 1]^T$, the printed protocol sign) has
@@ -518,15 +624,15 @@ print(report["common_lyapunov"].sentence)
 # %% [markdown]
 # ## The LMI, live
 #
-# Move each $\bar\tau_k$ and $\mu_k$: every move solves and verifies the LMI (one check took
-# the time printed above) and redraws $M$ block by block. Switch the variant and the
+# Move each $\bar\tau_k$ and $\mu_k$: every move solves and verifies the LMI and redraws
+# $\Pi + \xi^T\Gamma\xi$ block by block. Switch the variant and the
 # structure, or the example. **Certified region** computes, along rays, the certified set
 # in the chosen slice (the other bounds held at their sliders), and the point shows where
 # the sliders are. The demo opens on the repaired gain with the sound variant; switch the
 # variant to "as printed" to see what the unproven LMI would certify.
 
 # %%
-demo = ll.teach.widgets.theorem1_demo(variant="sound")
+demo = ll.teach.demos.theorem1_demo(variant="sound")
 demo
 
 # %% [markdown]
@@ -535,7 +641,7 @@ demo
 # matrices the alternative reading is certified at small bounds.
 
 # %%
-probe = ll.teach.widgets.theorem1_demo(variant="sound")
+probe = ll.teach.demos.theorem1_demo(variant="sound")
 a = uniform["sound"]
 probe.set(taubar1=a - 0.005, taubar2=a - 0.005, taubar3=a - 0.005)
 assert probe.verdict.holds
@@ -548,23 +654,26 @@ print(probe.status_text)
 # %% [markdown]
 # ## One more exercise
 #
-# **Exercise 04.5** (2 points). With `ll.lmi.check` or `ll.lmi.max_delay`, find the largest
-# uniform bound $\bar\tau_k = \alpha$ that the **sound** variant ($I\otimes X$ structure)
-# certifies for delays that are **constant** (but unknown), to within 5 %. Which $\mu$ is
-# that? One point within 20 %.
+# **Exercise 04.5** (2 points). Write eqs. (9) and (10) in numpy, for any system:
+# `xi_matrix(A0, Ak)` from the matrices of eq. (7) ($A_0$ of shape $(d, d)$, the stack $A_k$
+# of shape $(r, d, d)$), and `gamma_matrix(R, S, taubar)` from a list of $r$ matrices
+# $I \otimes R_k$, a dict `{(k, j): I kron S_kj}` (0-based, $k < j$) and the bounds. They are
+# checked on random systems of several sizes; one point each.
 
 # %% tags=["answer"]
-my_alpha = None
-
-# %% [markdown] tags=["solution"]
-# *Solution.* A constant delay has $\dot\tau_k = 0$, so $\mu = 0$ covers it: the term
-# $-(1-\mu_k)Q_k$ is then as negative as it can be, and the bound can only grow compared
-# with the printed rates. Along the ray the certified set is an interval, so `max_delay`'s
-# bisection applies.
+my_xi = None
+my_gamma = None
 
 # %% tags=["solution"]
-my_alpha = ll.lmi.max_delay(system, np.zeros(r), variant="sound", tol=1e-3)
-assert my_alpha >= uniform["sound"]
+def my_xi(A0, Ak):
+    d = A0.shape[0]
+    return np.hstack([A0, *(np.hstack([A, np.zeros((d, d))]) for A in Ak)])
+
+
+def my_gamma(R, S, taubar):
+    return (sum(t ** 2 * Rk for t, Rk in zip(taubar, R, strict=True))
+            + sum((taubar[k] - taubar[j]) ** 2 * X for (k, j), X in S.items()))
+
 
 # %%
-ll.teach.exercises.lesson04.check_largest_uniform_bound(system, np.zeros(r), my_alpha, variant="sound")
+ll.teach.exercises.lesson04.check_xi_and_gamma(my_xi, my_gamma)
