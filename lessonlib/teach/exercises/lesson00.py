@@ -18,10 +18,8 @@ def check_adjacency_from_laplacian(L: ArrayLike, adjacency: Any) -> Mark:
 
     Examples
     --------
-    >>> check_adjacency_from_laplacian([[1, -1], [0, 0]], [[0, 1], [0, 0]]).status
-    'correct'
-    >>> check_adjacency_from_laplacian([[1, -1], [0, 0]], [[0, 0], [1, 0]]).evidence["score"]
-    0
+    >>> check_adjacency_from_laplacian([[1, -1], [0, 0]], [[0, 0], [1, 0]]).sentence
+    'wrong: that is the transpose; row i of L describes whom agent i listens to (0/2 points)'
     """
     Lm = np.asarray(L, dtype=float)
     expected = graphs.validate_adjacency(np.diag(np.diag(Lm)) - Lm)

@@ -42,8 +42,8 @@ def check_laplacian(laplacian: Any) -> Mark:
     Examples
     --------
     >>> import numpy as np
-    >>> check_laplacian(lambda A: np.diag(A.sum(axis=1)) - A).status
-    'correct'
+    >>> check_laplacian(lambda A: A - np.diag(A.sum(axis=1))).sentence
+    'wrong on 6 of 6 random weighted digraphs: the signs are reversed (0/2 points)'
     """
     cases = _graphs(101)
     right, why = on_cases(laplacian, "laplacian(adjacency)", cases, graphs.laplacian, {
@@ -64,9 +64,8 @@ def check_procedure1(procedure1: Any) -> Mark:
 
     Examples
     --------
-    >>> check_procedure1(lambda A: [(i + 1, j + 1) for i in range(len(A))
-    ...                             for j in range(len(A)) if A[i, j] > 0]).status
-    'correct'
+    >>> check_procedure1(lambda A: [(1, 1)]).status
+    'not yet'
     """
     cases = _graphs(202)
 
@@ -93,17 +92,9 @@ def check_edge_laplacians(edge_laplacians: Any) -> Mark:
 
     Examples
     --------
-    >>> import lessonlib as ll
-    >>> def mine(A):
-    ...     out = []
-    ...     for i, j in ll.graphs.procedure1_edges(A):
-    ...         L = np.zeros_like(A)
-    ...         L[i, i], L[i, j] = A[i, j], -A[i, j]
-    ...         out.append(L)
-    ...     return np.array(out)
     >>> import numpy as np
-    >>> check_edge_laplacians(mine).status
-    'correct'
+    >>> check_edge_laplacians(lambda A: np.zeros((1, len(A), len(A)))).status
+    'not yet'
     """
     cases = _graphs(303)
     right, why = on_cases(edge_laplacians, "edge_laplacians(adjacency)", cases,

@@ -18,8 +18,8 @@ def check_relative_states(relative_states: Any) -> Mark:
 
     Examples
     --------
-    >>> check_relative_states(lambda x: x[0] - x[1:]).status
-    'correct'
+    >>> check_relative_states(lambda x: x[1:] - x[0]).sentence.split(":")[1]
+    ' the sign is reversed'
     """
     rng = np.random.default_rng(21)
     cases = [(rng.standard_normal((int(rng.integers(2, 7)), int(rng.integers(1, 4)))),)
@@ -41,14 +41,9 @@ def check_reduced_laplacians(reduced_laplacians: Any) -> Mark:
 
     Examples
     --------
-    >>> def mine(Lk):
-    ...     N = Lk.shape[-1]
-    ...     U = np.hstack([np.ones((N - 1, 1)), -np.eye(N - 1)])
-    ...     W = np.vstack([np.zeros((1, N - 1)), -np.eye(N - 1)])
-    ...     return np.array([U @ L @ W for L in Lk])
-    >>> import numpy as np
-    >>> check_reduced_laplacians(mine).status
-    'correct'
+    >>> import lessonlib as ll
+    >>> check_reduced_laplacians(ll.lemma1.reduced_laplacians).sentence.split(",")[0]
+    'your function calls lessonlib.lemma1.reduced_laplacians'
     """
     cases = [(graphs.edge_laplacians(graphs.random_digraph(N, 0.4, seed=N + 20,
                                                            weights=(0.5, 2.0))),)
@@ -79,9 +74,8 @@ def check_mode_trace_and_determinant(A: ArrayLike, B: ArrayLike, trace: Any, det
     Examples
     --------
     >>> A, B = [[0.0, 1.0], [0.0, 0.0]], [[0.0], [1.0]]
-    >>> check_mode_trace_and_determinant(A, B, lambda l, a, b: -l * b,
-    ...                                  lambda l, a, b: l * a).status
-    'correct'
+    >>> check_mode_trace_and_determinant(A, B, lambda *a: 0, lambda *a: 0).status
+    'not yet'
     """
     Am, Bm = np.asarray(A, dtype=float), np.asarray(B, dtype=float)
     if Am.shape != (2, 2) or Bm.shape != (2, 1):
@@ -135,8 +129,8 @@ def check_lqr_scale(adjacency: ArrayLike, scale: Any) -> Mark:
 
     Examples
     --------
-    >>> check_lqr_scale([[0, 0], [4, 0]], 0.125).status
-    'correct'
+    >>> check_lqr_scale([[0, 0], [4, 0]], 1.0).status
+    'not yet'
     """
     lam = graphs.laplacian_spectrum(adjacency)
     if np.iscomplexobj(lam) or len(lam) < 2 or np.sort(lam)[1] <= 1e-12:

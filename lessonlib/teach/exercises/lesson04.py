@@ -1,8 +1,8 @@
-"""Exercises of lesson 04 (Theorem 1): derivations checked on numbers, and the LMI itself.
+"""Exercises of lesson 04 (Theorem 1): derivations checked on numbers, and pieces of the LMI.
 
-The derivation exercises take the student's formula as a Python function and evaluate it
-at seeded random points, so any equivalent form is accepted; the reference is computed
-independently (a finite difference of the functional, the quadrature of the integral).
+A derivation is given as a Python function and evaluated at seeded random points, so any
+equivalent form counts; the reference is computed independently (a finite difference of the
+functional, a quadrature, the numpy transcription of the LMI).
 """
 
 from __future__ import annotations
@@ -10,217 +10,184 @@ from __future__ import annotations
 from typing import Any
 
 import numpy as np
-from numpy.typing import ArrayLike
 
-from ... import delays, inequalities, lemma1, lmi
+from ... import delays, inequalities, lemma1, theorem1
+from ..._validate import as_system
 from ...system import MultiAgentSystem
-from . import functional
 from ._template import Hint, Mark, call, close, exercise, function, matrix, number
 
 
-@exercise("04.1", "the derivative of V_2", max_score=2)
-def check_derivative_of_V2(dV2: Any, trials: int = 6, seed: int = 0) -> Mark:
-    """Exercise 04.1: ``dV2(z_now, z_delayed, tau_rate, Q)``, the derivative of one V_2 term.
+def _integral(z: inequalities.VectorFunction, a: float, b: float, Q: np.ndarray) -> float:
+    """``int_a^b z(s)^T Q z(s) ds`` by 64-point Gauss-Legendre (z is smooth)."""
+    x, w = np.polynomial.legendre.leggauss(64)
+    values = z(0.5 * (b - a) * x + 0.5 * (a + b))
+    return 0.5 * (b - a) * float(w @ np.einsum("ij,jk,ik->i", values, Q, values))
 
-    The term is ``int_{t - tau(t)}^t z(s)^T Q z(s) ds``. The reference is a central
-    difference of its quadrature, for seeded random smooth ``z``, ``Q > 0`` and time-varying
-    ``tau(t)``. One point for the Leibniz rule without the chain rule (no ``1 - tau'``).
+
+@exercise("04.1", "the derivative of V_2", max_score=2)
+def check_derivative_of_V2(dV2: Any) -> Mark:
+    """Exercise 04.1: ``dV2(z_now, z_delayed, tau_rate, Q)``, d/dt of ``int_{t-tau(t)}^t z^T Q z``.
+
+    Checked against a central difference of the integral for random smooth ``z``, ``Q > 0``
+    and time-varying ``tau(t)``.
 
     Examples
     --------
-    >>> check_derivative_of_V2(lambda z, zd, rate, Q: z @ Q @ z - (1 - rate) * zd @ Q @ zd
-    ...                        ).status
-    'correct'
+    >>> check_derivative_of_V2(lambda z, zd, rate, Q: z @ Q @ z).status
+    'not yet'
     """
     f = function(dV2, "function dV2(z_now, z_delayed, tau_rate, Q)")
-    rng = np.random.default_rng(seed)
-    results = []
-    for trial in range(trials):
+    rng = np.random.default_rng(41)
+    right, no_chain = 0, 0
+    for trial in range(6):
         n = int(rng.integers(1, 4))
-        z = inequalities.random_function("trigonometric", n=n, seed=seed + trial)
-        Q = inequalities.random_spd(n, seed=seed + trial)
+        z = inequalities.random_function("trigonometric", n=n, seed=trial)
+        Q = inequalities.random_spd(n, seed=trial)
         top = float(rng.uniform(0.2, 1.0))
         tau = delays.Sinusoidal(0.75 * top, 0.25 * top, float(rng.uniform(0.2, 1.0)),
                                 float(rng.uniform(0, 6)))
-        t = float(rng.uniform(1.0, 3.0))
-        h = 1e-4
-
-        def V2(time: float, z=z, Q=Q, tau=tau) -> float:
-            return functional.integral(z, time - float(tau(time)), time, Q, derivative=False)
-
-        reference = (V2(t + h) - V2(t - h)) / (2 * h)
+        t, h = float(rng.uniform(1.0, 3.0)), 1e-4
+        reference = (_integral(z, t + h - float(tau(t + h)), t + h, Q)
+                     - _integral(z, t - h - float(tau(t - h)), t - h, Q)) / (2 * h)
         z_now, z_del, rate = z(t), z(t - float(tau(t))), float(tau.derivative(t))
         got = number(call(f, z_now, z_del, rate, Q), "dV2's value")
-        no_chain = float(z_now @ Q @ z_now - z_del @ Q @ z_del)
-        results.append((got, reference, no_chain))
-    if all(abs(g - r) <= 1e-6 * max(1.0, abs(r)) for g, r, _ in results):
-        return Mark(2, f"it matches a finite difference of V_2 in {trials} random cases with "
-                    "time-varying delays.")
-    if all(abs(g - c) <= 1e-9 * max(1.0, abs(c)) for g, _, c in results):
-        return Mark(1, "the Leibniz rule is right, but the lower limit t - tau(t) moves at "
-                    "the rate 1 - tau'(t): the chain rule is missing")
-    return Mark(0, "it does not match a finite difference of V_2: differentiate "
+        right += abs(got - reference) <= 1e-6 * max(1.0, abs(reference))
+        no_chain += abs(got - (z_now @ Q @ z_now - z_del @ Q @ z_del)) <= 1e-9 * max(1, abs(got))
+    if right == 6:
+        return Mark(2, "it matches a finite difference of V_2 in 6 random cases with "
+                    "time-varying delays.", dV2)
+    if no_chain == 6:
+        return Mark(0, "wrong: the Leibniz rule without the chain rule; the lower limit "
+                    "t - tau(t) moves at the rate 1 - tau'(t)")
+    return Mark(0, "wrong: it does not match a finite difference of V_2; differentiate "
                 "int_{a(t)}^{t} g(s) ds with the Leibniz rule, a(t) = t - tau(t)")
 
 
-def _jensen_cases(trials: int, seed: int) -> list[tuple[np.ndarray, np.ndarray, np.ndarray,
-                                                         float]]:
-    """Seeded (z_far, z_near, S, integral side) on random smooth functions."""
-    rng = np.random.default_rng(seed)
-    out = []
-    for trial in range(trials):
-        n = int(rng.integers(1, 4))
-        f = inequalities.random_function(("trigonometric", "damped oscillation",
-                                          "polynomial")[trial % 3], n=n, seed=seed + trial)
-        S = inequalities.random_spd(n, seed=seed + 50 + trial)
-        t = float(rng.uniform(0.0, 1.0))
-        far, near = sorted(rng.uniform(0.05, 1.5, 2))[::-1]   # taubar_k > taubar_j
-        side = -(far - near) * functional.integral(f, t - far, t - near, S)
-        out.append((f(t - far), f(t - near), S, side))
-    return out
-
-
 @exercise("04.2", "Lemma 2 on the V_4 term as it stands", max_score=2)
-def check_jensen_on_V4(bound: Any, trials: int = 9, seed: int = 0) -> Mark:
+def check_jensen_on_V4(bound: Any) -> Mark:
     """Exercise 04.2: ``bound(z_far, z_near, S)`` for ``-(tb_k - tb_j) int zdot^T S zdot``.
 
-    The integral runs over ``[t - taubar_k, t - taubar_j]``, ``z_far = z(t - taubar_k)``,
-    ``z_near = z(t - taubar_j)``. Full marks for Lemma 2's bound (checked at random points);
-    1 point for a valid but weaker bound (it holds on random functions but is not tight on
-    affine ones).
+    The integral runs over ``[t - taubar_k, t - taubar_j]``; ``z_far = z(t - taubar_k)``,
+    ``z_near = z(t - taubar_j)``; Lemma 2's bound is asked for.
 
     Examples
     --------
-    >>> check_jensen_on_V4(lambda zf, zn, S: -(zn - zf) @ S @ (zn - zf)).status
-    'correct'
-    >>> check_jensen_on_V4(lambda zf, zn, S: 0.0).evidence["score"]
-    1
+    >>> check_jensen_on_V4(lambda zf, zn, S: 0.0).evidence["score"]  # true, but not Lemma 2
+    0
     """
     f = function(bound, "function bound(z_far, z_near, S)")
-    cases = _jensen_cases(trials, seed)
-    got = [number(call(f, zf, zn, S), "bound's value") for zf, zn, S, _ in cases]
-    jensen = [float(-(zn - zf) @ S @ (zn - zf)) for zf, zn, S, _ in cases]
-    if all(abs(g - j) <= 1e-9 * max(1.0, abs(j)) for g, j in zip(got, jensen, strict=True)):
-        return Mark(2, "Lemma 2 with gamma = taubar_k - taubar_j on the interval as it "
-                    "stands: the S_kj terms now couple z(t - taubar_k) and z(t - taubar_j).")
-    valid = all(g >= side - 1e-9 * max(1.0, abs(side))
-                for g, (_, _, _, side) in zip(got, cases, strict=True))
-    if valid:
-        return Mark(1, "a true upper bound, but weaker than Lemma 2's: for an affine z both "
-                    "sides of Lemma 2 agree, and yours does not")
-    return Mark(0, "not an upper bound: on some smooth z it is below the integral side. Apply "
-                "Lemma 2 with gamma = taubar_k - taubar_j to the interval [t - taubar_k, "
-                "t - taubar_j]")
+    rng = np.random.default_rng(42)
+    right = 0
+    for trial in range(9):
+        n = int(rng.integers(1, 4))
+        z = inequalities.random_function(("trigonometric", "damped oscillation",
+                                          "polynomial")[trial % 3], n=n, seed=trial)
+        S = inequalities.random_spd(n, seed=50 + trial)
+        t = float(rng.uniform(0.0, 1.0))
+        far, near = sorted(rng.uniform(0.05, 1.5, 2))[::-1]
+        zf, zn = z(t - far), z(t - near)
+        got = number(call(f, zf, zn, S), "bound's value")
+        right += abs(got + (zn - zf) @ S @ (zn - zf)) <= 1e-9 * max(1.0, abs(got))
+    if right == 9:
+        return Mark(2, "Lemma 2 with gamma = taubar_k - taubar_j on the window as it stands: "
+                    "the S_kj terms couple z(t - taubar_k) and z(t - taubar_j).", bound)
+    return Mark(0, "wrong: not Lemma 2's quadratic form in the two end points of the window "
+                "[t - taubar_k, t - taubar_j]")
 
 
 @exercise("04.3", "the Schur complement", max_score=1)
-def check_schur_complement(schur: Any, trials: int = 5, seed: int = 0) -> Mark:
-    """Exercise 04.3: ``schur(Pi, xi, Gamma)``, the Schur complement of ``-Gamma`` in the LMI (8).
+def check_schur_complement(schur: Any) -> Mark:
+    """Exercise 04.3: ``schur(Pi, xi, Gamma)``, the Schur complement of ``-Gamma`` in (8).
 
     Examples
     --------
-    >>> check_schur_complement(lambda Pi, xi, G: Pi + xi.T @ G @ xi).status
-    'correct'
+    >>> check_schur_complement(lambda Pi, xi, G: Pi).status
+    'not yet'
     """
     f = function(schur, "function schur(Pi, xi, Gamma)")
-    rng = np.random.default_rng(seed)
-    wrong = None
-    for trial in range(trials):
+    rng = np.random.default_rng(43)
+    for trial in range(5):
         d, size = int(rng.integers(2, 4)), int(rng.integers(4, 7))
         Pi = rng.standard_normal((size, size))
-        Pi = Pi + Pi.T
-        xi = rng.standard_normal((d, size))
-        G = inequalities.random_spd(d, seed=seed + trial)
+        Pi, xi = Pi + Pi.T, rng.standard_normal((d, size))
+        G = inequalities.random_spd(d, seed=trial)
         got = matrix(call(f, Pi, xi, G), (size, size), "Schur complement")
+        if close(got, Pi - xi.T @ G @ xi, 1e-9):
+            return Mark(0, "wrong: a sign; the block D = -Gamma has D^{-1} = -Gamma^{-1}")
         if not close(got, Pi + xi.T @ G @ xi, 1e-9):
-            wrong = (got, Pi, xi, G)
-            break
-    if wrong is None:
-        return Mark(1, "Pi - (xi^T Gamma)(-Gamma)^{-1}(Gamma xi) = Pi + xi^T Gamma xi.")
-    got, Pi, xi, G = wrong
-    if close(got, Pi - xi.T @ G @ xi, 1e-9):
-        return Mark(0, "the sign: the complement of the block D = -Gamma is Pi - C^T D^{-1} C, "
-                    "and D^{-1} = -Gamma^{-1}")
-    if close(got, Pi + xi.T @ np.linalg.solve(G, xi), 1e-9):
-        return Mark(0, "the off-diagonal block is xi^T Gamma, not xi^T: both Gammas stay")
-    return Mark(0, "not the Schur complement of the lower-right block: write the LMI (8) as "
-                "[[Pi, C^T], [C, D]] and name C and D first")
+            return Mark(0, "wrong: write LMI (8) as [[Pi, C^T], [C, D]] and name C and D first")
+    return Mark(1, "Pi - (xi^T Gamma)(-Gamma)^{-1}(Gamma xi), on 5 random matrices.", schur)
 
 
 @exercise("04.4", "a common Lyapunov matrix", max_score=2)
 def check_common_lyapunov(system: MultiAgentSystem, P: Any) -> Mark:
     """Exercise 04.4: ``P > 0`` with ``(A - l BK)^H P + P (A - l BK) < 0`` for every mode ``l``.
 
-    One point when ``P`` works for some modes but not all.
+    A point per mode, up to the two points.
 
     Examples
     --------
     >>> import lessonlib as ll
-    >>> s = ll.examples.repaired().system
-    >>> check_common_lyapunov(s, [[1.0, 0.0], [0.0, -1.0]]).sentence.split(":")[0]
-    'P must be positive definite'
+    >>> check_common_lyapunov(ll.examples.repaired(), [[1.0, 0.0], [0.0, -1.0]]).status
+    'not yet'
     """
-    if not lemma1.mode_decomposition(system).hurwitz:
+    system = as_system(system)
+    if not lemma1.modes(system).hurwitz:
         raise ValueError("this system has an unstable mode: no Lyapunov matrix exists")
     n = system.n
     Pm = matrix(P, (n, n), f"P (shape ({n}, {n}))")
     if not close(Pm, Pm.T, 1e-12):
         raise Hint("P must be symmetric")
     if np.linalg.eigvalsh(Pm).min() <= 0:
-        return Mark(0, "P must be positive definite: its smallest eigenvalue is not positive")
+        return Mark(0, "wrong: P must be positive definite")
+    scale = max(1.0, float(np.abs(Pm).max()) * (1 + float(np.abs(system.A).max()
+                                                           + np.abs(system.BK).max())))
+    good = 0
     lam = np.linalg.eigvals(system.reduced_laplacian)
-    worst = []
     for li in lam:
-        F = system.A - li * system.BK
-        H = F.conj().T @ Pm + Pm @ F
-        worst.append(float(np.linalg.eigvalsh((H + H.conj().T) / 2).max()))
-    scale = max(1.0, float(np.abs(Pm).max()) * max(1.0, float(np.abs(system.A).max()
-                                                               + np.abs(system.BK).max())))
-    good = [w < -1e-9 * scale for w in worst]
-    if all(good):
-        return Mark(2, "one P decreases w^T P w along every mode: the restriction that "
-                    "I kron P imposes is met.", Pm)
-    bad = sum(not g for g in good)
-    return Mark(1 if any(good) else 0, f"{bad} of {len(good)} modes A - lambda_i BK have "
-                "(A - lambda_i BK)^T P + P (A - lambda_i BK) with a non-negative eigenvalue; a "
-                "Riccati solution of lesson 02 may help")
+        H = (system.A - li * system.BK).conj().T @ Pm + Pm @ (system.A - li * system.BK)
+        good += float(np.linalg.eigvalsh((H + H.conj().T) / 2).max()) < -1e-9 * scale
+    if good == len(lam):
+        return Mark(2, "one P decreases w^T P w along every mode: what I kron P needs.", Pm)
+    return Mark(2 * good // len(lam), f"{len(lam) - good} of {len(lam)} modes A - lambda_i BK "
+                "do not decrease w^T P w; a Riccati solution of lesson 02 may help")
 
 
-@exercise("04.5", "the largest certified bound for constant delays", max_score=2)
-def check_largest_uniform_bound(system: MultiAgentSystem, mu: ArrayLike, alpha: Any,
-                                variant: str = "sound", structure: str = "kron",
-                                within: float = 0.05) -> Mark:
-    """Exercise 04.5: the largest uniform ``taubar_k = alpha`` Theorem 1 certifies for ``mu``.
+@exercise("04.5", "xi and Gamma, eqs. (9) and (10)", max_score=2)
+def check_xi_and_gamma(xi_matrix: Any, gamma_matrix: Any) -> Mark:
+    """Exercise 04.5: ``xi_matrix(A0, Ak)`` (eq. (10)) and ``gamma_matrix(R, S, taubar)`` (eq. (9)).
 
-    Full marks when ``alpha`` is certified and ``(1 + within) alpha`` is not; 1 point when
-    ``alpha`` is certified and ``(1 + 4 within) alpha`` is not. The answer itself is never
-    computed here beyond those checks.
+    Both run on random systems of 2 to 4 agents and 1 to 2 states beside the numpy
+    transcription :func:`lessonlib.theorem1.blocks`; a point each.
 
     Examples
     --------
-    >>> import lessonlib as ll
-    >>> ex = ll.examples.repaired()
-    >>> check_largest_uniform_bound(ex.system, ex.mu, 0.05).evidence["score"]
-    0
+    >>> import numpy as np
+    >>> check_xi_and_gamma(lambda A0, Ak: np.hstack([A0, *Ak]), lambda R, S, tb: sum(R)).status
+    'not yet'
     """
-    if not 0 < within < 0.25:
-        raise ValueError(f"within must lie in (0, 0.25); got {within}")
-    m = lmi.validate_mu(system, mu)
-    a = number(alpha, "uniform bound alpha")
-    if a < 0:
-        raise Hint("a delay bound is not negative")
-
-    def certified(x: float) -> bool:
-        return lmi.check(system, x, m, variant, structure).feasible
-
-    if not certified(a):
-        if a == 0:
-            return Mark(0, "not even alpha = 0 is certified: read the hypothesis report")
-        return Mark(0, f"alpha = {a:.4g} is not certified: go lower")
-    if not certified((1 + within) * a):
-        return Mark(2, f"alpha = {a:.4g} is certified and {1 + within:g} alpha is not.", a)
-    if not certified((1 + 4 * within) * a):
-        return Mark(1, f"alpha = {a:.4g} is certified, and so is {1 + within:g} alpha: close, "
-                    "go a little higher")
-    return Mark(0, f"alpha = {a:.4g} is certified, and so is {1 + 4 * within:g} alpha: go "
-                "higher")
+    fx, fg = function(xi_matrix, "xi_matrix(A0, Ak)"), function(gamma_matrix, "gamma_matrix")
+    rng = np.random.default_rng(45)
+    ok = {"xi": True, "Gamma": True}
+    for seed in range(4):
+        N, n = int(rng.integers(2, 5)), int(rng.integers(1, 3))
+        adj = (rng.random((N, N)) < 0.6) * rng.uniform(0.5, 2, (N, N)) + np.eye(N, k=-1)
+        np.fill_diagonal(adj, 0)
+        s = MultiAgentSystem(rng.standard_normal((n, n)), np.eye(n),
+                             rng.standard_normal((n, n)), adj)
+        cert = {name: inequalities.random_spd(n, seed=seed * 50 + i) for i, name in
+                enumerate(["P", *(f"{L}{k + 1}" for L in "QR" for k in range(s.r)),
+                           *(f"S{k + 1}{j + 1}" for k, j in theorem1.pairs(s.r))])}
+        taubar = rng.uniform(0, 1, s.r)
+        want = theorem1.blocks(s, cert, taubar, 0.5)
+        big = {name: np.kron(np.eye(N - 1), X) for name, X in cert.items()}
+        R = [big[f"R{k + 1}"] for k in range(s.r)]
+        S = {(k, j): big[f"S{k + 1}{j + 1}"] for k, j in theorem1.pairs(s.r)}
+        rel = s.relative_system
+        ok["xi"] &= close(call(fx, rel.A0, rel.Ak), want.xi, 1e-9)
+        ok["Gamma"] &= close(call(fg, R, S, taubar), want.Gamma, 1e-9)
+    if all(ok.values()):
+        return Mark(2, "both agree with the numpy transcription on 4 random systems.")
+    wrong = " and ".join(name for name, good in ok.items() if not good)
+    return Mark(sum(ok.values()), f"wrong: {wrong} disagree(s) with eqs. (9)-(10) on random "
+                "systems (remember the zero blocks of z(t - taubar_k) in xi)")
