@@ -1,44 +1,19 @@
-r"""Lemmas 2 and 3: the integral inequalities behind Theorem 1, evaluated on functions.
+r"""Lemmas 2 and 3, the integral inequalities behind Theorem 1, evaluated on functions.
 
-Both lemmas bound an integral of the quadratic form of ``zdot`` by a quadratic form in a
-few samples of ``z``; the Lyapunov-Krasovskii derivative of Theorem 1 contains such
-integrals (the ``R_k`` and ``S_kj`` terms). Here both sides are computed for actual
-functions ``z: R -> R^n`` with an accurate (Gauss-Legendre) quadrature.
+Both bound an integral of ``zdot^T X zdot`` by a quadratic form in a few samples of ``z``;
+here both sides are computed for actual functions ``z: R -> R^n`` (Gauss-Legendre).
 
-**Lemma 2** (Jensen; the paper cites Han 2005, its label ``lem_S``). For ``X = X^T > 0`` and
-``gamma > 0``::
+* Lemma 2 (Jensen, eq. (1)): ``-gamma int_{t-gamma}^t zdot^T X zdot ds <=
+  -(z(t) - z(t-gamma))^T X (z(t) - z(t-gamma))``, the Cauchy-Schwarz inequality; an
+  equality exactly when ``zdot`` is constant.
+* Lemma 3 (the split bound, eq. (2)): for ``h1 <= tau <= h2`` and
+  ``zeta = col(z(t-h1), z(t-tau), z(t-h2))``, ``-(h2 - h1) int_{t-h2}^{t-h1} zdot^T Y zdot ds
+  <= zeta^T [[-Y, Y, 0], [Y, -2Y, Y], [0, Y, -Y]] zeta``: split at ``t - tau``, Lemma 2 on each
+  piece. The statement prints ``+Y`` in the (3, 3) entry (``docs/errata.md`` E7): still true,
+  but useless for Theorem 1 (``split_matrix(..., printed=True)`` builds it).
 
-    -gamma int_{t-gamma}^{t} zdot(s)^T X zdot(s) ds
-        <=  col(z(t), z(t-gamma))^T [[-X, X], [X, -X]] col(z(t), z(t-gamma))
-         =  -(z(t) - z(t-gamma))^T X (z(t) - z(t-gamma)).
-
-It is the Cauchy-Schwarz inequality ``(int zdot)^T X (int zdot) <= gamma int zdot^T X zdot``,
-an equality exactly when ``zdot`` is constant on the interval (``z`` affine). The paper
-writes the integrand as ``zdot(t + theta)`` with limits ``t - gamma .. t``; the integral
-meant (and computed here) is over ``s`` in ``[t - gamma, t]``.
-
-**Lemma 3** (the split bound; the paper cites Peng & Han 2008, label ``lem_R``). For
-``Y = Y^T > 0`` and ``h1 <= tau <= h2``, with ``zeta = col(z(t-h1), z(t-tau), z(t-h2))``::
-
-    -(h2 - h1) int_{t-h2}^{t-h1} zdot(s)^T Y zdot(s) ds  <=  zeta^T M zeta,
-    M = [[-Y, Y, 0], [Y, -2Y, Y], [0, Y, -Y]],
-    zeta^T M zeta = -a^T Y a - b^T Y b,  a = z(t-h1) - z(t-tau),  b = z(t-tau) - z(t-h2).
-
-Proof: split the integral at ``t - tau``; on each piece use ``h2 - h1 >=`` the piece's
-length, then Lemma 2. For an affine ``z`` (``zdot = v``) the gap is
-``2 (tau - h1)(h2 - tau) v^T Y v``: zero when ``tau`` is at either end, which is where the
-bound is tight. Neither lemma is uniformly tighter than the other: Lemma 2 on the whole
-interval gives ``-(a + b)^T Y (a + b) = -a^T Y a - b^T Y b - 2 a^T Y b``.
-
-**The misprint** (``docs/errata.md`` E7). The statement of Lemma 3
-prints ``+Y`` in the (3, 3) entry; its use in the proof of Theorem 1 (eq. (19)) has
-``-Y``, which is the lemma above. With ``+Y`` the right-hand side grows by
-``2 z(t-h2)^T Y z(t-h2) >= 0``, so the printed inequality is still *true* (a weaker bound; no
-counterexample exists for ``Y > 0``), but it is useless for Theorem 1: it would put
-``+(I kron R_k)`` on the diagonal block of ``Pi`` that belongs to ``z(t - taubar_k)``, a block
-that ``xi`` does not touch, so ``Pi + xi^T Gamma xi`` could never be negative definite.
-:func:`split_matrix` with ``printed=True`` builds the printed matrix so the lessons can
-show this.
+(The paper writes the integrand as ``zdot(t + theta)`` with limits ``t - gamma .. t``; the
+integral meant, and computed, is over ``s`` in ``[t - gamma, t]``.)
 """
 
 from __future__ import annotations
@@ -49,8 +24,8 @@ from dataclasses import dataclass
 import numpy as np
 from numpy.typing import ArrayLike
 
-from ._validate import finite_scalar, integer, real_array
 from ._format import num
+from ._validate import finite_scalar, integer, real_array
 
 Curve = Callable[[np.ndarray], np.ndarray]
 
@@ -58,19 +33,9 @@ Curve = Callable[[np.ndarray], np.ndarray]
 QUAD_RTOL = 1e-13
 
 
-# ------------------------------------------------------------------------ functions
 @dataclass(frozen=True, eq=False)
 class VectorFunction:
-    """A smooth ``z: R -> R^n`` together with its derivative ``zdot``.
-
-    Parameters
-    ----------
-    name : str
-        What it is (shown in tables and widgets).
-    z, zdot : callable
-        Vectorised: an array ``s`` of shape ``(M,)`` gives an array of shape ``(M, n)``.
-    n : int
-        Dimension of the values.
+    """A smooth ``z: R -> R^n`` with its derivative; ``z``, ``zdot`` map ``(M,)`` to ``(M, n)``.
 
     Examples
     --------
@@ -79,8 +44,6 @@ class VectorFunction:
     ...                    lambda s: np.c_[-np.sin(s), np.cos(s)], 2)
     >>> f(0.0).tolist(), f(np.zeros(3)).shape
     ([1.0, 0.0], (3, 2))
-    >>> bool(abs(f(1.0) @ f.derivative(1.0)) < 1e-15)  # on a circle, z is orthogonal to zdot
-    True
     """
 
     name: str
@@ -89,130 +52,93 @@ class VectorFunction:
     n: int
 
     def __call__(self, s: ArrayLike) -> np.ndarray:
-        """Return ``z(s)``: shape ``(n,)`` for a scalar ``s``, ``(M, n)`` for ``M`` points."""
+        """``z(s)``: shape ``(n,)`` for a number ``s``, ``(M, n)`` for ``M`` of them."""
         return _evaluate(self.z, s, self.n, "z")
 
     def derivative(self, s: ArrayLike) -> np.ndarray:
-        """Return ``zdot(s)`` with the shapes of :meth:`__call__`."""
+        """``zdot(s)``, shaped like :meth:`__call__`."""
         return _evaluate(self.zdot, s, self.n, "zdot")
 
 
 def _evaluate(fun: Curve, s: ArrayLike, n: int, name: str) -> np.ndarray:
     s_arr = np.asarray(s, dtype=float)
     flat = np.atleast_1d(s_arr).ravel()
-    with np.errstate(over="ignore", invalid="ignore"):  # an overflow is refused just below
+    with np.errstate(over="ignore", invalid="ignore"):
         out = np.asarray(fun(flat), dtype=float)
     if out.shape != (flat.size, n):
-        raise ValueError(
-            f"{name}(s) must return an array of shape (len(s), n) = ({flat.size}, {n}); "
-            f"got shape {out.shape}"
-        )
+        raise ValueError(f"{name}(s) must return shape (len(s), n) = ({flat.size}, {n}); got "
+                         f"{out.shape}")
     if not np.all(np.isfinite(out)):
-        bad = flat[~np.all(np.isfinite(out), axis=1)] if out.ndim == 2 else flat
-        raise ValueError(f"{name}(s) returned NaN or infinity (at s = {bad[0]:.4g}: the "
-                         "interval is too long for this function)")
+        raise ValueError(f"{name}(s) returned NaN or infinity: the interval is too long for "
+                         "this function")
     return out[0] if s_arr.ndim == 0 else out
 
 
-FAMILIES = {
-    "trigonometric": "c + 3 random sines and cosines (frequencies w in [0.5, 4], amplitudes ~ 1/w)",
-    "polynomial": "random polynomial of degree 4, sum_p c_p s^p / p!",
-    "damped oscillation": "exp(sigma s) (a cos(w s) + b sin(w s)), like a delayed system's mode",
-    "affine": "z(s) = c + v s: Lemma 2 is an equality, Lemma 3 when tau = h1 or h2",
-    "constant": "z(s) = c: every side is zero",
-}
-"""The function families of :func:`random_function`, with a description of each."""
+FAMILIES = ("trigonometric", "polynomial", "damped oscillation", "affine", "constant")
+"""The families of :func:`random_function`."""
 
 
 def random_function(family: str = "trigonometric", n: int = 2, seed: int = 0) -> VectorFunction:
-    """Return a seeded random smooth function of one of the :data:`FAMILIES`.
+    """Return a seeded random smooth function of ``R^n`` of one of the :data:`FAMILIES`.
 
-    Parameters
-    ----------
-    family : str
-        A key of :data:`FAMILIES`.
-    n : int
-        Dimension of ``z`` (the paper's ``z`` has ``(N - 1) n`` components; any ``n >= 1``).
-    seed : int
-        Seed of the random coefficients (standard normal unless said otherwise).
+    ``trigonometric``: three random sines and cosines; ``polynomial``: degree 4;
+    ``damped oscillation``: like a mode of a delay system; ``affine``: the equality case of
+    Lemma 2; ``constant``: every side zero.
 
     Examples
     --------
     >>> f = random_function("damped oscillation", n=3, seed=2)
-    >>> f.name, f.n, f(0.5).shape
-    ('damped oscillation (seed 2)', 3, (3,))
-    >>> sorted(FAMILIES)
-    ['affine', 'constant', 'damped oscillation', 'polynomial', 'trigonometric']
+    >>> f.name, f(0.5).shape
+    ('damped oscillation (seed 2)', (3,))
     """
     if family not in FAMILIES:
         raise ValueError(f"unknown function family {family!r}; choose one of {list(FAMILIES)}")
     n = integer("n", n, minimum=1)
     rng = np.random.default_rng(seed)
-    c = rng.standard_normal(n)
-    label = f"{family} (seed {seed})"
+    c, label = rng.standard_normal(n), f"{family} (seed {seed})"
     if family == "trigonometric":
         w = rng.uniform(0.5, 4.0, 3)
-        a, b = rng.standard_normal((2, 3, n)) / w[:, None]  # so that |zdot| is of order 1
-
-        def z(s: np.ndarray) -> np.ndarray:
-            ws = np.outer(s, w)
-            return c + np.cos(ws) @ a + np.sin(ws) @ b
-
-        def zdot(s: np.ndarray) -> np.ndarray:
-            ws = np.outer(s, w)
-            return (-np.sin(ws) * w) @ a + (np.cos(ws) * w) @ b
-
-    elif family == "polynomial":
-        coef = rng.standard_normal((5, n))  # z = sum_p coef_p s^p / p!
-        fact = np.array([1.0, 1.0, 2.0, 6.0, 24.0])
-
-        def z(s: np.ndarray) -> np.ndarray:
-            return np.vander(s, 5, increasing=True) / fact @ coef
-
-        def zdot(s: np.ndarray) -> np.ndarray:
-            return np.vander(s, 4, increasing=True) / fact[:4] @ coef[1:]
-
-    elif family == "damped oscillation":
+        a, b = rng.standard_normal((2, 3, n)) / w[:, None]    # |zdot| of order 1
+        return VectorFunction(label, lambda s: c + np.cos(np.outer(s, w)) @ a
+                              + np.sin(np.outer(s, w)) @ b,
+                              lambda s: (-np.sin(np.outer(s, w)) * w) @ a
+                              + (np.cos(np.outer(s, w)) * w) @ b, n)
+    if family == "polynomial":
+        coef, fact = rng.standard_normal((5, n)), np.array([1.0, 1.0, 2.0, 6.0, 24.0])
+        return VectorFunction(label, lambda s: np.vander(s, 5, increasing=True) / fact @ coef,
+                              lambda s: np.vander(s, 4, increasing=True) / fact[:4] @ coef[1:],
+                              n)
+    if family == "damped oscillation":
         sigma, w = rng.uniform(-1.0, 1.0), rng.uniform(0.5, 4.0)
         a, b = rng.standard_normal((2, n))
 
         def z(s: np.ndarray) -> np.ndarray:
-            e = np.exp(sigma * s)[:, None]
-            return e * (np.cos(w * s)[:, None] * a + np.sin(w * s)[:, None] * b)
+            return np.exp(sigma * s)[:, None] * (np.outer(np.cos(w * s), a)
+                                                 + np.outer(np.sin(w * s), b))
 
         def zdot(s: np.ndarray) -> np.ndarray:
-            e = np.exp(sigma * s)[:, None]
-            cs, sn = np.cos(w * s)[:, None], np.sin(w * s)[:, None]
-            return e * (cs * (sigma * a + w * b) + sn * (sigma * b - w * a))
+            return np.exp(sigma * s)[:, None] * (np.outer(np.cos(w * s), sigma * a + w * b)
+                                                 + np.outer(np.sin(w * s), sigma * b - w * a))
 
-    elif family == "affine":
-        return affine_function(c, rng.standard_normal(n), name=label)
-    else:  # constant
-        return affine_function(c, np.zeros(n), name=label)
-    return VectorFunction(label, z, zdot, n)
+        return VectorFunction(label, z, zdot, n)
+    return affine_function(c, rng.standard_normal(n) if family == "affine" else np.zeros(n),
+                           label)
 
 
 def affine_function(c: ArrayLike, v: ArrayLike, name: str | None = None) -> VectorFunction:
-    """Return ``z(s) = c + v s`` (so ``zdot = v``): the equality case of Lemma 2.
+    """Return ``z(s) = c + v s`` (``zdot = v``).
 
     Examples
     --------
     >>> f = affine_function([1.0, 0.0], [0.5, -1.0])
-    >>> f(2.0).tolist(), f.derivative(7.0).tolist()
-    ([2.0, -2.0], [0.5, -1.0])
-    >>> abs(jensen(f, gamma=2.0).gap) < 1e-12  # Jensen is tight on affine functions
-    True
+    >>> f(2.0).tolist(), abs(jensen(f, gamma=2.0).gap) < 1e-12  # Jensen is tight on it
+    ([2.0, -2.0], True)
     """
-    c_ = real_array("c", c, ndim=1)
-    v_ = real_array("v", v, ndim=1)
+    c_, v_ = real_array("c", c, ndim=1), real_array("v", v, ndim=1)
     if c_.shape != v_.shape:
         raise ValueError(f"c and v must have the same length; got {c_.shape} and {v_.shape}")
-    return VectorFunction(
-        name or "affine",
-        lambda s: c_ + np.outer(s, v_),
-        lambda s: np.broadcast_to(v_, (np.size(s), v_.size)),
-        c_.size,
-    )
+    return VectorFunction(name or "affine", lambda s: c_ + np.outer(s, v_),
+                          lambda s: np.broadcast_to(v_, (np.size(s), v_.size)), c_.size)
 
 
 def from_callables(z: Callable[[float], ArrayLike], zdot: Callable[[float], ArrayLike],
