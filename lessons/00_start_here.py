@@ -60,6 +60,7 @@
 # | `04_theorem1_lmi` | the Lyapunov–Krasovskii theorem, the functional differentiated term by term, the LMI block by block, the common Lyapunov matrix | 120 min |
 # | `05_numerical_example` | the characteristic equation of a delay system; the example as printed, the alternative reading, a repaired gain; the slider demo | 90 min |
 # | `06_beyond_the_paper` | certified vs exact regions, the $I\otimes P$ restriction, a counterexample to the LMI as printed (the proof gap), the effect of $\mu$ | 75 min |
+| `07_closing_the_gap` | certificates beyond Jensen (Wirtinger, Bessel–Legendre), their price, the $I\otimes X$ wall, a gain designed for delay | 80 min |
 #
 # **Exercises.** Every lesson has exercises that check your answer: a verdict, a hint
 # (never the answer) and a score. Replace `None` in the cell below the question, run it and
@@ -88,10 +89,11 @@ import sys
 
 if importlib.util.find_spec("lessonlib") is None:
     subprocess.run([sys.executable, "-m", "pip", "install", "-q",
-                    "lessonlib @ git+https://github.com/OWNER/lessonlib"], check=True)
+                    "lessonlib @ git+https://github.com/OWNER/lessonlib@v0.2.0"], check=True)
 
 # %%
 import numpy as np
+
 import lessonlib as ll
 
 example = ll.examples.paper()   # the numerical example, exactly as printed
@@ -134,7 +136,13 @@ assert np.array_equal(system.edge_laplacians.sum(axis=0), system.laplacian)
 # ## A first computed fact
 #
 # The paper states that its gain makes $A - BK$ Hurwitz. `lessonlib.hypotheses.report`
-# checks that, and the other hypotheses, with the numbers behind each verdict:
+# checks that, and the other hypotheses, with the numbers behind each verdict. Three terms in
+# it are defined later: the **modes** $A - \lambda_i BK$, one per nonzero eigenvalue
+# $\lambda_i$ of the Laplacian, whose stability is consensus without delay (lesson 02); a
+# **common Lyapunov matrix** $P$, one matrix that proves every mode stable at once, which
+# Theorem 1's $I \otimes P$ structure needs (lesson 04); and the **LMI margin**, how far a
+# linear matrix inequality is from failing, the number a solver maximises (lesson 04). The
+# [glossary](../docs/glossary.md) has them all.
 
 # %%
 report = ll.hypotheses.report(system)

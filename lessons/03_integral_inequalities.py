@@ -29,7 +29,7 @@ import sys
 
 if importlib.util.find_spec("lessonlib") is None:
     subprocess.run([sys.executable, "-m", "pip", "install", "-q",
-                    "lessonlib @ git+https://github.com/OWNER/lessonlib"], check=True)
+                    "lessonlib @ git+https://github.com/OWNER/lessonlib@v0.2.0"], check=True)
 
 # %%
 import numpy as np
@@ -158,7 +158,7 @@ print("a'Yb =", round(float(a @ Y @ b), 4), "->",
 # the whole interval, Lemma 3, and the printed $+Y$ version).
 
 # %%
-demo = ll.teach.widgets.inequality_demo()
+demo = ll.teach.demos.inequality_demo()
 demo
 
 # %% [markdown]
@@ -167,7 +167,7 @@ demo
 # $[h_1, h_2]$ but not in between.
 
 # %%
-probe = ll.teach.widgets.inequality_demo(family="affine", h1=0.0, h2=1.0, tau=0.0)
+probe = ll.teach.demos.inequality_demo(family="affine", h1=0.0, h2=1.0, tau=0.0)
 values = list(probe.artists["bars"].data().values())  # integral side, Lemma 2, Lemma 3, printed
 assert np.isclose(values[0], values[1], rtol=1e-9) and np.isclose(values[0], values[2], rtol=1e-9)
 probe.set(tau=0.5)

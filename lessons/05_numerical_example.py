@@ -37,7 +37,7 @@ import sys
 
 if importlib.util.find_spec("lessonlib") is None:
     subprocess.run([sys.executable, "-m", "pip", "install", "-q",
-                    "lessonlib @ git+https://github.com/OWNER/lessonlib"], check=True)
+                    "lessonlib @ git+https://github.com/OWNER/lessonlib@v0.2.0"], check=True)
 
 # %%
 import numpy as np
@@ -316,7 +316,7 @@ ll.teach.plotting.figure1(varying, f"repaired gain, time-varying delays in [{box
 # "sufficient condition" means.
 
 # %%
-demo = ll.teach.example_demo.example_demo()
+demo = ll.teach.demos.example_demo()
 demo
 
 # %% [markdown]

@@ -41,7 +41,7 @@ import sys
 
 if importlib.util.find_spec("lessonlib") is None:
     subprocess.run([sys.executable, "-m", "pip", "install", "-q",
-                    "lessonlib @ git+https://github.com/OWNER/lessonlib"], check=True)
+                    "lessonlib @ git+https://github.com/OWNER/lessonlib@v0.2.0"], check=True)
 
 # %%
 import itertools
@@ -296,7 +296,7 @@ print("the Laplacian modes lambda_i of this graph:", ", ".join(f"{x:.3f}" for x 
 # with $I\otimes X$ is left out of it: in section 5 it adds almost nothing to order 1.)
 
 # %%
-demo = ll.teach.hierarchy_demo.hierarchy_demo()
+demo = ll.teach.demos.hierarchy_demo()
 regions = demo.regions
 full = [("legendre", "full", N) for N in demo.orders["full"]]
 kron = [("legendre", "kron", N) for N in demo.orders["kron"]]
