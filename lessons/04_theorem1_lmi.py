@@ -342,8 +342,12 @@ assert np.allclose(xi @ Sigma, system.relative_system.rhs(z_now, z_tau), atol=1e
 
 # %%
 import inspect
+import warnings
 
 import cvxpy as cp
+
+# Near a bound Clarabel may stop "almost solved" and cvxpy warns; the numpy check decides.
+warnings.filterwarnings("ignore", "Solution may be inaccurate")
 
 from lessonlib import MultiAgentSystem
 from lessonlib.theorem1 import Theorem1LMI, checked, pairs
@@ -523,7 +527,7 @@ print(f"Lyapunov-Krasovskii constants: V >= {epsilon_1:.3g} |z(t)|^2 and V-dot <
 # \succeq 0$, so a certificate at $\bar\tau$ also works at $\alpha\bar\tau$: along a ray the
 # certified set is an interval and bisection finds its end (`ll.lmi.max_delay`). Around each
 # variant's largest uniform bound, our `solve` with (8) and with (20) and `ll.lmi.check` give
-# the same verdict at every one of 20 points:
+# the same verdict at each of 10 points (20 in all), certified below the bound and not above:
 
 # %%
 uniform = {v: ll.lmi.max_delay(system, mu, variant=v, tol=1e-4) for v in ("sound", "paper")}
