@@ -47,8 +47,13 @@ MARGIN_TOL = 1e-9
 #: Clarabel's options for every check: one thread where the version has the setting (faster
 #: on every form measured on 2-core machines, ``benchmarks/lmi.py``).
 SOLVER_OPTIONS = {"max_iter": 200, "time_limit": 60.0}
-if hasattr(clarabel.DefaultSettings(), "max_threads"):
+_SETTINGS = clarabel.DefaultSettings()
+if hasattr(_SETTINGS, "max_threads"):
     SOLVER_OPTIONS["max_threads"] = 1
+#: On a solver error or panic the check is tried once more without chordal decomposition
+#: (Clarabel >= 0.7 has it; it panicked on some Bessel-Legendre LMIs, tests/beyond).
+RETRY = [{"chordal_decomposition_enable": False}] if hasattr(
+    _SETTINGS, "chordal_decomposition_enable") else []
 
 
 @dataclass(frozen=True)
@@ -293,7 +298,7 @@ class Engine:
 
     def _solve(self) -> tuple[str, float]:
         """Solve; on a solver error or panic, once more without chordal decomposition."""
-        for extra in ({}, {"chordal_decomposition_enable": False}):
+        for extra in ({}, *RETRY):
             try:
                 with warnings.catch_warnings():  # "inaccurate": the numpy check decides
                     warnings.filterwarnings("ignore", "Solution may be inaccurate")

@@ -15,15 +15,19 @@ from ._template import Mark, exercise, on_cases, share
 
 
 def _graphs(seed: int, tree: bool = True) -> list[tuple[np.ndarray]]:
+    """Six seeded weighted digraphs of 2 to 6 agents (``tree=False``: two without a spanning
+    tree, four with one whose roots are not agent 1 alone)."""
     rng = np.random.default_rng(seed)
     out = []
     for k in range(6):
-        N = int(rng.integers(2, 7))
-        if tree:
-            adj = graphs.random_digraph(N, 0.3, seed=seed + k, weights=(0.5, 3.0))
-        else:  # any digraph: with or without a spanning tree
-            adj = (rng.random((N, N)) < 0.35) * rng.uniform(0.5, 3.0, (N, N))
-            np.fill_diagonal(adj, 0.0)
+        N = int(rng.integers(3, 7)) if not tree else int(rng.integers(2, 7))
+        adj = graphs.random_digraph(N, 0.15, seed=seed + k, weights=(0.5, 3.0))
+        if not tree:
+            perm = rng.permutation(N)  # relabel: the root is anywhere
+            adj = adj[np.ix_(perm, perm)]
+            if k >= 4:  # cut every edge into one agent's component: no spanning tree
+                adj[:, perm[0]] = 0.0
+                adj[perm[0], :] = 0.0
         out.append((adj,))
     return out
 

@@ -51,7 +51,7 @@ def check_split_gap_formula(formula: Any) -> Mark:
 
     Compared with the quadrature of :func:`lessonlib.inequalities.split_bound` on random
     cases, both ends ``tau = h1``, ``tau = h2`` among them; any equivalent form passes. A point
-    for a formula right up to a nonzero constant factor.
+    for a formula right up to a positive constant factor.
 
     Examples
     --------
@@ -73,7 +73,7 @@ def check_split_gap_formula(formula: Any) -> Mark:
     if all(abs(g - r) <= 1e-8 * max(1.0, abs(r)) for g, r in zip(got, ref, strict=True)):
         return Mark(2, "it matches the quadrature on 8 cases, both ends included.", formula)
     ratios = [g / r for g, r in zip(got[2:], ref[2:], strict=True)]
-    if (max(abs(got[0]), abs(got[1])) <= 1e-8 and abs(ratios[0]) > 1e-6
+    if (max(abs(got[0]), abs(got[1])) <= 1e-8 and ratios[0] > 1e-6
             and np.ptp(ratios) <= 1e-8 * abs(ratios[0])):
         return Mark(1, "right shape, wrong constant factor: expand (h2 - h1)^2 - (tau - h1)^2 "
                     "- (h2 - tau)^2")
