@@ -2,7 +2,9 @@
 """One entry point for the project's commands; needs only Python >= 3.10 and pip.
 
     python3 tasks.py lab [--no-browser] [--port PORT]        open JupyterLab on notebooks/
-    python3 tasks.py test [PYTEST ARGS...]                   run every check and test
+    python3 tasks.py test [PYTEST ARGS...]                   run every check and test, then
+                                                             the floors job (--no-floors: not)
+    python3 tasks.py test --floors [PYTEST ARGS...]          the floors job alone
     python3 tasks.py dashboard [--no-browser] [--port PORT]  serve the slider dashboards (Voila)
     python3 tasks.py html [--out DIR]                        render the executed lessons to HTML
     python3 tasks.py site [--out DIR] [--release]            build the course website (docs/site.md)
@@ -28,17 +30,24 @@ import re
 import shutil
 import subprocess
 import sys
-import venv
+import venv as venv_module
 from pathlib import Path
 
 ROOT = Path(__file__).resolve().parent
 VENV = Path(os.environ.get("LESSONLIB_VENV", ROOT / ".venv"))
-EXTRAS = "lessons,test,site"  # one environment serves every command
+FLOORS_VENV = Path(os.environ.get("LESSONLIB_FLOORS_VENV", ROOT / ".venv-floors"))
+EXTRAS = "lessons,test,site"  # the tests and the site; `lab` needs only "lessons"
+#: The floors job runs on the oldest Python that pyproject's requires-python admits, when
+#: this machine has it (else on this Python, and says so).
+FLOORS_PYTHON = "python3.10"
+#: What the floors job tests: everything but the site, Binder, the browser and the classroom
+#: (those depend on the tools around the library, not on its dependencies' floors).
+FLOORS_SELECTION = "not site and not binder and not browser and not classroom"
 
 
-def venv_python() -> Path:
+def venv_python(venv: Path = VENV) -> Path:
     sub = "Scripts" if os.name == "nt" else "bin"
-    return VENV / sub / ("python.exe" if os.name == "nt" else "python")
+    return venv / sub / ("python.exe" if os.name == "nt" else "python")
 
 
 def run(*cmd: str | os.PathLike, check: bool = True) -> int:
@@ -49,27 +58,44 @@ def run(*cmd: str | os.PathLike, check: bool = True) -> int:
     return code
 
 
-def ensure_env(extras: str) -> Path:
-    """Create ``.venv`` if needed and install the package with ``extras``; return its python."""
-    py = venv_python()
+def floors() -> list[str]:
+    """``name==version`` for every lower bound of pyproject's runtime dependencies.
+
+    The floors job installs exactly these, so the bounds pyproject declares are versions a
+    job runs (the test tools are left to resolve).
+    """
+    text = (ROOT / "pyproject.toml").read_text(encoding="utf-8")
+    block = re.search(r"^dependencies = \[(.*?)^\]", text, flags=re.M | re.S).group(1)
+    return [f"{name}=={version}" for name, version in
+            re.findall(r'^\s*"([A-Za-z0-9_.-]+)>=([0-9][0-9.]*)', block, flags=re.M)]
+
+
+def ensure_env(extras: str, venv: Path = VENV, python: str = sys.executable,
+               pins: list[str] = ()) -> Path:
+    """Create ``venv`` if needed and install the package with ``extras``; return its python."""
+    py = venv_python(venv)
     if not py.exists():
-        print(f"Creating the virtual environment {VENV} ...", flush=True)
-        try:
-            venv.EnvBuilder(with_pip=True).create(VENV)
-        except Exception as exc:  # e.g. Debian without python3-venv
-            sys.exit(f"Could not create a virtual environment in {VENV}: {exc}\n"
-                     "On Debian/Ubuntu install the 'python3-venv' package and try again.")
-    digest = hashlib.sha256((ROOT / "pyproject.toml").read_bytes()).hexdigest()[:16]
-    stamp = VENV / f".lessonlib-installed-{digest}"
+        print(f"Creating the virtual environment {venv} ...", flush=True)
+        if python == sys.executable:
+            try:
+                venv_module.EnvBuilder(with_pip=True).create(venv)
+            except Exception as exc:  # e.g. Debian without python3-venv
+                sys.exit(f"Could not create a virtual environment in {venv}: {exc}\n"
+                         "On Debian/Ubuntu install the 'python3-venv' package and try again.")
+        else:
+            run(python, "-m", "venv", venv)
+    digest = hashlib.sha256((ROOT / "pyproject.toml").read_bytes()
+                            + extras.encode()).hexdigest()[:16]
+    stamp = venv / f".lessonlib-installed-{digest}"
     if not stamp.exists():
         run(py, "-m", "pip", "install", "--upgrade", "pip")
-        run(py, "-m", "pip", "install", "-e", f".[{extras}]")
+        run(py, "-m", "pip", "install", "-e", f".[{extras}]", *pins)
         stamp.touch()
     return py
 
 
 def cmd_lab(args: argparse.Namespace) -> None:
-    py = ensure_env(EXTRAS)
+    py = ensure_env("lessons")
     # The server's root is the repository, so that jupytext can save each lesson's text
     # source in lessons/ beside its notebook (pyproject.toml, [tool.jupytext]).
     lab = [py, "-m", "jupyterlab", f"--ServerApp.root_dir={ROOT}",
@@ -141,15 +167,25 @@ def ensure_axe() -> Path | None:
 
 
 def cmd_test(args: argparse.Namespace) -> None:
-    py = ensure_env(EXTRAS)
-    ensure_chromium()
-    ensure_axe()
-    run(py, "-m", "ruff", "check", ".")
-    # Unit tests, benchmarks' smoke checks and every notebook (nbval, see pyproject.toml).
-    code = run(py, "-m", "pytest", *args.pytest_args, check=False)
-    if code == 5:  # "no tests collected" alone is not a failure
-        code = 0
-    sys.exit(code)
+    if not args.floors:
+        py = ensure_env(EXTRAS)
+        ensure_chromium()
+        ensure_axe()
+        run(py, "-m", "ruff", "check", ".")
+        # Unit tests, benchmarks' smoke checks and every notebook (nbval, see pyproject.toml).
+        code = run(py, "-m", "pytest", *args.pytest_args, check=False)
+        if code not in (0, 5) or args.no_floors:  # 5: "no tests collected" alone is no failure
+            sys.exit(0 if code == 5 else code)
+    python = shutil.which(FLOORS_PYTHON)
+    if python is None:
+        print(f"NOTE: {FLOORS_PYTHON} is missing: the floors job runs on this Python.",
+              flush=True)
+    pins = floors()
+    print("The floors job: exactly " + ", ".join(pins), flush=True)
+    py = ensure_env("test", FLOORS_VENV, python or sys.executable, pins)
+    code = run(py, "-m", "pytest", "-m", FLOORS_SELECTION, "-p", "no:cacheprovider",
+               *args.pytest_args, check=False)
+    sys.exit(0 if code == 5 else code)
 
 
 DASHBOARDS = ROOT / "notebooks" / "dashboards"
@@ -280,6 +316,9 @@ def main() -> None:
     lab.add_argument("--port", type=int, default=8888)
     lab.set_defaults(func=cmd_lab)
     test = sub.add_parser("test", help="set up and run ruff, the unit tests and the notebooks")
+    test.add_argument("--floors", action="store_true",
+                      help="only the floors job: pyproject's lower bounds, installed exactly")
+    test.add_argument("--no-floors", action="store_true", help="skip the floors job")
     test.add_argument("pytest_args", nargs=argparse.REMAINDER, help="passed on to pytest")
     test.set_defaults(func=cmd_test)
     dash = sub.add_parser("dashboard", help="set up and serve the slider dashboards with Voila")
