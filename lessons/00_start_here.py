@@ -170,7 +170,8 @@ print(report["feedback_hurwitz"].sentence)
 # that $a_{ij} > 0$ means "agent $i$ listens to agent $j$").
 
 # %%
-L_given = np.array([[1.0, -1.0, 0.0], [0.0, 2.0, -2.0], [-0.5, 0.0, 0.5]])
+L_given = ll.teach.exercises.lesson00.GIVEN_LAPLACIAN
+L_given
 
 # %% tags=["answer"]
 my_adjacency = None
@@ -185,7 +186,7 @@ my_adjacency = None
 my_adjacency = np.diag(np.diag(L_given)) - L_given
 
 # %%
-ll.teach.exercises.lesson00.check_adjacency_from_laplacian(L_given, my_adjacency)
+ll.teach.exercises.lesson00.check_adjacency_from_laplacian(my_adjacency)
 
 # %% [markdown]
 # **Exercise 00.2** (2 points). The "alternative reading" of the example
@@ -212,4 +213,4 @@ assert alternative_report["feedback_hurwitz"].holds
 alternative_report
 
 # %%
-ll.teach.exercises.lesson00.check_failed_hypotheses(alternative, my_failed)
+ll.teach.exercises.lesson00.check_failed_hypotheses(my_failed)

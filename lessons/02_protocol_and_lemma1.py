@@ -298,7 +298,7 @@ def my_det(lam, k1, k2):
 
 
 # %%
-ll.teach.exercises.lesson02.check_mode_trace_and_determinant(A, B, my_trace, my_det)
+ll.teach.exercises.lesson02.check_mode_trace_and_determinant(my_trace, my_det)
 
 # %% [markdown]
 # **Exercise 02.4** (2 points). Keep the printed $A$, $B$ and graph, and find a gain $K$
@@ -318,7 +318,7 @@ my_K = None
 my_K = [[1.0, -2.0]]
 
 # %%
-ll.teach.exercises.lesson02.check_consensus_gain(A, B, adjacency, my_K)
+ll.teach.exercises.lesson02.check_consensus_gain(my_K)
 
 # %% [markdown]
 # **Exercise 02.5** (1 point). In the graph below, agent 2 listens to agent 1 (weight 0.8),
@@ -328,8 +328,8 @@ ll.teach.exercises.lesson02.check_consensus_gain(A, B, adjacency, my_K)
 # what shape does $L$ have, and what are its eigenvalues?)
 
 # %%
-tree = ll.graphs.from_edges([(2, 1), (3, 1), (3, 2), (4, 2)], 4, weights=[0.8, 0.5, 0.7, 2.5],
-                            one_based=True)
+tree = ll.teach.exercises.lesson02.TREE
+tree
 
 # %% tags=["answer"]
 my_c = None
@@ -344,4 +344,4 @@ in_degrees = tree.sum(axis=1)
 my_c = 1 / (2 * in_degrees[in_degrees > 0].min())
 
 # %%
-ll.teach.exercises.lesson02.check_lqr_scale(tree, my_c)
+ll.teach.exercises.lesson02.check_lqr_scale(my_c)

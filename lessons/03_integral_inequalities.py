@@ -185,8 +185,9 @@ print(probe.status_text)
 # evaluate $z$ and $\dot z$; `scipy.integrate.quad` integrates).
 
 # %%
-w = iq.random_function("damped oscillation", n=2, seed=3)
-X1 = iq.random_spd(2, seed=4)
+w = ll.teach.exercises.lesson03.W          # z: a damped oscillation in R^2
+X1 = ll.teach.exercises.lesson03.X
+X1
 
 # %% tags=["answer"]
 my_lhs, my_rhs = None, None
@@ -202,7 +203,7 @@ d = w(0.0) - w(-0.8)
 my_lhs, my_rhs = -0.8 * integral, -d @ X1 @ d
 
 # %%
-ll.teach.exercises.lesson03.check_jensen_sides(w, 0.8, X1, my_lhs, my_rhs)
+ll.teach.exercises.lesson03.check_jensen_sides(my_lhs, my_rhs)
 
 # %% [markdown]
 # **Exercise 03.2** (2 points, a derivation). For an affine $z$ ($\dot z = v$ constant),
@@ -280,4 +281,4 @@ my_tau = None
 my_tau = (0.3 + 1.1) / 2
 
 # %%
-ll.teach.exercises.lesson03.check_widest_gap_delay(0.3, 1.1, my_tau)
+ll.teach.exercises.lesson03.check_widest_gap_delay(my_tau)

@@ -576,7 +576,7 @@ my_P = None
 my_P = scipy.linalg.solve_continuous_are(system.A, system.B, np.eye(2), np.eye(1))
 
 # %%
-ll.teach.exercises.lesson04.check_common_lyapunov(system, my_P)
+ll.teach.exercises.lesson04.check_common_lyapunov(my_P)
 
 # %% [markdown]
 # **Why Theorem 1 needs one.** Put the same vector $v \in \mathbb R^d$ in every block of

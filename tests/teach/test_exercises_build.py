@@ -125,44 +125,39 @@ def test_the_library_is_restored_after_a_check():
 
 
 def test_lesson00():
-    L = np.array([[1.0, -1.0, 0.0], [0.0, 2.0, -2.0], [-0.5, 0.0, 0.5]])
+    L = lesson00.GIVEN_LAPLACIAN
     A = np.diag(np.diag(L)) - L
-    assert lesson00.check_adjacency_from_laplacian(L, A).status == "correct"
+    assert lesson00.check_adjacency_from_laplacian(A).status == "correct"
     for wrong in (A.T, -A, L, np.zeros((3, 3)), 2 * A, A + 1e-3):
-        assert score(lesson00.check_adjacency_from_laplacian(L, wrong)) == 0
-    alt = ll.examples.paper_alternative()
-    failed = ll.hypotheses.report(alt).failed
-    assert lesson00.check_failed_hypotheses(alt, failed).status == "correct"
-    assert score(lesson00.check_failed_hypotheses(alt, failed[:-1])) == 1
-    assert score(lesson00.check_failed_hypotheses(alt, [])) == 2 - len(failed)
+        assert score(lesson00.check_adjacency_from_laplacian(wrong)) == 0
+    failed = ll.hypotheses.report(ll.examples.paper_alternative()).failed
+    assert lesson00.check_failed_hypotheses(failed).status == "correct"
+    assert score(lesson00.check_failed_hypotheses(failed[:-1])) == 1
+    assert score(lesson00.check_failed_hypotheses([])) == max(0, 2 - len(failed))
 
 
 def test_lesson02_derivation_gain_and_scale():
     s = ll.examples.paper().system
     tr, det = (lambda lam, k1, k2: -1 - lam * k1), (lambda lam, k1, k2: -lam * (k1 + k2))
-    assert lesson02.check_mode_trace_and_determinant(s.A, s.B, tr, det).status == "correct"
-    assert score(lesson02.check_mode_trace_and_determinant(s.A, s.B, tr, lambda *a: 0)) == 1
+    assert lesson02.check_mode_trace_and_determinant(tr, det).status == "correct"
+    assert score(lesson02.check_mode_trace_and_determinant(tr, lambda *a: 0)) == 1
     for wrong in ((lambda *a: 0), (lambda lam, k1, k2: 1 + lam * k1)):
-        assert score(lesson02.check_mode_trace_and_determinant(s.A, s.B, wrong, wrong)) == 0
-    assert lesson02.check_consensus_gain(s.A, s.B, s.adjacency, [[1.0, -2.0]]).status == "correct"
-    assert score(lesson02.check_consensus_gain(s.A, s.B, s.adjacency, s.K)) == 1
-    assert score(lesson02.check_consensus_gain(s.A, s.B, s.adjacency, [[0.0, 0.0]])) == 0
-    tree = graphs.from_edges([(2, 1), (3, 1), (3, 2), (4, 2)], 4, weights=[0.8, 0.5, 0.7, 2.5],
-                             one_based=True)
-    assert lesson02.check_lqr_scale(tree, 1 / 1.6).status == "correct"
+        assert score(lesson02.check_mode_trace_and_determinant(wrong, wrong)) == 0
+    assert lesson02.check_consensus_gain([[1.0, -2.0]]).status == "correct"
+    assert score(lesson02.check_consensus_gain(s.K)) == 1
+    assert score(lesson02.check_consensus_gain([[0.0, 0.0]])) == 0
+    assert lesson02.check_lqr_scale(1 / 1.6).status == "correct"
     for wrong in (0.0, 1.0, 1 / 5, 1 / 1.6 * 1.001, 1 / 1.6 * 0.999, 2 / 1.6):
-        v = lesson02.check_lqr_scale(tree, wrong)
+        v = lesson02.check_lqr_scale(wrong)
         assert score(v) == 0
         assert not any(word in v.sentence for word in ("higher", "lower", "larger", "smaller"))
 
 
 def test_lesson03():
-    f = ll.inequalities.random_function("damped oscillation", n=2, seed=3)
-    X = ll.inequalities.random_spd(2, seed=4)
-    ref = ll.inequalities.jensen(f, 0.8, X)
-    assert lesson03.check_jensen_sides(f, 0.8, X, ref.lhs, ref.rhs).status == "correct"
-    assert score(lesson03.check_jensen_sides(f, 0.8, X, ref.lhs, -ref.rhs)) == 1
-    assert score(lesson03.check_jensen_sides(f, 0.8, X, 0, 0)) == 0
+    ref = ll.inequalities.jensen(lesson03.W, lesson03.GAMMA, lesson03.X)
+    assert lesson03.check_jensen_sides(ref.lhs, ref.rhs).status == "correct"
+    assert score(lesson03.check_jensen_sides(ref.lhs, -ref.rhs)) == 1
+    assert score(lesson03.check_jensen_sides(0, 0)) == 0
     gap = lambda h1, h2, tau, v, Y: 2 * (tau - h1) * (h2 - tau) * (v @ Y @ v)  # noqa: E731
     assert lesson03.check_split_gap_formula(gap).status == "correct"
     assert score(lesson03.check_split_gap_formula(lambda *a: 2 * gap(*a))) == 1
@@ -172,9 +167,9 @@ def test_lesson03():
     for z, dz in (((lambda s: [2.0]), (lambda s: [0.0])), ((lambda s: [s * s]), (lambda s: [2 * s])),
                   ((lambda s: [s]), (lambda s: [2.0]))):
         assert score(lesson03.check_jensen_equality(z, dz)) == 0
-    assert lesson03.check_widest_gap_delay(0.3, 1.1, 0.7).status == "correct"
+    assert lesson03.check_widest_gap_delay(0.7).status == "correct"
     for wrong in (0.3, 1.1, 0.7 + 1e-3, 0.5):
-        v = lesson03.check_widest_gap_delay(0.3, 1.1, wrong)
+        v = lesson03.check_widest_gap_delay(wrong)
         assert score(v) == 0 and "2 (tau" not in v.sentence
 
 
@@ -198,9 +193,9 @@ def test_lesson04_derivations():
 
 def test_lesson04_common_lyapunov_and_xi_gamma():
     X = scipy.linalg.solve_continuous_are(REPAIRED.A, REPAIRED.B, np.eye(2), np.eye(1))
-    assert lesson04.check_common_lyapunov(REPAIRED, X).status == "correct"
-    assert score(lesson04.check_common_lyapunov(REPAIRED, -X)) == 0
-    assert score(lesson04.check_common_lyapunov(REPAIRED, np.eye(2) * 1e-3 + np.diag([1, 0]))) < 2
+    assert lesson04.check_common_lyapunov(X).status == "correct"
+    assert score(lesson04.check_common_lyapunov(-X)) == 0
+    assert score(lesson04.check_common_lyapunov(np.eye(2) * 1e-3 + np.diag([1, 0]))) < 2
 
     def xi(A0, Ak):
         d = A0.shape[0]
@@ -214,3 +209,17 @@ def test_lesson04_common_lyapunov_and_xi_gamma():
     assert score(lesson04.check_xi_and_gamma(xi, lambda R, S, tb: sum(R))) == 1
     assert score(lesson04.check_xi_and_gamma(lambda A0, Ak: np.hstack([A0, *Ak]), gamma)) == 1
     assert score(lesson04.check_xi_and_gamma(lambda *a: 0, lambda *a: 0)) == 0
+
+
+def test_grading_mode_records_data_that_the_grader_scores_alike(monkeypatch):
+    from lessonlib.teach.exercises import _template
+
+    monkeypatch.setenv("LESSONLIB_GRADING", "1")
+    shown = lesson01.check_laplacian(laplacian)._repr_mimebundle_()[_template.ANSWER_MIME]
+    monkeypatch.delenv("LESSONLIB_GRADING")
+    assert shown["exercise"] == "01.1"
+    assert _template.REGISTRY["01.1"].verdict(shown["data"]).status == "correct"
+    forged = {"hint": "ok"} | {"x": 1}
+    assert _template.REGISTRY["01.1"].verdict(forged).evidence["score"] == 0
+    assert _template.REGISTRY["01.1"].verdict([[1.0]] * 6).evidence["score"] == 0
+    assert _template.REGISTRY["01.1"].verdict("nonsense").evidence["score"] == 0

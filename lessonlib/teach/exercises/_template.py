@@ -1,26 +1,25 @@
-"""The exercise template, written once: read the answer, judge it, return a scored Verdict.
+"""The exercise template, written once: read an answer into data, score the data, a Verdict.
 
-A check is a function decorated with :func:`exercise`; it reads the answer with the readers
-below (which raise :class:`Hint` when it cannot be judged yet) and returns a :class:`Mark`.
-The decorator makes that a :class:`lessonlib.verdict.Verdict` with the subject
-``"Exercise NN.k: title"``, the status ``"correct"`` or ``"not yet"`` and the evidence
-``{"exercise", "score", "max_score", "answer"}`` (``answer``, JSON-ready, for full marks only)
-that the grader reads. A bad *answer* never raises: it scores 0 with a sentence that says
-what kind of mistake it is, never the expected value and never "higher" or "lower".
+A check has two halves. ``read`` runs where the student's code runs (the kernel): it turns
+the answer into JSON-ready data (a value; for a function, its outputs on cases the lesson
+does not show). ``score`` needs nothing but that data, so a grader can run it in its own
+process (``tools/classroom.py``), out of reach of what the student's code may have patched.
+In a notebook, ``check(answer)`` does both and returns a :class:`lessonlib.verdict.Verdict`
+(subject ``"Exercise NN.k: title"``, status ``"correct"`` or ``"not yet"``, evidence
+``{"exercise", "score", "max_score", "answer"}``). With ``LESSONLIB_GRADING`` set, it only
+displays the data (:data:`ANSWER_MIME`) for the grader.
 
-An exercise that asks for a function is run on cases the page does not show (seeded random
-graphs, states, systems), with the library functions it asks the student to write replaced
-by stand-ins that raise: an answer that only calls them scores 0 and is told so.
+A bad answer never raises: it scores 0 with a sentence that names the kind of mistake, never
+the expected value, never "higher" or "lower". While a function answer runs, the library
+functions it is asked to write raise (every alias included): calling them scores 0.
 
-Partial credit, one policy for every exercise (``docs/grading.md``): full points when every
-case (or every part) is right; otherwise the part of the points the check names (half, or a
-point per part), and 0 for a wrong answer, a recognised mistake or an answer that calls what
-it should write.
+The scoring policy, one for every exercise, is in ``docs/grading.md``.
 """
 
 from __future__ import annotations
 
-import functools
+import os
+import sys
 from collections.abc import Callable, Iterator, Sequence
 from contextlib import contextmanager
 from dataclasses import dataclass
@@ -32,104 +31,114 @@ from ...verdict import Verdict
 
 #: Relative tolerance for answers that are computed (matrices, values of a formula).
 RTOL = 1e-6
+#: MIME type of an answer read for the grader (``LESSONLIB_GRADING`` set).
+ANSWER_MIME = "application/vnd.lessonlib.answer+json"
 _CALLED = "lessonlib: called a function that this exercise asks you to write"
 
 
 class Hint(Exception):
-    """Raised by a reader or a check when an answer cannot be judged; the message says why."""
+    """Raised when an answer cannot be judged (yet); the message says why."""
 
 
 @dataclass(frozen=True)
 class Mark:
-    """Points earned, a sentence (never the expected answer) and the answer, for full marks."""
+    """Points earned and a sentence (never the expected answer)."""
 
     score: float
     sentence: str
-    answer: Any = None
 
 
-@dataclass(frozen=True)
-class Exercise:
-    """One exercise of the course: its number ``"NN.k"``, title, points and check."""
+class Check:
+    """One exercise: ``check(*answers)`` reads and scores; ``read`` and ``verdict`` apart."""
 
-    number: str
-    title: str
-    max_score: int
-    check: Callable[..., Verdict]
+    def __init__(self, number: str, title: str, max_score: int, read: Callable[..., Any],
+                 value: bool) -> None:
+        self.number, self.title, self.max_score, self.value = number, title, max_score, value
+        self._read, self._score = read, None
+        self.__doc__, self.__name__ = read.__doc__, read.__name__
 
-    @property
-    def lesson(self) -> str:
-        """The two-digit lesson number, e.g. ``"04"``."""
-        return self.number.split(".")[0]
+    def scores(self, score: Callable[[Any], Mark]) -> Callable[[Any], Mark]:
+        """Decorate the scoring half: data -> :class:`Mark`."""
+        self._score = score
+        return score
+
+    def read(self, *answers: Any) -> Any:
+        """The answer as JSON-ready data (``{"hint": ...}`` when it cannot be judged)."""
+        try:
+            return self._read(*answers)
+        except Hint as hint:
+            return {"hint": str(hint)}
+
+    def verdict(self, data: Any) -> Verdict:
+        """Score data read by :meth:`read` (here, or in a grader's process)."""
+        try:
+            mark = Mark(0, data["hint"]) if isinstance(data, dict) and "hint" in data else \
+                self._score(data)
+        except Exception as exc:  # data a student forged, or a slip in the data
+            mark = Mark(0, f"this answer could not be scored ({type(exc).__name__})")
+        score = min(max(mark.score, 0), self.max_score)
+        score = int(score) if float(score).is_integer() else float(score)
+        correct = score == self.max_score
+        points = f"{score}/{self.max_score} point{'s' if self.max_score > 1 else ''}"
+        evidence = {"exercise": self.number, "score": score, "max_score": self.max_score,
+                    "answer": data if correct and self.value else None}
+        return Verdict("correct" if correct else "not yet", correct,
+                       f"{mark.sentence.rstrip()} ({points})" if mark.sentence else points,
+                       evidence, subject=f"Exercise {self.number}: {self.title}")
+
+    def __call__(self, *answers: Any) -> Any:
+        data = self.read(*answers)
+        if os.environ.get("LESSONLIB_GRADING"):
+            return _Answer(self.number, data)
+        return self.verdict(data)
+
+
+class _Answer:
+    """What a check cell shows while grading: the data, for the grader to score."""
+
+    def __init__(self, number: str, data: Any) -> None:
+        self.number, self.data = number, data
+
+    def _repr_mimebundle_(self, include: Any = None, exclude: Any = None) -> dict:
+        return {"text/plain": f"answer to {self.number} recorded",
+                ANSWER_MIME: {"exercise": self.number, "data": self.data}}
 
 
 #: Every exercise, by number.
-REGISTRY: dict[str, Exercise] = {}
+REGISTRY: dict[str, Check] = {}
 
 
-def exercise(number: str, title: str, max_score: int = 1
-             ) -> Callable[[Callable[..., Mark]], Callable[..., Verdict]]:
-    """Turn a check returning a :class:`Mark` into one returning a scored Verdict.
+def exercise(number: str, title: str, max_score: int = 1, value: bool = True
+             ) -> Callable[[Callable[..., Any]], Check]:
+    """Make a reading function (answers -> data) a :class:`Check`; add its ``scores`` half.
+
+    ``value``: the answer is a value (shown in the evidence for full marks), not a function.
 
     Examples
     --------
     >>> @exercise("99.1", "a positive number", max_score=2)
     ... def check_positive(answer):
-    ...     x = number(answer, "number")
-    ...     return Mark(2, "it is positive.", x) if x > 0 else Mark(0, "it is not positive")
-    >>> v = check_positive(0.5)
-    >>> v.status, v.evidence["score"], v.evidence["answer"]
-    ('correct', 2, 0.5)
-    >>> check_positive(None).sentence
-    'no answer yet: replace None by your number (0/2 points)'
-    >>> REGISTRY.pop("99.1").max_score
-    2
+    ...     return number(answer, "number")
+    >>> @check_positive.scores
+    ... def _(x):
+    ...     return Mark(2, "it is positive.") if x > 0 else Mark(0, "wrong: not positive")
+    >>> check_positive(0.5).status, check_positive(-1).sentence
+    ('correct', 'wrong: not positive (0/2 points)')
+    >>> check_positive(None).sentence, REGISTRY.pop("99.1").max_score
+    ('no answer yet: replace None by your number (0/2 points)', 2)
     """
-    subject = f"Exercise {number}: {title}"
-
-    def wrap(check: Callable[..., Mark]) -> Callable[..., Verdict]:
-        @functools.wraps(check)
-        def judged(*args: Any, **kwargs: Any) -> Verdict:
-            try:
-                mark = check(*args, **kwargs)
-            except Hint as hint:
-                mark = Mark(0, str(hint))
-            score = min(max(mark.score, 0), max_score)
-            score = int(score) if float(score).is_integer() else float(score)
-            correct = score == max_score
-            points = f"{score}/{max_score} point{'s' if max_score > 1 else ''}"
-            sentence = f"{mark.sentence.rstrip()} ({points})" if mark.sentence else points
-            evidence = {"exercise": number, "score": score, "max_score": max_score,
-                        "answer": _plain(mark.answer) if correct else None}
-            return Verdict("correct" if correct else "not yet", correct, sentence, evidence,
-                           subject=subject)
-
-        judged.exercise = Exercise(number, title, max_score, judged)  # type: ignore[attr-defined]
-        REGISTRY[number] = judged.exercise  # type: ignore[attr-defined]
-        return judged
+    def wrap(read: Callable[..., Any]) -> Check:
+        REGISTRY[number] = Check(number, title, max_score, read, value)
+        # doctest finds functions, not Check objects: point it at the reading function
+        vars(sys.modules[read.__module__]).setdefault("__test__", {})[read.__name__] = read
+        return REGISTRY[number]
 
     return wrap
 
 
-def _plain(answer: Any) -> Any:
-    """The answer as JSON-ready data (numbers, lists, text), or None (a function)."""
-    if answer is None or callable(answer):
-        return None
-    if isinstance(answer, (str, bool, int, float)):
-        return answer
-    if isinstance(answer, (set, frozenset, list, tuple)) and all(
-            isinstance(v, (str, tuple)) for v in answer):
-        return sorted(str(v) for v in answer) if isinstance(answer, (set, frozenset)) else \
-            [list(v) if isinstance(v, tuple) else v for v in answer]
-    arr = np.asarray(answer)
-    if np.iscomplexobj(arr):
-        return [arr.real.tolist(), arr.imag.tolist()]
-    return arr.astype(float).tolist() if arr.dtype != object else None
-
-
 # ------------------------------------------------------------------------ readers
-def matrix(answer: Any, shape: tuple[int, ...], what: str) -> np.ndarray:
-    """Read ``answer`` as a finite real array of ``shape``, or raise :class:`Hint`."""
+def matrix(answer: Any, shape: tuple[int, ...], what: str) -> list:
+    """Read ``answer`` as a finite real array of ``shape`` (as nested lists), or raise Hint."""
     if answer is None:
         raise Hint(f"no answer yet: replace None by your {what}")
     try:
@@ -140,24 +149,24 @@ def matrix(answer: Any, shape: tuple[int, ...], what: str) -> np.ndarray:
         raise Hint(f"your {what} has shape {arr.shape}; it should have shape {tuple(shape)}")
     if not np.all(np.isfinite(arr)):
         raise Hint(f"your {what} contains NaN or infinity")
-    return arr
+    return arr.tolist()
 
 
-def number(answer: Any, what: str, *, complex_ok: bool = False) -> float | complex:
-    """Read ``answer`` as one finite number (complex if ``complex_ok``), or raise :class:`Hint`."""
+def number(answer: Any, what: str, *, complex_ok: bool = False) -> float | list[float]:
+    """Read one finite number (``[re, im]`` when ``complex_ok``), or raise :class:`Hint`."""
     if answer is None:
         raise Hint(f"no answer yet: replace None by your {what}")
     try:
-        x: float | complex = complex(answer) if complex_ok else float(answer)
+        x = complex(answer) if complex_ok else float(answer)
     except Exception:
         raise Hint(f"your {what} should be a single number") from None
     if not np.isfinite(x):
         raise Hint(f"your {what} is not finite")
-    return x
+    return [x.real, x.imag] if complex_ok else x
 
 
 def labels(answer: Any, what: str) -> list[int]:
-    """Read ``answer`` as a list of whole numbers (agent or edge labels), or raise :class:`Hint`."""
+    """Read a list of whole numbers (agent or edge labels), or raise :class:`Hint`."""
     if answer is None:
         raise Hint(f"no answer yet: replace None by your {what}")
     try:
@@ -171,8 +180,8 @@ def labels(answer: Any, what: str) -> list[int]:
     return [int(v) for v in values]
 
 
-def names(answer: Any, allowed: Sequence[str], what: str) -> set[str]:
-    """Read ``answer`` as a set of names from ``allowed``, or raise :class:`Hint`."""
+def names(answer: Any, allowed: Sequence[str], what: str) -> list[str]:
+    """Read a list of names from ``allowed`` (sorted), or raise :class:`Hint`."""
     if answer is None:
         raise Hint(f"no answer yet: replace None by a list of {what}")
     if isinstance(answer, str):
@@ -181,10 +190,9 @@ def names(answer: Any, allowed: Sequence[str], what: str) -> set[str]:
         given = {str(v) for v in answer}
     except Exception:
         raise Hint(f"give a list of {what}") from None
-    unknown = sorted(given - set(allowed))
-    if unknown:
-        raise Hint(f"{unknown} are not {what}; they are {list(allowed)}")
-    return given
+    if given - set(allowed):
+        raise Hint(f"{sorted(given - set(allowed))} are not {what}; they are {list(allowed)}")
+    return sorted(given)
 
 
 def function(answer: Any, what: str) -> Callable[..., Any]:
@@ -214,26 +222,37 @@ def replaced(functions: Sequence[Callable[..., Any]]) -> Iterator[None]:
             f.__code__ = code
 
 
-def call(fun: Callable[..., Any], *args: Any,
-         replaces: Sequence[Callable[..., Any]] = ()) -> Any:
-    """Call the student's function; its exceptions become a :class:`Hint` with their message.
-
-    ``replaces``: the library functions the exercise asks the student to write; calling one
-    scores 0 with a sentence naming it.
-    """
+def _plain(value: Any) -> Any:
+    """A function's output as JSON-ready data: numbers, nested lists, or an error."""
     try:
-        with np.errstate(all="ignore"), replaced(replaces):
-            return fun(*args)
-    except Hint:
-        raise
-    except RuntimeError as exc:
-        if str(exc) != _CALLED:
-            raise Hint(f"your function raised RuntimeError: {exc}") from None
-        named = ", ".join(f"{f.__module__}.{f.__name__}" for f in replaces)
-        raise Hint(f"your function calls {named}, which this exercise asks you to write "
-                   "yourself") from None
-    except Exception as exc:
-        raise Hint(f"your function raised {type(exc).__name__}: {exc}") from None
+        arr = np.asarray(value)
+        if arr.dtype == object:
+            return [_plain(v) for v in value]
+        if np.iscomplexobj(arr):
+            return {"complex": [arr.real.tolist(), arr.imag.tolist()]}
+        return arr.astype(float).tolist()
+    except Exception:
+        return {"error": f"it returned {type(value).__name__}, not numbers"}
+
+
+def outputs(answer: Any, what: str, cases: Sequence[tuple],
+            replaces: Sequence[Callable[..., Any]] = ()) -> list:
+    """Run the student's function on every case: the outputs, or ``{"error": ...}`` each."""
+    fun = function(answer, what)
+    out = []
+    for case in cases:
+        try:
+            with np.errstate(all="ignore"), replaced(replaces):
+                out.append(_plain(fun(*case)))
+        except RuntimeError as exc:
+            if str(exc) != _CALLED:
+                raise Hint(f"your function raised RuntimeError: {exc}") from None
+            named = ", ".join(f"{f.__module__}.{f.__name__}" for f in replaces)
+            raise Hint(f"your function calls {named}, which this exercise asks you to write "
+                       "yourself") from None
+        except Exception as exc:
+            out.append({"error": f"{type(exc).__name__}: {exc}"})
+    return out
 
 
 def close(a: Any, b: Any, rtol: float = RTOL) -> bool:
@@ -247,29 +266,26 @@ def close(a: Any, b: Any, rtol: float = RTOL) -> bool:
     return bool(np.abs(a - b).max(initial=0.0) <= rtol * max(1.0, np.abs(b).max(initial=0.0)))
 
 
-def on_cases(answer: Any, what: str, cases: Sequence[tuple], expected: Callable[..., Any],
-             mistakes: dict[str, Callable[..., Any]] | None = None,
-             replaces: Sequence[Callable[..., Any]] = (), same: Callable = close
-             ) -> tuple[int, str]:
-    """Run the student's function on every case beside the library's answer.
+def cases_mark(data: list, cases: Sequence[tuple], expected: Callable[..., Any],
+               max_score: int, what: str, mistakes: dict[str, Callable[..., Any]] | None = None,
+               same: Callable[[Any, Any], bool] = close) -> Mark:
+    """Score a function's outputs: all cases right, full; half of them, half; else 0.
 
-    Returns how many cases are right and, when one is not, a sentence naming the first
-    recognised mistake (``mistakes``: name -> the wrong answer it gives for a case).
+    The first wrong case is compared with each recognised mistake (name -> the wrong answer
+    it gives), to say which it is.
     """
-    fun = function(answer, what)
+    if len(data) != len(cases):
+        raise ValueError("one output per case")
     right, why = 0, ""
-    for case in cases:
-        got, want = call(fun, *case, replaces=replaces), expected(*case)
-        if same(got, want):
+    for got, case in zip(data, cases, strict=True):
+        if same(got, expected(*case)):
             right += 1
         elif not why:
             why = next((name for name, wrong in (mistakes or {}).items()
-                        if same(got, wrong(*case))), "")
-    return right, why
-
-
-def share(max_score: int, right: int, total: int) -> int:
-    """The policy for function answers: all cases right, full points; half of them, half."""
-    if right == total:
-        return max_score
-    return max_score // 2 if 2 * right >= total and right > 0 else 0
+                        if same(got, wrong(*case))),
+                       got["error"] if isinstance(got, dict) and "error" in got else "")
+    if right == len(cases):
+        return Mark(max_score, f"right on all {len(cases)} {what}.")
+    share = max_score // 2 if 2 * right >= len(cases) and right > 0 else 0
+    return Mark(share, f"wrong on {len(cases) - right} of {len(cases)} {what}"
+                + (f": {why}" if why else ""))

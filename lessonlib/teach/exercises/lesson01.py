@@ -1,7 +1,7 @@
 """Exercises of lesson 01: write the Laplacian, Procedure 1, the L_k and the roots yourself.
 
-Each answer is a function, run on seeded random weighted digraphs the lesson does not show,
-beside lessonlib's; the lessonlib function it replaces raises while it runs.
+Each answer is a function, run on seeded random weighted digraphs the lesson does not show
+and scored beside lessonlib's answer; the lessonlib function it replaces raises while it runs.
 """
 
 from __future__ import annotations
@@ -11,36 +11,36 @@ from typing import Any
 import numpy as np
 
 from ... import graphs
-from ._template import Mark, exercise, on_cases, share
+from ._template import Mark, cases_mark, exercise, outputs
 
 
 def _graphs(seed: int, tree: bool = True) -> list[tuple[np.ndarray]]:
-    """Six seeded weighted digraphs of 2 to 6 agents (``tree=False``: two without a spanning
-    tree, four with one whose roots are not agent 1 alone)."""
+    """Six seeded weighted digraphs (``tree=False``: two without a spanning tree, the others
+    with one whose roots are anywhere)."""
     rng = np.random.default_rng(seed)
     out = []
     for k in range(6):
-        N = int(rng.integers(3, 7)) if not tree else int(rng.integers(2, 7))
+        N = int(rng.integers(2, 7)) if tree else int(rng.integers(3, 7))
         adj = graphs.random_digraph(N, 0.15, seed=seed + k, weights=(0.5, 3.0))
         if not tree:
-            perm = rng.permutation(N)  # relabel: the root is anywhere
+            perm = rng.permutation(N)
             adj = adj[np.ix_(perm, perm)]
-            if k >= 4:  # cut every edge into one agent's component: no spanning tree
-                adj[:, perm[0]] = 0.0
-                adj[perm[0], :] = 0.0
+            if k >= 4:  # isolate one agent: no spanning tree
+                adj[:, perm[0]] = adj[perm[0], :] = 0.0
         out.append((adj,))
     return out
 
 
-def _pairs_equal(got: Any, want: list) -> bool:
+def _same_list(got: Any, want: list) -> bool:
     try:
-        return [tuple(int(v) for v in e) for e in got] == [tuple(e) for e in want]
+        return [tuple(int(v) for v in np.atleast_1d(e)) for e in got] == \
+            [tuple(np.atleast_1d(e)) for e in want]
     except Exception:
         return False
 
 
-@exercise("01.1", "write L = D - A", max_score=2)
-def check_laplacian(laplacian: Any) -> Mark:
+@exercise("01.1", "write L = D - A", max_score=2, value=False)
+def check_laplacian(laplacian: Any) -> list:
     """Exercise 01.1: ``laplacian(adjacency)`` returns ``L = D - A``, D the in-degrees.
 
     Examples
@@ -49,21 +49,23 @@ def check_laplacian(laplacian: Any) -> Mark:
     >>> check_laplacian(lambda A: A - np.diag(A.sum(axis=1))).sentence
     'wrong on 6 of 6 random weighted digraphs: the signs are reversed (0/2 points)'
     """
-    cases = _graphs(101)
-    right, why = on_cases(laplacian, "laplacian(adjacency)", cases, graphs.laplacian, {
+    return outputs(laplacian, "laplacian(adjacency)", _graphs(101), [graphs.laplacian])
+
+
+@check_laplacian.scores
+def _score_laplacian(data: list) -> Mark:
+    return cases_mark(data, _graphs(101), graphs.laplacian, 2, "random weighted digraphs", {
         "the signs are reversed": lambda A: -graphs.laplacian(A),
-        "the out-degrees (column sums) are on the diagonal":
-            lambda A: np.diag(A.sum(axis=0)) - A,
-        "that is the transpose of L": lambda A: graphs.laplacian(A).T,
-    }, replaces=[graphs.laplacian])
-    if right == len(cases):
-        return Mark(2, f"right on all {len(cases)} random weighted digraphs.", laplacian)
-    return Mark(share(2, right, len(cases)), f"wrong on {len(cases) - right} of {len(cases)} "
-                f"random weighted digraphs" + (f": {why}" if why else ""))
+        "the out-degrees (column sums) are on the diagonal": lambda A: np.diag(A.sum(axis=0)) - A,
+        "that is the transpose of L": lambda A: graphs.laplacian(A).T})
 
 
-@exercise("01.2", "write Procedure 1", max_score=2)
-def check_procedure1(procedure1: Any) -> Mark:
+def _edges(A: np.ndarray) -> list[tuple[int, int]]:
+    return [(i + 1, j + 1) for i, j in graphs.procedure1_edges(A)]
+
+
+@exercise("01.2", "write Procedure 1", max_score=2, value=False)
+def check_procedure1(procedure1: Any) -> list:
     """Exercise 01.2: ``procedure1(adjacency)``: the edges ``(i, j)``, 1-based, in order.
 
     Examples
@@ -71,27 +73,21 @@ def check_procedure1(procedure1: Any) -> Mark:
     >>> check_procedure1(lambda A: [(1, 1)]).status
     'not yet'
     """
-    cases = _graphs(202)
+    return outputs(procedure1, "procedure1(adjacency)", _graphs(202), [graphs.procedure1_edges])
 
-    def paper(A: np.ndarray) -> list[tuple[int, int]]:
-        return [(i + 1, j + 1) for i, j in graphs.procedure1_edges(A)]
 
-    right, why = on_cases(procedure1, "procedure1(adjacency)", cases, paper, {
-        "the pairs are 0-based; the paper numbers agents from 1":
-            lambda A: graphs.procedure1_edges(A),
+@check_procedure1.scores
+def _score_procedure1(data: list) -> Mark:
+    return cases_mark(data, _graphs(202), _edges, 2, "random digraphs", {
+        "the pairs are 0-based; the paper numbers agents from 1": graphs.procedure1_edges,
         "each pair is written (j, i), as an arrow; Procedure 1 writes (listener, neighbour)":
-            lambda A: [(j, i) for i, j in paper(A)],
+            lambda A: [(j, i) for i, j in _edges(A)],
         "the edges are in column order; Procedure 1 goes listener by listener":
-            lambda A: sorted(paper(A), key=lambda e: (e[1], e[0])),
-    }, replaces=[graphs.procedure1_edges], same=_pairs_equal)
-    if right == len(cases):
-        return Mark(2, f"right on all {len(cases)} random digraphs.", procedure1)
-    return Mark(share(2, right, len(cases)), f"wrong on {len(cases) - right} of {len(cases)} "
-                "random digraphs" + (f": {why}" if why else ""))
+            lambda A: sorted(_edges(A), key=lambda e: (e[1], e[0]))}, same=_same_list)
 
 
-@exercise("01.3", "write the per-edge Laplacians L_k", max_score=2)
-def check_edge_laplacians(edge_laplacians: Any) -> Mark:
+@exercise("01.3", "write the per-edge Laplacians L_k", max_score=2, value=False)
+def check_edge_laplacians(edge_laplacians: Any) -> list:
     """Exercise 01.3: ``edge_laplacians(adjacency)``: the stack ``L_k``, shape ``(r, N, N)``.
 
     Examples
@@ -100,48 +96,46 @@ def check_edge_laplacians(edge_laplacians: Any) -> Mark:
     >>> check_edge_laplacians(lambda A: np.zeros((1, len(A), len(A)))).status
     'not yet'
     """
-    cases = _graphs(303)
-    right, why = on_cases(edge_laplacians, "edge_laplacians(adjacency)", cases,
-                          graphs.edge_laplacians, {
+    return outputs(edge_laplacians, "edge_laplacians(adjacency)", _graphs(303),
+                   [graphs.edge_laplacians])
+
+
+@check_edge_laplacians.scores
+def _score_edge_laplacians(data: list) -> Mark:
+    return cases_mark(data, _graphs(303), graphs.edge_laplacians, 2, "random digraphs", {
         "the signs are reversed": lambda A: -graphs.edge_laplacians(A),
-        "each L_k is transposed": lambda A: np.swapaxes(graphs.edge_laplacians(A), 1, 2),
-    }, replaces=[graphs.edge_laplacians])
-    if right == len(cases):
-        return Mark(2, f"right on all {len(cases)} random digraphs; they sum to L.",
-                    edge_laplacians)
-    return Mark(share(2, right, len(cases)), f"wrong on {len(cases) - right} of {len(cases)} "
-                "random digraphs" + (f": {why}" if why else ""))
+        "each L_k is transposed": lambda A: np.swapaxes(graphs.edge_laplacians(A), 1, 2)})
 
 
-@exercise("01.4", "write the search for roots", max_score=2)
-def check_roots(roots: Any) -> Mark:
+def _roots(A: np.ndarray) -> list[int]:
+    return [r + 1 for r in graphs.roots(A)]
+
+
+def _same_set(got: Any, want: list[int]) -> bool:
+    try:
+        return sorted(int(v) for v in got) == want
+    except Exception:
+        return False
+
+
+@exercise("01.4", "write the search for roots", max_score=2, value=False)
+def check_roots(roots: Any) -> list:
     """Exercise 01.4: ``roots(adjacency)``: the agents (1-based) whose state reaches everyone.
 
     Examples
     --------
     >>> import lessonlib as ll
-    >>> check_roots(lambda A: [r + 1 for r in ll.graphs.roots(A)]).status  # it must not call it
-    'not yet'
+    >>> check_roots(lambda A: ll.graphs.roots(A)).sentence.split(",")[0]
+    'your function calls lessonlib.graphs.roots'
     """
-    cases = _graphs(404, tree=False)
+    return outputs(roots, "roots(adjacency)", _graphs(404, tree=False),
+                   [graphs.roots, graphs.has_spanning_tree, graphs.is_strongly_connected])
 
-    def paper(A: np.ndarray) -> list[int]:
-        return [r + 1 for r in graphs.roots(A)]
 
-    def same(got: Any, want: list[int]) -> bool:
-        try:
-            return sorted(int(v) for v in got) == want
-        except Exception:
-            return False
-
-    right, why = on_cases(roots, "roots(adjacency)", cases, paper, {
-        "the labels are 0-based; agents are numbered from 1": lambda A: graphs.roots(A),
-        "those agents are reached by everyone: information flows from j to i when a_ij > 0":
-            lambda A: [r + 1 for r in graphs.roots(np.asarray(A).T)],
-    }, replaces=[graphs.roots, graphs.has_spanning_tree, graphs.is_strongly_connected],
-        same=same)
-    if right == len(cases):
-        return Mark(2, f"right on all {len(cases)} random digraphs, with and without a "
-                    "spanning tree.", roots)
-    return Mark(share(2, right, len(cases)), f"wrong on {len(cases) - right} of {len(cases)} "
-                "random digraphs" + (f": {why}" if why else ""))
+@check_roots.scores
+def _score_roots(data: list) -> Mark:
+    return cases_mark(data, _graphs(404, tree=False), _roots, 2, "random digraphs, with and "
+                      "without a spanning tree", {
+                          "the labels are 0-based; agents are numbered from 1": graphs.roots,
+                          "those agents are reached by everyone: information flows from j to "
+                          "i when a_ij > 0": lambda A: _roots(np.asarray(A).T)}, same=_same_set)
