@@ -1,805 +1,664 @@
-"""What the agents actually do: the delayed network, simulated to fourth order.
+"""What the agents do: the delayed network of eq. (6), simulated to fourth order.
 
-:func:`simulate` integrates eq. (6) in lessonlib's sign convention::
+:func:`simulate` integrates eq. (6), ``x'(t) = (I_N kron A) x(t) - sum_k (L_k kron BK)
+x(t - tau_k(t))``, with one delay per edge ``k = (i, j)`` in Procedure 1 order: edge ``k``
+adds ``a_ij BK (x_j - x_i)(t - tau_k(t))`` to agent ``i`` alone. It integrates agent 1 and
+Lemma 1's relative states ``z_i = x_1 - x_{i+1}`` (eqs. (7) and (23): the same equations in
+other coordinates, still one term per edge and agent), and ``x_{i+1} = x_1 - z_i``: so the
+consensus error is resolved to rounding even when the agents' own states grow (``A`` not
+Hurwitz). :func:`simulate_dde` integrates any :class:`lessonlib.dde.LinearDDE`.
 
-    x'(t) = (I_N kron A) x(t) - sum_k (L_k kron BK) x(t - tau_k(t))
-
-with one delay ``tau_k(t)`` per edge ``k = (i, j)`` in Procedure 1 order. Since
-``(L_k kron BK) x = a_ij e_i kron BK (x_i - x_j)``, edge ``k`` adds
-``a_ij BK (x_j - x_i)(t - tau_k(t))`` to agent ``i`` alone: the simulation stores the
-agents' states, not a dense ``Nn x Nn`` product per edge, so memory grows like
-``steps * N * n``. :func:`simulate_dde` integrates any :class:`lessonlib.dde.LinearDDE`
-(for instance ``system.relative_system``, eq. (7)) with the same method
-(:mod:`lessonlib._steps.method_of_steps`: classical RK4, cubic-Hermite history, breakpoints on the
-grid so the order stays 4 with time-varying delays).
-
-Accuracy: ``dt=None`` takes the step of :func:`lessonlib._steps.method_of_steps.choose_dt`
-(``0.15 / rho`` at most), which kept the error below ``1e-6 max(1, max |x|)`` on every
-problem of ``benchmarks/simulation.py``;
-:data:`DEMO_DT` is a fixed, cheaper step for the 3-agent examples (slider demos), and
-:meth:`Trajectory.estimate_error` measures the error of any run (Richardson, one rerun).
-
-The result carries the consensus error ``e(t) = max_i ||x_1(t) - x_{i+1}(t)||_2`` (the
-largest Lemma 1 relative state, eq. (23)) and :meth:`Trajectory.verdict`, which reads
-the trend of ``e`` on the tail of the run (see :func:`consensus_verdict`).
+Both step with :func:`method_of_steps` (lesson 05 reads it): classical RK4, the past read
+from the cubic-Hermite interpolant of the stored states and derivatives. Around it, the
+library puts the breakpoints on the grid (where ``x'``, ``x''`` or ``x'''`` jump: ``t = 0``,
+the delays' kinks and their arrivals through the delays, two levels), so the order stays 4
+with time-varying delays; chooses the step (``0.15 / rho``, ``rho`` a bound on the rates);
+shortens a step longer than the smallest delay, or iterates the steps that read their own
+interval (``.notes`` says which); estimates the cost (:func:`lessonlib.no_limits` lifts the
+limit). :data:`DEMO_DT` is a cheaper fixed step for the 3-agent demos;
+:meth:`Trajectory.estimate_error` measures the error of any run.
 """
 
 from __future__ import annotations
 
 import math
 from collections.abc import Callable, Sequence
-from functools import cached_property, partial
-from typing import Any
+from functools import cached_property
+from typing import Any, NamedTuple
 
 import numpy as np
 from numpy.typing import ArrayLike
 
-from . import lemma1
-from ._arrays import as_system, positive_scalar, real_array
-from ._cost import Cost, Progress
+from . import _guard
 from ._format import num
-from ._steps import method_of_steps
-from ._steps.method_of_steps import Coupling, Solution, choose_dt
+from ._validate import as_system, finite_scalar, real_array
 from .dde import LinearDDE
-from .delays import DelayProfile, as_profiles, evaluate
+from .delays import Profile, Sawtooth, _evaluate, _profiles
 from .system import MultiAgentSystem
 from .verdict import Verdict
 
-#: Default size cap: stop when the consensus error exceeds ``SIZE_CAP * max(1, max |x0|)``.
-SIZE_CAP = 1e10
-#: Stop when ``max |x|`` exceeds ``GROWTH_GUARD * max(1, max |x0|)`` whatever the consensus
-#: error does: unstable agents (A not Hurwitz) may agree while their common motion grows,
-#: and this keeps the run far from floating-point overflow (about 1e308).
-GROWTH_GUARD = 1e100
-#: A fixed step for interactive demos on the paper's 3-agent examples (sliders): over 20 s,
-#: with the delays of Figure 1, sinusoidal delays or none, on all three readings of
-#: :mod:`lessonlib.examples`, the error is at most ``1e-6 max(1, max |x|)`` (measured:
-#: <= 5.3e-7, against dt = 1e-3) and a run takes about 20 ms (``benchmarks/simulation.py``).
+#: A fixed step for the 3-agent slider demos: over 20 s, with the delays of Figure 1,
+#: sinusoidal delays or none, on the three readings of :mod:`lessonlib.examples`, its error
+#: is below ``1e-6 max(1, max |x|)`` against ``dt = 1e-3`` (``benchmarks/simulation.py``).
 DEMO_DT = 0.015
-#: Verdict: fraction of the observed run (at its end) whose error envelope is fitted.
-TAIL = 1.0 / 3.0
-#: Verdict: number of windows of the tail; the envelope is the maximum of ``e`` in each.
-WINDOWS = 8
-#: Verdict: the envelope must change by at least this factor over the tail to decide.
-DECIDE_FACTOR = 2.0
-#: Verdict: errors below ``FLOOR * max_i |x_i(t)|`` are rounding noise. ``x_1 - x_(i+1)`` is
-#: computed from states of size ``|x(t)|``, so it cannot be resolved below a few dozen
-#: ``eps |x(t)|`` (measured: 2 to 50 eps on the benchmark problems, unstable agents
-#: included); 1e-11 is about 45000 eps.
-FLOOR = 1e-11
+#: Default step ``DT_FACTOR / rho``; at most ``timescale / 8`` of every time-varying delay.
+DT_FACTOR = 0.15
+#: A run stops when ``max |state|`` passes ``SIZE_CAP max(1, max |x0|)`` (or overflows).
+SIZE_CAP = 1e200
+#: Jumps of ``x^(m)`` for ``m <= MAX_ORDER`` go on the grid; at most MAX_BREAKPOINTS of them.
+MAX_ORDER, MAX_BREAKPOINTS = 3, 50_000
+#: Sweeps allowed for a step that reads its own interval (a delay shorter than the step).
+MAX_SWEEPS = 60
+#: States at most this big put zero-delay terms into the undelayed matrix (else they iterate).
+DENSE = 32
+#: Verdict: the fraction of the run judged, its windows, the change needed to decide, and
+#: how far (a factor) a peak or trough of the error must stand out to count as oscillation.
+TAIL, WINDOWS, DECIDE_FACTOR, DEPTH = 0.5, 8, 2.0, 1.5
 
-History = Callable[[float], ArrayLike]
+
+class _Terms(NamedTuple):
+    """Term ``q`` adds ``M[q] x_{j[q]}(t - tau_{k[q]}(t))`` to block ``i[q]`` (sorted by ``i``)."""
+
+    i: np.ndarray
+    j: np.ndarray
+    k: np.ndarray
+    M: np.ndarray
 
 
-# ---------------------------------------------------------------------------- verdict
-def consensus_verdict(t: ArrayLike, error: ArrayLike, stopped: bool | str = False,
-                      tail: float = TAIL, *, size: ArrayLike | None = None) -> Verdict:
-    """Classify a consensus error ``e(t)`` as converging, diverging or undecided.
+def method_of_steps(A: np.ndarray, C: Any, j: np.ndarray, k: np.ndarray, s: np.ndarray,
+                    t: np.ndarray, X: np.ndarray, R: np.ndarray, L: np.ndarray,
+                    past: Callable[[np.ndarray, np.ndarray], Any],
+                    blocks: Sequence[tuple[int, int, bool]], cap: float = math.inf) -> int:
+    """Integrate ``x_p'(t) = A x_p(t) + sum_{q: i_q = p} M_q x_{j_q}(t - tau_{k_q}(t))`` by RK4.
+
+    The state is cut in blocks ``x_p`` (for eq. (6) one per agent: edge ``k = (i, j)`` gives
+    the terms ``a_ij BK x_j`` and ``-a_ij BK x_i`` into agent ``i``). The delayed values come
+    from the cubic-Hermite interpolant of the stored states and derivatives, or the history.
 
     Parameters
     ----------
-    t, error : array_like, 1-D
-        The times and the consensus error ``e(t) = max_i ||z_i(t)||`` (Lemma 1).
-    stopped : bool or str
-        Why the run ended early: ``False``/``""`` (it did not), ``True`` or ``"size cap"``
-        (the error passed the size cap), ``"growth guard"`` or ``"not finite"`` (the
-        agents' own size grew too large, which says nothing about their agreement).
-    tail : float
-        Fraction of the observed run that is fitted, in ``(0, 1]``.
-    size : array_like, 1-D, optional
-        ``max_i |x_i(t)|``, the size of the states the error was computed from: errors
-        below ``FLOOR * size(t)`` are rounding noise. Without it the floor is
-        ``FLOOR * max e`` (a bare error curve).
+    A : numpy.ndarray, shape (n, n)
+        The undelayed dynamics of every block.
+    C : scipy.sparse matrix, shape (P n, T n)
+        The coupling: ``M_q`` at block ``(i_q, q)``, so ``C`` sums the terms into the blocks.
+    j, k : numpy.ndarray of int, shape (T,)
+        The block each term reads, and through which delay.
+    s : numpy.ndarray, shape (steps, 3, r)
+        ``t - tau_k(t)`` at the stages ``t_m``, ``t_m + h/2`` and ``t_{m+1}`` of each step.
+    t : numpy.ndarray, shape (steps + 1,)
+        The grid (with the breakpoints on it).
+    X, R, L : numpy.ndarray, shape (steps + 1, P, n)
+        ``x``, ``x'(t_m+)`` and ``x'(t_m-)`` on the grid, filled in place from ``X[b]``.
+    past : callable
+        ``past(times, p)``: block ``p[q]`` at ``times[q] <= 0`` (the history).
+    blocks : sequence of (b, e, reads_itself)
+        Consecutive steps: ``b..e-1`` read ``x`` only at or before ``t_b``; a step that
+        reads its own interval is iterated.
+    cap : float
+        Stop when ``max |x|`` passes it.
 
     Returns
     -------
-    lessonlib.verdict.Verdict
-        Status ``"converging"`` (holds True), ``"diverging"`` (False) or ``"undecided"``
-        (None), a sentence with the numbers, and evidence ``rate`` (the fitted exponential
-        rate of the envelope, 1 / time unit, NaN when nothing was fitted), ``factor``,
-        ``window``, ``floor_reached_at`` (NaN if never), ``final_error``, ``stopped``.
-
-    Notes
-    -----
-    The *observed* run ends at the last time the error is above the rounding floor. The
-    last ``tail`` fraction of it is cut into :data:`WINDOWS` windows, the envelope is
-    ``max e`` in each, and ``log(envelope)`` is fitted by a straight line (least squares),
-    whose slope is the rate ``alpha``. Over the window of length ``T`` the envelope changes
-    by ``exp(alpha T)``: at least :data:`DECIDE_FACTOR` up is "diverging", at least that
-    factor down is "converging", anything else "undecided" (simulate longer). When the
-    error reached the floor before the end, the fit is what it did before (with unstable
-    agents the floor grows with ``|x(t)|``: an error that decayed into it is converging,
-    one that grew but more slowly than the agents is diverging). An error that
-    overflowed to ``inf`` is diverging; NaN is undecided (the computation broke down). A
-    run stopped at the size cap is diverging unless its envelope was not growing
-    (undecided).
+    int
+        The index of the last grid point computed.
 
     Examples
     --------
-    >>> import numpy as np
-    >>> t = np.linspace(0.0, 10.0, 201)
-    >>> v = consensus_verdict(t, np.exp(-t))
-    >>> v.status, round(v.evidence["rate"], 2)
-    ('converging', -1.0)
-    >>> consensus_verdict(t, np.where(t < 9, np.exp(t), np.inf)).status
-    'diverging'
+    ``x' = -x(t - 1)`` with ``x = 1`` in the past is ``x = 1 - t`` on ``[0, 1]``:
+
+    >>> t = np.linspace(0.0, 1.0, 11)
+    >>> s = np.stack([t[:-1], (t[:-1] + t[1:]) / 2, t[1:]], axis=1)[..., None] - 1.0
+    >>> X, R, L = np.ones((11, 1, 1)), np.zeros((11, 1, 1)), np.zeros((11, 1, 1))
+    >>> one = np.array([0])
+    >>> method_of_steps(np.zeros((1, 1)), -np.eye(1), one, one, s, t, X, R, L,
+    ...                 lambda times, p: np.ones((times.size, 1)), [(0, 10, False)])
+    10
+    >>> bool(np.allclose(X[:, 0, 0], 1 - t))
+    True
     """
-    t = np.asarray(t, dtype=float)
-    e = np.asarray(error, dtype=float)
-    if t.ndim != 1 or e.shape != t.shape or t.size < 2:
-        raise ValueError(f"t and error must be 1-D of the same length >= 2; got {t.shape} and "
-                         f"{e.shape}")
-    if not (np.all(np.isfinite(t)) and np.all(np.diff(t) > 0)):
-        raise ValueError("t must be finite and increasing")
-    if not 0 < tail <= 1:
-        raise ValueError(f"tail must lie in (0, 1]; got {tail!r}")
-    if isinstance(stopped, str):
-        reason = stopped
-    else:
-        reason = "size cap" if stopped else ""
-    base = {"rate": math.nan, "factor": math.nan, "window": (math.nan, math.nan),
-            "floor_reached_at": math.nan, "final_error": float(e[-1]), "stopped": reason}
+    P, n = X.shape[1:]
+    b0, e0 = blocks[0][0], blocks[-1][1]  # the steps advanced by this call
 
-    def verdict(status: str, sentence: str, **more: Any) -> Verdict:
-        holds = {"converging": True, "diverging": False, "undecided": None}[status]
-        return Verdict(status, holds, sentence, {**base, **more}, subject="consensus error")
+    def rk4(x, g0, g1, g2, h):  # one RK4 step of x' = x A^T + g(t); g0, g1, g2 at t, t+h/2, t+h
+        k1 = x @ A.T + g0
+        k2 = (x + h / 2 * k1) @ A.T + g1
+        k3 = (x + h / 2 * k2) @ A.T + g1
+        k4 = (x + h * k3) @ A.T + g2
+        return x + h / 6 * (k1 + 2 * k2 + 2 * k3 + k4)
 
-    bad = np.flatnonzero(~np.isfinite(e))
-    if bad.size:
-        i = int(bad[0])
-        if e[i] == np.inf:
-            return verdict("diverging", f"the consensus error overflowed to inf at t = "
-                           f"{num(t[i])}")
-        return verdict("undecided", f"the consensus error is NaN from t = {num(t[i])} on: the "
-                       "computation broke down (an overflow?), so nothing can be concluded")
-    if np.any(e < 0):
-        raise ValueError("error must be non-negative (a norm)")
-    emax = float(e.max())
-    if emax == 0:
-        return verdict("converging", "the agents start and stay in consensus (e = 0)")
-    if size is None:
-        floor = np.full(t.size, FLOOR * emax)
-        floor_text = f"{num(FLOOR * emax)} (1e-11 of the largest error)"
-    else:
-        sz = np.asarray(size, dtype=float)
-        if sz.shape != t.shape:
-            raise ValueError(f"size must have the shape of t {t.shape}; got {sz.shape}")
-        floor = FLOOR * np.where(np.isfinite(sz), sz, np.inf)
-        floor_text = f"{num(FLOOR)} max_i |x_i(t)|"
-    above = np.flatnonzero(e > floor)
-    if above.size == 0:
-        return verdict("converging", f"the error stays at the rounding floor (below "
-                       f"{floor_text}) over the whole run", floor_reached_at=float(t[0]))
-    last = int(above[-1])
-    buried = last < t.size - 1
-    t_obs = float(t[last])
-    if last == 0:  # only the initial error is above the floor
-        return verdict("converging", f"the error fell to the rounding floor (below "
-                       f"{floor_text}) at once and stays there", floor_reached_at=float(t[1]))
-    t0 = t_obs - tail * (t_obs - t[0])
-    edges = np.linspace(t0, t_obs, WINDOWS + 1)
-    inside = (t >= t0) & (t <= t_obs) & (e > floor)
-    which = np.clip(np.searchsorted(edges, t[inside], side="right") - 1, 0, WINDOWS - 1)
-    env = np.full(WINDOWS, np.nan)
-    np.fmax.at(env, which, e[inside])
-    centres = 0.5 * (edges[1:] + edges[:-1])
-    ok = np.isfinite(env)
-    span = t_obs - t0
-    rate = float(np.polyfit(centres[ok], np.log(env[ok]), 1)[0]) if ok.sum() >= 3 else math.nan
-    factor = math.exp(rate * span) if math.isfinite(rate) else math.nan
-    fit = {"rate": rate, "factor": factor, "window": (float(t0), t_obs)}
-    change = (f"the error envelope changes by a factor {num(factor, 3)} over "
-              f"t in [{num(t0)}, {num(t_obs)}] (rate {num(rate)})")
-    if buried:
-        fit["floor_reached_at"] = float(t[last + 1])
-        change += (f", then it stays below the rounding floor {floor_text} from t = "
-                   f"{num(t[last + 1])} to the end (t = {num(t[-1])})")
-    if reason == "size cap":
-        if math.isfinite(rate) and rate <= 0:
-            return verdict("undecided", f"the run passed the size cap at t = {num(t[-1])} but "
-                           f"{change}: not growing, so nothing is decided", **fit)
-        return verdict("diverging", f"the error grew past the size cap at t = {num(t[-1])} "
-                       f"(max error {num(emax)}; rate {num(rate)})", **fit)
-    stop_note = ("" if not reason else
-                 f" (the run stopped at t = {num(t[-1])}: the agents' states grew too large)")
-    if not math.isfinite(rate):
-        if buried and e[last] <= emax / DECIDE_FACTOR:
-            return verdict("converging", f"the error fell from {num(emax)} to the rounding "
-                           f"floor (below {floor_text}) by t = {num(t[last + 1])}" + stop_note,
-                           **fit)
-        return verdict("undecided", "too few windows above the rounding floor to fit a rate"
-                       + stop_note, **fit)
-    if factor >= DECIDE_FACTOR:
-        return verdict("diverging", change + stop_note, **fit)
-    if factor <= 1.0 / DECIDE_FACTOR:
-        return verdict("converging", change + stop_note, **fit)
-    return verdict("undecided", change + f", less than {num(DECIDE_FACTOR)}x either way: "
-                   "simulate longer" + stop_note, **fit)
+    # RK4 is linear in x and in the three g's: x_{m+1} = x_m F0 + g0 F1 + g1 F2 + g2 F3, with
+    # each F the RK4 step of the identity in its slot and 0 in the others, for each step length
+    hs, kind = np.unique(t[b0 + 1:e0 + 1] - t[b0:e0], return_inverse=True)
+    I, O = np.eye(n), np.zeros((n, n))
+    F = [rk4(*(I if slot == q else O for q in range(4)), hs[:, None, None]) for slot in range(4)]
+    # where each term reads: t - tau_k(t) lies in [t_m, t_{m+1}], at theta in [0, 1]
+    sd = s[b0:e0]
+    m = np.clip(np.searchsorted(t, sd) - 1, 0, t.size - 2)
+    hm = t[m + 1] - t[m]
+    th = (sd - t[m]) / hm
+    w = [c[..., k, None] for c in ((1 + 2 * th) * (1 - th) ** 2, th**2 * (3 - 2 * th),
+                                   th * (1 - th) ** 2 * hm, -(th**2) * (1 - th) * hm)]
+    at = m[..., k] * P + j  # the row of X.reshape(-1, n) holding x_j(t_m), per term
+    before = sd[..., k] < 0  # in the past; the last stage, t_{m+1}-, sees x(0-) at s = 0
+    before[:, 2] |= sd[:, 2, k] == 0
+    for b, e, reads_itself in blocks:
+        r = slice(b - b0, e - b0)
+        X[b + 1:e + 1] = X[b]  # a first guess, for a step that reads itself
+        for _ in range(MAX_SWEEPS if reads_itself else 1):
+            near = [Y.reshape(-1, n).take(at[r] + shift, axis=0)  # the cubic Hermite
+                    for Y, shift in ((X, 0), (X, P), (R, 0), (L, P))]  # interpolant's data
+            xd = w[0][r] * near[0] + w[1][r] * near[1] + w[2][r] * near[2] + w[3][r] * near[3]
+            if before[r].any():
+                xd[before[r]] = past(sd[r][..., k][before[r]],
+                                     np.broadcast_to(j, xd.shape[:-1])[before[r]])
+            # g_p(t), the delayed terms into block p, at the three stages of each step
+            g = (C @ xd.reshape(3 * (e - b), -1).T).T.reshape(e - b, 3, P, n)
+            c = g[:, 0] @ F[1][kind[r]] + g[:, 1] @ F[2][kind[r]] + g[:, 2] @ F[3][kind[r]]
+            guess = X[e].copy()
+            for step in range(b, e):  # the one loop over steps
+                X[step + 1] = X[step] @ F[0][kind[step - b0]] + c[step - b]
+            R[b:e] = X[b:e] @ A.T + g[:, 0]
+            L[b + 1:e + 1] = X[b + 1:e + 1] @ A.T + g[:, 2]
+            if not reads_itself or np.abs(X[e] - guess).max() <= 1e-15 * np.abs(X[e]).max():
+                break  # a step that reads itself stops when its sweeps agree
+        if not np.abs(X[e]).max() <= cap:  # diverged: stop, the run is an answer
+            return e
+    return e0
 
 
-def consensus_error(x: ArrayLike) -> np.ndarray:
-    """``e = max_i ||x_1 - x_(i+1)||_2`` for states of shape ``(..., N, n)``, without overflow.
+# --------------------------------------------------------------------------- the inputs
+def _network_terms(system: MultiAgentSystem) -> _Terms:
+    """Eq. (6) in the blocks ``(x_1, z_1, ..., z_{N-1})``, ``z_p = x_1 - x_{p+1}`` (eq. (23)).
 
-    Each norm is scaled by its largest entry first, so states near the largest float do
-    not overflow to ``inf`` when squared. ``N = 1`` gives zeros.
+    Edge ``(i, j)`` adds ``a BK (x_j - x_i) = a BK (z_i - z_j)`` (``z_0 = 0``) to agent ``i``:
+    with ``i > 0`` that is ``-a BK z_i + a BK z_j`` into ``z_i``; with ``i = 0`` (agent 1
+    listens) it is ``-a BK z_j`` into ``x_1`` and so into every ``z``.
+    """
+    (i, j), a, N = np.array(system.edges, dtype=int).reshape(-1, 2).T, system.edge_weights, system.N
+    k, lead = np.arange(system.r), i == 0
+    follow, both = ~lead, ~lead & (j != 0)
+    dst = np.concatenate((np.tile(np.arange(N), lead.sum()), i[follow], i[both]))
+    src = np.concatenate((np.repeat(j[lead], N), i[follow], j[both]))
+    kk = np.concatenate((np.repeat(k[lead], N), k[follow], k[both]))
+    coef = np.concatenate((-np.repeat(a[lead], N), -a[follow], a[both]))
+    order = np.argsort(dst, kind="stable")
+    return _Terms(dst[order], src[order], kk[order], coef[order, None, None] * system.BK)
+
+
+def _fold(A: np.ndarray, terms: _Terms, P: int, zero: np.ndarray) -> tuple[np.ndarray, _Terms]:
+    """Write the state as one block and add the zero-delay terms to its undelayed matrix."""
+    nb, r = A.shape[0], zero.size
+    A1, Mk = np.kron(np.eye(P), A), np.zeros((r, P * nb, P * nb))
+    for i, j, k, M in zip(*terms, strict=True):
+        (A1[None] if zero[k] else Mk[k:k + 1])[:, i * nb:(i + 1) * nb, j * nb:(j + 1) * nb] += M
+    keep = np.flatnonzero(~zero & np.any(Mk != 0, axis=(1, 2)))
+    zeros = np.zeros(keep.size, dtype=int)
+    return A1, _Terms(zeros, zeros.copy(), keep, Mk[keep])
+
+
+def _breakpoints(profiles: Sequence[Profile], terms: _Terms, start: np.ndarray,
+                 t_end: float) -> tuple[np.ndarray, bool]:
+    """Return the times in ``(0, t_end)`` where ``x'``, ``x''`` or ``x'''`` of a block jumps.
+
+    A jump of ``x^(m)`` of block ``j`` at ``b`` reappears as one of ``x^(m+1)`` in block ``i``
+    when ``xi - tau_k(xi) = b``, for each term ``(i, j, k)``; a kink of ``tau_k`` makes ``x'``
+    (``tau`` jumps) or ``x''`` jump in the blocks it writes. ``start[p]`` is the lowest
+    derivative of block ``p`` that jumps at ``t = 0`` (1; 0 if the history ends off ``x0``).
+    """
+    i, j, k = terms.i, terms.j, terms.k
+    lowest: dict[tuple[int, float], int] = {}
+
+    def add(blocks: Any, times: Any, orders: Any) -> list[tuple[int, float, int]]:
+        new = []
+        for p, b, o in zip(np.asarray(blocks).tolist(), np.asarray(times).tolist(),
+                           np.asarray(orders).tolist(), strict=True):
+            if o <= MAX_ORDER and b < t_end and lowest.get((p, round(b, 12)), 9) > o:
+                lowest[(p, round(b, 12))] = o
+                new.append((p, b, o))
+        return new
+
+    front = add(np.arange(start.size), np.zeros(start.size), start)
+    for kk in np.unique(k):
+        times, orders = profiles[kk].kinks(t_end)
+        dst = np.unique(i[k == kk])
+        front += add(np.repeat(dst, times.size), np.tile(times, dst.size),
+                     np.tile(orders + 1, dst.size))
+    while front and len(lowest) <= MAX_BREAKPOINTS:
+        p, b, o = (np.array(v) for v in zip(*front, strict=True))
+        p, b, o = p[o < MAX_ORDER], b[o < MAX_ORDER], o[o < MAX_ORDER]
+        found = []
+        for kk in np.unique(k):
+            q = np.flatnonzero(k == kk)
+            pt, qt = np.nonzero(p[:, None] == j[q][None, :])
+            if pt.size:
+                u, inv = np.unique(b[pt], return_inverse=True)
+                found.append(add(i[q][qt], profiles[kk].arrival(u)[inv], o[pt] + 1))
+        front = [x for f in found for x in f]
+    times = np.unique([b for _, b in lowest])
+    return times[times > 0], len(lowest) > MAX_BREAKPOINTS
+
+
+def _grid(breaks: np.ndarray, t_end: float, dt: float) -> np.ndarray:
+    """Return the grid through 0, the breakpoints and ``t_end``, equal steps ``<= dt`` between."""
+    pts = np.unique(np.concatenate(([0.0], breaks, [t_end])))
+    pts = pts[np.concatenate(([True], np.diff(pts) > 1e-10 * max(1.0, t_end)))]
+    pts[-1] = t_end
+    m = np.maximum(1, np.ceil(np.diff(pts) / dt - 1e-9)).astype(int)
+    iv = np.repeat(np.arange(m.size), m)
+    pos = np.arange(iv.size) - np.repeat(np.cumsum(m) - m, m)
+    return np.append(pts[iv] + pos * (np.diff(pts) / m)[iv], t_end)
+
+
+def _blocks(s: np.ndarray, t: np.ndarray, width: int) -> list[tuple[int, int, bool]]:
+    """Cut the steps into blocks that read only the past before them, or steps that iterate."""
+    steps = t.size - 1
+    reach = (np.maximum.accumulate(s[:, 1:].max(axis=(1, 2))) if s.shape[2]
+             else np.full(steps, -np.inf))  # the latest time read by step n or any before it
+    limit = t[:-1] + 1e-12 * max(1.0, t[-1])
+    ends = np.minimum(np.searchsorted(reach, limit, side="right"), np.arange(steps) + width)
+    out, b = [], 0
+    while b < steps:
+        out.append((b, b + 1, True) if reach[b] > limit[b] else (b, int(ends[b]), False))
+        b = out[-1][1]
+    return out
+
+
+class _Problem(NamedTuple):
+    """One equation with its inputs, solved at any step by :meth:`solve`."""
+
+    A: np.ndarray
+    terms: _Terms
+    profiles: tuple[Profile, ...]
+    y0: np.ndarray  # (P, n): the blocks at t = 0
+    past: Callable[[np.ndarray], np.ndarray] | None  # times -> blocks (len, P, n)
+    start: np.ndarray  # lowest derivative of each block that jumps at t = 0
+    t_end: float
+    rho: float  # a bound on the rates
+    what: str
+
+    def solve(self, dt: float | None) -> dict[str, Any]:
+        """Fold zero delays, choose the step, lay the grid, check the cost, step."""
+        A, terms, (P, nb), notes = self.A, self.terms, self.y0.shape, []
+        zero = np.array([p.taubar == 0 for p in self.profiles], dtype=bool)
+        if zero[terms.k].any() and (P * nb <= DENSE or P == 1):
+            A, terms = _fold(A, terms, P, zero)
+        elif zero[terms.k].any():
+            notes.append("zero delays on a large state: each step is solved by iteration")
+        used = [self.profiles[k] for k in np.unique(terms.k)]
+        if dt is None:
+            dt = min([DT_FACTOR / self.rho if self.rho > 0 else math.inf, self.t_end / 10]
+                     + [p.timescale / 8 for p in used])
+            notes.append(f"dt = {dt:.3g} chosen automatically")
+        lo = min([p.tau_min for p in used if p.tau_min > 0], default=math.inf)
+        if dt > lo:
+            shorten = dt <= 4 * lo
+            notes.append(f"dt = {dt:.3g} is longer than the smallest delay {lo:.3g}: " + (
+                f"shortened to {lo:.3g}" if shorten else "the steps that read their own "
+                "interval are solved by iteration"))
+            dt = lo if shorten else dt
+        if any(p.tau_min <= 0 for p in used):
+            notes.append("a delay reaches 0: the steps that read their own interval iterate")
+        d, T = self.y0.size, terms.k.size
+        steps = self.t_end / dt + sum(self.t_end / p.period for p in used if isinstance(p, Sawtooth))
+        _guard.check(f"{self.what} ({steps:.3g} steps of dt = {dt:.3g} for {d} states)",
+                     seconds=steps * (5e-6 + 2e-8 * T * nb + 1e-9 * A.size * A.shape[0] / 8)
+                     * (10 if zero[terms.k].any() else 1),
+                     nbytes=8 * steps * (3 * d + 3 * len(self.profiles)))
+        start = self.start if A.shape[0] == nb else self.start.min(keepdims=True)
+        breaks, cut = _breakpoints(self.profiles, terms, start, self.t_end)
+        if cut:
+            notes.append(f"breakpoint tracking stopped at {MAX_BREAKPOINTS}: the order may drop")
+        t = _grid(breaks, self.t_end, dt)
+        s = np.empty((t.size - 1, 3, len(self.profiles)))
+        mid = (t[:-1] + t[1:]) / 2
+        for c, (at, left) in enumerate(((t[:-1], False), (mid, False), (t[1:], True))):
+            s[:, c] = at[:, None] - _evaluate(self.profiles, at, left)
+        blocks = _blocks(s[:, :, np.unique(terms.k)], t, t.size)
+        y0 = self.y0.reshape(-1, A.shape[0])
+        if self.past is None:
+            def past(times: np.ndarray, p: np.ndarray) -> np.ndarray:
+                return y0[p]
+        else:
+            def past(times: np.ndarray, p: np.ndarray) -> np.ndarray:
+                return self.past(times).reshape(times.size, *y0.shape)[np.arange(times.size), p]
+        cap = SIZE_CAP * max(1.0, float(np.abs(self.y0).max()))
+        X, R, L = (np.zeros((t.size, *y0.shape)) for _ in range(3))
+        from scipy.sparse import bsr_array  # slow to import: only when needed
+
+        C = bsr_array((terms.M, np.arange(T), np.searchsorted(terms.i, np.arange(len(y0) + 1))),
+                      shape=(y0.size, T * A.shape[0])).tocsr()
+        X[0], last, chunk = y0, 0, []
+        width = max(1, 1_000_000 // (3 * T * (nb + 6) + 4 * A.size))
+        with np.errstate(over="ignore", invalid="ignore"):
+            for n, block in enumerate(blocks):  # chunks of blocks: bounded memory
+                chunk.append(block)
+                if block[1] - chunk[0][0] >= width or n == len(blocks) - 1:
+                    last = method_of_steps(A, C, terms.j, terms.k, s, t, X, R, L, past, chunk,
+                                           cap)
+                    if last < block[1]:
+                        break
+                    chunk = []
+        X, R, L = X[:last + 1], R[:last + 1], L[:last + 1]
+        keep = int(np.all(np.isfinite(X.reshape(len(X), -1)), axis=1).cumprod().sum())
+        stop = "" if keep == t.size else "overflow" if keep < len(X) else "size cap"
+        if stop:
+            notes.append(f"stopped at t = {t[keep - 1]:.4g} of {self.t_end:g}: " + (
+                "the state overflowed" if stop == "overflow" else f"max |x| passed {cap:.3g}"))
+        iterated = sum(it for _, _, it in blocks if it)
+        if iterated:
+            notes.append(f"{iterated} of {t.size - 1} steps iterated (a delay shorter than the "
+                         "step)")
+        return {"t": t[:keep], "X": X[:keep].reshape(keep, P, nb), "R": R[:keep].reshape(
+                keep, P, nb), "L": L[:keep].reshape(keep, P, nb), "dt": dt, "notes": notes,
+                "stop": stop, "breakpoints": breaks, "iterated": iterated}
+
+
+# ----------------------------------------------------------------------- the results
+class DDETrajectory:
+    """A simulated :class:`lessonlib.dde.LinearDDE`: ``.t`` and ``.x``, shape (len(t), d).
 
     Examples
     --------
-    >>> import numpy as np
-    >>> consensus_error(np.array([[[0.0, 0.0], [3.0, 4.0]], [[1e300, 0.0], [0.0, 0.0]]]))
-    array([5.e+000, 1.e+300])
+    ``x' = -x(t - 1)`` with ``x = 1`` in the past: ``x(2) = -1/2`` (exact, to rounding):
+
+    >>> run = simulate_dde(LinearDDE([[0.0]], [[[-1.0]]]), [1.0], [1.0], 3.0, dt=0.1)
+    >>> run.x.shape, round(float(run.at(2.0)[0]), 10)
+    ((31, 1), -0.5)
     """
-    z = lemma1.to_relative(x) if np.shape(x)[-2] > 1 else np.zeros((*np.shape(x)[:-2], 1, 1))
-    big = np.abs(z).max(axis=-1, keepdims=True)
-    safe = np.where(big > 0, big, 1.0)
-    with np.errstate(invalid="ignore", over="ignore"):
-        norms = big[..., 0] * np.sqrt(((z / safe) ** 2).sum(axis=-1))
-    return norms.max(axis=-1)
 
+    def __init__(self, problem: _Problem, sol: dict[str, Any]) -> None:
+        self._problem, self._sol = problem, sol
+        for name in ("t", "dt", "notes", "breakpoints", "iterated"):
+            setattr(self, name, sol[name])
+        self.stop_reason = sol["stop"]
+        self.stopped = bool(sol["stop"])
+        self.profiles = problem.profiles
 
-def _resolved_error(X: np.ndarray) -> np.ndarray:
-    """Return the consensus error where it is above the rounding floor, else 0 (for the cap).
+    def _x(self, y: np.ndarray) -> np.ndarray:
+        """Return the user's state from the integrated blocks ``y`` of shape (..., P, n)."""
+        return y.reshape(*y.shape[:-2], -1)
 
-    Below ``FLOOR max |x|`` the error is noise that grows with the agents' size; with
-    unstable agents that agree it would otherwise reach any absolute cap.
-    """
-    e = consensus_error(X)
-    size = np.abs(X).reshape(X.shape[0], -1).max(axis=1)
-    return np.where(e > FLOOR * size, e, 0.0)
-
-
-# -------------------------------------------------------------------------- results
-class _Run:
-    """Common part of the trajectories: the grid, the dense output and the notes."""
-
-    def __init__(self, sol: Solution, profiles: tuple[DelayProfile, ...], shape: tuple[int, ...],
-                 rerun: Callable[..., _Run]) -> None:
-        self._sol = sol
-        self._shape = shape
-        self._rerun = rerun
-        self.profiles = profiles
-        for name in ("t", "X", "right", "left"):
-            getattr(sol, name).flags.writeable = False
-
-    @property
-    def t(self) -> np.ndarray:
-        """Grid times, from 0 to ``t_end`` (to the stop time if the run hit the size cap)."""
-        return self._sol.t
+    @cached_property
+    def x(self) -> np.ndarray:
+        """The state on the grid."""
+        x = self._x(self._sol["X"])
+        x.flags.writeable = False
+        return x
 
     @cached_property
     def delays(self) -> np.ndarray:
-        """``tau_k(t)`` evaluated on the grid, shape ``(len(t), r)`` (computed when first asked)."""
-        tau = evaluate(self.profiles, self.t)
-        tau.flags.writeable = False
-        return tau
+        """``tau_k(t)`` on the grid, shape (len(t), r)."""
+        return _evaluate(self.profiles, self.t)
 
-    @property
-    def dt(self) -> float:
-        """The largest step used (after any shortening)."""
-        return self._sol.dt
+    def at(self, times: ArrayLike) -> np.ndarray:
+        """Return the state at any ``times`` in the run (cubic-Hermite dense output, O(h^4))."""
+        u, t = np.asarray(times, dtype=float), self.t
+        if u.size and not (np.all(np.isfinite(u)) and 0 <= u.min() and u.max() <= t[-1]):
+            raise ValueError(f"times must lie in [0, {t[-1]:g}], the simulated interval")
+        m = np.clip(np.searchsorted(t, u.ravel()) - 1, 0, max(t.size - 2, 0))
+        h = (t[m + 1] - t[m])[:, None, None] if t.size > 1 else np.ones((u.size, 1, 1))
+        th = (u.ravel() - t[m])[:, None, None] / h
+        X, R, L = self._sol["X"], self._sol["R"], self._sol["L"]
+        y = ((1 + 2 * th) * (1 - th) ** 2 * X[m] + th**2 * (3 - 2 * th) * X[m + 1]
+             + th * (1 - th) ** 2 * h * R[m] - th**2 * (1 - th) * h * L[m + 1])
+        return self._x(y).reshape(*u.shape, *self.x.shape[1:])
 
-    @property
-    def notes(self) -> tuple[str, ...]:
-        """What the integrator decided (step choice, iteration, stop at the cap...)."""
-        return tuple(self._sol.notes)
+    def estimate_error(self) -> float:
+        """Estimate the largest error of ``x`` on the grid: rerun at ``dt / 2`` (Richardson).
 
-    @property
-    def stopped(self) -> bool:
-        """True when the run ended before ``t_end`` (``.stop_reason`` and ``.notes`` say why)."""
-        return self._sol.stopped
-
-    @property
-    def stop_reason(self) -> str:
-        """``""``, ``"size cap"``, ``"growth guard"`` or ``"not finite"`` (see ``.notes``)."""
-        return self._sol.stop_reason
-
-    @property
-    def breakpoints(self) -> np.ndarray:
-        """The breakpoint times put on the grid."""
-        return self._sol.breakpoints.times
-
-    @property
-    def iterated_steps(self) -> int:
-        """Number of steps solved by iteration (a delay shorter than the step)."""
-        return self._sol.iterated_steps
-
-    def _dense(self, times: ArrayLike) -> np.ndarray:
-        """Cubic-Hermite dense output of the stored state at ``times``."""
-        s = np.asarray(times, dtype=float)
-        t = self._sol.t
-        if s.size and (not np.all(np.isfinite(s)) or s.min() < 0 or s.max() > t[-1]):
-            raise ValueError(f"times must lie in [0, {t[-1]:g}] (the simulated interval); got "
-                             f"[{s.min():g}, {s.max():g}]")
-        flat = s.ravel()
-        j = np.clip(np.searchsorted(t, flat, side="left") - 1, 0, max(t.size - 2, 0))
-        h = t[j + 1] - t[j] if t.size > 1 else np.ones_like(flat)
-        th = ((flat - t[j]) / h)[:, None, None]
-        X, FR, FL = self._sol.X, self._sol.right, self._sol.left
-        out = ((2 * th**3 - 3 * th**2 + 1) * X[j] + (-2 * th**3 + 3 * th**2) * X[j + 1]
-               + (th**3 - 2 * th**2 + th) * h[:, None, None] * FR[j]
-               + (th**3 - th**2) * h[:, None, None] * FL[j + 1])
-        return out.reshape(*s.shape, *self._shape)
-
-    def estimate_error(self, *, allow_large: bool = False) -> float:
-        """Estimate the largest error of ``x`` on the grid by re-running at ``dt / 2``.
-
-        Returns ``max |x_dt - x_{dt/2}| * 16 / 15`` over the grid (Richardson's estimate for
-        a fourth-order method). Costs about twice the original run; like every simulation it
-        estimates that first (``allow_large=True`` lifts the default limits).
+        Returns ``max |x_dt - x_{dt/2}| 16 / 15`` (a fourth-order method); costs twice the run.
         """
-        fine = self._rerun(self.dt / 2, allow_large)
-        tmax = min(self.t[-1], fine.t[-1])
-        ts = self.t[self.t <= tmax]
-        return float(np.abs(self._dense(ts) - fine._dense(ts)).max()) * 16 / 15
+        fine = type(self)(self._problem, self._problem.solve(self.dt / 2))
+        ts = self.t[self.t <= fine.t[-1]]
+        return float(np.abs(self.at(ts) - fine.at(ts)).max()) * 16 / 15
+
+    def __repr__(self) -> str:
+        return (f"{type(self).__name__}(t in [0, {num(self.t[-1])}], {self.t.size - 1} steps, "
+                f"dt = {num(self.dt, 3)}{', stopped: ' + self.stop_reason if self.stopped else ''})")
 
 
-class Trajectory(_Run):
-    """A simulated network: agent states, relative states, delays, consensus error, verdict.
-
-    Attributes
-    ----------
-    system : MultiAgentSystem
-        What was simulated.
-    profiles : tuple of DelayProfile
-        ``tau_k``, one per edge (Procedure 1 order).
+class Trajectory(DDETrajectory):
+    """A simulated network: ``.x`` (len(t), N, n), ``.z``, ``.delays``, consensus error, verdict.
 
     Examples
     --------
-    The repaired example with the delays of the paper's Figure 1, over 20 s:
+    The repaired example with the delays of the paper's Figure 1:
 
     >>> from lessonlib import examples
     >>> ex = examples.repaired()
     >>> tr = simulate(ex.system, ex.sim_delays, examples.X0, 20.0, dt=DEMO_DT)
-    >>> tr.x.shape, tr.z.shape, tr.delays.shape, tr.edges  # z: Lemma 1's relative states
-    ((1335, 3, 2), (1335, 2, 2), (1335, 3), [(1, 0), (1, 2), (2, 1)])
-    >>> float(tr.t[-1]), tr.stopped, tr.at([0.5, 1.5]).shape
-    (20.0, False, (2, 3, 2))
+    >>> tr.x.shape, tr.z.shape, tr.delays.shape  # z: Lemma 1's relative states, eq. (23)
+    ((1335, 3, 2), (1335, 2, 2), (1335, 3))
     >>> tr.verdict().status, bool(tr.consensus_error[-1] < 1e-4 * tr.consensus_error[0])
     ('converging', True)
     """
 
-    def __init__(self, system: MultiAgentSystem, sol: Solution,
-                 profiles: tuple[DelayProfile, ...], rerun: Callable[..., _Run]) -> None:
-        super().__init__(sol, profiles, (system.N, system.n), rerun)
+    def __init__(self, system: MultiAgentSystem, problem: _Problem, sol: dict[str, Any]) -> None:
+        super().__init__(problem, sol)
         self.system = system
 
-    @property
-    def x(self) -> np.ndarray:
-        """Agent states ``x_i(t)``, shape ``(len(t), N, n)``."""
-        return self._sol.X
+    def _x(self, y: np.ndarray) -> np.ndarray:
+        x = y[..., :1, :] - y  # x_{p+1} = x_1 - z_p
+        x[..., 0, :] = y[..., 0, :]
+        return x
 
     @cached_property
     def z(self) -> np.ndarray:
-        """Lemma 1 relative states ``z_i = x_1 - x_{i+1}``, shape ``(len(t), N-1, n)``."""
-        z = lemma1.to_relative(self._sol.X)
-        z.flags.writeable = False
-        return z
+        """Lemma 1's ``z_i = x_1 - x_{i+1}`` (eq. (23)), shape (len(t), N - 1, n)."""
+        return self._sol["X"][:, 1:]
 
     @cached_property
     def consensus_error(self) -> np.ndarray:
-        """``e(t) = max_i ||z_i(t)||_2 = max_i ||x_1(t) - x_{i+1}(t)||_2``, shape ``(len(t),)``."""
-        e = consensus_error(self._sol.X)
-        e.flags.writeable = False
-        return e
+        """``e(t) = max_i ||x_1(t) - x_{i+1}(t)||_2`` (0 for one agent), shape (len(t),)."""
+        big = np.abs(self.z).max(axis=-1, keepdims=True, initial=0.0)
+        norms = big[..., 0] * np.sqrt(((self.z / np.where(big > 0, big, 1)) ** 2).sum(-1))
+        return norms.max(axis=-1, initial=0.0)
 
-    @cached_property
-    def size(self) -> np.ndarray:
-        """``max_i |x_i(t)|`` (largest entry of any agent's state), shape ``(len(t),)``."""
-        out = np.abs(self._sol.X).reshape(self.t.size, -1).max(axis=1)
-        out.flags.writeable = False
-        return out
-
-    @property
-    def edges(self) -> list[tuple[int, int]]:
-        """Edges ``(i, j)`` (0-based, Procedure 1 order), one per column of :attr:`delays`."""
-        return self.system.edges
-
-    def at(self, times: ArrayLike) -> np.ndarray:
-        """Return ``x`` at any ``times`` in the simulated interval (cubic-Hermite dense output).
-
-        The shape is ``times.shape + (N, n)``; the interpolation error is of the same order
-        (``h^4``) as the integration error.
-        """
-        return self._dense(times)
-
-    def verdict(self, tail: float = TAIL) -> Verdict:
-        """Classify the consensus error: see :func:`consensus_verdict`.
-
-        The rounding floor is relative to the agents' own size ``max_i |x_i(t)|``, so
-        unstable agents whose relative state converges are "converging".
-        """
-        if self.t.size < 2:
-            return Verdict("undecided", None, f"the run stopped at its first step "
-                           f"({'; '.join(self.notes)})", {"rate": math.nan,
-                                                            "stopped": self.stop_reason},
-                           subject="consensus error")
-        return consensus_verdict(self.t, self.consensus_error, self.stop_reason, tail,
-                                 size=self.size)
-
-    def __repr__(self) -> str:
-        t1 = num(self.t[-1])
-        end = f"stopped at t = {t1}" if self.stopped else f"t in [0, {t1}]"
-        return (f"Trajectory(N={self.system.N}, n={self.system.n}, {end}, {self.t.size - 1} steps,"
-                f" dt = {num(self.dt, 3)}, final consensus error {num(self.consensus_error[-1])})")
+    def verdict(self) -> Verdict:
+        """Converging, diverging or undecided, from the trend of ``e(t)`` (:func:`consensus_verdict`)."""
+        return consensus_verdict(self.t, self.consensus_error, self.stop_reason)
 
 
-class DDETrajectory(_Run):
-    """A simulated :class:`lessonlib.dde.LinearDDE`: ``.t``, ``.x`` of shape (len(t), d).
+def consensus_verdict(t: ArrayLike, error: ArrayLike, stopped: str = "") -> Verdict:
+    """Judge a consensus error ``e(t)``: "converging", "diverging" or "undecided".
+
+    An oscillation's period is bounded by twice the longest gap between the peaks and
+    troughs of ``e`` that stand out by a factor :data:`DEPTH`. The last :data:`TAIL` of the
+    run is cut into windows of at least two such periods (at most :data:`WINDOWS`), and the
+    log of the largest ``e`` in each is fitted by a line, whose slope is the rate. It is
+    "undecided" when fewer than three windows fit, when the change over the tail is less than
+    :data:`DECIDE_FACTOR` either way, or the rate is within two standard errors of 0; a run
+    that ``stopped`` early (size cap, overflow) is never "converging".
 
     Examples
     --------
-    ``x' = -x(t - 1)`` with ``x = 1`` in the past: ``x = 1 - t`` on ``[0, 1]``, then
-    ``x(2) = -1/2`` (the method is exact for these piecewise polynomials, up to rounding):
+    A slow decay under a slow oscillation, and an oscillation alone:
 
-    >>> from lessonlib.dde import LinearDDE
-    >>> run = simulate_dde(LinearDDE([[0.0]], [[[-1.0]]]), [1.0], [1.0], 3.0, dt=0.1)
-    >>> run.x.shape, round(float(run.at(0.5)[0]), 10), round(float(run.at(2.0)[0]), 10)
-    ((31, 1), 0.5, -0.5)
+    >>> t = np.linspace(0.0, 200.0, 4001)
+    >>> v = consensus_verdict(t, np.exp(-0.05 * t) * np.abs(np.cos(0.3 * t)))
+    >>> v.status, round(v.evidence["rate"], 2)
+    ('converging', -0.05)
+    >>> consensus_verdict(t, 1 + 0.1 * np.sin(t)).status
+    'undecided'
     """
+    t, e = np.asarray(t, dtype=float), np.asarray(error, dtype=float)
+    if t.ndim != 1 or e.shape != t.shape or t.size < 2 or not np.all(np.diff(t) > 0):
+        raise ValueError(f"t and error must be 1-D of one length >= 2, t increasing; got "
+                         f"shapes {t.shape} and {e.shape}")
+    ev = {"rate": math.nan, "uncertainty": math.nan, "window": math.nan, "stopped": stopped}
 
-    def __init__(self, dde: LinearDDE, sol: Solution, profiles: tuple[DelayProfile, ...],
-                 rerun: Callable[..., _Run]) -> None:
-        super().__init__(sol, profiles, (dde.d,), rerun)
-        self.dde = dde
+    def say(status: str, sentence: str) -> Verdict:
+        holds = {"converging": True, "diverging": False, "undecided": None}[status]
+        return Verdict(status, holds, sentence, ev, subject="consensus error")
 
-    @cached_property
-    def x(self) -> np.ndarray:
-        """The state, shape ``(len(t), d)``."""
-        x = self._sol.X.reshape(self.t.size, -1)
-        x.flags.writeable = False
-        return x
+    if not np.all(np.isfinite(e)):
+        return say("undecided", "the consensus error is not finite: the run broke down")
+    if not e.max() > 0:
+        return say("converging", "the agents start and stay in consensus (e = 0)")
+    if e[-1] < 1e-250 * e.max() and not stopped:
+        return say("converging", f"the error fell by more than 1e250, to {num(e[-1])}")
+    from scipy.signal import find_peaks  # slow to import; needed only here
 
-    def at(self, times: ArrayLike) -> np.ndarray:
-        """Return ``x`` at any ``times`` in the simulated interval (cubic-Hermite dense output)."""
-        return self._dense(times)
+    log_e = np.log(np.maximum(e, 1e-300))
+    turns, depth = zip(*[(i, p["prominences"]) for sign in (1, -1) for i, p in [find_peaks(
+        sign * log_e, prominence=math.log(DEPTH))]])  # the peaks and troughs that stand out
+    turns, depth = np.sort(np.concatenate(turns)), float(np.concatenate(depth).max(initial=0))
+    period = 2 * float(np.diff(t[turns]).max()) if turns.size > 1 else 0.0
+    t0 = t[-1] - TAIL * (t[-1] - t[0])
+    tt, ee = t[t >= t0], log_e[t >= t0]
+    span = tt[-1] - tt[0]
+    m = min(WINDOWS, int(span / (2 * period))) if period else WINDOWS
+    margin = 0.0 if m >= 3 else 2 * depth  # windows shorter than the oscillation: it may bias
+    m = m if m >= 3 else WINDOWS  # the fit by up to about its own depth, so demand more
+    ev.update(window=span / m, oscillation=period, depth=math.exp(depth))
+    which = np.clip(np.searchsorted(np.linspace(tt[0], tt[-1], m + 1), tt, "right") - 1, 0, m - 1)
+    env = np.full(m, -np.inf)
+    np.maximum.at(env, which, ee)
+    centres = tt[0] + (np.arange(m) + 0.5) * span / m
+    rate, icpt = np.polyfit(centres, env, 1)
+    res = env - (rate * centres + icpt)
+    se = math.sqrt(res @ res / (m - 2) / ((centres - centres.mean()) ** 2).sum()) if m > 2 else 0
+    ev.update(rate=float(rate), uncertainty=se)
+    change = (f"the largest error over windows of {num(span / m)} changes by a factor "
+              f"{num(math.exp(rate * span), 3)} over t in [{num(t0)}, {num(t[-1])}] (rate "
+              f"{num(rate)} +- {num(2 * se, 2)} per unit time)")
+    decided = abs(rate) * span >= math.log(DECIDE_FACTOR) + margin and abs(rate) > 2 * se
+    if stopped:
+        grew = decided and rate > 0
+        return say("diverging" if grew else "undecided", f"the run stopped early ({stopped}) at "
+                   f"t = {num(t[-1])}; " + change + ("" if grew else ": not growing, undecided"))
+    if not decided:
+        return say("undecided", change + ": too little to decide either way" + (
+            f" under an oscillation of period up to {num(period)} and depth a factor "
+            f"{num(math.exp(depth), 3)}" if margin else "") + "; simulate longer")
+    return say("converging" if rate < 0 else "diverging", change)
 
-    def __repr__(self) -> str:
-        return (f"DDETrajectory(d={self.dde.d}, t in [0, {num(self.t[-1])}], "
-                f"{self.t.size - 1} steps)")
 
-
-# ------------------------------------------------------------------------- validation
-def _inputs(delays: Any, t_end: float, dt: float | None, labels: Sequence[str]
-            ) -> tuple[float, float | None, tuple[DelayProfile, ...]]:
-    """Check ``t_end``, ``dt`` and one delay per label (``len(labels)`` edges or delays).
-
-    Shared by :func:`simulate`, :func:`simulate_dde` and :func:`simulation_cost`: returns
-    ``t_end``, ``dt`` (``None`` for the automatic step) and the delay profiles, each with
-    ``tau >= 0`` and ``sup tau' < 1``.
-    """
-    t_end = positive_scalar("t_end", t_end)
-    dt_ = None if dt is None else positive_scalar("dt", dt)
-    profiles = as_profiles(delays, len(labels), t_end, labels)
+# ------------------------------------------------------------------------ the front ends
+def _checked(delays: Any, labels: Sequence[str]) -> tuple[Profile, ...]:
+    profiles = _profiles(delays, len(labels))
     for label, p in zip(labels, profiles, strict=True):
-        if p.tau_min < 0:
-            raise ValueError(f"{label}: the delay is negative (min {p.tau_min:g})")
-        if p.rate_bound >= 1:
-            est = " (estimated by sampling)" if p.estimated else ""
-            raise ValueError(f"{label}: sup tau'(t) = {p.rate_bound:g}{est} reaches 1; the method "
-                             "of steps and Theorem 1 both need tau'(t) < 1")
-    return t_end, dt_, profiles
+        _evaluate([p], [0.0])  # a profile that raises says so here, named
+        if p.tau_min < 0 or p.rate_bound >= 1:
+            raise ValueError(f"{label}: tau must be >= 0 and sup tau'(t) < 1 (the method of steps "
+                             f"and Theorem 1 need both); got inf tau = {p.tau_min:g}, sup "
+                             f"tau'(t) = {p.rate_bound:g}")
+    return profiles
 
 
-def _past(history: History | None, x0: np.ndarray, shape: tuple[int, ...]) -> tuple[
-        Callable[[np.ndarray], np.ndarray] | None, np.ndarray, float]:
-    """Wrap ``history`` as a vectorised ``past(times) -> (len, *shape)``; check it at t = 0, -1.
-
-    Returns the wrapper, the blocks (rows of ``x0``) whose past does not end at ``x0``, and
-    the largest value of the past seen by the probe.
-    """
+def _inputs(name: str, value: ArrayLike, shape: tuple[int, ...], t_end: float,
+            dt: float | None, history: Any, to_blocks: Callable[[np.ndarray], np.ndarray]
+            ) -> tuple[np.ndarray, Any, np.ndarray, float, float | None]:
+    """Check ``x0``, the history, ``t_end`` and ``dt``; return them in the integrated blocks."""
+    x0 = real_array(name, value)
+    x0 = x0.reshape(shape) if x0.ndim == 1 and x0.size == math.prod(shape) else x0
+    if x0.shape != shape:
+        raise ValueError(f"{name} must have shape {shape}; got {x0.shape}")
+    t_end = finite_scalar("t_end", t_end, minimum=0)
+    dt = None if dt is None else finite_scalar("dt", dt, minimum=0)
+    y0 = to_blocks(x0)
     if history is None:
-        return None, np.zeros(shape[0], dtype=bool), 0.0
+        return y0, None, np.ones(y0.shape[0], dtype=int), t_end, dt
     if not callable(history):
-        raise ValueError(f"history must be a callable of t <= 0 returning shape {shape}; got "
-                         f"{type(history).__name__}")
+        raise ValueError(f"history must be a callable of t <= 0 returning shape {shape}")
 
-    def one(s: float) -> np.ndarray:
+    def one(u: float) -> np.ndarray:
         try:
-            v = np.asarray(history(s), dtype=float)
+            v = np.asarray(history(u), dtype=float)
         except Exception as exc:
-            raise ValueError(f"history({s:g}) failed: {exc}") from None
-        if v.shape != shape:
-            raise ValueError(f"history(t) must return shape {shape} (like x0); got {v.shape} "
-                             f"at t = {s:g}")
-        if not np.all(np.isfinite(v)):
-            raise ValueError(f"history({s:g}) is not finite")
+            raise ValueError(f"history({u:g}) failed: {type(exc).__name__}: {exc}") from exc
+        if v.shape != shape or not np.all(np.isfinite(v)):
+            raise ValueError(f"history(t) must return finite values of shape {shape} (like "
+                             f"{name}); got shape {v.shape} at t = {u:g}")
         return v
 
-    probe = np.array([-1.0, -0.5, 0.0])
-    ref = np.array([one(float(s)) for s in probe])
-    vectorised = False
-    try:
-        v = np.asarray(history(probe), dtype=float)
-        vectorised = v.shape == (probe.size, *shape) and bool(
-            np.allclose(v, ref, rtol=1e-12, atol=0))
-    except Exception:
-        vectorised = False
-
     def past(times: np.ndarray) -> np.ndarray:
-        if vectorised:
-            out = np.asarray(history(times), dtype=float)
-            if out.shape == (times.size, *shape) and np.all(np.isfinite(out)):
-                return out
-        return np.array([one(float(s)) for s in times]).reshape(times.size, *shape)
+        u, inv = np.unique(times, return_inverse=True)
+        return to_blocks(np.array([one(float(v)) for v in u]))[inv.ravel()]
 
-    jump = np.any(np.abs(ref[-1] - x0) > 1e-12 * max(1.0, float(np.abs(x0).max())),
-                  axis=tuple(range(1, len(shape))))
-    return past, np.atleast_1d(jump), float(np.abs(ref).max())
+    jumps = np.any(np.abs(to_blocks(one(0.0)) - y0) > 1e-12 * max(1.0, np.abs(y0).max()), axis=1)
+    return y0, past, np.where(jumps, 0, 1), t_end, dt
 
 
-def _state(name: str, value: ArrayLike, shape: tuple[int, ...], what: str) -> np.ndarray:
-    arr = real_array(name, value)
-    if arr.shape != shape:
-        if arr.size == int(np.prod(shape)) and arr.ndim == 1:
-            arr = arr.reshape(shape)
-        else:
-            raise ValueError(f"{name} must have shape {shape} ({what}); got {arr.shape}")
-    return arr
-
-
-def _simulation(name: str, coupling: Coupling, labels: Sequence[str], delays: Any,
-                x0: ArrayLike, x0_shape: tuple[int, ...], x0_what: str, t_end: float,
-                dt: float | None, history: History | None, size_cap: float | None,
-                allow_large: bool, progress: Progress | None,
-                result: Callable[..., _Run], measure: Any = None) -> Any:
-    """Check the inputs of a run, estimate it, integrate it and wrap it with ``result``.
-
-    The one body of :func:`simulate` and :func:`simulate_dde` (``name`` is the one in the
-    messages). Every input is checked before any work: ``t_end``, ``dt`` and the delays
-    (:func:`_inputs`), ``x0`` of shape ``x0_shape``, the history (probed at
-    ``t = -1, -0.5, 0``) and ``size_cap``. Each run, the first and the reruns of
-    :meth:`Trajectory.estimate_error` at another step, is estimated first
-    (:func:`_cost`; refused above the limits unless allowed). ``result(sol, profiles,
-    rerun)`` makes the trajectory.
-    """
-    t_end, dt_, profiles = _inputs(delays, t_end, dt, labels)
-    X0 = _state("x0", x0, x0_shape, x0_what)
-    past_user, jump, past_max = _past(history, X0, x0_shape)
-    P, nb = coupling.blocks, coupling.nb
-    past = None if past_user is None else (lambda ts: past_user(ts).reshape(ts.size, P, nb))
-    scale = max(1.0, float(np.abs(X0).max()), past_max)
-    cap = SIZE_CAP * scale if size_cap is None else positive_scalar("size_cap", size_cap)
-    if jump.size != P:  # one block holding the whole state
-        jump = np.array([bool(jump.any())])
-
-    def rerun(step: float | None, allow: bool = allow_large,
-              report: Progress | None = None) -> _Run:
-        tell = _started(_cost(coupling, profiles, t_end, step, name), allow, report)
-        sol = method_of_steps.integrate(coupling, profiles, X0.reshape(P, nb), t_end, step,
-                                        past, np.where(jump, 0, 1), cap, measure=measure,
-                                        guard=GROWTH_GUARD * scale, progress=tell)
-        if jump.any():
-            sol.notes.append("the history does not end at x0: the solution jumps at t = 0")
-        return result(sol, profiles, rerun)
-
-    return rerun(dt_, allow_large, progress)
-
-
-# -------------------------------------------------------------------------- the cost
-#: Measured costs of the method of steps (``benchmarks/limits.py``): seconds per step, per
-#: block of steps advanced together (one delayed-term lookup) and per state in a block.
-STEP_SECONDS, BLOCK_SECONDS, STATE_SECONDS = 20e-6, 150e-6, 1.5e-6
-
-
-def _cost(coupling: Coupling, profiles: tuple[DelayProfile, ...], t_end: float,
-          dt: float | None, what: str) -> Cost:
-    """Estimate a run from its step count, its blocks and its state size (before any work)."""
-    step = choose_dt(coupling, profiles, t_end) if dt is None else dt
-    used = sorted({int(k) for k in coupling.delay})
-    positive = [profiles[k].tau_min for k in used if profiles[k].tau_min > 0]
-    vanishing = any(profiles[k].tau_min <= 0 and not profiles[k].is_zero for k in used)
-    tau_lo = min(positive) if positive else math.inf
-    if step > tau_lo and step <= method_of_steps.SHORTEN_MAX * tau_lo:
-        step = tau_lo
-    steps = t_end / step
-    if not math.isfinite(steps) or steps > 1e15:
-        return Cost(what, math.inf, f"more than 1e15 steps of dt = {step:.3g} over t in [0, "
-                    f"{t_end:g}] (t_end)", math.inf)
-    steps = math.ceil(steps)
-    ratio = tau_lo / step
-    per_block = (1 if vanishing else max(1, math.floor(min(ratio, 1e15))) if positive
-                 else steps)
-    blocks = math.ceil(steps / per_block)
-    states = coupling.d
-    # beyond about 1e4 states the per-state cost grows with the size (memory traffic; measured
-    # 1.3 us per state at 2e3 states, 6 us at 4e4)
-    per_state = STATE_SECONDS * max(1.0, states / 1e4)
-    seconds = steps * STEP_SECONDS + blocks * (BLOCK_SECONDS + per_state * states)
-    if step > tau_lo or vanishing:  # steps that read their own interval iterate
-        seconds *= 4
-    nbytes = 3.0 * (steps + 1) * states * 8  # the state and its two derivatives on the grid
-    return Cost(what, seconds, f"{steps:.3g} steps of dt = {step:.3g} over t in [0, "
-                f"{t_end:g}] for {states} states", nbytes)
-
-
-def simulation_cost(system: MultiAgentSystem, delays: Sequence[Any], t_end: float,
-                    dt: float | None = None) -> Cost:
-    """Return the estimated cost of :func:`simulate` (time and memory), without running it.
-
-    Examples
-    --------
-    >>> import lessonlib as ll
-    >>> cost = simulation_cost(ll.examples.repaired(), [0.1] * 3, 1e5)
-    >>> cost.large, "steps" in cost.detail
-    (True, True)
-    """
-    system = as_system(system)
-    t_end, dt_, profiles = _inputs(delays, t_end, dt, _edge_labels(system))
-    return _cost(network_coupling(system), profiles, t_end, dt_, "simulate")
-
-
-def _started(cost: Cost, allow_large: bool, progress: Progress | None) -> Progress | None:
-    cost.check(allow_large)
-    return cost.reporter(progress)
-
-
-# ---------------------------------------------------------------------------- the API
-def _edge_labels(system: MultiAgentSystem) -> list[str]:
-    """Name each edge's delay in the messages, in Procedure 1 order."""
-    return [f"delay of edge k = {k + 1} (agent {i + 1} listens to agent {j + 1})"
-            for k, (i, j) in enumerate(system.edges)]
-
-
-def network_coupling(system: MultiAgentSystem) -> Coupling:
-    """Return eq. (6) in block form: two terms per edge ``k = (i, j)``.
-
-    ``-(L_k kron BK) x(t - tau_k)`` has block row ``i`` only:
-    ``-a_ij BK x_i(t - tau_k) + a_ij BK x_j(t - tau_k)``.
-
-    Examples
-    --------
-    The paper's graph: six terms, all written to agents 2 and 3 (0-based 1 and 2), agent 1
-    listens to nobody:
-
-    >>> from lessonlib import examples
-    >>> c = network_coupling(examples.repaired().system)
-    >>> c.blocks, c.nb, c.coef.tolist()
-    (3, 2, [-1.0, -1.0, -1.0, 1.0, 1.0, 1.0])
-    >>> c.dst.tolist(), c.src.tolist(), c.delay.tolist()
-    ([1, 1, 2, 1, 1, 2], [1, 1, 2, 0, 2, 1], [0, 1, 2, 0, 1, 2])
-    """
-    system = as_system(system)
-    edges = np.array(system.edges, dtype=int).reshape(-1, 2)
-    a = np.asarray(system.edge_weights, dtype=float)
-    r = edges.shape[0]
-    src = np.concatenate((edges[:, 0], edges[:, 1]))
-    dst = np.concatenate((edges[:, 0], edges[:, 0]))
-    delay = np.concatenate((np.arange(r), np.arange(r)))
-    coef = np.concatenate((-a, a))
-    return Coupling(np.asarray(system.A, dtype=float), system.N, src, dst, delay, coef,
-                    np.zeros(2 * r, dtype=int), np.asarray(system.BK, dtype=float)[None])
-
-
-def simulate(
-    system: MultiAgentSystem,
-    delays: Sequence[Any],
-    x0: ArrayLike,
-    t_end: float,
-    dt: float | None = None,
-    history: History | None = None,
-    *,
-    size_cap: float | None = None,
-    allow_large: bool = False,
-    progress: Progress | None = None,
-) -> Trajectory:
-    """Simulate the network ``x' = (I kron A) x - sum_k (L_k kron BK) x(t - tau_k(t))``.
+def simulate(system: MultiAgentSystem, delays: Sequence[Any], x0: ArrayLike, t_end: float,
+             dt: float | None = None, history: Callable[[float], ArrayLike] | None = None
+             ) -> Trajectory:
+    """Simulate the network, eq. (6): ``x' = (I kron A) x - sum_k (L_k kron BK) x(t - tau_k(t))``.
 
     Parameters
     ----------
     system : MultiAgentSystem
-        Agents, gain and graph.
+        Agents, gain and graph (an :class:`lessonlib.examples.Example` gives its ``.system``).
     delays : sequence
-        One delay per edge in Procedure 1 order (``system.edges``): numbers (constant
-        delays, zero allowed), :class:`lessonlib.delays.DelayProfile` objects or callables
-        ``tau(t)`` (their bounds are then estimated by sampling on ``[0, t_end]``).
+        One delay per edge in Procedure 1 order (``system.edges``): numbers (constant, zero
+        allowed) or :mod:`lessonlib.delays` profiles, with ``tau' < 1``.
     x0 : array_like, shape (N, n)
         The agents' states at ``t = 0``.
     t_end : float
-        End time, ``> 0``; the grid ends exactly there.
+        The end time, ``> 0`` (the grid ends exactly there).
     dt : float, optional
-        Largest step. By default :func:`lessonlib._steps.method_of_steps.choose_dt`
-        (``0.15 / rho``, ``rho`` a bound on the coupling's rates): on the benchmark problems
-        it gives errors of at most ``1e-6 max |x|`` (``benchmarks/simulation.py`` prints
-        them); :meth:`Trajectory.estimate_error` checks a particular run, and
-        :data:`DEMO_DT` is a cheaper fixed step for the 3-agent examples. A ``dt`` longer
-        than the smallest delay is shortened to it, or, when that would multiply the work
-        by more than 4, the steps that read their own interval are solved by iteration;
-        ``.notes`` says which.
+        The largest step; by default ``0.15 / rho`` (``rho`` bounds the rates), which kept the
+        error below ``1e-6 max(1, max |x|)`` on the benchmark problems.
     history : callable, optional
-        ``history(t)`` for ``t <= 0``, returning shape (N, n); the past is constant ``x0``
-        when omitted.
-    size_cap : float, optional
-        Stop cleanly when the consensus error ``max_i ||x_1 - x_(i+1)||`` exceeds it
-        (default ``1e10 max(1, max |x0|)``): the trajectory then ends early, ``.stopped`` is
-        True and ``.notes`` says so. The cap acts on the error, the quantity the verdict is
-        about: unstable agents that agree may grow freely, up to
-        ``GROWTH_GUARD max(1, max |x0|)`` (far below overflow), where the run also stops.
-    allow_large : bool, optional
-        The run is estimated first (steps, state size, memory: :func:`simulation_cost`);
-        above the default limits of :mod:`lessonlib._cost` it is refused with the estimate
-        unless this is True.
-    progress : callable, optional
-        ``progress(fraction, text)`` after each chunk of steps; by default a run estimated
-        longer than 10 s prints its progress.
+        ``history(t)`` for ``t <= 0``, shape (N, n); constant ``x0`` by default.
 
     Returns
     -------
     Trajectory
 
-    Raises
-    ------
-    ValueError
-        For the wrong number of delays, a negative delay, a delay whose rate reaches 1,
-        ``x0`` of the wrong shape, non-finite values, ``t_end <= 0`` or ``dt <= 0``, or a
-        history of the wrong shape.
-
     Examples
     --------
-    The paper's Figure 1 delays: the repaired gain reaches consensus, the printed one
-    diverges (no consensus even without delay, ``docs/errata.md`` E2):
+    The repaired gain reaches consensus with the delays of Figure 1; the gain as printed does
+    not (not even without delay):
 
     >>> from lessonlib import examples
-    >>> [simulate(ex.system, ex.sim_delays, examples.X0, 20.0, dt=DEMO_DT).verdict().status
+    >>> [simulate(ex, ex.sim_delays, examples.X0, 20.0, dt=DEMO_DT).verdict().status
     ...  for ex in (examples.repaired(), examples.paper())]
     ['converging', 'diverging']
-
-    A delay whose rate reaches 1 is refused (Theorem 1 and the method of steps need
-    ``tau' < 1``):
-
-    >>> from lessonlib import delays
-    >>> fast = delays.Sinusoidal(0.5, 0.4, 0.5)  # tau' up to 2 pi 0.5 0.4 = 1.26
-    >>> simulate(examples.repaired().system, [0.1, fast, 0.1], examples.X0, 1.0)
-    ... # doctest: +ELLIPSIS
-    Traceback (most recent call last):
-    ...
-    ValueError: delay of edge k = 2 (agent 2 listens to agent 3): sup tau'(t) = 1.25664 ...
     """
     if isinstance(system, LinearDDE):
-        raise ValueError("system must be a MultiAgentSystem; got a LinearDDE (use "
-                         "simulate_dde for it)")
+        raise ValueError("system must be a MultiAgentSystem; got a LinearDDE (use simulate_dde)")
     system = as_system(system)
-    return _simulation("simulate", network_coupling(system), _edge_labels(system), delays, x0,
-                       (system.N, system.n), "one row per agent, N x n", t_end, dt, history,
-                       size_cap, allow_large, progress, partial(Trajectory, system),
-                       measure=_resolved_error)
+    labels = [f"delay of edge k = {k + 1} (agent {i + 1} listens to agent {j + 1})"
+              for k, (i, j) in enumerate(system.edges)]
+    profiles = _checked(delays, labels)
+    y0, past, start, t_end, dt = _inputs(
+        "x0", x0, (system.N, system.n), t_end, dt, history,
+        lambda x: np.concatenate((x[..., :1, :], x[..., :1, :] - x[..., 1:, :]), axis=-2))
+    rho = (np.linalg.norm(system.A, 2) + 2 * np.linalg.norm(system.BK, 2)
+           * system.adjacency.sum(axis=1).max())
+    problem = _Problem(system.A, _network_terms(system), profiles, y0, past, start, t_end,
+                       float(rho), "simulate")
+    return Trajectory(system, problem, problem.solve(dt))
 
 
-def simulate_dde(
-    dde: LinearDDE,
-    delays: Sequence[Any],
-    x0: ArrayLike,
-    t_end: float,
-    dt: float | None = None,
-    history: History | None = None,
-    *,
-    size_cap: float | None = None,
-    allow_large: bool = False,
-    progress: Progress | None = None,
-) -> DDETrajectory:
-    """Simulate ``x'(t) = A0 x(t) + sum_k Ak[k] x(t - tau_k(t))`` (any LinearDDE).
+def simulate_dde(dde: LinearDDE, delays: Sequence[Any], x0: ArrayLike, t_end: float,
+                 dt: float | None = None, history: Callable[[float], ArrayLike] | None = None
+                 ) -> DDETrajectory:
+    """Simulate ``x'(t) = A0 x(t) + sum_k A_k x(t - tau_k(t))``, any LinearDDE, like :func:`simulate`.
 
-    Same method, parameters and checks as :func:`simulate`, with ``x0`` of shape ``(d,)``
-    and ``history(t)`` returning shape ``(d,)``. The state is one block: every delayed term
-    reads the whole state. Use it for ``system.relative_system`` (Lemma 1) or for test
-    equations such as ``x' = -x(t - 1)``.
+    ``x0`` and ``history(t)`` have shape ``(d,)``; the state is one block. Use it for
+    ``system.relative_system`` (eq. (7)) or test equations such as ``x' = -x(t - 1)``.
 
     Examples
     --------
-    Lemma 1 in a simulation: eq. (7) run on its own gives the relative states of the network
-    run, eq. (6), to rounding:
+    Lemma 1 in a simulation: eq. (7) on its own gives the network's relative states:
 
-    >>> import numpy as np
-    >>> from lessonlib import examples, lemma1
+    >>> from lessonlib import examples
     >>> ex = examples.repaired()
-    >>> net = simulate(ex.system, ex.sim_delays, examples.X0, 10.0, dt=DEMO_DT)
-    >>> z0 = lemma1.to_relative(np.array(examples.X0)).ravel()
-    >>> rel = simulate_dde(ex.system.relative_system, ex.sim_delays, z0, 10.0, dt=DEMO_DT)
-    >>> bool(np.allclose(rel.x.reshape(net.z.shape), net.z, rtol=0, atol=1e-9))
+    >>> net = simulate(ex, ex.sim_delays, examples.X0, 10.0, dt=DEMO_DT)
+    >>> rel = simulate_dde(ex.system.relative_system, ex.sim_delays, net.z[0].ravel(), 10.0,
+    ...                    dt=DEMO_DT)
+    >>> bool(np.allclose(rel.x, net.z.reshape(len(net.t), -1), rtol=0, atol=1e-12))
     True
     """
     if not isinstance(dde, LinearDDE):
         raise ValueError(f"dde must be a LinearDDE; got {type(dde).__name__}")
-    return _simulation("simulate_dde", Coupling.from_matrices(dde.A0, dde.Ak),
-                       [f"delay {k + 1}" for k in range(dde.r)], delays, x0, (dde.d,),
-                       "the state at t = 0", t_end, dt, history, size_cap, allow_large,
-                       progress, partial(DDETrajectory, dde))
+    profiles = _checked(delays, [f"delay {k + 1}" for k in range(dde.r)])
+    y0, past, start, t_end, dt = _inputs("x0", x0, (dde.d,), t_end, dt, history,
+                                         lambda x: x[..., None, :])
+    terms = _Terms(np.zeros(dde.r, int), np.zeros(dde.r, int), np.arange(dde.r), dde.Ak)
+    rho = np.linalg.norm(dde.A0, 2) + np.linalg.norm(dde.Ak, 2, axis=(1, 2)).sum()
+    problem = _Problem(dde.A0, terms, profiles, y0, past, start, t_end, float(rho),
+                       "simulate_dde")
+    return DDETrajectory(problem, problem.solve(dt))

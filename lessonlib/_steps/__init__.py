@@ -1,1 +1,0 @@
-"""The method of steps behind :func:`lessonlib.simulation.simulate` (private engine)."""
