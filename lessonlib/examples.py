@@ -17,6 +17,7 @@ so every reading can be judged against the same claims.
 from __future__ import annotations
 
 from dataclasses import dataclass
+
 import numpy as np
 from numpy.typing import ArrayLike
 
@@ -198,7 +199,7 @@ def v4_counterexample() -> tuple[MultiAgentSystem, np.ndarray, np.ndarray]:
     return MultiAgentSystem(A, B, K, adj), d, corner
 
 
-def delay_profile(tau: float, kind: str, rate: float, phase: float = 0.0) -> delays.DelayProfile:
+def delay_profile(tau: float, kind: str, rate: float, phase: float = 0.0) -> delays.Profile:
     """Return the delay of one edge: constant ``tau``, or varying in ``[tau/2, tau]`` at ``rate``.
 
     The time-varying delay is ``3 tau/4 + (tau/4) sin(2 pi f t + phase)`` with ``f`` chosen so
@@ -225,7 +226,7 @@ def delay_profile(tau: float, kind: str, rate: float, phase: float = 0.0) -> del
     return delays.Sinusoidal(3.0 * quarter, quarter, rate / (2.0 * np.pi * quarter), phase)
 
 
-def delay_profiles(taus: ArrayLike, kind: str, rates: ArrayLike) -> list[delays.DelayProfile]:
+def delay_profiles(taus: ArrayLike, kind: str, rates: ArrayLike) -> list[delays.Profile]:
     """Return one :func:`delay_profile` per edge, edge ``k`` with phase ``2 k`` (out of step).
 
     ``taus`` and ``rates`` give one value per edge (a scalar rate applies to every edge).

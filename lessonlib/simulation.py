@@ -275,6 +275,7 @@ class _Problem(NamedTuple):
     t_end: float
     rho: float  # a bound on the rates
     what: str
+    system: MultiAgentSystem | None = None
 
     def solve(self, dt: float | None) -> dict[str, Any]:
         """Fold zero delays, choose the step, lay the grid, check the cost, step."""
@@ -313,7 +314,7 @@ class _Problem(NamedTuple):
         mid = (t[:-1] + t[1:]) / 2
         for c, (at, left) in enumerate(((t[:-1], False), (mid, False), (t[1:], True))):
             s[:, c] = at[:, None] - _evaluate(self.profiles, at, left)
-        blocks = _blocks(s[:, :, np.unique(terms.k)], t, t.size)
+        blocks = _blocks(s[:, :, np.unique(terms.k)], t, 256)
         y0 = self.y0.reshape(-1, A.shape[0])
         if self.past is None:
             def past(times: np.ndarray, p: np.ndarray) -> np.ndarray:
@@ -433,9 +434,7 @@ class Trajectory(DDETrajectory):
     ('converging', True)
     """
 
-    def __init__(self, system: MultiAgentSystem, problem: _Problem, sol: dict[str, Any]) -> None:
-        super().__init__(problem, sol)
-        self.system = system
+    system = property(lambda self: self._problem.system, doc="The simulated system.")
 
     def _x(self, y: np.ndarray) -> np.ndarray:
         x = y[..., :1, :] - y  # x_{p+1} = x_1 - z_p
@@ -464,7 +463,7 @@ def consensus_verdict(t: ArrayLike, error: ArrayLike, stopped: str = "") -> Verd
 
     An oscillation's period is bounded by twice the longest gap between the peaks and
     troughs of ``e`` that stand out by a factor :data:`DEPTH`. The last :data:`TAIL` of the
-    run is cut into windows of at least two such periods (at most :data:`WINDOWS`), and the
+    run is cut into windows of at least one such period (at most :data:`WINDOWS`), and the
     log of the largest ``e`` in each is fitted by a line, whose slope is the rate. It is
     "undecided" when fewer than three windows fit, when the change over the tail is less than
     :data:`DECIDE_FACTOR` either way, or the rate is within two standard errors of 0; a run
@@ -507,7 +506,7 @@ def consensus_verdict(t: ArrayLike, error: ArrayLike, stopped: str = "") -> Verd
     t0 = t[-1] - TAIL * (t[-1] - t[0])
     tt, ee = t[t >= t0], log_e[t >= t0]
     span = tt[-1] - tt[0]
-    m = min(WINDOWS, int(span / (2 * period))) if period else WINDOWS
+    m = min(WINDOWS, int(span / period)) if period else WINDOWS
     margin = 0.0 if m >= 3 else 2 * depth  # windows shorter than the oscillation: it may bias
     m = m if m >= 3 else WINDOWS  # the fit by up to about its own depth, so demand more
     ev.update(window=span / m, oscillation=period, depth=math.exp(depth))
@@ -628,8 +627,8 @@ def simulate(system: MultiAgentSystem, delays: Sequence[Any], x0: ArrayLike, t_e
     rho = (np.linalg.norm(system.A, 2) + 2 * np.linalg.norm(system.BK, 2)
            * system.adjacency.sum(axis=1).max())
     problem = _Problem(system.A, _network_terms(system), profiles, y0, past, start, t_end,
-                       float(rho), "simulate")
-    return Trajectory(system, problem, problem.solve(dt))
+                       float(rho), "simulate", system)
+    return Trajectory(problem, problem.solve(dt))
 
 
 def simulate_dde(dde: LinearDDE, delays: Sequence[Any], x0: ArrayLike, t_end: float,
