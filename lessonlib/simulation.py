@@ -1,22 +1,15 @@
 """What the agents do: the delayed network of eq. (6), simulated to fourth order.
 
-:func:`simulate` integrates eq. (6), ``x'(t) = (I_N kron A) x(t) - sum_k (L_k kron BK)
-x(t - tau_k(t))``, with one delay per edge ``k = (i, j)`` in Procedure 1 order: edge ``k``
-adds ``a_ij BK (x_j - x_i)(t - tau_k(t))`` to agent ``i`` alone. It integrates agent 1 and
-Lemma 1's relative states ``z_i = x_1 - x_{i+1}`` (eqs. (7) and (23): the same equations in
-other coordinates, still one term per edge and agent), and ``x_{i+1} = x_1 - z_i``: so the
-consensus error is resolved to rounding even when the agents' own states grow (``A`` not
-Hurwitz). :func:`simulate_dde` integrates any :class:`lessonlib.dde.LinearDDE`.
-
-Both step with :func:`method_of_steps` (lesson 05 reads it): classical RK4, the past read
-from the cubic-Hermite interpolant of the stored states and derivatives. Around it, the
-library puts the breakpoints on the grid (where ``x'``, ``x''`` or ``x'''`` jump: ``t = 0``,
-the delays' kinks and their arrivals through the delays, two levels), so the order stays 4
-with time-varying delays; chooses the step (``0.15 / rho``, ``rho`` a bound on the rates);
-shortens a step longer than the smallest delay, or iterates the steps that read their own
-interval (``.notes`` says which); estimates the cost (:func:`lessonlib.no_limits` lifts the
-limit). :data:`DEMO_DT` is a cheaper fixed step for the 3-agent demos;
-:meth:`Trajectory.estimate_error` measures the error of any run.
+:func:`simulate` integrates eq. (6), ``x' = (I_N kron A) x - sum_k (L_k kron BK) x(t - tau_k)``
+(edge ``k = (i, j)`` adds ``a_ij BK (x_j - x_i)(t - tau_k(t))`` to agent ``i`` alone), written
+for agent 1 and Lemma 1's ``z_i = x_1 - x_{i+1}`` (eqs. (7), (23)), then ``x_{i+1} = x_1 - z_i``:
+the consensus error is resolved to rounding even when the agents' states grow (``A`` not
+Hurwitz). :func:`simulate_dde` integrates any :class:`lessonlib.dde.LinearDDE`. Both step with
+:func:`method_of_steps` (RK4, the past from a cubic-Hermite interpolant; lesson 05 reads it).
+Around it the library puts the breakpoints on the grid (where ``x'``, ``x''`` or ``x'''``
+jump: ``t = 0``, the delays' kinks and their arrivals through the delays), so the order stays
+4; chooses the step; shortens a step longer than the smallest delay or iterates the steps
+that read their own interval (``.notes`` says which); and estimates the cost first.
 """
 
 from __future__ import annotations
@@ -41,18 +34,17 @@ from .verdict import Verdict
 #: sinusoidal delays or none, on the three readings of :mod:`lessonlib.examples`, its error
 #: is below ``1e-6 max(1, max |x|)`` against ``dt = 1e-3`` (``benchmarks/simulation.py``).
 DEMO_DT = 0.015
-#: Default step ``DT_FACTOR / rho``; at most ``timescale / 8`` of every time-varying delay.
+#: The default step is ``DT_FACTOR / rho`` (``rho`` bounds the rates), at most 1/8 of the
+#: delays' time scales; it kept the error below ``1e-6 max(1, max |x|)`` on the benchmarks.
 DT_FACTOR = 0.15
-#: A run stops when ``max |state|`` passes ``SIZE_CAP max(1, max |x0|)`` (or overflows).
+#: A run stops when ``max |state|`` passes ``SIZE_CAP max(1, max |x0|)``, or overflows.
 SIZE_CAP = 1e200
-#: Jumps of ``x^(m)`` for ``m <= MAX_ORDER`` go on the grid; at most MAX_BREAKPOINTS of them.
-MAX_ORDER, MAX_BREAKPOINTS = 3, 50_000
-#: Sweeps allowed for a step that reads its own interval (a delay shorter than the step).
-MAX_SWEEPS = 60
-#: States at most this big put zero-delay terms into the undelayed matrix (else they iterate).
-DENSE = 32
-#: Verdict: the fraction of the run judged, its windows, the change needed to decide, and
-#: how far (a factor) a peak or trough of the error must stand out to count as oscillation.
+#: Jumps of ``x^(m)``, ``m <= MAX_ORDER``, go on the grid, at most MAX_BREAKPOINTS of them;
+#: a step that reads its own interval iterates up to MAX_SWEEPS times; zero delays on a
+#: state of at most DENSE numbers go into its undelayed matrix (else they iterate).
+MAX_ORDER, MAX_BREAKPOINTS, MAX_SWEEPS, DENSE = 3, 50_000, 60, 32
+#: The verdict judges the last TAIL of a run in at most WINDOWS windows, decides on a change
+#: by DECIDE_FACTOR, and counts peaks and troughs standing out by DEPTH as oscillation.
 TAIL, WINDOWS, DECIDE_FACTOR, DEPTH = 0.5, 8, 2.0, 1.5
 
 
@@ -71,36 +63,16 @@ def method_of_steps(A: np.ndarray, C: Any, j: np.ndarray, k: np.ndarray, s: np.n
                     blocks: Sequence[tuple[int, int, bool]], cap: float = math.inf) -> int:
     """Integrate ``x_p'(t) = A x_p(t) + sum_{q: i_q = p} M_q x_{j_q}(t - tau_{k_q}(t))`` by RK4.
 
-    The state is cut in blocks ``x_p`` (for eq. (6) one per agent: edge ``k = (i, j)`` gives
-    the terms ``a_ij BK x_j`` and ``-a_ij BK x_i`` into agent ``i``). The delayed values come
-    from the cubic-Hermite interpolant of the stored states and derivatives, or the history.
-
-    Parameters
-    ----------
-    A : numpy.ndarray, shape (n, n)
-        The undelayed dynamics of every block.
-    C : scipy.sparse matrix, shape (P n, T n)
-        The coupling: ``M_q`` at block ``(i_q, q)``, so ``C`` sums the terms into the blocks.
-    j, k : numpy.ndarray of int, shape (T,)
-        The block each term reads, and through which delay.
-    s : numpy.ndarray, shape (steps, 3, r)
-        ``t - tau_k(t)`` at the stages ``t_m``, ``t_m + h/2`` and ``t_{m+1}`` of each step.
-    t : numpy.ndarray, shape (steps + 1,)
-        The grid (with the breakpoints on it).
-    X, R, L : numpy.ndarray, shape (steps + 1, P, n)
-        ``x``, ``x'(t_m+)`` and ``x'(t_m-)`` on the grid, filled in place from ``X[b]``.
-    past : callable
-        ``past(times, p)``: block ``p[q]`` at ``times[q] <= 0`` (the history).
-    blocks : sequence of (b, e, reads_itself)
-        Consecutive steps: ``b..e-1`` read ``x`` only at or before ``t_b``; a step that
-        reads its own interval is iterated.
-    cap : float
-        Stop when ``max |x|`` passes it.
-
-    Returns
-    -------
-    int
-        The index of the last grid point computed.
+    The state is cut in blocks ``x_p`` (for eq. (6), agents: edge ``k = (i, j)`` gives the
+    terms ``a_ij BK x_j`` and ``-a_ij BK x_i`` into agent ``i``). ``A`` (n x n) is every
+    block's own dynamics; ``C`` (sparse, ``(P n, T n)``) holds ``M_q`` at block ``(i_q, q)``;
+    term ``q`` reads block ``j[q]`` through delay ``k[q]``; ``s[m, :, k]`` is ``t - tau_k(t)``
+    at the stages ``t_m``, ``t_m + h/2`` and ``t_{m+1}`` of step ``m`` of the grid ``t``.
+    ``X``, ``R``, ``L`` (shape ``(len(t), P, n)``) hold ``x``, ``x'(t_m+)`` and ``x'(t_m-)``
+    and are filled in place; ``past(times, p)`` gives block ``p[q]`` at ``times[q] <= 0``.
+    ``blocks`` are consecutive ``(b, e, reads_itself)``: steps ``b..e-1`` read ``x`` only at
+    or before ``t_b``, or one step reads its own interval and is iterated. Returns the index
+    of the last point computed (earlier than the end if ``max |x|`` passed ``cap``).
 
     Examples
     --------
@@ -129,8 +101,8 @@ def method_of_steps(A: np.ndarray, C: Any, j: np.ndarray, k: np.ndarray, s: np.n
     # RK4 is linear in x and in the three g's: x_{m+1} = x_m F0 + g0 F1 + g1 F2 + g2 F3, with
     # each F the RK4 step of the identity in its slot and 0 in the others, for each step length
     hs, kind = np.unique(t[b0 + 1:e0 + 1] - t[b0:e0], return_inverse=True)
-    I, O = np.eye(n), np.zeros((n, n))
-    F = [rk4(*(I if slot == q else O for q in range(4)), hs[:, None, None]) for slot in range(4)]
+    one, nil, hs = np.eye(n), np.zeros((n, n)), hs[:, None, None]
+    F = [rk4(*(one if q == slot else nil for q in range(4)), hs) for slot in range(4)]
     # where each term reads: t - tau_k(t) lies in [t_m, t_{m+1}], at theta in [0, 1]
     sd = s[b0:e0]
     m = np.clip(np.searchsorted(t, sd) - 1, 0, t.size - 2)
@@ -166,7 +138,7 @@ def method_of_steps(A: np.ndarray, C: Any, j: np.ndarray, k: np.ndarray, s: np.n
     return e0
 
 
-# --------------------------------------------------------------------------- the inputs
+# ---------------------------------------------------------------------- around the steps
 def _network_terms(system: MultiAgentSystem) -> _Terms:
     """Eq. (6) in the blocks ``(x_1, z_1, ..., z_{N-1})``, ``z_p = x_1 - x_{p+1}`` (eq. (23)).
 
@@ -176,11 +148,11 @@ def _network_terms(system: MultiAgentSystem) -> _Terms:
     """
     (i, j), a, N = np.array(system.edges, dtype=int).reshape(-1, 2).T, system.edge_weights, system.N
     k, lead = np.arange(system.r), i == 0
-    follow, both = ~lead, ~lead & (j != 0)
-    dst = np.concatenate((np.tile(np.arange(N), lead.sum()), i[follow], i[both]))
-    src = np.concatenate((np.repeat(j[lead], N), i[follow], j[both]))
-    kk = np.concatenate((np.repeat(k[lead], N), k[follow], k[both]))
-    coef = np.concatenate((-np.repeat(a[lead], N), -a[follow], a[both]))
+    both = ~lead & (j != 0)
+    dst = np.concatenate((np.tile(np.arange(N), lead.sum()), i[~lead], i[both]))
+    src = np.concatenate((np.repeat(j[lead], N), i[~lead], j[both]))
+    kk = np.concatenate((np.repeat(k[lead], N), k[~lead], k[both]))
+    coef = np.concatenate((-np.repeat(a[lead], N), -a[~lead], a[both]))
     order = np.argsort(dst, kind="stable")
     return _Terms(dst[order], src[order], kk[order], coef[order, None, None] * system.BK)
 
@@ -192,8 +164,7 @@ def _fold(A: np.ndarray, terms: _Terms, P: int, zero: np.ndarray) -> tuple[np.nd
     for i, j, k, M in zip(*terms, strict=True):
         (A1[None] if zero[k] else Mk[k:k + 1])[:, i * nb:(i + 1) * nb, j * nb:(j + 1) * nb] += M
     keep = np.flatnonzero(~zero & np.any(Mk != 0, axis=(1, 2)))
-    zeros = np.zeros(keep.size, dtype=int)
-    return A1, _Terms(zeros, zeros.copy(), keep, Mk[keep])
+    return A1, _Terms(np.zeros(keep.size, int), np.zeros(keep.size, int), keep, Mk[keep])
 
 
 def _breakpoints(profiles: Sequence[Profile], terms: _Terms, start: np.ndarray,
@@ -226,14 +197,13 @@ def _breakpoints(profiles: Sequence[Profile], terms: _Terms, start: np.ndarray,
     while front and len(lowest) <= MAX_BREAKPOINTS:
         p, b, o = (np.array(v) for v in zip(*front, strict=True))
         p, b, o = p[o < MAX_ORDER], b[o < MAX_ORDER], o[o < MAX_ORDER]
-        found = []
+        front = []
         for kk in np.unique(k):
             q = np.flatnonzero(k == kk)
             pt, qt = np.nonzero(p[:, None] == j[q][None, :])
             if pt.size:
                 u, inv = np.unique(b[pt], return_inverse=True)
-                found.append(add(i[q][qt], profiles[kk].arrival(u)[inv], o[pt] + 1))
-        front = [x for f in found for x in f]
+                front += add(i[q][qt], profiles[kk].arrival(u)[inv], o[pt] + 1)
     times = np.unique([b for _, b in lowest])
     return times[times > 0], len(lowest) > MAX_BREAKPOINTS
 
@@ -264,119 +234,113 @@ def _blocks(s: np.ndarray, t: np.ndarray, width: int) -> list[tuple[int, int, bo
 
 
 class _Problem(NamedTuple):
-    """One equation with its inputs, solved at any step by :meth:`solve`."""
+    """One equation with its checked inputs, solved at any step by :func:`_solve`."""
 
     A: np.ndarray
     terms: _Terms
     profiles: tuple[Profile, ...]
     y0: np.ndarray  # (P, n): the blocks at t = 0
-    past: Callable[[np.ndarray], np.ndarray] | None  # times -> blocks (len, P, n)
-    start: np.ndarray  # lowest derivative of each block that jumps at t = 0
+    past: Callable[[np.ndarray], np.ndarray] | None  # times -> the blocks, (len, P, n)
+    start: np.ndarray  # the lowest derivative of each block that jumps at t = 0
     t_end: float
     rho: float  # a bound on the rates
     what: str
     system: MultiAgentSystem | None = None
 
-    def solve(self, dt: float | None) -> dict[str, Any]:
-        """Fold zero delays, choose the step, lay the grid, check the cost, step."""
-        A, terms, (P, nb), notes = self.A, self.terms, self.y0.shape, []
-        zero = np.array([p.taubar == 0 for p in self.profiles], dtype=bool)
-        if zero[terms.k].any() and (P * nb <= DENSE or P == 1):
-            A, terms = _fold(A, terms, P, zero)
-        elif zero[terms.k].any():
-            notes.append("zero delays on a large state: each step is solved by iteration")
-        used = [self.profiles[k] for k in np.unique(terms.k)]
-        if dt is None:
-            dt = min([DT_FACTOR / self.rho if self.rho > 0 else math.inf, self.t_end / 10]
-                     + [p.timescale / 8 for p in used])
-            notes.append(f"dt = {dt:.3g} chosen automatically")
-        lo = min([p.tau_min for p in used if p.tau_min > 0], default=math.inf)
-        if dt > lo:
-            shorten = dt <= 4 * lo
-            notes.append(f"dt = {dt:.3g} is longer than the smallest delay {lo:.3g}: " + (
-                f"shortened to {lo:.3g}" if shorten else "the steps that read their own "
-                "interval are solved by iteration"))
-            dt = lo if shorten else dt
-        if any(p.tau_min <= 0 for p in used):
-            notes.append("a delay reaches 0: the steps that read their own interval iterate")
-        d, T = self.y0.size, terms.k.size
-        steps = self.t_end / dt + sum(self.t_end / p.period for p in used if isinstance(p, Sawtooth))
-        _guard.check(f"{self.what} ({steps:.3g} steps of dt = {dt:.3g} for {d} states)",
-                     seconds=steps * (5e-6 + 2e-8 * T * nb + 1e-9 * A.size * A.shape[0] / 8)
-                     * (10 if zero[terms.k].any() else 1),
-                     nbytes=8 * steps * (3 * d + 3 * len(self.profiles)))
-        start = self.start if A.shape[0] == nb else self.start.min(keepdims=True)
-        breaks, cut = _breakpoints(self.profiles, terms, start, self.t_end)
-        if cut:
-            notes.append(f"breakpoint tracking stopped at {MAX_BREAKPOINTS}: the order may drop")
-        t = _grid(breaks, self.t_end, dt)
-        s = np.empty((t.size - 1, 3, len(self.profiles)))
-        mid = (t[:-1] + t[1:]) / 2
-        for c, (at, left) in enumerate(((t[:-1], False), (mid, False), (t[1:], True))):
-            s[:, c] = at[:, None] - _evaluate(self.profiles, at, left)
-        blocks = _blocks(s[:, :, np.unique(terms.k)], t, 256)
-        y0 = self.y0.reshape(-1, A.shape[0])
-        if self.past is None:
-            def past(times: np.ndarray, p: np.ndarray) -> np.ndarray:
-                return y0[p]
-        else:
-            def past(times: np.ndarray, p: np.ndarray) -> np.ndarray:
-                return self.past(times).reshape(times.size, *y0.shape)[np.arange(times.size), p]
-        cap = SIZE_CAP * max(1.0, float(np.abs(self.y0).max()))
-        X, R, L = (np.zeros((t.size, *y0.shape)) for _ in range(3))
-        from scipy.sparse import bsr_array  # slow to import: only when needed
 
-        C = bsr_array((terms.M, np.arange(T), np.searchsorted(terms.i, np.arange(len(y0) + 1))),
-                      shape=(y0.size, T * A.shape[0])).tocsr()
-        X[0], last, chunk = y0, 0, []
-        width = max(1, 1_000_000 // (3 * T * (nb + 6) + 4 * A.size))
-        with np.errstate(over="ignore", invalid="ignore"):
-            for n, block in enumerate(blocks):  # chunks of blocks: bounded memory
-                chunk.append(block)
-                if block[1] - chunk[0][0] >= width or n == len(blocks) - 1:
-                    last = method_of_steps(A, C, terms.j, terms.k, s, t, X, R, L, past, chunk,
-                                           cap)
-                    if last < block[1]:
-                        break
-                    chunk = []
-        X, R, L = X[:last + 1], R[:last + 1], L[:last + 1]
-        keep = int(np.all(np.isfinite(X.reshape(len(X), -1)), axis=1).cumprod().sum())
-        stop = "" if keep == t.size else "overflow" if keep < len(X) else "size cap"
-        if stop:
-            notes.append(f"stopped at t = {t[keep - 1]:.4g} of {self.t_end:g}: " + (
-                "the state overflowed" if stop == "overflow" else f"max |x| passed {cap:.3g}"))
-        iterated = sum(it for _, _, it in blocks if it)
-        if iterated:
-            notes.append(f"{iterated} of {t.size - 1} steps iterated (a delay shorter than the "
-                         "step)")
-        return {"t": t[:keep], "X": X[:keep].reshape(keep, P, nb), "R": R[:keep].reshape(
-                keep, P, nb), "L": L[:keep].reshape(keep, P, nb), "dt": dt, "notes": notes,
-                "stop": stop, "breakpoints": breaks, "iterated": iterated}
+def _step(pb: _Problem, terms: _Terms, dt: float | None, notes: list[str]) -> float:
+    """Return the step; a step longer than the smallest delay shortens to it (or iterates)."""
+    used = [pb.profiles[k] for k in np.unique(terms.k)]
+    if dt is None:
+        dt = min([DT_FACTOR / pb.rho if pb.rho > 0 else math.inf, pb.t_end / 10]
+                 + [p.timescale / 8 for p in used])
+        notes.append(f"dt = {dt:.3g} chosen automatically")
+    lo = min([p.tau_min for p in used if p.tau_min > 0], default=math.inf)
+    if dt > lo:
+        notes.append(f"dt = {dt:.3g} is longer than the smallest delay {lo:.3g}: " + (
+            f"shortened to {lo:.3g}" if dt <= 4 * lo else "the steps that read their own "
+            "interval are solved by iteration"))
+        dt = lo if dt <= 4 * lo else dt
+    if any(p.tau_min <= 0 for p in used):
+        notes.append("a delay reaches 0: the steps that read their own interval iterate")
+    return dt
+
+
+def _solve(pb: _Problem, dt: float | None) -> dict[str, Any]:
+    """Fold zero delays, choose the step, check the cost, lay the grid, and step."""
+    A, terms, (P, nb), notes = pb.A, pb.terms, pb.y0.shape, []
+    zero = np.array([p.taubar == 0 for p in pb.profiles], dtype=bool)
+    if zero[terms.k].any() and P * nb <= max(DENSE, nb):
+        A, terms = _fold(A, terms, P, zero)
+    dt = _step(pb, terms, dt, notes)
+    d, T, kinks = pb.y0.size, terms.k.size, [p for p in pb.profiles if isinstance(p, Sawtooth)]
+    steps = pb.t_end / dt + sum(pb.t_end / p.period for p in kinks)
+    _guard.check(f"{pb.what} ({steps:.3g} steps of dt = {dt:.3g} for {d} states)",
+                 seconds=steps * (1e-5 + 3e-8 * T * nb + 2e-9 * A.shape[0] ** 2)
+                 * (8 if zero[terms.k].any() else 1), nbytes=8 * steps * 3 * (d + len(zero)))
+    start = pb.start if A.shape[0] == nb else pb.start.min(keepdims=True)
+    breaks, cut = _breakpoints(pb.profiles, terms, start, pb.t_end)
+    if cut:
+        notes.append(f"breakpoint tracking stopped at {MAX_BREAKPOINTS}: the order may drop")
+    t = _grid(breaks, pb.t_end, dt)
+    s = np.stack([at[:, None] - _evaluate(pb.profiles, at, left) for at, left in (
+        (t[:-1], False), ((t[:-1] + t[1:]) / 2, False), (t[1:], True))], axis=1)
+    blocks = _blocks(s[:, :, np.unique(terms.k)], t, 256)
+    y0 = pb.y0.reshape(-1, A.shape[0])
+    past = ((lambda u, p: y0[p]) if pb.past is None else
+            (lambda u, p: pb.past(u).reshape(u.size, *y0.shape)[np.arange(u.size), p]))
+    from scipy.sparse import bsr_array  # slow to import: only when needed
+
+    C = bsr_array((terms.M, np.arange(T), np.searchsorted(terms.i, np.arange(len(y0) + 1))),
+                  shape=(y0.size, T * A.shape[0])).tocsr()
+    X, R, L = (np.zeros((t.size, *y0.shape)) for _ in range(3))
+    X[0], cap, last, b0 = y0, SIZE_CAP * max(1.0, float(np.abs(y0).max())), 0, 0
+    width = max(1, 1_000_000 // (3 * T * (nb + 6) + 4 * A.size))  # steps per call: memory
+    with np.errstate(over="ignore", invalid="ignore"):
+        for n, (_, e, _) in enumerate(blocks):
+            if e - blocks[b0][0] >= width or n == len(blocks) - 1:
+                last = method_of_steps(A, C, terms.j, terms.k, s, t, X, R, L, past,
+                                       blocks[b0:n + 1], cap)
+                if last < e:
+                    break
+                b0 = n + 1
+    keep = int(np.all(np.isfinite(X[:last + 1].reshape(last + 1, -1)), axis=1).cumprod().sum())
+    stop = "" if keep == t.size else "overflow" if keep <= last else "size cap"
+    if stop:
+        notes.append(f"stopped at t = {t[keep - 1]:.4g} of {pb.t_end:g}: " + (
+            "the state overflowed" if stop == "overflow" else f"max |x| passed {cap:.3g}"))
+    iterated = sum(it for _, _, it in blocks if it)
+    if iterated:
+        notes.append(f"{iterated} of {t.size - 1} steps iterated (a delay shorter than the step)")
+    return {"t": t[:keep], "dt": dt, "notes": notes, "breakpoints": breaks, "stop": stop,
+            "iterated": iterated, **{name: Y[:keep].reshape(keep, P, nb) for name, Y in
+                                     (("X", X), ("R", R), ("L", L))}}
 
 
 # ----------------------------------------------------------------------- the results
 class DDETrajectory:
     """A simulated :class:`lessonlib.dde.LinearDDE`: ``.t`` and ``.x``, shape (len(t), d).
 
+    Also ``.delays`` (each ``tau_k`` on ``.t``), ``.at(times)`` (dense output), ``.notes``,
+    ``.dt``, ``.breakpoints``, ``.iterated`` (steps solved by iteration), ``.stopped``.
+
     Examples
     --------
     ``x' = -x(t - 1)`` with ``x = 1`` in the past: ``x(2) = -1/2`` (exact, to rounding):
 
     >>> run = simulate_dde(LinearDDE([[0.0]], [[[-1.0]]]), [1.0], [1.0], 3.0, dt=0.1)
-    >>> run.x.shape, round(float(run.at(2.0)[0]), 10)
-    ((31, 1), -0.5)
+    >>> run.x.shape, round(float(run.at(2.0)[0]), 10), run.stopped
+    ((31, 1), -0.5, False)
     """
 
     def __init__(self, problem: _Problem, sol: dict[str, Any]) -> None:
-        self._problem, self._sol = problem, sol
-        for name in ("t", "dt", "notes", "breakpoints", "iterated"):
-            setattr(self, name, sol[name])
-        self.stop_reason = sol["stop"]
-        self.stopped = bool(sol["stop"])
-        self.profiles = problem.profiles
+        self._problem, self._sol, self.profiles = problem, sol, problem.profiles
+        self.t, self.dt, self.notes = sol["t"], sol["dt"], tuple(sol["notes"])
+        self.breakpoints, self.iterated, self.stop_reason = (sol["breakpoints"],
+                                                             sol["iterated"], sol["stop"])
+        self.stopped = bool(self.stop_reason)
 
-    def _x(self, y: np.ndarray) -> np.ndarray:
-        """Return the user's state from the integrated blocks ``y`` of shape (..., P, n)."""
+    def _x(self, y: np.ndarray) -> np.ndarray:  # the state from the integrated blocks
         return y.reshape(*y.shape[:-2], -1)
 
     @cached_property
@@ -392,7 +356,7 @@ class DDETrajectory:
         return _evaluate(self.profiles, self.t)
 
     def at(self, times: ArrayLike) -> np.ndarray:
-        """Return the state at any ``times`` in the run (cubic-Hermite dense output, O(h^4))."""
+        """Return the state at any ``times`` of the run (cubic-Hermite dense output, O(h^4))."""
         u, t = np.asarray(times, dtype=float), self.t
         if u.size and not (np.all(np.isfinite(u)) and 0 <= u.min() and u.max() <= t[-1]):
             raise ValueError(f"times must lie in [0, {t[-1]:g}], the simulated interval")
@@ -405,21 +369,22 @@ class DDETrajectory:
         return self._x(y).reshape(*u.shape, *self.x.shape[1:])
 
     def estimate_error(self) -> float:
-        """Estimate the largest error of ``x`` on the grid: rerun at ``dt / 2`` (Richardson).
+        """Estimate the largest error of ``x`` on the grid by a rerun at ``dt / 2`` (Richardson).
 
-        Returns ``max |x_dt - x_{dt/2}| 16 / 15`` (a fourth-order method); costs twice the run.
+        Returns ``max |x_dt - x_{dt/2}| 16 / 15`` (a fourth-order method): twice the cost.
         """
-        fine = type(self)(self._problem, self._problem.solve(self.dt / 2))
+        fine = type(self)(self._problem, _solve(self._problem, self.dt / 2))
         ts = self.t[self.t <= fine.t[-1]]
         return float(np.abs(self.at(ts) - fine.at(ts)).max()) * 16 / 15
 
     def __repr__(self) -> str:
+        stop = f", stopped: {self.stop_reason}" if self.stopped else ""
         return (f"{type(self).__name__}(t in [0, {num(self.t[-1])}], {self.t.size - 1} steps, "
-                f"dt = {num(self.dt, 3)}{', stopped: ' + self.stop_reason if self.stopped else ''})")
+                f"dt = {num(self.dt, 3)}{stop})")
 
 
 class Trajectory(DDETrajectory):
-    """A simulated network: ``.x`` (len(t), N, n), ``.z``, ``.delays``, consensus error, verdict.
+    """A simulated network: ``.x`` (len(t), N, n), ``.z``, ``.delays``, the consensus error.
 
     Examples
     --------
@@ -454,20 +419,30 @@ class Trajectory(DDETrajectory):
         return norms.max(axis=-1, initial=0.0)
 
     def verdict(self) -> Verdict:
-        """Converging, diverging or undecided, from the trend of ``e(t)`` (:func:`consensus_verdict`)."""
+        """Converging, diverging or undecided: the trend of ``e(t)``, see :func:`consensus_verdict`.
+
+        Examples
+        --------
+        >>> from lessonlib import examples
+        >>> run = simulate(examples.paper(), [0.0] * 3, examples.X0, 10.0)
+        >>> v = run.verdict()
+        >>> v.status, round(v.evidence["rate"], 1)  # the rightmost delay-free eigenvalue: 2.1
+        ('diverging', 2.2)
+        """
         return consensus_verdict(self.t, self.consensus_error, self.stop_reason)
 
 
 def consensus_verdict(t: ArrayLike, error: ArrayLike, stopped: str = "") -> Verdict:
     """Judge a consensus error ``e(t)``: "converging", "diverging" or "undecided".
 
-    An oscillation's period is bounded by twice the longest gap between the peaks and
-    troughs of ``e`` that stand out by a factor :data:`DEPTH`. The last :data:`TAIL` of the
-    run is cut into windows of at least one such period (at most :data:`WINDOWS`), and the
-    log of the largest ``e`` in each is fitted by a line, whose slope is the rate. It is
-    "undecided" when fewer than three windows fit, when the change over the tail is less than
-    :data:`DECIDE_FACTOR` either way, or the rate is within two standard errors of 0; a run
-    that ``stopped`` early (size cap, overflow) is never "converging".
+    The peaks and troughs of ``e`` that stand out by a factor :data:`DEPTH` make an
+    oscillation, of period up to twice their longest gap. The last :data:`TAIL` of the run is
+    cut into windows of at least one period (at most :data:`WINDOWS`) and the log of the
+    largest ``e`` in each is fitted by a line: its slope is the rate. With fewer than three
+    such windows, :data:`WINDOWS` shorter ones are fitted and the change must also beat twice
+    the oscillation's depth (in log). It is "undecided" when the change over the tail is less
+    than :data:`DECIDE_FACTOR` either way or the rate is within two standard errors of 0; a
+    run that ``stopped`` early (size cap, overflow) is never "converging".
 
     Examples
     --------
@@ -496,19 +471,19 @@ def consensus_verdict(t: ArrayLike, error: ArrayLike, stopped: str = "") -> Verd
         return say("converging", "the agents start and stay in consensus (e = 0)")
     if e[-1] < 1e-250 * e.max() and not stopped:
         return say("converging", f"the error fell by more than 1e250, to {num(e[-1])}")
-    from scipy.signal import find_peaks  # slow to import; needed only here
+    from scipy.signal import find_peaks  # slow to import: only when needed
 
     log_e = np.log(np.maximum(e, 1e-300))
-    turns, depth = zip(*[(i, p["prominences"]) for sign in (1, -1) for i, p in [find_peaks(
-        sign * log_e, prominence=math.log(DEPTH))]])  # the peaks and troughs that stand out
-    turns, depth = np.sort(np.concatenate(turns)), float(np.concatenate(depth).max(initial=0))
+    found = [find_peaks(sign * log_e, prominence=math.log(DEPTH)) for sign in (1, -1)]
+    turns = np.sort(np.concatenate([f[0] for f in found]))  # the peaks and troughs that count
+    depth = float(np.concatenate([f[1]["prominences"] for f in found]).max(initial=0.0))
     period = 2 * float(np.diff(t[turns]).max()) if turns.size > 1 else 0.0
     t0 = t[-1] - TAIL * (t[-1] - t[0])
     tt, ee = t[t >= t0], log_e[t >= t0]
     span = tt[-1] - tt[0]
     m = min(WINDOWS, int(span / period)) if period else WINDOWS
-    margin = 0.0 if m >= 3 else 2 * depth  # windows shorter than the oscillation: it may bias
-    m = m if m >= 3 else WINDOWS  # the fit by up to about its own depth, so demand more
+    margin = 0.0 if m >= 3 else 2 * depth  # windows shorter than the oscillation: it may
+    m = m if m >= 3 else WINDOWS  # bias the fit by about its own depth, so demand more
     ev.update(window=span / m, oscillation=period, depth=math.exp(depth))
     which = np.clip(np.searchsorted(np.linspace(tt[0], tt[-1], m + 1), tt, "right") - 1, 0, m - 1)
     env = np.full(m, -np.inf)
@@ -516,7 +491,7 @@ def consensus_verdict(t: ArrayLike, error: ArrayLike, stopped: str = "") -> Verd
     centres = tt[0] + (np.arange(m) + 0.5) * span / m
     rate, icpt = np.polyfit(centres, env, 1)
     res = env - (rate * centres + icpt)
-    se = math.sqrt(res @ res / (m - 2) / ((centres - centres.mean()) ** 2).sum()) if m > 2 else 0
+    se = math.sqrt(res @ res / (m - 2) / ((centres - centres.mean()) ** 2).sum())
     ev.update(rate=float(rate), uncertainty=se)
     change = (f"the largest error over windows of {num(span / m)} changes by a factor "
               f"{num(math.exp(rate * span), 3)} over t in [{num(t0)}, {num(t[-1])}] (rate "
@@ -534,17 +509,6 @@ def consensus_verdict(t: ArrayLike, error: ArrayLike, stopped: str = "") -> Verd
 
 
 # ------------------------------------------------------------------------ the front ends
-def _checked(delays: Any, labels: Sequence[str]) -> tuple[Profile, ...]:
-    profiles = _profiles(delays, len(labels))
-    for label, p in zip(labels, profiles, strict=True):
-        _evaluate([p], [0.0])  # a profile that raises says so here, named
-        if p.tau_min < 0 or p.rate_bound >= 1:
-            raise ValueError(f"{label}: tau must be >= 0 and sup tau'(t) < 1 (the method of steps "
-                             f"and Theorem 1 need both); got inf tau = {p.tau_min:g}, sup "
-                             f"tau'(t) = {p.rate_bound:g}")
-    return profiles
-
-
 def _inputs(name: str, value: ArrayLike, shape: tuple[int, ...], t_end: float,
             dt: float | None, history: Any, to_blocks: Callable[[np.ndarray], np.ndarray]
             ) -> tuple[np.ndarray, Any, np.ndarray, float, float | None]:
@@ -579,6 +543,17 @@ def _inputs(name: str, value: ArrayLike, shape: tuple[int, ...], t_end: float,
     return y0, past, np.where(jumps, 0, 1), t_end, dt
 
 
+def _checked(delays: Any, labels: Sequence[str]) -> tuple[Profile, ...]:
+    profiles = _profiles(delays, len(labels))
+    for label, p in zip(labels, profiles, strict=True):
+        _evaluate([p], [0.0])  # a profile that raises says so here, named
+        if p.tau_min < 0 or p.rate_bound >= 1:
+            raise ValueError(f"{label}: tau must be >= 0 and sup tau'(t) < 1 (the method of steps "
+                             f"and Theorem 1 need both); got inf tau = {p.tau_min:g}, sup "
+                             f"tau'(t) = {p.rate_bound:g}")
+    return profiles
+
+
 def simulate(system: MultiAgentSystem, delays: Sequence[Any], x0: ArrayLike, t_end: float,
              dt: float | None = None, history: Callable[[float], ArrayLike] | None = None
              ) -> Trajectory:
@@ -596,8 +571,7 @@ def simulate(system: MultiAgentSystem, delays: Sequence[Any], x0: ArrayLike, t_e
     t_end : float
         The end time, ``> 0`` (the grid ends exactly there).
     dt : float, optional
-        The largest step; by default ``0.15 / rho`` (``rho`` bounds the rates), which kept the
-        error below ``1e-6 max(1, max |x|)`` on the benchmark problems.
+        The largest step; by default ``DT_FACTOR / rho`` (``rho`` bounds the rates).
     history : callable, optional
         ``history(t)`` for ``t <= 0``, shape (N, n); constant ``x0`` by default.
 
@@ -618,23 +592,22 @@ def simulate(system: MultiAgentSystem, delays: Sequence[Any], x0: ArrayLike, t_e
     if isinstance(system, LinearDDE):
         raise ValueError("system must be a MultiAgentSystem; got a LinearDDE (use simulate_dde)")
     system = as_system(system)
-    labels = [f"delay of edge k = {k + 1} (agent {i + 1} listens to agent {j + 1})"
-              for k, (i, j) in enumerate(system.edges)]
-    profiles = _checked(delays, labels)
+    profiles = _checked(delays, [f"delay of edge k = {k + 1} (agent {i + 1} listens to agent "
+                                 f"{j + 1})" for k, (i, j) in enumerate(system.edges)])
     y0, past, start, t_end, dt = _inputs(
         "x0", x0, (system.N, system.n), t_end, dt, history,
         lambda x: np.concatenate((x[..., :1, :], x[..., :1, :] - x[..., 1:, :]), axis=-2))
     rho = (np.linalg.norm(system.A, 2) + 2 * np.linalg.norm(system.BK, 2)
            * system.adjacency.sum(axis=1).max())
-    problem = _Problem(system.A, _network_terms(system), profiles, y0, past, start, t_end,
-                       float(rho), "simulate", system)
-    return Trajectory(problem, problem.solve(dt))
+    pb = _Problem(system.A, _network_terms(system), profiles, y0, past, start, t_end,
+                  float(rho), "simulate", system)
+    return Trajectory(pb, _solve(pb, dt))
 
 
 def simulate_dde(dde: LinearDDE, delays: Sequence[Any], x0: ArrayLike, t_end: float,
                  dt: float | None = None, history: Callable[[float], ArrayLike] | None = None
                  ) -> DDETrajectory:
-    """Simulate ``x'(t) = A0 x(t) + sum_k A_k x(t - tau_k(t))``, any LinearDDE, like :func:`simulate`.
+    """Simulate ``x'(t) = A0 x(t) + sum_k A_k x(t - tau_k(t))`` (any LinearDDE) like simulate.
 
     ``x0`` and ``history(t)`` have shape ``(d,)``; the state is one block. Use it for
     ``system.relative_system`` (eq. (7)) or test equations such as ``x' = -x(t - 1)``.
@@ -658,6 +631,5 @@ def simulate_dde(dde: LinearDDE, delays: Sequence[Any], x0: ArrayLike, t_end: fl
                                          lambda x: x[..., None, :])
     terms = _Terms(np.zeros(dde.r, int), np.zeros(dde.r, int), np.arange(dde.r), dde.Ak)
     rho = np.linalg.norm(dde.A0, 2) + np.linalg.norm(dde.Ak, 2, axis=(1, 2)).sum()
-    problem = _Problem(dde.A0, terms, profiles, y0, past, start, t_end, float(rho),
-                       "simulate_dde")
-    return DDETrajectory(problem, problem.solve(dt))
+    pb = _Problem(dde.A0, terms, profiles, y0, past, start, t_end, float(rho), "simulate_dde")
+    return DDETrajectory(pb, _solve(pb, dt))

@@ -437,7 +437,7 @@ def test_a_delay_or_history_that_raises_surfaces_the_users_exception(repaired):
     def history(s):
         raise Boom("no past")
 
-    with pytest.raises(ValueError, match="history.*no past") as info:
+    with pytest.raises(ValueError, match=r"history.*no past") as info:
         simulate(repaired, [0.1] * 3, X0, 1.0, history=history)
     assert isinstance(info.value.__cause__, Boom)
 
