@@ -1,15 +1,14 @@
 """What the agents do: the delayed network of eq. (6), simulated to fourth order.
 
 :func:`simulate` integrates eq. (6), ``x' = (I_N kron A) x - sum_k (L_k kron BK) x(t - tau_k)``
-(edge ``k = (i, j)`` adds ``a_ij BK (x_j - x_i)(t - tau_k(t))`` to agent ``i`` alone), written
-for agent 1 and Lemma 1's ``z_i = x_1 - x_{i+1}`` (eqs. (7), (23)), then ``x_{i+1} = x_1 - z_i``:
-the consensus error is resolved to rounding even when the agents' states grow (``A`` not
-Hurwitz). :func:`simulate_dde` integrates any :class:`lessonlib.dde.LinearDDE`. Both step with
-:func:`method_of_steps` (RK4, the past from a cubic-Hermite interpolant; lesson 05 reads it).
-Around it the library puts the breakpoints on the grid (where ``x'``, ``x''`` or ``x'''``
-jump: ``t = 0``, the delays' kinks and their arrivals through the delays), so the order stays
-4; chooses the step; shortens a step longer than the smallest delay or iterates the steps
-that read their own interval (``.notes`` says which); and estimates the cost first.
+(edge ``k = (i, j)`` adds ``a_ij BK (x_j - x_i)(t - tau_k(t))`` to agent ``i``) for agent 1 and
+Lemma 1's ``z_i = x_1 - x_{i+1}`` (eqs. (7), (23)), then ``x_{i+1} = x_1 - z_i``: the consensus
+error is resolved to rounding even when the agents' states grow. :func:`simulate_dde` takes any
+:class:`lessonlib.dde.LinearDDE`. Both step with :func:`method_of_steps` (lesson 05 reads it);
+around it the library puts the breakpoints on the grid (``t = 0``, the delays' kinks, their
+arrivals through the delays), so the order stays 4; chooses the step; shortens a step longer
+than the smallest delay or iterates the steps that read their own interval (``.notes`` says
+which); and estimates the cost first.
 """
 
 from __future__ import annotations
@@ -30,27 +29,25 @@ from .delays import Profile, Sawtooth, _evaluate, _profiles
 from .system import MultiAgentSystem
 from .verdict import Verdict
 
-#: A fixed step for the 3-agent slider demos: over 20 s, with the delays of Figure 1,
-#: sinusoidal delays or none, on the three readings of :mod:`lessonlib.examples`, its error
-#: is below ``1e-6 max(1, max |x|)`` against ``dt = 1e-3`` (``benchmarks/simulation.py``).
+#: A fixed step for the 3-agent slider demos: over 20 s, on the three readings of
+#: :mod:`lessonlib.examples` with the delays of Figure 1, sinusoidal ones or none, its error
+#: is below ``1e-6 max(1, max |x|)`` (``benchmarks/simulation.py``).
 DEMO_DT = 0.015
-#: The default step is ``DT_FACTOR / rho`` (``rho`` bounds the rates), at most 1/8 of the
-#: delays' time scales; it kept the error below ``1e-6 max(1, max |x|)`` on the benchmarks.
+#: The default step, ``DT_FACTOR / rho`` (``rho`` bounds the rates, at most 1/8 of the
+#: delays' time scales), kept the error below ``1e-6 max(1, max |x|)`` on the benchmarks.
 DT_FACTOR = 0.15
 #: A run stops when ``max |state|`` passes ``SIZE_CAP max(1, max |x0|)``, or overflows.
 SIZE_CAP = 1e200
-#: Jumps of ``x^(m)``, ``m <= MAX_ORDER``, go on the grid, at most MAX_BREAKPOINTS of them;
-#: a step that reads its own interval iterates up to MAX_SWEEPS times; zero delays on a
-#: state of at most DENSE numbers go into its undelayed matrix (else they iterate).
+#: Jumps of ``x^(m)``, ``m <= MAX_ORDER``, go on the grid (at most MAX_BREAKPOINTS); a step
+#: that reads its own interval iterates up to MAX_SWEEPS times; zero delays on a state of at
+#: most DENSE numbers go into its undelayed matrix. The verdict judges the last TAIL of a run
+#: in at most WINDOWS windows, decides on a change by DECIDE_FACTOR, and counts the peaks and
+#: troughs of the error that stand out by a factor DEPTH as oscillation.
 MAX_ORDER, MAX_BREAKPOINTS, MAX_SWEEPS, DENSE = 3, 50_000, 60, 32
-#: The verdict judges the last TAIL of a run in at most WINDOWS windows, decides on a change
-#: by DECIDE_FACTOR, and counts peaks and troughs standing out by DEPTH as oscillation.
 TAIL, WINDOWS, DECIDE_FACTOR, DEPTH = 0.5, 8, 2.0, 1.5
 
 
-class _Terms(NamedTuple):
-    """Term ``q`` adds ``M[q] x_{j[q]}(t - tau_{k[q]}(t))`` to block ``i[q]`` (sorted by ``i``)."""
-
+class _Terms(NamedTuple):  # term q adds M[q] x_j[q](t - tau_k[q](t)) to block i[q]; by i
     i: np.ndarray
     j: np.ndarray
     k: np.ndarray
@@ -63,16 +60,15 @@ def method_of_steps(A: np.ndarray, C: Any, j: np.ndarray, k: np.ndarray, s: np.n
                     blocks: Sequence[tuple[int, int, bool]], cap: float = math.inf) -> int:
     """Integrate ``x_p'(t) = A x_p(t) + sum_{q: i_q = p} M_q x_{j_q}(t - tau_{k_q}(t))`` by RK4.
 
-    The state is cut in blocks ``x_p`` (for eq. (6), agents: edge ``k = (i, j)`` gives the
-    terms ``a_ij BK x_j`` and ``-a_ij BK x_i`` into agent ``i``). ``A`` (n x n) is every
-    block's own dynamics; ``C`` (sparse, ``(P n, T n)``) holds ``M_q`` at block ``(i_q, q)``;
-    term ``q`` reads block ``j[q]`` through delay ``k[q]``; ``s[m, :, k]`` is ``t - tau_k(t)``
-    at the stages ``t_m``, ``t_m + h/2`` and ``t_{m+1}`` of step ``m`` of the grid ``t``.
-    ``X``, ``R``, ``L`` (shape ``(len(t), P, n)``) hold ``x``, ``x'(t_m+)`` and ``x'(t_m-)``
-    and are filled in place; ``past(times, p)`` gives block ``p[q]`` at ``times[q] <= 0``.
-    ``blocks`` are consecutive ``(b, e, reads_itself)``: steps ``b..e-1`` read ``x`` only at
-    or before ``t_b``, or one step reads its own interval and is iterated. Returns the index
-    of the last point computed (earlier than the end if ``max |x|`` passed ``cap``).
+    Blocks ``x_p`` are agents for eq. (6), where edge ``k = (i, j)`` gives the terms
+    ``a_ij BK x_j`` and ``-a_ij BK x_i`` into agent ``i``. ``A`` (n x n) is every block's own
+    dynamics; ``C`` (sparse, ``(P n, T n)``) holds ``M_q`` at block ``(i_q, q)``; term ``q``
+    reads block ``j[q]`` through delay ``k[q]``; ``s[m, :, k]`` is ``t - tau_k(t)`` at the
+    stages ``t_m``, ``t_m + h/2``, ``t_{m+1}`` of step ``m`` of the grid ``t``. ``X``, ``R``,
+    ``L`` (``(len(t), P, n)``: ``x``, ``x'(t_m+)``, ``x'(t_m-)``) are filled in place;
+    ``past(times, p)`` is block ``p[q]`` at ``times[q] <= 0``. In ``blocks``, ``(b, e, False)``:
+    steps ``b..e-1`` read ``x`` only up to ``t_b``; ``(b, b + 1, True)``: a step that reads
+    itself, iterated. Returns the last point computed (early if ``max |x|`` passed ``cap``).
 
     Examples
     --------
@@ -80,8 +76,7 @@ def method_of_steps(A: np.ndarray, C: Any, j: np.ndarray, k: np.ndarray, s: np.n
 
     >>> t = np.linspace(0.0, 1.0, 11)
     >>> s = np.stack([t[:-1], (t[:-1] + t[1:]) / 2, t[1:]], axis=1)[..., None] - 1.0
-    >>> X, R, L = np.ones((11, 1, 1)), np.zeros((11, 1, 1)), np.zeros((11, 1, 1))
-    >>> one = np.array([0])
+    >>> X, R, L, one = np.ones((11, 1, 1)), np.zeros((11, 1, 1)), np.zeros((11, 1, 1)), [0]
     >>> method_of_steps(np.zeros((1, 1)), -np.eye(1), one, one, s, t, X, R, L,
     ...                 lambda times, p: np.ones((times.size, 1)), [(0, 10, False)])
     10
@@ -143,8 +138,7 @@ def _network_terms(system: MultiAgentSystem) -> _Terms:
     """Eq. (6) in the blocks ``(x_1, z_1, ..., z_{N-1})``, ``z_p = x_1 - x_{p+1}`` (eq. (23)).
 
     Edge ``(i, j)`` adds ``a BK (x_j - x_i) = a BK (z_i - z_j)`` (``z_0 = 0``) to agent ``i``:
-    with ``i > 0`` that is ``-a BK z_i + a BK z_j`` into ``z_i``; with ``i = 0`` (agent 1
-    listens) it is ``-a BK z_j`` into ``x_1`` and so into every ``z``.
+    into ``z_i`` if ``i > 0``; into ``x_1``, and so into every ``z``, if ``i = 0``.
     """
     (i, j), a, N = np.array(system.edges, dtype=int).reshape(-1, 2).T, system.edge_weights, system.N
     k, lead = np.arange(system.r), i == 0
@@ -171,10 +165,9 @@ def _breakpoints(profiles: Sequence[Profile], terms: _Terms, start: np.ndarray,
                  t_end: float) -> tuple[np.ndarray, bool]:
     """Return the times in ``(0, t_end)`` where ``x'``, ``x''`` or ``x'''`` of a block jumps.
 
-    A jump of ``x^(m)`` of block ``j`` at ``b`` reappears as one of ``x^(m+1)`` in block ``i``
-    when ``xi - tau_k(xi) = b``, for each term ``(i, j, k)``; a kink of ``tau_k`` makes ``x'``
-    (``tau`` jumps) or ``x''`` jump in the blocks it writes. ``start[p]`` is the lowest
-    derivative of block ``p`` that jumps at ``t = 0`` (1; 0 if the history ends off ``x0``).
+    A jump of ``x^(m)`` of block ``j`` at ``b`` makes ``x^(m+1)`` of block ``i`` jump when
+    ``xi - tau_k(xi) = b``, for each term ``(i, j, k)``; so do the kinks of ``tau_k``. At
+    ``t = 0`` ``x^(start[p])`` jumps (``x'``; ``x`` if the history ends off ``x0``).
     """
     i, j, k = terms.i, terms.j, terms.k
     lowest: dict[tuple[int, float], int] = {}
@@ -222,8 +215,7 @@ def _grid(breaks: np.ndarray, t_end: float, dt: float) -> np.ndarray:
 def _blocks(s: np.ndarray, t: np.ndarray, width: int) -> list[tuple[int, int, bool]]:
     """Cut the steps into blocks that read only the past before them, or steps that iterate."""
     steps = t.size - 1
-    reach = (np.maximum.accumulate(s[:, 1:].max(axis=(1, 2))) if s.shape[2]
-             else np.full(steps, -np.inf))  # the latest time read by step n or any before it
+    reach = np.maximum.accumulate(s[:, 1:].max(axis=(1, 2), initial=-np.inf))  # read by step <= n
     limit = t[:-1] + 1e-12 * max(1.0, t[-1])
     ends = np.minimum(np.searchsorted(reach, limit, side="right"), np.arange(steps) + width)
     out, b = [], 0
@@ -309,12 +301,9 @@ def _solve(pb: _Problem, dt: float | None) -> dict[str, Any]:
     if stop:
         notes.append(f"stopped at t = {t[keep - 1]:.4g} of {pb.t_end:g}: " + (
             "the state overflowed" if stop == "overflow" else f"max |x| passed {cap:.3g}"))
-    iterated = sum(it for _, _, it in blocks if it)
-    if iterated:
-        notes.append(f"{iterated} of {t.size - 1} steps iterated (a delay shorter than the step)")
     return {"t": t[:keep], "dt": dt, "notes": notes, "breakpoints": breaks, "stop": stop,
-            "iterated": iterated, **{name: Y[:keep].reshape(keep, P, nb) for name, Y in
-                                     (("X", X), ("R", R), ("L", L))}}
+            "iterated": sum(it for _, _, it in blocks), "X": X[:keep].reshape(keep, P, nb),
+            "R": R[:keep].reshape(keep, P, nb), "L": L[:keep].reshape(keep, P, nb)}
 
 
 # ----------------------------------------------------------------------- the results
@@ -335,20 +324,16 @@ class DDETrajectory:
 
     def __init__(self, problem: _Problem, sol: dict[str, Any]) -> None:
         self._problem, self._sol, self.profiles = problem, sol, problem.profiles
-        self.t, self.dt, self.notes = sol["t"], sol["dt"], tuple(sol["notes"])
-        self.breakpoints, self.iterated, self.stop_reason = (sol["breakpoints"],
-                                                             sol["iterated"], sol["stop"])
-        self.stopped = bool(self.stop_reason)
+        for name in ("t", "dt", "notes", "breakpoints", "iterated"):
+            setattr(self, name, sol[name])
+        self.stop_reason, self.stopped = sol["stop"], bool(sol["stop"])
 
-    def _x(self, y: np.ndarray) -> np.ndarray:  # the state from the integrated blocks
-        return y.reshape(*y.shape[:-2], -1)
+    _x = staticmethod(lambda y: y.reshape(*y.shape[:-2], -1))  # the state from the blocks
 
     @cached_property
     def x(self) -> np.ndarray:
         """The state on the grid."""
-        x = self._x(self._sol["X"])
-        x.flags.writeable = False
-        return x
+        return self._x(self._sol["X"])
 
     @cached_property
     def delays(self) -> np.ndarray:
@@ -378,9 +363,8 @@ class DDETrajectory:
         return float(np.abs(self.at(ts) - fine.at(ts)).max()) * 16 / 15
 
     def __repr__(self) -> str:
-        stop = f", stopped: {self.stop_reason}" if self.stopped else ""
         return (f"{type(self).__name__}(t in [0, {num(self.t[-1])}], {self.t.size - 1} steps, "
-                f"dt = {num(self.dt, 3)}{stop})")
+                f"dt = {num(self.dt, 3)}{', stopped: ' * self.stopped}{self.stop_reason})")
 
 
 class Trajectory(DDETrajectory):
@@ -419,30 +403,20 @@ class Trajectory(DDETrajectory):
         return norms.max(axis=-1, initial=0.0)
 
     def verdict(self) -> Verdict:
-        """Converging, diverging or undecided: the trend of ``e(t)``, see :func:`consensus_verdict`.
-
-        Examples
-        --------
-        >>> from lessonlib import examples
-        >>> run = simulate(examples.paper(), [0.0] * 3, examples.X0, 10.0)
-        >>> v = run.verdict()
-        >>> v.status, round(v.evidence["rate"], 1)  # the rightmost delay-free eigenvalue: 2.1
-        ('diverging', 2.2)
-        """
+        """Judge the trend of ``e(t)``: converging, diverging or undecided (consensus_verdict)."""
         return consensus_verdict(self.t, self.consensus_error, self.stop_reason)
 
 
 def consensus_verdict(t: ArrayLike, error: ArrayLike, stopped: str = "") -> Verdict:
     """Judge a consensus error ``e(t)``: "converging", "diverging" or "undecided".
 
-    The peaks and troughs of ``e`` that stand out by a factor :data:`DEPTH` make an
-    oscillation, of period up to twice their longest gap. The last :data:`TAIL` of the run is
-    cut into windows of at least one period (at most :data:`WINDOWS`) and the log of the
-    largest ``e`` in each is fitted by a line: its slope is the rate. With fewer than three
-    such windows, :data:`WINDOWS` shorter ones are fitted and the change must also beat twice
-    the oscillation's depth (in log). It is "undecided" when the change over the tail is less
-    than :data:`DECIDE_FACTOR` either way or the rate is within two standard errors of 0; a
-    run that ``stopped`` early (size cap, overflow) is never "converging".
+    Peaks and troughs of ``e`` standing out by :data:`DEPTH` are an oscillation of period up
+    to twice their longest gap. The last :data:`TAIL` of the run is cut in windows of at least
+    a period (at most :data:`WINDOWS`; if fewer than 3 fit, :data:`WINDOWS` shorter ones, and
+    the change must also beat twice the oscillation's log-depth); a line fitted to the log of
+    each window's largest ``e`` gives the rate. A change by less than :data:`DECIDE_FACTOR`, or
+    a rate within two standard errors of 0, is "undecided"; a run that ``stopped`` early
+    (size cap, overflow) is never "converging".
 
     Examples
     --------
@@ -457,8 +431,7 @@ def consensus_verdict(t: ArrayLike, error: ArrayLike, stopped: str = "") -> Verd
     """
     t, e = np.asarray(t, dtype=float), np.asarray(error, dtype=float)
     if t.ndim != 1 or e.shape != t.shape or t.size < 2 or not np.all(np.diff(t) > 0):
-        raise ValueError(f"t and error must be 1-D of one length >= 2, t increasing; got "
-                         f"shapes {t.shape} and {e.shape}")
+        raise ValueError(f"t, error must be 1-D, t increasing; got {t.shape}, {e.shape}")
     ev = {"rate": math.nan, "uncertainty": math.nan, "window": math.nan, "stopped": stopped}
 
     def say(status: str, sentence: str) -> Verdict:
@@ -484,7 +457,6 @@ def consensus_verdict(t: ArrayLike, error: ArrayLike, stopped: str = "") -> Verd
     m = min(WINDOWS, int(span / period)) if period else WINDOWS
     margin = 0.0 if m >= 3 else 2 * depth  # windows shorter than the oscillation: it may
     m = m if m >= 3 else WINDOWS  # bias the fit by about its own depth, so demand more
-    ev.update(window=span / m, oscillation=period, depth=math.exp(depth))
     which = np.clip(np.searchsorted(np.linspace(tt[0], tt[-1], m + 1), tt, "right") - 1, 0, m - 1)
     env = np.full(m, -np.inf)
     np.maximum.at(env, which, ee)
@@ -492,7 +464,8 @@ def consensus_verdict(t: ArrayLike, error: ArrayLike, stopped: str = "") -> Verd
     rate, icpt = np.polyfit(centres, env, 1)
     res = env - (rate * centres + icpt)
     se = math.sqrt(res @ res / (m - 2) / ((centres - centres.mean()) ** 2).sum())
-    ev.update(rate=float(rate), uncertainty=se)
+    ev.update(rate=float(rate), uncertainty=se, window=span / m, oscillation=period,
+              depth=math.exp(depth))
     change = (f"the largest error over windows of {num(span / m)} changes by a factor "
               f"{num(math.exp(rate * span), 3)} over t in [{num(t0)}, {num(t[-1])}] (rate "
               f"{num(rate)} +- {num(2 * se, 2)} per unit time)")
@@ -514,7 +487,6 @@ def _inputs(name: str, value: ArrayLike, shape: tuple[int, ...], t_end: float,
             ) -> tuple[np.ndarray, Any, np.ndarray, float, float | None]:
     """Check ``x0``, the history, ``t_end`` and ``dt``; return them in the integrated blocks."""
     x0 = real_array(name, value)
-    x0 = x0.reshape(shape) if x0.ndim == 1 and x0.size == math.prod(shape) else x0
     if x0.shape != shape:
         raise ValueError(f"{name} must have shape {shape}; got {x0.shape}")
     t_end = finite_scalar("t_end", t_end, minimum=0)
@@ -531,8 +503,7 @@ def _inputs(name: str, value: ArrayLike, shape: tuple[int, ...], t_end: float,
         except Exception as exc:
             raise ValueError(f"history({u:g}) failed: {type(exc).__name__}: {exc}") from exc
         if v.shape != shape or not np.all(np.isfinite(v)):
-            raise ValueError(f"history(t) must return finite values of shape {shape} (like "
-                             f"{name}); got shape {v.shape} at t = {u:g}")
+            raise ValueError(f"history(t) must be finite, of shape {shape}; at {u:g}: {v}")
         return v
 
     def past(times: np.ndarray) -> np.ndarray:
@@ -548,9 +519,8 @@ def _checked(delays: Any, labels: Sequence[str]) -> tuple[Profile, ...]:
     for label, p in zip(labels, profiles, strict=True):
         _evaluate([p], [0.0])  # a profile that raises says so here, named
         if p.tau_min < 0 or p.rate_bound >= 1:
-            raise ValueError(f"{label}: tau must be >= 0 and sup tau'(t) < 1 (the method of steps "
-                             f"and Theorem 1 need both); got inf tau = {p.tau_min:g}, sup "
-                             f"tau'(t) = {p.rate_bound:g}")
+            raise ValueError(f"{label}: the method of steps and Theorem 1 need tau >= 0 and sup "
+                             f"tau'(t) < 1; got {p.tau_min:g} and {p.rate_bound:g}")
     return profiles
 
 
@@ -597,10 +567,10 @@ def simulate(system: MultiAgentSystem, delays: Sequence[Any], x0: ArrayLike, t_e
     y0, past, start, t_end, dt = _inputs(
         "x0", x0, (system.N, system.n), t_end, dt, history,
         lambda x: np.concatenate((x[..., :1, :], x[..., :1, :] - x[..., 1:, :]), axis=-2))
-    rho = (np.linalg.norm(system.A, 2) + 2 * np.linalg.norm(system.BK, 2)
-           * system.adjacency.sum(axis=1).max())
-    pb = _Problem(system.A, _network_terms(system), profiles, y0, past, start, t_end,
-                  float(rho), "simulate", system)
+    rho = float(np.linalg.norm(system.A, 2) + 2 * np.linalg.norm(system.BK, 2)
+                * system.adjacency.sum(axis=1).max())
+    pb = _Problem(system.A, _network_terms(system), profiles, y0, past, start, t_end, rho,
+                  "simulate", system)
     return Trajectory(pb, _solve(pb, dt))
 
 
