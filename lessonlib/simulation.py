@@ -62,9 +62,9 @@ def method_of_steps(A: np.ndarray, C: Any, j: np.ndarray, k: np.ndarray, s: np.n
 
     Blocks ``x_p`` are agents for eq. (6), where edge ``k = (i, j)`` gives the terms
     ``a_ij BK x_j`` and ``-a_ij BK x_i`` into agent ``i``. ``A`` (n x n) is every block's own
-    dynamics; ``C`` (sparse, ``(P n, T n)``) holds ``M_q`` at block ``(i_q, q)``; term ``q``
-    reads block ``j[q]`` through delay ``k[q]``; ``s[m, :, k]`` is ``t - tau_k(t)`` at the
-    stages ``t_m``, ``t_m + h/2``, ``t_{m+1}`` of step ``m`` of the grid ``t``. ``X``, ``R``,
+    dynamics; lookup ``q`` reads block ``j[q]`` through delay ``k[q]``; the sparse ``C`` puts
+    each term's ``M`` at block (its ``i``, its lookup); ``s[m, :, k]`` is ``t - tau_k(t)`` at
+    the stages ``t_m``, ``t_m + h/2``, ``t_{m+1}`` of step ``m`` of the grid ``t``. ``X``, ``R``,
     ``L`` (``(len(t), P, n)``: ``x``, ``x'(t_m+)``, ``x'(t_m-)``) are filled in place;
     ``past(times, p)`` is block ``p[q]`` at ``times[q] <= 0``. In ``blocks``, ``(b, e, False)``:
     steps ``b..e-1`` read ``x`` only up to ``t_b``; ``(b, b + 1, True)``: a step that reads
@@ -240,8 +240,8 @@ class _Problem(NamedTuple):
     system: MultiAgentSystem | None = None
 
 
-def _step(pb: _Problem, terms: _Terms, dt: float | None, notes: list[str]) -> float:
-    """Return the step; a step longer than the smallest delay shortens to it (or iterates)."""
+def _step(pb: _Problem, terms: _Terms, dt: float | None, notes: list) -> tuple[float, bool]:
+    """Return the step (shortened to the smallest delay?) and whether some steps iterate."""
     used = [pb.profiles[k] for k in np.unique(terms.k)]
     if dt is None:
         dt = min([DT_FACTOR / pb.rho if pb.rho > 0 else math.inf, pb.t_end / 10]
@@ -255,7 +255,7 @@ def _step(pb: _Problem, terms: _Terms, dt: float | None, notes: list[str]) -> fl
         dt = lo if dt <= 4 * lo else dt
     if any(p.tau_min <= 0 for p in used):
         notes.append("a delay reaches 0: the steps that read their own interval iterate")
-    return dt
+    return dt, dt > lo or any(p.tau_min <= 0 for p in used)
 
 
 def _solve(pb: _Problem, dt: float | None) -> dict[str, Any]:
@@ -264,13 +264,14 @@ def _solve(pb: _Problem, dt: float | None) -> dict[str, Any]:
     zero = np.array([p.taubar == 0 for p in pb.profiles], dtype=bool)
     if zero[terms.k].any() and P * nb <= max(DENSE, nb):
         A, terms = _fold(A, terms, P, zero)
-    dt = _step(pb, terms, dt, notes)
-    d, T, kinks = pb.y0.size, terms.k.size, [p for p in pb.profiles if isinstance(p, Sawtooth)]
-    steps = pb.t_end / dt + sum(pb.t_end / p.period for p in kinks)
-    _guard.check(f"{pb.what} ({steps:.3g} steps of dt = {dt:.3g} for {d} states)",
-                 seconds=steps * (1e-5 + 3e-8 * T * nb + 2e-9 * A.shape[0] ** 2)
-                 * (8 if zero[terms.k].any() else 1), nbytes=8 * steps * 3 * (d + len(zero)))
-    start = pb.start if A.shape[0] == nb else pb.start.min(keepdims=True)
+    (dt, iterates), n, r = _step(pb, terms, dt, notes), A.shape[0], len(pb.profiles)
+    reads, read = np.unique(np.stack((terms.j, terms.k)), axis=1, return_inverse=True)
+    T = reads.shape[1]  # terms that read the same block through the same delay share a lookup
+    steps = pb.t_end / dt + sum(pb.t_end / p.period for p in pb.profiles if isinstance(p, Sawtooth))
+    _guard.check(f"{pb.what} ({steps:.3g} steps of dt = {dt:.3g} for {pb.y0.size} states)",
+                 seconds=steps * (2.5e-5 + 3e-7 * T * n) * (1 + 9 * iterates) + 1e-3 * r
+                 + 1e-9 * n**3 * min(steps, 10 * r * r + 1), nbytes=24 * steps * (pb.y0.size + r))
+    start = pb.start if n == nb else pb.start.min(keepdims=True)
     breaks, cut = _breakpoints(pb.profiles, terms, start, pb.t_end)
     if cut:
         notes.append(f"breakpoint tracking stopped at {MAX_BREAKPOINTS}: the order may drop")
@@ -278,21 +279,20 @@ def _solve(pb: _Problem, dt: float | None) -> dict[str, Any]:
     s = np.stack([at[:, None] - _evaluate(pb.profiles, at, left) for at, left in (
         (t[:-1], False), ((t[:-1] + t[1:]) / 2, False), (t[1:], True))], axis=1)
     blocks = _blocks(s[:, :, np.unique(terms.k)], t, 256)
-    y0 = pb.y0.reshape(-1, A.shape[0])
+    y0 = pb.y0.reshape(-1, n)
     past = ((lambda u, p: y0[p]) if pb.past is None else
             (lambda u, p: pb.past(u).reshape(u.size, *y0.shape)[np.arange(u.size), p]))
     from scipy.sparse import bsr_array  # slow to import: only when needed
 
-    C = bsr_array((terms.M, np.arange(T), np.searchsorted(terms.i, np.arange(len(y0) + 1))),
-                  shape=(y0.size, T * A.shape[0])).tocsr()
+    C = bsr_array((terms.M, read.ravel(), np.searchsorted(terms.i, np.arange(len(y0) + 1))),
+                  shape=(y0.size, T * n)).tocsr()
     X, R, L = (np.zeros((t.size, *y0.shape)) for _ in range(3))
     X[0], cap, last, b0 = y0, SIZE_CAP * max(1.0, float(np.abs(y0).max())), 0, 0
-    width = max(1, 1_000_000 // (3 * T * (nb + 6) + 4 * A.size))  # steps per call: memory
+    width = max(1, 1_000_000 // (3 * T * (n + 6) + 4 * n * n))  # steps per call: memory
     with np.errstate(over="ignore", invalid="ignore"):
         for n, (_, e, _) in enumerate(blocks):
             if e - blocks[b0][0] >= width or n == len(blocks) - 1:
-                last = method_of_steps(A, C, terms.j, terms.k, s, t, X, R, L, past,
-                                       blocks[b0:n + 1], cap)
+                last = method_of_steps(A, C, *reads, s, t, X, R, L, past, blocks[b0:n + 1], cap)
                 if last < e:
                     break
                 b0 = n + 1
