@@ -108,7 +108,7 @@ def measure(quick="", sizes="10,30,100,300"):
         secs = time.perf_counter() - t0
         peak = tracemalloc.get_traced_memory()[1] / 2**20
         tracemalloc.stop()
-        secs = min(secs, _best(lambda: simulate(system, profiles, x0, t_end), 1)[0])
+        secs = min(secs, _best(lambda s=system, p=profiles, x=x0: simulate(s, p, x, t_end), 1)[0])
         err = (float(np.abs(tr.x - simulate(system, profiles, x0, t_end, dt=tr.dt / 4)
                             .at(tr.t)).max()) if N <= 100 else float("nan"))
         out[f"ring {N}"] = [secs, tr.t.size - 1, int(np.size(tr.breakpoints)), peak, err,
@@ -126,6 +126,7 @@ def jitcdde_figures(t_end):
     ok, why = J.available()
     if not ok:
         return why
+    t_end = float(t_end)
     system, ts = examples.repaired().system, np.linspace(0.0, t_end, 201)
     try:
         xj, compile_s, integrate_s = J.simulate(system, [J.sinusoid(*p) for p in SINES], X0, ts,

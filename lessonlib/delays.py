@@ -67,11 +67,7 @@ class Profile:
         return np.zeros(0), np.zeros(0, dtype=int)
 
     def arrival(self, b: ArrayLike) -> np.ndarray:
-        """Return the first ``xi`` with ``xi - tau(xi) >= b``, for each ``b``.
-
-        ``t - tau(t)`` increases when ``tau' < 1``; Newton's method on it, kept by bisection
-        in the bracket ``[b + tau_min, b + taubar]``.
-        """
+        """Return the first ``xi`` with ``xi - tau(xi) >= b``: Newton, kept in a bracket."""
         b = np.atleast_1d(np.asarray(b, dtype=float))
         lo, hi = b + self.tau_min, b + self.taubar
         x = (lo + hi) / 2
@@ -220,11 +216,7 @@ class Sawtooth(Profile):
         return times, np.zeros(times.size, dtype=int)
 
     def arrival(self, b: ArrayLike) -> np.ndarray:
-        """Return ``xi`` in closed form: ``t - tau(t)`` is linear on each tooth, then jumps.
-
-        On the tooth from the drop ``t_m`` it is ``(1 - rate) t + rate t_m - low``, up to
-        ``t_m + P - high``; ``b`` beyond that is reached at the next drop.
-        """
+        """Return ``xi``: from the drop ``t_m``, ``t - tau(t) = (1 - rate) t + rate t_m - low``."""
         b = np.atleast_1d(np.asarray(b, dtype=float))
         tm = np.floor((b + self.low + self.offset) / self.period) * self.period - self.offset
         xi = (b + self.low - self.rate * tm) / (1.0 - self.rate)
@@ -324,9 +316,15 @@ def _evaluate(profiles: Sequence[Profile], t: ArrayLike, left: bool = False) -> 
     """Return ``tau_k(t)`` (left limits if asked), shape ``t.shape + (r,)``; name a failing one."""
     t = np.asarray(t, dtype=float)
     out = np.empty((*t.shape, len(profiles)))
+    sines = [k for k, p in enumerate(profiles) if type(p) is Sinusoidal]  # all in one go
+    if sines:
+        m, a, w, ph = np.array([[p.mean, p.amplitude, 2 * math.pi * p.frequency, p.phase]
+                                for p in (profiles[k] for k in sines)]).T
+        out[..., sines] = m + a * np.sin(w * t[..., None] + ph)
     for k, p in enumerate(profiles):
         try:
-            out[..., k] = p.left(t) if left else p(t)
+            if type(p) is not Sinusoidal:
+                out[..., k] = p.left(t) if left else p(t)
         except Exception as exc:
             raise ValueError(f"delays[{k}]: tau_{k + 1}(t) of {p!r} failed: "
                              f"{type(exc).__name__}: {exc}") from exc

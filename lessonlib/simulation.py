@@ -63,8 +63,9 @@ def method_of_steps(A: np.ndarray, C: Any, j: np.ndarray, k: np.ndarray, s: np.n
     Blocks ``x_p`` are agents for eq. (6), where edge ``k = (i, j)`` gives the terms
     ``a_ij BK x_j`` and ``-a_ij BK x_i`` into agent ``i``. ``A`` (n x n) is every block's own
     dynamics; lookup ``q`` reads block ``j[q]`` through delay ``k[q]``; the sparse ``C`` puts
-    each term's ``M`` at block (its ``i``, its lookup); ``s[m, :, k]`` is ``t - tau_k(t)`` at
-    the stages ``t_m``, ``t_m + h/2``, ``t_{m+1}`` of step ``m`` of the grid ``t``. ``X``, ``R``,
+    each term's ``M`` at block (its ``i``, its lookup); ``s[m - b, :, k]`` is ``t - tau_k(t)`` at
+    the stages ``t_m``, ``t_m + h/2``, ``t_{m+1}`` of the steps ``m`` advanced (from the first
+    block's ``b``) on the grid ``t``. ``X``, ``R``,
     ``L`` (``(len(t), P, n)``: ``x``, ``x'(t_m+)``, ``x'(t_m-)``) are filled in place;
     ``past(times, p)`` is block ``p[q]`` at ``times[q] <= 0``. In ``blocks``, ``(b, e, False)``:
     steps ``b..e-1`` read ``x`` only up to ``t_b``; ``(b, b + 1, True)``: a step that reads
@@ -99,7 +100,7 @@ def method_of_steps(A: np.ndarray, C: Any, j: np.ndarray, k: np.ndarray, s: np.n
     one, nil, hs = np.eye(n), np.zeros((n, n)), hs[:, None, None]
     F = [rk4(*(one if q == slot else nil for q in range(4)), hs) for slot in range(4)]
     # where each term reads: t - tau_k(t) lies in [t_m, t_{m+1}], at theta in [0, 1]
-    sd = s[b0:e0]
+    sd = s
     m = np.clip(np.searchsorted(t, sd) - 1, 0, t.size - 2)
     hm = t[m + 1] - t[m]
     th = (sd - t[m]) / hm
@@ -134,7 +135,7 @@ def method_of_steps(A: np.ndarray, C: Any, j: np.ndarray, k: np.ndarray, s: np.n
 
 
 # ---------------------------------------------------------------------- around the steps
-def _network_terms(system: MultiAgentSystem) -> _Terms:
+def _network_terms(system: MultiAgentSystem) -> tuple[_Terms, _Terms]:
     """Eq. (6) in the blocks ``(x_1, z_1, ..., z_{N-1})``, ``z_p = x_1 - x_{p+1}`` (eq. (23)).
 
     Edge ``(i, j)`` adds ``a BK (x_j - x_i) = a BK (z_i - z_j)`` (``z_0 = 0``) to agent ``i``:
@@ -147,8 +148,9 @@ def _network_terms(system: MultiAgentSystem) -> _Terms:
     src = np.concatenate((np.repeat(j[lead], N), i[~lead], j[both]))
     kk = np.concatenate((np.repeat(k[lead], N), k[~lead], k[both]))
     coef = np.concatenate((-np.repeat(a[lead], N), -a[~lead], a[both]))
-    order = np.argsort(dst, kind="stable")
-    return _Terms(dst[order], src[order], kk[order], coef[order, None, None] * system.BK)
+    order, agents = np.argsort(dst, kind="stable"), np.append(i, i)  # and eq. (6)'s own terms:
+    return (_Terms(dst[order], src[order], kk[order], coef[order, None, None] * system.BK),
+            _Terms(agents, np.append(j, i), np.append(k, k), None))  # they carry the kinks
 
 
 def _fold(A: np.ndarray, terms: _Terms, P: int, zero: np.ndarray) -> tuple[np.ndarray, _Terms]:
@@ -212,16 +214,16 @@ def _grid(breaks: np.ndarray, t_end: float, dt: float) -> np.ndarray:
     return np.append(pts[iv] + pos * (np.diff(pts) / m)[iv], t_end)
 
 
-def _blocks(s: np.ndarray, t: np.ndarray, width: int) -> list[tuple[int, int, bool]]:
-    """Cut the steps into blocks that read only the past before them, or steps that iterate."""
-    steps = t.size - 1
-    reach = np.maximum.accumulate(s[:, 1:].max(axis=(1, 2), initial=-np.inf))  # read by step <= n
-    limit = t[:-1] + 1e-12 * max(1.0, t[-1])
-    ends = np.minimum(np.searchsorted(reach, limit, side="right"), np.arange(steps) + width)
-    out, b = [], 0
-    while b < steps:
-        out.append((b, b + 1, True) if reach[b] > limit[b] else (b, int(ends[b]), False))
-        b = out[-1][1]
+def _blocks(s: np.ndarray, t: np.ndarray, b0: int) -> list[tuple[int, int, bool]]:
+    """Cut steps ``b0...`` into blocks that read only the past before them, or that iterate."""
+    reach = np.maximum.accumulate(s[:, 1:].max(axis=(1, 2), initial=-np.inf))  # read by step <= m
+    limit = t[b0:b0 + reach.size] + 1e-12 * max(1.0, t[-1])
+    ends = np.minimum(np.searchsorted(reach, limit, side="right"), np.arange(reach.size) + 256)
+    out, b = [], 0  # 256 steps at most: the size cap is checked after each block
+    while b < reach.size:
+        itself = bool(reach[b] > limit[b])
+        out.append((b0 + b, b0 + (b + 1 if itself else int(ends[b])), itself))
+        b = out[-1][1] - b0
     return out
 
 
@@ -233,7 +235,8 @@ class _Problem(NamedTuple):
     profiles: tuple[Profile, ...]
     y0: np.ndarray  # (P, n): the blocks at t = 0
     past: Callable[[np.ndarray], np.ndarray] | None  # times -> the blocks, (len, P, n)
-    start: np.ndarray  # the lowest derivative of each block that jumps at t = 0
+    start: np.ndarray  # the lowest derivative of each block (agent) that jumps at t = 0
+    marks: _Terms  # the agents' terms, whose blocks carry the breakpoints (eq. (6))
     t_end: float
     rho: float  # a bound on the rates
     what: str
@@ -253,17 +256,18 @@ def _step(pb: _Problem, terms: _Terms, dt: float | None, notes: list) -> tuple[f
             f"shortened to {lo:.3g}" if dt <= 4 * lo else "the steps that read their own "
             "interval are solved by iteration"))
         dt = lo if dt <= 4 * lo else dt
-    if any(p.tau_min <= 0 for p in used):
+    if vanish := any(p.tau_min <= 0 for p in used):
         notes.append("a delay reaches 0: the steps that read their own interval iterate")
-    return dt, dt > lo or any(p.tau_min <= 0 for p in used)
+    return dt, dt > lo or vanish
 
 
 def _solve(pb: _Problem, dt: float | None) -> dict[str, Any]:
     """Fold zero delays, choose the step, check the cost, lay the grid, and step."""
-    A, terms, (P, nb), notes = pb.A, pb.terms, pb.y0.shape, []
+    A, terms, marks, (P, nb), notes = pb.A, pb.terms, pb.marks, pb.y0.shape, []
     zero = np.array([p.taubar == 0 for p in pb.profiles], dtype=bool)
     if zero[terms.k].any() and P * nb <= max(DENSE, nb):
         A, terms = _fold(A, terms, P, zero)
+        marks = terms
     (dt, iterates), n, r = _step(pb, terms, dt, notes), A.shape[0], len(pb.profiles)
     reads, read = np.unique(np.stack((terms.j, terms.k)), axis=1, return_inverse=True)
     T = reads.shape[1]  # terms that read the same block through the same delay share a lookup
@@ -272,13 +276,10 @@ def _solve(pb: _Problem, dt: float | None) -> dict[str, Any]:
                  seconds=steps * (2.5e-5 + 3e-7 * T * n) * (1 + 9 * iterates) + 1e-3 * r
                  + 1e-9 * n**3 * min(steps, 10 * r * r + 1), nbytes=24 * steps * (pb.y0.size + r))
     start = pb.start if n == nb else pb.start.min(keepdims=True)
-    breaks, cut = _breakpoints(pb.profiles, terms, start, pb.t_end)
+    breaks, cut = _breakpoints(pb.profiles, marks, start, pb.t_end)
     if cut:
         notes.append(f"breakpoint tracking stopped at {MAX_BREAKPOINTS}: the order may drop")
     t = _grid(breaks, pb.t_end, dt)
-    s = np.stack([at[:, None] - _evaluate(pb.profiles, at, left) for at, left in (
-        (t[:-1], False), ((t[:-1] + t[1:]) / 2, False), (t[1:], True))], axis=1)
-    blocks = _blocks(s[:, :, np.unique(terms.k)], t, 256)
     y0 = pb.y0.reshape(-1, n)
     past = ((lambda u, p: y0[p]) if pb.past is None else
             (lambda u, p: pb.past(u).reshape(u.size, *y0.shape)[np.arange(u.size), p]))
@@ -287,22 +288,25 @@ def _solve(pb: _Problem, dt: float | None) -> dict[str, Any]:
     C = bsr_array((terms.M, read.ravel(), np.searchsorted(terms.i, np.arange(len(y0) + 1))),
                   shape=(y0.size, T * n)).tocsr()
     X, R, L = (np.zeros((t.size, *y0.shape)) for _ in range(3))
-    X[0], cap, last, b0 = y0, SIZE_CAP * max(1.0, float(np.abs(y0).max())), 0, 0
-    width = max(1, 1_000_000 // (3 * T * (n + 6) + 4 * n * n))  # steps per call: memory
+    X[0], cap, last, iterated = y0, SIZE_CAP * max(1.0, float(np.abs(y0).max())), 0, 0
+    width = max(1, 1_000_000 // (3 * T * (n + 6) + 4 * n * n + 3 * r))  # steps per call
     with np.errstate(over="ignore", invalid="ignore"):
-        for n, (_, e, _) in enumerate(blocks):
-            if e - blocks[b0][0] >= width or n == len(blocks) - 1:
-                last = method_of_steps(A, C, *reads, s, t, X, R, L, past, blocks[b0:n + 1], cap)
-                if last < e:
-                    break
-                b0 = n + 1
+        for b in range(0, t.size - 1, width):  # in chunks: the memory stays steps x N x n
+            ts = t[b:b + width + 1]
+            s = np.stack([at[:, None] - _evaluate(pb.profiles, at, left) for at, left in (
+                (ts[:-1], False), ((ts[:-1] + ts[1:]) / 2, False), (ts[1:], True))], axis=1)
+            blocks = _blocks(s[:, :, np.unique(terms.k)], t, b)
+            iterated += sum(it for *_, it in blocks)
+            last = method_of_steps(A, C, *reads, s, t, X, R, L, past, blocks, cap)
+            if last < b + ts.size - 1:
+                break
     keep = int(np.all(np.isfinite(X[:last + 1].reshape(last + 1, -1)), axis=1).cumprod().sum())
     stop = "" if keep == t.size else "overflow" if keep <= last else "size cap"
     if stop:
         notes.append(f"stopped at t = {t[keep - 1]:.4g} of {pb.t_end:g}: " + (
             "the state overflowed" if stop == "overflow" else f"max |x| passed {cap:.3g}"))
     return {"t": t[:keep], "dt": dt, "notes": notes, "breakpoints": breaks, "stop": stop,
-            "iterated": sum(it for _, _, it in blocks), "X": X[:keep].reshape(keep, P, nb),
+            "iterated": iterated, "X": X[:keep].reshape(keep, P, nb),
             "R": R[:keep].reshape(keep, P, nb), "L": L[:keep].reshape(keep, P, nb)}
 
 
@@ -310,8 +314,7 @@ def _solve(pb: _Problem, dt: float | None) -> dict[str, Any]:
 class DDETrajectory:
     """A simulated :class:`lessonlib.dde.LinearDDE`: ``.t`` and ``.x``, shape (len(t), d).
 
-    Also ``.delays`` (each ``tau_k`` on ``.t``), ``.at(times)`` (dense output), ``.notes``,
-    ``.dt``, ``.breakpoints``, ``.iterated`` (steps solved by iteration), ``.stopped``.
+    Also ``.delays`` (``tau_k`` on ``.t``), ``.at(times)``, ``.notes``, ``.dt``, ``.stopped``.
 
     Examples
     --------
@@ -354,10 +357,7 @@ class DDETrajectory:
         return self._x(y).reshape(*u.shape, *self.x.shape[1:])
 
     def estimate_error(self) -> float:
-        """Estimate the largest error of ``x`` on the grid by a rerun at ``dt / 2`` (Richardson).
-
-        Returns ``max |x_dt - x_{dt/2}| 16 / 15`` (a fourth-order method): twice the cost.
-        """
+        """Return Richardson's ``max |x_dt - x_{dt/2}| 16 / 15`` on the grid (a rerun at dt/2)."""
         fine = type(self)(self._problem, _solve(self._problem, self.dt / 2))
         ts = self.t[self.t <= fine.t[-1]]
         return float(np.abs(self.at(ts) - fine.at(ts)).max()) * 16 / 15
@@ -429,7 +429,7 @@ def consensus_verdict(t: ArrayLike, error: ArrayLike, stopped: str = "") -> Verd
     >>> consensus_verdict(t, 1 + 0.1 * np.sin(t)).status
     'undecided'
     """
-    t, e = np.asarray(t, dtype=float), np.asarray(error, dtype=float)
+    t, e = np.asarray(t, dtype=float), real_array("error", error)  # finite: runs stop before inf
     if t.ndim != 1 or e.shape != t.shape or t.size < 2 or not np.all(np.diff(t) > 0):
         raise ValueError(f"t, error must be 1-D, t increasing; got {t.shape}, {e.shape}")
     ev = {"rate": math.nan, "uncertainty": math.nan, "window": math.nan, "stopped": stopped}
@@ -438,8 +438,6 @@ def consensus_verdict(t: ArrayLike, error: ArrayLike, stopped: str = "") -> Verd
         holds = {"converging": True, "diverging": False, "undecided": None}[status]
         return Verdict(status, holds, sentence, ev, subject="consensus error")
 
-    if not np.all(np.isfinite(e)):
-        return say("undecided", "the consensus error is not finite: the run broke down")
     if not e.max() > 0:
         return say("converging", "the agents start and stay in consensus (e = 0)")
     if e[-1] < 1e-250 * e.max() and not stopped:
@@ -455,8 +453,8 @@ def consensus_verdict(t: ArrayLike, error: ArrayLike, stopped: str = "") -> Verd
     tt, ee = t[t >= t0], log_e[t >= t0]
     span = tt[-1] - tt[0]
     m = min(WINDOWS, int(span / period)) if period else WINDOWS
-    margin = 0.0 if m >= 3 else 2 * depth  # windows shorter than the oscillation: it may
-    m = m if m >= 3 else WINDOWS  # bias the fit by about its own depth, so demand more
+    # windows shorter than the oscillation: it may bias the fit by its depth, so demand more
+    margin, m = (0.0, m) if m >= 3 else (2 * depth, WINDOWS)
     which = np.clip(np.searchsorted(np.linspace(tt[0], tt[-1], m + 1), tt, "right") - 1, 0, m - 1)
     env = np.full(m, -np.inf)
     np.maximum.at(env, which, ee)
@@ -510,7 +508,7 @@ def _inputs(name: str, value: ArrayLike, shape: tuple[int, ...], t_end: float,
         u, inv = np.unique(times, return_inverse=True)
         return to_blocks(np.array([one(float(v)) for v in u]))[inv.ravel()]
 
-    jumps = np.any(np.abs(to_blocks(one(0.0)) - y0) > 1e-12 * max(1.0, np.abs(y0).max()), axis=1)
+    jumps = np.any(np.abs(one(0.0) - x0).reshape(len(y0), -1) > 1e-12 * max(1, abs(x0).max()), 1)
     return y0, past, np.where(jumps, 0, 1), t_end, dt
 
 
@@ -559,8 +557,6 @@ def simulate(system: MultiAgentSystem, delays: Sequence[Any], x0: ArrayLike, t_e
     ...  for ex in (examples.repaired(), examples.paper())]
     ['converging', 'diverging']
     """
-    if isinstance(system, LinearDDE):
-        raise ValueError("system must be a MultiAgentSystem; got a LinearDDE (use simulate_dde)")
     system = as_system(system)
     profiles = _checked(delays, [f"delay of edge k = {k + 1} (agent {i + 1} listens to agent "
                                  f"{j + 1})" for k, (i, j) in enumerate(system.edges)])
@@ -569,8 +565,9 @@ def simulate(system: MultiAgentSystem, delays: Sequence[Any], x0: ArrayLike, t_e
         lambda x: np.concatenate((x[..., :1, :], x[..., :1, :] - x[..., 1:, :]), axis=-2))
     rho = float(np.linalg.norm(system.A, 2) + 2 * np.linalg.norm(system.BK, 2)
                 * system.adjacency.sum(axis=1).max())
-    pb = _Problem(system.A, _network_terms(system), profiles, y0, past, start, t_end, rho,
-                  "simulate", system)
+    terms, agents = _network_terms(system)
+    pb = _Problem(system.A, terms, profiles, y0, past, start, agents, t_end, rho, "simulate",
+                  system)
     return Trajectory(pb, _solve(pb, dt))
 
 
@@ -601,5 +598,6 @@ def simulate_dde(dde: LinearDDE, delays: Sequence[Any], x0: ArrayLike, t_end: fl
                                          lambda x: x[..., None, :])
     terms = _Terms(np.zeros(dde.r, int), np.zeros(dde.r, int), np.arange(dde.r), dde.Ak)
     rho = np.linalg.norm(dde.A0, 2) + np.linalg.norm(dde.Ak, 2, axis=(1, 2)).sum()
-    pb = _Problem(dde.A0, terms, profiles, y0, past, start, t_end, float(rho), "simulate_dde")
+    pb = _Problem(dde.A0, terms, profiles, y0, past, start, terms, t_end, float(rho),
+                  "simulate_dde")
     return DDETrajectory(pb, _solve(pb, dt))

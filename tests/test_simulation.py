@@ -364,7 +364,8 @@ def test_the_verdict_on_known_curves():
     assert v.status == "diverging" and v.evidence["rate"] == pytest.approx(0.5, rel=0.1)
     assert consensus_verdict(t, 1 + 0.01 * np.sin(t)).status == "undecided"
     assert consensus_verdict(t, np.zeros_like(t)).status == "converging"
-    assert consensus_verdict(t, np.where(t < 9, np.exp(t), np.inf)).status == "undecided"
+    with pytest.raises(ValueError, match="error must be finite"):
+        consensus_verdict(t, np.where(t < 9, np.exp(t), np.inf))
     assert consensus_verdict(t, np.exp(-t), stopped="size cap").status == "undecided"
     # a quarter period of a slow oscillation looks like growth; the whole run shows it is not
     slow = np.linspace(0, 60, 3001)
@@ -443,7 +444,7 @@ def test_a_delay_or_history_that_raises_surfaces_the_users_exception(repaired):
 
 
 def test_simulate_and_simulate_dde_refuse_each_others_equations(repaired):
-    with pytest.raises(ValueError, match="simulate_dde"):
+    with pytest.raises(ValueError, match=r"MultiAgentSystem.*got LinearDDE"):
         simulate(repaired.global_system, [0.1] * 3, X0, 1.0)
     with pytest.raises(ValueError, match="LinearDDE"):
         simulate_dde(repaired, [0.1] * 3, X0, 1.0)
