@@ -63,13 +63,13 @@ def method_of_steps(A: np.ndarray, C: Any, j: np.ndarray, k: np.ndarray, s: np.n
     Blocks ``x_p`` are agents for eq. (6), where edge ``k = (i, j)`` gives the terms
     ``a_ij BK x_j`` and ``-a_ij BK x_i`` into agent ``i``. ``A`` (n x n) is every block's own
     dynamics; lookup ``q`` reads block ``j[q]`` through delay ``k[q]``; the sparse ``C`` puts
-    each term's ``M`` at block (its ``i``, its lookup); ``s[m - b, :, k]`` is ``t - tau_k(t)`` at
-    the stages ``t_m``, ``t_m + h/2``, ``t_{m+1}`` of the steps ``m`` advanced (from the first
-    block's ``b``) on the grid ``t``. ``X``, ``R``,
-    ``L`` (``(len(t), P, n)``: ``x``, ``x'(t_m+)``, ``x'(t_m-)``) are filled in place;
-    ``past(times, p)`` is block ``p[q]`` at ``times[q] <= 0``. In ``blocks``, ``(b, e, False)``:
-    steps ``b..e-1`` read ``x`` only up to ``t_b``; ``(b, b + 1, True)``: a step that reads
-    itself, iterated. Returns the last point computed (early if ``max |x|`` passed ``cap``).
+    each term's ``M`` at block (its ``i``, its lookup). For the steps advanced, from the first
+    block's start ``b0``, ``s[m - b0, :, k]`` is ``t - tau_k(t)`` at the stages ``t_m``,
+    ``t_m + h/2``, ``t_{m+1}`` of step ``m``. ``X``, ``R``, ``L`` (``(len(t), P, n)``: ``x``,
+    ``x'(t_m+)``, ``x'(t_m-)``) are filled in place; ``past(times, p)`` is block ``p[q]`` at
+    ``times[q] <= 0``. In ``blocks``, ``(b, e, False)``: steps ``b..e-1`` read ``x`` only up to
+    ``t_b``; ``(b, b + 1, True)``: a step that reads itself, iterated. Returns the last point
+    computed (early if ``max |x|`` passed ``cap``).
 
     Examples
     --------
@@ -100,15 +100,14 @@ def method_of_steps(A: np.ndarray, C: Any, j: np.ndarray, k: np.ndarray, s: np.n
     one, nil, hs = np.eye(n), np.zeros((n, n)), hs[:, None, None]
     F = [rk4(*(one if q == slot else nil for q in range(4)), hs) for slot in range(4)]
     # where each term reads: t - tau_k(t) lies in [t_m, t_{m+1}], at theta in [0, 1]
-    sd = s
-    m = np.clip(np.searchsorted(t, sd) - 1, 0, t.size - 2)
+    m = np.clip(np.searchsorted(t, s) - 1, 0, t.size - 2)
     hm = t[m + 1] - t[m]
-    th = (sd - t[m]) / hm
+    th = (s - t[m]) / hm
     w = [c[..., k, None] for c in ((1 + 2 * th) * (1 - th) ** 2, th**2 * (3 - 2 * th),
                                    th * (1 - th) ** 2 * hm, -(th**2) * (1 - th) * hm)]
     at = m[..., k] * P + j  # the row of X.reshape(-1, n) holding x_j(t_m), per term
-    before = sd[..., k] < 0  # in the past; the last stage, t_{m+1}-, sees x(0-) at s = 0
-    before[:, 2] |= sd[:, 2, k] == 0
+    before = s[..., k] < 0  # in the past; the last stage, t_{m+1}-, sees x(0-) at s = 0
+    before[:, 2] |= s[:, 2, k] == 0
     for b, e, reads_itself in blocks:
         r = slice(b - b0, e - b0)
         X[b + 1:e + 1] = X[b]  # a first guess, for a step that reads itself
@@ -117,7 +116,7 @@ def method_of_steps(A: np.ndarray, C: Any, j: np.ndarray, k: np.ndarray, s: np.n
                     for Y, shift in ((X, 0), (X, P), (R, 0), (L, P))]  # interpolant's data
             xd = w[0][r] * near[0] + w[1][r] * near[1] + w[2][r] * near[2] + w[3][r] * near[3]
             if before[r].any():
-                xd[before[r]] = past(sd[r][..., k][before[r]],
+                xd[before[r]] = past(s[r][..., k][before[r]],
                                      np.broadcast_to(j, xd.shape[:-1])[before[r]])
             # g_p(t), the delayed terms into block p, at the three stages of each step
             g = (C @ xd.reshape(3 * (e - b), -1).T).T.reshape(e - b, 3, P, n)
