@@ -16,9 +16,11 @@ The model is :class:`MultiAgentSystem`; the paper-facing modules each ask one qu
 ``design``         beyond the paper: a consensus gain designed for delay
 =================  ==========================================================
 
-Subpackages: ``hierarchy`` (beyond the paper: the Wirtinger and Bessel-Legendre LMIs that
+Subpackages: ``beyond`` (what the paper does not compute: ``beyond.roots``, the exact
+characteristic roots for constant delays, and ``beyond.margins``, exact delay margins and
+stable regions), ``hierarchy`` (the Wirtinger and Bessel-Legendre LMIs that
 ``lmi`` checks as ``variant="wirtinger"`` and ``"legendre"``),
-``exact`` (exact stability for constant delays, and Theorem 1's bounds beside it) and
+``exact`` (Theorem 1's bounds beside the exact limits) and
 ``teach`` (demos, plots, exercises and the report: the only part that imports ipywidgets or
 matplotlib). Submodules load on first use, so ``import lessonlib`` is fast.
 """
@@ -34,7 +36,7 @@ __version__ = "0.1.0"
 __all__ = ["MultiAgentSystem", "__version__"]
 
 _SUBMODULES = (
-    "dde", "delays", "design", "examples", "exact", "graphs", "hierarchy", "hypotheses",
+    "beyond", "dde", "delays", "design", "examples", "exact", "graphs", "hierarchy", "hypotheses",
     "inequalities", "lemma1", "lmi", "protocol", "simulation", "teach", "theorem1",
 )
 

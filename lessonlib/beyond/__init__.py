@@ -1,0 +1,24 @@
+"""Beyond the paper: what lessonlib computes that Bhusal & Subbarao do not.
+
+``roots``      the exact oracle for constant delays: certified characteristic roots of eq. (7)
+``margins``    exact delay margins along a ray, per Laplacian mode, and exact stable regions
+
+The paper's modules never import this subpackage; its submodules load on first use.
+"""
+
+from __future__ import annotations
+
+import importlib
+from typing import Any
+
+_SUBMODULES = ("compare", "design", "hierarchy", "margins", "roots")
+
+
+def __getattr__(name: str) -> Any:
+    if name in _SUBMODULES:
+        return importlib.import_module(f".{name}", __name__)
+    raise AttributeError(f"module {__name__!r} has no attribute {name!r}")
+
+
+def __dir__() -> list[str]:
+    return sorted(set(globals()) | set(_SUBMODULES))

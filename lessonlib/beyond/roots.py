@@ -1,0 +1,806 @@
+r"""The exact oracle for constant delays: the rightmost characteristic roots of eq. (7), certified.
+
+For constant delays, eq. (7) (Lemma 1), ``z' = A0 z + sum_k A_k z(t - tau_k)`` with
+``A0 = I kron A``, ``A_k = -(Lbar_k kron BK)``, is exponentially stable (consensus) exactly
+when every root of ``det Delta(s) = 0``, ``Delta(s) = s I - A0 - sum_k A_k e^{-s tau_k}``, has
+``Re s < 0``. How the roots are found and certified (``docs/methods.md``, section 3): the
+eigenvalues of a Chebyshev collocation of the infinitesimal generator (Breda, Maset &
+Vermiglio 2005) on ``M + 1`` nodes estimate them; Newton's method polishes each, and a cluster
+it cannot split is a multiple root; argument-principle counts, independent of the
+collocation, certify that the roots right of a line are exactly those reported (and each
+multiple root's multiplicity); on a failed check ``M`` grows by half. Every function takes a
+:class:`~lessonlib.MultiAgentSystem`, an :class:`~lessonlib.examples.Example` or a
+:class:`~lessonlib.dde.LinearDDE` such as ``x' = -x(t - 1)``, and estimates its cost first.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, field
+from functools import cached_property
+from typing import Any
+
+import numpy as np
+import scipy.linalg
+from numpy.typing import ArrayLike
+
+from .. import _guard, lemma1
+from .._format import cnum, html_table, num, text_table
+from .._validate import as_system, integer, per_edge
+from ..dde import LinearDDE
+from ..system import MultiAgentSystem
+from ..verdict import Verdict
+
+EPS = float(np.finfo(float).eps)
+#: First ``M``; it grows by half on a failed check, up to at least ``M_MIN_TOP``.
+NODES_START, M_MIN_TOP = 12, 400
+#: Accuracy claimed: a simple root's, times the bound on ``||Delta(s)||`` (1000 times
+#: Newton's stopping level); an eigenvalue's without delay, times ``eps ||A|| cond_i``.
+ROOT_RTOL, EIG_FACTOR = 1e-10, 100.0
+#: ``rho tau_max`` below ``TINY_DELAY``: the delays act as zero (by Rouche's theorem the other
+#: roots lie beyond ``Re s < -log(1 / (rho tau)) / tau``); below ``SHORT_DELAY`` the estimates
+#: in ``|s| <= 2 rho`` are the eigenvalues of ``A0 + sum_k A_k`` (the collocation's lose
+#: ``eps M^2 / (rho tau_max)`` there).
+TINY_DELAY, SHORT_DELAY = 1e-12, 1e-6
+#: Estimates closer than this (relative) form a cluster; Newton may move one this far.
+CLUSTER_TOL, MOVE_TOL = 1e-2, 1e-4
+#: The three answers of :attr:`CharacteristicRoots.verdict`.
+STABLE, UNSTABLE, MARGINAL = "stable", "unstable", "marginal (not decidable at this accuracy)"
+
+
+# ----------------------------------------------------------------- the equation
+def _norm2(M: np.ndarray) -> float:
+    """``||M||_2`` on the nonzero rows and columns only (edge terms touch a few blocks)."""
+    rows, cols = np.flatnonzero(np.any(M != 0, axis=1)), np.flatnonzero(np.any(M != 0, axis=0))
+    return float(np.linalg.norm(M[np.ix_(rows, cols)], 2)) if rows.size else 0.0
+
+
+@dataclass(frozen=True, eq=False)
+class _Problem:
+    """``det(s I - A0 - sum_k A_k exp(-s tau_k)) = 0`` with one term per distinct delay.
+
+    Zero delays are folded into ``A0``; the data may be complex (one Laplacian mode).
+    """
+
+    A0: np.ndarray
+    Ak: np.ndarray
+    tau: np.ndarray
+
+    @staticmethod
+    def build(A0: np.ndarray, Ak: Any, tau: ArrayLike) -> _Problem:
+        A0, merged = np.array(A0), {}
+        for A, t in zip(Ak, np.asarray(tau, dtype=float), strict=True):
+            if np.any(A) and t == 0:
+                A0 = A0 + A
+            elif np.any(A):
+                merged[float(t)] = merged.get(float(t), 0) + A
+        keep = [t for t, A in merged.items() if np.any(A)]
+        Ak = np.array([merged[t] for t in keep]) if keep else np.zeros((0, *A0.shape), A0.dtype)
+        return _Problem(A0, Ak, np.array(keep, dtype=float))
+
+    @property
+    def d(self) -> int:
+        return self.A0.shape[0]
+
+    @property
+    def tau_max(self) -> float:
+        return float(self.tau.max()) if self.tau.size else 0.0
+
+    @property
+    def real(self) -> bool:
+        return not (np.iscomplexobj(self.A0) or np.iscomplexobj(self.Ak))
+
+    @cached_property
+    def norms(self) -> tuple[float, np.ndarray]:
+        return _norm2(self.A0), np.array([_norm2(A) for A in self.Ak])
+
+    @property
+    def rho(self) -> float:
+        """``||A0|| + sum_k ||A_k||``: every root with ``Re s >= 0`` has ``|s| <= rho``."""
+        return self.norms[0] + float(self.norms[1].sum())
+
+    def radius(self, sigma: float) -> float:
+        """Every root with ``Re s >= sigma`` has ``|s| <=`` this (norms in ``Delta(s) v = 0``)."""
+        with np.errstate(over="ignore"):
+            return self.norms[0] + float(np.exp(-sigma * self.tau) @ self.norms[1])
+
+    def scale(self, s: ArrayLike) -> np.ndarray:
+        """``|s| + ||A0|| + sum_k ||A_k|| |exp(-s tau_k)|``: a bound on ``||Delta(s)||``."""
+        s = np.asarray(s, dtype=complex)
+        return np.abs(s) + self.norms[0] + np.exp(-np.multiply.outer(s.real, self.tau)) @ \
+            self.norms[1]
+
+    def delta(self, s: ArrayLike, derivative: bool = False) -> np.ndarray:
+        """Return ``Delta(s)``, or ``Delta'(s) = I + sum_k tau_k A_k e^{-s tau_k}``, at each ``s``."""
+        s = np.asarray(s, dtype=complex)
+        E = np.exp(-np.multiply.outer(s, self.tau)) * (self.tau if derivative else -1.0)
+        out = _combine(E, self.Ak)
+        eye = np.eye(self.d)
+        return eye + out if derivative else s[..., None, None] * eye - self.A0 + out
+
+
+def _combine(E: np.ndarray, Ak: np.ndarray) -> np.ndarray:
+    """Return ``sum_k E[..., k] A_k`` as matrix products (``einsum`` loops; complex times real
+    is slow in numpy, so real and imaginary parts go separately)."""
+    if not Ak.shape[0]:
+        return np.zeros(E.shape[:-1] + Ak.shape[1:])
+    A = Ak.reshape(Ak.shape[0], -1)
+    out = E.real @ A + 1j * (E.imag @ A) if np.iscomplexobj(E) and not np.iscomplexobj(A) \
+        else E @ A
+    return out.reshape(E.shape[:-1] + Ak.shape[1:])
+
+
+def _dde(system: Any) -> MultiAgentSystem | LinearDDE:
+    """Return the system meant (an Example stands for its ``.system``), or raise naming it."""
+    if isinstance(system, LinearDDE):
+        return system
+    try:
+        system = as_system(system)
+    except ValueError:
+        raise ValueError("system must be a lessonlib.MultiAgentSystem, an examples.Example "
+                         f"(whose .system is used) or a LinearDDE; got {type(system).__name__}"
+                         ) from None
+    if system.N < 2:
+        raise ValueError("a single agent has no relative state (N = 1): nothing to analyse")
+    return system
+
+
+def _delays(system: MultiAgentSystem | LinearDDE, delays: ArrayLike, name: str = "delays"
+            ) -> np.ndarray:
+    """One constant delay ``>= 0`` per delayed term (per edge, Procedure 1 order)."""
+    return per_edge(name, delays, system.r)
+
+
+def _groups(tau: np.ndarray) -> dict[float, list[int]]:
+    """Return the edges of each distinct delay."""
+    out: dict[float, list[int]] = {}
+    for k, t in enumerate(tau):
+        out.setdefault(float(t), []).append(k)
+    return out
+
+
+def _rho_bound(system: MultiAgentSystem | LinearDDE, tau: np.ndarray) -> float:
+    """Bound :attr:`_Problem.rho` from above, cheaply, without building eq. (7).
+
+    ``Lbar_k = a (U e_i)((e_i - e_j)^T W)`` has rank one (Lemma 1), so ``||Lbar_k||`` is
+    ``a ||U e_i|| ||W^T (e_i - e_j)||``; one delay shared by every edge is ``||Lbar||``.
+    """
+    if isinstance(system, LinearDDE):
+        return _Problem.build(system.A0, system.Ak, tau).rho
+    nA, nBK = float(np.linalg.norm(system.A, 2)), float(np.linalg.norm(system.BK, 2))
+    if np.all(tau == tau[0]):
+        return nA + nBK * float(np.linalg.norm(system.reduced_laplacian, 2))
+    u = [math.sqrt(system.N - 1) if i == 0 else 1.0 for i, _ in system.edges]
+    w = [1.0 if 0 in edge else math.sqrt(2.0) for edge in system.edges]
+    return nA + nBK * float(np.sum(system.edge_weights * np.array(u) * np.array(w)))
+
+
+def _problem(system: MultiAgentSystem | LinearDDE, tau: np.ndarray) -> _Problem:
+    """Build eq. (7) for these delays, one term per distinct delay (never one per edge)."""
+    if isinstance(system, LinearDDE):
+        return _Problem.build(system.A0, system.Ak, tau)
+    Ak = []
+    for edges in _groups(tau).values():  # L of the edges that share a delay, then Lbar
+        L = np.zeros((system.N, system.N))
+        for k in edges:
+            (i, j), a = system.edges[k], system.edge_weights[k]
+            L[i, i], L[i, j] = L[i, i] + a, L[i, j] - a
+        Ak.append(-np.kron(lemma1.reduced_laplacians(L), system.BK))
+    return _Problem.build(np.kron(np.eye(system.N - 1), system.A), Ak, list(_groups(tau)))
+
+
+# ----------------------------------------------------- collocation (Breda et al. 2005)
+def _chebyshev(M: int) -> tuple[np.ndarray, np.ndarray]:
+    """Chebyshev extreme points ``cos(j pi / M)`` and their differentiation matrix."""
+    x = np.cos(np.pi * np.arange(M + 1) / M)
+    c = np.ones(M + 1)
+    c[0] = c[-1] = 2.0
+    c *= (-1.0) ** np.arange(M + 1)
+    D = np.outer(c, 1.0 / c) / (x[:, None] - x[None, :] + np.eye(M + 1))
+    return x, D - np.diag(D.sum(axis=1))
+
+
+def _lagrange_row(x: np.ndarray, xi: float) -> np.ndarray:
+    """Evaluate the Lagrange basis on ``x`` at ``xi`` (barycentric formula)."""
+    w = (-1.0) ** np.arange(x.size)
+    w[0], w[-1] = 0.5 * w[0], 0.5 * w[-1]
+    hit = np.flatnonzero(np.abs(xi - x) <= 4 * EPS)
+    if hit.size:
+        return np.eye(x.size)[hit[0]]
+    t = w / (xi - x)
+    return t / t.sum()
+
+
+def _generator_eigenvalues(p: _Problem, M: int) -> np.ndarray:
+    """Eigenvalues of the collocated generator on ``[-tau_max, 0]``, by decreasing real part.
+
+    Block rows ``1..M``: the Chebyshev derivative scaled by ``2 / tau_max``; block row 0: the
+    splicing condition ``phi'(0) = A0 phi(0) + sum_k A_k phi(-tau_k)``.
+    """
+    d, T = p.d, p.tau_max
+    x, D = _chebyshev(M)
+    G = np.zeros(((M + 1) * d, (M + 1) * d))
+    G[d:] = np.kron(D[1:] * (2.0 / T), np.eye(d))
+    rows = np.array([_lagrange_row(x, 1.0 - 2.0 * t / T) for t in p.tau])
+    G[:d] = np.einsum("kl,kab->alb", rows, p.Ak).reshape(d, (M + 1) * d)
+    G[:d, :d] += p.A0
+    ev = np.linalg.eigvals(G)
+    return ev[np.lexsort((-ev.imag, -ev.real))]
+
+
+# -------------------------------------------------------------------------- Newton
+def _newton(p: _Problem, s0: np.ndarray, maxit: int = 12
+            ) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """Newton on ``[Delta(s) v = 0, c^H v = 1]`` from each ``s0`` (vectorised).
+
+    Returns the roots, the relative residuals ``||Delta v|| / (scale ||v||)`` and whether each
+    converged: last step below ``1e-13 scale(s)`` (the rounding level of ``Delta(s)``) and
+    residual below ``1e-11``.
+    """
+    s, d = np.array(s0, dtype=complex).ravel(), p.d
+    with np.errstate(over="ignore", invalid="ignore"):
+        D0 = p.delta(s)
+        broken = ~np.all(np.isfinite(D0), axis=(1, 2))  # exp(-s tau) overflowed: no root
+        D0[broken] = np.eye(d)
+        v = np.linalg.svd(D0)[2][:, -1, :].conj() if s.size else np.zeros((0, d))
+        c, active, small = v.copy(), ~broken, np.zeros(s.size, dtype=bool)
+        J = np.zeros((s.size, d + 1, d + 1), dtype=complex)
+        J[:, d, :d] = c.conj()
+        for _ in range(maxit):
+            idx = np.flatnonzero(active)
+            if idx.size == 0:
+                break
+            J[idx, :d, :d] = Dl = p.delta(s[idx])
+            J[idx, :d, d] = np.einsum("pab,pb->pa", p.delta(s[idx], True), v[idx])
+            F = np.concatenate([np.einsum("pab,pb->pa", Dl, v[idx]),
+                                np.einsum("pa,pa->p", c[idx].conj(), v[idx])[:, None] - 1], 1)
+            step = np.zeros_like(F)
+            for a, q in enumerate(idx):  # one at a time: a singular Jacobian stops only q
+                try:
+                    step[a] = np.linalg.solve(J[q], -F[a])
+                except np.linalg.LinAlgError:
+                    step[a] = np.nan
+            bad = ~np.all(np.isfinite(step), axis=1)
+            step[bad], active[idx[bad]] = 0.0, False
+            v[idx] += step[:, :d]
+            s[idx] += step[:, d]
+            tiny = np.abs(step[:, d]) <= 1e-13 * np.maximum(1.0, p.scale(s[idx]))
+            small[idx], active[idx[tiny]] = tiny, False
+        res = np.linalg.norm(np.einsum("pab,pb->pa", p.delta(s), v), axis=1) / (
+            p.scale(s) * np.maximum(np.linalg.norm(v, axis=1), 1e-300))
+    return s, res, small & np.isfinite(s) & (res <= 1e-11)
+
+
+# ------------------------------------------------------------- argument principle
+def _phase_change(p: _Problem, path: np.ndarray) -> float | None:
+    """Change of ``arg det Delta`` along a polyline, None if it cannot be followed.
+
+    A segment is halved until the phase moves less than ``pi / 4`` along it and the rate
+    ``|trace(Delta^{-1} Delta')|`` at its ends times its length stays below 1; more than 20
+    times the points given (a root on the contour) is given up.
+    """
+    def look(pts: np.ndarray) -> tuple[np.ndarray, np.ndarray] | None:
+        D = p.delta(pts)
+        sign = np.linalg.slogdet(D)[0]
+        if np.any(sign == 0) or not np.all(np.isfinite(D)):
+            return None
+        try:
+            rate = np.abs(np.trace(np.linalg.solve(D, p.delta(pts, True)), axis1=1, axis2=2))
+        except np.linalg.LinAlgError:
+            return None
+        return sign, rate
+
+    pts = np.asarray(path, dtype=complex)
+    max_points = 20 * pts.size + 2000
+    with np.errstate(over="ignore", invalid="ignore"):
+        got = look(pts)
+        while got is not None:
+            sign, rate = got
+            dphi = np.angle(sign[1:] / sign[:-1])
+            bad = np.flatnonzero((np.abs(dphi) > np.pi / 4) | (
+                np.maximum(rate[1:], rate[:-1]) * np.abs(np.diff(pts)) > 1.0))
+            if bad.size == 0:
+                return float(dphi.sum())
+            if pts.size + bad.size > max_points:
+                return None
+            mid = 0.5 * (pts[bad] + pts[bad + 1])
+            new = look(mid)
+            if new is None:
+                return None
+            pts = np.insert(pts, bad + 1, mid)
+            got = np.insert(sign, bad + 1, new[0]), np.insert(rate, bad + 1, new[1])
+    return None
+
+
+def _segment(a: complex, b: complex, n: float) -> np.ndarray:
+    return a + (b - a) * np.linspace(0.0, 1.0, max(int(n), 2))[:-1]
+
+
+def _count_right_of(p: _Problem, sigma: float) -> int | None:
+    """Roots with ``Re s > sigma``, with multiplicity (None: not decidable).
+
+    Contour: the rectangle ``[sigma, X] x [-Y, Y]`` beyond :meth:`_Problem.radius`; for real
+    data ``det Delta(conj s) = conj det Delta(s)``, so its upper half suffices.
+    """
+    R = p.radius(sigma)
+    if not np.isfinite(R) or R * p.tau_max > 1e7:
+        return None
+    if sigma > R:
+        return 0
+    X, Y = max(R, sigma) * 1.25 + 1.0, R * 1.25 + 1.0
+    lo, n = (0.0, 16 + 2 * p.d) if p.real else (-Y, 16 + 2 * p.d)
+    left = n + 2 * (Y - lo) * p.tau_max  # ~12 points per turn of exp(-s tau_max)
+    path = [_segment(complex(X, lo), complex(X, Y), n), _segment(complex(X, Y), complex(sigma, Y),
+            n), _segment(complex(sigma, Y), complex(sigma, lo), left)]
+    path += [[complex(sigma, lo)]] if p.real else [_segment(complex(sigma, lo), complex(X, lo), n),
+                                                   [complex(X, lo)]]
+    change = _phase_change(p, np.concatenate(path))
+    return None if change is None else round(change / (np.pi if p.real else 2 * np.pi))
+
+
+def _count_in_disc(p: _Problem, centre: complex, radius: float) -> int | None:
+    change = _phase_change(p, centre + radius * np.exp(1j * np.linspace(0.0, 2 * np.pi, 65)))
+    return None if change is None else round(change / (2 * np.pi))
+
+
+# -------------------------------------------------------------- one certified attempt
+def _take(values: np.ndarray, mult: np.ndarray, k: int) -> int:
+    """How many leading entries hold ``k`` roots without cutting a tie in the real part."""
+    total, n = 0, 0
+    while n < values.size and total < k:
+        total, n = total + mult[n], n + 1
+    while n < values.size and abs(values[n].real - values[n - 1].real) <= 1e-10 * max(
+            1.0, abs(values[n - 1])):
+        n += 1
+    return n
+
+
+def _clusters(mu: np.ndarray) -> list[list[int]]:
+    """Single-linkage groups of estimates closer than ``CLUSTER_TOL max(1, |s|)``."""
+    parent = list(range(mu.size))
+
+    def find(a: int) -> int:
+        while parent[a] != a:
+            a = parent[a] = parent[parent[a]]
+        return a
+
+    big = np.maximum(1.0, np.maximum.outer(np.abs(mu), np.abs(mu)))
+    for a, b in zip(*np.nonzero(np.triu(np.abs(np.subtract.outer(mu, mu)) <= CLUSTER_TOL * big,
+                                        1)), strict=True):
+        parent[find(a)] = find(b)
+    groups: dict[int, list[int]] = {}
+    for a in range(mu.size):
+        groups.setdefault(find(a), []).append(a)
+    return sorted(groups.values(), key=lambda g: g[0])
+
+
+def _multiple_root(p: _Problem, mu: np.ndarray, g: np.ndarray, good: np.ndarray,
+                   polished: np.ndarray, used: np.ndarray
+                   ) -> list[tuple[complex, int, float]] | str:
+    """Sort out a cluster Newton did not split: count the roots in a disc at its centroid.
+
+    ``m`` roots for ``m`` estimates: one root of multiplicity ``m`` at the centroid (far
+    better conditioned than its members). None: spurious. Fewer: the polished members, if
+    that many polished. More: a defective root split by the grouping; merge the nearest
+    estimates and count again. Returns ``(value, multiplicity, radius)`` or a reason.
+    """
+    c = None
+    for _ in range(4):
+        centre = complex(mu[g].mean())
+        scale = max(1.0, abs(centre))
+        centre = complex(centre.real, 0.0) if abs(centre.imag) <= 1e-12 * scale else centre
+        others = np.abs(np.delete(mu, g) - centre)
+        others = np.append(others, 2 * abs(centre.imag)) if centre.imag else others
+        limit = 0.3 * float(others.min()) if others.size else scale
+        radius = min(max(10.0 * float(np.abs(mu[g] - centre).max()), 1e-8 * scale), limit)
+        c = _count_in_disc(p, centre, radius)
+        used[g] = c is not None and (c in (0, len(g)) or (c < len(g) and good[g].sum() == c))
+        if c == len(g):
+            return [(centre, len(g), radius)]
+        if c == 0:
+            return []
+        if used[g].all():
+            return [(complex(polished[a].real, 0.0) if mu[a].imag == 0 else complex(polished[a]),
+                     1, 0.0) for a in g[good[g] & (mu[g].imag >= 0)]]
+        if c is None or c < len(g) or c > mu.size:
+            break
+        g = np.argsort(np.abs(mu - centre))[:c]
+    return f"argument principle counts {c} roots near {cnum(complex(mu[g].mean()))}, " \
+           f"expected {len(g)}"
+
+
+def _estimates(p: _Problem, M: int) -> np.ndarray:
+    """Collocation estimates; for short delays those in ``|s| <= 2 rho`` from ``A0 + sum A_k``."""
+    mu = _generator_eigenvalues(p, M)
+    if p.rho * p.tau_max >= SHORT_DELAY:
+        return mu
+    mu = np.concatenate([np.linalg.eigvals(p.A0 + p.Ak.sum(axis=0)), mu[np.abs(mu) > 2 * p.rho]])
+    return mu[np.lexsort((-mu.imag, -mu.real))]
+
+
+def _polished(p: _Problem, M: int, k: int) -> list[tuple[complex, int, float]] | str:
+    """Roots (value, multiplicity, disc radius) of one collocation with ``M`` intervals.
+
+    Estimates Newton cannot polish, or moves by more than :data:`MOVE_TOL`, and clusters
+    whose disc holds no root are spurious eigenvalues of the discretisation; a true root
+    dropped this way shows in the final count, which then fails.
+    """
+    mu_all = _estimates(p, M)
+    n = min(mu_all.size, 2 * k + 4)
+    while n < mu_all.size and (mu_all[n].real == mu_all[n - 1].real or np.abs(
+            mu_all[:n] - mu_all[n]).min() <= CLUSTER_TOL * max(1.0, abs(mu_all[n]))):
+        n += 1  # keep conjugate partners and clusters together
+    mu = mu_all[:n]
+    s, _, conv = _newton(p, mu)
+    good = conv & (np.abs(s - mu) <= MOVE_TOL * np.maximum(1.0, np.abs(mu)))
+    found: list[tuple[complex, int, float]] = []
+    used = np.zeros(mu.size, dtype=bool)
+    for g in _clusters(mu):
+        centre = complex(mu[g].mean())
+        if used[g].any() or centre.imag < -1e-12 * max(1.0, abs(centre)):
+            continue  # merged into a cluster before, or the mirror image of an upper one
+        sep = np.abs(np.subtract.outer(s[g], s[g])) + np.diag(np.full(len(g), np.inf))
+        if len(g) == 1 or (good[g].all() and sep.min() > 1e-7 * max(1.0, abs(centre))):
+            found += [(complex(s[a].real, 0.0) if mu[a].imag == 0 else complex(s[a]), 1, 0.0)
+                      for a in g if good[a] and not (mu[a].imag < 0 and len(g) > 1)]
+            continue
+        multiple = _multiple_root(p, mu, np.array(g), good, s, used)
+        if isinstance(multiple, str):
+            return multiple
+        found += multiple
+    return found
+
+
+def _attempt(p: _Problem, M: int, k: int) -> tuple | str:
+    """One collocation, polished and counted: ``(roots, mult, sigma, counted, complete)``."""
+    found = _polished(p, M, k)
+    if isinstance(found, str):
+        return found
+    found += [(z.conjugate(), m, rad) for z, m, rad in found if z.imag > 0]
+    found.sort(key=lambda e: (-e[0].real, -e[0].imag))
+    values = np.array([e[0] for e in found], dtype=complex)
+    mult = np.array([e[1] for e in found], dtype=int)
+    first = _take(values, mult, k)
+    if first == 0:
+        return "no estimate could be polished"
+    complete = int(mult[:first].sum()) >= k
+    for n in [first] if complete else sorted({first, _take(values, mult, 1)}, reverse=True):
+        delta = 0.01 * max(1.0, abs(values[n - 1]))
+        if n < values.size:
+            delta = min(delta, 0.5 * float(values[n - 1].real - values[n].real))
+        sigma = float(values[n - 1].real) - delta
+        counted, expected = _count_right_of(p, sigma), int(mult[:n].sum())
+        if counted == expected:
+            return found[:n], sigma, counted, complete
+    return (f"argument principle counts {counted} roots right of Re s = {sigma:.6g}, the "
+            f"collocation found {expected}")
+
+
+# ----------------------------------------------------------------------- the result
+@dataclass(frozen=True)
+class CharacteristicRoots:
+    """Rightmost characteristic roots for constant delays, with the checks they passed.
+
+    Attributes
+    ----------
+    roots : numpy.ndarray
+        Complex roots by decreasing real part, a root of multiplicity ``m`` repeated ``m``
+        times, both members of each conjugate pair; at least ``k`` unless ``complete`` is
+        False or there are only ``d`` (no delay). Ties in the real part are all kept.
+    delays : numpy.ndarray
+        The constant delays, one per delayed term.
+    nodes : int
+        Chebyshev intervals ``M`` of the collocation that passed every check (0 without
+        delay: the roots are matrix eigenvalues).
+    residual : float
+        Largest relative residual ``||Delta(s) v|| / (||Delta|| bound * ||v||)`` of the simple
+        roots.
+    multiple : tuple of (complex, int, float)
+        Each multiple root: value, multiplicity, and the radius of the disc in which the
+        argument principle counted exactly that many roots.
+    sigma, counted : float, int
+        The argument principle counted ``counted`` roots right of ``Re s = sigma``: exactly
+        the roots reported there (``-inf`` and ``d`` without delay).
+    complete : bool
+        False when fewer than ``k`` roots could be certified (tiny delays put the others far
+        left, ``Re s ~ -log(1/tau)/tau``); those returned are still the rightmost ones.
+    errors : numpy.ndarray
+        Accuracy of each root: a multiple root's disc radius, :data:`ROOT_RTOL` times the
+        bound on ``||Delta(s)||`` for a simple one, ``100 eps ||A|| cond_i`` for an
+        eigenvalue of a system without delay.
+
+    Examples
+    --------
+    ``x' = -x(t - 1)``: the rightmost roots are ``W_j(-1)``, Lambert's W (about
+    ``-0.318 +- 1.337j``):
+
+    >>> from lessonlib.dde import LinearDDE
+    >>> res = characteristic_roots(LinearDDE([[0.0]], [[[-1.0]]]), 1.0, k=2)
+    >>> res.verdict.status, round(res.abscissa, 4), res.counted
+    ('stable', -0.3181, 2)
+    """
+
+    roots: np.ndarray
+    delays: np.ndarray
+    nodes: int
+    residual: float
+    multiple: tuple[tuple[complex, int, float], ...]
+    sigma: float
+    counted: int
+    complete: bool
+    errors: np.ndarray = field(repr=False)
+
+    @property
+    def abscissa(self) -> float:
+        """Spectral abscissa ``max Re s`` (negative: exponentially stable)."""
+        return float(self.roots.real.max())
+
+    @property
+    def tolerance(self) -> float:
+        """Accuracy of the abscissa: the error bound of the rightmost root."""
+        return float(self.errors[int(np.argmax(self.roots.real))])
+
+    @property
+    def stable(self) -> bool:
+        """True only when certainly stable: every ``Re s`` below minus its accuracy."""
+        return bool(np.all(self.roots.real < -self.errors))
+
+    @property
+    def status(self) -> str:
+        """Return :data:`STABLE`, :data:`UNSTABLE` or :data:`MARGINAL`.
+
+        Marginal: a root lies on the imaginary axis to within its accuracy (an undamped
+        oscillator, a delay exactly at the margin).
+        """
+        if np.any(self.roots.real > self.errors):
+            return UNSTABLE
+        return STABLE if self.stable else MARGINAL
+
+    @property
+    def verdict(self) -> Verdict:
+        """Exponential stability (consensus) for these delays: holds True, False or None."""
+        status, top = self.status, complex(self.roots[int(np.argmax(self.roots.real))])
+        where = (f"spectral abscissa {num(self.abscissa, 6)} (rightmost root {cnum(top, 6)}), "
+                 f"accuracy {num(self.tolerance, 2)}")
+        sentence = {STABLE: f"every root has Re s < 0: {where}",
+                    UNSTABLE: f"a root has Re s > 0: {where}",
+                    MARGINAL: f"a root lies on the imaginary axis to within its accuracy "
+                              f"({where}): which side cannot be decided"}[status]
+        return Verdict(status, {STABLE: True, UNSTABLE: False}.get(status), sentence,
+                       {"abscissa": self.abscissa, "tolerance": self.tolerance,
+                        "rightmost_root": top, "delays": tuple(map(float, self.delays))},
+                       subject="constant delays")
+
+    def _rows(self) -> list[list[str]]:
+        mult = {complex(v): m for v, m, _ in self.multiple}
+        rows, i = [], 0
+        while i < self.roots.size:
+            z = self.roots[i]
+            m = next((mm for v, mm in mult.items() if abs(v - z) <= 1e-12 * max(1, abs(z))), 1)
+            rows.append([cnum(z, 8), num(z.real, 6), str(m)])
+            i += m
+        return rows
+
+    def _head(self) -> str:
+        how = (f"certified with M = {self.nodes} Chebyshev intervals: {self.counted} roots "
+               f"right of Re s = {num(self.sigma, 4)} by the argument principle"
+               if self.nodes else "no delayed term: matrix eigenvalues")
+        part = "" if self.complete else "; fewer than asked (the others lie far left)"
+        return (f"{self.roots.size} rightmost roots for delays "
+                f"{np.round(self.delays, 6).tolist()}: {self.status}, spectral abscissa "
+                f"{num(self.abscissa, 6)} +- {num(self.tolerance, 2)}; {how}{part}")
+
+    def __repr__(self) -> str:
+        return self._head() + "\n" + text_table(["root", "Re", "multiplicity"], self._rows())
+
+    def _repr_html_(self) -> str:
+        return html_table(["root", "Re", "multiplicity"], self._rows(), self._head())
+
+
+def _eigenvalues_with_errors(A: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """Eigenvalues and accuracies ``EIG_FACTOR eps ||A|| cond_i`` (huge for a defective one)."""
+    ev, vl, vr = scipy.linalg.eig(A, left=True, right=True)
+    dots = np.abs(np.einsum("ij,ij->j", vl.conj(), vr))
+    norms = np.linalg.norm(vl, axis=0) * np.linalg.norm(vr, axis=0)
+    cond = np.minimum(norms / np.maximum(dots, 1e-300), 1e300)
+    err = EIG_FACTOR * EPS * max(1.0, float(np.linalg.norm(A, 2))) * cond
+    return ev.astype(complex), np.maximum(err, ROOT_RTOL * np.maximum(1.0, np.abs(ev)))
+
+
+def _errors(p: _Problem, roots: np.ndarray, multiple: tuple) -> np.ndarray:
+    err = ROOT_RTOL * p.scale(roots)
+    for value, _, radius in multiple:
+        for z in (complex(value), complex(value).conjugate()):
+            near = np.abs(roots - z) <= 1e-12 * max(1.0, abs(z))
+            err[near] = np.maximum(err[near], radius)
+    return err
+
+
+# --------------------------------------------------------------------- the cost
+def _eig_seconds(m: float) -> float:
+    """Measured: ``numpy.linalg.eigvals`` of a dense real ``m x m`` matrix, about 2-3 m^3 flops."""
+    return 3.0 * m ** 3 / _guard.FLOPS + 1e-4
+
+
+def _count_seconds(d: int, rho: float, tau_max: float) -> float:
+    """One argument-principle count: about ``4 (3 (16 + 2d) + 2.5 rho tau)`` points (refined)."""
+    return 4 * (3 * (16 + 2 * d) + 2.5 * (rho + 1) * tau_max) * (3 * d ** 3 / _guard.FLOPS + 2e-5)
+
+
+def _plan(d: int, rho: float, tau_max: float, k: int) -> tuple[list[int], int, float, float]:
+    """Plan the ``M`` expected (12, 18, 27, ...) and the most tried; their seconds and bytes.
+
+    ``k`` roots usually need ``M`` of about their largest ``|Im s| tau_max``, rarely beyond
+    ``2 pi k + 12`` (``benchmarks/spectrum.py``); never beyond ``rho tau_max + 10``, since
+    every root with ``Re s >= 0`` has ``|s| <= rho``. Larger ``M`` are checked as they come.
+    """
+    need = min(math.ceil(rho * tau_max) + 10, 10**9)
+    plan = [NODES_START]
+    while plan[-1] < min(need, math.ceil(2 * math.pi * k) + 12):
+        plan.append(math.ceil(1.5 * plan[-1]))
+    seconds = sum(_eig_seconds((M + 1) * d) + 60 * d ** 3 / _guard.FLOPS for M in plan)
+    return (plan, max(M_MIN_TOP, 2 * need), seconds + 2 * _count_seconds(d, rho, tau_max),
+            16.0 * ((plan[-1] + 1) * d) ** 2)
+
+
+def _estimate(system: MultiAgentSystem | LinearDDE, tau: np.ndarray, k: int = 6
+              ) -> tuple[float, float, str]:
+    """Seconds, bytes and a description of :func:`characteristic_roots` (nothing built)."""
+    d = system.d if isinstance(system, LinearDDE) else (system.N - 1) * system.n
+    rho, tau_max = _rho_bound(system, tau), float(tau.max())
+    if rho * tau_max <= TINY_DELAY:
+        return 3 * _eig_seconds(d), 32.0 * d * d, f"the eigenvalues of {d} relative states"
+    plan, _, seconds, nbytes = _plan(d, rho, tau_max, k)
+    return seconds, nbytes + 8.0 * (len(_groups(tau)) + 2) * d * d, (
+        f"{k} characteristic roots of {d} relative states with delays up to {tau_max:.4g} "
+        f"(collocations up to M = {plan[-1]}, a matrix of {(plan[-1] + 1) * d}, and two "
+        "argument-principle counts)")
+
+
+def roots_seconds(system: Any, delays: ArrayLike, k: int = 6) -> tuple[float, float]:
+    """Return the estimated seconds and bytes of :func:`characteristic_roots` (cheap).
+
+    The collocation resolves roots up to ``|Im s| tau_max`` of about ``M - 10``; it tries
+    ``M = 12, 18, 27, ...`` as far as ``k`` roots usually need (each larger ``M`` is checked
+    again before it runs). The estimate adds their eigenvalues, Newton's steps and two
+    argument-principle counts, whose contours grow with ``rho tau_max``,
+    ``rho = ||A0|| + sum_k ||A_k||``. Nothing of the size estimated is built.
+
+    Examples
+    --------
+    >>> import lessonlib as ll
+    >>> seconds, nbytes = roots_seconds(ll.examples.repaired(), 0.2)
+    >>> seconds < 1 and nbytes < 1e6
+    True
+    """
+    system = _dde(system)
+    return _estimate(system, _delays(system, delays), integer("k", k, minimum=1))[:2]
+
+
+# ------------------------------------------------------------------ the public API
+def characteristic_roots(system: Any, delays: ArrayLike, k: int = 6) -> CharacteristicRoots:
+    r"""Return the ``k`` rightmost roots of eq. (7)'s ``det Delta(s) = 0``, certified.
+
+    ``Delta(s) = s I - A0 - sum_k A_k e^{-s tau_k}``, ``A0 = I kron A``,
+    ``A_k = -(Lbar_k kron BK)`` (Lemma 1).
+
+    Parameters
+    ----------
+    system : MultiAgentSystem, examples.Example or LinearDDE
+        A multi-agent system (its relative-state system, Lemma 1, eq. (7)) or a delay
+        equation ``x' = A0 x + sum_k A_k x(t - tau_k)``.
+    delays : float or array_like, shape (r,)
+        Constant delays ``tau_k >= 0`` in Procedure 1 order (a scalar: all equal).
+    k : int
+        How many roots (see :class:`CharacteristicRoots` for ties and multiplicities).
+
+    Returns
+    -------
+    CharacteristicRoots
+
+    Raises
+    ------
+    ValueError
+        A wrong system type, a wrong number of delays, a negative delay, a bad ``k``;
+        :class:`lessonlib._guard.TooLarge` (a ValueError) when the estimate
+        (:func:`roots_seconds`) is above the limits.
+    RuntimeError
+        If not even the rightmost roots can be certified.
+
+    Examples
+    --------
+    The double root ``s = -e`` of ``x' = -x(t - 1/e)`` (Lambert W's branch point):
+
+    >>> import math
+    >>> from lessonlib.dde import LinearDDE
+    >>> res = characteristic_roots(LinearDDE([[0.0]], [[[-1.0]]]), 1 / math.e, k=2)
+    >>> [(round(z.real, 6), m) for z, m, _ in res.multiple]
+    [(-2.718282, 2)]
+    """
+    system = _dde(system)
+    tau = _delays(system, delays)
+    k = integer("k", k, minimum=1)
+    seconds, nbytes, what = _estimate(system, tau, k)
+    _guard.check(what, seconds, nbytes)
+    p = _problem(system, tau)
+    if p.tau.size and p.rho * p.tau_max <= TINY_DELAY:
+        p = _Problem(p.A0 + p.Ak.sum(axis=0), p.Ak[:0], p.tau[:0])
+    if not p.tau.size:
+        ev, err = _eigenvalues_with_errors(p.A0)
+        order = np.lexsort((-ev.imag, -ev.real))
+        n = _take(ev[order], np.ones(ev.size, dtype=int), k)
+        return CharacteristicRoots(ev[order][:n], tau, 0, 0.0, (), -math.inf, n, True,
+                                   err[order][:n])
+    return _certified(p, tau, k)
+
+
+def _certified(p: _Problem, tau: np.ndarray, k: int) -> CharacteristicRoots:
+    """Try growing ``M`` (each beyond the estimate guarded) until an attempt passes."""
+    plan, top, _, _ = _plan(p.d, p.rho, p.tau_max, k)
+    M, why, partial, retries = NODES_START, "", None, 0
+    while M <= top:
+        if M > plan[-1]:
+            _guard.check(f"a collocation with M = {M} for {p.d} relative states",
+                         _eig_seconds((M + 1) * p.d), 16.0 * ((M + 1) * p.d) ** 2)
+        out = _attempt(p, M, k)
+        if isinstance(out, str):
+            why = out
+        else:
+            found, sigma, counted, complete = out
+            mult = np.array([m for _, m, _ in found])
+            roots = np.repeat(np.array([z for z, _, _ in found], dtype=complex), mult)
+            simple = np.array([z for z, m, _ in found if m == 1], dtype=complex)
+            multiple = tuple(e for e in found if e[1] > 1)
+            res = CharacteristicRoots(roots, tau, M, float(_newton(p, simple, 0)[1].max(
+                initial=0.0)), multiple, sigma, counted, complete, _errors(p, roots, multiple))
+            if complete:
+                return res
+            if partial is None or res.roots.size > partial.roots.size:
+                partial = res
+            retries += 1
+            if retries >= 3:  # three refinements did not certify the far roots
+                return partial
+        M = math.ceil(1.5 * M)
+    if partial is not None:
+        return partial
+    raise RuntimeError(f"could not certify the rightmost roots for delays {tau.tolist()} "
+                       f"(up to M = {M} Chebyshev intervals): {why}")
+
+
+def rightmost_roots(system: Any, delays: ArrayLike, k: int = 6) -> np.ndarray:
+    """Return the ``k`` rightmost characteristic roots for constant delays, certified.
+
+    The roots of eq. (7)'s ``det Delta(s)`` by decreasing real part, with multiplicity, both
+    members of each conjugate pair (:func:`characteristic_roots` says how they are checked).
+
+    Examples
+    --------
+    >>> import lessonlib as ll
+    >>> roots = rightmost_roots(ll.examples.repaired(), 0.2, k=2)
+    >>> roots.shape, bool(roots.real.max() < 0)
+    ((2,), True)
+    """
+    return characteristic_roots(system, delays, k).roots
+
+
+def spectral_abscissa(system: Any, delays: ArrayLike) -> float:
+    """Return ``max Re s`` over the characteristic roots for constant delays.
+
+    Negative exactly when eq. (7) is exponentially stable for these delays: consensus
+    (Lemma 1). On the imaginary axis its sign is rounding; ``characteristic_roots(...).verdict``
+    decides with the roots' accuracy.
+
+    Examples
+    --------
+    ``x' = -x(t - tau)`` is stable exactly for ``tau < pi / 2`` (Hayes 1950):
+
+    >>> from lessonlib.dde import LinearDDE
+    >>> dde = LinearDDE([[0.0]], [[[-1.0]]])
+    >>> spectral_abscissa(dde, 1.5) < 0 < spectral_abscissa(dde, 1.6)
+    True
+    """
+    return characteristic_roots(system, delays, 1).abscissa
+
+
+__all__ = ["CharacteristicRoots", "characteristic_roots", "rightmost_roots", "roots_seconds",
+           "spectral_abscissa"]
