@@ -1,22 +1,18 @@
 r"""The exact oracle for constant delays: the rightmost characteristic roots of eq. (7), certified.
 
-For constant delays, eq. (7) (Lemma 1), ``z' = A0 z + sum_k A_k z(t - tau_k)`` with
-``A0 = I kron A``, ``A_k = -(Lbar_k kron BK)``, is exponentially stable (consensus) exactly
-when every root of ``det Delta(s) = 0``, ``Delta(s) = s I - A0 - sum_k A_k e^{-s tau_k}``, has
-``Re s < 0``. How the roots are found and certified (``docs/methods.md``, section 3): the
-eigenvalues of a Chebyshev collocation of the infinitesimal generator (Breda, Maset &
-Vermiglio 2005) on ``M + 1`` nodes estimate them; Newton's method polishes each, and a cluster
-it cannot split is a multiple root; argument-principle counts, independent of the
-collocation, certify that the roots right of a line are exactly those reported (and each
-multiple root's multiplicity); on a failed check ``M`` grows by half. Every function takes a
-:class:`~lessonlib.MultiAgentSystem`, an :class:`~lessonlib.examples.Example` or a
-:class:`~lessonlib.dde.LinearDDE` such as ``x' = -x(t - 1)``, and estimates its cost first.
+Eq. (7) (Lemma 1), ``z' = A0 z + sum_k A_k z(t - tau_k)``, ``A0 = I kron A``,
+``A_k = -(Lbar_k kron BK)``, is exponentially stable (consensus) exactly when every root of
+``det Delta(s) = 0``, ``Delta(s) = s I - A0 - sum_k A_k e^{-s tau_k}``, has ``Re s < 0``.
+Collocation of the infinitesimal generator (Breda, Maset & Vermiglio 2005) estimates the
+roots, Newton's method polishes them, and argument-principle counts certify that none is
+missed (``docs/methods.md``, section 3). Every function takes a MultiAgentSystem, an
+examples.Example or a LinearDDE such as ``x' = -x(t - 1)``, and estimates its cost first.
 """
 
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass, field
+from dataclasses import dataclass
 from functools import cached_property
 from typing import Any
 
@@ -50,16 +46,25 @@ STABLE, UNSTABLE, MARGINAL = "stable", "unstable", "marginal (not decidable at t
 
 # ----------------------------------------------------------------- the equation
 def _norm2(M: np.ndarray) -> float:
-    """``||M||_2`` on the nonzero rows and columns only (edge terms touch a few blocks)."""
+    """Return ``||M||_2`` from its nonzero rows and columns (edge terms touch few blocks)."""
     rows, cols = np.flatnonzero(np.any(M != 0, axis=1)), np.flatnonzero(np.any(M != 0, axis=0))
     return float(np.linalg.norm(M[np.ix_(rows, cols)], 2)) if rows.size else 0.0
 
 
+def _combine(E: np.ndarray, Ak: np.ndarray) -> np.ndarray:
+    """Return ``sum_k E[..., k] A_k`` by matrix products (numpy's complex-by-real is slow)."""
+    A = Ak.reshape(Ak.shape[0], -1)
+    out = E.real @ A + 1j * (E.imag @ A) if np.iscomplexobj(E) and not np.iscomplexobj(A) \
+        else E @ A
+    return out.reshape(E.shape[:-1] + Ak.shape[1:])
+
+
 @dataclass(frozen=True, eq=False)
 class _Problem:
-    """``det(s I - A0 - sum_k A_k exp(-s tau_k)) = 0`` with one term per distinct delay.
+    """``det Delta(s) = 0``, one term per distinct delay, zero delays in ``A0`` (maybe complex).
 
-    Zero delays are folded into ``A0``; the data may be complex (one Laplacian mode).
+    ``rho = ||A0|| + sum_k ||A_k||``: roots with ``Re s >= 0`` have ``|s| <= rho``; with
+    ``Re s >= sigma``, ``|s| <= radius(sigma)``; ``scale(s)`` bounds ``||Delta(s)||``.
     """
 
     A0: np.ndarray
@@ -96,38 +101,24 @@ class _Problem:
 
     @property
     def rho(self) -> float:
-        """``||A0|| + sum_k ||A_k||``: every root with ``Re s >= 0`` has ``|s| <= rho``."""
         return self.norms[0] + float(self.norms[1].sum())
 
     def radius(self, sigma: float) -> float:
-        """Every root with ``Re s >= sigma`` has ``|s| <=`` this (norms in ``Delta(s) v = 0``)."""
         with np.errstate(over="ignore"):
             return self.norms[0] + float(np.exp(-sigma * self.tau) @ self.norms[1])
 
     def scale(self, s: ArrayLike) -> np.ndarray:
-        """``|s| + ||A0|| + sum_k ||A_k|| |exp(-s tau_k)|``: a bound on ``||Delta(s)||``."""
         s = np.asarray(s, dtype=complex)
         return np.abs(s) + self.norms[0] + np.exp(-np.multiply.outer(s.real, self.tau)) @ \
             self.norms[1]
 
     def delta(self, s: ArrayLike, derivative: bool = False) -> np.ndarray:
-        """Return ``Delta(s)``, or ``Delta'(s) = I + sum_k tau_k A_k e^{-s tau_k}``, at each ``s``."""
+        """Return ``Delta(s)`` or ``Delta'(s) = I + sum_k tau_k A_k e^{-s tau_k}`` at each ``s``."""
         s = np.asarray(s, dtype=complex)
-        E = np.exp(-np.multiply.outer(s, self.tau)) * (self.tau if derivative else -1.0)
-        out = _combine(E, self.Ak)
-        eye = np.eye(self.d)
-        return eye + out if derivative else s[..., None, None] * eye - self.A0 + out
-
-
-def _combine(E: np.ndarray, Ak: np.ndarray) -> np.ndarray:
-    """Return ``sum_k E[..., k] A_k`` as matrix products (``einsum`` loops; complex times real
-    is slow in numpy, so real and imaginary parts go separately)."""
-    if not Ak.shape[0]:
-        return np.zeros(E.shape[:-1] + Ak.shape[1:])
-    A = Ak.reshape(Ak.shape[0], -1)
-    out = E.real @ A + 1j * (E.imag @ A) if np.iscomplexobj(E) and not np.iscomplexobj(A) \
-        else E @ A
-    return out.reshape(E.shape[:-1] + Ak.shape[1:])
+        out = _combine(np.exp(-np.multiply.outer(s, self.tau)) * (self.tau if derivative
+                                                                  else -1.0), self.Ak)
+        return np.eye(self.d) + out if derivative else s[..., None, None] * np.eye(self.d) - \
+            self.A0 + out
 
 
 def _dde(system: Any) -> MultiAgentSystem | LinearDDE:
@@ -145,34 +136,29 @@ def _dde(system: Any) -> MultiAgentSystem | LinearDDE:
     return system
 
 
-def _delays(system: MultiAgentSystem | LinearDDE, delays: ArrayLike, name: str = "delays"
-            ) -> np.ndarray:
-    """One constant delay ``>= 0`` per delayed term (per edge, Procedure 1 order)."""
-    return per_edge(name, delays, system.r)
-
-
 def _groups(tau: np.ndarray) -> dict[float, list[int]]:
     """Return the edges of each distinct delay."""
-    out: dict[float, list[int]] = {}
-    for k, t in enumerate(tau):
-        out.setdefault(float(t), []).append(k)
-    return out
+    return {t: [k for k, x in enumerate(tau) if x == t] for t in dict.fromkeys(tau.tolist())}
+
+
+def _dim(system: MultiAgentSystem | LinearDDE) -> int:
+    return system.d if isinstance(system, LinearDDE) else (system.N - 1) * system.n
 
 
 def _rho_bound(system: MultiAgentSystem | LinearDDE, tau: np.ndarray) -> float:
-    """Bound :attr:`_Problem.rho` from above, cheaply, without building eq. (7).
+    """Bound :attr:`_Problem.rho` cheaply, without building eq. (7).
 
-    ``Lbar_k = a (U e_i)((e_i - e_j)^T W)`` has rank one (Lemma 1), so ``||Lbar_k||`` is
-    ``a ||U e_i|| ||W^T (e_i - e_j)||``; one delay shared by every edge is ``||Lbar||``.
+    ``Lbar_k = a (U e_i)((e_i - e_j)^T W)`` has rank one (Lemma 1): ``||Lbar_k|| =
+    a ||U e_i|| ||W^T (e_i - e_j)||``; one delay shared by every edge gives ``||Lbar||``.
     """
     if isinstance(system, LinearDDE):
         return _Problem.build(system.A0, system.Ak, tau).rho
     nA, nBK = float(np.linalg.norm(system.A, 2)), float(np.linalg.norm(system.BK, 2))
     if np.all(tau == tau[0]):
         return nA + nBK * float(np.linalg.norm(system.reduced_laplacian, 2))
-    u = [math.sqrt(system.N - 1) if i == 0 else 1.0 for i, _ in system.edges]
-    w = [1.0 if 0 in edge else math.sqrt(2.0) for edge in system.edges]
-    return nA + nBK * float(np.sum(system.edge_weights * np.array(u) * np.array(w)))
+    u = np.array([math.sqrt(system.N - 1) if i == 0 else 1.0 for i, _ in system.edges])
+    w = np.array([1.0 if 0 in edge else math.sqrt(2.0) for edge in system.edges])
+    return nA + nBK * float(np.sum(system.edge_weights * u * w))
 
 
 def _problem(system: MultiAgentSystem | LinearDDE, tau: np.ndarray) -> _Problem:
@@ -190,39 +176,24 @@ def _problem(system: MultiAgentSystem | LinearDDE, tau: np.ndarray) -> _Problem:
 
 
 # ----------------------------------------------------- collocation (Breda et al. 2005)
-def _chebyshev(M: int) -> tuple[np.ndarray, np.ndarray]:
-    """Chebyshev extreme points ``cos(j pi / M)`` and their differentiation matrix."""
-    x = np.cos(np.pi * np.arange(M + 1) / M)
-    c = np.ones(M + 1)
-    c[0] = c[-1] = 2.0
-    c *= (-1.0) ** np.arange(M + 1)
-    D = np.outer(c, 1.0 / c) / (x[:, None] - x[None, :] + np.eye(M + 1))
-    return x, D - np.diag(D.sum(axis=1))
-
-
-def _lagrange_row(x: np.ndarray, xi: float) -> np.ndarray:
-    """Evaluate the Lagrange basis on ``x`` at ``xi`` (barycentric formula)."""
-    w = (-1.0) ** np.arange(x.size)
-    w[0], w[-1] = 0.5 * w[0], 0.5 * w[-1]
-    hit = np.flatnonzero(np.abs(xi - x) <= 4 * EPS)
-    if hit.size:
-        return np.eye(x.size)[hit[0]]
-    t = w / (xi - x)
-    return t / t.sum()
-
-
 def _generator_eigenvalues(p: _Problem, M: int) -> np.ndarray:
-    """Eigenvalues of the collocated generator on ``[-tau_max, 0]``, by decreasing real part.
+    """Return the eigenvalues of the collocated generator, by decreasing real part.
 
-    Block rows ``1..M``: the Chebyshev derivative scaled by ``2 / tau_max``; block row 0: the
-    splicing condition ``phi'(0) = A0 phi(0) + sum_k A_k phi(-tau_k)``.
+    Nodes ``theta_j = (tau_max / 2)(cos(j pi / M) - 1)``; block rows ``1..M``: the Chebyshev
+    derivative (Trefethen 2000) times ``2 / tau_max``; row 0: ``phi'(0) = A0 phi(0) +
+    sum_k A_k phi(-tau_k)``, ``phi(-tau_k)`` barycentric (Berrut & Trefethen 2004).
     """
-    d, T = p.d, p.tau_max
-    x, D = _chebyshev(M)
+    d, T, j = p.d, p.tau_max, np.arange(M + 1)
+    x, c = np.cos(np.pi * j / M), (-1.0) ** j * np.where((j == 0) | (j == M), 2.0, 1.0)
+    D = np.outer(c, 1.0 / c) / (x[:, None] - x[None, :] + np.eye(M + 1))
     G = np.zeros(((M + 1) * d, (M + 1) * d))
-    G[d:] = np.kron(D[1:] * (2.0 / T), np.eye(d))
-    rows = np.array([_lagrange_row(x, 1.0 - 2.0 * t / T) for t in p.tau])
-    G[:d] = np.einsum("kl,kab->alb", rows, p.Ak).reshape(d, (M + 1) * d)
+    G[d:] = np.kron((D - np.diag(D.sum(axis=1)))[1:] * (2.0 / T), np.eye(d))
+    rows = []
+    for xi in 1.0 - 2.0 * p.tau / T:
+        t = (-1.0) ** j * np.where((j == 0) | (j == M), 0.5, 1.0) / (xi - x + (xi == x))
+        rows.append(np.where(np.abs(xi - x) <= 4 * EPS, 1.0, 0.0) if np.any(
+            np.abs(xi - x) <= 4 * EPS) else t / t.sum())
+    G[:d] = np.einsum("kl,kab->alb", np.array(rows), p.Ak).reshape(d, (M + 1) * d)
     G[:d, :d] += p.A0
     ev = np.linalg.eigvals(G)
     return ev[np.lexsort((-ev.imag, -ev.real))]
@@ -231,11 +202,9 @@ def _generator_eigenvalues(p: _Problem, M: int) -> np.ndarray:
 # -------------------------------------------------------------------------- Newton
 def _newton(p: _Problem, s0: np.ndarray, maxit: int = 12
             ) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-    """Newton on ``[Delta(s) v = 0, c^H v = 1]`` from each ``s0`` (vectorised).
+    """Run Newton on ``[Delta(s) v = 0, c^H v = 1]`` from each ``s0``: roots, residuals, converged.
 
-    Returns the roots, the relative residuals ``||Delta v|| / (scale ||v||)`` and whether each
-    converged: last step below ``1e-13 scale(s)`` (the rounding level of ``Delta(s)``) and
-    residual below ``1e-11``.
+    Converged: last step below ``1e-13 scale(s)`` (the rounding), residual below ``1e-11``.
     """
     s, d = np.array(s0, dtype=complex).ravel(), p.d
     with np.errstate(over="ignore", invalid="ignore"):
@@ -254,16 +223,15 @@ def _newton(p: _Problem, s0: np.ndarray, maxit: int = 12
             J[idx, :d, d] = np.einsum("pab,pb->pa", p.delta(s[idx], True), v[idx])
             F = np.concatenate([np.einsum("pab,pb->pa", Dl, v[idx]),
                                 np.einsum("pa,pa->p", c[idx].conj(), v[idx])[:, None] - 1], 1)
-            step = np.zeros_like(F)
+            step = np.full_like(F, np.nan)
             for a, q in enumerate(idx):  # one at a time: a singular Jacobian stops only q
                 try:
                     step[a] = np.linalg.solve(J[q], -F[a])
                 except np.linalg.LinAlgError:
-                    step[a] = np.nan
+                    pass
             bad = ~np.all(np.isfinite(step), axis=1)
             step[bad], active[idx[bad]] = 0.0, False
-            v[idx] += step[:, :d]
-            s[idx] += step[:, d]
+            v[idx], s[idx] = v[idx] + step[:, :d], s[idx] + step[:, d]
             tiny = np.abs(step[:, d]) <= 1e-13 * np.maximum(1.0, p.scale(s[idx]))
             small[idx], active[idx[tiny]] = tiny, False
         res = np.linalg.norm(np.einsum("pab,pb->pa", p.delta(s), v), axis=1) / (
@@ -273,11 +241,9 @@ def _newton(p: _Problem, s0: np.ndarray, maxit: int = 12
 
 # ------------------------------------------------------------- argument principle
 def _phase_change(p: _Problem, path: np.ndarray) -> float | None:
-    """Change of ``arg det Delta`` along a polyline, None if it cannot be followed.
+    """Return the change of ``arg det Delta`` along a polyline, or None.
 
-    A segment is halved until the phase moves less than ``pi / 4`` along it and the rate
-    ``|trace(Delta^{-1} Delta')|`` at its ends times its length stays below 1; more than 20
-    times the points given (a root on the contour) is given up.
+    Halve segments while the phase moves ``pi / 4`` or ``|tr(Delta^-1 Delta')| length > 1``.
     """
     def look(pts: np.ndarray) -> tuple[np.ndarray, np.ndarray] | None:
         D = p.delta(pts)
@@ -285,13 +251,13 @@ def _phase_change(p: _Problem, path: np.ndarray) -> float | None:
         if np.any(sign == 0) or not np.all(np.isfinite(D)):
             return None
         try:
-            rate = np.abs(np.trace(np.linalg.solve(D, p.delta(pts, True)), axis1=1, axis2=2))
+            return sign, np.abs(np.trace(np.linalg.solve(D, p.delta(pts, True)), axis1=1,
+                                         axis2=2))
         except np.linalg.LinAlgError:
             return None
-        return sign, rate
 
     pts = np.asarray(path, dtype=complex)
-    max_points = 20 * pts.size + 2000
+    top = 20 * pts.size + 2000
     with np.errstate(over="ignore", invalid="ignore"):
         got = look(pts)
         while got is not None:
@@ -301,10 +267,8 @@ def _phase_change(p: _Problem, path: np.ndarray) -> float | None:
                 np.maximum(rate[1:], rate[:-1]) * np.abs(np.diff(pts)) > 1.0))
             if bad.size == 0:
                 return float(dphi.sum())
-            if pts.size + bad.size > max_points:
-                return None
             mid = 0.5 * (pts[bad] + pts[bad + 1])
-            new = look(mid)
+            new = look(mid) if pts.size + bad.size <= top else None
             if new is None:
                 return None
             pts = np.insert(pts, bad + 1, mid)
@@ -312,40 +276,31 @@ def _phase_change(p: _Problem, path: np.ndarray) -> float | None:
     return None
 
 
-def _segment(a: complex, b: complex, n: float) -> np.ndarray:
-    return a + (b - a) * np.linspace(0.0, 1.0, max(int(n), 2))[:-1]
-
-
 def _count_right_of(p: _Problem, sigma: float) -> int | None:
-    """Roots with ``Re s > sigma``, with multiplicity (None: not decidable).
+    """Count the roots with ``Re s > sigma`` on a rectangle beyond the radius (None: undecidable).
 
-    Contour: the rectangle ``[sigma, X] x [-Y, Y]`` beyond :meth:`_Problem.radius`; for real
-    data ``det Delta(conj s) = conj det Delta(s)``, so its upper half suffices.
+    For real data ``det Delta(conj s) = conj det Delta(s)``: the upper half suffices.
     """
     R = p.radius(sigma)
     if not np.isfinite(R) or R * p.tau_max > 1e7:
         return None
     if sigma > R:
         return 0
-    X, Y = max(R, sigma) * 1.25 + 1.0, R * 1.25 + 1.0
-    lo, n = (0.0, 16 + 2 * p.d) if p.real else (-Y, 16 + 2 * p.d)
-    left = n + 2 * (Y - lo) * p.tau_max  # ~12 points per turn of exp(-s tau_max)
-    path = [_segment(complex(X, lo), complex(X, Y), n), _segment(complex(X, Y), complex(sigma, Y),
-            n), _segment(complex(sigma, Y), complex(sigma, lo), left)]
-    path += [[complex(sigma, lo)]] if p.real else [_segment(complex(sigma, lo), complex(X, lo), n),
-                                                   [complex(X, lo)]]
-    change = _phase_change(p, np.concatenate(path))
+    X, Y, n = max(R, sigma) * 1.25 + 1.0, R * 1.25 + 1.0, 16 + 2 * p.d
+    lo = 0.0 if p.real else -Y
+    corners = [complex(X, lo), complex(X, Y), complex(sigma, Y), complex(sigma, lo)]
+    counts = [n, n, n + 2 * (Y - lo) * p.tau_max]  # ~12 points a turn of exp(-s tau_max)
+    if not p.real:
+        corners, counts = [*corners, complex(X, lo)], [*counts, n]
+    path = [a + (b - a) * np.linspace(0.0, 1.0, max(int(m), 2))[:-1]
+            for a, b, m in zip(corners[:-1], corners[1:], counts, strict=True)]
+    change = _phase_change(p, np.concatenate([*path, corners[-1:]]))
     return None if change is None else round(change / (np.pi if p.real else 2 * np.pi))
-
-
-def _count_in_disc(p: _Problem, centre: complex, radius: float) -> int | None:
-    change = _phase_change(p, centre + radius * np.exp(1j * np.linspace(0.0, 2 * np.pi, 65)))
-    return None if change is None else round(change / (2 * np.pi))
 
 
 # -------------------------------------------------------------- one certified attempt
 def _take(values: np.ndarray, mult: np.ndarray, k: int) -> int:
-    """How many leading entries hold ``k`` roots without cutting a tie in the real part."""
+    """Return how many leading entries hold ``k`` roots without cutting a tie in ``Re``."""
     total, n = 0, 0
     while n < values.size and total < k:
         total, n = total + mult[n], n + 1
@@ -356,7 +311,7 @@ def _take(values: np.ndarray, mult: np.ndarray, k: int) -> int:
 
 
 def _clusters(mu: np.ndarray) -> list[list[int]]:
-    """Single-linkage groups of estimates closer than ``CLUSTER_TOL max(1, |s|)``."""
+    """Return single-linkage groups of estimates closer than ``CLUSTER_TOL max(1, |s|)``."""
     parent = list(range(mu.size))
 
     def find(a: int) -> int:
@@ -375,14 +330,10 @@ def _clusters(mu: np.ndarray) -> list[list[int]]:
 
 
 def _multiple_root(p: _Problem, mu: np.ndarray, g: np.ndarray, good: np.ndarray,
-                   polished: np.ndarray, used: np.ndarray
-                   ) -> list[tuple[complex, int, float]] | str:
-    """Sort out a cluster Newton did not split: count the roots in a disc at its centroid.
+                   polished: np.ndarray, used: np.ndarray) -> list[tuple] | str:
+    """Count the roots in a disc at the centroid of a cluster Newton did not split.
 
-    ``m`` roots for ``m`` estimates: one root of multiplicity ``m`` at the centroid (far
-    better conditioned than its members). None: spurious. Fewer: the polished members, if
-    that many polished. More: a defective root split by the grouping; merge the nearest
-    estimates and count again. Returns ``(value, multiplicity, radius)`` or a reason.
+    ``m`` for ``m`` estimates: ``m``-fold; 0: spurious; fewer: the polished; more: merge, recount.
     """
     c = None
     for _ in range(4):
@@ -393,15 +344,14 @@ def _multiple_root(p: _Problem, mu: np.ndarray, g: np.ndarray, good: np.ndarray,
         others = np.append(others, 2 * abs(centre.imag)) if centre.imag else others
         limit = 0.3 * float(others.min()) if others.size else scale
         radius = min(max(10.0 * float(np.abs(mu[g] - centre).max()), 1e-8 * scale), limit)
-        c = _count_in_disc(p, centre, radius)
+        c = _phase_change(p, centre + radius * np.exp(1j * np.linspace(0, 2 * np.pi, 65)))
+        c = None if c is None else round(c / (2 * np.pi))
         used[g] = c is not None and (c in (0, len(g)) or (c < len(g) and good[g].sum() == c))
         if c == len(g):
             return [(centre, len(g), radius)]
-        if c == 0:
-            return []
-        if used[g].all():
+        if used[g].all():  # nothing, or the polished members
             return [(complex(polished[a].real, 0.0) if mu[a].imag == 0 else complex(polished[a]),
-                     1, 0.0) for a in g[good[g] & (mu[g].imag >= 0)]]
+                     1, 0.0) for a in g[good[g] & (mu[g].imag >= 0)]] if c else []
         if c is None or c < len(g) or c > mu.size:
             break
         g = np.argsort(np.abs(mu - centre))[:c]
@@ -409,23 +359,16 @@ def _multiple_root(p: _Problem, mu: np.ndarray, g: np.ndarray, good: np.ndarray,
            f"expected {len(g)}"
 
 
-def _estimates(p: _Problem, M: int) -> np.ndarray:
-    """Collocation estimates; for short delays those in ``|s| <= 2 rho`` from ``A0 + sum A_k``."""
-    mu = _generator_eigenvalues(p, M)
-    if p.rho * p.tau_max >= SHORT_DELAY:
-        return mu
-    mu = np.concatenate([np.linalg.eigvals(p.A0 + p.Ak.sum(axis=0)), mu[np.abs(mu) > 2 * p.rho]])
-    return mu[np.lexsort((-mu.imag, -mu.real))]
+def _polished(p: _Problem, M: int, k: int) -> list[tuple] | str:
+    """Return ``(value, multiplicity, disc radius)`` of one collocation's roots.
 
-
-def _polished(p: _Problem, M: int, k: int) -> list[tuple[complex, int, float]] | str:
-    """Roots (value, multiplicity, disc radius) of one collocation with ``M`` intervals.
-
-    Estimates Newton cannot polish, or moves by more than :data:`MOVE_TOL`, and clusters
-    whose disc holds no root are spurious eigenvalues of the discretisation; a true root
-    dropped this way shows in the final count, which then fails.
+    What Newton cannot polish is spurious; short delays seed from ``A0 + sum_k A_k``.
     """
-    mu_all = _estimates(p, M)
+    mu_all = _generator_eigenvalues(p, M)
+    if p.rho * p.tau_max < SHORT_DELAY:
+        mu_all = np.concatenate([np.linalg.eigvals(p.A0 + p.Ak.sum(axis=0)),
+                                 mu_all[np.abs(mu_all) > 2 * p.rho]])
+        mu_all = mu_all[np.lexsort((-mu_all.imag, -mu_all.real))]
     n = min(mu_all.size, 2 * k + 4)
     while n < mu_all.size and (mu_all[n].real == mu_all[n - 1].real or np.abs(
             mu_all[:n] - mu_all[n]).min() <= CLUSTER_TOL * max(1.0, abs(mu_all[n]))):
@@ -433,8 +376,7 @@ def _polished(p: _Problem, M: int, k: int) -> list[tuple[complex, int, float]] |
     mu = mu_all[:n]
     s, _, conv = _newton(p, mu)
     good = conv & (np.abs(s - mu) <= MOVE_TOL * np.maximum(1.0, np.abs(mu)))
-    found: list[tuple[complex, int, float]] = []
-    used = np.zeros(mu.size, dtype=bool)
+    found, used = [], np.zeros(mu.size, dtype=bool)
     for g in _clusters(mu):
         centre = complex(mu[g].mean())
         if used[g].any() or centre.imag < -1e-12 * max(1.0, abs(centre)):
@@ -452,12 +394,12 @@ def _polished(p: _Problem, M: int, k: int) -> list[tuple[complex, int, float]] |
 
 
 def _attempt(p: _Problem, M: int, k: int) -> tuple | str:
-    """One collocation, polished and counted: ``(roots, mult, sigma, counted, complete)``."""
+    """Return one collocation's roots, counted: ``(found, sigma, counted, complete)``."""
     found = _polished(p, M, k)
     if isinstance(found, str):
         return found
-    found += [(z.conjugate(), m, rad) for z, m, rad in found if z.imag > 0]
-    found.sort(key=lambda e: (-e[0].real, -e[0].imag))
+    found = sorted(found + [(z.conjugate(), m, r) for z, m, r in found if z.imag > 0],
+                   key=lambda e: (-e[0].real, -e[0].imag))
     values = np.array([e[0] for e in found], dtype=complex)
     mult = np.array([e[1] for e in found], dtype=int)
     first = _take(values, mult, k)
@@ -484,38 +426,19 @@ class CharacteristicRoots:
     Attributes
     ----------
     roots : numpy.ndarray
-        Complex roots by decreasing real part, a root of multiplicity ``m`` repeated ``m``
-        times, both members of each conjugate pair; at least ``k`` unless ``complete`` is
-        False or there are only ``d`` (no delay). Ties in the real part are all kept.
-    delays : numpy.ndarray
-        The constant delays, one per delayed term.
-    nodes : int
-        Chebyshev intervals ``M`` of the collocation that passed every check (0 without
-        delay: the roots are matrix eigenvalues).
-    residual : float
-        Largest relative residual ``||Delta(s) v|| / (||Delta|| bound * ||v||)`` of the simple
-        roots.
-    multiple : tuple of (complex, int, float)
-        Each multiple root: value, multiplicity, and the radius of the disc in which the
-        argument principle counted exactly that many roots.
-    sigma, counted : float, int
-        The argument principle counted ``counted`` roots right of ``Re s = sigma``: exactly
-        the roots reported there (``-inf`` and ``d`` without delay).
-    complete : bool
-        False when fewer than ``k`` roots could be certified (tiny delays put the others far
-        left, ``Re s ~ -log(1/tau)/tau``); those returned are still the rightmost ones.
-    errors : numpy.ndarray
-        Accuracy of each root: a multiple root's disc radius, :data:`ROOT_RTOL` times the
-        bound on ``||Delta(s)||`` for a simple one, ``100 eps ||A|| cond_i`` for an
-        eigenvalue of a system without delay.
+        By decreasing real part, an ``m``-fold root ``m`` times, conjugate pairs whole, ties
+        kept; at least ``k`` unless ``complete`` is False (tiny delays: the rest lie far left).
+    delays, nodes, residual, multiple
+        The delays; the Chebyshev intervals ``M`` that passed (0: no delay, eigenvalues); the
+        simple roots' largest relative residual; each multiple root ``(value, m, radius)``.
+    sigma, counted, errors
+        The argument principle counted ``counted`` roots right of ``Re s = sigma``, exactly
+        those reported; each root's accuracy, with which :attr:`verdict` decides.
 
     Examples
     --------
-    ``x' = -x(t - 1)``: the rightmost roots are ``W_j(-1)``, Lambert's W (about
-    ``-0.318 +- 1.337j``):
-
     >>> from lessonlib.dde import LinearDDE
-    >>> res = characteristic_roots(LinearDDE([[0.0]], [[[-1.0]]]), 1.0, k=2)
+    >>> res = characteristic_roots(LinearDDE([[0.0]], [[[-1.0]]]), 1.0, k=2)  # W_j(-1)
     >>> res.verdict.status, round(res.abscissa, 4), res.counted
     ('stable', -0.3181, 2)
     """
@@ -528,7 +451,7 @@ class CharacteristicRoots:
     sigma: float
     counted: int
     complete: bool
-    errors: np.ndarray = field(repr=False)
+    errors: np.ndarray
 
     @property
     def abscissa(self) -> float:
@@ -547,11 +470,7 @@ class CharacteristicRoots:
 
     @property
     def status(self) -> str:
-        """Return :data:`STABLE`, :data:`UNSTABLE` or :data:`MARGINAL`.
-
-        Marginal: a root lies on the imaginary axis to within its accuracy (an undamped
-        oscillator, a delay exactly at the margin).
-        """
+        """Return ``"stable"``, ``"unstable"`` or ``"marginal ..."`` (on the axis, to accuracy)."""
         if np.any(self.roots.real > self.errors):
             return UNSTABLE
         return STABLE if self.stable else MARGINAL
@@ -572,13 +491,11 @@ class CharacteristicRoots:
                        subject="constant delays")
 
     def _rows(self) -> list[list[str]]:
-        mult = {complex(v): m for v, m, _ in self.multiple}
         rows, i = [], 0
         while i < self.roots.size:
             z = self.roots[i]
-            m = next((mm for v, mm in mult.items() if abs(v - z) <= 1e-12 * max(1, abs(z))), 1)
-            rows.append([cnum(z, 8), num(z.real, 6), str(m)])
-            i += m
+            m = next((m for v, m, _ in self.multiple if abs(v - z) <= 1e-12 * max(1, abs(z))), 1)
+            rows, i = [*rows, [cnum(z, 8), num(z.real, 6), str(m)]], i + m
         return rows
 
     def _head(self) -> str:
@@ -588,23 +505,13 @@ class CharacteristicRoots:
         part = "" if self.complete else "; fewer than asked (the others lie far left)"
         return (f"{self.roots.size} rightmost roots for delays "
                 f"{np.round(self.delays, 6).tolist()}: {self.status}, spectral abscissa "
-                f"{num(self.abscissa, 6)} +- {num(self.tolerance, 2)}; {how}{part}")
+                f"{num(self.abscissa, 6)} ± {num(self.tolerance, 2)}; {how}{part}")
 
     def __repr__(self) -> str:
         return self._head() + "\n" + text_table(["root", "Re", "multiplicity"], self._rows())
 
     def _repr_html_(self) -> str:
         return html_table(["root", "Re", "multiplicity"], self._rows(), self._head())
-
-
-def _eigenvalues_with_errors(A: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-    """Eigenvalues and accuracies ``EIG_FACTOR eps ||A|| cond_i`` (huge for a defective one)."""
-    ev, vl, vr = scipy.linalg.eig(A, left=True, right=True)
-    dots = np.abs(np.einsum("ij,ij->j", vl.conj(), vr))
-    norms = np.linalg.norm(vl, axis=0) * np.linalg.norm(vr, axis=0)
-    cond = np.minimum(norms / np.maximum(dots, 1e-300), 1e300)
-    err = EIG_FACTOR * EPS * max(1.0, float(np.linalg.norm(A, 2))) * cond
-    return ev.astype(complex), np.maximum(err, ROOT_RTOL * np.maximum(1.0, np.abs(ev)))
 
 
 def _errors(p: _Problem, roots: np.ndarray, multiple: tuple) -> np.ndarray:
@@ -617,22 +524,19 @@ def _errors(p: _Problem, roots: np.ndarray, multiple: tuple) -> np.ndarray:
 
 
 # --------------------------------------------------------------------- the cost
-def _eig_seconds(m: float) -> float:
-    """Measured: ``numpy.linalg.eigvals`` of a dense real ``m x m`` matrix, about 2-3 m^3 flops."""
+def _eig_seconds(m: float) -> float:  # numpy's eigvals of a real m x m matrix: ~3 m^3 flops
     return 3.0 * m ** 3 / _guard.FLOPS + 1e-4
 
 
 def _count_seconds(d: int, rho: float, tau_max: float) -> float:
-    """One argument-principle count: about ``4 (3 (16 + 2d) + 2.5 rho tau)`` points (refined)."""
+    """Return one count's seconds: about ``4 (3 (16 + 2d) + 2.5 rho tau)`` points, refined."""
     return 4 * (3 * (16 + 2 * d) + 2.5 * (rho + 1) * tau_max) * (3 * d ** 3 / _guard.FLOPS + 2e-5)
 
 
 def _plan(d: int, rho: float, tau_max: float, k: int) -> tuple[list[int], int, float, float]:
-    """Plan the ``M`` expected (12, 18, 27, ...) and the most tried; their seconds and bytes.
+    """Return the ``M`` expected, the most tried, their seconds and bytes.
 
-    ``k`` roots usually need ``M`` of about their largest ``|Im s| tau_max``, rarely beyond
-    ``2 pi k + 12`` (``benchmarks/spectrum.py``); never beyond ``rho tau_max + 10``, since
-    every root with ``Re s >= 0`` has ``|s| <= rho``. Larger ``M`` are checked as they come.
+    ``k`` roots rarely need beyond ``M = 2 pi k + 12`` (measured), never ``rho tau_max + 10``.
     """
     need = min(math.ceil(rho * tau_max) + 10, 10**9)
     plan = [NODES_START]
@@ -645,9 +549,8 @@ def _plan(d: int, rho: float, tau_max: float, k: int) -> tuple[list[int], int, f
 
 def _estimate(system: MultiAgentSystem | LinearDDE, tau: np.ndarray, k: int = 6
               ) -> tuple[float, float, str]:
-    """Seconds, bytes and a description of :func:`characteristic_roots` (nothing built)."""
-    d = system.d if isinstance(system, LinearDDE) else (system.N - 1) * system.n
-    rho, tau_max = _rho_bound(system, tau), float(tau.max())
+    """Return the seconds, bytes and a description of :func:`characteristic_roots`."""
+    d, rho, tau_max = _dim(system), _rho_bound(system, tau), float(tau.max(initial=0.0))
     if rho * tau_max <= TINY_DELAY:
         return 3 * _eig_seconds(d), 32.0 * d * d, f"the eigenvalues of {d} relative states"
     plan, _, seconds, nbytes = _plan(d, rho, tau_max, k)
@@ -658,13 +561,7 @@ def _estimate(system: MultiAgentSystem | LinearDDE, tau: np.ndarray, k: int = 6
 
 
 def roots_seconds(system: Any, delays: ArrayLike, k: int = 6) -> tuple[float, float]:
-    """Return the estimated seconds and bytes of :func:`characteristic_roots` (cheap).
-
-    The collocation resolves roots up to ``|Im s| tau_max`` of about ``M - 10``; it tries
-    ``M = 12, 18, 27, ...`` as far as ``k`` roots usually need (each larger ``M`` is checked
-    again before it runs). The estimate adds their eigenvalues, Newton's steps and two
-    argument-principle counts, whose contours grow with ``rho tau_max``,
-    ``rho = ||A0|| + sum_k ||A_k||``. Nothing of the size estimated is built.
+    """Return the estimated seconds and bytes of :func:`characteristic_roots` (nothing is built).
 
     Examples
     --------
@@ -674,68 +571,59 @@ def roots_seconds(system: Any, delays: ArrayLike, k: int = 6) -> tuple[float, fl
     True
     """
     system = _dde(system)
-    return _estimate(system, _delays(system, delays), integer("k", k, minimum=1))[:2]
+    return _estimate(system, per_edge("delays", delays, system.r), integer("k", k, minimum=1))[:2]
 
 
 # ------------------------------------------------------------------ the public API
 def characteristic_roots(system: Any, delays: ArrayLike, k: int = 6) -> CharacteristicRoots:
     r"""Return the ``k`` rightmost roots of eq. (7)'s ``det Delta(s) = 0``, certified.
 
-    ``Delta(s) = s I - A0 - sum_k A_k e^{-s tau_k}``, ``A0 = I kron A``,
-    ``A_k = -(Lbar_k kron BK)`` (Lemma 1).
-
     Parameters
     ----------
     system : MultiAgentSystem, examples.Example or LinearDDE
-        A multi-agent system (its relative-state system, Lemma 1, eq. (7)) or a delay
-        equation ``x' = A0 x + sum_k A_k x(t - tau_k)``.
+        The system (its relative-state system, Lemma 1) or a delay equation.
     delays : float or array_like, shape (r,)
         Constant delays ``tau_k >= 0`` in Procedure 1 order (a scalar: all equal).
     k : int
-        How many roots (see :class:`CharacteristicRoots` for ties and multiplicities).
-
-    Returns
-    -------
-    CharacteristicRoots
+        How many roots (ties and multiple roots: :class:`CharacteristicRoots`).
 
     Raises
     ------
     ValueError
-        A wrong system type, a wrong number of delays, a negative delay, a bad ``k``;
-        :class:`lessonlib._guard.TooLarge` (a ValueError) when the estimate
-        (:func:`roots_seconds`) is above the limits.
+        A bad argument, named; ``lessonlib._guard.TooLarge`` above the cost limits.
     RuntimeError
         If not even the rightmost roots can be certified.
 
     Examples
     --------
-    The double root ``s = -e`` of ``x' = -x(t - 1/e)`` (Lambert W's branch point):
-
     >>> import math
-    >>> from lessonlib.dde import LinearDDE
+    >>> from lessonlib.dde import LinearDDE  # x' = -x(t - 1/e): the double root -e
     >>> res = characteristic_roots(LinearDDE([[0.0]], [[[-1.0]]]), 1 / math.e, k=2)
     >>> [(round(z.real, 6), m) for z, m, _ in res.multiple]
     [(-2.718282, 2)]
     """
     system = _dde(system)
-    tau = _delays(system, delays)
-    k = integer("k", k, minimum=1)
+    tau, k = per_edge("delays", delays, system.r), integer("k", k, minimum=1)
     seconds, nbytes, what = _estimate(system, tau, k)
     _guard.check(what, seconds, nbytes)
+    return _roots(system, tau, k)
+
+
+def _roots(system: MultiAgentSystem | LinearDDE, tau: np.ndarray, k: int) -> CharacteristicRoots:
+    """Return :func:`characteristic_roots` (arguments checked): growing ``M`` until one passes."""
     p = _problem(system, tau)
     if p.tau.size and p.rho * p.tau_max <= TINY_DELAY:
         p = _Problem(p.A0 + p.Ak.sum(axis=0), p.Ak[:0], p.tau[:0])
-    if not p.tau.size:
-        ev, err = _eigenvalues_with_errors(p.A0)
+    if not p.tau.size:  # matrix eigenvalues, accurate to EIG_FACTOR eps ||A|| cond_i
+        ev, vl, vr = scipy.linalg.eig(p.A0, left=True, right=True)
+        cond = np.linalg.norm(vl, axis=0) * np.linalg.norm(vr, axis=0) / np.maximum(
+            np.abs(np.einsum("ij,ij->j", vl.conj(), vr)), 1e-300)
+        err = np.maximum(EIG_FACTOR * EPS * max(1.0, float(np.linalg.norm(p.A0, 2))) *
+                         np.minimum(cond, 1e300), ROOT_RTOL * np.maximum(1.0, np.abs(ev)))
         order = np.lexsort((-ev.imag, -ev.real))
         n = _take(ev[order], np.ones(ev.size, dtype=int), k)
-        return CharacteristicRoots(ev[order][:n], tau, 0, 0.0, (), -math.inf, n, True,
-                                   err[order][:n])
-    return _certified(p, tau, k)
-
-
-def _certified(p: _Problem, tau: np.ndarray, k: int) -> CharacteristicRoots:
-    """Try growing ``M`` (each beyond the estimate guarded) until an attempt passes."""
+        return CharacteristicRoots(ev[order][:n].astype(complex), tau, 0, 0.0, (), -math.inf, n,
+                                   True, err[order][:n])
     plan, top, _, _ = _plan(p.d, p.rho, p.tau_max, k)
     M, why, partial, retries = NODES_START, "", None, 0
     while M <= top:
@@ -747,16 +635,15 @@ def _certified(p: _Problem, tau: np.ndarray, k: int) -> CharacteristicRoots:
             why = out
         else:
             found, sigma, counted, complete = out
-            mult = np.array([m for _, m, _ in found])
-            roots = np.repeat(np.array([z for z, _, _ in found], dtype=complex), mult)
+            roots = np.repeat(np.array([z for z, _, _ in found], dtype=complex),
+                              [m for _, m, _ in found])
             simple = np.array([z for z, m, _ in found if m == 1], dtype=complex)
             multiple = tuple(e for e in found if e[1] > 1)
             res = CharacteristicRoots(roots, tau, M, float(_newton(p, simple, 0)[1].max(
                 initial=0.0)), multiple, sigma, counted, complete, _errors(p, roots, multiple))
             if complete:
                 return res
-            if partial is None or res.roots.size > partial.roots.size:
-                partial = res
+            partial = res if partial is None or res.roots.size > partial.roots.size else partial
             retries += 1
             if retries >= 3:  # three refinements did not certify the far roots
                 return partial
@@ -770,9 +657,6 @@ def _certified(p: _Problem, tau: np.ndarray, k: int) -> CharacteristicRoots:
 def rightmost_roots(system: Any, delays: ArrayLike, k: int = 6) -> np.ndarray:
     """Return the ``k`` rightmost characteristic roots for constant delays, certified.
 
-    The roots of eq. (7)'s ``det Delta(s)`` by decreasing real part, with multiplicity, both
-    members of each conjugate pair (:func:`characteristic_roots` says how they are checked).
-
     Examples
     --------
     >>> import lessonlib as ll
@@ -784,17 +668,11 @@ def rightmost_roots(system: Any, delays: ArrayLike, k: int = 6) -> np.ndarray:
 
 
 def spectral_abscissa(system: Any, delays: ArrayLike) -> float:
-    """Return ``max Re s`` over the characteristic roots for constant delays.
-
-    Negative exactly when eq. (7) is exponentially stable for these delays: consensus
-    (Lemma 1). On the imaginary axis its sign is rounding; ``characteristic_roots(...).verdict``
-    decides with the roots' accuracy.
+    """Return ``max Re s``: negative exactly when eq. (7) is stable (consensus) for these delays.
 
     Examples
     --------
-    ``x' = -x(t - tau)`` is stable exactly for ``tau < pi / 2`` (Hayes 1950):
-
-    >>> from lessonlib.dde import LinearDDE
+    >>> from lessonlib.dde import LinearDDE  # x' = -x(t - tau): stable for tau < pi / 2
     >>> dde = LinearDDE([[0.0]], [[[-1.0]]])
     >>> spectral_abscissa(dde, 1.5) < 0 < spectral_abscissa(dde, 1.6)
     True

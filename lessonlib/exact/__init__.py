@@ -1,9 +1,9 @@
-"""Exact stability for constant delays, and Theorem 1's bounds beside it.
+"""Theorem 1's bounds beside the exact limits (to move into :mod:`lessonlib.beyond`).
 
-``spectrum``      characteristic roots, spectral abscissa, delay margins, stable regions
-``crossings``     imaginary-axis crossings along a ray; the per-mode uniform delay margin
 ``conservatism``  Theorem 1's certified bounds beside the exact limits
 ``regions``       certified and exact regions in a 2-D slice of delay space
+
+The exact oracle itself is :mod:`lessonlib.beyond.roots` and :mod:`lessonlib.beyond.margins`.
 """
 
 from __future__ import annotations
@@ -11,7 +11,7 @@ from __future__ import annotations
 import importlib
 from typing import Any
 
-_SUBMODULES = ('conservatism', 'crossings', 'regions', 'spectrum')
+_SUBMODULES = ('conservatism', 'regions')
 
 
 def __getattr__(name: str) -> Any:
