@@ -128,10 +128,8 @@ def _rate(A0: np.ndarray, Ak: np.ndarray, d: np.ndarray, alpha: float, omega: fl
     return float(top.real), float(abs(top))
 
 
-def _kind(rate: float, size: float) -> str:
-    if not math.isfinite(rate) or abs(rate) <= RATE_TOL * size:
-        return TOUCHES
-    return CROSSES if rate > 0 else "returns"
+def _kind(rate: float, size: float) -> str:  # nan: a touch (the counts decide)
+    return TOUCHES if not abs(rate) > RATE_TOL * size else CROSSES if rate > 0 else "returns"
 
 
 def _polish(A0: np.ndarray, Ak: np.ndarray, d: np.ndarray, omega: float, phi: float
@@ -307,7 +305,7 @@ def _uniform(system: MultiAgentSystem | LinearDDE) -> DelayMargin:
         events, limits = events + [(c, lam, A0, A1) for c in found], limits + lim
     if not events:
         why = (f"; only omega -> 0 limits: s = 0 is a root of A0 + z A1 at z = "
-               f"{', '.join(cnum(z, 4) for z in limits[:3])} (|z| = 1, z != 1), which roots "
+               f"{', '.join(cnum(z, 4) for z in limits[:3])} (|z| = 1 to {Z_TOL:g}), which roots "
                "approach only as tau -> inf" if limits else "")
         return DelayMargin(math.inf, NEVER, reason="no mode has a root on the imaginary axis at "
                            f"any delay (Chen-Gu-Nett: no unit-modulus solution{why})")
@@ -351,10 +349,9 @@ def _locate(p: rt._Problem, lo: float, hi: float, c_lo: int, c_hi: int, scale: f
     while stack:
         a, b, ca, cb = stack.pop()
         if b - a <= (hi - lo) / 4000:
-            ev = _eig(p, np.array([0.5 * (a + b)]))[0]
-            ev = ev[ev.imag > OMEGA_RES * scale]
-            ev = ev[np.argsort(np.abs(ev.real))]
-            near = max(abs(cb - ca), int(np.sum(np.abs(ev.real) <= 10 * (b - a) * speed)))
+            ev = sorted(_eig(p, np.array([0.5 * (a + b)]))[0], key=lambda e: abs(e.real))
+            ev = [e for e in ev if e.imag > OMEGA_RES * scale]
+            near = max(abs(cb - ca), sum(abs(e.real) <= 10 * (b - a) * speed for e in ev))
             out += [(e.imag, 0.5 * (a + b)) for e in ev[:near] if abs(e.real) <= 1e-2 * scale]
             continue
         grid = np.linspace(a, b, 9)

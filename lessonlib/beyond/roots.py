@@ -11,6 +11,7 @@ examples.Example or a LinearDDE such as ``x' = -x(t - 1)``, and estimates its co
 
 from __future__ import annotations
 
+import contextlib
 import math
 from dataclasses import dataclass
 from functools import cached_property
@@ -223,12 +224,13 @@ def _newton(p: _Problem, s0: np.ndarray, maxit: int = 12
             J[idx, :d, d] = np.einsum("pab,pb->pa", p.delta(s[idx], True), v[idx])
             F = np.concatenate([np.einsum("pab,pb->pa", Dl, v[idx]),
                                 np.einsum("pa,pa->p", c[idx].conj(), v[idx])[:, None] - 1], 1)
-            step = np.full_like(F, np.nan)
-            for a, q in enumerate(idx):  # one at a time: a singular Jacobian stops only q
-                try:
-                    step[a] = np.linalg.solve(J[q], -F[a])
-                except np.linalg.LinAlgError:
-                    pass
+            try:
+                step = np.linalg.solve(J[idx], -F[..., None])[..., 0]
+            except np.linalg.LinAlgError:  # one at a time: a singular Jacobian stops only its s
+                step = np.full_like(F, np.nan)
+                for a, q in enumerate(idx):
+                    with contextlib.suppress(np.linalg.LinAlgError):
+                        step[a] = np.linalg.solve(J[q], -F[a])
             bad = ~np.all(np.isfinite(step), axis=1)
             step[bad], active[idx[bad]] = 0.0, False
             v[idx], s[idx] = v[idx] + step[:, :d], s[idx] + step[:, d]
