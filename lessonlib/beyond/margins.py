@@ -38,7 +38,6 @@ Z_TOL, OMEGA_RES = 1e-10, 1e-5
 RATE_TOL, STEP, TOUCH_OMEGA = 1e-6, 1e-3, 1e-3
 #: Eigenvalue problems of ``M(phi)`` solved together in one sweep step.
 SWEEP_BATCH = 256
-#: The kinds of :class:`DelayMargin`.
 CROSSES, TOUCHES, NEVER, CAPPED, UNSTABLE = (
     "crosses", "touches", "stable for every delay", "no crossing below alpha_max",
     "unstable without delay")
@@ -275,7 +274,7 @@ def _mode_seconds(system: MultiAgentSystem | LinearDDE) -> tuple[str, float]:
             count * (30 * (2 * n * n) ** 3 / _guard.FLOPS + 2e-3) + rt._eig_seconds(count))
 
 
-def uniform_delay_margin(system: Any) -> DelayMargin:
+def uniform_delay_margin(system: rt.System) -> DelayMargin:
     r"""Return the exact margin for one uniform constant delay, Laplacian mode by mode.
 
     Eq. (7) is then similar to one block ``x' = A x - lambda_i BK x(t - tau)`` per eigenvalue of
@@ -455,7 +454,7 @@ def _direction(system: MultiAgentSystem | LinearDDE, direction: ArrayLike | None
     return d
 
 
-def margin_seconds(system: Any, direction: ArrayLike | None = None,
+def margin_seconds(system: rt.System, direction: ArrayLike | None = None,
                    alpha_max: float | None = None, method: str = "auto") -> tuple[float, float]:
     """Return the estimated seconds and bytes of :func:`delay_margin` (nothing is built).
 
@@ -474,7 +473,7 @@ def margin_seconds(system: Any, direction: ArrayLike | None = None,
                        alpha_max * d.max())[3:5]
 
 
-def delay_margin(system: Any, direction: ArrayLike | None = None, *,
+def delay_margin(system: rt.System, direction: ArrayLike | None = None, *,
                  alpha_max: float | None = None, method: str = "auto") -> DelayMargin:
     r"""Return the exact delay margin along ``tau = alpha d`` for constant delays.
 
@@ -575,7 +574,7 @@ class StableRegion:
                 f"{num(self.tau2.max())}): {100 * self.fraction:.1f}% of points stable")
 
 
-def stable_region(system: Any, k1: int, k2: int, tau1: ArrayLike, tau2: ArrayLike,
+def stable_region(system: rt.System, k1: int, k2: int, tau1: ArrayLike, tau2: ArrayLike,
                   others: ArrayLike = 0.0) -> StableRegion:
     """Return the spectral abscissa of eq. (7) on the grid ``tau1 x tau2`` of edges ``k1, k2``.
 

@@ -15,7 +15,7 @@ import contextlib
 import math
 from dataclasses import dataclass
 from functools import cached_property
-from typing import Any
+from typing import TYPE_CHECKING, Any, Union
 
 import numpy as np
 import scipy.linalg
@@ -27,6 +27,10 @@ from .._validate import as_system, integer, per_edge
 from ..dde import LinearDDE
 from ..system import MultiAgentSystem
 from ..verdict import Verdict
+
+if TYPE_CHECKING:
+    from ..examples import Example
+System = Union["MultiAgentSystem", "Example", "LinearDDE"]  # what every function takes
 
 EPS = float(np.finfo(float).eps)
 #: First ``M``; it grows by half on a failed check, up to at least ``M_MIN_TOP``.
@@ -41,7 +45,6 @@ ROOT_RTOL, EIG_FACTOR = 1e-10, 100.0
 TINY_DELAY, SHORT_DELAY = 1e-12, 1e-6
 #: Estimates closer than this (relative) form a cluster; Newton may move one this far.
 CLUSTER_TOL, MOVE_TOL = 1e-2, 1e-4
-#: The three answers of :attr:`CharacteristicRoots.verdict`.
 STABLE, UNSTABLE, MARGINAL = "stable", "unstable", "marginal (not decidable at this accuracy)"
 
 
@@ -122,7 +125,7 @@ class _Problem:
             self.A0 + out
 
 
-def _dde(system: Any) -> MultiAgentSystem | LinearDDE:
+def _dde(system: System) -> MultiAgentSystem | LinearDDE:
     """Return the system meant (an Example stands for its ``.system``), or raise naming it."""
     if isinstance(system, LinearDDE):
         return system
@@ -137,8 +140,7 @@ def _dde(system: Any) -> MultiAgentSystem | LinearDDE:
     return system
 
 
-def _groups(tau: np.ndarray) -> dict[float, list[int]]:
-    """Return the edges of each distinct delay."""
+def _groups(tau: np.ndarray) -> dict[float, list[int]]:  # the edges of each distinct delay
     return {t: [k for k, x in enumerate(tau) if x == t] for t in dict.fromkeys(tau.tolist())}
 
 
@@ -562,7 +564,7 @@ def _estimate(system: MultiAgentSystem | LinearDDE, tau: np.ndarray, k: int = 6
         "argument-principle counts)")
 
 
-def roots_seconds(system: Any, delays: ArrayLike, k: int = 6) -> tuple[float, float]:
+def roots_seconds(system: System, delays: ArrayLike, k: int = 6) -> tuple[float, float]:
     """Return the estimated seconds and bytes of :func:`characteristic_roots` (nothing is built).
 
     Examples
@@ -577,7 +579,7 @@ def roots_seconds(system: Any, delays: ArrayLike, k: int = 6) -> tuple[float, fl
 
 
 # ------------------------------------------------------------------ the public API
-def characteristic_roots(system: Any, delays: ArrayLike, k: int = 6) -> CharacteristicRoots:
+def characteristic_roots(system: System, delays: ArrayLike, k: int = 6) -> CharacteristicRoots:
     r"""Return the ``k`` rightmost roots of eq. (7)'s ``det Delta(s) = 0``, certified.
 
     Parameters
@@ -656,7 +658,7 @@ def _roots(system: MultiAgentSystem | LinearDDE, tau: np.ndarray, k: int) -> Cha
                        f"(up to M = {M} Chebyshev intervals): {why}")
 
 
-def rightmost_roots(system: Any, delays: ArrayLike, k: int = 6) -> np.ndarray:
+def rightmost_roots(system: System, delays: ArrayLike, k: int = 6) -> np.ndarray:
     """Return the ``k`` rightmost characteristic roots for constant delays, certified.
 
     Examples
@@ -669,7 +671,7 @@ def rightmost_roots(system: Any, delays: ArrayLike, k: int = 6) -> np.ndarray:
     return characteristic_roots(system, delays, k).roots
 
 
-def spectral_abscissa(system: Any, delays: ArrayLike) -> float:
+def spectral_abscissa(system: System, delays: ArrayLike) -> float:
     """Return ``max Re s``: negative exactly when eq. (7) is stable (consensus) for these delays.
 
     Examples
