@@ -91,12 +91,34 @@ def measure(quick: str = "") -> list[list]:
                                            0.16), 1)
     rows.append([f"stable_region {n} x {n}, repaired", sec,
                  f"{100 * float(out.stable.mean()):.2f}% stable"])
+    rows += estimates(quick)
     for name, (system, d, kw) in cases().items():
         try:
             sec, out = best_of(lambda system=system, d=d, kw=kw: f["margin"](system, d, **kw), 1)
             rows.append([f"margin: {name}", sec, f"{float(out):.6g} ({f['kind'](out)[:60]})"])
         except Exception as exc:  # the old code may refuse or fail
             rows.append([f"margin: {name}", math.nan, f"{type(exc).__name__}: {exc}"[:80]])
+    return rows
+
+
+def estimates(quick: str) -> list[list]:
+    """The cost estimate of ``delay_margin`` on a ring, non-uniform ray, beside the time taken."""
+    try:
+        from lessonlib import _guard
+        from lessonlib.beyond import margins
+    except ImportError:  # the old layout: its estimates covered the sweep only
+        return []
+    from lessonlib import MultiAgentSystem, graphs
+
+    rows = []
+    for N in (8,) if quick else (12, 30):
+        s = MultiAgentSystem([[0.0, 1.0], [-1.0, -1.0]], np.eye(2), 0.3 * np.eye(2), graphs.ring(N))
+        d = np.linspace(1, 2, N)
+        with _guard.no_limits():
+            sec, out = best_of(lambda s=s, d=d: margins.delay_margin(s, d), 1)
+        est = margins.margin_seconds(s, d)[0]
+        rows.append([f"delay_margin ring N={N}, ray linspace(1, 2)", sec,
+                     f"{float(out):.8g}, estimated {est:.3g} s (ratio {sec / est:.2f})"])
     return rows
 
 

@@ -307,7 +307,7 @@ def _uniform(system: MultiAgentSystem | LinearDDE) -> DelayMargin:
                f"{', '.join(cnum(z, 4) for z in limits[:3])} (|z| = 1 to {Z_TOL:g}), which roots "
                "approach only as tau -> inf" if limits else "")
         return DelayMargin(math.inf, NEVER, reason="no mode has a root on the imaginary axis at "
-                           f"any delay (Chen-Gu-Nett: no unit-modulus solution{why})")
+                           f"any delay (Chen-Gu-Nett: no unit-modulus solution at omega > 0{why})")
     c, lam, A0, A1 = min(events, key=lambda e: e[0].tau0)
     after = min([e[0].tau0 for e in events if e[0].tau0 > c.tau0] + [c.tau0 + c.period])
     where = "" if isinstance(system, LinearDDE) else f"mode lambda = {cnum(lam)}: "
