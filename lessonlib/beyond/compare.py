@@ -1,0 +1,251 @@
+r"""How conservative is each LMI form? Its certified bounds beside the exact constant-delay limit.
+
+Theorem 1 (and every form beyond it) certifies every delay with ``0 <= tau_k(t) <=
+taubar_k``, constant delays included, so along a ray ``taubar = alpha d`` a sound form's
+largest certified scale (:func:`lessonlib.lmi.max_delay`) can never exceed the exact limit
+for constant delays (:func:`lessonlib.beyond.margins.delay_margin`); a bound above it is a
+counterexample to the form that certified it (lesson 06).
+"""
+
+from __future__ import annotations
+
+import itertools
+import math
+from collections.abc import Iterable, Sequence
+from dataclasses import dataclass
+from typing import Any
+
+import numpy as np
+from numpy.typing import ArrayLike
+
+from .. import _guard, lmi, theorem1
+from .._format import html_table, num, text_table
+from .._validate import as_system, integer, per_edge
+from ..system import MultiAgentSystem
+from ..verdict import Verdict
+from . import margins, roots
+
+#: A bound counts as exceeding the exact limit when ``bound > exact * (1 + EXCEED_RTOL)``.
+EXCEED_RTOL = 1e-6
+
+
+def _forms(forms: Sequence[Any] | None) -> list[tuple[Any, str]]:
+    """``(variant, structure)`` pairs (a variant a name or a form object); default Theorem 1's."""
+    out = list(theorem1.FORMS) if forms is None else [tuple(f) for f in forms]
+    for f in out:
+        if len(f) != 2:
+            raise ValueError(f"a form is (variant, structure); got {f!r}")
+        lmi.as_form(f[0])
+    return out
+
+
+def form_name(form: tuple[Any, str]) -> str:
+    """``"sound/kron"``, ``"legendre N=1/full"``: a form's label in tables and figures.
+
+    Examples
+    --------
+    >>> form_name(("paper", "full"))
+    'paper/full'
+    """
+    return f"{lmi.as_form(form[0]).name}/{form[1]}"
+
+
+@dataclass(frozen=True)
+class Comparison:
+    """Each form's bound beside the exact limit, one row per ray (a text and an HTML table).
+
+    ``rays`` holds ``(direction, exact, bounds)`` with ``exact`` a
+    :class:`~lessonlib.beyond.margins.DelayMargin` and ``bounds`` form name ->
+    :class:`~lessonlib.lmi.CertifiedBound`.
+    """
+
+    rays: tuple[tuple[tuple[float, ...], margins.DelayMargin, dict[str, float]], ...]
+    mu: tuple[float, ...]
+
+    @property
+    def counterexamples(self) -> list[tuple[tuple[float, ...], str]]:
+        """Every ``(direction, form)`` whose bound exceeds the exact limit."""
+        return [(d, name) for d, exact, bounds in self.rays for name, b in bounds.items()
+                if b > float(exact) * (1 + EXCEED_RTOL)]
+
+    def _rows(self) -> list[list[str]]:
+        rows = []
+        for d, exact, bounds in self.rays:
+            cells = [", ".join(num(x, 3) for x in d), f"{num(float(exact), 5)} ({exact.kind})"]
+            for b in bounds.values():
+                ratio = b / float(exact) if 0 < float(exact) < math.inf else math.nan
+                cells.append(f"{num(b, 5)}" + ("" if math.isnan(ratio) else f" ({ratio:.0%})")
+                             + (" EXCEEDS" if b > float(exact) * (1 + EXCEED_RTOL) else ""))
+            rows.append(cells)
+        return rows
+
+    def _table(self) -> tuple[list[str], list[list[str]], str]:
+        header = ["direction d", "exact limit"] + list(self.rays[0][2])
+        bad = len(self.counterexamples)
+        caption = (f"largest certified scale along each ray (mu = {list(self.mu)}) beside the "
+                   "exact constant-delay limit: " + (f"{bad} EXCEED it" if bad else
+                                                    "none exceeds it"))
+        return header, self._rows(), caption
+
+    def __repr__(self) -> str:
+        header, rows, caption = self._table()
+        return caption + "\n" + text_table(header, rows)
+
+    def _repr_html_(self) -> str:
+        header, rows, caption = self._table()
+        return html_table(header, rows, caption)
+
+
+def compare(system: MultiAgentSystem, directions: Iterable[ArrayLike] | None = None,
+            mu: ArrayLike = 0.0, forms: Sequence[Any] | None = None, tol: float = 1e-3
+            ) -> Comparison:
+    """Return each form's largest certified scale beside the exact limit, ray by ray.
+
+    ``directions`` are rays ``d`` (default one uniform bound); ``forms`` are ``(variant,
+    structure)`` pairs (default the four of Theorem 1); ``mu`` the LMI's rate bounds (0
+    compares like with like).
+
+    Examples
+    --------
+    >>> import lessonlib as ll
+    >>> table = compare(ll.examples.repaired(), forms=[("sound", "kron")], tol=1e-2)
+    >>> table.counterexamples, round(float(table.rays[0][1]), 3)
+    ([], 0.369)
+    """
+    system = as_system(system)
+    dirs = [np.ones(system.r)] if directions is None else [
+        per_edge("direction", d, system.r) for d in directions]
+    if not dirs:
+        raise ValueError("directions is empty: give at least one ray d")
+    pairs = _forms(forms)
+    _guard.check(f"comparing {len(pairs)} forms on {len(dirs)} rays", sum(
+        margins.margin_seconds(system, d)[0] for d in dirs) + len(dirs) * sum(
+        lmi.search_checks(100.0, tol) * lmi.check_seconds(system, lmi.as_form(v), s)[0]
+        for v, s in pairs))
+    rays = []
+    for d in dirs:
+        bounds = {form_name((v, s)): lmi.max_delay(system, mu, d, v, s, tol) for v, s in pairs}
+        rays.append((tuple(map(float, d)), margins.delay_margin(system, d), bounds))
+    return Comparison(tuple(rays), tuple(map(float, per_edge("mu", mu, system.r))))
+
+
+@dataclass(frozen=True)
+class SliceRegions:
+    """Certified regions of several forms inside the exact stable region, in one 2-D slice.
+
+    ``certified``: form name -> :class:`lessonlib.lmi.Region` on the rays ``angles``;
+    ``exact_radii``: the exact limit on those same rays (to compare); ``exact``: the exact
+    region's boundary ``(x, y)`` from ``len(exact[0])`` rays (to draw), found as ``method``
+    says; ``k1``, ``k2`` the slice's 0-based edges, the other bounds 0.
+    """
+
+    k1: int
+    k2: int
+    angles: np.ndarray
+    exact_radii: np.ndarray
+    exact: tuple[np.ndarray, np.ndarray]
+    certified: dict[str, lmi.Region]
+    method: str
+
+    def area_ratio(self, name: str) -> float:
+        """A form's certified area over the exact area (polygons on the rays; nan if unbounded).
+
+        Examples
+        --------
+        >>> q = np.linspace(0, np.pi / 2, 3)
+        >>> half = lmi.Region(0, 1, q, [0.5] * 3, "sound/kron")
+        >>> SliceRegions(0, 1, q, np.ones(3), (np.cos(q), np.sin(q)), {"s": half}, "").area_ratio("s")
+        0.25
+        """
+        def area(r: np.ndarray) -> float:
+            x, y = np.append(r * np.cos(self.angles), 0), np.append(r * np.sin(self.angles), 0)
+            return 0.5 * abs(float(x @ np.roll(y, -1) - y @ np.roll(x, -1)))
+
+        if not np.all(np.isfinite(self.exact_radii)):
+            return math.nan
+        return area(np.array(self.certified[name].radii, dtype=float)) / area(self.exact_radii)
+
+
+def slice_regions(system: MultiAgentSystem, mu: ArrayLike, k1: int = 0, k2: int = 1,
+                  n_rays: int = 9, forms: Sequence[Any] | None = None, tol: float = 5e-3,
+                  exact_rays: int = 64) -> SliceRegions:
+    """Return each form's certified region and the exact stable region in the slice ``(k1, k2)``.
+
+    The LMI forms are searched on ``n_rays`` rays; the exact boundary is the delay margin on
+    ``exact_rays`` rays (enough that refining changes nothing visible on the 3-agent
+    examples: 64 and 128 rays differ by under 1e-3 of the radius between neighbours).
+
+    Examples
+    --------
+    >>> import lessonlib as ll
+    >>> reg = slice_regions(ll.examples.repaired(), 0.0, 0, 2, n_rays=2,
+    ...                     forms=[("sound", "kron")], tol=0.05, exact_rays=8)
+    >>> bool(np.all(np.array(reg.certified["sound/kron"].radii) <= reg.exact_radii))
+    True
+    """
+    system = as_system(system)
+    n_rays, exact_rays = integer("n_rays", n_rays, 2), integer("exact_rays", exact_rays, 2)
+    pairs = _forms(forms)
+
+    def ray(theta: float) -> np.ndarray:
+        d = np.zeros(system.r)
+        d[k1], d[k2] = np.cos(theta), np.sin(theta)
+        return d
+
+    fine = np.linspace(0.0, np.pi / 2, exact_rays)
+    _guard.check(f"the exact region on {exact_rays} rays", sum(
+        margins.margin_seconds(system, ray(q))[0] for q in fine[:: max(1, exact_rays // 4)])
+        * exact_rays / len(fine[:: max(1, exact_rays // 4)]))
+    certified = {form_name((v, s)): lmi.region(system, mu, k1, k2, n_rays, v, s, tol)
+                 for v, s in pairs}
+    angles = np.linspace(0.0, np.pi / 2, n_rays)
+    radii = np.array([float(margins.delay_margin(system, ray(q))) for q in fine])
+    on_rays = np.array([float(margins.delay_margin(system, ray(q))) for q in angles])
+    return SliceRegions(k1, k2, angles, on_rays, (radii * np.cos(fine), radii * np.sin(fine)),
+                        certified, f"the exact boundary: the delay margin on {exact_rays} rays")
+
+
+@dataclass(frozen=True)
+class BoxCheck:
+    """The least stable constant delays on a grid of the box ``0 <= tau_k <= taubar_k``.
+
+    A form certifying ``taubar`` claims every delay of the box, so one unstable grid point
+    refutes it. ``verdict`` is the deciding point's (the first unstable one, else a
+    marginal one, else the least stable).
+    """
+
+    taubar: tuple[float, ...]
+    tau: tuple[float, ...]
+    abscissa: float
+    points: int
+    verdict: Verdict
+
+
+def worst_in_box(system: MultiAgentSystem, taubar: ArrayLike, points: int = 2) -> BoxCheck:
+    """Return the least stable of ``points ** r`` constant delays on a grid of the box.
+
+    ``points = 2``: the ``2^r`` corners, where some delays are 0 and others at their bound
+    (where the paper's V_4 step is furthest from true, ``docs/errata.md`` E6).
+
+    Examples
+    --------
+    >>> import lessonlib as ll
+    >>> box = worst_in_box(ll.examples.repaired(), [0.1, 0.1, 0.1])
+    >>> box.verdict.status, box.points
+    ('stable', 2)
+    """
+    system = as_system(system)
+    tb = per_edge("taubar", taubar, system.r)
+    points = integer("points", points, minimum=2)
+    _guard.check(f"{points ** len(tb)} grid points of the box",
+                 points ** len(tb) * roots.roots_seconds(system, tb, 1)[0])
+    worst, deciding, rank = (tb, -math.inf), None, -1
+    for tau in itertools.product(*(np.linspace(0.0, t, points) for t in tb)):
+        found = roots.characteristic_roots(system, np.array(tau), 1)
+        order = {False: 2, None: 1, True: 0}[found.verdict.holds]
+        if found.abscissa > worst[1]:
+            worst = (np.array(tau), found.abscissa)
+        if order > rank or (order == rank == 0 and found.abscissa >= worst[1]):
+            deciding, rank = found.verdict, order
+    return BoxCheck(tuple(map(float, tb)), tuple(map(float, worst[0])), float(worst[1]),
+                    points, deciding)
