@@ -1,15 +1,12 @@
 """The teaching layer: demos, figures, exercises and the report.
 
-This is the only part of lessonlib that imports ipywidgets or matplotlib; it holds no
-mathematics of its own and only calls the modules below it.
+The only part of lessonlib that imports ipywidgets or matplotlib; no mathematics of its own.
 
-``demo``          the demo pattern: controls -> compute -> show
-``widgets``       one slider demo per lesson
-``example_demo``  the numerical example's demo (lesson 05)
-``hierarchy_demo`` the hierarchy closing the gap, order by order (lesson 07)
-``plotting``      figures with the paper's notation
-``exercises``     the exercises' self-checks
-``report``        ``python -m lessonlib reproduce``: the paper's claims beside computed numbers
+``demo``       the demo pattern: controls -> compute -> show -> one PNG
+``demos``      the lessons' demos: ``graph_demo``, ``modes_demo``, ``inequality_demo``, ...
+``plotting``   figures with alt text: ``graph_figure``, ``figure1``, ``regions_figure``, ...
+``exercises``  the exercises' self-checks
+``report``     ``python -m lessonlib reproduce``: the paper's claims beside computed numbers
 """
 
 from __future__ import annotations
@@ -17,8 +14,7 @@ from __future__ import annotations
 import importlib
 from typing import Any
 
-_SUBMODULES = ('demo', 'example_demo', 'exercises', 'hierarchy_demo', 'plotting', 'report',
-               'widgets')
+_SUBMODULES = ("demo", "demos", "exercises", "plotting", "report")
 
 
 def __getattr__(name: str) -> Any:

@@ -1,0 +1,501 @@
+"""The lessons' demos, one factory each (``ll.teach.demos.graph_demo()``, ...). No mathematics.
+
+Each factory returns a :class:`lessonlib.teach.demo.Demo`: display it as a cell's last line,
+drive it from code with ``demo.set(name=value)`` and read ``demo.verdict``.
+
+======================  ======  ==================================================
+factory                 lesson  controls (and what it shows)
+======================  ======  ==================================================
+:func:`graph_demo`      01      family, N, listener, source, edge (graph, L, L_k)
+:func:`modes_demo`      02      example, graph, K11, K12 (eig(A - lambda_i BK))
+:func:`inequality_demo` 03      family, seed, h1, h2, tau (Lemmas 2, 3: ``bars``)
+:func:`theorem1_demo`   04      example, variant, structure, slice, taubar1..,
+                                mu1.. (Pi + xi^T Gamma xi, the certified region)
+:func:`example_demo`    05      not yet: waits for the new simulation and roots
+:func:`hierarchy_demo`  07      not yet: waits for lessonlib.beyond.hierarchy
+======================  ======  ==================================================
+"""
+
+from __future__ import annotations
+
+from collections.abc import Callable, Mapping
+from typing import Any
+
+import ipywidgets as w
+import numpy as np
+
+from .. import examples, graphs, inequalities, lemma1, lmi, theorem1
+from .._format import cnum, cnums, matrices_html, num
+from ..system import MultiAgentSystem
+from ..verdict import Verdict
+from . import plotting
+from .demo import Demo, _dropdown, _int_slider, _slider
+
+FAMILIES: dict[str, Callable[[int], np.ndarray]] = {
+    "paper's graph": lambda N: graphs.paper_graph(),
+    "directed path": graphs.path,
+    "undirected path": lambda N: graphs.path(N, directed=False),
+    "directed ring": graphs.ring,
+    "undirected ring": lambda N: graphs.ring(N, directed=False),
+    "directed star": graphs.star,
+    "undirected star": lambda N: graphs.star(N, directed=False),
+    "complete": graphs.complete,
+    "random digraph": lambda N: graphs.random_digraph(N, p=0.3, seed=0),
+}
+"""The graphs the demos offer, by name: a function of N (the paper's graph has N = 3)."""
+EXAMPLES = {"paper (as printed)": examples.paper, "alternative reading": examples.paper_alternative,
+            "repaired gain": examples.repaired}
+"""The readings of the numerical example (:mod:`lessonlib.examples`), by name."""
+MAX_AGENTS = 10
+TAUBAR_MAX, MU_MAX = 1.0, 0.99
+
+
+def _one_of(what: str, value: Any, choices: Any) -> None:
+    if value not in choices:
+        raise ValueError(f"unknown {what} {value!r}; choose one of {list(choices)}")
+
+
+def _examples() -> dict[str, examples.Example]:
+    return {name: build() for name, build in EXAMPLES.items()}  # python-control once, now
+
+
+def _panels(*texts: str) -> str:
+    names = ["Left", "Right"] if len(texts) == 2 else [f"Panel {k + 1}" for k in range(len(texts))]
+    return " ".join(f"{name}: {text}." for name, text in zip(names, texts, strict=True))
+
+
+# --------------------------------------------------------------------------- lesson 01
+class GraphDemo(Demo):
+    """Lesson 01: a graph family, N, and one edge to add or remove; see :func:`graph_demo`."""
+
+    def __init__(self, family: str = "paper's graph", N: int = 3) -> None:
+        _one_of("graph family", family, FAMILIES)
+        self.adjacency = FAMILIES[family](N)
+        n0 = len(self.adjacency)
+        agents = list(range(1, n0 + 1))
+        controls = {"family": _dropdown("graph family", list(FAMILIES), family),
+                    "N": _int_slider("agents N", n0, 2, MAX_AGENTS),
+                    "listener": _dropdown("agent i", agents, min(2, n0)),
+                    "source": _dropdown("listens to agent j", agents, 1),
+                    "edge": w.Checkbox(bool(self.adjacency[min(2, n0) - 1, 0]), indent=False,
+                                       description="edge: i listens to j")}
+        controls["N"].disabled = family == "paper's graph"
+        super().__init__("Graphs and Laplacians (lesson 01)", controls, size=(8.4, 3.6),
+                         rows=[["family", "N"], ["listener", "source", "edge"]])
+
+    def _sync(self, c: Mapping[str, w.Widget]) -> None:
+        i, j = c["listener"].value - 1, c["source"].value - 1
+        with self.quiet():
+            c["edge"].value = bool(self.adjacency[i, j]) if i != j else False
+            c["edge"].disabled = i == j
+
+    def on_control(self, name: str, value: Any) -> bool:
+        """Rebuild the graph (family, N), add or remove the edge (edge), sync the edge box."""
+        c = self.controls
+        if name in ("family", "N"):
+            self.adjacency = FAMILIES[c["family"].value](c["N"].value)
+            N = len(self.adjacency)
+            with self.quiet():
+                c["N"].value, c["N"].disabled = N, c["family"].value == "paper's graph"
+                if len(c["listener"].options) != N:
+                    c["listener"].options = c["source"].options = list(range(1, N + 1))
+                    c["listener"].value, c["source"].value = 2, 1
+        elif name == "edge":
+            i, j = c["listener"].value - 1, c["source"].value - 1
+            if i == j:
+                self._sync(c)
+                raise ValueError(f"agent {i + 1} cannot listen to itself (no self-loops)")
+            adj = self.adjacency.copy()
+            adj[i, j] = 1.0 if value else 0.0
+            self.adjacency = graphs.validate_adjacency(adj)
+        self._sync(c)
+        return name not in ("listener", "source")
+
+    def compute(self, values: Mapping[str, Any]) -> dict[str, Any]:
+        """Return the graph's edges, L, the L_k, eig(L) and its roots."""
+        adj = self.adjacency
+        return {"adjacency": adj, "edges": graphs.procedure1_edges(adj),
+                "L": graphs.laplacian(adj), "Lk": graphs.edge_laplacians(adj),
+                "spectrum": graphs.laplacian_spectrum(adj), "roots": graphs.roots(adj)}
+
+    def show(self, state: Mapping[str, Any], figure: Any) -> Verdict:
+        """Draw the graph and eig(L); list L and the L_k; say how connected it is."""
+        left, right = self.panels(1.2, 1, left=0.02, right=0.97, bottom=0.14, top=0.9,
+                                  wspace=0.15)
+        plotting.draw_graph(state["adjacency"], left)
+        state["spectrum_text"] = plotting.eigenvalues(
+            right, [("eig(L)", state["spectrum"], "o")], "eigenvalues of L", shade=False)
+        edges, N = state["edges"], len(state["adjacency"])
+        named = [("L = D − A", state["L"])] + [
+            (f"L_{k + 1}: edge ({i + 1}, {j + 1})", L) for k, ((i, j), L) in
+            enumerate(zip(edges[:8], state["Lk"], strict=False))]
+        self.details.value = matrices_html(named)
+        roots = [v + 1 for v in state["roots"]]
+        evidence = {"agents": N, "edges": len(edges), "roots": roots}
+        if len(roots) == N:
+            return Verdict("strongly connected", True, "every agent is a root", evidence)
+        if roots:
+            return Verdict("directed spanning tree", True, f"root(s) {roots}; not strongly "
+                           "connected (Assumption 1 as printed fails; Lemma 1 needs only the "
+                           "tree)", evidence)
+        return Verdict("no directed spanning tree", False, "no agent reaches every other, so "
+                       "0 is a repeated eigenvalue of L: no gain gives consensus", evidence)
+
+    def describe(self, state: Mapping[str, Any]) -> str:
+        """Describe the graph drawn (arrows, roots) and the spectrum of L."""
+        return _panels(plotting.describe_graph(state["adjacency"]), state["spectrum_text"])
+
+
+def graph_demo(family: str = "paper's graph", N: int = 3) -> GraphDemo:
+    """Return lesson 01's demo: controls ``family``, ``N``, ``listener``, ``source``, ``edge``.
+
+    ``listener`` and ``source`` are 1-based agents; ``edge`` says whether the listener listens
+    to the source (tick to add, untick to remove). ``demo.adjacency`` is the matrix shown.
+
+    Examples
+    --------
+    Cutting the directed ring 1 -> 2 -> 3 -> 4 -> 1 at 4 -> 1 leaves a tree rooted at 1:
+
+    >>> demo = graph_demo("directed ring", N=4)
+    >>> demo.verdict.status
+    'strongly connected'
+    >>> demo.set(listener=1, source=4, edge=False).verdict.status, graphs.roots(demo.adjacency)
+    ('directed spanning tree', [0])
+    """
+    return GraphDemo(family, N)
+
+
+# --------------------------------------------------------------------------- lesson 02
+class ModesDemo(Demo):
+    """Lesson 02: the gain and the graph set the zero-delay modes; see :func:`modes_demo`."""
+
+    def __init__(self, example: str = "paper (as printed)", graph: str = "paper's graph") -> None:
+        _one_of("example", example, EXAMPLES)
+        _one_of("graph", graph, FAMILIES)
+        self._examples = _examples()
+        K = self._examples[example].system.K
+        self._gains = [f"K{a + 1}{b + 1}" for a in range(K.shape[0]) for b in range(K.shape[1])]
+        controls = {"example": _dropdown("example", list(EXAMPLES), example),
+                    "graph": _dropdown("graph (3 agents)", list(FAMILIES), graph),
+                    **{g: _slider(f"K[{g[1]},{g[2]}]", float(v), -6.0, 6.0, 0.05)
+                       for g, v in zip(self._gains, K.ravel(), strict=True)}}
+        super().__init__("Lemma 1 and the zero-delay modes (lesson 02)", controls,
+                         size=(7.2, 3.8))
+
+    def on_control(self, name: str, value: Any) -> bool:
+        """Put a newly chosen example's own gain on the K sliders."""
+        if name == "example":
+            with self.quiet():
+                for g, v in zip(self._gains, self._examples[value].system.K.ravel(), strict=True):
+                    self.controls[g].value = float(v)
+        return True
+
+    def compute(self, values: Mapping[str, Any]) -> dict[str, Any]:
+        """Return the system at the sliders' gain and its modes (:func:`lessonlib.lemma1.modes`)."""
+        base = self._examples[values["example"]].system
+        K = np.array([values[g] for g in self._gains]).reshape(base.K.shape)
+        system = MultiAgentSystem(base.A, base.B, K, FAMILIES[values["graph"]](3))
+        return {"system": system, "modes": lemma1.modes(system)}
+
+    def show(self, state: Mapping[str, Any], figure: Any) -> Verdict:
+        """Plot each mode's eigenvalues (circles) and the whole z-system's (crosses)."""
+        m, system = state["modes"], state["system"]
+        (ax,) = self.panels(1, left=0.1, right=0.66, bottom=0.14, top=0.9)
+        groups = [(f"λ{i + 1} = {cnum(lam, 3)}", ev, "o") for i, (lam, ev) in
+                  enumerate(zip(m.laplacian_eigenvalues, m.mode_eigenvalues, strict=True))]
+        groups.append(("eig(I⊗A − L̄⊗BK)", m.global_eigenvalues, "x"))
+        state["text"] = plotting.eigenvalues(ax, groups, "zero-delay modes: eig(A − λᵢBK)")
+        self.details.value = "<br>".join(
+            f"λ{i + 1} = {cnum(lam, 4)}: eig(A − λ{i + 1}BK) = {cnums(ev, 4)}" for i, (lam, ev)
+            in enumerate(zip(m.laplacian_eigenvalues, m.mode_eigenvalues, strict=True)))
+        worst = int(np.argmax(m.abscissae))
+        evidence = {"abscissae": m.abscissae.tolist(), "K": system.K.ravel().tolist()}
+        if m.hurwitz:
+            return Verdict("consensus without delay", True, "every mode A − λᵢBK is Hurwitz "
+                           f"(rightmost Re = {num(m.abscissae.max(), 3)})", evidence)
+        return Verdict("no consensus without delay", False, f"the mode of λ{worst + 1} = "
+                       f"{cnum(m.laplacian_eigenvalues[worst], 3)} has an eigenvalue at Re = "
+                       f"{num(m.abscissae[worst], 3)} ≥ 0", evidence)
+
+    def describe(self, state: Mapping[str, Any]) -> str:
+        """Describe the eigenvalues of each mode and of the whole."""
+        return state["text"] + "."
+
+
+def modes_demo(example: str = "paper (as printed)", graph: str = "paper's graph") -> ModesDemo:
+    """Return lesson 02's demo: controls ``example``, ``graph`` and the gain's ``K11``, ``K12``.
+
+    Examples
+    --------
+    >>> demo = modes_demo()
+    >>> demo.verdict.status
+    'no consensus without delay'
+    >>> demo.set(example="repaired gain").verdict.status
+    'consensus without delay'
+    """
+    return ModesDemo(example, graph)
+
+
+# --------------------------------------------------------------------------- lesson 03
+class InequalityDemo(Demo):
+    """Lesson 03: both sides of Lemmas 2 and 3 on a function; see :func:`inequality_demo`."""
+
+    def __init__(self, family: str = "trigonometric", seed: int = 0, h1: float = 0.0,
+                 h2: float = 1.0, tau: float = 0.5) -> None:
+        _one_of("function family", family, inequalities.FAMILIES)
+        controls = {"family": _dropdown("function z", list(inequalities.FAMILIES), family),
+                    "seed": _int_slider("seed", seed, 0, 20),
+                    "h1": _slider("h1", h1, 0.0, 3.0, 0.05),
+                    "h2": _slider("h2", h2, 0.0, 3.0, 0.05),
+                    "tau": _slider("τ(t)", tau, 0.0, 3.0, 0.05)}
+        super().__init__("Lemmas 2 and 3 on a function (lesson 03)", controls, size=(8.4, 3.4))
+
+    @property
+    def bars(self) -> dict[str, float]:
+        """The values shown: the integral side, then the right sides of Lemma 2, 3, printed 3."""
+        return dict(self.state["bars"])
+
+    def compute(self, values: Mapping[str, Any]) -> dict[str, Any]:
+        """Evaluate Lemma 2 on [t - h2, t - h1] and Lemma 3 (both forms) at t = 0."""
+        f = inequalities.random_function(values["family"], n=2, seed=values["seed"])
+        h1, h2, tau = values["h1"], values["h2"], values["tau"]
+        three = inequalities.split_bound(f, h1, h2, tau)
+        printed = inequalities.split_bound(f, h1, h2, tau, printed=True)
+        two = inequalities.jensen(f, gamma=h2 - h1, t=-h1)
+        s = np.linspace(-max(h2, 1.0) - 0.3, 0.3, 300)
+        return {"f": f, "s": s, "z": f(s), "bounds": (two, three, printed),
+                "bars": {"integral side": three.lhs, "Lemma 2": two.rhs, "Lemma 3": three.rhs,
+                         "Lemma 3 printed (+Y)": printed.rhs}}
+
+    def show(self, state: Mapping[str, Any], figure: Any) -> Verdict:
+        """Shade the interval, mark the samples of zeta, draw the bars."""
+        left, right = self.panels(1.2, 1, left=0.07, right=0.97, bottom=0.15, top=0.88,
+                                  wspace=0.55)
+        v = self.values()
+        h1, h2, tau = v["h1"], v["h2"], v["tau"]
+        left.axvspan(-h2, -h1, color="#dddddd", label="[t − h2, t − h1]")
+        for c in range(2):
+            left.plot(state["s"], state["z"][:, c], color=plotting.COLOURS[c], lw=1.6,
+                      label=f"z{c + 1}(s)")
+            zeta = state["f"](np.array([-h1, -tau, -h2]))[:, c]
+            left.plot([-h1, -tau, -h2], zeta, "o", color=plotting.COLOURS[c], ms=6)
+        for at, name in ((-h2, "t−h2"), (-tau, "t−τ"), (-h1, "t−h1")):
+            left.axvline(at, color="#777777", lw=0.8, ls=":")
+            left.annotate(name, (at, 1.0), xycoords=("data", "axes fraction"), ha="center",
+                          va="bottom", fontsize=9)
+        left.set_xlabel("s")
+        lo, hi = 1.1 * min(state["z"].min(), 0.0), 1.1 * max(state["z"].max(), 0.0)
+        left.set_ylim(-plotting.nice(-lo) if lo < 0 else 0, plotting.nice(hi) if hi > 0 else 1)
+        left.set_title(f"{state['f'].name}, t = 0; dots: ζ", fontsize=10, pad=16)
+        left.legend(fontsize=8, loc="best")
+        state["text"] = plotting.bars(right, state["bars"], "both sides (≤ must hold)")
+        two, three, printed = state["bounds"]
+        ok = all(b.holds for b in state["bounds"])
+        tighter = "Lemma 3" if three.rhs < two.rhs else "Lemma 2"
+        self.details.value = "<br>".join(str(b) for b in state["bounds"])
+        return Verdict("both bounds hold" if ok else "a bound FAILS", ok,
+                       f"integral side {num(three.lhs, 4)} ≤ Lemma 2 {num(two.rhs, 4)}, Lemma 3 "
+                       f"{num(three.rhs, 4)}, printed {num(printed.rhs, 4)}; {tighter} is "
+                       "tighter here", dict(state["bars"]))
+
+    def describe(self, state: Mapping[str, Any]) -> str:
+        """Describe the function with the interval and the samples, and the bars."""
+        v = self.values()
+        return _panels(f"the two components of {state['f'].name} for s from "
+                       f"{num(state['s'][0], 3)} to {num(state['s'][-1], 3)}, the interval "
+                       f"[{num(-v['h2'], 3)}, {num(-v['h1'], 3)}] shaded and the samples at "
+                       f"s = {num(-v['h1'], 3)}, {num(-v['tau'], 3)}, {num(-v['h2'], 3)}",
+                       state["text"])
+
+
+def inequality_demo(family: str = "trigonometric", seed: int = 0, h1: float = 0.0,
+                    h2: float = 1.0, tau: float = 0.5) -> InequalityDemo:
+    """Return lesson 03's demo: controls ``family``, ``seed``, ``h1``, ``h2``, ``tau``.
+
+    ``demo.bars`` holds the four values drawn (integral side, Lemma 2, Lemma 3, printed).
+
+    Examples
+    --------
+    On an affine z Lemma 2 is an equality:
+
+    >>> b = inequality_demo(family="affine").bars
+    >>> bool(np.isclose(b["integral side"], b["Lemma 2"])), b["Lemma 3"] > b["Lemma 2"]
+    (True, True)
+    """
+    return InequalityDemo(family, seed, h1, h2, tau)
+
+
+# --------------------------------------------------------------------------- lesson 04
+VARIANTS = {"sound (V4 step repaired)": "sound", "as printed (unproven V4 step)": "paper"}
+STRUCTURES = {"I ⊗ X (as printed)": "kron", "full matrices": "full"}
+_MARKS = {"yes": ("o", "#1b7837", "certified", "green dot"),
+          "unproven": ("D", "#6a3d9a", "certified only by the LMI as printed", "purple diamond"),
+          "no": ("X", "#b2182b", "not certified", "red cross"),
+          "undecided": ("s", "#8c510a", "undecided", "brown square")}
+
+
+class Theorem1Demo(Demo):
+    """Lesson 04: Theorem 1's LMI at the sliders' bounds; see :func:`theorem1_demo`."""
+
+    def __init__(self, example: str = "repaired gain", variant: str = "sound",
+                 structure: str = "kron", n_rays: int = 7) -> None:
+        _one_of("example", example, EXAMPLES)
+        _one_of("variant", variant, VARIANTS.values())
+        _one_of("structure", structure, STRUCTURES.values())
+        self._examples, self.n_rays, self.regions = _examples(), n_rays, {}
+        ex = self._examples[example]
+        r = ex.system.r
+        pairs = [(f"τ̄{k + 1}, τ̄{j + 1}", (k, j)) for k, j in theorem1.pairs(r)]
+        controls = {"example": _dropdown("example", list(EXAMPLES), example),
+                    "variant": _dropdown("variant", list(VARIANTS.items()), variant),
+                    "structure": _dropdown("structure", list(STRUCTURES.items()), structure),
+                    "slice": _dropdown("slice", pairs, pairs[0][1]),
+                    **{f"taubar{k + 1}": _slider(f"τ̄{k + 1}", 0.1, 0.0, TAUBAR_MAX, 0.005, ".3f")
+                       for k in range(r)},
+                    **{f"mu{k + 1}": _slider(f"μ{k + 1}", ex.mu[k], 0.0, MU_MAX, 0.01)
+                       for k in range(r)}}
+        self.button = w.Button(description="certified region", tooltip="bisect along rays")
+        self.button.on_click(lambda _: self.compute_region(wait=False))
+        rows = [["example", "variant"], ["structure", "slice"],
+                *([f"taubar{k + 1}", f"mu{k + 1}"] for k in range(r))]
+        super().__init__("Theorem 1's LMI, live (lesson 04)", controls, rows, (8.4, 3.9),
+                         [self.button])
+
+    def _bounds(self, v: Mapping[str, Any]) -> tuple[list[float], list[float]]:
+        r = self._examples[v["example"]].system.r
+        return [v[f"taubar{k + 1}"] for k in range(r)], [v[f"mu{k + 1}"] for k in range(r)]
+
+    def _key(self, v: Mapping[str, Any]) -> tuple:
+        taubar, mu = self._bounds(v)
+        k1, k2 = v["slice"]
+        rest = tuple(t for k, t in enumerate(taubar) if k not in (k1, k2))
+        return v["example"], v["variant"], v["structure"], v["slice"], tuple(mu), rest
+
+    def compute_region(self, wait: bool = True) -> bool:
+        """Bisect the certified region of the slice (:func:`lessonlib.lmi.region`), then redraw.
+
+        The other bounds stay at their sliders. ``wait=False`` (the button) works in a
+        background thread on a copy of the system (its own compiled LMI).
+        """
+        v = self.values()
+        taubar, mu = self._bounds(v)
+        system = self._examples[v["example"]].system.replace()  # not the sliders' engine
+        key = self._key(v)
+
+        def work() -> lmi.Region:
+            return lmi.region(system, mu, *v["slice"], n_rays=self.n_rays, variant=v["variant"],
+                              structure=v["structure"], tol=5e-3, others=taubar,
+                              alpha_max=2 * TAUBAR_MAX)
+
+        return self.run_job(f"certified region along {self.n_rays} rays", work,
+                            lambda found: self.regions.__setitem__(key, found), wait)
+
+    def compute(self, values: Mapping[str, Any]) -> dict[str, Any]:
+        """Check Theorem 1 at the sliders (:func:`lessonlib.lmi.check`) and assemble eq. (20)."""
+        system = self._examples[values["example"]].system
+        taubar, mu = self._bounds(values)
+        result = lmi.check(system, taubar, mu, values["variant"], values["structure"])
+        cert = result.certificate
+        if cert is None:  # no certificate: show the block pattern with identities
+            side = system.n if values["structure"] == "kron" else (system.N - 1) * system.n
+            names = ["P", *(f"{L}{k + 1}" for L in "QR" for k in range(system.r)),
+                     *(f"S{k + 1}{j + 1}" for k, j in theorem1.pairs(system.r))]
+            cert = {name: np.eye(side) for name in names}
+        blocks = theorem1.blocks(system, cert, taubar, mu, values["variant"])
+        return {"result": result, "blocks": blocks, "taubar": taubar, "r": system.r,
+                "region": self.regions.get(self._key(values)), "slice": values["slice"]}
+
+    def show(self, state: Mapping[str, Any], figure: Any) -> Verdict:
+        """Draw Pi + xi^T Gamma xi block by block and the sliders' point in the slice."""
+        res, B = state["result"], state["blocks"]
+        verdict = res.verdict
+        left, right = self.panels(1.35, 1, left=0.1, right=0.97, bottom=0.2, top=0.9,
+                                  wspace=0.35)
+        printed = "" if res.proven else ", LMI as printed"
+        title = (f"Π + ξᵀΓξ (eq. 20), certificate{printed}" if res.certificate is not None
+                 else "no certificate: Π + ξᵀΓξ with P=Q=R=S=I")
+        text = plotting.block_matrix(left, B.compact, theorem1.block_labels(state["r"]), B.d,
+                                     title)
+        (k1, k2), tb = state["slice"], state["taubar"]
+        marker, colour, word, shape = _MARKS[verdict.kind]
+        region, note = state["region"], ""
+        if region is not None:
+            x, y = region.points()
+            right.fill(np.r_[0, x, 0], np.r_[0, y, 0], color="#c7e9c0")
+            note = (f"; the certified region of {region.form} reaches {num(x[0], 3)} and "
+                    f"{num(y[-1], 3)} on the axes")
+        right.plot(tb[k1], tb[k2], marker, color=colour, ms=10)
+        top = 0.6 if max(tb[k1], tb[k2]) <= 0.55 else TAUBAR_MAX
+        right.set_xlim(0, top)
+        right.set_ylim(0, top)
+        right.set_xlabel(f"τ̄{k1 + 1}")
+        right.set_ylabel(f"τ̄{k2 + 1}")
+        right.set_title(f"sliders' point: {word}" + (f"\ngreen: certified by {region.form}" if
+                        region is not None else "\n(“certified region” shades it)"),
+                        fontsize=9)
+        state["texts"] = (text, f"the slice of τ̄{k1 + 1} and τ̄{k2 + 1}: the sliders' point "
+                          f"({num(tb[k1], 3)}, {num(tb[k2], 3)}) is {word} ({shape})"
+                          + note)
+        self.details.value = (f"{res.form}: {res.status}; solve {res.solve_time * 1e3:.0f} ms"
+                              .replace("<", "&lt;"))
+        return verdict
+
+    def describe(self, state: Mapping[str, Any]) -> str:
+        """Describe the block matrix with its largest eigenvalue, and the slice."""
+        return _panels(*state["texts"])
+
+
+def theorem1_demo(example: str = "repaired gain", variant: str = "sound",
+                  structure: str = "kron", n_rays: int = 7) -> Theorem1Demo:
+    """Return lesson 04's demo: each move solves, verifies Theorem 1 (:func:`lessonlib.lmi.check`).
+
+    Controls ``example``, ``variant`` (``"sound"``, default, or ``"paper"``: the LMI as
+    printed, labelled unproven), ``structure`` (``"kron"`` or ``"full"``), ``slice`` (two
+    edges), ``taubar1``.. and ``mu1``..; the button (or ``demo.compute_region()``) bisects
+    the certified region of the slice along ``n_rays`` rays. The verdict is the
+    :class:`lessonlib.lmi.LMIResult`'s.
+
+    Examples
+    --------
+    >>> demo = theorem1_demo()
+    >>> demo.status_text[:11]
+    '✔ certified'
+    >>> demo.set(variant="paper").status_text[:45]
+    '✔? certified by the LMI as printed (unproven)'
+    """
+    return Theorem1Demo(example, variant, structure, n_rays)
+
+
+# ---------------------------------------------------------------------- lessons 05, 07
+def example_demo(**_: Any) -> Demo:
+    """Lesson 05's demo (not written yet); raises NotImplementedError.
+
+    TODO(teach): per-edge delays (constant, or time-varying with a rate), trajectories as in
+    :func:`lessonlib.teach.plotting.figure1`, and the simulation, Theorem 1 and exact-roots
+    verdicts side by side, once branches ``sim`` and ``exact`` are merged.
+
+    Examples
+    --------
+    >>> example_demo()
+    Traceback (most recent call last):
+    ...
+    NotImplementedError: example_demo waits for the new simulation and lessonlib.beyond.roots
+    """
+    raise NotImplementedError("example_demo waits for the new simulation and "
+                              "lessonlib.beyond.roots")
+
+
+def hierarchy_demo(**_: Any) -> Demo:
+    """Lesson 07's demo (not written yet); raises NotImplementedError.
+
+    TODO(teach): certified regions of Legendre(order) / Wirtinger(order) forms inside the
+    exact region (:func:`lessonlib.teach.plotting.regions_figure`), once ``hier`` is merged.
+
+    Examples
+    --------
+    >>> hierarchy_demo()
+    Traceback (most recent call last):
+    ...
+    NotImplementedError: hierarchy_demo waits for lessonlib.beyond.hierarchy
+    """
+    raise NotImplementedError("hierarchy_demo waits for lessonlib.beyond.hierarchy")
