@@ -70,7 +70,7 @@ def new_figure(width: float, height: float, dpi: float = DPI) -> AltFigure:
     Examples
     --------
     >>> new_figure(4, 3).png()[:4]
-    b'\\x89PNG'
+    b'\x89PNG'
     """
     fig = AltFigure(figsize=(width, height), dpi=dpi)
     FigureCanvasAgg(fig)
