@@ -32,8 +32,8 @@ sys.path.insert(0, str(ROOT / "tools"))
 from headless_browser import ARGS, CHROMIUM, local_only  # noqa: E402
 
 DEMOS = {  # dashboard -> (factory, delay control pushed, its description)
-    "theorem1": (ll.teach.widgets.theorem1_demo, "taubar1", "τ̄1"),
-    "numerical_example": (ll.teach.widgets.example_demo, "tau2", "τ2"),
+    "theorem1": (ll.teach.demos.theorem1_demo, "taubar1", "τ̄1"),
+    "numerical_example": (ll.teach.demos.example_demo, "tau2", "τ2"),
 }
 
 

@@ -61,8 +61,8 @@ layer = "lessonlib.teach" if (pathlib.Path(lessonlib.__file__).parent / "teach")
 demo = importlib.import_module(layer + "{module}").{factory}()
 time.sleep({settle})
 demo"""
-FACTORIES = {"theorem1": (".widgets", "theorem1_demo"),
-             "example": (".example_demo", "example_demo")}
+FACTORIES = {"theorem1": (".demos", "theorem1_demo"),
+             "example": (".demos", "example_demo")}  # a stub until sim and exact merge
 
 
 def _factory(name: str):

@@ -44,7 +44,7 @@ def test_html_command_renders_the_lesson_with_the_demo_snapshot(tmp_path):
     snap = snapshots[0]
     text = html.unescape(re.sub(r"<[^>]+>", " ", snap))
     text = re.sub(r"\s+", " ", text)
-    demo = ll.teach.widgets.graph_demo()  # what the lesson's cell displays, computed here
+    demo = ll.teach.demos.graph_demo()  # what the lesson's cell displays, computed here
     assert demo.title in text
     assert demo.status_text in text  # the initial verdict, word for word
     # the controls as the student sees them: a dropdown shows its label (agent "2", not 1)

@@ -29,10 +29,10 @@ from headless_lab import headless_lab  # tools/ is on sys.path when run
 
 CELLS = [
     "import lessonlib as ll",
-    "ll.teach.widgets.graph_demo()",
-    "ll.teach.widgets.modes_demo()",
-    "ll.teach.widgets.inequality_demo()",
-    "ll.teach.widgets.theorem1_demo(n_rays=6)",
+    "ll.teach.demos.graph_demo()",
+    "ll.teach.demos.modes_demo()",
+    "ll.teach.demos.inequality_demo()",
+    "ll.teach.demos.theorem1_demo(n_rays=6)",
     "print('all cells ran')",
 ]
 

@@ -169,13 +169,13 @@ class Dashboard:
 def _theorem1_demo():
     import lessonlib as ll
 
-    return ll.teach.widgets.theorem1_demo()
+    return ll.teach.demos.theorem1_demo()
 
 
 def _example_demo():
     import lessonlib as ll
 
-    return ll.teach.widgets.example_demo()
+    return ll.teach.demos.example_demo()
 
 
 DASHBOARDS = [
