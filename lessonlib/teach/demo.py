@@ -97,18 +97,8 @@ def _shown(ctl: w.Widget) -> str:
 class Demo:
     r"""Base of the lesson demos (see the module docstring).
 
-    Parameters
-    ----------
-    title : str
-        Shown above the controls.
-    controls : mapping of str to ipywidgets widget
-        By name, in display order; ``demo.set(name=value)`` drives them.
-    rows : list of list of str, optional
-        Rows of control names (default two per row).
-    size : tuple of float
-        The picture in inches, at :data:`lessonlib.teach.plotting.DPI`.
-    extra : list of widgets
-        Shown under the controls (buttons).
+    ``controls`` (by name, in display order) are laid out in ``rows`` (default two per row),
+    ``extra`` widgets (buttons) under them; ``size`` is the picture's, in inches.
 
     Examples
     --------
@@ -145,13 +135,11 @@ class Demo:
             ctl.observe(lambda change, name=name: self._changed(name, change["new"]), "value")
         self.refresh()
 
-    def compute(self, values: Mapping[str, Any]) -> Any:
+    def compute(self, values: Mapping[str, Any]) -> Any:  # pragma: no cover - abstract
         """Return the state for the controls' values (raise ValueError for a bad choice)."""
-        raise NotImplementedError
 
-    def show(self, state: Any, figure: Any) -> Verdict:
+    def show(self, state: Any, figure: Any) -> Verdict:  # pragma: no cover - abstract
         """Draw ``state`` on :meth:`panels`, fill :attr:`details`; return the verdict."""
-        raise NotImplementedError
 
     def describe(self, state: Any) -> str:
         """Return the picture's alt text for ``state`` (by default the title)."""
@@ -266,7 +254,7 @@ class Demo:
             return False
 
     def _fail(self, exc: Exception) -> None:
-        self.last_error, self.last_traceback = exc, traceback.format_exc()
+        self.last_error, self.last_traceback = exc, "".join(traceback.format_exception(exc))
         if isinstance(exc, (ValueError, ArithmeticError)):
             self.verdict = Verdict("warning", None, f"{exc} (the picture still shows the last "
                                    "valid choice)", {"problem": "warning"})
@@ -291,14 +279,12 @@ class Demo:
         def run() -> None:
             try:
                 result = work()
-                with self._lock:
-                    self._progress = ""
-                    done(result)
-                    self.refresh()
             except Exception as exc:
-                with self._lock:
-                    self._progress = ""
-                    self._fail(exc)
+                result = exc
+            with self._lock:
+                self._progress = ""
+                self._fail(result) if isinstance(result, Exception) else done(result)
+                self.refresh() if not isinstance(result, Exception) else None
 
         self._job = threading.Thread(target=run, daemon=True, name=f"lessonlib {label}")
         self._job.start()

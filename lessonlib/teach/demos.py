@@ -273,21 +273,22 @@ class InequalityDemo(Demo):
                                   wspace=0.55)
         v = self.values()
         h1, h2, tau = v["h1"], v["h2"], v["tau"]
-        left.axvspan(-h2, -h1, color="#dddddd", label="[t − h2, t − h1]")
+        left.axvspan(-h2, -h1, color="#dddddd")
         for c in range(2):
-            left.plot(state["s"], state["z"][:, c], color=plotting.COLOURS[c], lw=1.6,
-                      label=f"z{c + 1}(s)")
+            left.plot(state["s"], state["z"][:, c], color=plotting.COLOURS[c], lw=1.6)
+            left.text(state["s"][0], state["z"][0, c], f" z{c + 1}", va="bottom",
+                      color=plotting.COLOURS[c], fontsize=9)
             zeta = state["f"](np.array([-h1, -tau, -h2]))[:, c]
             left.plot([-h1, -tau, -h2], zeta, "o", color=plotting.COLOURS[c], ms=6)
-        for at, name in ((-h2, "t−h2"), (-tau, "t−τ"), (-h1, "t−h1")):
+        for at, name, y in ((-h2, "t−h2", 1.0), (-tau, "t−τ", 0.0), (-h1, "t−h1", 1.0)):
             left.axvline(at, color="#777777", lw=0.8, ls=":")
-            left.annotate(name, (at, 1.0), xycoords=("data", "axes fraction"), ha="center",
+            left.annotate(name, (at, y), xycoords=("data", "axes fraction"), ha="center",
                           va="bottom", fontsize=9)
         left.set_xlabel("s")
         lo, hi = 1.1 * min(state["z"].min(), 0.0), 1.1 * max(state["z"].max(), 0.0)
         left.set_ylim(-plotting.nice(-lo) if lo < 0 else 0, plotting.nice(hi) if hi > 0 else 1)
-        left.set_title(f"{state['f'].name}, t = 0; dots: ζ", fontsize=10, pad=16)
-        left.legend(fontsize=8, loc="best")
+        left.set_title(f"{state['f'].name}, t = 0; grey: [t−h2, t−h1], dots: ζ", fontsize=9,
+                       pad=16)
         state["text"] = plotting.bars(right, state["bars"], "both sides (≤ must hold)")
         two, three, printed = state["bounds"]
         ok = all(b.holds for b in state["bounds"])
