@@ -431,7 +431,14 @@ def _polyline(item: Any, angles: Any = None) -> tuple[np.ndarray, np.ndarray]:
     return np.asarray(x, dtype=float), np.asarray(y, dtype=float)
 
 
-def _form_label(form: Any) -> str:
+def form_label(form: Any) -> str:
+    """Return a form's label: ``("sound", "kron")`` -> ``"sound/kron"``; a name stays itself.
+
+    Examples
+    --------
+    >>> form_label(("paper", "full")), form_label("legendre 2/full")
+    ('paper/full', 'legendre 2/full')
+    """
     return "/".join(str(getattr(p, "name", p)) for p in form) if isinstance(form, tuple) \
         else str(form)
 
@@ -477,7 +484,7 @@ def regions_figure(regions: Any, title: str = "", forms: Sequence[Any] | None = 
     parts = []
     for n, form in enumerate(shown):
         x, y = _polyline(certified[form], angles)
-        label = _form_label(form)
+        label = form_label(form)
         dashed = "paper" in label
         ax.plot(x, y, "--" if dashed else "-", color=COLOURS[n % 10], lw=1.8, label=label,
                 marker="." if len(x) < 40 else None, ms=6)  # few rays: show the samples
