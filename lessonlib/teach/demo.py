@@ -1,19 +1,13 @@
-"""The pattern of every lesson demo: controls -> compute -> show -> one PNG in an Image widget.
+"""The lesson demos' pattern: controls -> compute -> show -> one PNG in an Image widget.
 
-A :class:`Demo` subclass implements ``compute(values) -> state`` (lessonlib's modules do the
-work), ``show(state, figure) -> Verdict`` (draws on :meth:`Demo.panels`, axes made once) and
-``describe(state)`` (the alt text). Each move draws the figure with Agg, outside pyplot, into
-the PNG bytes of the Image: nothing is shown twice, nothing flickers (JupyterLab 4, Voila,
-nbconvert). When the axes' limits, ticks and titles are those of the last move, only what
-:func:`lessonlib.teach.plotting.wipe` removes (the data) is redrawn over the saved background.
-Without a kernel a demo shows a static HTML snapshot (controls' values, verdict, picture).
-
-The status line is a Verdict (mark, word, sentence: never colour alone). A widget never
-dies: an exception in a callback is a warning (``ValueError``, ``ArithmeticError``) or an
-internal error (anything else; ``demo.last_traceback``) in the status line, the picture keeps
-the last valid state and the next move works. Accessibility with plain ipywidgets: every
-control has a visible description; the alt text is the Image's ``tooltip`` (the ``title``
-that names an ``<img>``) and the snapshot's ``alt``.
+A :class:`Demo` subclass writes ``compute(values) -> state`` (lessonlib does the work),
+``show(state, figure) -> Verdict`` (on :meth:`Demo.panels`) and ``describe(state)`` (alt text).
+Each move draws with Agg, outside pyplot, into the Image's PNG: nothing shows twice or
+flickers (JupyterLab 4, Voila, nbconvert); while limits, ticks and titles stay, only the data
+are redrawn over the saved background. Without a kernel a demo is a static HTML snapshot. The
+status line is a Verdict (mark, word, sentence); an exception in a callback becomes a warning
+(``ValueError``, ``ArithmeticError``) or an internal error there, and the next move works.
+Every control has a visible description; the alt text is the Image's ``tooltip`` (its title).
 """
 
 from __future__ import annotations
@@ -21,7 +15,6 @@ from __future__ import annotations
 import base64
 import html
 import io
-import threading
 import time
 import traceback
 from collections.abc import Callable, Iterator, Mapping
@@ -37,7 +30,6 @@ from . import plotting
 
 PROBLEMS = {"warning": ("#b35806", "⚠", "warning"), "error": ("#b2182b", "⛔", "internal error")}
 """Colour, mark and word of the two problems a status line shows instead of an answer."""
-_STYLE = {"description_width": "initial"}
 
 
 def _style(verdict: Verdict) -> tuple[str, str]:
@@ -73,21 +65,6 @@ def status_html(verdict: Verdict) -> str:
             f"{html.escape(text[word:])}</span>")
 
 
-def _slider(description: str, value: float, lo: float, hi: float, step: float,
-            fmt: str = ".2f") -> w.FloatSlider:
-    return w.FloatSlider(value=value, min=lo, max=hi, step=step, description=description,
-                         readout_format=fmt, continuous_update=False, style=_STYLE)
-
-
-def _int_slider(description: str, value: int, lo: int, hi: int) -> w.IntSlider:
-    return w.IntSlider(value=value, min=lo, max=hi, description=description, style=_STYLE,
-                       continuous_update=False)
-
-
-def _dropdown(description: str, options: Any, value: Any) -> w.Dropdown:
-    return w.Dropdown(options=options, value=value, description=description, style=_STYLE)
-
-
 def _shown(ctl: w.Widget) -> str:
     if hasattr(ctl, "options") and getattr(ctl, "label", None) is not None:
         return str(ctl.label)
@@ -108,7 +85,8 @@ class Demo:
     ...     def show(self, state, figure):
     ...         self.panels(1)[0].bar([0], [state])
     ...         return Verdict("squared", True, f"{state:g}")
-    >>> d = Square("square", {"x": _slider("x", 2.0, -3, 3, 0.1)}, size=(2, 2))
+    >>> import ipywidgets
+    >>> d = Square("square", {"x": ipywidgets.FloatSlider(2.0, description="x")}, size=(2, 2))
     >>> d.set(x=3.0).status_text, d.png[:4], d.for_projector(2).image.width
     ('✔ squared: 9', b'\x89PNG', '360')
     """
@@ -120,8 +98,8 @@ class Demo:
         self.state, self.verdict = None, Verdict("starting", None)
         self.alt_text, self.last_traceback, self.last_error = title, "", None
         self.timings: dict[str, float] = {}
-        self._lock, self._hold, self._quiet, self._failed = threading.RLock(), 0, 0, False
-        self._progress, self._scale, self._job, self._axes = "", 1.0, None, []
+        self._hold, self._quiet, self._failed = 0, 0, False
+        self._progress, self._scale, self._axes = "", 1.0, []
         self._background: tuple[Any, Any] | None = None
         self.image = w.Image(format="png", width=str(round(size[0] * plotting.DPI)))
         self.status, self.details, self._css = w.HTML(), w.HTML(), w.HTML()
@@ -169,15 +147,14 @@ class Demo:
         if unknown:
             raise ValueError(f"no control(s) {sorted(unknown)}; the controls are "
                              f"{list(self.controls)}")
-        with self._lock:
-            self._hold, self._failed = self._hold + 1, False
-            try:
-                for name, value in values.items():
-                    self.controls[name].value = value
-            finally:
-                self._hold -= 1
-            if not self._failed:
-                self.refresh()
+        self._hold, self._failed = self._hold + 1, False
+        try:
+            for name, value in values.items():
+                self.controls[name].value = value
+        finally:
+            self._hold -= 1
+        if not self._failed:
+            self.refresh()
         return self
 
     @contextmanager
@@ -192,17 +169,15 @@ class Demo:
     def _changed(self, name: str, value: Any) -> None:
         if self._quiet:
             return
-        with self._lock:
-            redraw = []
-            if not self._safely(lambda: redraw.append(self.on_control(name, value))):
-                self._failed = True
-            elif redraw[0] is not False and not self._hold:
-                self.refresh()
+        redraw = []
+        if not self._safely(lambda: redraw.append(self.on_control(name, value))):
+            self._failed = True
+        elif redraw[0] is not False and not self._hold:
+            self.refresh()
 
     def refresh(self) -> None:
         """Compute, draw and show the current controls (errors go to the status line)."""
-        with self._lock:
-            self._safely(self._update)
+        self._safely(self._update)
 
     def _update(self) -> None:
         start = time.perf_counter()
@@ -210,7 +185,7 @@ class Demo:
             state = self.compute(self.values())
         mid = time.perf_counter()
         for ax in self._axes:
-            plotting.wipe(ax)
+            plotting._wipe(ax)
         verdict = self.show(state, self.figure)
         png, alt = self._render(), self.describe(state)
         self.state, self.verdict, self.alt_text, self.last_error = state, verdict, alt, None
@@ -250,51 +225,30 @@ class Demo:
             work()
             return True
         except Exception as exc:  # a widget never dies: the message goes to the status line
-            self._fail(exc)
+            self.last_error, self.last_traceback = exc, traceback.format_exc()
+            if isinstance(exc, (ValueError, ArithmeticError)):
+                self.verdict = Verdict("warning", None, f"{exc} (the picture still shows the "
+                                       "last valid choice)", {"problem": "warning"})
+            else:
+                self.verdict = Verdict("internal error", None, f"{type(exc).__name__}: {exc}; "
+                                       "the demo stays usable (see demo.last_traceback)",
+                                       {"problem": "error"})
+            self._show_status()
             return False
 
-    def _fail(self, exc: Exception) -> None:
-        self.last_error, self.last_traceback = exc, "".join(traceback.format_exception(exc))
-        if isinstance(exc, (ValueError, ArithmeticError)):
-            self.verdict = Verdict("warning", None, f"{exc} (the picture still shows the last "
-                                   "valid choice)", {"problem": "warning"})
-        else:
-            self.verdict = Verdict("internal error", None, f"{type(exc).__name__}: {exc}; the "
-                                   "demo stays usable (see demo.last_traceback)",
-                                   {"problem": "error"})
-        self._show_status()
+    def run_job(self, label: str, work: Callable[[], Any], done: Callable[[Any], None]) -> bool:
+        """Run long ``work()`` (a button), "⏳ label…" in the status line; then ``done(result)``.
 
-    def run_job(self, label: str, work: Callable[[], Any], done: Callable[[Any], None],
-                wait: bool = True) -> bool:
-        """Run ``work()`` in a thread ("⏳ label…" in the status line), then ``done(result)``.
-
-        ``wait=False`` returns at once (a button: the sliders keep answering); :meth:`wait`
-        joins. Returns False, doing nothing, while another job runs.
+        Returns whether it succeeded; an error is shown like any other.
         """
-        if self._job is not None and self._job.is_alive():
-            return False
         self._progress = f"⏳ {label}…"
         self._show_status()
-
-        def run() -> None:
-            try:
-                result = work()
-            except Exception as exc:
-                result = exc
-            with self._lock:
-                self._progress = ""
-                self._fail(result) if isinstance(result, Exception) else done(result)
-                self.refresh() if not isinstance(result, Exception) else None
-
-        self._job = threading.Thread(target=run, daemon=True, name=f"lessonlib {label}")
-        self._job.start()
-        return self.wait() if wait else True
-
-    def wait(self, timeout: float | None = None) -> bool:
-        """Wait for a background job; True when none runs any more."""
-        if self._job is not None:
-            self._job.join(timeout)
-        return self._job is None or not self._job.is_alive()
+        try:
+            ok = self._safely(lambda: done(work()))
+        finally:
+            self._progress = ""
+        self.refresh() if ok else self._show_status()
+        return ok
 
     # ------------------------------------------------------------------ output
     @property
@@ -318,16 +272,15 @@ class Demo:
         """Enlarge type, controls, verdict and picture by ``scale`` (1 to 3); return the demo."""
         if not 1.0 <= float(scale) <= 3.0:
             raise ValueError(f"the projector scale must be between 1 and 3; got {scale}")
-        with self._lock:
-            self._scale = float(scale)
-            self.figure.set_dpi(plotting.DPI * self._scale)
-            self.image.width = str(round(self.figure.get_size_inches()[0] * self.figure.dpi))
-            self.widget.add_class("lessonlib-projector")
-            px = {k: round(v * self._scale) for k, v in (("font", 13), ("h", 28), ("w", 300))}
-            self._css.value = (f"<style>.lessonlib-projector{{font-size:{px['font']}px;--jp-"
-                               f"widgets-font-size:{px['font']}px;--jp-widgets-inline-height:"
-                               f"{px['h']}px;--jp-widgets-inline-width:{px['w']}px}}</style>")
-            self.refresh()
+        self._scale = float(scale)
+        self.figure.set_dpi(plotting.DPI * self._scale)
+        self.image.width = str(round(self.figure.get_size_inches()[0] * self.figure.dpi))
+        self.widget.add_class("lessonlib-projector")
+        px = {k: round(v * self._scale) for k, v in (("font", 13), ("h", 28), ("w", 300))}
+        self._css.value = (f"<style>.lessonlib-projector{{font-size:{px['font']}px;--jp-"
+                           f"widgets-font-size:{px['font']}px;--jp-widgets-inline-height:"
+                           f"{px['h']}px;--jp-widgets-inline-width:{px['w']}px}}</style>")
+        self.refresh()
         return self
 
     def snapshot_html(self) -> str:

@@ -29,7 +29,7 @@ from .._format import cnum, cnums, matrices_html, num
 from ..system import MultiAgentSystem
 from ..verdict import Verdict
 from . import plotting
-from .demo import Demo, _dropdown, _int_slider, _slider
+from .demo import Demo
 
 FAMILIES: dict[str, Callable[[int], np.ndarray]] = {
     "paper's graph": lambda N: graphs.paper_graph(),
@@ -48,6 +48,22 @@ EXAMPLES = {"paper (as printed)": examples.paper, "alternative reading": example
 """The readings of the numerical example (:mod:`lessonlib.examples`), by name."""
 MAX_AGENTS = 10
 TAUBAR_MAX, MU_MAX = 1.0, 0.99
+_STYLE = {"description_width": "initial"}
+
+
+def _slider(description: str, value: float, lo: float, hi: float, step: float,
+            fmt: str = ".2f") -> w.FloatSlider:
+    return w.FloatSlider(value=value, min=lo, max=hi, step=step, description=description,
+                         readout_format=fmt, continuous_update=False, style=_STYLE)
+
+
+def _int_slider(description: str, value: int, lo: int, hi: int) -> w.IntSlider:
+    return w.IntSlider(value=value, min=lo, max=hi, description=description, style=_STYLE,
+                       continuous_update=False)
+
+
+def _dropdown(description: str, options: Any, value: Any) -> w.Dropdown:
+    return w.Dropdown(options=options, value=value, description=description, style=_STYLE)
 
 
 def _one_of(what: str, value: Any, choices: Any) -> None:
@@ -123,7 +139,7 @@ class GraphDemo(Demo):
         left, right = self.panels(1.2, 1, left=0.02, right=0.97, bottom=0.14, top=0.9,
                                   wspace=0.15)
         plotting.draw_graph(state["adjacency"], left)
-        state["spectrum_text"] = plotting.eigenvalues(
+        state["spectrum_text"] = plotting._eigenvalues(
             right, [("eig(L)", state["spectrum"], "o")], "eigenvalues of L", shade=False)
         edges, N = state["edges"], len(state["adjacency"])
         named = [("L = D − A", state["L"])] + [
@@ -204,7 +220,7 @@ class ModesDemo(Demo):
         groups = [(f"λ{i + 1} = {cnum(lam, 3)}", ev, "o") for i, (lam, ev) in
                   enumerate(zip(m.laplacian_eigenvalues, m.mode_eigenvalues, strict=True))]
         groups.append(("eig(I⊗A − L̄⊗BK)", m.global_eigenvalues, "x"))
-        state["text"] = plotting.eigenvalues(ax, groups, "zero-delay modes: eig(A − λᵢBK)")
+        state["text"] = plotting._eigenvalues(ax, groups, "zero-delay modes: eig(A − λᵢBK)")
         self.details.value = "<br>".join(
             f"λ{i + 1} = {cnum(lam, 4)}: eig(A − λ{i + 1}BK) = {cnums(ev, 4)}" for i, (lam, ev)
             in enumerate(zip(m.laplacian_eigenvalues, m.mode_eigenvalues, strict=True)))
@@ -286,10 +302,10 @@ class InequalityDemo(Demo):
                           va="bottom", fontsize=9)
         left.set_xlabel("s")
         lo, hi = 1.1 * min(state["z"].min(), 0.0), 1.1 * max(state["z"].max(), 0.0)
-        left.set_ylim(-plotting.nice(-lo) if lo < 0 else 0, plotting.nice(hi) if hi > 0 else 1)
+        left.set_ylim(-plotting._nice(-lo) if lo < 0 else 0, plotting._nice(hi) if hi > 0 else 1)
         left.set_title(f"{state['f'].name}, t = 0; grey: [t−h2, t−h1], dots: ζ", fontsize=9,
                        pad=16)
-        state["text"] = plotting.bars(right, state["bars"], "both sides (≤ must hold)")
+        state["text"] = plotting._bars(right, state["bars"], "both sides (≤ must hold)")
         two, three, printed = state["bounds"]
         ok = all(b.holds for b in state["bounds"])
         tighter = "Lemma 3" if three.rhs < two.rhs else "Lemma 2"
@@ -356,7 +372,7 @@ class Theorem1Demo(Demo):
                     **{f"mu{k + 1}": _slider(f"μ{k + 1}", ex.mu[k], 0.0, MU_MAX, 0.01)
                        for k in range(r)}}
         self.button = w.Button(description="certified region", tooltip="bisect along rays")
-        self.button.on_click(lambda _: self.compute_region(wait=False))
+        self.button.on_click(lambda _: self.compute_region())
         rows = [["example", "variant"], ["structure", "slice"],
                 *([f"taubar{k + 1}", f"mu{k + 1}"] for k in range(r))]
         super().__init__("Theorem 1's LMI, live (lesson 04)", controls, rows, (8.4, 3.9),
@@ -372,11 +388,11 @@ class Theorem1Demo(Demo):
         rest = tuple(t for k, t in enumerate(taubar) if k not in (k1, k2))
         return v["example"], v["variant"], v["structure"], v["slice"], tuple(mu), rest
 
-    def compute_region(self, wait: bool = True) -> bool:
+    def compute_region(self) -> bool:
         """Bisect the certified region of the slice (:func:`lessonlib.lmi.region`), then redraw.
 
-        The other bounds stay at their sliders. ``wait=False`` (the button) works in a
-        background thread on a copy of the system (its own compiled LMI).
+        The other bounds stay at their sliders; the rays are solved on a copy of the system
+        (its own compiled LMI, apart from the sliders').
         """
         v = self.values()
         taubar, mu = self._bounds(v)
@@ -389,7 +405,7 @@ class Theorem1Demo(Demo):
                               alpha_max=2 * TAUBAR_MAX)
 
         return self.run_job(f"certified region along {self.n_rays} rays", work,
-                            lambda found: self.regions.__setitem__(key, found), wait)
+                            lambda found: self.regions.__setitem__(key, found))
 
     def compute(self, values: Mapping[str, Any]) -> dict[str, Any]:
         """Check Theorem 1 at the sliders (:func:`lessonlib.lmi.check`) and assemble eq. (20)."""
@@ -415,7 +431,7 @@ class Theorem1Demo(Demo):
         printed = "" if res.proven else ", LMI as printed"
         title = (f"Π + ξᵀΓξ (eq. 20), certificate{printed}" if res.certificate is not None
                  else "no certificate: Π + ξᵀΓξ with P=Q=R=S=I")
-        text = plotting.block_matrix(left, B.compact, theorem1.block_labels(state["r"]), B.d,
+        text = plotting._block_matrix(left, B.compact, theorem1.block_labels(state["r"]), B.d,
                                      title)
         (k1, k2), tb = state["slice"], state["taubar"]
         marker, colour, word, shape = _MARKS[verdict.kind]

@@ -77,15 +77,10 @@ def new_figure(width: float, height: float, dpi: float = DPI) -> AltFigure:
     return fig
 
 
-def nice(x: float) -> float:
+def _nice(x: float) -> float:
     """Return the smallest of 1, 1.5, 2, 3, 4, 5, 6, 8 times a power of ten at or above ``x > 0``.
 
     Axes limits made with it stay put while the data move a little (a demo redraws less).
-
-    Examples
-    --------
-    >>> nice(0.27), nice(3.2), nice(8.5)
-    (0.3, 4.0, 10.0)
     """
     p = 10.0 ** np.floor(np.log10(x))
     return float(next(round(m * p, 12) for m in (1, 1.5, 2, 3, 4, 5, 6, 8, 10)
@@ -95,7 +90,7 @@ def nice(x: float) -> float:
 def _steady(ax: Any, name: str, need: float) -> float:
     """Return a limit at or above ``need``, the last one while it is at most 3 ``need``."""
     old = getattr(ax, name, 0.0)
-    setattr(ax, name, old if need <= old <= 3 * need else nice(need))
+    setattr(ax, name, old if need <= old <= 3 * need else _nice(need))
     return getattr(ax, name)
 
 
@@ -181,15 +176,8 @@ def graph_figure(adjacency_or_system: Any, title: str | None = None) -> AltFigur
 
 
 # ------------------------------------------------------------------- what the demos draw
-def wipe(ax: Any) -> None:
-    """Remove what was drawn on ``ax``, keeping the axes, its ticks and colour bar (fast redraw).
-
-    Examples
-    --------
-    >>> ax = new_figure(2, 2).subplots()
-    >>> _ = ax.plot([0, 1]); wipe(ax); ax.lines
-    <Axes.ArtistList of 0 lines>
-    """
+def _wipe(ax: Any) -> None:
+    """Remove what was drawn on ``ax``, keeping the axes, its ticks and colour bar (fast redraw)."""
     for artist in [*ax.lines, *ax.collections, *ax.patches, *ax.texts, *ax.images]:
         artist.remove()
     if ax.get_legend() is not None and not hasattr(ax.get_legend(), "kept"):
@@ -198,17 +186,11 @@ def wipe(ax: Any) -> None:
     ax.set_autoscale_on(True)
 
 
-def eigenvalues(ax: Any, groups: Sequence[tuple[str, ArrayLike, str]], title: str,
+def _eigenvalues(ax: Any, groups: Sequence[tuple[str, ArrayLike, str]], title: str,
                 shade: bool = True) -> str:
     """Plot groups ``(label, values, marker)`` in the complex plane; return their description.
 
     ``shade`` marks the right half-plane (unstable).
-
-    Examples
-    --------
-    >>> ax = new_figure(3, 3).subplots()
-    >>> eigenvalues(ax, [("eig(A)", [-1, 1j, -1j], "o")], "A")
-    'A: eig(A): 0 ± 1j, -1'
     """
     pts = np.concatenate([np.atleast_1d(np.asarray(v, dtype=complex)) for _, v, _ in groups])
     span = _steady(ax, "_span", max(1.0, float(np.abs(pts).max(initial=0.0))) * 1.15)
@@ -227,20 +209,13 @@ def eigenvalues(ax: Any, groups: Sequence[tuple[str, ArrayLike, str]], title: st
     ax.set_ylabel("Im")
     ax.set_title(title, fontsize=10)
     if len(groups) > 1 or shade:
-        kept_legend(ax, loc="upper left", bbox_to_anchor=(1.02, 1.0))
+        _kept_legend(ax, loc="upper left", bbox_to_anchor=(1.02, 1.0))
     return f"{title}: " + "; ".join(f"{label}: {cnums(np.atleast_1d(values), 3)}"
                                     for label, values, _ in groups)
 
 
-def kept_legend(ax: Any, **where: Any) -> None:
-    """Make a legend (outside the data) kept while its labels stay: :func:`wipe` keeps it.
-
-    Examples
-    --------
-    >>> ax = new_figure(2, 2).subplots()
-    >>> _ = ax.plot([0, 1], label="a"); kept_legend(ax); wipe(ax); ax.get_legend().kept
-    ['a']
-    """
+def _kept_legend(ax: Any, **where: Any) -> None:
+    """Make a legend (outside the data) kept while its labels stay: ``_wipe`` keeps it."""
     handles, labels = ax.get_legend_handles_labels()
     old = ax.get_legend()
     if old is None or getattr(old, "kept", None) != labels:
@@ -249,15 +224,8 @@ def kept_legend(ax: Any, **where: Any) -> None:
         ax.legend(handles, labels, fontsize=8, **where).kept = labels
 
 
-def block_matrix(ax: Any, M: ArrayLike, labels: Sequence[str], block: int, title: str) -> str:
-    """Show a symmetric matrix as a heat map with its blocks outlined, labelled, and a colour bar.
-
-    Examples
-    --------
-    >>> ax = new_figure(4, 3).subplots()
-    >>> block_matrix(ax, -np.eye(4), ["a", "b"], 2, "M")
-    'M: a 4 x 4 matrix in 2 x 2 blocks (a, b), entries from -1 to 0, largest eigenvalue -1'
-    """
+def _block_matrix(ax: Any, M: ArrayLike, labels: Sequence[str], block: int, title: str) -> str:
+    """Show a symmetric matrix as a heat map, blocks outlined and labelled, with a colour bar."""
     M = np.asarray(M, dtype=float)
     top = _steady(ax, "_top", float(np.abs(M).max()) or 1.0)
     ax.imshow(M, cmap="RdBu_r", vmin=-top, vmax=top, interpolation="nearest")
@@ -278,14 +246,8 @@ def block_matrix(ax: Any, M: ArrayLike, labels: Sequence[str], block: int, title
             f"{num(M.max(), 3)}, largest eigenvalue {num(top_eig, 3)}")
 
 
-def bars(ax: Any, values: Mapping[str, float], title: str) -> str:
-    """Horizontal bars with their values written beside them; return the description.
-
-    Examples
-    --------
-    >>> bars(new_figure(3, 2).subplots(), {"a": 1.0, "b": -2.5}, "sides")
-    'sides: a 1, b -2.5'
-    """
+def _bars(ax: Any, values: Mapping[str, float], title: str) -> str:
+    """Horizontal bars with their values written beside them; return the description."""
     labels, v = list(values), np.array(list(values.values()), dtype=float)
     y = np.arange(len(v))[::-1]
     ax.barh(y, v, color=[COLOURS[k % 10] for k in range(len(v))], height=0.6)

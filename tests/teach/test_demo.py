@@ -9,7 +9,8 @@ import numpy as np
 import pytest
 from PIL import Image
 
-from lessonlib.teach.demo import PROBLEMS, Demo, _slider, status_html, status_text
+from lessonlib.teach.demo import PROBLEMS, Demo, status_html, status_text
+from lessonlib.teach.demos import _slider
 from lessonlib.verdict import STYLES, Verdict
 
 
@@ -126,13 +127,13 @@ def test_projector_layout_enlarges_picture_and_verdict():
         d.for_projector(5)
 
 
-def test_a_background_job_shows_progress_then_its_result():
+def test_a_long_job_shows_progress_then_its_result_or_its_error():
     d = square()
-    results = []
-    assert d.run_job("a job", lambda: 42, results.append, wait=True)
-    assert results == [42] and "⏳" not in d.status_text
-    d.run_job("a failing job", lambda: 1 / 0, results.append, wait=True)
-    assert d.status_text.startswith("⚠ warning: division by zero")
+    seen = []
+    assert d.run_job("a job", lambda: seen.append(d.status_text) or 42, seen.append)
+    assert seen == ["✔ squared: x^2 = 4 ⏳ a job…", 42] and "⏳" not in d.status_text
+    assert not d.run_job("a failing job", lambda: 1 / 0, seen.append)
+    assert d.status_text.startswith("⚠ warning: division by zero") and seen[-1] == 42
 
 
 @pytest.mark.parametrize("kind", ["yes", "unproven", "no", "undecided", "warning", "error"])

@@ -152,7 +152,7 @@ def test_theorem1_certified_region_is_drawn_from_lmi_region(theorem1):
                           alpha_max=2.0)
     assert np.allclose(np.array(region.radii, float), np.array(again.radii, float), atol=6e-3)
     assert "the certified region of sound/kron reaches" in d.alt_text
-    assert d.state["region"] is region and d.run_job("x", lambda: 0, lambda r: None)
+    assert d.state["region"] is region
 
 
 # --------------------------------------------------------------------- every demo
