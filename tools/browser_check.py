@@ -27,6 +27,7 @@ from pathlib import Path
 
 from headless_lab import headless_lab  # tools/ is on sys.path when run
 
+SHOTS = ""
 CELLS = [
     "import lessonlib as ll",
     "ll.teach.demos.graph_demo()",
@@ -66,6 +67,10 @@ def check(page, failures: list[str]) -> None:
         out = demos.nth(d)
         imgs = out.locator("img")
         report(imgs.count() == 1, f"demo {d + 1}: one picture (found {imgs.count()})")
+        report(len(imgs.first.get_attribute("title") or "") > 40,
+               f"demo {d + 1}: the picture is named by its alt text (title)")
+        if SHOTS:
+            out.screenshot(path=str(Path(SHOTS, f"demo{d + 1}.png")))
         before = imgs.first.get_attribute("src")
         handles = out.locator(".noUi-target:not([disabled]) .noUi-handle")
         if handles.count():
@@ -82,6 +87,7 @@ def check(page, failures: list[str]) -> None:
                f"demo {d + 1}: {what} redraws the picture in place")
         text = out.inner_text()
         report(any(mark in text for mark in "✔✘ℹ⚠"), f"demo {d + 1}: a verdict is shown")
+        report(out.locator("[role=status]").count() == 1, f"demo {d + 1}: a live status line")
     last = demos.nth(demos.count() - 1)
     before = last.locator("img").first.get_attribute("src")
     last.locator("text=certified region").click()
@@ -96,7 +102,10 @@ def main() -> int:
                                      formatter_class=argparse.RawDescriptionHelpFormatter)
     parser.add_argument("--python", default=sys.executable,
                         help="the project environment's python (runs JupyterLab and the kernel)")
+    parser.add_argument("--shots", default="", help="a folder for a screenshot of each demo")
     args = parser.parse_args()
+    global SHOTS
+    SHOTS = args.shots
     from playwright.sync_api import sync_playwright
 
     failures: list[str] = []

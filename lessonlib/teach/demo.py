@@ -23,6 +23,7 @@ from typing import Any
 
 import ipywidgets as w
 import numpy as np
+import traitlets
 from PIL import Image
 
 from ..verdict import STYLES, Verdict
@@ -65,6 +66,12 @@ def status_html(verdict: Verdict) -> str:
             f"{html.escape(text[word:])}</span>")
 
 
+class _Image(w.Image):
+    """An Image whose ``tooltip`` (``title``) shows: ipywidgets 8's view reads a ``description``."""
+
+    description = traitlets.Unicode("").tag(sync=True)
+
+
 def _shown(ctl: w.Widget) -> str:
     if hasattr(ctl, "options") and getattr(ctl, "label", None) is not None:
         return str(ctl.label)
@@ -101,7 +108,7 @@ class Demo:
         self._hold, self._quiet, self._failed = 0, 0, False
         self._progress, self._scale, self._axes = "", 1.0, []
         self._background: tuple[Any, Any] | None = None
-        self.image = w.Image(format="png", width=str(round(size[0] * plotting.DPI)))
+        self.image = _Image(format="png", width=str(round(size[0] * plotting.DPI)))
         self.status, self.details, self._css = w.HTML(), w.HTML(), w.HTML()
         names = list(self.controls)
         self.widget = w.VBox([w.HTML(f"<b>{html.escape(title)}</b>"),

@@ -453,8 +453,9 @@ class Theorem1Demo(Demo):
         state["texts"] = (text, f"the slice of τ̄{k1 + 1} and τ̄{k2 + 1}: the sliders' point "
                           f"({num(tb[k1], 3)}, {num(tb[k2], 3)}) is {word} ({shape})"
                           + note)
-        self.details.value = (f"{res.form}: {res.status}; solve {res.solve_time * 1e3:.0f} ms"
-                              .replace("<", "&lt;"))
+        self.details.value = (f"{res.form}, τ̄ = {tb}, μ = {list(res.mu)}: Clarabel "
+                              f"{res.solve_time * 1e3:.0f} ms, whole check "
+                              f"{res.total_time * 1e3:.0f} ms")
         return verdict
 
     def describe(self, state: Mapping[str, Any]) -> str:
