@@ -58,11 +58,15 @@ import importlib, pathlib, time
 import lessonlib
 layer = "lessonlib.teach" if (pathlib.Path(lessonlib.__file__).parent / "teach").is_dir() \\
     else "lessonlib"
-demo = importlib.import_module(layer + "{module}").{factory}()
+try:  # lessonlib.teach.demos, or the older layout's lessonlib.teach.widgets
+    module = importlib.import_module(layer + ".demos")
+except ImportError:
+    module = importlib.import_module(layer + "{module}")
+demo = module.{factory}()
 time.sleep({settle})
 demo"""
-FACTORIES = {"theorem1": (".demos", "theorem1_demo"),
-             "example": (".demos", "example_demo")}  # a stub until sim and exact merge
+FACTORIES = {"theorem1": (".widgets", "theorem1_demo"),  # older layouts; now teach.demos
+             "example": (".example_demo", "example_demo")}
 
 
 def _factory(name: str):
@@ -73,7 +77,10 @@ def _factory(name: str):
     layer = ("lessonlib.teach" if (Path(lessonlib.__file__).parent / "teach").is_dir() else
              "lessonlib")
     module, factory = FACTORIES[name]
-    return getattr(importlib.import_module(layer + module), factory)
+    try:
+        return getattr(importlib.import_module(layer + ".demos"), factory)
+    except ImportError:
+        return getattr(importlib.import_module(layer + module), factory)
 
 
 def kernel_moves(name: str, moves: str) -> dict:
@@ -196,7 +203,10 @@ def main() -> None:
     parser.add_argument("--rounds", type=int, default=2, help="alternating runs per commit")
     parser.add_argument("--no-browser", action="store_true")
     parser.add_argument("--ref", default=_reference.BASELINE, help="the reference commit")
+    parser.add_argument("--demos", default=",".join(DEMOS), help="which demos, e.g. theorem1")
     args = parser.parse_args()
+    for name in set(DEMOS) - set(args.demos.split(",")):
+        del DEMOS[name]
     if args.moves > 15:  # 0.1 + 0.025 * 15 = 0.475: beyond it τ̄1 leaves the certified range
         raise SystemExit("--moves must be at most 15 (the moves stay in the demos' range)")
     script = Path(__file__).resolve()
