@@ -208,6 +208,7 @@ class Demo:
                                                  *ax.texts, *ax.images, ax.get_legend())
                 if a is not None and not hasattr(a, "kept")]  # kept legends: background
         key = (fig.dpi, *((ax.get_xlim(), ax.get_ylim(), ax.get_title(), ax.get_xlabel(),
+                           ax.get_ylabel(),
                            str(getattr(ax.get_legend(), "kept", "")),
                            *(t.get_text() for t in ax.get_xticklabels() + ax.get_yticklabels()))
                           for ax in fig.axes))

@@ -63,8 +63,8 @@ def test_a_quick_redraw_is_the_same_picture_as_a_full_draw():
     d._background = None
     d.refresh()
     assert d.timings["full draw"] is True
-    differ = np.abs(quick - pixels(d.png)).max(axis=2) > 40
-    assert differ.mean() < 0.002, f"{int(differ.sum())} pixels differ"
+    differ = np.abs(quick - pixels(d.png)).max(axis=2) > 0
+    assert not differ.any(), f"{int(differ.sum())} pixels differ"
 
 
 def test_a_bad_value_is_a_warning_and_the_next_move_works():

@@ -158,7 +158,8 @@ def test_theorem1_certified_region_is_drawn_from_lmi_region(theorem1):
 # --------------------------------------------------------------------- every demo
 @pytest.mark.parametrize("factory, control, value", [
     (demos.graph_demo, "edge", True), (demos.modes_demo, "K11", -1.95),
-    (demos.inequality_demo, "tau", 0.55), (demos.theorem1_demo, "mu1", 0.72)])
+    (demos.inequality_demo, "tau", 0.55), (demos.theorem1_demo, "mu1", 0.72),
+    (demos.theorem1_demo, "slice", (0, 2)), (demos.inequality_demo, "family", "polynomial")])
 def test_a_quick_redraw_matches_a_full_draw(factory, control, value):
     d = factory()
     d.set(listener=2, source=3) if control == "edge" else None
@@ -167,8 +168,8 @@ def test_a_quick_redraw_matches_a_full_draw(factory, control, value):
     d._background = None
     d.refresh()
     assert d.timings["full draw"]
-    differ = np.abs(quick - pixels(d.png)).max(axis=2) > 40
-    assert differ.mean() < 0.003, f"{int(differ.sum())} pixels differ from a full draw"
+    differ = np.abs(quick - pixels(d.png)).max(axis=2) > 0
+    assert not differ.any(), f"{int(differ.sum())} pixels differ from a full draw"
 
 
 def test_an_exception_in_a_demo_callback_is_shown_and_the_demo_stays_usable(monkeypatch):
