@@ -1,12 +1,9 @@
 r"""Theorem 1's Lyapunov-Krasovskii functional on a history ``z(s)``: every step of the proof.
 
-Lesson 04 evaluates, on a smooth history (:class:`lessonlib.inequalities.VectorFunction` in
-``R^d``, ``d = (N - 1) n``) and delays ``tau_k(t)`` (:mod:`lessonlib.delays`): ``V_1..V_4`` of
-eq. (14) by quadrature (:meth:`Functional.value`), their derivatives by central differences
-(:meth:`Functional.derivative`) against eq. (15) (:meth:`Functional.formulas`), the
-inequalities from eq. (16) to eq. (20) (:func:`steps`, printed or sound V_4 step) and
-``V-dot`` along the solution beside eq. (20)'s bound (:func:`along_solution`). Certificates
-are dicts ``P, Q1.., R1.., S12..`` as :func:`lessonlib.lmi.check` returns.
+On a history in ``R^d`` (:class:`lessonlib.inequalities.VectorFunction`) and delays
+``tau_k(t)``: ``V_1..V_4`` of eq. (14) by quadrature, their derivatives by central differences
+against eq. (15), the inequalities of eqs. (16)-(20) (printed or sound V_4 step) and ``V-dot``
+along the solution beside eq. (20)'s bound, for a certificate dict ``P, Q1.., R1.., S12..``.
 
 >>> import numpy as np, lessonlib as ll
 >>> s = ll.examples.repaired().system
@@ -22,6 +19,7 @@ from __future__ import annotations
 
 from collections.abc import Callable, Mapping, Sequence
 from dataclasses import dataclass
+from typing import NamedTuple
 
 import numpy as np
 from numpy.typing import ArrayLike
@@ -51,8 +49,7 @@ def integral(f: VectorFunction, a: float, b: float, M: np.ndarray, *, derivative
     return float((ws if weight is None else ws * weight(s)) @ np.einsum("ij,jk,ik->i", y, M, y))
 
 
-@dataclass(frozen=True)
-class Terms:
+class Terms(NamedTuple):
     """``V_1 .. V_4`` (or their derivatives) and their sum."""
 
     V1: float
@@ -67,7 +64,7 @@ class Terms:
 
     def as_tuple(self) -> tuple[float, float, float, float]:
         """Return the four parts in order."""
-        return (self.V1, self.V2, self.V3, self.V4)
+        return tuple(self)
 
 
 @dataclass(frozen=True)
@@ -128,8 +125,7 @@ class Functional:
         return Terms(float(2 * zt @ self.P @ zd), float(V2), float(V3), float(V4))
 
 
-@dataclass(frozen=True)
-class Step:
+class Step(NamedTuple):
     """One inequality of the proof, evaluated: ``left <= right`` should hold."""
 
     equation: str  # "(17)", "(18)", "(19)" or "sound"
@@ -183,8 +179,7 @@ def steps(functional: Functional, z: VectorFunction, taus: Sequence, mu: ArrayLi
     return out
 
 
-@dataclass(frozen=True)
-class AlongSolution:
+class AlongSolution(NamedTuple):
     """``V-dot`` along the solution from a history, eq. (20)'s bound and the steps between."""
 
     vdot: float
