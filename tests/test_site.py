@@ -402,7 +402,7 @@ def test_axe_finds_nothing_serious_on_the_site(site_url, page, axe, path, capsys
 def test_axe_finds_nothing_serious_on_the_dashboards(voila_url, page, axe, dash, capsys):
     page.goto(f"{voila_url}/voila/render/{dash.name}.ipynb", timeout=browser.PAGE_READY_MS)
     page.locator(".lessonlib-projector img").wait_for(timeout=browser.PAGE_READY_MS)
-    # ScreenReaderLabels has named every slider handle and the picture
+    # the demo's naming widget (teach.demo._Names) has named every slider handle and the picture
     page.wait_for_function(
         """() => { const h = [...document.querySelectorAll('.lessonlib-projector [role=slider]')];
                    const img = document.querySelector('.lessonlib-projector img.widget-image');

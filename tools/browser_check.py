@@ -67,8 +67,11 @@ def check(page, failures: list[str]) -> None:
         out = demos.nth(d)
         imgs = out.locator("img")
         report(imgs.count() == 1, f"demo {d + 1}: one picture (found {imgs.count()})")
-        report(len(imgs.first.get_attribute("title") or "") > 40,
-               f"demo {d + 1}: the picture is named by its alt text (title)")
+        report(len(imgs.first.get_attribute("alt") or "") > 40 and imgs.first.get_attribute(
+            "alt") == imgs.first.get_attribute("title"), f"demo {d + 1}: the picture has alt text")
+        names = out.locator("[role=slider]")
+        report(all(names.nth(i).get_attribute("aria-label") for i in range(names.count())),
+               f"demo {d + 1}: every slider handle is named ({names.count()})")
         if SHOTS:
             out.screenshot(path=str(Path(SHOTS, f"demo{d + 1}.png")))
         before = imgs.first.get_attribute("src")
@@ -85,6 +88,9 @@ def check(page, failures: list[str]) -> None:
         after = out.locator("img").first.get_attribute("src")
         report(after != before and out.locator("img").count() == 1,
                f"demo {d + 1}: {what} redraws the picture in place")
+        img = out.locator("img").first
+        report(img.get_attribute("alt") == img.get_attribute("title") != "",
+               f"demo {d + 1}: the alt text follows the move")
         text = out.inner_text()
         report(any(mark in text for mark in "✔✘ℹ⚠"), f"demo {d + 1}: a verdict is shown")
         report(out.locator("[role=status]").count() == 1, f"demo {d + 1}: a live status line")

@@ -178,7 +178,7 @@ def _skip_foreign_members(app, what, name, obj, skip, options):
     """Leave out what a lessonlib class inherits by magic and what autodoc cannot format.
 
     matplotlib gives every Artist subclass its own generated ``set`` method (so
-    ``DescribedFigure.set`` would be documented with matplotlib's docstring), and autodoc
+    ``AltFigure.set`` would be documented with matplotlib's docstring), and autodoc
     fails on the signature of a type alias such as ``dict[str, float]``.
     """
     if isinstance(obj, types.GenericAlias):

@@ -7,7 +7,8 @@ flickers (JupyterLab 4, Voila, nbconvert); while limits, ticks and titles stay, 
 are redrawn over the saved background. Without a kernel a demo is a static HTML snapshot. The
 status line is a Verdict (mark, word, sentence); an exception in a callback becomes a warning
 (``ValueError``, ``ArithmeticError``) or an internal error there, and the next move works.
-Every control has a visible description; the alt text is the Image's ``tooltip`` (its title).
+Every control has a visible description, which names its slider handle in the page; the alt
+text is the picture's ``alt`` and ``title`` (:class:`_Names`, the Image's ``tooltip``).
 """
 
 from __future__ import annotations
@@ -21,6 +22,7 @@ from collections.abc import Callable, Iterator, Mapping
 from contextlib import contextmanager
 from typing import Any
 
+import anywidget
 import ipywidgets as w
 import numpy as np
 import traitlets
@@ -72,6 +74,41 @@ class _Image(w.Image):
     description = traitlets.Unicode("").tag(sync=True)
 
 
+_NAMES_ESM = """export default { render({ model, el }) {
+  const root = () => el.closest('.lessonlib-demo-widget');
+  const name = () => {
+    if (!root()) return false;
+    for (const s of root().querySelectorAll('.widget-slider')) {
+      const label = s.querySelector('.widget-label')?.textContent.trim();
+      for (const h of s.querySelectorAll('[role="slider"]'))
+        if (label && h.getAttribute('aria-label') !== label) h.setAttribute('aria-label', label);
+    }
+    for (const img of root().querySelectorAll('img.widget-image'))
+      if (img.getAttribute('alt') !== model.get('alt')) img.setAttribute('alt', model.get('alt'));
+    return true;
+  };
+  let tries = 0, watch = null;
+  const start = () => {
+    if (!name()) { if (++tries < 600) requestAnimationFrame(start); return; }
+    watch = new MutationObserver(name);  // sliders are rebuilt when their range changes
+    watch.observe(root(), { childList: true, subtree: true });
+  };
+  start();
+  model.on('change:alt', name);
+  return () => watch?.disconnect();
+} };"""
+
+
+class _Names(anywidget.AnyWidget):
+    """Invisible: names the demo's slider handles (``aria-label``) and picture (``alt``).
+
+    ipywidgets 8 leaves a slider's handle (``role="slider"``) unnamed and has no ``alt``.
+    """
+
+    _esm = _NAMES_ESM
+    alt = traitlets.Unicode("").tag(sync=True)
+
+
 def _shown(ctl: w.Widget) -> str:
     if hasattr(ctl, "options") and getattr(ctl, "label", None) is not None:
         return str(ctl.label)
@@ -110,11 +147,13 @@ class Demo:
         self._background: tuple[Any, Any] | None = None
         self.image = _Image(format="png", width=str(round(size[0] * plotting.DPI)))
         self.status, self.details, self._css = w.HTML(), w.HTML(), w.HTML()
+        self._names = _Names(layout=w.Layout(display="none"))
         names = list(self.controls)
         self.widget = w.VBox([w.HTML(f"<b>{html.escape(title)}</b>"),
                               *(w.HBox([self.controls[n] for n in row]) for row in
                                 rows or [names[i:i + 2] for i in range(0, len(names), 2)]),
-                              *extra, self.status, self.image, self.details, self._css])
+                              *extra, self.status, self.image, self.details, self._css,
+                              self._names])
         self.widget.add_class("lessonlib-demo-widget")
         for name, ctl in self.controls.items():
             ctl.observe(lambda change, name=name: self._changed(name, change["new"]), "value")
@@ -196,7 +235,7 @@ class Demo:
         verdict = self.show(state, self.figure)
         png, alt = self._render(), self.describe(state)
         self.state, self.verdict, self.alt_text, self.last_error = state, verdict, alt, None
-        self.image.value, self.image.tooltip = png, alt
+        self.image.value, self.image.tooltip, self._names.alt = png, alt, alt
         self._show_status()
         end = time.perf_counter()
         self.timings.update(compute=mid - start, draw=end - mid, total=end - start)
@@ -272,6 +311,7 @@ class Demo:
     def _show_status(self) -> None:
         size = round(13 * 1.9 * self._scale) if self._scale > 1 else 14
         self.status.value = (f"<div class='lessonlib-status lessonlib-verdict' role='status' "
+                             "aria-live='polite' "
                              f"style='font-size:{size}px;border-left:0.3em solid "
                              f"{_style(self.verdict)[0]};padding-left:0.4em'>"
                              f"{status_html(self.verdict)} {html.escape(self._progress)}</div>")

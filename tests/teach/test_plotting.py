@@ -142,8 +142,12 @@ def test_block_matrix_has_a_colour_bar_and_block_labels():
 def test_every_demo_picture_has_alt_text_labels_and_readable_text(factory):
     d = factory()
     assert d.alt_text and d.alt_text != d.title and d.image.tooltip == d.alt_text
+    assert d._names.alt == d.alt_text and d._names in d.widget.children  # alt, slider names
+    for needed in ("[role=\"slider\"]", "aria-label", ".widget-label", "img.widget-image"):
+        assert needed in d._names._esm
     assert all(c.description.strip() for c in d.controls.values())
     assert smallest_text_px(d.figure) >= 10
+    assert "aria-live='polite'" in d.status.value
     for colour in re.findall(r"color:(#[0-9a-fA-F]{6})", d.snapshot_html()):
         assert contrast(colour) >= 4.5, colour
 
