@@ -179,10 +179,9 @@ def _example_demo():
 
 
 DASHBOARDS = [
-    # Theorem 1 (as printed, I kron X) certifies tau1 up to about 0.42 with tau2 = tau3 = 0.1;
-    # the LMI as printed is unproven (its V4 step has a gap): never a plain tick
-    Dashboard("theorem1", "Theorem 1, live", _theorem1_demo,
-              "✔? certified by the LMI as printed (proof has a gap)",
+    # Theorem 1 (sound, I kron X, the demo's opening form) certifies tau1 up to about 0.3
+    # with tau2 = tau3 = 0.1 (lmi.region's ray along tau1)
+    Dashboard("theorem1", "Theorem 1, live", _theorem1_demo, "✔ certified",
               ("τ̄1",), lambda text: text.startswith("✘ not certified")),
     # the repaired example: with tau1 = 0.25 and tau2 pushed to 0.56, the exact oracle finds
     # the delays (held constant) unstable once tau3 passes about 0.33
