@@ -189,3 +189,16 @@ def test_the_stubs_say_what_they_wait_for():
     for stub in (demos.example_demo, demos.hierarchy_demo):
         with pytest.raises(NotImplementedError, match="waits for"):
             stub()
+
+
+@pytest.mark.parametrize("example", list(demos.EXAMPLES))
+def test_theorem1_demo_every_example_form_and_slice_answers(theorem1, example):
+    for variant in ("sound", "paper"):
+        for structure in ("kron", "full"):
+            for cut in ((0, 1), (0, 2), (1, 2)):
+                theorem1.set(example=example, variant=variant, structure=structure, slice=cut)
+                assert theorem1.verdict.kind in ("yes", "unproven", "no", "undecided")
+                if theorem1.verdict.holds:  # a yes of the LMI as printed is never a plain tick
+                    assert theorem1.verdict.proven == (variant == "sound")
+                assert theorem1.state["result"].form == f"{variant}/{structure}"
+    theorem1.set(example="repaired gain", variant="sound", structure="kron", slice=(0, 1))
