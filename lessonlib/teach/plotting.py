@@ -459,7 +459,8 @@ def regions_figure(regions: Any, title: str = "", forms: Sequence[Any] | None = 
     ax.set_title(title or "certified (lines) inside exact (grey)", fontsize=10)
     ax.legend(fontsize=8, loc="upper right")
     if method:
-        fig.text(0.02, 0.02, f"exact boundary: {method}", fontsize=8, color="#404040")
+        fig.text(0.02, 0.02, f"exact boundary: {method} ({fin.sum()} points)", fontsize=8,
+                 color="#404040")
 
     def reach(v: np.ndarray) -> str:
         return num(v, 3) if np.isfinite(v) else "beyond the search"
