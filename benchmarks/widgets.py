@@ -81,7 +81,7 @@ def main() -> None:
     start = time.perf_counter()
     demo.compute_region()
     print(f"theorem1_demo certified-region button, {demo.n_rays} rays: "
-          f"{time.perf_counter() - start:.2f} s (a background job: the sliders keep answering)")
+          f"{time.perf_counter() - start:.2f} s (a button: '⏳' in the status line meanwhile)")
 
 
 if __name__ == "__main__":

@@ -179,6 +179,8 @@ class Demo:
             self._axes = list(np.atleast_1d(self.figure.subplots(
                 1, len(ratios), gridspec_kw={"width_ratios": ratios})))
             self.figure.subplots_adjust(**adjust)
+            for ax in self._axes:  # few tick labels: text is most of a full draw
+                ax.locator_params(nbins=5)
         return self._axes
 
     # ------------------------------------------------------------------ driving

@@ -278,8 +278,7 @@ class InequalityDemo(Demo):
         three = inequalities.split_bound(f, h1, h2, tau)
         printed = inequalities.split_bound(f, h1, h2, tau, printed=True)
         two = inequalities.jensen(f, gamma=h2 - h1, t=-h1)
-        s = np.linspace(-max(h2, 1.0) - 0.3, 0.3, 300)
-        return {"f": f, "s": s, "z": f(s), "bounds": (two, three, printed),
+        return {"f": f, "bounds": (two, three, printed),
                 "bars": {"integral side": three.lhs, "Lemma 2": two.rhs, "Lemma 3": three.rhs,
                          "Lemma 3 printed (+Y)": printed.rhs}}
 
@@ -289,6 +288,9 @@ class InequalityDemo(Demo):
                                   wspace=0.55)
         v = self.values()
         h1, h2, tau = v["h1"], v["h2"], v["tau"]
+        reach = plotting._steady(left, "_reach", max(h2, 1.0) + 0.3)  # steady axes: fewer
+        state["s"] = np.linspace(-reach, 0.3, 300)                    # full redraws
+        state["z"] = state["f"](state["s"])
         left.axvspan(-h2, -h1, color="#dddddd")
         for c in range(2):
             left.plot(state["s"], state["z"][:, c], color=plotting.COLOURS[c], lw=1.6)
@@ -302,9 +304,10 @@ class InequalityDemo(Demo):
                           va="bottom", fontsize=9)
         left.set_xlabel("s")
         lo, hi = 1.1 * min(state["z"].min(), 0.0), 1.1 * max(state["z"].max(), 0.0)
-        left.set_ylim(-plotting._nice(-lo) if lo < 0 else 0, plotting._nice(hi) if hi > 0 else 1)
-        left.set_title(f"{state['f'].name}, t = 0; grey: [t−h2, t−h1], dots: ζ", fontsize=9,
-                       pad=16)
+        left.set_ylim(-plotting._steady(left, "_low", -lo) if lo < 0 else 0,
+                      plotting._steady(left, "_high", hi) if hi > 0 else 1)
+        left.set_title("z(s) at t = 0; grey: [t−h2, t−h1], dots: ζ", fontsize=9, pad=16)
+        left.text(0.02, 0.97, state["f"].name, transform=left.transAxes, va="top", fontsize=9)
         state["text"] = plotting._bars(right, state["bars"], "both sides (≤ must hold)")
         two, three, printed = state["bounds"]
         ok = all(b.holds for b in state["bounds"])
