@@ -27,12 +27,13 @@ from pathlib import Path
 
 from headless_lab import headless_lab  # tools/ is on sys.path when run
 
+SHOTS = ""
 CELLS = [
     "import lessonlib as ll",
-    "ll.teach.widgets.graph_demo()",
-    "ll.teach.widgets.modes_demo()",
-    "ll.teach.widgets.inequality_demo()",
-    "ll.teach.widgets.theorem1_demo(n_rays=6)",
+    "ll.teach.demos.graph_demo()",
+    "ll.teach.demos.modes_demo()",
+    "ll.teach.demos.inequality_demo()",
+    "ll.teach.demos.theorem1_demo(n_rays=6)",
     "print('all cells ran')",
 ]
 
@@ -66,6 +67,13 @@ def check(page, failures: list[str]) -> None:
         out = demos.nth(d)
         imgs = out.locator("img")
         report(imgs.count() == 1, f"demo {d + 1}: one picture (found {imgs.count()})")
+        report(len(imgs.first.get_attribute("alt") or "") > 40 and imgs.first.get_attribute(
+            "alt") == imgs.first.get_attribute("title"), f"demo {d + 1}: the picture has alt text")
+        names = out.locator("[role=slider]")
+        report(all(names.nth(i).get_attribute("aria-label") for i in range(names.count())),
+               f"demo {d + 1}: every slider handle is named ({names.count()})")
+        if SHOTS:
+            out.screenshot(path=str(Path(SHOTS, f"demo{d + 1}.png")))
         before = imgs.first.get_attribute("src")
         handles = out.locator(".noUi-target:not([disabled]) .noUi-handle")
         if handles.count():
@@ -80,8 +88,12 @@ def check(page, failures: list[str]) -> None:
         after = out.locator("img").first.get_attribute("src")
         report(after != before and out.locator("img").count() == 1,
                f"demo {d + 1}: {what} redraws the picture in place")
+        img = out.locator("img").first
+        report(img.get_attribute("alt") == img.get_attribute("title") != "",
+               f"demo {d + 1}: the alt text follows the move")
         text = out.inner_text()
         report(any(mark in text for mark in "✔✘ℹ⚠"), f"demo {d + 1}: a verdict is shown")
+        report(out.locator("[role=status]").count() == 1, f"demo {d + 1}: a live status line")
     last = demos.nth(demos.count() - 1)
     before = last.locator("img").first.get_attribute("src")
     last.locator("text=certified region").click()
@@ -96,7 +108,10 @@ def main() -> int:
                                      formatter_class=argparse.RawDescriptionHelpFormatter)
     parser.add_argument("--python", default=sys.executable,
                         help="the project environment's python (runs JupyterLab and the kernel)")
+    parser.add_argument("--shots", default="", help="a folder for a screenshot of each demo")
     args = parser.parse_args()
+    global SHOTS
+    SHOTS = args.shots
     from playwright.sync_api import sync_playwright
 
     failures: list[str] = []
