@@ -168,10 +168,10 @@ demo
 
 # %%
 probe = ll.teach.demos.inequality_demo(family="affine", h1=0.0, h2=1.0, tau=0.0)
-values = list(probe.artists["bars"].data().values())  # integral side, Lemma 2, Lemma 3, printed
+values = list(probe.bars.values())  # integral side, Lemma 2, Lemma 3, printed
 assert np.isclose(values[0], values[1], rtol=1e-9) and np.isclose(values[0], values[2], rtol=1e-9)
 probe.set(tau=0.5)
-values = list(probe.artists["bars"].data().values())
+values = list(probe.bars.values())
 assert np.isclose(values[0], values[1], rtol=1e-9) and values[2] > values[0] + 1e-6
 print(probe.status_text)
 

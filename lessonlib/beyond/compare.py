@@ -13,7 +13,7 @@ import itertools
 import math
 from collections.abc import Iterable, Sequence
 from dataclasses import dataclass
-from typing import Any
+from typing import Any, NamedTuple
 
 import numpy as np
 from numpy.typing import ArrayLike
@@ -50,16 +50,19 @@ def form_name(form: tuple[Any, str]) -> str:
     return f"{lmi.as_form(form[0]).name}/{form[1]}"
 
 
+class Ray(NamedTuple):
+    """One ray of a :class:`Comparison`: its direction, the exact limit, each form's bound."""
+
+    direction: tuple[float, ...]
+    exact: margins.DelayMargin
+    bounds: dict[str, float]
+
+
 @dataclass(frozen=True)
 class Comparison:
-    """Each form's bound beside the exact limit, one row per ray (a text and an HTML table).
+    """Each form's bound beside the exact limit, one :class:`Ray` per row (text and HTML)."""
 
-    ``rays`` holds ``(direction, exact, bounds)`` with ``exact`` a
-    :class:`~lessonlib.beyond.margins.DelayMargin` and ``bounds`` form name ->
-    :class:`~lessonlib.lmi.CertifiedBound`.
-    """
-
-    rays: tuple[tuple[tuple[float, ...], margins.DelayMargin, dict[str, float]], ...]
+    rays: tuple[Ray, ...]
     mu: tuple[float, ...]
 
     @property
@@ -109,7 +112,7 @@ def compare(system: MultiAgentSystem, directions: Iterable[ArrayLike] | None = N
     --------
     >>> import lessonlib as ll
     >>> table = compare(ll.examples.repaired(), forms=[("sound", "kron")], tol=1e-2)
-    >>> table.counterexamples, round(float(table.rays[0][1]), 3)
+    >>> table.counterexamples, round(float(table.rays[0].exact), 3)
     ([], 0.369)
     """
     system = as_system(system)
@@ -125,7 +128,7 @@ def compare(system: MultiAgentSystem, directions: Iterable[ArrayLike] | None = N
     rays = []
     for d in dirs:
         bounds = {form_name((v, s)): lmi.max_delay(system, mu, d, v, s, tol) for v, s in pairs}
-        rays.append((tuple(map(float, d)), margins.delay_margin(system, d), bounds))
+        rays.append(Ray(tuple(map(float, d)), margins.delay_margin(system, d), bounds))
     return Comparison(tuple(rays), tuple(map(float, per_edge("mu", mu, system.r))))
 
 

@@ -1,189 +1,189 @@
-"""Exercises of lesson 05 (the numerical example): characteristic roots and delay margins.
-
-The exact answers come from :mod:`lessonlib.exact.spectrum` (collocation, Newton and the
-argument principle), never from the formula the student is asked for.
-"""
+"""Exercises of lesson 05 (the numerical example): roots, margins, the Hermite interpolant."""
 
 from __future__ import annotations
 
 from typing import Any
 
 import numpy as np
-from numpy.typing import ArrayLike
 
-from ... import lmi
+from ... import examples, lmi
+from ...beyond import margins, roots
 from ...dde import LinearDDE
-from ...exact import crossings, spectrum
-from ...system import MultiAgentSystem
-from ._template import Hint, Mark, exercise, matrix, number
+from ._template import Hint, Mark, cases_mark, exercise, matrix, number, outputs
 
-
-def _scalar(a: float, b: float) -> LinearDDE:
-    return LinearDDE(np.array([[float(a)]]), np.array([[[float(b)]]]))
+#: Exercise 05.1: x' = A x + B x(t - TAU).
+A, B, TAU = -0.5, -2.0, 0.8
+#: Exercise 05.2: x' = -GAIN x(t - tau).
+GAIN = 2.5
+#: Exercise 05.5: the ray of the delays, tau = alpha RAY, for the repaired gain.
+RAY = (1.0, 1.0, 0.0)
 
 
 @exercise("05.1", "the rightmost root by Lambert W", max_score=2)
-def check_rightmost_root(a: float, b: float, tau: float, root: Any) -> Mark:
-    """Exercise 05.1: the rightmost root of ``s - a - b exp(-s tau) = 0``.
-
-    That is the characteristic equation of ``x' = a x + b x(t - tau)``.
-
-    Either member of the rightmost conjugate pair earns full marks; 1 point for another
-    characteristic root (another branch of Lambert W).
+def check_rightmost_root(root: Any) -> list[float]:
+    """Exercise 05.1: the rightmost root of ``s - A - B exp(-s TAU) = 0``; a point for another root.
 
     Examples
     --------
-    >>> import numpy as np
-    >>> from scipy.special import lambertw
-    >>> check_rightmost_root(0.0, -1.0, 1.0, lambertw(-1.0)).status   # x' = -x(t - 1)
-    'correct'
+    >>> check_rightmost_root(0.0).status
+    'not yet'
     """
-    if not tau > 0:
-        raise ValueError(f"tau must be positive; got {tau}")
-    s = complex(number(root, "root s", complex_ok=True))
-    roots = spectrum.rightmost_roots(_scalar(a, b), tau, k=8)
-    residual = abs(s - a - b * np.exp(-s * tau))
-    scale = max(1.0, abs(s))
-    if min(abs(s - roots[0]), abs(s - np.conj(roots[0]))) <= 1e-8 * scale:
-        return Mark(2, f"Re s = {s.real:.4g}: the branch k = 0 of Lambert W gives the rightmost "
-                    "root (with its conjugate).", s)
-    if residual <= 1e-8 * scale:
+    return number(root, "root s", complex_ok=True)
+
+
+@check_rightmost_root.scores
+def _score_root(data: list[float]) -> Mark:
+    s = complex(*data)
+    rightmost = roots.rightmost_roots(LinearDDE([[A]], [[[B]]]), TAU, k=2)[0]
+    if min(abs(s - rightmost), abs(s - rightmost.conjugate())) <= 1e-8 * max(1.0, abs(s)):
+        return Mark(2, "the principal branch of Lambert W gives the rightmost root.")
+    if abs(s - A - B * np.exp(-s * TAU)) <= 1e-8 * max(1.0, abs(s)):
         return Mark(1, "a characteristic root, but not the rightmost one: which branch of "
                     "Lambert W did you take?")
-    return Mark(0, f"s - a - b e^(-s tau) = {residual:.3g} at your s, not 0: solve (s - a) tau "
-                "e^((s - a) tau) = b tau e^(-a tau) for s")
+    return Mark(0, "wrong: s - a - b e^(-s tau) is not 0 there; solve (s - a) tau e^((s - a) tau) "
+                "= b tau e^(-a tau) for s")
 
 
 @exercise("05.2", "the delay margin of x' = -b x(t - tau)", max_score=1)
-def check_scalar_delay_margin(b: float, margin: Any) -> Mark:
-    """Exercise 05.2: the delay margin of ``x' = -b x(t - tau)``, ``b > 0``, within 1e-4.
-
-    The reference is :func:`lessonlib.exact.spectrum.delay_margin` (a frequency sweep
-    checked by collocation), not the closed form.
+def check_scalar_delay_margin(margin: Any) -> float:
+    """Exercise 05.2: the delay margin of ``x' = -GAIN x(t - tau)``, within 1e-4.
 
     Examples
     --------
     >>> import math
-    >>> check_scalar_delay_margin(1.0, math.pi / 2).status
-    'correct'
+    >>> check_scalar_delay_margin(math.pi / 2).status
+    'not yet'
     """
-    if not b > 0:
-        raise ValueError(f"b must be positive; got {b}")
-    m = number(margin, "delay margin")
-    exact = float(spectrum.delay_margin(_scalar(0.0, -b)))
+    return number(margin, "delay margin")
+
+
+@check_scalar_delay_margin.scores
+def _score_margin(m: float) -> Mark:
+    exact = float(margins.delay_margin(LinearDDE([[0.0]], [[[-GAIN]]])))
     if abs(m - exact) <= 1e-4 * exact:
-        return Mark(1, "rescaling time by b turns x' = -b x(t - tau) into x' = -x(t - b tau).",
-                    m)
+        return Mark(1, "rescaling time by b turns x' = -b x(t - tau) into x' = -x(t - b tau).")
     if abs(m - np.pi / 2) <= 1e-4:
-        return Mark(0, "that is the margin for b = 1: what does the substitution t = s / b do "
-                    "to the delay?")
-    return Mark(0, "too " + ("long" if m > exact else "short")
-                + ": at the margin a root s = i omega sits on the imaginary axis; solve "
+        return Mark(0, "wrong: that is the margin for b = 1; what does the substitution "
+                    "t = s / b do to the delay?")
+    return Mark(0, "wrong: at the margin a root s = i omega sits on the imaginary axis; solve "
                 "i omega = -b e^(-i omega tau) for |omega| and the smallest tau")
 
 
-@exercise("05.3", "how fast the disagreement grows", max_score=1)
-def check_growth_time(system: MultiAgentSystem, delays: ArrayLike, factor: float,
-                      seconds: Any) -> Mark:
-    """Exercise 05.3: the time in which the oscillation's amplitude grows by ``factor``.
+def _hermite(u: float, x0: Any, x1: Any, d0: Any, d1: Any, h: float) -> np.ndarray:
+    return ((1 + 2 * u) * (1 - u) ** 2 * np.asarray(x0) + u ** 2 * (3 - 2 * u) * np.asarray(x1)
+            + h * (u * (1 - u) ** 2 * np.asarray(d0) - u ** 2 * (1 - u) * np.asarray(d1)))
 
-    For constant ``delays`` with a rightmost pair ``s = sigma +- i omega``, ``sigma > 0``, the
-    amplitude grows like ``exp(sigma t)``: by ``factor`` in ``ln(factor) / sigma`` seconds.
-    Correct within 2 %.
+
+def _hermite_cases() -> list[tuple]:
+    rng, out = np.random.default_rng(53), []
+    for _ in range(8):
+        n, h = int(rng.integers(1, 4)), float(rng.uniform(0.01, 2.0))
+        out.append((float(rng.uniform(0, 1)), *rng.standard_normal((4, n)), h))
+    return out
+
+
+@exercise("05.3", "the cubic Hermite interpolant", max_score=2, value=False)
+def check_hermite(hermite: Any) -> list:
+    """Exercise 05.3: ``hermite(u, x0, x1, d0, d1, h)``, the cubic with the given end values and
+    slopes on a step of length ``h``, at ``t_m + u h``; random data of several sizes.
 
     Examples
     --------
-    >>> import lessonlib as ll
-    >>> ex = ll.examples.paper_alternative()
-    >>> check_growth_time(ex.system, ex.sim_delays, 10.0, 1.0).status
+    >>> check_hermite(lambda u, x0, x1, d0, d1, h: (1 - u) * x0 + u * x1).status
     'not yet'
     """
-    if not factor > 1:
-        raise ValueError(f"the growth factor must exceed 1; got {factor}")
-    sigma = spectrum.spectral_abscissa(system, delays)
-    if sigma <= 0:
-        raise ValueError("these delays are stable: nothing grows")
-    t = number(seconds, "time in seconds")
-    expected = np.log(factor) / sigma
-    if abs(t - expected) <= 0.02 * expected:
-        return Mark(1, "exp(sigma t) = factor: the real part of the rightmost root sets the "
-                    "growth, the imaginary part only the period.", t)
-    root = spectrum.rightmost_roots(system, delays, k=1)[0]
-    if abs(root.imag) > 0 and abs(t - np.log(factor) / abs(root.imag)) <= 0.02 * t:
-        return Mark(0, "that uses the imaginary part of the root, which sets the period of the "
-                    "oscillation, not its growth")
-    if abs(t - 1.0 / sigma) <= 0.02 / sigma:
-        return Mark(0, "1 / sigma is the time for a factor e, not for the factor asked")
-    return Mark(0, "too " + ("long" if t > expected else "short")
-                + ": the amplitude of exp(s t) with s = sigma + i omega is exp(sigma t)")
+    return outputs(hermite, "hermite(u, x0, x1, d0, d1, h)", _hermite_cases())
 
 
-@exercise("05.4", "the exact margin along a ray", max_score=2)
-def check_exact_margin(system: MultiAgentSystem, direction: ArrayLike, alpha: Any,
-                       within: float = 0.02) -> Mark:
-    """Exercise 05.4: the largest ``alpha`` with ``tau = alpha d`` (constant delays) stable.
+@check_hermite.scores
+def _score_hermite(data: list) -> Mark:
+    return cases_mark(data, _hermite_cases(), _hermite, 2, "random steps", {
+        "that is the straight line between the end values: the slopes are missing":
+            lambda u, x0, x1, d0, d1, h: (1 - u) * x0 + u * x1,
+        "the slopes need the factor h (they are per unit time; u is per step)":
+            lambda u, x0, x1, d0, d1, h: _hermite(u, x0, x1, d0, d1, 1.0)})
 
-    Full marks when the characteristic roots at ``alpha d`` all have ``Re s < 0`` and some
-    root at ``(1 + within) alpha d`` has ``Re s >= 0``; 1 point within ``4 within``.
+
+@exercise("05.4", "how fast the disagreement grows", max_score=1)
+def check_growth_time(seconds: Any) -> float:
+    """Exercise 05.4: the seconds in which the alternative reading's disagreement grows tenfold,
+    with the paper's simulation delays held constant; within 2 %.
 
     Examples
     --------
-    >>> import lessonlib as ll
-    >>> s = ll.examples.repaired().system
-    >>> check_exact_margin(s, [1.0, 1.0, 1.0], 0.1).evidence["score"]
+    >>> check_growth_time(1.0).status
+    'not yet'
+    """
+    return number(seconds, "time in seconds")
+
+
+@check_growth_time.scores
+def _score_growth(t: float) -> Mark:
+    ex = examples.paper_alternative()
+    root = roots.rightmost_roots(ex, ex.sim_delays, k=1)[0]
+    if abs(t - np.log(10.0) / root.real) <= 0.02 * np.log(10.0) / root.real:
+        return Mark(1, "the real part of the rightmost root sets the growth, the imaginary part "
+                    "only the period.")
+    if abs(t - np.log(10.0) / abs(root.imag)) <= 0.02 * t:
+        return Mark(0, "wrong: that uses the imaginary part of the root, which sets the period")
+    if abs(t - 1.0 / root.real) <= 0.02 / root.real:
+        return Mark(0, "wrong: 1 / sigma is the time for a factor e, not 10")
+    return Mark(0, "wrong: the amplitude of exp(s t), s = sigma + i omega, is exp(sigma t)")
+
+
+@exercise("05.5", "the exact margin along a ray", max_score=2)
+def check_exact_margin(alpha: Any) -> float:
+    """Exercise 05.5: for the repaired gain, the largest ``alpha`` with ``tau = alpha RAY``
+    (constant delays) stable; within 2 %.
+
+    Examples
+    --------
+    >>> check_exact_margin(0.1).evidence["score"]
     0
     """
-    if not 0 < within < 0.1:
-        raise ValueError(f"within must lie in (0, 0.1); got {within}")
-    d = crossings.ray_direction(crossings.as_dde(system), direction)
     a = number(alpha, "scale alpha")
     if a <= 0:
         raise Hint("the scale alpha is positive")
-    at = spectrum.characteristic_roots(system, a * d, 1).verdict
-    if at.holds is None:
-        return Mark(0, f"at alpha = {a:.4g} a root lies on the imaginary axis to within the "
-                    "accuracy of the roots (marginal: not exponentially stable as far as can "
-                    "be told); go a little lower")
-    if not at.holds:
-        return Mark(0, f"at alpha = {a:.4g} some characteristic root has Re s >= 0: the agents "
-                    "do not reach consensus there; go lower")
-    if spectrum.spectral_abscissa(system, (1 + within) * a * d) >= 0:
-        return Mark(2, f"stable at alpha = {a:.4g}, unstable at {1 + within:g} alpha.", a)
-    if spectrum.spectral_abscissa(system, (1 + 4 * within) * a * d) >= 0:
-        return Mark(1, f"stable at alpha = {a:.4g} and at {1 + within:g} alpha: close, go a "
-                    "little higher")
-    return Mark(0, f"alpha = {a:.4g} and {1 + 4 * within:g} alpha are both stable: go higher")
+    return a
 
 
-@exercise("05.5", "stable, yet not certified", max_score=2)
-def check_stable_but_not_certified(system: MultiAgentSystem, tau: Any, mu: ArrayLike,
-                                   variant: str = "sound", structure: str = "full") -> Mark:
-    """Exercise 05.5: constant delays that give consensus although Theorem 1 cannot certify them.
+@check_exact_margin.scores
+def _score_exact_margin(a: float) -> Mark:
+    exact = float(margins.delay_margin(examples.repaired(), RAY))
+    if abs(a - exact) <= 0.02 * exact:
+        return Mark(2, "there a pair of roots reaches the imaginary axis.")
+    uniform = float(margins.delay_margin(examples.repaired()))
+    if abs(a - uniform) <= 0.02 * uniform:
+        return Mark(0, "wrong: that is the limit of one uniform delay; here agent 3 hears agent "
+                    "2 without delay")
+    return Mark(0, "wrong: find where a pair of characteristic roots reaches the imaginary axis "
+                "along this ray")
 
-    Full marks when the delays are exactly stable (all roots ``Re s < 0``) and
-    :func:`lessonlib.lmi.check` with ``taubar = tau`` does not certify them: a point of the
-    gap between Theorem 1's sufficient bound and the truth.
+
+@exercise("05.6", "stable, yet not certified", max_score=2)
+def check_stable_but_not_certified(tau: Any) -> list:
+    """Exercise 05.6: constant delays of the repaired gain that give consensus although Theorem 1
+    (sound, full matrices, ``mu`` as printed) does not certify them.
 
     Examples
     --------
-    >>> import lessonlib as ll
-    >>> ex = ll.examples.repaired()
-    >>> check_stable_but_not_certified(ex.system, [0.05] * 3, ex.mu).evidence["score"]
+    >>> check_stable_but_not_certified([0.05] * 3).evidence["score"]
     0
     """
-    m = lmi.validate_mu(system, mu)
-    t = matrix(tau, (system.r,), f"delays (one per edge, r = {system.r})")
-    if np.any(t < 0):
+    t = matrix(tau, (3,), "delays (one per edge, three edges)")
+    if min(t) < 0:
         raise Hint("delays are not negative")
-    at = spectrum.characteristic_roots(system, t, 1).verdict
-    if at.holds is None:
-        return Mark(0, "these constant delays are marginal: a root lies on the imaginary axis "
-                    "to within the accuracy of the roots; go lower")
+    return t
+
+
+@check_stable_but_not_certified.scores
+def _score_gap(t: list) -> Mark:
+    ex = examples.repaired()
+    at = roots.characteristic_roots(ex, t, 1).verdict
     if not at.holds:
-        return Mark(0, "these constant delays are not stable: a root has Re s >= 0, so no "
-                    "theorem could certify them; go lower")
-    if lmi.check(system, t, m, variant, structure).feasible:
-        return Mark(0, "Theorem 1 certifies these delays: go further out, beyond its bound but "
-                    "inside the exact limit")
-    return Mark(2, f"the roots are all in Re s < 0, and Theorem 1 ({variant}, {structure}) does "
-                "not certify these bounds.", t)
+        return Mark(0, "wrong: these constant delays are not stable (or marginal): no theorem "
+                    "could certify them")
+    if lmi.check(ex, t, ex.mu, "sound", "full").feasible:
+        return Mark(0, "wrong: Theorem 1 certifies these delays; the gap lies beyond its bound")
+    return Mark(2, "stable, and not certified: a point of the gap between a sufficient "
+                "condition and the truth.")
