@@ -45,18 +45,20 @@ forms = ll.theorem1.FORMS                       # every (variant, structure)
 # %% [markdown]
 # ## 1. Certified regions beside the exact one
 #
-# In the slice $(\bar\tau_1, \bar\tau_3)$ (with $\bar\tau_2 = 0$), along rays from the
-# origin: the exact limit for constant delays, and the largest bound each form of Theorem 1
-# certifies (with $\mu$ as printed; dashed: the LMI as printed).
+# In the slice $(\bar\tau_1, \bar\tau_3)$ (with $\bar\tau_2 = 0$): the exact stable region
+# for constant delays (grey, bounded by the delay margin on 64 rays from the origin, enough
+# that refining changes nothing visible), and the largest bound each form of Theorem 1
+# certifies on 6 rays (with $\mu$ as printed; dashed: the LMI as printed). Lesson 07 draws its
+# regions with the same routine, `ll.beyond.compare.slice_regions`.
 
 # %% tags=["figure"]
-regions = ll.exact.regions.slice_regions(system, mu, k1=0, k2=2, n_rays=6, tol=1e-2)
+regions = ll.beyond.compare.slice_regions(system, mu, k1=0, k2=2, n_rays=6, tol=1e-2)
 ll.teach.plotting.regions_figure(regions, "repaired gain: certified (lines) and exact (grey)")
 
 # %%
-for radii in regions.certified.values():
-    assert np.all(radii <= regions.exact)                       # sound forms must be inside
-ratios = {f"{v}/{st}": regions.area_ratio((v, st)) for v, st in forms}
+for name, region in regions.certified.items():
+    assert np.all(np.array(region.radii) <= regions.exact_radii), name   # the exact limit bounds
+ratios = {name: regions.area_ratio(name) for name in regions.certified}
 print("certified area / exact area in this slice:",
       ", ".join(f"{name} {ratio:.3f}" for name, ratio in ratios.items()))
 assert ratios["sound/full"] > ratios["sound/kron"]                # full matrices certify more
@@ -98,6 +100,7 @@ cx, d, corner = ll.examples.v4_counterexample()
 assert not ll.hypotheses.report(cx).failed
 printed_bound = ll.lmi.max_delay(cx, 0.0, d, variant="paper", structure="full", tol=1e-4)
 taubar = printed_bound * d
+assert np.allclose(taubar, ll.teach.exercises.lesson06.box()[0])     # the exercises' box
 print("the box 0 <= tau_k <= taubar_k, taubar =", np.round(taubar, 5))
 
 # %% [markdown]
@@ -126,14 +129,14 @@ my_forms = [f for f in forms if ll.lmi.check(cx, taubar, 0.0, *f).feasible]
 print(my_forms)
 
 # %%
-ll.teach.exercises.lesson06.check_forms_certifying(cx, taubar, 0.0, my_forms)
+ll.teach.exercises.lesson06.check_forms_certifying(my_forms)
 
 # %%
 result = ll.lmi.check(cx, taubar, 0.0, "paper", "full")
 assert result.feasible                                              # verified with numpy
 evidence = result.verification
 print(f"{result.verdict.mark} {result.verdict.status}: margin {result.margin:.3g}, largest "
-      f"eigenvalue of Pi + xi' Gamma xi {evidence.max_compact_eig:.3g} < 0, smallest "
+      f"eigenvalue of Pi + xi' Gamma xi {evidence.max_lmi_eig:.3g} < 0, smallest "
       f"eigenvalue of the variables {evidence.min_variable_eig:.3g} > 0")
 
 # %% [markdown]
@@ -146,7 +149,7 @@ shown = []
 for tau3 in (0.0, taubar[2] / 10):
     tau = taubar.copy()
     tau[2] = tau3
-    root = ll.exact.spectrum.rightmost_roots(cx, tau, k=1)[0]
+    root = ll.beyond.roots.rightmost_roots(cx, tau, k=1)[0]
     print(f"tau = {np.round(tau, 5)}: rightmost root {root:.5f}")
     assert root.real > 0                                            # no consensus there
     assert np.all(tau <= taubar)                                    # yet inside the box
@@ -165,15 +168,15 @@ print(f"largest certified scale along d: printed {printed_bound:.4f}, sound {sou
 # %% [markdown]
 # ## 4. Uniform versus non-uniform bounds
 #
-# Raise one bound with the others at 0 (`ll.lmi.max_delay_edge`), beside the exact limit
-# for that edge alone, and compare with one uniform bound:
+# Raise one bound with the others at 0 (`ll.lmi.max_delay` along the edge's axis), beside
+# the exact limit for that edge alone, and compare with one uniform bound:
 
 # %%
 rows = []
 for k in range(system.r):
     e = np.eye(system.r)[k]
-    rows.append((k + 1, ll.lmi.max_delay_edge(system, mu, k, variant="sound", tol=2e-3),
-                 float(ll.exact.spectrum.delay_margin(system, e))))
+    rows.append((k + 1, ll.lmi.max_delay(system, mu, e, tol=2e-3),
+                 float(ll.beyond.margins.delay_margin(system, e))))
 uniform = ll.lmi.max_delay(system, mu, variant="sound")
 for k, certified, exact in rows:
     limit = f"{exact:.3f}" if np.isfinite(exact) else "none (stable for every delay on it)"
@@ -204,7 +207,7 @@ assert all(np.diff(bounds) <= 1e-3)
 #
 # **Exercise 06.2** (2 points). For the repaired gain, how much does the full structure buy
 # over $I \otimes X$ for one uniform bound (sound variant, $\mu$ as printed)? Give the ratio
-# `max_delay(full) / max_delay(kron)` to within 2 % (one point within 10 %).
+# `max_delay(full) / max_delay(kron)` to within 2 %.
 
 # %% tags=["answer"]
 my_ratio = None
@@ -218,7 +221,7 @@ kron = ll.lmi.max_delay(system, mu, variant="sound", structure="kron")
 my_ratio = full / kron
 
 # %%
-ll.teach.exercises.lesson06.check_structure_gain(system, mu, my_ratio)
+ll.teach.exercises.lesson06.check_structure_gain(my_ratio)
 
 # %% [markdown]
 # **Exercise 06.3** (2 points). Section 3 showed two unstable constant delays inside the box
@@ -237,7 +240,7 @@ my_unstable = None
 
 # %% tags=["solution"]
 my_unstable = taubar * np.array([1.0, 1.0, 0.5, 1.0])
-print(f"spectral abscissa at tau = taubar: {ll.exact.spectrum.spectral_abscissa(cx, taubar):.3g}")
+print(f"spectral abscissa at tau = taubar: {ll.beyond.roots.spectral_abscissa(cx, taubar):.3g}")
 
 # %%
-ll.teach.exercises.lesson06.check_unstable_in_box(cx, taubar, my_unstable, shown)
+ll.teach.exercises.lesson06.check_unstable_in_box(my_unstable)
