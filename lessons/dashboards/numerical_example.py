@@ -16,4 +16,4 @@
 # %%
 import lessonlib as ll
 
-ll.teach.widgets.example_demo().for_projector()
+ll.teach.demos.example_demo().for_projector()

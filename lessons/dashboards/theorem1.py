@@ -16,4 +16,4 @@
 # %%
 import lessonlib as ll
 
-ll.teach.widgets.theorem1_demo().for_projector()
+ll.teach.demos.theorem1_demo().for_projector()
