@@ -11,25 +11,30 @@ factory                 lesson  controls (and what it shows)
 :func:`inequality_demo` 03      family, seed, h1, h2, tau (Lemmas 2, 3: ``bars``)
 :func:`theorem1_demo`   04      example, variant, structure, slice, taubar1..,
                                 mu1.. (Pi + xi^T Gamma xi, the certified region)
-:func:`example_demo`    05      not yet: waits for the new simulation and roots
+:func:`example_demo`    05      example, kind, rate, tau1.., variant, structure
+                                (Figure 1; simulation, Theorem 1, exact roots)
 :func:`hierarchy_demo`  07      not yet: waits for lessonlib.beyond.hierarchy
 ======================  ======  ==================================================
 """
 
 from __future__ import annotations
 
+import html
 from collections.abc import Callable, Mapping
+from dataclasses import replace
 from typing import Any
 
 import ipywidgets as w
 import numpy as np
 
-from .. import examples, graphs, inequalities, lemma1, lmi, theorem1
+from .. import delays, examples, graphs, inequalities, lemma1, lmi, simulation, theorem1
 from .._format import cnum, cnums, matrices_html, num
+from .._validate import per_edge
+from ..beyond import roots
 from ..system import MultiAgentSystem
 from ..verdict import Verdict
 from . import plotting
-from .demo import Demo
+from .demo import Demo, status_html
 
 FAMILIES: dict[str, Callable[[int], np.ndarray]] = {
     "paper's graph": lambda N: graphs.paper_graph(),
@@ -487,23 +492,109 @@ def theorem1_demo(example: str = "repaired gain", variant: str = "sound",
     return Theorem1Demo(example, variant, structure, n_rays)
 
 
-# ---------------------------------------------------------------------- lessons 05, 07
-def example_demo(**_: Any) -> Demo:
-    """Lesson 05's demo (not written yet); raises NotImplementedError.
+# --------------------------------------------------------------------------- lesson 05
+KINDS = ("constant", "time-varying")
+"""The delays :func:`example_demo` offers (:func:`lessonlib.examples.delay_profiles`)."""
+T_END = 20.0
+"""Seconds simulated by :func:`example_demo`, as in the paper's Figure 1 (step ``DEMO_DT``)."""
 
-    TODO(teach): per-edge delays (constant, or time-varying with a rate), trajectories as in
-    :func:`lessonlib.teach.plotting.figure1`, and the simulation, Theorem 1 and exact-roots
-    verdicts side by side, once branches ``sim`` and ``exact`` are merged.
+
+class ExampleDemo(Demo):
+    """Lesson 05: per-edge delays, the agents, three answers; see :func:`example_demo`."""
+
+    def __init__(self, example: str = "repaired gain", tau: Any = None,
+                 kind: str = "constant", rate: float = 0.5, variant: str = "sound",
+                 structure: str = "kron") -> None:
+        _one_of("example", example, EXAMPLES)
+        _one_of("delay kind", kind, KINDS)
+        _one_of("variant", variant, VARIANTS.values())
+        _one_of("structure", structure, STRUCTURES.values())
+        self._examples = _examples()
+        r = self._examples[example].system.r
+        tau = per_edge("tau", examples.SIM_DELAYS if tau is None else tau, r)
+        controls = {"example": _dropdown("example", list(EXAMPLES), example),
+                    "kind": _dropdown("delays", list(KINDS), kind),
+                    "rate": _slider("rate |τ'| ≤", rate, 0.0, MU_MAX, 0.01),
+                    **{f"tau{k + 1}": _slider(f"τ{k + 1}", float(tau[k]), 0.0, TAUBAR_MAX, 0.01)
+                       for k in range(r)},
+                    "variant": _dropdown("Theorem 1", list(VARIANTS.items()), variant),
+                    "structure": _dropdown("structure", list(STRUCTURES.items()), structure)}
+        controls["rate"].disabled = kind == "constant"
+        rows = [["example", "kind", "rate"], [f"tau{k + 1}" for k in range(r)],
+                ["variant", "structure"]]
+        super().__init__("The numerical example: delays, agents, three answers (lesson 05)",
+                         controls, rows, size=(10.5, 3.5))
+
+    answers = property(lambda self: dict(self.state["answers"]), doc="The three verdicts: "
+                       "``simulation``, ``Theorem 1`` (at taubar = tau) and ``exact``.")
+    trajectory = property(lambda self: self.state["run"], doc="The simulation shown.")
+
+    def on_control(self, name: str, value: Any) -> bool:
+        """Grey out the rate for constant delays (moving it then changes nothing)."""
+        constant = self.controls["kind"].value == "constant"
+        self.controls["rate"].disabled = constant
+        return not (name == "rate" and constant)
+
+    def compute(self, values: Mapping[str, Any]) -> dict[str, Any]:
+        """Simulate (eq. (6)), check Theorem 1 at taubar = tau, find the rightmost roots."""
+        ex = self._examples[values["example"]]
+        tau = [values[f"tau{k + 1}"] for k in range(ex.system.r)]
+        profiles = examples.delay_profiles(tau, values["kind"], values["rate"])
+        run = simulation.simulate(ex.system, profiles, examples.X0, T_END, simulation.DEMO_DT)
+        result = lmi.check(ex.system, tau, ex.mu, values["variant"], values["structure"])
+        exact = roots.characteristic_roots(ex.system, tau, k=2)
+        return {"run": run, "fits": delays.fits(profiles, tau, ex.mu), "result": result,
+                "answers": {"simulation": run.verdict(), "Theorem 1": result.verdict,
+                            "exact": exact.verdict}, "mu": ex.mu}
+
+    def show(self, state: Mapping[str, Any], figure: Any) -> Verdict:
+        """Draw the agents' states and the delays as in Figure 1; the answers side by side."""
+        axes = self.panels(1, 1, 0.8, **plotting.ROW | {"top": 0.9})
+        state["text"] = plotting._trajectory_panels(axes, state["run"])
+        sim, thm, exact = (state["answers"][k] for k in ("simulation", "Theorem 1", "exact"))
+        fit, rate = state["fits"], sim.evidence.get("rate", np.nan)
+        said = ("the delays fit its bounds" if fit.holds else "the delays do not fit its "
+                "bounds, so it says nothing about them: " + "; ".join(
+                    f"edge {k + 1}: {why}" for k, why in enumerate(fit.reasons) if why))
+        root = cnum(exact.evidence["rightmost_root"], 3)
+        self.details.value = "<br>".join(
+            [status_html(replace(v, subject=f"{name}{where}")) for name, where, v in (
+                ("simulation", f" ({num(T_END)} s, dt = {simulation.DEMO_DT})", sim),
+                ("Theorem 1", f" ({state['result'].form}, τ̄ = τ, μ = {state['mu']})", thm),
+                ("exact", ", the delays held constant at τ", exact))]
+            + [html.escape(said), *map(html.escape, state["run"].notes)])
+        return Verdict(
+            f"simulation {sim.status}", sim.holds,
+            (f"rate {num(rate, 2)} per s · " if np.isfinite(rate) else "") + f"Theorem 1 at "
+            f"τ̄ = τ: {thm.status} ({said.split(',')[0]}) · exact, τ held constant: "
+            f"{exact.status} (rightmost root {root})", state["answers"])
+
+    def describe(self, state: Mapping[str, Any]) -> str:
+        """Describe the trajectories and the delays (plotting's Figure 1 description)."""
+        return state["text"]
+
+
+def example_demo(example: str = "repaired gain", tau: Any = None, kind: str = "constant",
+                 rate: float = 0.5, variant: str = "sound", structure: str = "kron"
+                 ) -> ExampleDemo:
+    """Return lesson 05's demo: a reading, per-edge delays, the agents and three answers.
+
+    Controls ``example``, ``kind`` (``"constant"`` or ``"time-varying"``: between
+    ``tau_k / 2`` and ``tau_k`` at ``rate``), ``rate``, ``tau1``.. (default the delays of
+    Figure 1), ``variant`` and ``structure`` (Theorem 1's form). ``demo.answers`` holds the
+    simulation's verdict (with its measured rate), Theorem 1's at ``taubar = tau`` with the
+    example's ``mu`` (whether the delays fit those bounds: ``demo.state["fits"]``) and the
+    exact one for the delays held constant; ``demo.trajectory`` is the run drawn.
 
     Examples
     --------
-    >>> example_demo()
-    Traceback (most recent call last):
-    ...
-    NotImplementedError: example_demo waits for the new simulation and lessonlib.beyond.roots
+    >>> demo = example_demo()
+    >>> [v.status for v in demo.answers.values()]
+    ['converging', 'not certified', 'stable']
+    >>> demo.set(tau1=0.45, tau2=0.45, tau3=0.45).answers["exact"].status
+    'unstable'
     """
-    raise NotImplementedError("example_demo waits for the new simulation and "
-                              "lessonlib.beyond.roots")
+    return ExampleDemo(example, tau, kind, rate, variant, structure)
 
 
 def hierarchy_demo(**_: Any) -> Demo:

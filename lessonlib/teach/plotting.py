@@ -277,24 +277,35 @@ def _delay_window(t: np.ndarray, tau: np.ndarray) -> float:
     return end if max(periods) == 0 else min(end, max(1.5 * max(periods), 0.5))
 
 
+ROW = {"left": 0.06, "right": 0.83, "bottom": 0.17, "top": 0.8, "wspace": 0.3}
+"""Where :func:`figure1`'s panels sit (a demo lays its own out the same way)."""
+
+
 def _trajectory_row(fig: Any, traj: Any) -> str:
     """Draw one simulation: a panel per state component, then the delays zoomed in."""
+    n = np.shape(traj.x)[2]
+    axes = fig.subplots(1, n + 1, gridspec_kw={"width_ratios": [1] * n + [0.8]})
+    fig.subplots_adjust(**ROW)
+    return _trajectory_panels(axes, traj)
+
+
+def _trajectory_panels(axes: Sequence[Any], traj: Any) -> str:
+    """Draw a simulation on ``n + 1`` axes (states, then delays); return the description."""
     t, x, tau = np.asarray(traj.t), np.asarray(traj.x), np.asarray(traj.delays)
     N, n, r = x.shape[1], x.shape[2], tau.shape[1]
-    axes = fig.subplots(1, n + 1, gridspec_kw={"width_ratios": [1] * n + [0.8]})
-    fig.subplots_adjust(left=0.06, right=0.83, bottom=0.17, top=0.8, wspace=0.3)
     big = np.abs(x).max() > 1e3 * max(1.0, np.abs(x[0]).max())
     for c, ax in enumerate(axes[:n]):
         for i in range(N):
             ax.plot(t, x[:, i, c], lw=1.6, color=COLOURS[i % 10], label=f"agent {i + 1}")
-        if big:  # a diverging run: keep the start visible
-            lin = 10.0 ** np.ceil(np.log10(max(1.0, float(np.abs(x[0]).max()))))
-            ax.set_yscale("symlog", linthresh=lin)
+        lin = 10.0 ** np.ceil(np.log10(max(1.0, float(np.abs(x[0]).max()))))  # symlog if
+        ax.set_yscale("symlog", linthresh=lin) if big else ax.set_yscale("linear")  # diverging
+        span = _steady(ax, "_span", 1.05 * float(np.abs(x[..., c]).max(initial=1e-3)))
+        ax.set_ylim(-span, span)  # steady limits: a demo's small move redraws only the data
         ax.set_title(f"state {c + 1}: $x_{{i,{c + 1}}}(t)$" + (" (symlog)" if big else ""),
                      fontsize=10)
         ax.set_xlabel("t (s)")
-    axes[0].legend(fontsize=8, loc="best")
-    window = _delay_window(t, tau)
+    _kept_legend(axes[0], loc="upper right")  # a demo's move redraws it only if it changes
+    window = _steady(axes[n], "_window", _delay_window(t, tau))
     ax, profiles = axes[n], getattr(traj, "profiles", None)
     fine = np.linspace(0.0, window, 400)
     keep = t <= window
@@ -310,7 +321,7 @@ def _trajectory_row(fig: Any, traj: Any) -> str:
                 lw=1.5, color=colour, label=label)
         ax.axhline(bound, color=colour, ls="--", lw=1.0)
     ax.set_xlim(0, window)
-    ax.set_ylim(0, 1.15 * max(float(tau.max()), 1e-3))
+    ax.set_ylim(0, _steady(ax, "_top", 1.15 * max(float(tau.max()), 1e-3)))
     ax.set_title(f"delays τ_k(t), first {num(window, 2)} s", fontsize=10)
     ax.set_xlabel("t (s)")
     ax.legend(fontsize=8, loc="upper left", bbox_to_anchor=(1.03, 1.0), title="dashed: bounds",

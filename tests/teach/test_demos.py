@@ -185,10 +185,9 @@ def test_an_exception_in_a_demo_callback_is_shown_and_the_demo_stays_usable(monk
     assert d.verdict.holds is False and d.last_error is None
 
 
-def test_the_stubs_say_what_they_wait_for():
-    for stub in (demos.example_demo, demos.hierarchy_demo):
-        with pytest.raises(NotImplementedError, match="waits for"):
-            stub()
+def test_the_stub_says_what_it_waits_for():
+    with pytest.raises(NotImplementedError, match="waits for"):
+        demos.hierarchy_demo()
 
 
 @pytest.mark.parametrize("example", list(demos.EXAMPLES))
