@@ -297,9 +297,15 @@ def _trajectory_panels(axes: Sequence[Any], traj: Any) -> str:
     for c, ax in enumerate(axes[:n]):
         for i in range(N):
             ax.plot(t, x[:, i, c], lw=1.6, color=COLOURS[i % 10], label=f"agent {i + 1}")
-        lin = 10.0 ** np.ceil(np.log10(max(1.0, float(np.abs(x[0]).max()))))  # symlog if
-        ax.set_yscale("symlog", linthresh=lin) if big else ax.set_yscale("linear")  # diverging
         span = _steady(ax, "_span", 1.05 * float(np.abs(x[..., c]).max(initial=1e-3)))
+        if big:  # a diverging run: symlog keeps its start visible, about 3 ticks a side
+            lin = 10.0 ** np.ceil(np.log10(max(1.0, float(np.abs(x[0]).max()))))
+            ax.set_yscale("symlog", linthresh=lin)
+            step = max(1, int(np.ceil(np.log10(span / lin) / 3)))
+            up = lin * 10.0 ** np.arange(step, np.log10(span / lin) + 1e-9, step)
+            ax.set_yticks(np.r_[-up[::-1], 0.0, up])
+        else:
+            ax.set_yscale("linear")
         ax.set_ylim(-span, span)  # steady limits: a demo's small move redraws only the data
         ax.set_title(f"state {c + 1}: $x_{{i,{c + 1}}}(t)$" + (" (symlog)" if big else ""),
                      fontsize=10)
