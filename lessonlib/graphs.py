@@ -154,7 +154,7 @@ def from_edges(edges: Iterable[Sequence[int]], N: int | None = None,
     shift = 1 if one_based else 0
     pairs = []
     for e in edges:
-        if isinstance(e, (str, bytes)) or not hasattr(e, "__len__") or len(e) != 2:
+        if isinstance(e, (str, bytes)) or np.ndim(e) != 1 or len(e) != 2:
             raise ValueError(f"each edge is a pair (i, j), agent i listens to agent j; got {e!r}")
         pairs.append(tuple(integer("an agent label of an edge", v) - shift for v in e))
     w = [1.0] * len(pairs) if weights is None else [finite_scalar("weight", v) for v in weights]

@@ -273,10 +273,13 @@ class Engine:
         """Decide whether the form certifies ``taubar`` with rate bounds ``mu``."""
         start = time.perf_counter()
         tb, m = self.bounds(taubar, mu)
-        self.model.set_bounds(tb, m)
-        status, spent = self._solve()
         base = {"taubar": tuple(tb.tolist()), "mu": tuple(m.tolist()), "form": self.name,
-                "proven": self.form.proven, "solve_time": spent}
+                "proven": self.form.proven, "solve_time": 0.0}
+        if tb.max() > 1e150:  # Gamma (eq. (9)) holds taubar^2: beyond double precision
+            return LMIResult(False, True, math.nan, None, "not certified: taubar is too large "
+                             "to pose (its square overflows)", **base, total_time=0.0)
+        self.model.set_bounds(tb, m)
+        status, base["solve_time"] = self._solve()
         margin = self.margin.value
         if status not in (cp.OPTIMAL, cp.OPTIMAL_INACCURATE) or margin is None:
             return LMIResult(False, False, math.nan, None, f"unknown: the solver stopped "

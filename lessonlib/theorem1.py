@@ -58,9 +58,9 @@ def pairs(r: int) -> list[tuple[int, int]]:
 def checked(system: MultiAgentSystem, variant: str, structure: str) -> MultiAgentSystem:
     """Return the system after checking Theorem 1 can be posed for it with these names."""
     system = as_system(system)
-    if variant not in VARIANTS:
+    if not isinstance(variant, str) or variant not in VARIANTS:
         raise ValueError(f"variant must be one of {VARIANTS}; got {variant!r}")
-    if structure not in STRUCTURES:
+    if not isinstance(structure, str) or structure not in STRUCTURES:
         raise ValueError(f"structure must be one of {STRUCTURES}; got {structure!r}")
     if system.N < 2 or system.r < 1:
         raise ValueError(f"Theorem 1 needs two agents and an edge; got N = {system.N}, "

@@ -26,7 +26,7 @@ from scipy.optimize import linear_sum_assignment
 
 import lessonlib as ll
 from lessonlib import graphs, hypotheses, inequalities, lemma1, lmi, protocol, simulation, theorem1
-from lessonlib.exact import conservatism, crossings, spectrum
+from lessonlib.beyond import compare, margins, roots
 
 SLOW_OK = [HealthCheck.too_slow]
 FAST = settings(max_examples=cases(40), deadline=None, suppress_health_check=SLOW_OK)
@@ -96,7 +96,8 @@ def test_lemma1_identities_on_random_graphs(adj, n, seed):
     x = rng.normal(size=(N, n))
     z = lemma1.to_relative(x)
     np.testing.assert_allclose(z, (np.kron(U, np.eye(n)) @ x.ravel()).reshape(N - 1, n))
-    np.testing.assert_allclose(lemma1.from_relative(z, x[0]), x, atol=1e-12)
+    np.testing.assert_allclose(np.tile(x[0], N) + np.kron(W, np.eye(n)) @ z.ravel(), x.ravel(),
+                               atol=1e-12)  # x = 1 kron x_1 + (W kron I) z
     if N > 1 and s.r:
         assert lemma1.verify_lemma1(s, trials=2, seed=seed % 1000).holds
         # the protocol agent by agent equals the Kronecker form, eq. (7)
@@ -105,22 +106,23 @@ def test_lemma1_identities_on_random_graphs(adj, n, seed):
             protocol.agent_derivatives(s, x, xd).ravel(),
             s.global_system.rhs(x.ravel(), xd.reshape(s.r, -1)), atol=1e-10)
         # the delay-free modes: eig(I kron A - Lbar kron BK) = union of eig(A - lambda BK)
-        assert lemma1.mode_decomposition(s).mismatch < 1e-6
+        assert lemma1.modes(s).mismatch < 1e-6
 
 
 # ------------------------------------------------------------ the simulation verdict
 @SLOW
 @given(systems(max_agents=3, max_states=2), st.floats(0.0, 0.4))
 def test_the_simulation_verdict_agrees_with_the_exact_abscissa(system, tau):
-    roots = spectrum.characteristic_roots(system, tau, 1)
-    a = roots.abscissa
-    assume(abs(a) > 0.2 and roots.verdict.holds is not None)
+    found = roots.characteristic_roots(system, tau, 1)
+    a = found.abscissa
+    assume(abs(a) > 0.2 and found.verdict.holds is not None)
     # the agents themselves may be unstable: their common motion grows like exp(max Re eig A)
     assume(float(np.linalg.eigvals(system.A).real.max()) < 3.0)
     t_end = min(60.0, max(20.0, 15.0 / abs(a)))
     rng = np.random.default_rng(0)
     x0 = rng.normal(size=(system.N, system.n))
-    traj = simulation.simulate(system, [tau] * system.r, x0, t_end, allow_large=True)
+    with ll.no_limits():
+        traj = simulation.simulate(system, [tau] * system.r, x0, t_end)
     v = traj.verdict()
     want = "converging" if a < 0 else "diverging"
     assert v.status == want, (a, v, system)
@@ -136,8 +138,8 @@ def test_the_sound_bound_never_exceeds_the_exact_limit(system, uniform, seed, mu
     d = None if uniform else np.random.default_rng(seed).uniform(0.2, 1.0, system.r)
     bound = lmi.max_delay(system, mu, d, variant="sound", structure="kron", tol=1e-2,
                           alpha_max=10.0)
-    exact = spectrum.delay_margin(system, d)
-    assert float(bound) <= float(exact) * (1 + conservatism.EXCEED_RTOL), (bound, exact)
+    exact = margins.delay_margin(system, d)
+    assert float(bound) <= float(exact) * (1 + compare.EXCEED_RTOL), (bound, exact)
 
 
 # ------------------------------------------------------------------ bad arguments
@@ -156,9 +158,9 @@ CALLS = [
                                                             graphs.paper_graph())),
     ("MultiAgentSystem", "adjacency", lambda v: ll.MultiAgentSystem(EX.system.A, EX.system.B,
                                                                     EX.system.K, v)),
-    ("directed_ring", "N", lambda v: graphs.directed_ring(v)),
+    ("ring", "N", lambda v: graphs.ring(v)),
     ("random_digraph", "p", lambda v: graphs.random_digraph(4, v)),
-    ("reachable_from", "source", lambda v: graphs.reachable_from(graphs.paper_graph(), v)),
+    ("from_edges", "edge", lambda v: graphs.from_edges([v], 3)),
     ("lemma1.U", "N", lambda v: lemma1.U(v)),
     ("verify_lemma1", "trials", lambda v: lemma1.verify_lemma1(S, trials=v)),
     ("verify_lemma1", "system", lambda v: lemma1.verify_lemma1(v)),
@@ -166,31 +168,29 @@ CALLS = [
     ("hypotheses.report", "system", lambda v: hypotheses.report(v)),
     ("theorem1.blocks", "taubar", lambda v: theorem1.blocks(S, CERT, v, MU, "sound")),
     ("theorem1.blocks", "mu", lambda v: theorem1.blocks(S, CERT, 0.1, v, "sound")),
-    ("theorem1.blocks", "certificate", lambda v: theorem1.blocks(S, v, 0.1, MU, "sound")),
+    ("theorem1.verify", "certificate", lambda v: theorem1.verify(S, {"P": v}, 0.1, MU)),
     ("lmi.check", "taubar", lambda v: lmi.check(S, v, MU, "sound")),
     ("lmi.check", "mu", lambda v: lmi.check(S, 0.1, v, "sound")),
     ("lmi.check", "variant", lambda v: lmi.check(S, 0.1, MU, v)),
+    ("lmi.check", "structure", lambda v: lmi.check(S, 0.1, MU, "sound", v)),
     ("lmi.max_delay", "tol", lambda v: lmi.max_delay(S, MU, tol=v)),
     ("lmi.max_delay", "alpha_max", lambda v: lmi.max_delay(S, MU, alpha_max=v)),
     ("lmi.max_delay", "direction", lambda v: lmi.max_delay(S, MU, v)),
-    ("lmi.max_delay_edge", "k", lambda v: lmi.max_delay_edge(S, MU, v)),
     ("lmi.region", "n_rays", lambda v: lmi.region(S, MU, n_rays=v)),
-    ("lmi.verify", "certificate", lambda v: lmi.verify(S, v, 0.1, MU)),
+    ("lmi.region", "k1", lambda v: lmi.region(S, MU, v, 1, n_rays=2)),
     ("simulate", "x0", lambda v: simulation.simulate(S, [0.1] * 3, v, 1.0)),
     ("simulate", "t_end", lambda v: simulation.simulate(S, [0.1] * 3, X0, v)),
     ("simulate", "dt", lambda v: simulation.simulate(S, [0.1] * 3, X0, 1.0, dt=v)),
-    ("simulate", "delay", lambda v: simulation.simulate(S, [v, 0.1, 0.1], X0, 1.0)),
-    ("simulate", "size_cap", lambda v: simulation.simulate(S, [0.1] * 3, X0, 1.0, size_cap=v)),
-    ("characteristic_roots", "delays", lambda v: spectrum.characteristic_roots(S, v)),
-    ("characteristic_roots", "k", lambda v: spectrum.characteristic_roots(S, 0.1, v)),
-    ("characteristic_roots", "system", lambda v: spectrum.characteristic_roots(v, 0.1)),
-    ("delay_margin", "direction", lambda v: spectrum.delay_margin(S, v)),
-    ("delay_margin", "alpha_max", lambda v: spectrum.delay_margin(S, [1, 2, 1], alpha_max=v)),
-    ("stable_region", "tau1", lambda v: spectrum.stable_region(S, v, [0.1])),
-    ("stable_region", "k1", lambda v: spectrum.stable_region(S, [0.1], [0.1], v, 1)),
-    ("ray_crossings", "alpha_max", lambda v: crossings.ray_crossings(DDE, None, v)),
-    ("worst_in_box", "points", lambda v: conservatism.worst_in_box(S, [0.1] * 3, v)),
-    ("worst_in_box", "taubar", lambda v: conservatism.worst_in_box(S, v)),
+    ("simulate", "delays", lambda v: simulation.simulate(S, [v, 0.1, 0.1], X0, 1.0)),
+    ("characteristic_roots", "delays", lambda v: roots.characteristic_roots(S, v)),
+    ("characteristic_roots", "k", lambda v: roots.characteristic_roots(S, 0.1, v)),
+    ("characteristic_roots", "system", lambda v: roots.characteristic_roots(v, 0.1)),
+    ("delay_margin", "direction", lambda v: margins.delay_margin(S, v)),
+    ("delay_margin", "alpha_max", lambda v: margins.delay_margin(S, [1, 2, 1], alpha_max=v)),
+    ("stable_region", "tau1", lambda v: margins.stable_region(S, 0, 1, v, [0.1])),
+    ("stable_region", "k1", lambda v: margins.stable_region(S, v, 1, [0.1], [0.1])),
+    ("worst_in_box", "points", lambda v: compare.worst_in_box(S, [0.1] * 3, v)),
+    ("worst_in_box", "taubar", lambda v: compare.worst_in_box(S, v)),
     ("jensen", "gamma", lambda v: inequalities.jensen(F, v)),
     ("jensen", "X", lambda v: inequalities.jensen(F, 1.0, v)),
     ("split_bound", "tau", lambda v: inequalities.split_bound(F, 0.1, 0.5, v)),
@@ -215,6 +215,8 @@ def test_every_public_function_answers_or_names_the_bad_argument(call, value):
     name, argument, run = call
     try:
         run(value)
+    except ll.TooLarge:
+        pass  # refused by its estimated cost, with how to go on: an answer
     except (ValueError, TypeError) as exc:
         text = str(exc).lower()
         assert argument.lower() in text, (name, argument, value, str(exc))
