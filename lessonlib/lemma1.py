@@ -68,7 +68,7 @@ def reduced_laplacians(laplacians: ArrayLike) -> np.ndarray:
 
 
 def to_relative(x: ArrayLike) -> np.ndarray:
-    """Return ``z``, ``z_i = x_1 - x_{i+1}``, from states ``x`` of shape ``(..., N, n)``.
+    """Return ``z = (U kron I_n) x``, ``z_i = x_1 - x_{i+1}`` (eq. (23)), from ``x`` (..., N, n).
 
     Examples
     --------

@@ -5,7 +5,8 @@ or with its V_4 step repaired (``"sound"``, the default), each in the structure 
 (every matrix ``I kron X``, as printed) or ``"full"``; the forms beyond the paper
 (:mod:`lessonlib.beyond.hierarchy`) are passed as ``variant=`` objects of the same kind.
 
-Each form is written once in cvxpy (:func:`lessonlib.theorem1.model` for Theorem 1) and
+Each form is written once in cvxpy (:func:`lessonlib.theorem1.model` for Theorem 1, whose
+LMI the engine solves as ``Pi + xi^T Gamma xi < 0``, eq. (20), equivalent to (8)) and
 :class:`Engine` makes it a margin problem, compiled once: maximise ``t`` with every Lyapunov
 matrix ``>= t I``, every LMI ``<= -t I`` and the traces summing to 1 (the LMIs are
 homogeneous in their unknowns, so strict feasibility is ``t* > 0``). Each check sets the

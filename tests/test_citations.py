@@ -51,7 +51,8 @@ def test_cited_equation_numbers_exist(path):
     (ll.protocol, 4),
     (ll.lemma1.to_relative, 23),
     (ll.theorem1.model, 8),
-    (ll.theorem1.xi_matrix, 10),
+    (ll.theorem1, 10),
+    (ll.lmi, 20),
     (ll.graphs.paper_graph, 22),
 ])
 def test_objects_cite_the_equation_they_implement(obj, number):
