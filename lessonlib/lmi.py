@@ -5,7 +5,8 @@ or with its V_4 step repaired (``"sound"``, the default), each in the structure 
 (every matrix ``I kron X``, as printed) or ``"full"``; the forms beyond the paper
 (:mod:`lessonlib.beyond.hierarchy`) are passed as ``variant=`` objects of the same kind.
 
-Each form is written once in cvxpy (:func:`lessonlib.theorem1.model` for Theorem 1) and
+Each form is written once in cvxpy (:func:`lessonlib.theorem1.model` for Theorem 1, whose
+LMI the engine solves as ``Pi + xi^T Gamma xi < 0``, eq. (20), equivalent to (8)) and
 :class:`Engine` makes it a margin problem, compiled once: maximise ``t`` with every Lyapunov
 matrix ``>= t I``, every LMI ``<= -t I`` and the traces summing to 1 (the LMIs are
 homogeneous in their unknowns, so strict feasibility is ``t* > 0``). Each check sets the
@@ -273,10 +274,13 @@ class Engine:
         """Decide whether the form certifies ``taubar`` with rate bounds ``mu``."""
         start = time.perf_counter()
         tb, m = self.bounds(taubar, mu)
-        self.model.set_bounds(tb, m)
-        status, spent = self._solve()
         base = {"taubar": tuple(tb.tolist()), "mu": tuple(m.tolist()), "form": self.name,
-                "proven": self.form.proven, "solve_time": spent}
+                "proven": self.form.proven, "solve_time": 0.0}
+        if tb.max() > 1e150:  # Gamma (eq. (9)) holds taubar^2: beyond double precision
+            return LMIResult(False, True, math.nan, None, "not certified: taubar is too large "
+                             "to pose (its square overflows)", **base, total_time=0.0)
+        self.model.set_bounds(tb, m)
+        status, base["solve_time"] = self._solve()
         margin = self.margin.value
         if status not in (cp.OPTIMAL, cp.OPTIMAL_INACCURATE) or margin is None:
             return LMIResult(False, False, math.nan, None, f"unknown: the solver stopped "
