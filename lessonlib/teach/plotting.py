@@ -446,22 +446,39 @@ def regions_figure(regions: Any, title: str = "", forms: Sequence[Any] | None = 
     reaches 0.5 on the τ̄1 axis and 0.5 on the τ̄2 axis; certified by sound/kron (solid
     line): 0.2 and 0.2'
     """
-    get = (lambda k, d=None: regions.get(k, d)) if isinstance(regions, Mapping) else \
-        (lambda k, d=None: getattr(regions, k, d))
-    angles, method = get("angles"), get("method", "")
-    a, b = (f"τ̄{int(get(k, d)) + 1}" for k, d in (("k1", 0), ("k2", 1)))
+    method = _get(regions, "method", "")
     fig = new_figure(5.6, 4.8)
     ax = fig.subplots()
     fig.subplots_adjust(bottom=0.17 if method else 0.12)
-    ex, ey = _polyline(get("exact"), angles)
+    text, points = _regions(ax, regions, forms)
+    ax.set_title(title or "certified (lines) inside exact (grey)", fontsize=10)
+    if method:
+        fig.text(0.02, 0.02, f"exact boundary: {method} ({points} points)", fontsize=8,
+                 color="#404040")
+    fig.alt_text = (f"{title}: " if title else "") + text
+    return fig
+
+
+def _get(regions: Any, key: str, default: Any = None) -> Any:
+    return regions.get(key, default) if isinstance(regions, Mapping) else getattr(
+        regions, key, default)
+
+
+def _regions(ax: Any, regions: Any, forms: Sequence[Any] | None = None) -> tuple[str, int]:
+    """Draw the exact region and the certified ones (:func:`regions_figure`) on ``ax``.
+
+    Returns the description and the number of exact boundary points drawn.
+    """
+    angles, method = _get(regions, "angles"), _get(regions, "method", "")
+    a, b = (f"τ̄{int(_get(regions, k, d)) + 1}" for k, d in (("k1", 0), ("k2", 1)))
+    ex, ey = _polyline(_get(regions, "exact"), angles)
     fin = np.isfinite(ex) & np.isfinite(ey)
     ax.fill(np.r_[0.0, ex[fin], 0.0], np.r_[0.0, ey[fin], 0.0], color="#d9d9d9",
             label="exact (constant delays)")
     ax.plot(ex[fin], ey[fin], color="#737373", lw=1.0)
-    certified = get("certified", {})
-    shown = list(certified) if forms is None else list(forms)
+    certified = _get(regions, "certified", {})
     parts = []
-    for n, form in enumerate(shown):
+    for n, form in enumerate(list(certified) if forms is None else list(forms)):
         x, y = _polyline(certified[form], angles)
         label = form_label(form)
         dashed = "paper" in label
@@ -473,17 +490,12 @@ def regions_figure(regions: Any, title: str = "", forms: Sequence[Any] | None = 
     ax.set_ylim(0, 1.08 * ax.get_ylim()[1])
     ax.set_xlabel(a)
     ax.set_ylabel(b)
-    ax.set_title(title or "certified (lines) inside exact (grey)", fontsize=10)
     ax.legend(fontsize=8, loc="upper right")
-    if method:
-        fig.text(0.02, 0.02, f"exact boundary: {method} ({fin.sum()} points)", fontsize=8,
-                 color="#404040")
 
     def reach(v: np.ndarray) -> str:
         return num(v, 3) if np.isfinite(v) else "beyond the search"
 
-    fig.alt_text = ((f"{title}: " if title else "") + f"in the plane of the delay bounds {a} "
-                    f"and {b}: the exact stable region (grey{'; ' + method if method else ''}) "
-                    f"reaches {reach(ex[0])} on the {a} axis and {reach(ey[-1])} on the {b} "
-                    "axis" + ("; certified by " + "; ".join(parts) if parts else ""))
-    return fig
+    return (f"in the plane of the delay bounds {a} and {b}: the exact stable region (grey"
+            f"{'; ' + method if method else ''}) reaches {reach(ex[0])} on the {a} axis and "
+            f"{reach(ey[-1])} on the {b} axis" + ("; certified by " + "; ".join(parts)
+                                                  if parts else ""), int(fin.sum()))
