@@ -96,11 +96,10 @@ def as_system(value: Any, name: str = "system") -> MultiAgentSystem:
     >>> as_system(ex) is ex.system
     True
     """
-    from .system import MultiAgentSystem
-
-    if isinstance(value, MultiAgentSystem):
+    # the class is recognised by a marker: system.py imports this module, not the reverse
+    if getattr(type(value), "_lessonlib_system", False):
         return value
-    if isinstance(getattr(value, "system", None), MultiAgentSystem):
+    if getattr(type(getattr(value, "system", None)), "_lessonlib_system", False):
         return value.system
     raise ValueError(f"{name} must be a lessonlib.MultiAgentSystem (or an examples.Example, "
                      f"whose .system is used); got {type(value).__name__}")

@@ -52,6 +52,8 @@ class MultiAgentSystem:
     ([[2.0, -1.0], [-1.0, 1.0]], (3, 4, 4))
     """
 
+    _lessonlib_system = True  # recognised by _validate.as_system (which cannot import this)
+
     def __init__(self, A: ArrayLike, B: ArrayLike, K: ArrayLike, adjacency: ArrayLike) -> None:
         A_ = real_array("A", A)
         if A_.ndim != 2 or A_.shape[0] != A_.shape[1] or A_.shape[0] < 1:

@@ -32,7 +32,7 @@ import sys
 
 if importlib.util.find_spec("lessonlib") is None:
     subprocess.run([sys.executable, "-m", "pip", "install", "-q",
-                    "lessonlib @ git+https://github.com/OWNER/lessonlib"], check=True)
+                    "lessonlib @ git+https://github.com/OWNER/lessonlib@v0.2.0"], check=True)
 
 # %%
 import numpy as np

@@ -30,8 +30,12 @@ def test_every_copy_of_the_url_follows_pyproject(tmp_path):
     changed = tasks.set_repository(root, new)
     assert root / "pyproject.toml" in changed and root / "README.md" in changed
     assert site.repository_url(root / "pyproject.toml") == new
+    version = tasks.re.search(r'^version = "([^"]+)"', (root / "pyproject.toml").read_text(),
+                              flags=tasks.re.M).group(1)
     for path in sorted((root / "notebooks").glob("[0-9][0-9]_*.ipynb")):
-        assert site.install_cell_urls(json.loads(path.read_text())) == [new], path.name
+        nb = json.loads(path.read_text())
+        assert site.install_cell_urls(nb) == [new], path.name
+        assert site.install_cell_tags(nb) == [f"v{version}"], path.name  # pinned, not HEAD
     readme = (root / "README.md").read_text()
     assert site.binder_url(new, "notebooks/00_start_here.ipynb") in readme
     assert "mybinder.org/v2/gh/OWNER/" not in readme

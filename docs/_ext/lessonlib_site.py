@@ -94,13 +94,21 @@ def install_cell(url: str) -> str:
 
 
 def install_cell_urls(notebook: dict) -> list[str]:
-    """Return the repository URL of every install cell (``lessonlib @ git+URL``) in a notebook."""
+    """Return the repository URL of every install cell (``lessonlib @ git+URL@vX.Y.Z``) in a
+    notebook, without the pinned tag."""
     found = []
     for cell in notebook.get("cells", []):
         source = "".join(cell.get("source", ""))
         if cell.get("cell_type") == "code" and '"pip", "install"' in source:
-            found += re.findall(r"lessonlib\s*@\s*git\+([^\s\"']+)", source)
+            found += re.findall(r"lessonlib\s*@\s*git\+([^\s\"'@]+)", source)
     return found
+
+
+def install_cell_tags(notebook: dict) -> list[str]:
+    """Return the version tag every install cell pins (``...@v0.2.0`` gives ``v0.2.0``)."""
+    return [tag for cell in notebook.get("cells", []) if cell.get("cell_type") == "code"
+            for tag in re.findall(r"lessonlib\s*@\s*git\+[^\s\"'@]+@([^\s\"']+)",
+                                  "".join(cell.get("source", "")))]
 
 
 def launch_links_html(url: str, docname: str) -> str:
