@@ -14,10 +14,10 @@ from __future__ import annotations
 import time
 
 import numpy as np
+from lessonlib.exact.crossings import uniform_delay_margin
 
 from lessonlib import examples, lmi
 from lessonlib.design import delay_gain
-from lessonlib.exact.crossings import uniform_delay_margin
 
 
 def decay_rate(system) -> float:

@@ -22,11 +22,11 @@ os.environ.setdefault("OPENBLAS_NUM_THREADS", "1")
 
 import numpy as np
 from _child import CRASHED, TIMEOUT, in_child  # benchmarks/ is on sys.path when run
+from lessonlib.exact import conservatism, crossings, regions, spectrum
 
 import lessonlib as ll
 from lessonlib import _cost, examples, graphs, hypotheses, lmi, simulation
 from lessonlib._format import text_table
-from lessonlib.exact import conservatism, crossings, regions, spectrum
 
 
 class Accepted(Exception):

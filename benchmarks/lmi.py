@@ -297,9 +297,10 @@ def benchmark_system():
 
 def bounds_tables(slow: bool) -> None:
     """Certified bounds per form and order beside the published values and the exact limit."""
-    from lessonlib import examples, lmi
     from lessonlib.exact import spectrum
     from lessonlib.exact.crossings import uniform_delay_margin
+
+    from lessonlib import examples, lmi
 
     s = benchmark_system()
     exact = float(spectrum.delay_margin(s))

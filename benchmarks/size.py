@@ -80,7 +80,8 @@ def main() -> int:
     for path in sorted(set(now["lines"]) | set(then["lines"] if then else ())):
         old = f" {then['lines'].get(path, 0):9d}" if then else ""
         print(f"{path:42s} {now['lines'].get(path, 0):9d}{old}")
-    for key, label in (("total", "lessonlib/ in all"), ("core", "paper-facing core (lessonlib/*.py)"),
+    for key, label in (("total", "lessonlib/ in all"),
+                       ("core", "paper-facing core (lessonlib/*.py)"),
                        ("public", "public names")):
         old = f" {then[key]:9d}" if then else ""
         budget = BUDGET["lines" if key == "total" else key]

@@ -20,9 +20,9 @@ import math
 import time
 
 import numpy as np
+from lessonlib.exact import conservatism, spectrum
 
 from lessonlib import MultiAgentSystem, examples, graphs, lmi
-from lessonlib.exact import conservatism, spectrum
 from lessonlib.theorem1 import STRUCTURES, VARIANTS
 
 

@@ -35,6 +35,7 @@ os.environ.setdefault("OMP_NUM_THREADS", "1")
 
 import numpy as np
 from _child import CRASHED, TIMEOUT, in_child  # benchmarks/ is on sys.path when run
+from lessonlib.exact import conservatism, crossings, regions, spectrum
 
 import lessonlib as ll
 from lessonlib import (
@@ -51,7 +52,6 @@ from lessonlib import (
     theorem1,
 )
 from lessonlib._format import num
-from lessonlib.exact import conservatism, crossings, regions, spectrum
 
 MEMORY_LIMIT = 6 * 2**30  # bytes of address space per case (--memory-gb)
 CATEGORIES = ("clear", "obscure", "silent wrong", "hang")

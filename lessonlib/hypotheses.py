@@ -178,7 +178,8 @@ def common_lyapunov(A: ArrayLike, BK: ArrayLike, lambdas: ArrayLike) -> Verdict:
         return Verdict("holds", True, f"found P > 0 (min eig {num(pmin)}) with every "
                        f"F_i^H P + P F_i < 0 (largest eig {num(worst)}); LMI margin "
                        f"{num(margin)}", {"margin": margin, "P": Pm}, subject=subject)
-    if margin < -MARGIN_TOL and problem.status == cp.OPTIMAL:  # an inaccurate optimum proves nothing
+    # an inaccurate optimum proves nothing
+    if margin < -MARGIN_TOL and problem.status == cp.OPTIMAL:
         return Verdict("fails", False, f"no common P exists: the best LMI margin is "
                        f"{num(margin)} < 0, so Theorem 1 with I kron P certifies no delay bound",
                        {"margin": margin, "P": None}, subject=subject)

@@ -83,7 +83,13 @@ def to_relative(x: ArrayLike) -> np.ndarray:
 
 @dataclass(frozen=True)
 class Lemma1Check:
-    """Eq. (7) against ``(U kron I)`` times eq. (6) on random states: the largest residual."""
+    """Eq. (7) against ``(U kron I)`` times eq. (6) on random states: the largest residual.
+
+    Examples
+    --------
+    >>> Lemma1Check(residual=3e-16, trials=5).holds
+    True
+    """
 
     residual: float
     trials: int
@@ -95,7 +101,7 @@ class Lemma1Check:
 
 
 def verify_lemma1(system: MultiAgentSystem, trials: int = 5, seed: int = 0) -> Lemma1Check:
-    """Compare ``(U kron I) x'`` (eq. (6)) with ``z'`` (eq. (7)) on random present and delayed states.
+    """Compare ``(U kron I) x'`` (eq. (6)) with ``z'`` (eq. (7)) on random states.
 
     Examples
     --------
@@ -135,6 +141,13 @@ class Modes:
         ``eig(I kron A - Lbar kron BK)``.
     mismatch : float
         Largest distance in the best matching of the two sets, relative to their size.
+
+    Examples
+    --------
+    >>> from lessonlib import examples
+    >>> m = modes(examples.repaired())
+    >>> [round(float(lam), 3) for lam in m.laplacian_eigenvalues], m.hurwitz
+    ([0.382, 2.618], True)
     """
 
     laplacian_eigenvalues: np.ndarray

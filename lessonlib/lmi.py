@@ -29,7 +29,7 @@ import warnings
 from collections.abc import Callable
 from dataclasses import dataclass, field
 from functools import lru_cache, partial
-from typing import Any, Protocol
+from typing import Any, Protocol, runtime_checkable
 
 import clarabel
 import cvxpy as cp
@@ -74,6 +74,13 @@ class Model:
         from the returned matrices by numpy alone.
     positive : list of cvxpy.Expression
         Further expressions that must be positive definite.
+
+    Examples
+    --------
+    >>> from lessonlib import examples
+    >>> m = Theorem1("sound").model(examples.repaired().system, "kron")
+    >>> len(m.variables), [M.shape for M in m.negative]
+    (10, [(28, 28)])
     """
 
     variables: dict[str, cp.Variable]
@@ -83,16 +90,25 @@ class Model:
     positive: list[cp.Expression] = field(default_factory=list)
 
 
+@runtime_checkable
 class Form(Protocol):
-    """What a form of LMI provides: a name, whether its yes is proven, and its model."""
+    """What a form of LMI provides: a name, whether its yes is proven, and its model.
+
+    Examples
+    --------
+    >>> isinstance(Theorem1("paper"), Form), Theorem1("paper").constant_delays
+    (True, False)
+    """
 
     name: str
     proven: bool
     constant_delays: bool  # certifies constant delays only (mu must be 0)
 
-    def model(self, system: MultiAgentSystem, structure: str) -> Model: ...
+    def model(self, system: MultiAgentSystem, structure: str) -> Model:
+        """Return the parametrized LMI of this form for ``system`` and ``structure``."""
 
-    def sizes(self, system: MultiAgentSystem, structure: str) -> tuple[list[int], int]: ...
+    def sizes(self, system: MultiAgentSystem, structure: str) -> tuple[list[int], int]:
+        """Return the LMI blocks' orders and the number of scalar unknowns."""
 
 
 @dataclass(frozen=True)
@@ -132,7 +148,13 @@ class Theorem1:
 
 
 def as_form(variant: Any) -> Form:
-    """Return the form meant: ``"paper"``/``"sound"`` (Theorem 1) or a form object."""
+    """Return the form meant: ``"paper"``/``"sound"`` (Theorem 1) or a form object.
+
+    Examples
+    --------
+    >>> as_form("sound")
+    Theorem1(variant='sound')
+    """
     if isinstance(variant, str):
         if variant not in theorem1.VARIANTS:
             raise ValueError(f"variant must be one of {theorem1.VARIANTS} or a form of "
@@ -143,7 +165,7 @@ def as_form(variant: Any) -> Form:
     return variant
 
 
-def check_seconds(system: MultiAgentSystem, form: Form, structure: str) -> tuple[float, float]:
+def _check_seconds(system: MultiAgentSystem, form: Form, structure: str) -> tuple[float, float]:
     """Estimate one check's seconds and bytes from the form's sizes, building nothing.
 
     Fitted on rings of 3 to 16 agents (``benchmarks/lmi.py`` prints estimate beside time):
@@ -243,7 +265,7 @@ class Engine:
                  structure: str = "kron") -> None:
         self.system = theorem1.checked(system, "sound", structure)
         self.form, self.structure = as_form(variant), structure
-        seconds, nbytes = check_seconds(self.system, self.form, structure)
+        seconds, nbytes = _check_seconds(self.system, self.form, structure)
         _guard.check(f"compiling the {self.name} LMI", 0.3 + 2 * seconds, nbytes)
         self.model = self.form.model(self.system, structure)
         self.margin = cp.Variable(name="margin")
@@ -383,6 +405,12 @@ class CertifiedBound(float):
         True when ``alpha_max`` itself is certified: the true bound may be larger.
     checks : int
         How many LMI checks the search made.
+
+    Examples
+    --------
+    >>> b = CertifiedBound(0.25, capped=True, checks=7)
+    >>> float(b), b, b.decided
+    (0.25, 0.25 (capped), True)
     """
 
     decided: bool
@@ -391,6 +419,7 @@ class CertifiedBound(float):
 
     def __new__(cls, value: float, decided: bool = True, capped: bool = False,
                 checks: int = 0) -> CertifiedBound:
+        """Make the bound ``value`` with its flags."""
         out = super().__new__(cls, value)
         out.decided, out.capped, out.checks = decided, capped, checks
         return out
@@ -400,14 +429,14 @@ class CertifiedBound(float):
         return float.__repr__(self) + (f" ({', '.join(notes)})" if notes else "")
 
 
-def search_checks(alpha_max: float, tol: float) -> int:
+def _search_checks(alpha_max: float, tol: float) -> int:
     """About how many checks a bisection from ``alpha_max / 64`` to ``tol`` makes."""
     return 2 + math.ceil(math.log2(max(alpha_max / (64 * tol), 1.0)))
 
 
 def _search(engine: Engine, mu: np.ndarray, d: np.ndarray, tol: float, alpha_max: float
             ) -> CertifiedBound:
-    """Bisect the largest certified ``alpha`` with ``alpha d`` (the certified set is an interval)."""
+    """Bisect the largest certified ``alpha`` with ``alpha d``; the certified set is an interval."""
     checks, undecided = 0, False
 
     def certified(alpha: float) -> bool:
@@ -441,7 +470,7 @@ def _search_arguments(system: MultiAgentSystem, variant: Any, structure: str, to
                          f"alpha_max = {alpha_max:g} (tol >= 1e-12 alpha_max)")
     engine = compiled(system, variant, structure)
     _guard.check(f"a search with the {engine.name} LMI along {rays} ray(s)",
-                 rays * search_checks(alpha_max, tol) * engine.seconds)
+                 rays * _search_checks(alpha_max, tol) * engine.seconds)
     return engine, tol, alpha_max
 
 
@@ -477,6 +506,13 @@ class Region:
 
     ``angles`` of the rays (radians, from the ``k1`` axis) and ``radii``: the largest
     certified distance along each (a :class:`CertifiedBound`).
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> reg = Region(0, 1, np.array([0.0, np.pi / 2]), [0.5, 0.25], "sound/kron")
+    >>> [np.round(v, 12).tolist() for v in reg.points()]
+    [[0.5, 0.0], [0.0, 0.25]]
     """
 
     k1: int
@@ -486,7 +522,7 @@ class Region:
     form: str
 
     def points(self) -> tuple[np.ndarray, np.ndarray]:
-        """The region's boundary points ``(taubar_k1, taubar_k2)`` along the rays."""
+        """Return the region's boundary points ``(taubar_k1, taubar_k2)`` along the rays."""
         r = np.array(self.radii, dtype=float)
         return r * np.cos(self.angles), r * np.sin(self.angles)
 

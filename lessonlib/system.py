@@ -154,8 +154,9 @@ class MultiAgentSystem:
 
     @cached_property
     def delay_free_matrix(self) -> np.ndarray:
-        """``I_{N-1} kron A - Lbar kron BK``: eq. (7) with every delay zero (no per-edge products)."""
-        return frozen(np.kron(np.eye(self.N - 1), self.A) - np.kron(self.reduced_laplacian, self.BK))
+        """``I_{N-1} kron A - Lbar kron BK``: eq. (7) with every delay zero."""
+        Lbar, eye = self.reduced_laplacian, np.eye(self.N - 1)
+        return frozen(np.kron(eye, self.A) - np.kron(Lbar, self.BK))
 
     @cached_property
     def global_system(self) -> LinearDDE:

@@ -56,7 +56,16 @@ def pairs(r: int) -> list[tuple[int, int]]:
 
 
 def checked(system: MultiAgentSystem, variant: str, structure: str) -> MultiAgentSystem:
-    """Return the system after checking Theorem 1 can be posed for it with these names."""
+    """Return the system after checking Theorem 1 can be posed for it with these names.
+
+    Examples
+    --------
+    >>> from lessonlib import examples
+    >>> checked(examples.paper(), "sound", "dense")  # doctest: +ELLIPSIS
+    Traceback (most recent call last):
+    ...
+    ValueError: structure must be one of ('kron', 'full'); got 'dense'
+    """
     system = as_system(system)
     if not isinstance(variant, str) or variant not in VARIANTS:
         raise ValueError(f"variant must be one of {VARIANTS}; got {variant!r}")
@@ -78,6 +87,14 @@ class Theorem1LMI:
     :func:`pairs`) and ``mu``: set them with :meth:`set_bounds`. (A parameter must enter
     affinely for cvxpy to re-solve without compiling again, so the squares are the
     parameters, not ``taubar`` itself.)
+
+    Examples
+    --------
+    >>> from lessonlib import examples
+    >>> lmi = model(examples.repaired())
+    >>> lmi.set_bounds([0.2, 0.1, 0.1], [0.7, 0.8, 0.9])
+    >>> lmi.gap_sq.value.round(3).tolist(), lmi.compact.shape, lmi.schur.shape
+    ([0.01, 0.01, 0.0], (28, 28), (32, 32))
     """
 
     variables: dict[str, cp.Variable]
@@ -101,7 +118,14 @@ class Theorem1LMI:
 
 def model(system: MultiAgentSystem, variant: str = "sound", structure: str = "kron"
           ) -> Theorem1LMI:
-    """Write Theorem 1's LMI, eqs. (8)-(12), in cvxpy in the paper's blocks (lesson 04)."""
+    """Write Theorem 1's LMI, eqs. (8)-(12), in cvxpy in the paper's blocks (lesson 04).
+
+    Examples
+    --------
+    >>> from lessonlib import examples
+    >>> sorted(model(examples.repaired(), "sound", "full").variables)[:3]
+    ['P', 'Q1', 'Q2']
+    """
     system = checked(system, variant, structure)         # a clear error for a wrong name
     r, N, n = system.r, system.N, system.n
     d = (N - 1) * n                                      # the size of z(t)
@@ -159,6 +183,15 @@ class Blocks:
 
     ``Pi`` (eqs. (11)-(12)), ``xi`` (eq. (10)), ``Gamma`` (eq. (9)), ``schur`` (LMI (8)) and
     ``compact = Pi + xi^T Gamma xi`` (eq. (20)); ``d = (N-1)n`` is the block size.
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> from lessonlib import examples, lmi
+    >>> ex = examples.repaired()
+    >>> b = blocks(ex, lmi.check(ex, 0.1, ex.mu).certificate, 0.1, ex.mu)
+    >>> b.xi.shape, bool(np.allclose(b.compact, b.Pi + b.xi.T @ b.Gamma @ b.xi))
+    ((4, 28), True)
     """
 
     Pi: np.ndarray
@@ -180,7 +213,7 @@ def block_labels(r: int) -> list[str]:
     return ["z(t)", *(b for k in range(1, r + 1) for b in (f"z(t-τ{k}(t))", f"z(t-τ̄{k})"))]
 
 
-def certificate_matrices(system: MultiAgentSystem, matrices: Mapping[str, ArrayLike]
+def _certificate_matrices(system: MultiAgentSystem, matrices: Mapping[str, ArrayLike]
                          ) -> dict[str, np.ndarray]:
     """Return the matrices ``P, Q1.., R1.., S12..`` of a certificate, checked, in ``I kron`` form.
 
@@ -228,7 +261,7 @@ def blocks(system: MultiAgentSystem, matrices: Mapping[str, ArrayLike], taubar: 
     (4, (28, 28), (32, 32), True)
     """
     system = as_system(system)
-    X = certificate_matrices(system, matrices)
+    X = _certificate_matrices(system, matrices)
     r, d = system.r, (system.N - 1) * system.n
     taubar = per_edge("taubar", taubar, r)
     mu = per_edge("mu", mu, r, below=1.0)

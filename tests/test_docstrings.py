@@ -15,7 +15,8 @@ import re
 import pytest
 
 MODULES = ["system", "graphs", "lemma1", "protocol", "hypotheses", "examples", "inequalities",
-           "theorem1", "lmi", "delays", "simulation", "dde", "verdict", "design"]
+           "theorem1", "lmi", "delays", "simulation", "dde", "verdict", "beyond.roots",
+           "beyond.margins", "beyond.compare"]
 
 HEADING = re.compile(r"^(\w[\w ]*)\n-{3,}$", flags=re.M)
 

@@ -9,11 +9,11 @@ import math
 
 import numpy as np
 import pytest
+from lessonlib.exact import spectrum
+from lessonlib.exact.crossings import uniform_delay_margin
 
 from lessonlib import MultiAgentSystem, examples, graphs, lmi
 from lessonlib.design import delay_gain
-from lessonlib.exact import spectrum
-from lessonlib.exact.crossings import uniform_delay_margin
 from lessonlib.hierarchy import legendre, wirtinger
 
 

@@ -269,7 +269,7 @@ def test_max_delay_is_within_tol_of_the_boundary():
     assert lmi.check(ex, a, ex.mu).feasible and not lmi.check(ex, a + 1e-3, ex.mu).feasible
     assert lmi.max_delay(ex, ex.mu, [2, 2, 2], tol=5e-4) == pytest.approx(a / 2, abs=1e-3)
     assert a.decided and not a.capped
-    assert lmi.search_checks(100.0, 1e-3) - 2 <= a.checks <= lmi.search_checks(100.0, 1e-3)
+    assert lmi._search_checks(100.0, 1e-3) - 2 <= a.checks <= lmi._search_checks(100.0, 1e-3)
 
 
 def test_region_rays():

@@ -51,7 +51,13 @@ def form_name(form: tuple[Any, str]) -> str:
 
 
 class Ray(NamedTuple):
-    """One ray of a :class:`Comparison`: its direction, the exact limit, each form's bound."""
+    """One ray of a :class:`Comparison`: its direction, the exact limit, each form's bound.
+
+    Examples
+    --------
+    >>> Ray((1.0,), margins.DelayMargin(2.0, "crosses"), {"sound/kron": 1.0}).bounds["sound/kron"]
+    1.0
+    """
 
     direction: tuple[float, ...]
     exact: margins.DelayMargin
@@ -60,7 +66,15 @@ class Ray(NamedTuple):
 
 @dataclass(frozen=True)
 class Comparison:
-    """Each form's bound beside the exact limit, one :class:`Ray` per row (text and HTML)."""
+    """Each form's bound beside the exact limit, one :class:`Ray` per row (text and HTML).
+
+    Examples
+    --------
+    >>> ray = Ray((1.0,), margins.DelayMargin(2.0, "crosses"), {"sound/kron": 3.0})
+    >>> table = Comparison((ray,), (0.0,))
+    >>> table.counterexamples
+    [((1.0,), 'sound/kron')]
+    """
 
     rays: tuple[Ray, ...]
     mu: tuple[float, ...]
@@ -83,7 +97,7 @@ class Comparison:
         return rows
 
     def _table(self) -> tuple[list[str], list[list[str]], str]:
-        header = ["direction d", "exact limit"] + list(self.rays[0][2])
+        header = ["direction d", "exact limit", *self.rays[0].bounds]
         bad = len(self.counterexamples)
         caption = (f"largest certified scale along each ray (mu = {list(self.mu)}) beside the "
                    "exact constant-delay limit: " + (f"{bad} EXCEED it" if bad else
@@ -123,7 +137,7 @@ def compare(system: MultiAgentSystem, directions: Iterable[ArrayLike] | None = N
     pairs = _forms(forms)
     _guard.check(f"comparing {len(pairs)} forms on {len(dirs)} rays", sum(
         margins.margin_seconds(system, d)[0] for d in dirs) + len(dirs) * sum(
-        lmi.search_checks(100.0, tol) * lmi.check_seconds(system, lmi.as_form(v), s)[0]
+        lmi._search_checks(100.0, tol) * lmi._check_seconds(system, lmi.as_form(v), s)[0]
         for v, s in pairs))
     rays = []
     for d in dirs:
@@ -140,6 +154,13 @@ class SliceRegions:
     ``exact_radii``: the exact limit on those same rays (to compare); ``exact``: the exact
     region's boundary ``(x, y)`` from ``len(exact[0])`` rays (to draw), found as ``method``
     says; ``k1``, ``k2`` the slice's 0-based edges, the other bounds 0.
+
+    Examples
+    --------
+    >>> q = np.linspace(0, np.pi / 2, 3)
+    >>> reg = SliceRegions(0, 1, q, np.ones(3), (np.cos(q), np.sin(q)), {}, "3 rays")
+    >>> reg.method, reg.exact[0].round(3).tolist()
+    ('3 rays', [1.0, 0.707, 0.0])
     """
 
     k1: int
@@ -151,13 +172,14 @@ class SliceRegions:
     method: str
 
     def area_ratio(self, name: str) -> float:
-        """A form's certified area over the exact area (polygons on the rays; nan if unbounded).
+        """Return a form's certified area over the exact area (polygons; nan if unbounded).
 
         Examples
         --------
         >>> q = np.linspace(0, np.pi / 2, 3)
         >>> half = lmi.Region(0, 1, q, [0.5] * 3, "sound/kron")
-        >>> SliceRegions(0, 1, q, np.ones(3), (np.cos(q), np.sin(q)), {"s": half}, "").area_ratio("s")
+        >>> slices = SliceRegions(0, 1, q, np.ones(3), (np.cos(q), np.sin(q)), {"s": half}, "")
+        >>> slices.area_ratio("s")
         0.25
         """
         def area(r: np.ndarray) -> float:
@@ -215,6 +237,11 @@ class BoxCheck:
     A form certifying ``taubar`` claims every delay of the box, so one unstable grid point
     refutes it. ``verdict`` is the deciding point's (the first unstable one, else a
     marginal one, else the least stable).
+
+    Examples
+    --------
+    >>> BoxCheck((0.1,), (0.1,), -0.5, 2, Verdict("stable", True)).verdict.holds
+    True
     """
 
     taubar: tuple[float, ...]

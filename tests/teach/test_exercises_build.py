@@ -112,7 +112,8 @@ def test_recognised_mistakes_are_named():
     assert "signs are reversed" in lesson01.check_laplacian(lambda A: -laplacian(A)).sentence
     assert "out-degrees" in lesson01.check_laplacian(
         lambda A: np.diag(A.sum(axis=0)) - A).sentence
-    assert "arrow" in lesson01.check_procedure1(lambda A: [(j, i) for i, j in procedure1(A)]).sentence
+    reversed_edges = lesson01.check_procedure1(lambda A: [(j, i) for i, j in procedure1(A)])
+    assert "arrow" in reversed_edges.sentence
     assert "0-based" in lesson01.check_roots(lambda A: [r - 1 for r in roots(A)]).sentence
     assert "neighbours" in lesson02.check_relative_states(lambda x: x[:-1] - x[1:]).sentence
 
@@ -121,7 +122,8 @@ def test_the_library_is_restored_after_a_check():
     code = graphs.laplacian.__code__
     lesson01.check_laplacian(lambda A: graphs.laplacian(A))
     assert graphs.laplacian.__code__ is code
-    assert np.array_equal(graphs.laplacian(graphs.paper_graph()), [[0, 0, 0], [-1, 2, -1], [0, -1, 1]])
+    expected = [[0, 0, 0], [-1, 2, -1], [0, -1, 1]]
+    assert np.array_equal(graphs.laplacian(graphs.paper_graph()), expected)
 
 
 def test_lesson00():
@@ -163,8 +165,10 @@ def test_lesson03():
     assert score(lesson03.check_split_gap_formula(lambda *a: 2 * gap(*a))) == 1
     for wrong in ((lambda *a: 0), (lambda *a: 1.0), (lambda *a: -gap(*a))):
         assert score(lesson03.check_split_gap_formula(wrong)) == 0
-    assert lesson03.check_jensen_equality(lambda s: [1 + 3 * s], lambda s: [3.0]).status == "correct"
-    for z, dz in (((lambda s: [2.0]), (lambda s: [0.0])), ((lambda s: [s * s]), (lambda s: [2 * s])),
+    linear = lesson03.check_jensen_equality(lambda s: [1 + 3 * s], lambda s: [3.0])
+    assert linear.status == "correct"
+    for z, dz in (((lambda s: [2.0]), (lambda s: [0.0])),
+                  ((lambda s: [s * s]), (lambda s: [2 * s])),
                   ((lambda s: [s]), (lambda s: [2.0]))):
         assert score(lesson03.check_jensen_equality(z, dz)) == 0
     assert lesson03.check_widest_gap_delay(0.7).status == "correct"
@@ -202,7 +206,7 @@ def test_lesson04_common_lyapunov_and_xi_gamma():
         return np.hstack([A0, *(np.hstack([A, np.zeros((d, d))]) for A in Ak)])
 
     def gamma(R, S, tb):
-        return sum(t * t * Rk for t, Rk in zip(tb, R)) + sum(
+        return sum(t * t * Rk for t, Rk in zip(tb, R, strict=True)) + sum(
             (tb[k] - tb[j]) ** 2 * X for (k, j), X in S.items())
 
     assert lesson04.check_xi_and_gamma(xi, gamma).status == "correct"

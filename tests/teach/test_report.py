@@ -7,9 +7,9 @@ import subprocess
 import sys
 
 import pytest
+from lessonlib.exact import spectrum
 
 from lessonlib import examples, lmi
-from lessonlib.exact import spectrum
 from lessonlib.teach import report
 
 

@@ -63,7 +63,7 @@ class Check:
         return score
 
     def read(self, *answers: Any) -> Any:
-        """The answer as JSON-ready data (``{"hint": ...}`` when it cannot be judged)."""
+        """Return the answer as JSON-ready data (``{"hint": ...}`` when it cannot be judged)."""
         try:
             return self._read(*answers)
         except Hint as hint:
@@ -223,7 +223,7 @@ def replaced(functions: Sequence[Callable[..., Any]]) -> Iterator[None]:
 
 
 def _plain(value: Any) -> Any:
-    """A function's output as JSON-ready data: numbers, nested lists, or an error."""
+    """Return a function's output as JSON-ready data: numbers, nested lists, or an error."""
     try:
         arr = np.asarray(value)
         if arr.dtype == object:

@@ -81,7 +81,7 @@ class Functional:
     def of(cls, system: MultiAgentSystem, certificate: Mapping[str, ArrayLike],
            taubar: ArrayLike) -> Functional:
         """Build it from a certificate dict (``n x n``: ``I kron X``; ``d x d``: full)."""
-        X, r = theorem1.certificate_matrices(system, certificate), system.r
+        X, r = theorem1._certificate_matrices(system, certificate), system.r
         tb = np.asarray(taubar, dtype=float)
         if tb.shape != (r,):
             raise ValueError(f"taubar needs one bound per edge, shape ({r},); got {tb.shape}")

@@ -15,8 +15,11 @@ from ._template import Mark, cases_mark, exercise, outputs
 
 
 def _graphs(seed: int, tree: bool = True) -> list[tuple[np.ndarray]]:
-    """Six seeded weighted digraphs (``tree=False``: two without a spanning tree, the others
-    with one whose roots are anywhere)."""
+    """Return the data lesson 06 checks.
+
+    Six seeded weighted digraphs (``tree=False``: two without a spanning tree, the others
+    with one whose roots are anywhere).
+    """
     rng = np.random.default_rng(seed)
     out = []
     for k in range(6):

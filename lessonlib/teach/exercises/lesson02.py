@@ -119,7 +119,9 @@ def _score_trace_det(data: dict) -> Mark:
 
 @exercise("02.4", "a gain that gives consensus", max_score=2)
 def check_consensus_gain(K: Any) -> list:
-    """Exercise 02.4: a gain ``K`` (1 x 2) making every mode ``A - lambda_i BK`` of the
+    """Check exercise 02.4.
+
+    Exercise 02.4: a gain ``K`` (1 x 2) making every mode ``A - lambda_i BK`` of the
     printed ``A``, ``B`` and graph Hurwitz; points in proportion to the Hurwitz modes.
 
     Examples
@@ -144,7 +146,9 @@ def _score_gain(data: list) -> Mark:
 
 @exercise("02.5", "the scale of the LQR consensus gain", max_score=1)
 def check_lqr_scale(scale: Any) -> float:
-    """Exercise 02.5: the smallest ``c`` with ``c lambda_i >= 1/2`` for every nonzero
+    """Check exercise 02.5.
+
+    Exercise 02.5: the smallest ``c`` with ``c lambda_i >= 1/2`` for every nonzero
     ``lambda_i`` of :data:`TREE`.
 
     Examples

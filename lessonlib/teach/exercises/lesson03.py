@@ -17,7 +17,9 @@ H1, H2 = 0.3, 1.1
 
 @exercise("03.1", "both sides of Lemma 2", max_score=2)
 def check_jensen_sides(lhs: Any, rhs: Any) -> list[float]:
-    """Exercise 03.1: both sides of Lemma 2, eq. (1), for ``z =`` :data:`W` on
+    """Check exercise 03.1.
+
+    Exercise 03.1: both sides of Lemma 2, eq. (1), for ``z =`` :data:`W` on
     ``[-GAMMA, 0]`` with :data:`X`; a point for each side.
 
     Examples
@@ -63,7 +65,9 @@ def _gap_cases() -> list[tuple]:
 
 @exercise("03.2", "the gap of Lemma 3 for an affine z", max_score=2, value=False)
 def check_split_gap_formula(formula: Any) -> list[float]:
-    """Exercise 03.2: a closed form ``gap(h1, h2, tau, v, Y)`` of Lemma 3's gap when
+    """Check exercise 03.2.
+
+    Exercise 03.2: a closed form ``gap(h1, h2, tau, v, Y)`` of Lemma 3's gap when
     ``zdot = v``, against the quadrature on random cases (both ends included). A point for a
     formula right up to a positive constant factor.
 
@@ -101,7 +105,9 @@ def _score_gap(got: list[float]) -> Mark:
 
 @exercise("03.3", "equality in Lemma 2", max_score=1, value=False)
 def check_jensen_equality(z: Any, zdot: Any = None) -> dict:
-    """Exercise 03.3: a non-constant ``z`` (a VectorFunction, or ``z`` and ``zdot`` of one
+    """Check exercise 03.3.
+
+    Exercise 03.3: a non-constant ``z`` (a VectorFunction, or ``z`` and ``zdot`` of one
     number) for which Lemma 2 is an equality on ``[-1, 0]``.
 
     Examples

@@ -13,7 +13,7 @@ import numpy as np
 
 from ... import delays, examples, inequalities, lemma1, theorem1
 from ...system import MultiAgentSystem
-from ._template import Hint, Mark, close, exercise, function, matrix, number, outputs
+from ._template import Hint, Mark, close, exercise, matrix, outputs
 
 
 def _integral(z: inequalities.VectorFunction, a: float, b: float, Q: np.ndarray) -> float:
@@ -42,7 +42,9 @@ def _v2_cases() -> list[tuple]:
 
 @exercise("04.1", "the derivative of V_2", max_score=2, value=False)
 def check_derivative_of_V2(dV2: Any) -> list:
-    """Exercise 04.1: ``dV2(z_now, z_delayed, tau_rate, Q)``, d/dt of one V_2 term,
+    """Check exercise 04.1.
+
+    Exercise 04.1: ``dV2(z_now, z_delayed, tau_rate, Q)``, d/dt of one V_2 term,
     ``int_{t - tau(t)}^t z^T Q z``, against a central difference of the integral.
 
     Examples
@@ -83,7 +85,9 @@ def _window_cases() -> list[tuple]:
 
 @exercise("04.2", "Lemma 2 on the V_4 term as it stands", max_score=2, value=False)
 def check_jensen_on_V4(bound: Any) -> list:
-    """Exercise 04.2: Lemma 2's ``bound(z_far, z_near, S)`` for ``-(tb_k - tb_j) int zdot^T S
+    """Check exercise 04.2.
+
+    Exercise 04.2: Lemma 2's ``bound(z_far, z_near, S)`` for ``-(tb_k - tb_j) int zdot^T S
     zdot`` over ``[t - taubar_k, t - taubar_j]`` (``z_far = z(t - taubar_k)``).
 
     Examples
@@ -138,7 +142,9 @@ def _score_schur(data: list) -> Mark:
 
 @exercise("04.4", "a common Lyapunov matrix", max_score=2)
 def check_common_lyapunov(P: Any) -> list:
-    """Exercise 04.4: ``P > 0`` with ``(A - l BK)^T P + P (A - l BK) < 0`` for both modes of
+    """Check exercise 04.4.
+
+    Exercise 04.4: ``P > 0`` with ``(A - l BK)^T P + P (A - l BK) < 0`` for both modes of
     the repaired example; a point per mode.
 
     Examples
@@ -188,7 +194,9 @@ def _systems() -> list[tuple]:
 
 @exercise("04.5", "xi and Gamma, eqs. (9) and (10)", max_score=2, value=False)
 def check_xi_and_gamma(xi_matrix: Any, gamma_matrix: Any) -> dict:
-    """Exercise 04.5: ``xi_matrix(A0, Ak)`` (eq. (10)) and ``gamma_matrix(R, S, taubar)``
+    """Check exercise 04.5.
+
+    Exercise 04.5: ``xi_matrix(A0, Ak)`` (eq. (10)) and ``gamma_matrix(R, S, taubar)``
     (eq. (9)) on random systems, beside :func:`lessonlib.theorem1.blocks`; a point each.
 
     Examples

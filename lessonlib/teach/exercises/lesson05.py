@@ -84,7 +84,9 @@ def _hermite_cases() -> list[tuple]:
 
 @exercise("05.3", "the cubic Hermite interpolant", max_score=2, value=False)
 def check_hermite(hermite: Any) -> list:
-    """Exercise 05.3: ``hermite(u, x0, x1, d0, d1, h)``, the cubic with the given end values and
+    """Check exercise 05.3.
+
+    Exercise 05.3: ``hermite(u, x0, x1, d0, d1, h)``, the cubic with the given end values and
     slopes on a step of length ``h``, at ``t_m + u h``; random data of several sizes.
 
     Examples
@@ -106,7 +108,9 @@ def _score_hermite(data: list) -> Mark:
 
 @exercise("05.4", "how fast the disagreement grows", max_score=1)
 def check_growth_time(seconds: Any) -> float:
-    """Exercise 05.4: the seconds in which the alternative reading's disagreement grows tenfold,
+    """Check exercise 05.4.
+
+    Exercise 05.4: the seconds in which the alternative reading's disagreement grows tenfold,
     with the paper's simulation delays held constant; within 2 %.
 
     Examples
@@ -133,7 +137,9 @@ def _score_growth(t: float) -> Mark:
 
 @exercise("05.5", "the exact margin along a ray", max_score=2)
 def check_exact_margin(alpha: Any) -> float:
-    """Exercise 05.5: for the repaired gain, the largest ``alpha`` with ``tau = alpha RAY``
+    """Check exercise 05.5.
+
+    Exercise 05.5: for the repaired gain, the largest ``alpha`` with ``tau = alpha RAY``
     (constant delays) stable; within 2 %.
 
     Examples
@@ -162,7 +168,9 @@ def _score_exact_margin(a: float) -> Mark:
 
 @exercise("05.6", "stable, yet not certified", max_score=2)
 def check_stable_but_not_certified(tau: Any) -> list:
-    """Exercise 05.6: constant delays of the repaired gain that give consensus although Theorem 1
+    """Check exercise 05.6.
+
+    Exercise 05.6: constant delays of the repaired gain that give consensus although Theorem 1
     (sound, full matrices, ``mu`` as printed) does not certify them.
 
     Examples

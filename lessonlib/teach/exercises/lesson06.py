@@ -1,5 +1,7 @@
-"""Exercises of lesson 06 (beyond the paper): which forms certify, full against I kron X, a
-point that refutes the printed LMI."""
+"""Exercises of lesson 06 (beyond the paper).
+
+Which forms certify, full against I kron X, a point that refutes the printed LMI.
+"""
 
 from __future__ import annotations
 
@@ -15,7 +17,9 @@ from ._template import Hint, Mark, exercise, matrix, number
 
 @lru_cache(maxsize=1)
 def box() -> tuple[np.ndarray, tuple[np.ndarray, ...]]:
-    """The box ``taubar`` the printed LMI (full matrices, mu = 0) certifies for
+    """Return the data lesson 06 checks.
+
+    The box ``taubar`` the printed LMI (full matrices, mu = 0) certifies for
     :func:`lessonlib.examples.v4_counterexample` along its ``d``, and the two unstable points
     lesson 06 shows in it (``tau_3 = 0`` and ``tau_3 = taubar_3 / 10``).
     """
@@ -26,7 +30,9 @@ def box() -> tuple[np.ndarray, tuple[np.ndarray, ...]]:
 
 @exercise("06.1", "the forms that certify the box", max_score=2)
 def check_forms_certifying(forms: Any) -> list:
-    """Exercise 06.1: the ``(variant, structure)`` forms of Theorem 1 that certify :func:`box`;
+    """Check exercise 06.1.
+
+    Exercise 06.1: the ``(variant, structure)`` forms of Theorem 1 that certify :func:`box`;
     two points less one per form too many or missing.
 
     Examples
@@ -62,7 +68,9 @@ def _score_forms(data: list) -> Mark:
 
 @exercise("06.2", "what full matrices buy", max_score=2)
 def check_structure_gain(ratio: Any) -> float:
-    """Exercise 06.2: ``max_delay(full) / max_delay(kron)`` of the repaired example's uniform
+    """Check exercise 06.2.
+
+    Exercise 06.2: ``max_delay(full) / max_delay(kron)`` of the repaired example's uniform
     bounds (sound, ``mu`` as printed), within 2 %.
 
     Examples
@@ -87,7 +95,9 @@ def _score_ratio(q: float) -> Mark:
 
 @exercise("06.3", "another unstable delay in the certified box", max_score=2)
 def check_unstable_in_box(tau: Any) -> list:
-    """Exercise 06.3: constant delays ``0 <= tau <= taubar`` in :func:`box`, unstable, other
+    """Check exercise 06.3.
+
+    Exercise 06.3: constant delays ``0 <= tau <= taubar`` in :func:`box`, unstable, other
     than the two shown (or a point within 1e-3 of them).
 
     Examples
