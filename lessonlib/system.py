@@ -52,6 +52,8 @@ class MultiAgentSystem:
     ([[2.0, -1.0], [-1.0, 1.0]], (3, 4, 4))
     """
 
+    _lessonlib_system = True  # recognised by _validate.as_system (which cannot import this)
+
     def __init__(self, A: ArrayLike, B: ArrayLike, K: ArrayLike, adjacency: ArrayLike) -> None:
         A_ = real_array("A", A)
         if A_.ndim != 2 or A_.shape[0] != A_.shape[1] or A_.shape[0] < 1:
@@ -152,8 +154,9 @@ class MultiAgentSystem:
 
     @cached_property
     def delay_free_matrix(self) -> np.ndarray:
-        """``I_{N-1} kron A - Lbar kron BK``: eq. (7) with every delay zero (no per-edge products)."""
-        return frozen(np.kron(np.eye(self.N - 1), self.A) - np.kron(self.reduced_laplacian, self.BK))
+        """``I_{N-1} kron A - Lbar kron BK``: eq. (7) with every delay zero."""
+        Lbar, eye = self.reduced_laplacian, np.eye(self.N - 1)
+        return frozen(np.kron(eye, self.A) - np.kron(Lbar, self.BK))
 
     @cached_property
     def global_system(self) -> LinearDDE:
