@@ -9,6 +9,7 @@
     python3 tasks.py html [--out DIR]                        render the executed lessons to HTML
     python3 tasks.py site [--out DIR] [--release]            build the course website (docs/site.md)
     python3 tasks.py repository URL                          set the repository's URL everywhere
+    python3 tasks.py lock                                    regenerate binder/requirements.txt
     python3 tasks.py student [--out DIR]                     the student edition (no solutions)
     python3 tasks.py grade SUBMISSIONS [--out scores.json]   grade completed notebooks (JSON, CSV)
     python3 tasks.py slides [--out DIR]                      reveal.js slides of each lesson
@@ -290,6 +291,37 @@ def cmd_repository(args: argparse.Namespace) -> None:
         print(f"updated {path.relative_to(ROOT)}")
 
 
+BINDER_HEADER = """\
+# Binder's environment, fully locked: every package that `pip install .[lessons]` brings,
+# at one exact version. Regenerate with `python3 tasks.py lock` (a fresh virtual environment,
+# then `pip freeze`); tests/test_binder.py builds an environment from exactly this file and
+# binder/postBuild (which installs lessonlib itself, keeping this layer cached between
+# commits) and checks that nothing else was installed, then runs every lesson in it.
+"""
+
+
+def cmd_lock(args: argparse.Namespace) -> None:
+    """Write binder/requirements.txt: ``pip freeze`` of a fresh ``.[lessons]`` install."""
+    import tempfile
+
+    runtime = (ROOT / "binder" / "runtime.txt").read_text().strip()  # e.g. python-3.11
+    wanted = runtime.removeprefix("python-")
+    if f"{sys.version_info.major}.{sys.version_info.minor}" != wanted:
+        sys.exit(f"binder/runtime.txt asks for Python {wanted}; run this with that Python")
+    with tempfile.TemporaryDirectory() as tmp:
+        env = Path(tmp) / "env"
+        venv_module.EnvBuilder(with_pip=True).create(env)
+        py = venv_python(env)
+        run(py, "-m", "pip", "install", "-q", "--upgrade", "pip")
+        run(py, "-m", "pip", "install", "-q", f"{ROOT}[lessons]")
+        frozen = subprocess.run([str(py), "-m", "pip", "freeze", "--exclude", "lessonlib",
+                                 "--exclude", "pip"], capture_output=True, text=True,
+                                check=True).stdout
+    lines = sorted((ln for ln in frozen.splitlines() if "==" in ln), key=str.lower)
+    (ROOT / "binder" / "requirements.txt").write_text(BINDER_HEADER + "\n".join(lines) + "\n")
+    print(f"binder/requirements.txt: {len(lines)} packages pinned", flush=True)
+
+
 CLASSROOM = {
     "student": "write the student edition: lessons and exercises, no solutions",
     "grade": "grade a folder of completed notebooks (scores as JSON and CSV)",
@@ -338,6 +370,8 @@ def main() -> None:
     repo = sub.add_parser("repository", help="set the repository's URL everywhere (a fork)")
     repo.add_argument("url", help="https://github.com/<owner>/<name>")
     repo.set_defaults(func=cmd_repository)
+    lock = sub.add_parser("lock", help="lock Binder's environment (binder/requirements.txt)")
+    lock.set_defaults(func=cmd_lock)
     for name, text in CLASSROOM.items():  # options are tools/classroom.py's (and its --help)
         room = sub.add_parser(name, help=text, add_help=False)
         room.add_argument("classroom_args", nargs=argparse.REMAINDER)

@@ -356,7 +356,14 @@ from lessonlib.theorem1 import Theorem1LMI, checked, pairs
 # %%
 def model(system: MultiAgentSystem, variant: str = "sound", structure: str = "kron"
           ) -> Theorem1LMI:
-    """Write Theorem 1's LMI, eqs. (8)-(12), in cvxpy in the paper's blocks (lesson 04)."""
+    """Write Theorem 1's LMI, eqs. (8)-(12), in cvxpy in the paper's blocks (lesson 04).
+
+    Examples
+    --------
+    >>> from lessonlib import examples
+    >>> sorted(model(examples.repaired(), "sound", "full").variables)[:3]
+    ['P', 'Q1', 'Q2']
+    """
     system = checked(system, variant, structure)         # a clear error for a wrong name
     r, N, n = system.r, system.N, system.n
     d = (N - 1) * n                                      # the size of z(t)

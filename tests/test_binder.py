@@ -36,6 +36,7 @@ def pins() -> dict[str, str]:
 
 
 def test_binder_files_are_complete_and_consistent_with_pyproject():
+    assert len(pins()) > 50, "binder/requirements.txt should lock every package, not a few"
     post = (BINDER / "postBuild").read_text()
     assert "set -e" in post and "pip install ." in post  # else repo2docker ignores errors
     assert os.access(BINDER / "postBuild", os.X_OK)
@@ -71,6 +72,12 @@ def test_lessons_run_in_an_environment_built_from_the_binder_files(tmp_path,
     src = copy_repository(tmp_path / "repo")
     os.chmod(src / "binder" / "postBuild", 0o755)
     run("bash", src / "binder" / "postBuild", cwd=src)
+    frozen = run(bindir / "python", "-m", "pip", "freeze", "--exclude", "lessonlib",
+                 "--exclude", "pip", cwd=tmp_path)
+    installed = {re.sub(r"[-_.]+", "-", n).lower(): v for n, _, v in
+                 (ln.partition("==") for ln in frozen.splitlines() if "==" in ln)}
+    assert installed == pins(), "binder/requirements.txt is not the whole environment " \
+        f"(python3 tasks.py lock): {sorted(set(installed.items()) ^ set(pins().items()))}"
     out = run(bindir / "python", "-c", "import lessonlib, sys; print(lessonlib.__file__)",
               cwd=tmp_path)
     assert str(env_dir) in out, f"lessonlib was not installed into the Binder env: {out}"

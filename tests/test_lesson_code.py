@@ -1,7 +1,6 @@
 """A lesson's cell and the library function it teaches are one text."""
 
 import inspect
-import re
 from pathlib import Path
 
 from lessonlib import theorem1
@@ -25,9 +24,7 @@ def cells(path):
 
 
 def test_lesson_04_writes_the_lmi_that_lessonlib_solves():
-    # the library's docstring adds an Examples section (a doctest) that the lesson leaves out
-    source = re.sub(r"\n\n    Examples\n.*?(?=\"\"\")", "", inspect.getsource(theorem1.model),
-                    count=1, flags=re.S)
+    source = inspect.getsource(theorem1.model)
     shown = [c for c in cells(LESSONS / "04_theorem1_lmi.py") if c.startswith("def model(")]
     assert len(shown) == 1, "lesson 04 shows theorem1.model in one cell"
     assert shown[0].strip() == source.strip()
