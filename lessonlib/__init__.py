@@ -13,11 +13,11 @@ The model is :class:`MultiAgentSystem`; the paper-facing modules each ask one qu
 ``lmi``            every LMI form solved and verified: ``check``, ``max_delay``, ``region``
 ``delays``         delay profiles tau_k(t) and their bounds
 ``simulation``     what the agents do: the delayed network simulated
-``design``         beyond the paper: a consensus gain designed for delay
 =================  ==========================================================
 
-Subpackages: ``hierarchy`` (beyond the paper: the Wirtinger and Bessel-Legendre LMIs that
-``lmi`` checks as ``variant="wirtinger"`` and ``"legendre"``),
+Subpackages: ``beyond`` (beyond the paper; ``beyond.hierarchy``: the Wirtinger and
+Bessel-Legendre forms that ``lmi`` checks as ``variant=Wirtinger(N)``, ``Legendre(N)``;
+``beyond.design``: a consensus gain designed for delay),
 ``exact`` (exact stability for constant delays, and Theorem 1's bounds beside it) and
 ``teach`` (demos, plots, exercises and the report: the only part that imports ipywidgets or
 matplotlib). Submodules load on first use, so ``import lessonlib`` is fast.
@@ -34,7 +34,7 @@ __version__ = "0.1.0"
 __all__ = ["MultiAgentSystem", "__version__"]
 
 _SUBMODULES = (
-    "dde", "delays", "design", "examples", "exact", "graphs", "hierarchy", "hypotheses",
+    "beyond", "dde", "delays", "examples", "exact", "graphs", "hypotheses",
     "inequalities", "lemma1", "lmi", "protocol", "simulation", "teach", "theorem1",
 )
 
