@@ -288,8 +288,13 @@ class Engine:
                          total_time=time.perf_counter() - start, verification=ver)
 
     def _solve(self) -> tuple[str, float]:
-        """Solve; on a solver error or panic, once more without chordal decomposition."""
-        for extra in ({}, {"chordal_decomposition_enable": False}):
+        """Solve; on a solver error or panic, once more with the parent-child clique merge.
+
+        Clarabel 0.11.1's default clique-graph merge panics on some patterns
+        (``tests/fixtures/clarabel_chordal_panic.py``); the parent-child merge keeps the
+        chordal decomposition (without it the same LMIs take 10-100 times longer).
+        """
+        for extra in ({}, {"chordal_decomposition_merge_method": "parent_child"}):
             try:
                 with warnings.catch_warnings():  # "inaccurate": the numpy check decides
                     warnings.filterwarnings("ignore", "Solution may be inaccurate")

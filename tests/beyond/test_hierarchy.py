@@ -355,3 +355,19 @@ def test_a_design_too_large_is_refused_before_anything_is_built():
     s = examples.repaired().system
     with pytest.raises(_guard.TooLarge, match="gain design"):
         delay_gain(s.A, s.B, graphs.ring(50))
+
+
+# ------------------------------------------------------------- Clarabel's chordal merge
+def test_an_lmi_on_which_clarabel_panics_is_still_decided():
+    """Clarabel 0.11.1's clique-graph merge panics (clique_graph.rs:687, an index -1) on a
+    96 x 96 LMI of Legendre(2)/kron for these four agents (tests/fixtures/
+    clarabel_chordal_panic.py reproduces it with clarabel alone): the engine's retry must
+    still decide. Without chordal decomposition the same check ran into the 60 s limit."""
+    adj = graphs.from_edges([(2, 1), (2, 4), (3, 2), (4, 1), (4, 3)], 4, one_based=True)
+    lam = np.linalg.eigvals(graphs.laplacian(adj))
+    K = examples.lqr_consensus_gain(examples.A_PAPER, examples.B_PAPER,
+                                    float(lam[np.abs(lam) > 1e-9].real.min()))
+    s = MultiAgentSystem(examples.A_PAPER, examples.B_PAPER, K, adj)
+    res = lmi.check(s, 0.1, 0.0, Legendre(2))
+    assert res.decided, res.status
+    assert res.feasible == res.verification.passed
