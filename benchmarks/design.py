@@ -1,4 +1,4 @@
-"""The gain designed for delay (``lessonlib.design.delay_gain``) against the repaired LQR gain.
+"""The gain designed for delay (``beyond.design.delay_gain``) against the repaired LQR gain.
 
     nice .venv/bin/python benchmarks/design.py      # a few minutes on two cores
 
@@ -16,8 +16,8 @@ import time
 import numpy as np
 
 from lessonlib import examples, lmi
-from lessonlib.design import delay_gain
-from lessonlib.exact.crossings import uniform_delay_margin
+from lessonlib.beyond.design import delay_gain
+from lessonlib.beyond.hierarchy import Legendre
 
 
 def decay_rate(system) -> float:
@@ -26,23 +26,29 @@ def decay_rate(system) -> float:
     return -float(np.linalg.eigvals(rel.A0 + rel.Ak.sum(axis=0)).real.max())
 
 
+def exact(res) -> str:
+    """The exact limit along the design's ray, when ``lessonlib.beyond.margins`` is there."""
+    try:
+        return f"{res.exact():.4f}"
+    except ModuleNotFoundError:
+        return "(no margins module)"
+
+
 def design_table() -> None:
     print("gain designed for delay (legendre order 1, kron), uniform direction, mu = 0")
     lqr_rate = decay_rate(examples.repaired().system)
     print(f"  repaired()'s LQR gain: delay-free decay rate {lqr_rate:.3f}")
     for ex in (examples.repaired(), examples.paper_alternative()):
         s = ex.system
-        given = lmi.max_delay(s, 0.0, variant="legendre", structure="kron", order=1, tol=1e-3)
-        given_exact = float(uniform_delay_margin(s)[0])
-        print(f"  {ex.name}: given K {np.round(s.K, 4).tolist()} certified {given:.4f}, "
-              f"exact {given_exact:.4f}")
+        given = lmi.max_delay(s, 0.0, variant=Legendre(1), structure="kron", tol=1e-3)
+        print(f"  {ex.name}: given K {np.round(s.K, 4).tolist()} certified {given:.4f}")
         for sigma in (0.0, 0.5 * lqr_rate, lqr_rate):
             t0 = time.perf_counter()
             res = delay_gain(s.A, s.B, s.adjacency, 0.0, structure="kron", order=1,
                              decay_rate=sigma, tol=1e-3)
             wall = time.perf_counter() - t0
             print(f"    decay_rate {sigma:.3f}: K {np.round(res.K, 4).tolist()} design "
-                  f"{res.design_bound:.4f} certified {res.certified:.4f} exact {res.exact:.4f} "
+                  f"{res.design_bound:.4f} certified {res.certified:.4f} exact {exact(res)} "
                   f"rate {decay_rate(res.system):.3f} eps {res.epsilon} ({wall:.0f} s)",
                   flush=True)
 

@@ -1,22 +1,23 @@
 """Benchmark of the LMI engine (``lessonlib.lmi``), every form; prints tables of measured figures.
 
-    python benchmarks/lmi.py            # everything but the slowest forms (about 15 minutes)
-    python benchmarks/lmi.py --slow     # also Wirtinger order 1 / full (minutes per check)
-    python benchmarks/lmi.py --quick    # the 3-agent figures, the forms' checks, N = 3, 5 only
+    python benchmarks/lmi.py                    # checks, max_delay, bounds (about 10 minutes)
+    python benchmarks/lmi.py --quick            # fewer repeats, no bounds tables
+    python benchmarks/lmi.py --slow             # also Wirtinger N=1 / full (a minute per check)
+    python benchmarks/lmi.py --old TREE         # max_delay beside a checkout of an older commit
+    python benchmarks/lmi.py --scaling          # Theorem 1 on rings and stars of 3..12 agents
 
-First a table of Clarabel's threads (its own choice against ``_conic.SOLVER_THREADS``).
+Forms are objects: Theorem 1's ``"paper"``/``"sound"``, ``Wirtinger(N)``, ``Legendre(N)``
+(``lessonlib.beyond.hierarchy``). Tables:
 
-Targets, Theorem 1: one check on the 3-agent example within 1.5x Clarabel's own solve time
-for the kron structure and 1.2x for the full one; ``max_delay`` and a 32-ray region no slower
-than the reference commit (``--reference``, default the commit before the cvxpy formulation,
-timed in the same run); the kron structure at N = 10 giving a ``max_delay`` in under 30 s and
-1 GB. Scaling cases run one per subprocess (so peak memory is the case's own) with a time limit.
-
-Targets, the forms beyond the paper (``variant="wirtinger"``, ``"legendre"``): one 3-agent check
-at most 1.5x Clarabel's own solve time; ``max_delay`` of Bessel-Legendre order 2 (kron) on the
-3-agent example within 10x of the paper/kron ``max_delay``, measured in the same run. Then the
-table of certified bounds per form and order beside the published values and the exact limit:
-the single-delay benchmark and ``examples.repaired()`` (mu = 0, uniform, both structures).
+1. one check per form on the 3-agent example: the LMIs, the engine's cost estimate
+   (``lmi.check_seconds``), Clarabel's own ``solve_time``, the whole check and their ratio
+   (target: whole / solve_time <= 1.5);
+2. Clarabel's clique merge: the default ``clique_graph`` against ``parent_child`` and no
+   decomposition, the same checks (``tests/fixtures/clarabel_chordal_panic.py``);
+3. ``max_delay`` per form (engines compiled, median of repeats), with ``--old TREE`` the same
+   searches by the lessonlib of ``TREE`` (its API: ``variant="legendre", order=N``) in a
+   subprocess; Legendre N=2/kron against paper/kron (target <= 10x) and ``climb``;
+4. certified bounds beside the published values and the exact limits.
 """
 
 from __future__ import annotations
@@ -28,7 +29,7 @@ import statistics
 import subprocess
 import sys
 import time
-from inspect import signature
+import warnings
 from pathlib import Path
 
 import numpy as np
@@ -36,254 +37,167 @@ import numpy as np
 sys.path.insert(0, str(Path(__file__).parent))
 import _reference
 
-FAMILIES = ("ring", "ring+chords", "star")
-"""Graphs of the scaling table: directed ring (agent i listens to i+1), the ring with chords
-i -> i + N//2 for even i, and the leader star (every agent listens to agent 1)."""
+#: Exact limits (the characteristic roots; ``lessonlib.exact`` at ff19b15): the single-delay
+#: benchmark's constant-delay margin and ``examples.repaired()``'s uniform limit.
+BENCH_EXACT, REPAIRED_EXACT = 6.172581, 0.368868
 
 
-def family_system(family: str, N: int):
-    """Return the benchmark system on ``N`` agents of a graph family (:data:`FAMILIES`).
+def forms(slow: bool = False) -> list[tuple[object, str, bool]]:
+    """``(variant, structure, time-varying)`` of the tables: Theorem 1, then the hierarchy."""
+    from lessonlib.beyond.hierarchy import Legendre, Wirtinger
 
-    The gain is ``lqr_consensus_gain`` with the smallest real part of the nonzero Laplacian
-    eigenvalues, which makes every mode ``A - lambda_i BK`` Hurwitz (LQR gain margin).
-    """
-    from lessonlib import MultiAgentSystem, examples, graphs
-
-    if family == "star":
-        adj = graphs.star(N)
-    else:
-        adj = graphs.directed_ring(N)
-        if family == "ring+chords":
-            for i in range(0, N, 2):
-                j = (i + N // 2) % N
-                if j != i:
-                    adj[i, j] = 1.0
-    lam = graphs.laplacian_spectrum(adj)[1:]
-    K = examples.lqr_consensus_gain(examples.A_PAPER, examples.B_PAPER, float(np.min(lam.real)))
-    return MultiAgentSystem(examples.A_PAPER, examples.B_PAPER, K, adj)
+    out = [(v, st, True) for v in ("paper", "sound") for st in ("kron", "full")]
+    out += [(Wirtinger(N), st, True) for N in (0, 1) for st in ("kron", "full")
+            if slow or (N, st) != (1, "full")]
+    return out + [(Legendre(N), st, False) for st in ("kron", "full") for N in (0, 1, 2, 3)]
 
 
-def case(N: int, family: str, structure: str, variant: str, search: bool) -> dict:
-    """Run one scaling case in this process and return its figures."""
-    from lessonlib import lmi
-
-    s = family_system(family, N)
-    t0 = time.perf_counter()
-    problem = lmi.Theorem1(s, variant, structure)
-    compile_time = time.perf_counter() - t0
-    times, solves, feas = [], [], []
-    for scale in (1e-3, 2e-3, 4e-3):
-        res = problem.check(np.full(s.r, scale), 0.1)
-        times.append(res.total_time)
-        solves.append(res.solve_time)
-        feas.append(res.feasible)
-    out = dict(N=N, r=s.r, size=problem.lmi_size, solved=problem.solved_size,
-               vars=problem.n_variables,
-               compile=compile_time, check=statistics.median(times),
-               solve=statistics.median(solves), feasible=feas[0])
-    if search:
-        lmi._compiled.cache_clear()
-        t0 = time.perf_counter()
-        found = lmi.max_delay_search(s, 0.1, variant=variant, structure=structure, tol=1e-3)
-        out |= dict(max_delay=found.alpha, search_time=time.perf_counter() - t0,
-                    search_checks=found.checks)
-    out["peak_mb"] = resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024
-    return out
-
-
-def run_case(args: list[str], timeout: float) -> dict | None:
-    cmd = [sys.executable, __file__, "--case", *args]
-    try:
-        done = subprocess.run(cmd, capture_output=True, text=True, timeout=timeout, check=True)
-    except subprocess.TimeoutExpired:
-        return None
-    except subprocess.CalledProcessError as exc:
-        raise SystemExit(f"case {args} failed:\n{exc.stderr}") from exc
-    return json.loads(done.stdout.strip().splitlines()[-1])
-
-
-def three_agent(repeats: str) -> list[dict]:
-    """Figures of the 3-agent example per form (runs in either commit: the API is the same)."""
+def checks_table(repeats: int, slow: bool) -> None:
     from lessonlib import examples, lmi
 
     ex = examples.repaired()
+    print(f"1. One check on the 3-agent example (repaired gain), taubar = 0.1, mu = {ex.mu} "
+          f"(Theorem 1, Wirtinger) or 0 (Legendre): medians of {repeats} (fewer when slow)")
+    print(f"{'form':22} {'LMIs x side':>12} {'unknowns':>8} {'estimate':>9} {'compile':>8} "
+          f"{'Clarabel':>9} {'whole':>9} {'ratio':>6}")
+    for variant, structure, varying in forms(slow):
+        mu = ex.mu if varying else 0.0
+        sides, unknowns = lmi.as_form(variant).sizes(ex.system, structure)
+        t0 = time.perf_counter()
+        engine = lmi.Engine(ex.system, variant, structure)
+        first = engine.check(0.1, mu)  # cvxpy compiles the problem at its first solve
+        compile_ = time.perf_counter() - t0 - first.solve_time
+        n = repeats if first.total_time < 1 else 3 if first.total_time < 5 else 1
+        res = [engine.check(0.1, mu) for _ in range(n)]
+        solve = statistics.median(r.solve_time for r in res)
+        whole = statistics.median(r.total_time for r in res)
+        ratio = statistics.median(r.total_time / r.solve_time for r in res)
+        n_lmi = sum(1 for m in sides if m == max(sides))
+        print(f"{engine.name:22} {f'{n_lmi} x {max(sides)}':>12} {unknowns:8d} "
+              f"{lmi.check_seconds(ex.system, engine.form, structure)[0]:8.3f}s "
+              f"{compile_:7.2f}s {solve * 1e3:7.1f}ms {whole * 1e3:7.1f}ms {ratio:6.2f}",
+              flush=True)
+    print("estimate: lmi.check_seconds, what the guard uses; ratio: median of whole / "
+          "solve_time (target <= 1.5)\n")
+
+
+def merge_table(repeats: int) -> None:
+    import cvxpy as cp
+
+    from lessonlib import examples, lmi
+    from lessonlib.beyond.hierarchy import Legendre, Wirtinger
+
+    ex = examples.repaired()
+    cases = [("paper", "kron", ex.mu), ("sound", "full", ex.mu), (Wirtinger(1), "kron", 0.0),
+             (Legendre(2), "kron", 0.0), (Legendre(1), "full", 0.0)]
+    merges = {"clique_graph": {}, "parent_child": {"chordal_decomposition_merge_method":
+                                                   "parent_child"},
+              "off": {"chordal_decomposition_enable": False}}
+    print(f"2. Clarabel's chordal decomposition, the same checks: Clarabel's solve_time, median "
+          f"of {repeats}")
+    print(f"{'form':22} " + " ".join(f"{m:>13}" for m in merges))
+    for variant, structure, mu in cases:
+        engine = lmi.compiled(ex.system, variant, structure)
+        engine.model.set_bounds(*engine.bounds(0.1, mu))
+        cells = []
+        for extra in merges.values():
+            times = []
+            for _ in range(repeats if engine.seconds < 0.1 else 1):
+                with warnings.catch_warnings():
+                    warnings.simplefilter("ignore")
+                    engine.problem.solve(solver=cp.CLARABEL, **lmi.SOLVER_OPTIONS, **extra)
+                times.append(engine.problem.solver_stats.solve_time)
+            cells.append(f"{statistics.median(times) * 1e3:11.1f}ms")
+        print(f"{engine.name:22} " + " ".join(cells), flush=True)
+    print()
+
+
+#: (label, new API variant, old API keywords) of the max_delay table.
+SEARCHES = [("paper/kron", "paper", "kron", {"variant": "paper"}),
+            ("sound/kron", "sound", "kron", {"variant": "sound"}),
+            ("paper/full", "paper", "full", {"variant": "paper", "structure": "full"}),
+            ("sound/full", "sound", "full", {"variant": "sound", "structure": "full"}),
+            ("wirtinger N=0/kron", ("W", 0), "kron", {"variant": "wirtinger", "order": 0}),
+            ("legendre N=1/kron", ("L", 1), "kron", {"variant": "legendre", "order": 1}),
+            ("legendre N=2/kron", ("L", 2), "kron", {"variant": "legendre", "order": 2}),
+            ("legendre N=1/full", ("L", 1), "full", {"variant": "legendre", "order": 1,
+                                                     "structure": "full"})]
+
+
+def new_max_delay(repeats: str) -> list[dict]:
+    """Median ``max_delay`` per search of :data:`SEARCHES` (this lessonlib; mu = 0)."""
+    from lessonlib import examples, lmi
+    from lessonlib.beyond.hierarchy import Legendre, Wirtinger, climb
+
+    s = examples.repaired().system
     rows = []
-    for variant in ("paper", "sound"):
-        for structure in ("kron", "full"):
-            problem = lmi.compiled(ex.system, variant, structure)
-            res = [problem.check(0.1, ex.mu) for _ in range(int(repeats))]
-            t0 = time.perf_counter()
-            alpha = lmi.max_delay(ex.system, ex.mu, variant=variant, structure=structure)
-            t_search = time.perf_counter() - t0
-            t0 = time.perf_counter()
-            big = {"allow_large": True} if "allow_large" in signature(lmi.region).parameters else {}
-            lmi.region(ex.system, ex.mu, 0, 1, n_rays=32, variant=variant, structure=structure,
-                       **big)  # timed on purpose (the reference commit has no cost limits)
-            rows.append(dict(variant=variant, structure=structure,
-                             solve=statistics.median(r.solve_time for r in res),
-                             total=statistics.median(r.total_time for r in res),
-                             max_delay=alpha, search=t_search,
-                             region=time.perf_counter() - t0))
+    for label, variant, structure, _ in SEARCHES:
+        if isinstance(variant, tuple):
+            variant = (Wirtinger if variant[0] == "W" else Legendre)(variant[1])
+        runs = [("max_delay", lambda v=variant, st=structure: lmi.max_delay(s, 0.0, None, v, st))]
+        if isinstance(variant, Legendre):
+            runs.append(("climb", lambda v=variant, st=structure: climb(s, v, None, st)))
+            for N in range(variant.order):  # compiled beforehand, as the main engine
+                lmi.compiled(s, Legendre(N), structure).check(0.1, 0.0)
+        lmi.compiled(s, variant, structure).check(0.1, 0.0)
+        for how, run in runs:
+            times = []
+            for _ in range(int(repeats)):
+                t0 = time.perf_counter()
+                found = run()
+                times.append(time.perf_counter() - t0)
+            rows.append(dict(label=f"{label} ({how})", bound=float(found), checks=found.checks,
+                             time=statistics.median(times)))
     return rows
 
 
-def three_agent_figures(repeats: int, reference: str | None) -> None:
-    """Print the 3-agent table; with ``reference``, that commit's times beside ours."""
-    from lessonlib import examples
-
-    print(f"3-agent example (repaired gain, mu = {examples.repaired().mu}); medians of "
-          f"{repeats} checks at taubar = 0.1 (uniform)")
-    new = _reference.run(None, Path(__file__), "three_agent", str(repeats))
-    old = None
-    if reference:
-        with _reference.checkout(reference) as tree:
-            old = _reference.run(tree, Path(__file__), "three_agent", str(repeats))
-    head = (f"{'variant':8} {'structure':9} {'Clarabel':>9} {'total':>9} {'ratio':>6} "
-            f"{'max_delay':>10} {'time':>7} {'region32':>9}")
-    if old:
-        head += f" | {reference}: {'total':>8} {'max_delay':>9} {'region32':>9}  time ratios"
-    print(head)
-    for i, row in enumerate(new):
-        line = (f"{row['variant']:8} {row['structure']:9} {row['solve'] * 1e3:7.1f}ms "
-                f"{row['total'] * 1e3:7.1f}ms {row['total'] / row['solve']:6.2f} "
-                f"{row['max_delay']:10.4f} {row['search']:6.2f}s {row['region']:8.2f}s")
-        if old:
-            o = old[i]
-            line += (f" | {'':>{len(reference) + 1}} {o['total'] * 1e3:6.1f}ms {o['search']:8.2f}s "
-                     f"{o['region']:8.2f}s  max_delay {row['search'] / o['search']:.2f}x, "
-                     f"region {row['region'] / o['region']:.2f}x")
-        print(line)
-    print("targets: total <= 1.5 x Clarabel (kron), 1.2 x (full); max_delay and region no "
-          f"slower than {reference or 'the reference'} (ratios <= 1)\n")
-
-
-# ------------------------------------------------------------ the forms beyond the paper
-#: (variant, structure, order) of the hierarchy, timed one check each on the 3-agent example.
-HIERARCHY = ([("wirtinger", st, N) for N in (0, 1) for st in ("kron", "full")]
-             + [("legendre", st, N) for st in ("kron", "full") for N in (0, 1, 2, 3)])
-#: Forms whose one check takes minutes (8 corner LMIs of side 52 with full matrices): --slow.
-SLOW = {("wirtinger", "full", 1)}
-
-
-def hierarchy_checks(repeats: int, slow: bool) -> None:
-    """One 3-agent check per form: LMI sizes, Clarabel's time, the whole check, the ratio."""
+def old_max_delay(repeats: str) -> list[dict]:
+    """The same searches with an older lessonlib (``variant="legendre", order=N``; run in it)."""
     from lessonlib import examples, lmi
 
     s = examples.repaired().system
-    print(f"Forms beyond the paper, 3-agent example (repaired gain), mu = 0, taubar = 0.1: "
-          f"medians of {repeats} checks (fewer for the slowest forms); Theorem 1 paper/kron "
-          "for scale")
-    print(f"{'form':20} {'LMIs x side':>12} {'scalars':>8} {'compile':>8} {'Clarabel':>10} "
-          f"{'total':>10} {'overhead':>9} {'ratio':>6}")
-    jobs = [("paper", "kron", None), *HIERARCHY]
-    for variant, structure, order in jobs:
-        name = lmi.form_name(variant, structure, order)
-        if (variant, structure, order) in SLOW and not slow:
-            print(f"{name:20} skipped: about 100 s per check here (run with --slow)")
-            continue
-        t0 = time.perf_counter()
-        engine = lmi.Engine(s, variant, structure, order)
-        compile_time = time.perf_counter() - t0
-        first = engine.check(0.1, 0.0)
-        n = repeats if first.total_time < 1.0 else (min(repeats, 3) if first.total_time < 5.0
-                                                     else 1)
-        res = [first] if n == 1 else [engine.check(0.1, 0.0) for _ in range(n)]
-        solve = statistics.median(r.solve_time for r in res)
-        total = statistics.median(r.total_time for r in res)
-        overhead = statistics.median(r.total_time - r.solve_time for r in res)
-        ratio = statistics.median(r.total_time / r.solve_time for r in res)
-        sizes = f"{len(engine.lmi_sizes)} x {engine.solved_size}"
-        print(f"{name:20} {sizes:>12} {engine.model.n_scalars:8d} {compile_time:7.2f}s "
-              f"{solve * 1e3:8.1f}ms {total * 1e3:8.1f}ms {overhead * 1e3:7.2f}ms {ratio:6.2f}",
-              flush=True)
-    print("ratio: the median over the checks of (whole check) / (Clarabel's solve_time); "
-          "target <= 1.5 for every form\n")
-
-
-#: (name, system factory, form, taubar, mu) of the threads table: small to large checks.
-THREAD_CASES = [
-    ("paper/kron 3 agents", "repaired", {"variant": "paper"}, 0.1, (0.7, 0.8, 0.9)),
-    ("paper/full 3 agents", "repaired", {"variant": "paper", "structure": "full"}, 0.1,
-     (0.7, 0.8, 0.9)),
-    ("sound/full 3 agents", "repaired", {"variant": "sound", "structure": "full"}, 0.1,
-     (0.7, 0.8, 0.9)),
-    ("legendre N=1/kron 3", "repaired", {"variant": "legendre", "order": 1}, 0.19, 0.0),
-    ("legendre N=2/kron 3", "repaired", {"variant": "legendre", "order": 2}, 0.19, 0.0),
-    ("legendre N=2/full 3", "repaired", {"variant": "legendre", "order": 2,
-                                          "structure": "full"}, 0.19, 0.0),
-    ("paper/kron ring 10", ("ring", 10), {"variant": "paper"}, 0.05, 0.0),
-    ("paper/full ring 5", ("ring", 5), {"variant": "paper", "structure": "full"}, 0.05, 0.0),
-]
-
-
-def threads_table(rounds: int, quick: bool) -> None:
-    """Clarabel with ``max_threads = 0`` (its choice) against ``_conic.SOLVER_THREADS``.
-
-    The same engine solves the same checks alternately both ways, ``rounds`` times, so the
-    ratio is measured side by side; medians per check.
-    """
-    from lessonlib import _conic, examples, lmi
-
-    chosen = _conic.SOLVER_THREADS
-    print(f"Clarabel threads: max_threads = 0 (Clarabel's choice) against {chosen} "
-          f"(lessonlib._conic.SOLVER_THREADS), medians over {rounds} alternating rounds")
-    cases = THREAD_CASES[:5] if quick else THREAD_CASES
-    try:
-        for name, which, form, taubar, mu in cases:
-            system = (examples.repaired().system if which == "repaired"
-                      else family_system(*which))
-            engine = lmi.Engine(system, **form, allow_large=True)
-            engine.check(taubar, mu)
-            times: dict[int, list[float]] = {0: [], chosen: []}
-            for _ in range(rounds):
-                for threads in times:
-                    _conic.SOLVER_THREADS = threads
-                    t0 = time.perf_counter()
-                    for i in range(3):
-                        engine.check(taubar * (1 + 0.01 * i), mu)
-                    times[threads].append((time.perf_counter() - t0) / 3)
-            auto, own = (statistics.median(times[k]) for k in (0, chosen))
-            print(f"  {name:22} {auto * 1e3:9.1f} ms  {own * 1e3:9.1f} ms  "
-                  f"{auto / own:5.2f}x", flush=True)
-    finally:
-        _conic.SOLVER_THREADS = chosen
-    print("  (ratio: time with Clarabel's choice / time with SOLVER_THREADS; > 1: ours is "
-          "faster)\n")
-
-
-def timed_max_delay(system, repeats: int, **form) -> tuple[float, float, int]:
-    """Median wall time of ``lmi.max_delay`` (engines compiled, remembered searches forgotten)."""
-    from lessonlib import lmi
-
-    variant, order = form.get("variant", "paper"), form.get("order")
-    engines = [lmi.compiled(system, variant, form.get("structure", "kron"), order=o)
-               for o in ([order] if variant != "legendre" else range(order + 1))]
-    for e in engines:
-        e.check(0.1, 0.0)  # compiled: the search alone is timed
-    times, alpha, checks = [], 0.0, 0
-    for _ in range(repeats):
+    rows = []
+    for label, _, _, kw in SEARCHES:
+        order = kw.get("order")
+        structure = kw.get("structure", "kron")
+        engines = [lmi.compiled(s, kw["variant"], structure, order=o) for o in
+                   ([order] if kw["variant"] != "legendre" else range(order + 1))]
         for e in engines:
-            e.forget()
-        t0 = time.perf_counter()
-        alpha = lmi.max_delay(system, 0.0, **form)
-        times.append(time.perf_counter() - t0)
-        checks = sum(e._searches[next(iter(e._searches))].checks for e in engines)
-    return statistics.median(times), alpha, checks
+            e.check(0.1, 0.0)
+        times = []
+        for _ in range(int(repeats)):
+            for e in engines:
+                e.forget()  # its searches are remembered per engine
+            t0 = time.perf_counter()
+            found = lmi.max_delay(s, 0.0, **kw)
+            times.append(time.perf_counter() - t0)
+        rows.append(dict(label=label, bound=float(found), time=statistics.median(times)))
+    return rows
 
 
-def max_delay_ratio(repeats: int) -> None:
-    """max_delay of Bessel-Legendre order 2 (kron) against paper/kron, same run, mu = 0."""
-    from lessonlib import examples
-
-    s = examples.repaired().system
-    print(f"max_delay on the 3-agent example, mu = 0, uniform ray, tol 1e-3 (median of "
-          f"{repeats}; engines compiled beforehand, searches not remembered between runs)")
-    paper, a_paper, c_paper = timed_max_delay(s, repeats)
-    bessel, a_bessel, c_bessel = timed_max_delay(s, repeats, variant="legendre", order=2)
-    print(f"  paper/kron         {a_paper:.4f} in {paper:6.3f} s ({c_paper} checks)")
-    print(f"  legendre N=2/kron  {a_bessel:.4f} in {bessel:6.3f} s ({c_bessel} checks over "
-          f"orders 0, 1, 2: each order climbs from the one below)")
-    print(f"  ratio {bessel / paper:.1f}x (target <= 10x)\n", flush=True)
+def max_delay_table(repeats: int, old_tree: str | None) -> None:
+    print(f"3. max_delay on the 3-agent example, mu = 0, uniform ray, tol 1e-3 (engines "
+          f"compiled; median of {repeats})" + (f"; old: {old_tree}" if old_tree else ""))
+    new = _reference.run(None, Path(__file__), "new_max_delay", str(repeats))
+    old = ({r["label"]: r for r in _reference.run(Path(old_tree), Path(__file__),
+                                                  "old_max_delay", str(repeats))}
+           if old_tree else {})
+    print(f"{'search':30} {'bound':>8} {'checks':>6} {'time':>8}" +
+          (f" | {'old bound':>9} {'old time':>8} {'new/old':>7}" if old else ""))
+    times = {}
+    for row in new:
+        times[row["label"]] = row["time"]
+        line = f"{row['label']:30} {row['bound']:8.4f} {row['checks']:6d} {row['time']:7.3f}s"
+        o = old.get(row["label"].removesuffix(" (max_delay)"))
+        if o and row["label"].endswith("(max_delay)"):
+            line += f" | {o['bound']:9.4f} {o['time']:7.3f}s {row['time'] / o['time']:7.2f}"
+        print(line, flush=True)
+    paper = times["paper/kron (max_delay)"]
+    for how in ("max_delay", "climb"):
+        print(f"legendre N=2/kron ({how}) / paper/kron: "
+              f"{times[f'legendre N=2/kron ({how})'] / paper:.1f}x (target <= 10x)")
+    print("(old: lessonlib.lmi.max_delay of that tree, whose Bessel-Legendre searches climb "
+          "from the order below)\n")
 
 
 def benchmark_system():
@@ -292,118 +206,108 @@ def benchmark_system():
 
     A = np.array([[-2.0, 0.0], [0.0, -0.9]])
     Ad = np.array([[-1.0, 0.0], [-1.0, -1.0]])
-    return MultiAgentSystem(A, np.eye(2), -Ad, graphs.directed_path(2))
+    return MultiAgentSystem(A, np.eye(2), -Ad, graphs.path(2))
 
 
 def bounds_tables(slow: bool) -> None:
-    """Certified bounds per form and order beside the published values and the exact limit."""
     from lessonlib import examples, lmi
-    from lessonlib.exact import spectrum
-    from lessonlib.exact.crossings import uniform_delay_margin
+    from lessonlib.beyond.hierarchy import Legendre, Wirtinger, climb
 
     s = benchmark_system()
-    exact = float(spectrum.delay_margin(s))
-    print("Single-delay benchmark x' = A x + A_d x(t - tau), A = [[-2, 0], [0, -0.9]], "
-          f"A_d = [[-1, 0], [-1, -1]]: exact constant-delay margin {exact:.4f}; tol 1e-4")
-    print(f"  {'form':28} {'mu':>4} {'bound':>8} {'% exact':>8}  published")
-    jensen = "4.47 (Fridman & Shaked 2002; Wu, He, She & Liu 2004)"
-    rows = [("paper", None, "segment", mu, p) for mu, p in
-            ((0.0, jensen), (0.1, "3.604 (Wu et al. 2004)"), (0.5, "2.008 (Wu et al. 2004)"),
-             (0.9, "1.180 (Wu et al. 2004)"))]
-    rows += [("legendre", 0, "point", 0.0, jensen),
-             ("legendre", 1, "point", 0.0, "6.059 (Seuret & Gouaisbaut 2013, as quoted)")]
-    rows += [("legendre", N, "point", 0.0, "table of the 2015 paper not retrieved")
-             for N in (2, 3, 4)]
-    rows += [("legendre", N, "segment", 0.0, "-") for N in range(5)]
-    rows += [("wirtinger", N, "segment", mu, "not retrieved" if N else
-              ("4.47 (= Jensen)" if mu == 0 else "-"))
+    print(f"4. Single-delay benchmark: exact constant-delay margin {BENCH_EXACT}; tol 1e-4")
+    jensen = "4.47 (Fridman & Shaked 2002)"
+    rows = [("sound", mu, p) for mu, p in ((0.0, jensen), (0.1, "3.604 (Wu et al. 2004)"),
+                                           (0.5, "2.008 (Wu et al. 2004)"),
+                                           (0.9, "1.180 (Wu et al. 2004)"))]
+    rows += [(Legendre(0, "point"), 0.0, jensen),
+             (Legendre(1, "point"), 0.0, "6.059 (Seuret & Gouaisbaut 2013)")]
+    rows += [(Legendre(N, c), 0.0, "-") for c in ("point", "segment") for N in (2, 3, 4)]
+    rows += [(Wirtinger(N), mu, "at least Wu et al. 2004" if mu else jensen if N == 0 else "-")
              for N in (0, 1) for mu in (0.0, 0.1, 0.5, 0.9)]
-    for variant, order, certify, mu, published in rows:
-        h = lmi.max_delay(s, mu, variant=variant, tol=1e-4, alpha_max=20.0, order=order,
-                          certify=certify, allow_large=True, progress=_quiet)
-        name = lmi.form_name(variant, "kron", order, certify).replace("/kron", "")
-        print(f"  {name:28} {mu:4.1f} {h:8.4f} {100 * h / exact:7.2f}%  {published}",
-              flush=True)
+    for variant, mu, published in rows:
+        h = lmi.max_delay(s, mu, variant=variant, tol=1e-4, alpha_max=20.0)
+        print(f"  {lmi.as_form(variant).name:22} mu {mu:3.1f} {h:8.4f} "
+              f"{100 * h / BENCH_EXACT:7.2f}%  published {published}", flush=True)
     ex = examples.repaired().system
-    exact = float(uniform_delay_margin(ex)[0])
-    print(f"\nexamples.repaired(), mu = 0, uniform ray, tol 1e-3: exact limit {exact:.4f} "
-          "(per-mode crossings)")
-    print(f"  {'form':14} {'order':>5} | {'kron':>7} {'%':>6} {'time':>7} | "
-          f"{'full':>7} {'%':>6} {'time':>7}")
-    jobs = [("paper", None), ("sound", None), ("wirtinger", 0), ("wirtinger", 1),
-            *(("legendre", N) for N in range(4))]
-    for variant, order in jobs:
+    print(f"\nexamples.repaired(), mu = 0, uniform ray, tol 1e-3: exact {REPAIRED_EXACT}")
+    for variant in ("paper", "sound", Wirtinger(0), Wirtinger(1), *map(Legendre, range(4))):
         cells = []
         for structure in ("kron", "full"):
-            if (variant, structure, order) in SLOW and not slow:
-                cells.append(f"{'(--slow)':>7} {'':>6} {'':>7}")
+            if variant == Wirtinger(1) and structure == "full" and not slow:
+                cells.append("(--slow)")
                 continue
             t0 = time.perf_counter()
-            h = lmi.max_delay(ex, 0.0, variant=variant, structure=structure, order=order,
-                              allow_large=True, progress=_quiet)
+            h = (climb(ex, variant, None, structure) if isinstance(variant, Legendre)
+                 else lmi.max_delay(ex, 0.0, None, variant, structure))
             wall = time.perf_counter() - t0
-            cells.append(f"{h:7.4f} {100 * h / exact:5.1f}% {wall:6.1f}s")
-        print(f"  {variant:14} {'-' if order is None else order:>5} | {cells[0]} | {cells[1]}",
-              flush=True)
-    print("  (time: the search of that order alone; a Bessel-Legendre order climbs from the "
-          "order below, searched on the line above)\n")
+            cells.append(f"{h:7.4f} {100 * h / REPAIRED_EXACT:5.1f}% {wall:5.1f}s")
+        print(f"  {lmi.as_form(variant).name:16} kron {cells[0]:22} full {cells[1]}", flush=True)
+    print()
 
 
-def _quiet(fraction: float, text: str) -> None:
-    """No progress lines inside a table (the table prints a row at a time)."""
+def case(N: int, family: str, structure: str) -> dict:
+    """One Theorem 1 scaling case (paper variant, mu = 0.1) in this process."""
+    from lessonlib import MultiAgentSystem, examples, graphs, lmi
+
+    adj = graphs.star(N) if family == "star" else graphs.ring(N)
+    lam = graphs.laplacian_spectrum(adj)[1:]
+    K = examples.lqr_consensus_gain(examples.A_PAPER, examples.B_PAPER, float(lam.real.min()))
+    s = MultiAgentSystem(examples.A_PAPER, examples.B_PAPER, K, adj)
+    t0 = time.perf_counter()
+    engine = lmi.Engine(s, "paper", structure)
+    res = [engine.check(np.full(s.r, 1e-3 * 2 ** i), 0.1) for i in range(3)]
+    out = dict(N=N, r=s.r, compile=time.perf_counter() - t0 - sum(r.total_time for r in res),
+               check=statistics.median(r.total_time for r in res),
+               solve=statistics.median(r.solve_time for r in res))
+    if structure == "kron":
+        t0 = time.perf_counter()
+        out["max_delay"] = float(lmi.max_delay(s, 0.1, variant="paper"))
+        out["search"] = time.perf_counter() - t0
+    out["peak_mb"] = resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024
+    return out
 
 
-def scaling(sizes: list[int], timeout: float, search_at: set[int]) -> None:
-    print(f"Scaling (paper variant, mu = 0.1): {', '.join(FAMILIES)} (see FAMILIES); one "
-          f"subprocess per case, limit {timeout:.0f} s; max_delay 0 means nothing certified")
-    print(f"{'graph':12} {'N':>3} {'r':>3} {'structure':9} {'LMI/solved':>10} {'vars':>6} "
-          f"{'check':>9} {'Clarabel':>9} {'peak MB':>8} {'max_delay':>10} {'search':>8}")
-    for name in FAMILIES:
+def scaling(timeout: float) -> None:
+    print("5. Scaling, Theorem 1 paper (mu = 0.1), one subprocess per case; target: kron at "
+          "N = 10 gives max_delay in < 30 s and < 1 GB")
+    for family in ("ring", "star"):
         for structure in ("kron", "full"):
-            for N in sizes:
-                search = structure == "kron" and N in search_at
-                args = [str(N), name, structure, "paper", str(int(search))]
-                out = run_case(args, timeout)
-                if out is None:
-                    print(f"{name:12} {N:3d} {'':>3} {structure:9} over the {timeout:.0f} s "
-                          "limit: skipped larger N for this structure")
+            for N in (3, 5, 8, 10, 12):
+                cmd = [sys.executable, __file__, "--case", str(N), family, structure]
+                try:
+                    done = subprocess.run(cmd, capture_output=True, text=True, timeout=timeout,
+                                          check=True)
+                except subprocess.TimeoutExpired:
+                    print(f"  {family} N={N} {structure}: over {timeout:.0f} s, larger N skipped")
                     break
-                extra = (f"{out['max_delay']:10.4f} {out['search_time']:7.1f}s"
-                         if search else f"{'':>10} {'':>8}")
-                size = f"{out['size']}/{out['solved']}"
-                print(f"{name:12} {N:3d} {out['r']:3d} {structure:9} {size:>10} "
-                      f"{out['vars']:6d} {out['check']:8.3f}s {out['solve']:8.3f}s "
-                      f"{out['peak_mb']:8.0f} {extra}", flush=True)
-    print("target: kron structure at N = 10 gives max_delay in < 30 s and < 1 GB (the rings: "
-          "I kron X certifies nothing there, so the search stops after one solve; the star "
-          "is a real search)")
+                o = json.loads(done.stdout.strip().splitlines()[-1])
+                extra = (f" max_delay {o['max_delay']:.4f} in {o['search']:.1f} s"
+                         if "max_delay" in o else "")
+                print(f"  {family:5} N={N:2d} r={o['r']:2d} {structure}: check {o['check']:.3f} s "
+                      f"(Clarabel {o['solve']:.3f} s), peak {o['peak_mb']:.0f} MB{extra}",
+                      flush=True)
 
 
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__,
                                      formatter_class=argparse.RawDescriptionHelpFormatter)
-    parser.add_argument("--quick", action="store_true", help="small cases only")
-    parser.add_argument("--slow", action="store_true",
-                        help="also the forms that take minutes per check")
+    parser.add_argument("--quick", action="store_true", help="fewer repeats, no bounds")
+    parser.add_argument("--slow", action="store_true", help="also Wirtinger N=1 / full")
+    parser.add_argument("--old", metavar="TREE", help="a checkout of an older lessonlib")
+    parser.add_argument("--scaling", action="store_true", help="Theorem 1 scaling cases")
     parser.add_argument("--timeout", type=float, default=120.0, help="seconds per case")
-    parser.add_argument("--reference", default=_reference.BASELINE,
-                        help="commit to time side by side (default %(default)s; '' for none)")
-    parser.add_argument("--case", nargs=5, help=argparse.SUPPRESS)
+    parser.add_argument("--case", nargs=3, help=argparse.SUPPRESS)
     args = parser.parse_args()
     if args.case:
-        N, family, structure, variant, search = args.case
-        print(json.dumps(case(int(N), family, structure, variant, bool(int(search)))))
+        print(json.dumps(case(int(args.case[0]), args.case[1], args.case[2])))
         return
-    threads_table(2 if args.quick else 3, args.quick)
-    three_agent_figures(5 if args.quick else 20, args.reference or None)
-    hierarchy_checks(5 if args.quick else 10, args.slow)
-    max_delay_ratio(3 if args.quick else 5)
+    checks_table(3 if args.quick else 10, args.slow)
+    merge_table(3 if args.quick else 5)
+    max_delay_table(1 if args.quick else 3, args.old)
     if not args.quick:
         bounds_tables(args.slow)
-    if args.quick:
-        scaling([3, 5], args.timeout, {5})
-    else:
-        scaling([3, 5, 8, 10, 12], args.timeout, {10})
+    if args.scaling:
+        scaling(args.timeout)
 
 
 if __name__ == "__main__":
