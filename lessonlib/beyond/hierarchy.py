@@ -398,7 +398,8 @@ def climb(system: MultiAgentSystem, form: Legendre, direction: ArrayLike | None 
     system = as_system(system)
     d = np.ones(system.r) if direction is None else per_edge("direction", direction, system.r)
     _guard.check(f"climbing to the {form.name}/{structure} LMI", sum(
-        12 * lmi.check_seconds(system, Legendre(N), structure)[0] for N in range(form.order)))
+        12 * lmi.check_seconds(system, Legendre(N, form.certify), structure)[0]
+        for N in range(1, form.order + 1)))
     lo, step, checks, decided = float(bound), float(bound) / 16, bound.checks, bound.decided
     for N in range(1, form.order + 1):
         engine = lmi.compiled(system, Legendre(N, form.certify), structure)
