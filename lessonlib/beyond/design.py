@@ -178,6 +178,29 @@ def _largest(ok: Callable[[float], bool], lo: float, tol: float, alpha_max: floa
     return lo
 
 
+def _line_search(engine: lmi.Engine, design: _Descriptor, eps: np.ndarray, d: np.ndarray,
+                 tol: float, alpha_max: float) -> tuple[float, float, np.ndarray]:
+    """Return the best scale, its ``eps`` and ``K = W X^{-1}``; each ``eps`` starts at the best."""
+    best = (-1.0, math.nan)
+    for value in eps.tolist():
+        design.eps.value = value
+
+        def ok(alpha: float) -> bool:
+            return engine.check(alpha * d, 0.0).feasible
+
+        start = max(best[0], 0.0)
+        if ok(start):
+            best = max(best, (_largest(ok, start, tol, alpha_max), value))
+    if best[0] < 0:
+        raise ValueError(f"no gain found: the design LMIs are infeasible at taubar = 0 for "
+                         f"every eps in {tuple(eps.tolist())} (decay_rate = "
+                         f"{design.decay_rate:g}): try other epsilons, a smaller decay_rate, "
+                         "order=0 or structure='full'")
+    design.eps.value = best[1]
+    engine.check(best[0] * d, 0.0)  # the matrices of the best design
+    return best[0], best[1], np.asarray(design.W.value) @ np.linalg.inv(design.X.value)
+
+
 def _probe(A: ArrayLike, B: ArrayLike, adjacency: ArrayLike, structure: str
            ) -> MultiAgentSystem:
     """Return the agents and graph with ``K = 0``, after checking a gain can give consensus."""
@@ -266,27 +289,11 @@ def delay_gain(A: ArrayLike, B: ArrayLike, adjacency: ArrayLike, mu: ArrayLike =
     checks = 20 + len(eps) * lmi.search_checks(alpha_max, tol)  # 20: compiling, the re-check
     _guard.check(f"the gain design ({design.name}/{structure}, {len(eps)} values of eps)",
                  checks * seconds, nbytes)
-    engine = lmi.Engine(probe, design, structure)
-    best = (-1.0, math.nan)
-    for value in eps.tolist():
-        design.eps.value = value
-
-        def ok(alpha: float) -> bool:
-            return engine.check(alpha * d, 0.0).feasible
-
-        start = max(best[0], 0.0)
-        if ok(start):
-            best = max(best, (_largest(ok, start, tol, alpha_max), value))
-    if best[0] < 0:
-        raise ValueError(f"no gain found: the design LMIs are infeasible at taubar = 0 for "
-                         f"every eps in {tuple(eps.tolist())} (decay_rate = {sigma:g}): try "
-                         "other epsilons, a smaller decay_rate, order=0 or structure='full'")
-    design.eps.value = best[1]
-    engine.check(best[0] * d, 0.0)  # the matrices of the best design
-    K = np.asarray(design.W.value) @ np.linalg.inv(np.asarray(design.X.value))
+    alpha, epsilon, K = _line_search(lmi.Engine(probe, design, structure), design, eps, d, tol,
+                                     alpha_max)
     system = probe.replace(K=K)
     certified = lmi.max_delay(system, 0.0, direction, form, structure, tol, 2 * alpha_max)
-    return DesignResult(K, system, certified, best[0], best[1], sigma, form, structure,
+    return DesignResult(K, system, certified, alpha, epsilon, sigma, form, structure,
                         None if direction is None else d)
 
 
