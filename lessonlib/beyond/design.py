@@ -130,6 +130,15 @@ class DesignResult:
         ``"kron"`` or ``"full"``.
     direction : numpy.ndarray or None
         The ray ``d`` (None: uniform).
+
+    Examples
+    --------
+    >>> from lessonlib import examples
+    >>> s = examples.repaired().system
+    >>> res = delay_gain(s.A, s.B, s.adjacency, order=0, decay_rate=0.4, epsilons=(0.5,),
+    ...                  tol=1e-2, alpha_max=1.0)
+    >>> res.epsilon, res.decay_rate, res.structure, res.direction is None
+    (0.5, 0.4, 'kron', True)
     """
 
     K: np.ndarray

@@ -315,7 +315,14 @@ class Legendre:
         return list(itertools.product((0, 1), repeat=r))
 
     def sizes(self, system: MultiAgentSystem, structure: str) -> tuple[list[int], int]:
-        """Sides of the LMIs and the number of scalar unknowns; builds nothing."""
+        """Sides of the LMIs and the number of scalar unknowns; builds nothing.
+
+        Examples
+        --------
+        >>> from lessonlib import examples
+        >>> Legendre(2).sizes(examples.repaired().system, "full")
+        ([40, 40], 466)
+        """
         r, N, d = system.r, self.order, (system.N - 1) * system.n
         s = system.n if structure == "kron" else d
         count = (1 if self.certify == "point" or N == 0 else 2 if self.certify == "segment"
