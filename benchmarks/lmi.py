@@ -10,7 +10,7 @@ Forms are objects: Theorem 1's ``"paper"``/``"sound"``, ``Wirtinger(N)``, ``Lege
 (``lessonlib.beyond.hierarchy``). Tables:
 
 1. one check per form on the 3-agent example: the LMIs, the engine's cost estimate
-   (``lmi.check_seconds``), Clarabel's own ``solve_time``, the whole check and their ratio
+   (``lmi._check_seconds``), Clarabel's own ``solve_time``, the whole check and their ratio
    (target: whole / solve_time <= 1.5);
 2. Clarabel's clique merge: the default ``clique_graph`` against ``parent_child`` and no
    decomposition, the same checks (``tests/fixtures/clarabel_chordal_panic.py``);
@@ -74,10 +74,10 @@ def checks_table(repeats: int, slow: bool) -> None:
         ratio = statistics.median(r.total_time / r.solve_time for r in res)
         n_lmi = sum(1 for m in sides if m == max(sides))
         print(f"{engine.name:22} {f'{n_lmi} x {max(sides)}':>12} {unknowns:8d} "
-              f"{lmi.check_seconds(ex.system, engine.form, structure)[0]:8.3f}s "
+              f"{lmi._check_seconds(ex.system, engine.form, structure)[0]:8.3f}s "
               f"{compile_:7.2f}s {solve * 1e3:7.1f}ms {whole * 1e3:7.1f}ms {ratio:6.2f}",
               flush=True)
-    print("estimate: lmi.check_seconds, what the guard uses; ratio: median of whole / "
+    print("estimate: lmi._check_seconds, what the guard uses; ratio: median of whole / "
           "solve_time (target <= 1.5)\n")
 
 

@@ -5,7 +5,8 @@ or with its V_4 step repaired (``"sound"``, the default), each in the structure 
 (every matrix ``I kron X``, as printed) or ``"full"``; the forms beyond the paper
 (:mod:`lessonlib.beyond.hierarchy`) are passed as ``variant=`` objects of the same kind.
 
-Each form is written once in cvxpy (:func:`lessonlib.theorem1.model` for Theorem 1) and
+Each form is written once in cvxpy (:func:`lessonlib.theorem1.model` for Theorem 1, whose
+LMI the engine solves as ``Pi + xi^T Gamma xi < 0``, eq. (20), equivalent to (8)) and
 :class:`Engine` makes it a margin problem, compiled once: maximise ``t`` with every Lyapunov
 matrix ``>= t I``, every LMI ``<= -t I`` and the traces summing to 1 (the LMIs are
 homogeneous in their unknowns, so strict feasibility is ``t* > 0``). Each check sets the
@@ -28,7 +29,7 @@ import warnings
 from collections.abc import Callable
 from dataclasses import dataclass, field
 from functools import lru_cache, partial
-from typing import Any, Protocol
+from typing import Any, Protocol, runtime_checkable
 
 import clarabel
 import cvxpy as cp
@@ -47,8 +48,15 @@ MARGIN_TOL = 1e-9
 #: Clarabel's options for every check: one thread where the version has the setting (faster
 #: on every form measured on 2-core machines, ``benchmarks/lmi.py``).
 SOLVER_OPTIONS = {"max_iter": 200, "time_limit": 60.0}
-if hasattr(clarabel.DefaultSettings(), "max_threads"):
+_SETTINGS = clarabel.DefaultSettings()
+if hasattr(_SETTINGS, "max_threads"):
     SOLVER_OPTIONS["max_threads"] = 1
+#: On a solver error or panic the check is tried once more with the parent-child clique merge:
+#: Clarabel 0.11.1's default clique-graph merge panics on some Bessel-Legendre LMIs
+#: (``tests/fixtures/clarabel_chordal_panic.py``), and without chordal decomposition the same
+#: LMIs take 10 to 100 times longer (past the time limit on the 4-agent one of tests/beyond).
+RETRY = [{"chordal_decomposition_merge_method": "parent_child"}] if hasattr(
+    _SETTINGS, "chordal_decomposition_merge_method") else []
 
 
 @dataclass(frozen=True)
@@ -68,6 +76,13 @@ class Model:
         from the returned matrices by numpy alone.
     positive : list of cvxpy.Expression
         Further expressions that must be positive definite.
+
+    Examples
+    --------
+    >>> from lessonlib import examples
+    >>> m = Theorem1("sound").model(examples.repaired().system, "kron")
+    >>> len(m.variables), [M.shape for M in m.negative]
+    (10, [(28, 28)])
     """
 
     variables: dict[str, cp.Variable]
@@ -77,16 +92,25 @@ class Model:
     positive: list[cp.Expression] = field(default_factory=list)
 
 
+@runtime_checkable
 class Form(Protocol):
-    """What a form of LMI provides: a name, whether its yes is proven, and its model."""
+    """What a form of LMI provides: a name, whether its yes is proven, and its model.
+
+    Examples
+    --------
+    >>> isinstance(Theorem1("paper"), Form), Theorem1("paper").constant_delays
+    (True, False)
+    """
 
     name: str
     proven: bool
     constant_delays: bool  # certifies constant delays only (mu must be 0)
 
-    def model(self, system: MultiAgentSystem, structure: str) -> Model: ...
+    def model(self, system: MultiAgentSystem, structure: str) -> Model:
+        """Return the parametrized LMI of this form for ``system`` and ``structure``."""
 
-    def sizes(self, system: MultiAgentSystem, structure: str) -> tuple[list[int], int]: ...
+    def sizes(self, system: MultiAgentSystem, structure: str) -> tuple[list[int], int]:
+        """Return the LMI blocks' orders and the number of scalar unknowns."""
 
 
 @dataclass(frozen=True)
@@ -126,7 +150,13 @@ class Theorem1:
 
 
 def as_form(variant: Any) -> Form:
-    """Return the form meant: ``"paper"``/``"sound"`` (Theorem 1) or a form object."""
+    """Return the form meant: ``"paper"``/``"sound"`` (Theorem 1) or a form object.
+
+    Examples
+    --------
+    >>> as_form("sound")
+    Theorem1(variant='sound')
+    """
     if isinstance(variant, str):
         if variant not in theorem1.VARIANTS:
             raise ValueError(f"variant must be one of {theorem1.VARIANTS} or a form of "
@@ -137,15 +167,19 @@ def as_form(variant: Any) -> Form:
     return variant
 
 
-def check_seconds(system: MultiAgentSystem, form: Form, structure: str) -> tuple[float, float]:
-    """Estimate one check's seconds and bytes from the form's sizes (``benchmarks/lmi.py``).
+def _check_seconds(system: MultiAgentSystem, form: Form, structure: str) -> tuple[float, float]:
+    """Estimate one check's seconds and bytes from the form's sizes, building nothing.
 
-    Clarabel's work per iteration grows with the unknowns times the cone rows (each
-    semidefinite cone of side ``m`` is a dense block of ``m(m+1)/2`` rows).
+    Fitted on rings of 3 to 16 agents (``benchmarks/lmi.py`` prints estimate beside time):
+    with ``I kron X`` Clarabel's time grows a little faster than the cone rows (each
+    semidefinite cone of side ``m`` is ``m(m+1)/2`` rows); with full matrices like rows times
+    unknowns.
     """
     sides, unknowns = form.sizes(system, structure)
     rows = sum(m * (m + 1) // 2 for m in sides) + unknowns
-    return 0.01 + 3e-9 * rows * unknowns ** 1.3 + 2e-6 * rows, 300.0 * rows * unknowns ** 0.5
+    if structure == "kron":
+        return 0.01 + 2e-5 * rows * (1 + rows / 3e5), 2e3 * rows
+    return 0.01 + 2.5e-6 * rows * unknowns, 150.0 * rows * unknowns
 
 
 # ------------------------------------------------------------------------- the engine
@@ -233,8 +267,8 @@ class Engine:
                  structure: str = "kron") -> None:
         self.system = theorem1.checked(system, "sound", structure)
         self.form, self.structure = as_form(variant), structure
-        seconds, nbytes = check_seconds(self.system, self.form, structure)
-        _guard.check(f"the {self.name} LMI", 20 * seconds, nbytes)  # compiling: ~20 checks
+        seconds, nbytes = _check_seconds(self.system, self.form, structure)
+        _guard.check(f"compiling the {self.name} LMI", 0.3 + 2 * seconds, nbytes)
         self.model = self.form.model(self.system, structure)
         self.margin = cp.Variable(name="margin")
         t = self.margin
@@ -264,10 +298,13 @@ class Engine:
         """Decide whether the form certifies ``taubar`` with rate bounds ``mu``."""
         start = time.perf_counter()
         tb, m = self.bounds(taubar, mu)
-        self.model.set_bounds(tb, m)
-        status, spent = self._solve()
         base = {"taubar": tuple(tb.tolist()), "mu": tuple(m.tolist()), "form": self.name,
-                "proven": self.form.proven, "solve_time": spent}
+                "proven": self.form.proven, "solve_time": 0.0}
+        if tb.max() > 1e150:  # Gamma (eq. (9)) holds taubar^2: beyond double precision
+            return LMIResult(False, True, math.nan, None, "not certified: taubar is too large "
+                             "to pose (its square overflows)", **base, total_time=0.0)
+        self.model.set_bounds(tb, m)
+        status, base["solve_time"] = self._solve()
         margin = self.margin.value
         if status not in (cp.OPTIMAL, cp.OPTIMAL_INACCURATE) or margin is None:
             return LMIResult(False, False, math.nan, None, f"unknown: the solver stopped "
@@ -288,16 +325,12 @@ class Engine:
                          total_time=time.perf_counter() - start, verification=ver)
 
     def _solve(self) -> tuple[str, float]:
-        """Solve; on a solver error or panic, once more with the parent-child clique merge.
-
-        Clarabel 0.11.1's default clique-graph merge panics on some patterns
-        (``tests/fixtures/clarabel_chordal_panic.py``); the parent-child merge keeps the
-        chordal decomposition (without it the same LMIs take 10-100 times longer).
-        """
-        for extra in ({}, {"chordal_decomposition_merge_method": "parent_child"}):
+        """Solve; on a solver error or panic, once more as :data:`RETRY` says."""
+        for extra in ({}, *RETRY):
             try:
                 with warnings.catch_warnings():  # "inaccurate": the numpy check decides
                     warnings.filterwarnings("ignore", "Solution may be inaccurate")
+                    warnings.filterwarnings("ignore", ".*too many subexpressions")
                     self.problem.solve(solver=cp.CLARABEL, **SOLVER_OPTIONS, **extra)
                 return self.problem.status, float(self.problem.solver_stats.solve_time or 0)
             except (KeyboardInterrupt, SystemExit):
@@ -374,6 +407,12 @@ class CertifiedBound(float):
         True when ``alpha_max`` itself is certified: the true bound may be larger.
     checks : int
         How many LMI checks the search made.
+
+    Examples
+    --------
+    >>> b = CertifiedBound(0.25, capped=True, checks=7)
+    >>> float(b), b, b.decided
+    (0.25, 0.25 (capped), True)
     """
 
     decided: bool
@@ -382,6 +421,7 @@ class CertifiedBound(float):
 
     def __new__(cls, value: float, decided: bool = True, capped: bool = False,
                 checks: int = 0) -> CertifiedBound:
+        """Make the bound ``value`` with its flags."""
         out = super().__new__(cls, value)
         out.decided, out.capped, out.checks = decided, capped, checks
         return out
@@ -391,14 +431,14 @@ class CertifiedBound(float):
         return float.__repr__(self) + (f" ({', '.join(notes)})" if notes else "")
 
 
-def search_checks(alpha_max: float, tol: float) -> int:
+def _search_checks(alpha_max: float, tol: float) -> int:
     """About how many checks a bisection from ``alpha_max / 64`` to ``tol`` makes."""
     return 2 + math.ceil(math.log2(max(alpha_max / (64 * tol), 1.0)))
 
 
 def _search(engine: Engine, mu: np.ndarray, d: np.ndarray, tol: float, alpha_max: float
             ) -> CertifiedBound:
-    """Bisect the largest certified ``alpha`` with ``alpha d`` (the certified set is an interval)."""
+    """Bisect the largest certified ``alpha`` with ``alpha d``; the certified set is an interval."""
     checks, undecided = 0, False
 
     def certified(alpha: float) -> bool:
@@ -432,7 +472,7 @@ def _search_arguments(system: MultiAgentSystem, variant: Any, structure: str, to
                          f"alpha_max = {alpha_max:g} (tol >= 1e-12 alpha_max)")
     engine = compiled(system, variant, structure)
     _guard.check(f"a search with the {engine.name} LMI along {rays} ray(s)",
-                 rays * search_checks(alpha_max, tol) * engine.seconds)
+                 rays * _search_checks(alpha_max, tol) * engine.seconds)
     return engine, tol, alpha_max
 
 
@@ -468,6 +508,13 @@ class Region:
 
     ``angles`` of the rays (radians, from the ``k1`` axis) and ``radii``: the largest
     certified distance along each (a :class:`CertifiedBound`).
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> reg = Region(0, 1, np.array([0.0, np.pi / 2]), [0.5, 0.25], "sound/kron")
+    >>> [np.round(v, 12).tolist() for v in reg.points()]
+    [[0.5, 0.0], [0.0, 0.25]]
     """
 
     k1: int
@@ -477,7 +524,7 @@ class Region:
     form: str
 
     def points(self) -> tuple[np.ndarray, np.ndarray]:
-        """The region's boundary points ``(taubar_k1, taubar_k2)`` along the rays."""
+        """Return the region's boundary points ``(taubar_k1, taubar_k2)`` along the rays."""
         r = np.array(self.radii, dtype=float)
         return r * np.cos(self.angles), r * np.sin(self.angles)
 
@@ -498,7 +545,7 @@ def region(system: MultiAgentSystem, mu: ArrayLike, k1: int = 0, k2: int = 1,
     >>> ex = ll.examples.repaired()
     >>> reg = region(ex, ex.mu, 0, 2, n_rays=3)
     >>> [round(float(a), 2) for a in reg.radii]
-    [0.33, 0.25, 0.35]
+    [0.46, 0.36, 0.27]
     """
     system = as_system(system)
     r = system.r

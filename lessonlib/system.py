@@ -52,6 +52,8 @@ class MultiAgentSystem:
     ([[2.0, -1.0], [-1.0, 1.0]], (3, 4, 4))
     """
 
+    _lessonlib_system = True  # recognised by _validate.as_system (which cannot import this)
+
     def __init__(self, A: ArrayLike, B: ArrayLike, K: ArrayLike, adjacency: ArrayLike) -> None:
         A_ = real_array("A", A)
         if A_.ndim != 2 or A_.shape[0] != A_.shape[1] or A_.shape[0] < 1:
@@ -149,6 +151,12 @@ class MultiAgentSystem:
     def reduced_laplacian(self) -> np.ndarray:
         """``Lbar = U L W``: the eigenvalues of ``L`` less one zero."""
         return frozen(lemma1.reduced_laplacians(self.laplacian))
+
+    @cached_property
+    def delay_free_matrix(self) -> np.ndarray:
+        """``I_{N-1} kron A - Lbar kron BK``: eq. (7) with every delay zero."""
+        Lbar, eye = self.reduced_laplacian, np.eye(self.N - 1)
+        return frozen(np.kron(eye, self.A) - np.kron(Lbar, self.BK))
 
     @cached_property
     def global_system(self) -> LinearDDE:

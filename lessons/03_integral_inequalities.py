@@ -29,7 +29,7 @@ import sys
 
 if importlib.util.find_spec("lessonlib") is None:
     subprocess.run([sys.executable, "-m", "pip", "install", "-q",
-                    "lessonlib @ git+https://github.com/OWNER/lessonlib"], check=True)
+                    "lessonlib @ git+https://github.com/OWNER/lessonlib@v0.2.0"], check=True)
 
 # %%
 import numpy as np
@@ -158,7 +158,7 @@ print("a'Yb =", round(float(a @ Y @ b), 4), "->",
 # the whole interval, Lemma 3, and the printed $+Y$ version).
 
 # %%
-demo = ll.teach.widgets.inequality_demo()
+demo = ll.teach.demos.inequality_demo()
 demo
 
 # %% [markdown]
@@ -167,11 +167,11 @@ demo
 # $[h_1, h_2]$ but not in between.
 
 # %%
-probe = ll.teach.widgets.inequality_demo(family="affine", h1=0.0, h2=1.0, tau=0.0)
-values = list(probe.artists["bars"].data().values())  # integral side, Lemma 2, Lemma 3, printed
+probe = ll.teach.demos.inequality_demo(family="affine", h1=0.0, h2=1.0, tau=0.0)
+values = list(probe.bars.values())  # integral side, Lemma 2, Lemma 3, printed
 assert np.isclose(values[0], values[1], rtol=1e-9) and np.isclose(values[0], values[2], rtol=1e-9)
 probe.set(tau=0.5)
-values = list(probe.artists["bars"].data().values())
+values = list(probe.bars.values())
 assert np.isclose(values[0], values[1], rtol=1e-9) and values[2] > values[0] + 1e-6
 print(probe.status_text)
 
@@ -185,8 +185,9 @@ print(probe.status_text)
 # evaluate $z$ and $\dot z$; `scipy.integrate.quad` integrates).
 
 # %%
-w = iq.random_function("damped oscillation", n=2, seed=3)
-X1 = iq.random_spd(2, seed=4)
+w = ll.teach.exercises.lesson03.W          # z: a damped oscillation in R^2
+X1 = ll.teach.exercises.lesson03.X
+X1
 
 # %% tags=["answer"]
 my_lhs, my_rhs = None, None
@@ -202,7 +203,7 @@ d = w(0.0) - w(-0.8)
 my_lhs, my_rhs = -0.8 * integral, -d @ X1 @ d
 
 # %%
-ll.teach.exercises.lesson03.check_jensen_sides(w, 0.8, X1, my_lhs, my_rhs)
+ll.teach.exercises.lesson03.check_jensen_sides(my_lhs, my_rhs)
 
 # %% [markdown]
 # **Exercise 03.2** (2 points, a derivation). For an affine $z$ ($\dot z = v$ constant),
@@ -280,4 +281,4 @@ my_tau = None
 my_tau = (0.3 + 1.1) / 2
 
 # %%
-ll.teach.exercises.lesson03.check_widest_gap_delay(0.3, 1.1, my_tau)
+ll.teach.exercises.lesson03.check_widest_gap_delay(my_tau)

@@ -294,8 +294,8 @@ def delay_gain(A: ArrayLike, B: ArrayLike, adjacency: ArrayLike, mu: ArrayLike =
     tol = finite_scalar("tol", tol, minimum=0.0)
     alpha_max = finite_scalar("alpha_max", alpha_max, minimum=tol)
     design = _Descriptor(form, sigma)
-    seconds, nbytes = lmi.check_seconds(probe, design, structure)
-    checks = 20 + len(eps) * lmi.search_checks(alpha_max, tol)  # 20: compiling, the re-check
+    seconds, nbytes = lmi._check_seconds(probe, design, structure)
+    checks = 20 + len(eps) * lmi._search_checks(alpha_max, tol)  # 20: compiling, the re-check
     _guard.check(f"the gain design ({design.name}/{structure}, {len(eps)} values of eps)",
                  checks * seconds, nbytes)
     alpha, epsilon, K = _line_search(lmi.Engine(probe, design, structure), design, eps, d, tol,

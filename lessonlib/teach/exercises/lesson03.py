@@ -1,179 +1,166 @@
-"""Exercises of lesson 03 (Lemmas 2 and 3): both sides, the gap's closed form, equality."""
+"""Exercises of lesson 03 (Lemmas 2 and 3): both sides, a gap in closed form, equality."""
 
 from __future__ import annotations
 
 from typing import Any
 
 import numpy as np
-from numpy.typing import ArrayLike
 
-from ... import inequalities
-from ._template import RTOL, Hint, Mark, call, exercise, function, number
+from ... import inequalities as iq
+from ._template import Hint, Mark, exercise, function, number
+
+#: The function, interval and matrix of exercise 03.1.
+W, GAMMA, X = iq.random_function("damped oscillation", n=2, seed=3), 0.8, iq.random_spd(2, seed=4)
+#: The interval of exercise 03.4.
+H1, H2 = 0.3, 1.1
 
 
 @exercise("03.1", "both sides of Lemma 2", max_score=2)
-def check_jensen_sides(f: inequalities.VectorFunction, gamma: float, X: ArrayLike | None,
-                       lhs: Any, rhs: Any, t: float = 0.0) -> Mark:
-    """Exercise 03.1: both sides of Lemma 2, eq. (1), for ``z = f`` on ``[t - gamma, t]``.
+def check_jensen_sides(lhs: Any, rhs: Any) -> list[float]:
+    """Check exercise 03.1.
 
-    One point for each side.
+    Exercise 03.1: both sides of Lemma 2, eq. (1), for ``z =`` :data:`W` on
+    ``[-GAMMA, 0]`` with :data:`X`; a point for each side.
 
     Examples
     --------
-    >>> import lessonlib as ll
-    >>> f = ll.inequalities.affine_function([0.0], [2.0])     # z(s) = 2 s, zdot = 2
-    >>> check_jensen_sides(f, 0.5, None, -1.0, -1.0).status   # -0.5 * 0.5 * 4 and -(1)^2
-    'correct'
+    >>> check_jensen_sides(1.0, 1.0).evidence["score"]
+    0
     """
-    ref = inequalities.jensen(f, gamma, X, t)
-    left, right = number(lhs, "left-hand side"), number(rhs, "right-hand side")
+    return [number(lhs, "left-hand side"), number(rhs, "right-hand side")]
+
+
+@check_jensen_sides.scores
+def _score_sides(data: list[float]) -> Mark:
+    (left, right), ref = data, iq.jensen(W, GAMMA, X, 0.0)
     scale = max(1.0, abs(ref.lhs), abs(ref.rhs))
-    ok_l = abs(left - ref.lhs) <= RTOL * scale
-    ok_r = abs(right - ref.rhs) <= RTOL * scale
+    ok_l, ok_r = abs(left - ref.lhs) <= 1e-6 * scale, abs(right - ref.rhs) <= 1e-6 * scale
     if ok_l and ok_r:
-        return Mark(2, f"and the gap rhs - lhs = {right - left:.4g} is >= 0.", (left, right))
+        return Mark(2, "and the gap, right minus left, is >= 0.")
     hints = []
     if not ok_l:
-        if left > 0:
-            hints.append("the left-hand side is minus gamma times a non-negative integral, so "
-                         "it cannot be positive")
-        elif abs(left * gamma - ref.lhs) <= RTOL * scale or \
-                abs(left / gamma - ref.lhs) <= RTOL * scale:
-            hints.append("the left-hand side is off by a factor gamma: it is -gamma * integral")
-        else:
-            hints.append("the left-hand side is wrong: integrate zdot^T X zdot over "
-                         "[t - gamma, t]")
+        hints.append("the left-hand side is wrong: minus gamma times a non-negative integral"
+                     if left > 0 else "the left-hand side is wrong: is the factor gamma there?"
+                     if min(abs(left * GAMMA - ref.lhs), abs(left / GAMMA - ref.lhs))
+                     <= 1e-6 * scale else "the left-hand side is wrong: integrate "
+                     "zdot^T X zdot over [t - gamma, t]")
     if not ok_r:
-        if abs(right + ref.rhs) <= RTOL * scale and ref.rhs != 0:
-            hints.append("the right-hand side has the wrong sign")
-        else:
-            hints.append("the right-hand side is wrong: it is the quadratic form of "
-                         "[[-X, X], [X, -X]] in (z(t), z(t - gamma))")
+        hints.append("the right-hand side has the wrong sign" if abs(right + ref.rhs)
+                     <= 1e-6 * scale else "the right-hand side is wrong: the quadratic form of "
+                     "[[-X, X], [X, -X]] in (z(t), z(t - gamma))")
     return Mark(int(ok_l) + int(ok_r), "; ".join(hints))
 
 
-def _split_cases(trials: int, seed: int) -> list[tuple[float, float, float, np.ndarray,
-                                                        np.ndarray, float]]:
-    """Seeded cases (h1, h2, tau, v, Y, gap), the first two at tau = h1 and tau = h2."""
-    rng = np.random.default_rng(seed)
-    cases = []
-    for trial in range(trials + 2):
+def _gap_cases() -> list[tuple]:
+    """Eight (h1, h2, tau, v, Y), both ends tau = h1 and tau = h2 first."""
+    rng, out = np.random.default_rng(32), []
+    for trial in range(8):
         n = int(rng.integers(1, 4))
         h1 = float(rng.uniform(0, 1))
         h2 = h1 + float(rng.uniform(0.2, 2))
         tau = {0: h1, 1: h2}.get(trial, float(rng.uniform(h1, h2)))
-        v, c = rng.standard_normal((2, n))
-        Y = inequalities.random_spd(n, seed=trial)
-        ref = inequalities.split_bound(inequalities.affine_function(c, v), h1, h2, tau, Y)
-        cases.append((h1, h2, tau, v, Y, ref.gap))
-    return cases
+        out.append((h1, h2, tau, rng.standard_normal(n), iq.random_spd(n, seed=trial)))
+    return out
 
 
-@exercise("03.2", "the gap of Lemma 3 for an affine z", max_score=2)
-def check_split_gap_formula(formula: Any, trials: int = 6, seed: int = 0) -> Mark:
-    """Exercise 03.2: a closed form ``gap(h1, h2, tau, v, Y)`` of Lemma 3's gap, ``zdot = v``.
+@exercise("03.2", "the gap of Lemma 3 for an affine z", max_score=2, value=False)
+def check_split_gap_formula(formula: Any) -> list[float]:
+    """Check exercise 03.2.
 
-    Compared with the gap that :func:`lessonlib.inequalities.split_bound` computes by
-    quadrature, on seeded random cases and at both ends ``tau = h1``, ``tau = h2``; any
-    equivalent form passes. One point for a formula right up to a constant factor.
+    Exercise 03.2: a closed form ``gap(h1, h2, tau, v, Y)`` of Lemma 3's gap when
+    ``zdot = v``, against the quadrature on random cases (both ends included). A point for a
+    formula right up to a positive constant factor.
 
     Examples
     --------
-    >>> check_split_gap_formula(lambda h1, h2, tau, v, Y: 2 * (tau - h1) * (h2 - tau)
-    ...                         * (v @ Y @ v)).status
-    'correct'
+    >>> check_split_gap_formula(lambda *a: 0).evidence["score"]
+    0
     """
     gap = function(formula, "function gap(h1, h2, tau, v, Y)")
-    cases = _split_cases(trials, seed)
-    got = [number(call(gap, h1, h2, tau, v, Y), "formula's value")
-           for h1, h2, tau, v, Y, _ in cases]
-    ref = [c[-1] for c in cases]
-    wrong = [i for i, (g, r) in enumerate(zip(got, ref, strict=True))
-             if abs(g - r) > 1e-8 * max(1.0, abs(r))]
-    if not wrong:
-        return Mark(2, f"it matches the quadrature on {len(cases)} cases, including both "
-                    "ends.")
-    inner = [(g, r) for g, r in zip(got, ref, strict=True) if abs(r) > 1e-12]
-    ratios = [g / r for g, r in inner]
-    ends_zero = all(abs(got[i]) <= 1e-8 for i in (0, 1))
-    if ends_zero and ratios and np.ptp(ratios) <= 1e-8 * max(1.0, abs(ratios[0])):
+    out = []
+    for case in _gap_cases():
+        try:
+            out.append(number(gap(*case), "formula's value"))
+        except Hint:
+            raise
+        except Exception as exc:
+            raise Hint(f"your function raised {type(exc).__name__}: {exc}") from None
+    return out
+
+
+@check_split_gap_formula.scores
+def _score_gap(got: list[float]) -> Mark:
+    ref = [iq.split_bound(iq.affine_function(np.zeros_like(v), v), h1, h2, tau, Y).gap
+           for h1, h2, tau, v, Y in _gap_cases()]
+    if all(abs(g - r) <= 1e-8 * max(1.0, abs(r)) for g, r in zip(got, ref, strict=True)):
+        return Mark(2, "it matches the quadrature on 8 cases, both ends included.")
+    ratios = [g / r for g, r in zip(got[2:], ref[2:], strict=True)]
+    if (max(abs(got[0]), abs(got[1])) <= 1e-8 and ratios[0] > 1e-6
+            and np.ptp(ratios) <= 1e-8 * ratios[0]):
         return Mark(1, "right shape, wrong constant factor: expand (h2 - h1)^2 - (tau - h1)^2 "
                     "- (h2 - tau)^2")
-    i = wrong[0]
-    h1, h2, tau = cases[i][:3]
-    where = ("at tau = h1" if i == 0 else "at tau = h2" if i == 1
-             else "for tau strictly between h1 and h2")
-    side = "too large" if got[i] > ref[i] else "too small"
-    return Mark(0, f"your gap is {side} {where} (h1 = {h1:.3g}, h2 = {h2:.3g}, tau = "
-                f"{tau:.3g}); write zeta^T M zeta with a = (tau - h1) v and b = (h2 - tau) v")
+    return Mark(0, "wrong: write zeta^T M zeta with a = (tau - h1) v and b = (h2 - tau) v, and "
+                "the integral side with zdot = v")
 
 
-@exercise("03.3", "equality in Lemma 2", max_score=1)
-def check_jensen_equality(z: Any, zdot: Any = None, gamma: float = 1.0,
-                          X: ArrayLike | None = None) -> Mark:
-    """Exercise 03.3: a non-constant ``z`` for which Lemma 2 is an equality on ``[-gamma, 0]``.
+@exercise("03.3", "equality in Lemma 2", max_score=1, value=False)
+def check_jensen_equality(z: Any, zdot: Any = None) -> dict:
+    """Check exercise 03.3.
 
-    ``z`` is a :class:`lessonlib.inequalities.VectorFunction`, or a plain function of one real
-    number with ``zdot`` its derivative.
+    Exercise 03.3: a non-constant ``z`` (a VectorFunction, or ``z`` and ``zdot`` of one
+    number) for which Lemma 2 is an equality on ``[-1, 0]``.
 
     Examples
     --------
-    >>> check_jensen_equality(lambda s: [1 + 3 * s], lambda s: [3.0]).status
-    'correct'
+    >>> check_jensen_equality(lambda s: [s ** 2], lambda s: [2 * s]).status
+    'not yet'
     """
     if z is None:
         raise Hint("no answer yet: replace None by your function z (and its zdot)")
-    if isinstance(z, inequalities.VectorFunction):
-        f = z
-    else:
-        if not (callable(z) and callable(zdot)):
-            raise Hint("give z and zdot as functions of one number s")
-        try:
-            f = inequalities.from_callables(z, zdot)
-        except Exception as exc:
-            raise Hint(f"your z could not be evaluated: {exc}") from None
-    s = np.linspace(-gamma, 0.0, 41)
-    h = 1e-5 * max(1.0, gamma)
     try:
-        zs, ds = f(s), f.derivative(s)
-        fd = (f(s + h) - f(s - h)) / (2 * h)
-        bound = inequalities.jensen(f, gamma, X, 0.0)
-    except (ValueError, TypeError, ArithmeticError) as exc:
-        raise Hint(f"your function could not be used: {exc}") from None
+        f = z if isinstance(z, iq.VectorFunction) else iq.from_callables(z, zdot)
+        s, h = np.linspace(-1.0, 0.0, 41), 1e-5
+        return {"z": f(s).tolist(), "zdot": f.derivative(s).tolist(),
+                "difference": ((f(s + h) - f(s - h)) / (2 * h)).tolist(),
+                "sides": [iq.jensen(f, 1.0).lhs, iq.jensen(f, 1.0).rhs]}
+    except Exception as exc:
+        raise Hint(f"your z and zdot could not be evaluated as functions of s ({exc})") from None
+
+
+@check_jensen_equality.scores
+def _score_equality(data: dict) -> Mark:
+    zs, ds, fd = (np.array(data[k]) for k in ("z", "zdot", "difference"))
+    lhs, rhs = data["sides"]
     if np.abs(fd - ds).max() > 1e-4 * max(1.0, float(np.abs(ds).max())):
-        return Mark(0, "your zdot is not the derivative of your z")
+        return Mark(0, "wrong: your zdot is not the derivative of your z")
     if np.ptp(zs, axis=0).max() <= 1e-12 * max(1.0, float(np.abs(zs).max())):
-        return Mark(0, "a constant z makes both sides zero; find a non-constant one")
-    if abs(bound.gap) <= 1e-9 * max(1.0, abs(bound.lhs)):
-        return Mark(1, "both sides agree: Cauchy-Schwarz is an equality exactly when zdot is "
-                    "constant.")
-    return Mark(0, f"the right-hand side exceeds the left by {100 * bound.relative_gap:.3g}% "
-                "of its size; when is the Cauchy-Schwarz inequality (int zdot)^2 <= "
-                "gamma int zdot^2 an equality?")
+        return Mark(0, "wrong: a constant z makes both sides zero; find a non-constant one")
+    if abs(rhs - lhs) <= 1e-9 * max(1.0, abs(lhs)):
+        return Mark(1, "both sides agree: the equality case of Cauchy-Schwarz.")
+    return Mark(0, "wrong: the sides differ; when is Cauchy-Schwarz, (int zdot)^2 <= gamma "
+                "int zdot^2, an equality?")
 
 
 @exercise("03.4", "where Lemma 3 loses most", max_score=1)
-def check_widest_gap_delay(h1: float, h2: float, tau: Any) -> Mark:
-    """Exercise 03.4: the ``tau`` in ``[h1, h2]`` at which Lemma 3's gap is largest (affine z).
-
-    The gap ``2 (tau - h1)(h2 - tau) v^T Y v`` is largest at the midpoint.
+def check_widest_gap_delay(tau: Any) -> float:
+    """Exercise 03.4: the ``tau`` in ``[H1, H2]`` at which Lemma 3's gap is largest (affine z).
 
     Examples
     --------
-    >>> check_widest_gap_delay(0.0, 1.0, 0.5).status
-    'correct'
+    >>> check_widest_gap_delay(H2).status
+    'not yet'
     """
-    if not 0 <= h1 < h2:
-        raise ValueError(f"need 0 <= h1 < h2; got h1 = {h1}, h2 = {h2}")
     x = number(tau, "delay tau")
-    if not h1 <= x <= h2:
-        raise Hint(f"tau must lie in [h1, h2] = [{h1:g}, {h2:g}]")
-    mid = (h1 + h2) / 2
-    if abs(x - mid) <= 1e-6 * h2:
-        return Mark(1, "the gap 2 (tau - h1)(h2 - tau) v'Yv is a parabola in tau, largest "
-                    "halfway.", x)
-    if x in (h1, h2):
-        return Mark(0, "at an end of [h1, h2] one of the two pieces is empty and Lemma 3 is "
-                    "exact: that is where the gap is smallest")
-    return Mark(0, "not there: write the gap of exercise 03.2 as a function of tau and find "
-                "its maximum")
+    if not H1 <= x <= H2:
+        raise Hint(f"tau must lie in [h1, h2] = [{H1:g}, {H2:g}]")
+    return x
+
+
+@check_widest_gap_delay.scores
+def _score_widest(x: float) -> Mark:
+    if abs(x - (H1 + H2) / 2) <= 1e-6 * H2:
+        return Mark(1, "right: as a function of tau the gap is largest there.")
+    if x in (H1, H2):
+        return Mark(0, "wrong: at an end of [h1, h2] one piece is empty and Lemma 3 is exact")
+    return Mark(0, "wrong: write the gap of exercise 03.2 as a function of tau and find its "
+                "maximum")
