@@ -51,10 +51,12 @@ SOLVER_OPTIONS = {"max_iter": 200, "time_limit": 60.0}
 _SETTINGS = clarabel.DefaultSettings()
 if hasattr(_SETTINGS, "max_threads"):
     SOLVER_OPTIONS["max_threads"] = 1
-#: On a solver error or panic the check is tried once more without chordal decomposition
-#: (Clarabel >= 0.7 has it; it panicked on some Bessel-Legendre LMIs, tests/beyond).
-RETRY = [{"chordal_decomposition_enable": False}] if hasattr(
-    _SETTINGS, "chordal_decomposition_enable") else []
+#: On a solver error or panic the check is tried once more with the parent-child clique merge:
+#: Clarabel 0.11.1's default clique-graph merge panics on some Bessel-Legendre LMIs
+#: (``tests/fixtures/clarabel_chordal_panic.py``), and without chordal decomposition the same
+#: LMIs take 10 to 100 times longer (past the time limit on the 4-agent one of tests/beyond).
+RETRY = [{"chordal_decomposition_merge_method": "parent_child"}] if hasattr(
+    _SETTINGS, "chordal_decomposition_merge_method") else []
 
 
 @dataclass(frozen=True)
@@ -323,7 +325,7 @@ class Engine:
                          total_time=time.perf_counter() - start, verification=ver)
 
     def _solve(self) -> tuple[str, float]:
-        """Solve; on a solver error or panic, once more without chordal decomposition."""
+        """Solve; on a solver error or panic, once more as :data:`RETRY` says."""
         for extra in ({}, *RETRY):
             try:
                 with warnings.catch_warnings():  # "inaccurate": the numpy check decides

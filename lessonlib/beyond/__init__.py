@@ -2,6 +2,10 @@
 
 ``roots``      the exact oracle for constant delays: certified characteristic roots of eq. (7)
 ``margins``    exact delay margins along a ray, per Laplacian mode, and exact stable regions
+``compare``    Theorem 1's certified bounds and regions beside the exact ones
+``hierarchy``  sharper certificates as forms of :mod:`lessonlib.lmi`: ``Wirtinger(N)``
+               (time-varying delays) and ``Legendre(N)`` (constant delays)
+``design``     a consensus gain designed for delay (the descriptor method)
 
 The paper's modules never import this subpackage; its submodules load on first use.
 """
