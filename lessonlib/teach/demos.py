@@ -13,7 +13,8 @@ factory                 lesson  controls (and what it shows)
                                 mu1.. (Pi + xi^T Gamma xi, the certified region)
 :func:`example_demo`    05      example, kind, rate, tau1.., variant, structure
                                 (Figure 1; simulation, Theorem 1, exact roots)
-:func:`hierarchy_demo`  07      not yet: waits for lessonlib.beyond.hierarchy
+:func:`hierarchy_demo`  07      structure, order, ray, scale (Bessel-Legendre
+                                regions computed once; roots at the point)
 ======================  ======  ==================================================
 """
 
@@ -29,8 +30,8 @@ import numpy as np
 
 from .. import delays, examples, graphs, inequalities, lemma1, lmi, simulation, theorem1
 from .._format import cnum, cnums, matrices_html, num
-from .._validate import per_edge
-from ..beyond import roots
+from .._validate import as_system, per_edge
+from ..beyond import compare, hierarchy, roots
 from ..system import MultiAgentSystem
 from ..verdict import Verdict
 from . import plotting
@@ -597,17 +598,120 @@ def example_demo(example: str = "repaired gain", tau: Any = None, kind: str = "c
     return ExampleDemo(example, tau, kind, rate, variant, structure)
 
 
-def hierarchy_demo(**_: Any) -> Demo:
-    """Lesson 07's demo (not written yet); raises NotImplementedError.
+# --------------------------------------------------------------------------- lesson 07
+class HierarchyDemo(Demo):
+    """Lesson 07: the certified regions of Bessel-Legendre orders; see :func:`hierarchy_demo`."""
 
-    TODO(teach): certified regions of Legendre(order) / Wirtinger(order) forms inside the
-    exact region (:func:`lessonlib.teach.plotting.regions_figure`), once ``hier`` is merged.
+    def __init__(self, system: Any = None, k1: int = 0, k2: int = 2,
+                 orders: Mapping[str, Any] | None = None, n_rays: int = 5, tol: float = 5e-3,
+                 exact_rays: int = 64) -> None:
+        self.system = examples.repaired().system if system is None else as_system(system)
+        self.orders = {st: tuple(Ns) for st, Ns in (orders or {"full": (0, 1),
+                                                               "kron": (0, 1)}).items()}
+        [_one_of("structure", st, STRUCTURES.values()) for st in self.orders]
+        self.tol, self.names = tol, {(st, N): compare.form_name((hierarchy.Legendre(N), st))
+                                     for st, Ns in self.orders.items() for N in Ns}
+        self.regions = self._compute(k1, k2, n_rays, exact_rays)
+        first = next(iter(self.orders))
+        edge = np.r_[self.regions.exact]
+        self._top = plotting._nice(1.1 * float(edge[np.isfinite(edge)].max(initial=0.9)))
+        controls = {"structure": _dropdown("structure", [(k, v) for k, v in STRUCTURES.items()
+                                                         if v in self.orders], first),
+                    "order": _dropdown("order N", list(self.orders[first]),
+                                       self.orders[first][-1]),
+                    "ray": w.SelectionSlider(options=[(f"{np.degrees(q):.0f}°", i) for i, q in
+                                                      enumerate(self.regions.angles)],
+                                             value=0, description="ray θ", style=_STYLE,
+                                             continuous_update=False),
+                    "scale": _slider("α", 0.5 * self._top, 0.0, self._top, 0.01)}
+        super().__init__("Bessel-Legendre orders: certified inside exact (lesson 07)",
+                         controls, size=(8.4, 3.8))
+
+    def _compute(self, k1: int, k2: int, n_rays: int, exact_rays: int) -> Any:
+        """Compute the exact region (compare.slice_regions), then each order's, said plainly."""
+        forms = [(hierarchy.Legendre(N), st) for st, N in self.names]
+        print(f"hierarchy_demo: the exact region on {exact_rays} rays and "
+              f"{compare.form_name(forms[0])} on {n_rays} rays ...", flush=True)
+        regions = compare.slice_regions(self.system, 0.0, k1, k2, n_rays, forms[:1], self.tol,
+                                        exact_rays)
+        certified = dict(regions.certified)
+        for i, form in enumerate(forms[1:], 2):
+            print(f"hierarchy_demo: {i}/{len(forms)}, {compare.form_name(form)} on {n_rays} "
+                  "rays ...", flush=True)
+            certified[compare.form_name(form)] = lmi.region(self.system, 0.0, k1, k2, n_rays,
+                                                            *form, self.tol)
+        print("hierarchy_demo: done; a move now looks up a radius and finds the roots at the "
+              "point", flush=True)
+        return replace(regions, certified=certified)
+
+    def on_control(self, name: str, value: Any) -> bool:
+        """Offer the orders computed for the structure chosen."""
+        if name == "structure":
+            with self.quiet():
+                self.controls["order"].options = list(self.orders[value])
+        return True
+
+    def compute(self, values: Mapping[str, Any]) -> dict[str, Any]:
+        """Look up the order's radius on the ray; find the rightmost roots at the point."""
+        name = self.names[values["structure"], values["order"]]
+        q, alpha = self.regions.angles[values["ray"]], values["scale"]
+        d = np.zeros(self.system.r)
+        d[self.regions.k1], d[self.regions.k2] = np.cos(q), np.sin(q)
+        radius = self.regions.certified[name].radii[values["ray"]]
+        found = roots.characteristic_roots(self.system, alpha * d, k=4)
+        return {"name": name, "radius": radius, "point": alpha * d, "roots": found,
+                "ray": (np.cos(q), np.sin(q))}
+
+    def show(self, state: Mapping[str, Any], figure: Any) -> Verdict:
+        """Draw the region with the ray and the point, and the rightmost roots at the point."""
+        left, right = self.panels(1, 1, left=0.09, right=0.8, bottom=0.15, top=0.88, wspace=0.3)
+        text, _ = plotting._regions(left, self.regions, [state["name"]])
+        left.set_xlim(0, self._top)
+        left.set_ylim(0, self._top)
+        (c, s), r, alpha = state["ray"], float(state["radius"]), self.values()["scale"]
+        x, y = alpha * c, alpha * s
+        holds = True if alpha <= r else None if alpha <= r + self.tol else False
+        word = {True: "certified", None: "within the search tolerance", False: "not certified"}
+        left.plot([0, 2 * self._top * c], [0, 2 * self._top * s], ":", color="#555555", lw=1)
+        marker, colour, _, shape = _MARKS[{True: "yes", None: "undecided", False: "no"}[holds]]
+        left.plot(x, y, marker, color=colour, ms=10, clip_on=False)
+        left.set_title(f"{state['name']}: {word[holds]}", fontsize=10)
+        exact = state["roots"].verdict
+        state["texts"] = (text + f"; the point ({num(x, 3)}, {num(y, 3)}, a {shape}) is "
+                          f"{word[holds]}", plotting._eigenvalues(
+                              right, [("roots", state["roots"].roots, "x")],
+                              "rightmost roots at the point"))
+        self.details.value = html.escape(self.regions.method) + "<br>" + status_html(exact)
+        point = ", ".join(num(v, 3) for v in state["point"])
+        return Verdict(word[holds], holds, f"{state['name']} on the segment to τ = ({point}) "
+                       f"(its radius on this ray {num(r, 4)}, to ±{num(self.tol)}"
+                       f"{'' if getattr(state['radius'], 'decided', True) else ', undecided'}); "
+                       f"exact at the point: {exact.status}", {"exact": exact, "radius": r})
+
+    def describe(self, state: Mapping[str, Any]) -> str:
+        """Describe the regions with the point, and the roots."""
+        return _panels(*state["texts"])
+
+
+def hierarchy_demo(system: Any = None, k1: int = 0, k2: int = 2,
+                   orders: Mapping[str, Any] | None = None, n_rays: int = 5, tol: float = 5e-3,
+                   exact_rays: int = 64) -> HierarchyDemo:
+    """Return lesson 07's demo: each Bessel-Legendre order's certified region, computed once.
+
+    At construction (progress printed) the exact region of the slice ``(taubar_k1,
+    taubar_k2)`` (others 0, constant delays) and each order's certified region on ``n_rays``
+    rays (:func:`lessonlib.beyond.compare.slice_regions`, ``demo.regions``, certified keyed by
+    ``demo.names[structure, order]``); ``orders`` by structure, default 0 and 1 in each. Then
+    controls ``structure``, ``order``, ``ray`` (an index of ``demo.regions.angles``) and
+    ``scale`` (``alpha``: the point ``alpha (cos theta, sin theta)``) look up whether the order
+    certifies the segment to the point (to ``demo.tol``) and find the rightmost roots there.
 
     Examples
     --------
-    >>> hierarchy_demo()
-    Traceback (most recent call last):
-    ...
-    NotImplementedError: hierarchy_demo waits for lessonlib.beyond.hierarchy
+    >>> demo = hierarchy_demo(orders={"kron": (0,)}, n_rays=2, tol=0.05, exact_rays=4)
+    ... # doctest: +ELLIPSIS
+    hierarchy_demo: ...
+    >>> demo.set(ray=0, scale=0.01).verdict.status, demo.verdict.evidence["exact"].status
+    ('certified', 'stable')
     """
-    raise NotImplementedError("hierarchy_demo waits for lessonlib.beyond.hierarchy")
+    return HierarchyDemo(system, k1, k2, orders, n_rays, tol, exact_rays)

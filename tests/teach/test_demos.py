@@ -185,11 +185,6 @@ def test_an_exception_in_a_demo_callback_is_shown_and_the_demo_stays_usable(monk
     assert d.verdict.holds is False and d.last_error is None
 
 
-def test_the_stub_says_what_it_waits_for():
-    with pytest.raises(NotImplementedError, match="waits for"):
-        demos.hierarchy_demo()
-
-
 @pytest.mark.parametrize("example", list(demos.EXAMPLES))
 def test_theorem1_demo_every_example_form_and_slice_answers(theorem1, example):
     for variant in ("sound", "paper"):
