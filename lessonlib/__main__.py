@@ -19,6 +19,11 @@ def main(argv: list[str] | None = None) -> int:
     matplotlib.use("Agg")
     from .teach import report
 
+    if args.figures:  # refuse a folder that cannot hold the figures before computing
+        try:
+            report.prepare_folder(args.figures)
+        except ValueError as exc:
+            parser.error(f"--figures: {exc}")
     for section in report.sections():  # each reading as soon as it is computed
         print(section, flush=True)
     if args.figures:

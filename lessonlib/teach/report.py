@@ -1,24 +1,11 @@
 """The headless report: the paper's claims beside what lessonlib computes (``python -m lessonlib``).
 
-For each reading of the numerical example (:func:`lessonlib.examples.all_examples`: the data
-as printed, the alternative reading, the repaired gain) the report gives
-
-* the hypotheses (:func:`lessonlib.hypotheses.report`);
-* Theorem 1's verdict at the claimed bounds ``taubar = (0.29, 0.18, 0.18)`` and its largest
-  certified bounds along the uniform ray and the claimed direction, for each variant and
-  structure (:func:`lessonlib.exact.conservatism.compare`, i.e. :func:`lessonlib.lmi.max_delay`),
-  with "infeasible" and the reason where nothing can be certified;
-* the exact limits for constant delays along the same rays (:mod:`lessonlib.exact.spectrum`);
-* beyond the paper, one row per form of the hierarchy (:data:`BEYOND`: Theorem 1's sound
-  variant for reference, Jensen and Bessel-Legendre of increasing order, through
-  :func:`lessonlib.lmi.max_delay` with ``variant`` and ``order``) along the uniform ray, for
-  constant delays (``mu = 0``) and, for the forms that cover time-varying delays, with the
-  example's ``mu``;
-* the verdict for the paper's simulation delays ``(0.25, 0.16, 0.16)`` held constant
-  (rightmost characteristic root).
-
-The text contains no timings, so two runs print the same thing (a test checks it).
-:func:`write_figures` saves the lessons' key figures as PNG.
+For each reading of the example (:func:`lessonlib.examples.all_examples`): the hypotheses,
+Theorem 1 at the claimed bounds in its four forms, the largest certified scale along two rays
+beside the exact constant-delay limit (:func:`lessonlib.beyond.compare.compare`), the forms
+beyond the paper (:data:`BEYOND`) along the uniform ray, and the simulation delays held
+constant (rightmost root). Where nothing is certified the hypotheses say why. No timings: two
+runs print the same.
 """
 
 from __future__ import annotations
@@ -28,144 +15,102 @@ from pathlib import Path
 
 import numpy as np
 
-from .. import examples, graphs, hypotheses, lemma1, lmi, simulation, theorem1
+from .. import examples, hypotheses, lmi, simulation, theorem1
 from .._format import cnum, num, text_table
-from ..exact import conservatism, spectrum
+from ..beyond import compare, hierarchy, roots
 
-FORMS = theorem1.FORMS
-"""Every form of Theorem 1: (variant, structure) (:data:`lessonlib.theorem1.FORMS`)."""
 TOL = 1e-3
-"""Absolute tolerance of the LMI bisections in the report."""
-BEYOND = (("sound", None), ("wirtinger", 0), ("wirtinger", 1), ("legendre", 1),
-          ("legendre", 2))
-"""The forms of the report's "beyond the paper" table, ``(variant, order)``: one row each."""
-NOT_RUN = {("wirtinger", 1, "kron"): "8 LMIs of side 52, seconds per check",
-           ("wirtinger", 1, "full"): "8 LMIs of side 52, minutes per check",
-           ("legendre", 2, "full"): "2 LMIs of side 40, 466 unknowns, seconds per check "
-                                    "(compare order 1 above with the exact limit)"}
-"""Cells of the "beyond" table too slow for the report, ``(variant, order, structure)``, and
-why (``benchmarks/lmi.py`` computes them)."""
+"""Absolute tolerance of the report's bisections."""
+BEYOND = (lmi.Theorem1("sound"), hierarchy.Wirtinger(0), hierarchy.Wirtinger(1),
+          hierarchy.Legendre(1), hierarchy.Legendre(2))
+"""The forms of the "beyond the paper" table, one row each."""
 NAMES = {"sound": "Theorem 1, sound", "wirtinger": "Jensen/Wirtinger + RCC",
          "legendre": "Bessel-Legendre"}
-"""Short names of the forms in the report."""
+"""The rows' names, by the first word of a form's name."""
+NOT_RUN = {"wirtinger N=1/kron": "8 LMIs of side 52, seconds per check",
+           "wirtinger N=1/full": "8 LMIs of side 52, a minute per check",
+           "legendre N=2/full": "2 LMIs of side 40, seconds per check (order 1 is at the limit)"}
+"""Cells too slow for the report, and why (``benchmarks/lmi.py`` computes them)."""
 
 
-def _why_nothing(report: hypotheses.HypothesisReport, structure: str) -> str:
-    """Why no taubar > 0 is certified, from the hypotheses (lmi.max_delay_search's shortcut)."""
-    if not report["zero_delay_consensus"].holds:
+def _why(hyp: hypotheses.HypothesisReport, structure: str) -> str:
+    """Why no bound can be certified, from the hypotheses ("" when they do not say)."""
+    if not hyp["zero_delay_consensus"].holds:
         return "no consensus even without delay"
-    if structure == "kron" and not report["common_lyapunov"].holds:
+    if structure == "kron" and hyp["common_lyapunov"].holds is False:
         return "no common Lyapunov matrix for I kron P"
-    return "Pi < 0 has no solution at taubar = 0"
+    return ""
 
 
-def possible_structures(system) -> tuple[str, ...]:
-    """Return the structures in which Theorem 1 might certify something (necessary conditions).
-
-    A certificate at any taubar forces ``Pbig F + F^T Pbig < 0`` for ``F = I kron A - Lbar kron
-    BK`` (:mod:`lessonlib.hypotheses`): with a mode whose abscissa is >= 0 (or no spanning
-    tree) no form can certify anything; when no common Lyapunov matrix exists (a definite
-    negative margin, not an undecided one) the ``I kron X`` structure cannot. Those LMIs are
-    then not solved at all.
-    """
-    modes = lemma1.mode_decomposition(system)
-    if not graphs.roots(system.adjacency) or np.max(modes.abscissae) >= 0:
-        return ()
-    common = hypotheses.common_lyapunov(system.A, system.BK, modes.laplacian_eigenvalues)
-    return ("full",) if common.margin < -hypotheses.MARGIN_TOL else ("kron", "full")
+def _indent(text: str) -> list[str]:
+    return ["  " + line for line in str(text).splitlines()]
 
 
 def reading_report(example: examples.Example) -> str:
     """Return the report's section for one reading of the example."""
-    s, mu = example.system, np.array(example.mu)
-    claimed, sim = np.array(example.claimed_taubar), np.array(example.sim_delays)
-    report = hypotheses.report(s)
-    structures = possible_structures(s)
-    lines = [f"== {example.name}: {example.provenance}", "", "Hypotheses:"]
-    for key, check in report.items():
-        word = {True: "holds", False: "FAILS", None: "UNDECIDED"}[check.holds]
-        lines.append(f"  {word}  {key}: {check.sentence}")
-    lines += ["", f"Theorem 1 at the claimed taubar = {tuple(example.claimed_taubar)}, "
-              f"mu = {tuple(example.mu)} (the paper: certified):"]
+    s, mu, hyp = example.system, example.mu, hypotheses.report(example.system)
+    lines = [f"== {example.name}: {example.provenance}", "", "Hypotheses:",
+             *_indent(repr(hyp)), "", f"Theorem 1 at the claimed taubar = "
+             f"{example.claimed_taubar}, mu = {mu} (the paper: certified):"]
     rows = []
-    for v, st in FORMS:
-        res = lmi.check(s, claimed, mu, v, st) if st in structures else None
-        rows.append([f"{v}/{st}", res.answer if res is not None else
-                     f"not certified ({_why_nothing(report, st)})"])
-    lines += ["  " + row for row in text_table(["form", "verdict"], rows).splitlines()]
-    cmp = conservatism.compare(s, [np.ones(s.r), claimed], mu=mu, tol=TOL, progress=_quiet,
-                               structures=structures)
+    for v, st in theorem1.FORMS:
+        res = lmi.check(s, example.claimed_taubar, mu, v, st)
+        why = "" if res.feasible else _why(hyp, st)
+        rows.append([res.form, res.verdict.status + (f" ({why})" if why else "")])
+    lines += _indent(text_table(["form", "verdict"], rows))
+    cmp = compare.compare(s, [np.ones(s.r), example.claimed_taubar], mu, None, TOL)
     lines += ["", f"Largest certified scale alpha (taubar = alpha d, tol {TOL:g}) beside the "
-              "exact limit for constant delays:"]
-    header = ["direction d", "exact (constant delays)", *(f"{v}/{st}" for v, st in FORMS)]
-    rows = []
-    for ray in cmp.rays:
-        cells = [", ".join(num(x, 3) for x in ray.direction), f"{float(ray.exact):.3f}"]
-        for v, st in FORMS:
-            b = ray.bounds.get((v, st), 0.0)
-            flag = ("" if getattr(b, "decided", True) else
-                    " (lower bound: the solver stopped)")
-            cells.append(f"{b:.3f}{flag}" if b > 0 else
-                         f"infeasible ({_why_nothing(report, st)})" + flag)
-        rows.append(cells)
-    lines += ["  " + row for row in text_table(header, rows).splitlines()]
-    if cmp.counterexamples:
-        lines.append("  NOTE: a certified bound exceeds the exact limit: "
-                     + "; ".join(f"{v}/{st} along {ray.direction}"
-                                 for ray, v, st in cmp.counterexamples))
-    lines += beyond_report(example, structures, report)
-    roots = spectrum.characteristic_roots(s, sim, k=2)
-    answer = {True: "consensus", False: "NO consensus",
-              None: "undecided (marginal: a root on the imaginary axis to within the accuracy)"}
-    lines += ["", f"The paper's simulation delays {tuple(example.sim_delays)} held constant "
-              "(the paper: consensus):",
-              f"  {answer[roots.verdict.holds]}: rightmost characteristic root "
-              f"{cnum(complex(roots.roots[0]), 4)}", ""]
-    return "\n".join(lines)
+              "exact limit for constant delays:", *_indent(repr(cmp))]
+    lines += [f"  0: nothing certified with {st} ({_why(hyp, st)})" for st in
+              theorem1.STRUCTURES if _why(hyp, st)]
+    lines += beyond_report(example, hyp, cmp.rays[0])
+    found = roots.characteristic_roots(s, example.sim_delays, k=2)
+    answer = {True: "consensus", False: "NO consensus"}.get(found.verdict.holds, "undecided "
+                                                             "(a root on the imaginary axis)")
+    return "\n".join([*lines, "", f"The paper's simulation delays {example.sim_delays} held "
+                      f"constant (the paper: consensus):\n  {answer}: rightmost "
+                      f"characteristic root {cnum(complex(found.roots[0]), 4)}", ""])
 
 
-def beyond_report(example: examples.Example, structures: Sequence[str],
-                  report: hypotheses.HypothesisReport) -> list[str]:
-    """Return the "beyond the paper" table of one reading: a row per form of :data:`BEYOND`."""
-    s, mu = example.system, np.array(example.mu)
-    ones = np.ones(s.r)
-    lines = ["", "Beyond the paper: the hierarchy of certificates (lessonlib.lmi variant, order "
-             f"N), largest certified uniform bound (d = 1, 1, 1; tol {TOL:g})"]
-    if not structures:
-        return [lines[0], lines[1] + ":",
-                f"  nothing to certify in any form ({_why_nothing(report, 'full')})"]
-    exact = float(spectrum.delay_margin(s, ones))
-    lines[1] += f"; the exact limit for constant delays is {exact:.3f}:"
-    header = ["form", "N", "delays", "kron, mu = 0", "full, mu = 0", "kron, example's mu",
-              "full, example's mu"]
+def beyond_report(example: examples.Example, hyp: hypotheses.HypothesisReport,
+                  uniform: compare.Ray) -> list[str]:
+    """Return the "beyond the paper" table of one reading: a row per form of :data:`BEYOND`.
+
+    ``uniform`` (the Theorem 1 comparison's uniform ray) gives the exact limit and the bounds
+    with the example's ``mu``; Bessel-Legendre bounds are climbed (``hierarchy.climb``).
+    """
+    s, head = example.system, ["", "Beyond the paper: the largest certified uniform bound "
+                               f"(d = 1, 1, 1; tol {TOL:g}) of each form"]
+    if _why(hyp, "full"):
+        return [*head, f"  nothing to certify in any form ({_why(hyp, 'full')})"]
+    known = {(name, example.mu): b for name, b in uniform.bounds.items()}
     rows, notes = [], {}
-    for variant, order in BEYOND:
+    for form in BEYOND:
         cells = []
-        for m in (np.zeros(s.r), mu):
-            for st in ("kron", "full"):
-                if variant == "legendre" and np.any(m > 0):
-                    cells.append("-")
-                elif (variant, order, st) in NOT_RUN:
-                    cells.append("not run (a)")
-                    notes["a"] = "not run here (benchmarks/lmi.py has it): " + "; ".join(
-                        f"{lmi.form_name(*key[::2], key[1])} {why}"
-                        for key, why in NOT_RUN.items())
-                elif st not in structures:
-                    cells.append("infeasible (b)")
-                    notes["b"] = f"infeasible: {_why_nothing(report, st)}"
-                else:
-                    b = lmi.max_delay(s, m, ones, variant, st, TOL, order=order,
-                                      progress=_quiet)
-                    cells.append((f"{b:.3f}" if b > 0 else "0")
-                                 + ("" if b.decided else " (lower bound: the solver stopped)"))
-        kind = "constant" if variant == "legendre" else "time-varying"
-        rows.append([NAMES[variant], "-" if order is None else str(order), kind, *cells])
-    lines += ["  " + row for row in text_table(header, rows).splitlines()]
-    return lines + [f"  ({key}) {text}" for key, text in sorted(notes.items())]
-
-
-def _quiet(fraction: float, text: str) -> None:
-    """Progress of a search inside the report: not printed (the report prints per section)."""
+        for m, st in [(m, st) for m in (0.0, example.mu) for st in theorem1.STRUCTURES]:
+            name = compare.form_name((form, st))
+            if (form.constant_delays and m) or name in NOT_RUN:  # "-": no time-varying bound
+                cells.append("-" if form.constant_delays and m else "not run (a)")
+                notes["a"] = "not run here (benchmarks/lmi.py has it): " + "; ".join(
+                    f"{key} {why}" for key, why in NOT_RUN.items())
+                continue
+            if (name, m) not in known:
+                known[name, m] = (hierarchy.climb(s, form, None, st, TOL) if form.constant_delays
+                                  else lmi.max_delay(s, m, None, form, st, TOL))
+            bound = known[name, m]
+            if bound == 0 and _why(hyp, st):
+                cells.append("infeasible (b)")
+                notes["b"] = f"infeasible: {_why(hyp, st)}"
+            else:
+                cells.append(f"{bound:.3f}" + ("" if getattr(bound, "decided", True) else
+                                               " (lower bound: the solver stopped)"))
+        order = getattr(form, "order", None)
+        rows.append([NAMES[form.name.split()[0]], "-" if order is None else str(order),
+                     "constant" if form.constant_delays else "time-varying", *cells])
+    head[1] += f"; the exact limit for constant delays is {float(uniform.exact):.3f}:"
+    table = text_table(["form", "N", "delays", "kron, mu = 0", "full, mu = 0",
+                        "kron, example's mu", "full, example's mu"], rows)
+    return head + _indent(table) + [f"  ({k}) {text}" for k, text in sorted(notes.items())]
 
 
 def report(readings: Sequence[examples.Example] | None = None) -> str:
@@ -174,69 +119,71 @@ def report(readings: Sequence[examples.Example] | None = None) -> str:
 
 
 def sections(readings: Sequence[examples.Example] | None = None) -> Iterator[str]:
-    """Yield the report's header, then one section per reading as it is computed.
-
-    ``python -m lessonlib reproduce`` prints each as it comes, so a reader sees the report
-    grow (each reading takes a few to a few tens of seconds) instead of waiting for all.
+    """Yield the report's header, then one section per reading as soon as it is computed.
 
     Examples
     --------
     >>> import lessonlib as ll
-    >>> first = next(sections([ll.examples.paper()]))
-    >>> first.splitlines()[0].startswith("Bhusal & Subbarao")
+    >>> next(sections([ll.examples.paper()])).splitlines()[0].startswith("Bhusal & Subbarao")
     True
     """
-    readings = examples.all_examples() if readings is None else list(readings)
-    head = [
+    yield "\n".join([
         "Bhusal & Subbarao, 'Consensus Control of Linear Multi-Agent Systems with Non-uniform",
         "Time-varying Communication Delays', Section V: the claims beside lessonlib's numbers.",
         f"Claimed: Theorem 1 certifies taubar = {examples.CLAIMED_TAUBAR} for mu = "
         f"{examples.MU_PAPER}; with tau = {examples.SIM_DELAYS} the three agents reach "
-        "consensus (Figure 1).",
-        "Forms of Theorem 1: paper = the LMI as printed, sound = the V4 step repaired; "
-        "kron = I kron X as printed, full = full symmetric matrices.",
-        "Beyond the paper (lessonlib.lmi variants): wirtinger = Jensen (order 0) or "
-        "Wirtinger (order 1) with reciprocal convexity (Seuret & Gouaisbaut 2013, Park, Ko & "
-        "Jeong 2011), time-varying delays; legendre = the Bessel-Legendre hierarchy of order "
-        "N (Seuret & Gouaisbaut 2015), constant delays.",
-        "",
-    ]
-    yield "\n".join(head)
-    for ex in readings:
+        "consensus (Figure 1).\nForms of Theorem 1: paper = the LMI as printed (a yes is "
+        "unproven), sound = the V4 step repaired; kron = I kron X as printed, full = full "
+        "symmetric matrices.\nBeyond the paper (lessonlib.beyond.hierarchy): Jensen (N = 0) or "
+        "Wirtinger (N = 1) with reciprocal convexity (Seuret & Gouaisbaut 2013, Park, Ko & "
+        "Jeong 2011), time-varying delays; the Bessel-Legendre hierarchy of order N (Seuret & "
+        "Gouaisbaut 2015), constant delays.\n"])
+    for ex in examples.all_examples() if readings is None else readings:
         yield reading_report(ex)
+
+
+def prepare_folder(folder: str | Path) -> Path:
+    """Return ``folder`` made if missing, or raise ValueError saying why it cannot hold files.
+
+    Examples
+    --------
+    >>> prepare_folder("/dev/null/figures")
+    Traceback (most recent call last):
+    ...
+    ValueError: cannot write figures into /dev/null/figures: /dev/null is not a folder
+    """
+    out = Path(folder)
+    for part in (out, *out.parents):
+        if part.exists() and not part.is_dir():
+            raise ValueError(f"cannot write figures into {out}: {part} is not a folder")
+    try:
+        out.mkdir(parents=True, exist_ok=True)
+        (out / ".lessonlib-write-check").touch()
+        (out / ".lessonlib-write-check").unlink()
+    except OSError as exc:
+        raise ValueError(f"cannot write figures into {out}: {exc.strerror or exc}") from exc
+    return out
 
 
 def write_figures(folder: str | Path) -> list[Path]:
     """Write the lessons' key figures as PNG into ``folder``; return the paths written."""
     from . import plotting  # matplotlib only when figures are asked for
 
-    out = Path(folder)
-    out.mkdir(parents=True, exist_ok=True)
-    written = []
-    printed, alternative, repaired = examples.all_examples()
+    out, (printed, alternative, repaired) = prepare_folder(folder), examples.all_examples()
     fig = plotting.new_figure(4.0, 3.2)
     plotting.draw_graph(printed.system.adjacency, ax=fig.subplots())
-    written.append(_save(fig, out / "graph_procedure1.png"))
-    x0 = np.array(examples.X0)
-    sim = list(examples.SIM_DELAYS)
+    figures = {"graph_procedure1": fig}
     for name, ex, t_end in (("repaired", repaired, 20.0), ("alternative", alternative, 60.0),
                             ("printed", printed, 6.0)):
-        traj = simulation.simulate(ex.system, sim, x0, t_end)
-        title = f"{ex.name}, constant delays {tuple(sim)}: {traj.verdict().status}"
-        written.append(_save(plotting.figure1(traj, title), out / f"figure1_{name}.png"))
-    box = 0.9 * lmi.max_delay(repaired.system, repaired.mu, variant="sound")
-    profiles = examples.delay_profiles(np.full(repaired.system.r, box), "time-varying", repaired.mu)
-    traj = simulation.simulate(repaired.system, profiles, x0, 20.0)
-    title = (f"repaired gain, time-varying delays in [{box / 2:.3f}, {box:.3f}], rates mu_k "
-             f"(certified, sound variant): {traj.verdict().status}")
-    written.append(_save(plotting.figure1(traj, title), out / "figure1_repaired_varying.png"))
-    return written
-
-
-def _save(fig, path: Path) -> Path:
-    fig.savefig(path, format="png")
-    return path
-
-
-__all__ = ["BEYOND", "FORMS", "NAMES", "NOT_RUN", "TOL", "beyond_report", "reading_report",
-           "report", "write_figures"]
+        run = simulation.simulate(ex.system, ex.sim_delays, examples.X0, t_end)
+        figures[f"figure1_{name}"] = plotting.figure1(run, f"{ex.name}, constant delays "
+                                                      f"{ex.sim_delays}: {run.verdict().status}")
+    box = 0.9 * lmi.max_delay(repaired.system, repaired.mu)
+    profiles = examples.delay_profiles([box] * repaired.system.r, "time-varying", repaired.mu)
+    run = simulation.simulate(repaired.system, profiles, examples.X0, 20.0)
+    figures["figure1_repaired_varying"] = plotting.figure1(run, (
+        f"repaired gain, time-varying delays in [{num(box / 2, 3)}, {num(box, 3)}], rates mu_k "
+        f"(certified, sound form): {run.verdict().status}"))
+    for name, fig in figures.items():
+        fig.savefig(out / f"{name}.png", format="png")
+    return [out / f"{name}.png" for name in figures]

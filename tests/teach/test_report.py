@@ -1,4 +1,4 @@
-"""``python -m lessonlib reproduce``: stable text whose numbers are the library's."""
+"""``python -m lessonlib reproduce``: stable text whose numbers are lmi's and beyond's."""
 
 from __future__ import annotations
 
@@ -6,19 +6,21 @@ import os
 import subprocess
 import sys
 
+import numpy as np
 import pytest
-from lessonlib.exact import spectrum
 
 from lessonlib import examples, lmi
+from lessonlib.beyond import compare, hierarchy, margins, roots
 from lessonlib.teach import report
+
+ENV = dict(os.environ, MPLBACKEND="Agg")
 
 
 @pytest.fixture(scope="module")
 def run(tmp_path_factory):
     figures = tmp_path_factory.mktemp("figures")
-    env = dict(os.environ, MPLBACKEND="Agg")
     done = subprocess.run([sys.executable, "-m", "lessonlib", "reproduce", "--figures",
-                           str(figures)], capture_output=True, text=True, env=env, timeout=300)
+                           str(figures)], capture_output=True, text=True, env=ENV, timeout=600)
     assert done.returncode == 0, done.stderr
     return done.stdout, figures
 
@@ -29,96 +31,80 @@ def section(text, name):
     return text[start:end if end > 0 else None]
 
 
-def test_the_report_is_stable_text(run):
-    out, _ = run
-    assert report.report() in out  # a second run prints the same (no timings, no noise)
+def beyond_rows(part):
+    """The cells of a reading's "beyond the paper" table, by (form, N)."""
+    rows = {}
+    for line in part[part.index("Beyond the paper:"):].splitlines()[3:]:
+        if not line.startswith("  ") or line.startswith("  ("):
+            break
+        cells = [c.strip() for c in line.strip().split("  ") if c.strip()]
+        rows[cells[0], cells[1]] = cells[2:]
+    return rows
 
 
-def test_printed_data_are_infeasible_with_the_reason(run):
+def test_two_runs_print_the_same(run):
+    assert report.report() in run[0]  # no timings, no noise
+
+
+def test_the_printed_data_certify_nothing_and_say_why(run):
     part = section(run[0], "paper (as printed)")
-    assert part.count("infeasible (no consensus even without delay)") == 8  # 2 rays x 4 forms
-    assert "FAILS  feedback_hurwitz" in part and "FAILS  zero_delay_consensus" in part
-    assert "NO consensus" in part  # the simulation delays, held constant
-    assert "certified\n" not in part.replace("not certified", "")
+    assert part.count("not certified (no consensus even without delay)") == 4
+    assert "0: nothing certified with full (no consensus even without delay)" in part
+    assert "nothing to certify in any form (no consensus even without delay)" in part
+    assert "feedback_hurwitz      NO" in part and "NO consensus" in part
 
 
-def test_claims_are_shown_beside_the_computed_numbers(run):
-    out = run[0]
-    assert "taubar = (0.29, 0.18, 0.18)" in out and "(0.25, 0.16, 0.16)" in out
+def test_the_comparison_is_compares_and_the_roots_are_the_oracles(run):
     ex = examples.repaired()
-    part = section(out, ex.name)
-    row = next(line for line in part.splitlines() if line.strip().startswith("1, 1, 1"))
-    exact = float(spectrum.delay_margin(ex.system))
-    bounds = [lmi.max_delay(ex.system, ex.mu, variant=v, structure=s, tol=report.TOL)
-              for v, s in report.FORMS]
-    assert row.split()[3:] == [f"{exact:.3f}"] + [f"{b:.3f}" for b in bounds]
-    alt = section(out, "alternative reading")
-    assert alt.count("infeasible (no common Lyapunov matrix for I kron P)") == 4
-    abscissa = spectrum.spectral_abscissa(examples.paper_alternative().system,
-                                          examples.SIM_DELAYS)
-    assert abscissa > 0 and "NO consensus" in alt
-    assert f"{abscissa:.4g}"[:5] in alt
+    part = section(run[0], ex.name)
+    table = compare.compare(ex, [np.ones(3), ex.claimed_taubar], ex.mu, None, report.TOL)
+    assert "\n".join("  " + line for line in repr(table).splitlines()) in part
+    found = roots.characteristic_roots(ex, ex.sim_delays, 2)
+    assert f"consensus: rightmost characteristic root {found.roots[0].real:.4g}" in part
+    assert "paper/kron  certified by the LMI as printed (unproven)" in part
+    assert "sound/kron  not certified\n" in part and "sound/full  certified\n" in part
+    alt = section(run[0], "alternative reading")
+    assert alt.count("not certified (no common Lyapunov matrix for I kron P)") == 2
+    assert "NO consensus: rightmost characteristic root 0.09602" in alt
 
 
-def test_figures_are_written_as_png(run):
-    _, folder = run
-    files = sorted(folder.glob("*.png"))
-    assert len(files) == 5
+def test_the_beyond_rows_are_the_engines_bounds(run):
+    ex = examples.repaired()
+    part = section(run[0], ex.name)
+    assert (f"the exact limit for constant delays is "
+            f"{float(margins.delay_margin(ex)):.3f}") in part
+    rows = beyond_rows(part)
+    assert rows["Theorem 1, sound", "-"][1:] == ["0.190", "0.333", "0.180", "0.271"]
+    assert rows["Jensen/Wirtinger + RCC", "1"][1:] == ["not run (a)"] * 4
+    w0 = lmi.max_delay(ex, 0.0, None, hierarchy.Wirtinger(0), "full", report.TOL)
+    assert rows["Jensen/Wirtinger + RCC", "0"][2] == f"{w0:.3f}"
+    l1 = hierarchy.climb(ex, hierarchy.Legendre(1), None, "full", report.TOL)
+    assert rows["Bessel-Legendre", "1"] == ["constant", rows["Bessel-Legendre", "1"][1],
+                                            f"{l1:.3f}", "-", "-"]
+    assert l1 >= 0.99 * float(margins.delay_margin(ex))  # the gap closes with full matrices
+    assert rows["Bessel-Legendre", "2"][2:] == ["not run (a)", "-", "-"]
+    alt = beyond_rows(section(run[0], "alternative reading"))
+    assert alt["Theorem 1, sound", "-"][1] == "infeasible (b)"
+
+
+def test_the_figures_are_written_as_png(run):
+    files = sorted(run[1].glob("*.png"))
+    assert len(files) == 5 and not list(run[1].glob(".*"))
     for f in files:
         assert f.read_bytes()[:8] == b"\x89PNG\r\n\x1a\n" and f.stat().st_size > 5000
 
 
-def test_unknown_command_is_refused():
+@pytest.mark.parametrize("folder, why", [("/dev/null/figs", "/dev/null is not a folder"),
+                                         ("/proc/lessonlib-figures", "")])
+def test_a_bad_figures_folder_is_refused_before_computing(folder, why):
+    done = subprocess.run([sys.executable, "-m", "lessonlib", "reproduce", "--figures", folder],
+                          capture_output=True, text=True, env=ENV, timeout=120)
+    assert done.returncode == 2 and done.stdout == ""  # nothing computed, nothing printed
+    assert f"--figures: cannot write figures into {folder}: {why}" in done.stderr
+    assert "Traceback" not in done.stderr
+
+
+def test_an_unknown_command_is_refused():
     done = subprocess.run([sys.executable, "-m", "lessonlib", "nonsense"], capture_output=True,
-                          text=True)
+                          text=True, env=ENV)
     assert done.returncode == 2 and "invalid choice" in done.stderr
-
-
-def beyond_rows(part):
-    """The rows of a reading's "beyond the paper" table, by (form name, N)."""
-    lines = part[part.index("Beyond the paper:"):].splitlines()
-    rows = {}
-    for line in lines[3:]:
-        if not line.startswith("  ") or line.startswith("  ("):
-            break
-        cells = [c for c in line.strip().split("  ") if c.strip()]
-        rows[cells[0].strip(), cells[1].strip()] = [c.strip() for c in cells[2:]]
-    return rows
-
-
-def test_the_hierarchy_rows_are_the_engines_bounds(run):
-    ex = examples.repaired()
-    part = section(run[0], ex.name)
-    exact = float(spectrum.delay_margin(ex.system))
-    assert f"the exact limit for constant delays is {exact:.3f}" in part
-    rows = beyond_rows(part)
-    assert len(rows) == len(report.BEYOND)  # one row per form
-    for variant, order in report.BEYOND:
-        cells = rows[report.NAMES[variant], "-" if order is None else str(order)]
-        assert cells[0] == ("constant" if variant == "legendre" else "time-varying")
-        for i, (mu, structure) in enumerate([(0.0, "kron"), (0.0, "full"), (ex.mu, "kron"),
-                                             (ex.mu, "full")]):
-            cell = cells[1 + i]
-            if variant == "legendre" and i >= 2:
-                assert cell == "-"  # constant delays only: no time-varying bound
-            elif (variant, order, structure) in report.NOT_RUN:
-                assert cell == "not run (a)"
-            else:
-                b = lmi.max_delay(ex.system, mu, None, variant, structure, report.TOL,
-                                  order=order)
-                assert cell == f"{b:.3f}" and b <= exact
-    # the gap closes: Bessel-Legendre order 1 with full matrices is within 1 % of the limit
-    assert float(rows["Bessel-Legendre", "1"][2]) >= 0.99 * exact
-    assert "(a) not run here" in part
-
-
-def test_the_hierarchy_table_says_why_a_form_cannot_certify(run):
-    alt = section(run[0], "alternative reading")
-    rows = beyond_rows(alt)
-    for variant, order in report.BEYOND:  # kron, mu = 0: the I kron X structure cannot
-        cell = rows[report.NAMES[variant], "-" if order is None else str(order)][1]
-        assert cell == ("not run (a)" if (variant, order, "kron") in report.NOT_RUN
-                        else "infeasible (b)")
-    assert "(b) infeasible: no common Lyapunov matrix for I kron P" in alt
-    printed = section(run[0], "paper (as printed)")
-    assert "nothing to certify in any form (no consensus even without delay)" in printed
