@@ -64,6 +64,12 @@ def moves():
         ("example_demo", demos.example_demo, "structure", ["full", "kron"], {}),
         ("example_demo", demos.example_demo, "variant", ["paper", "sound"], {}),
         ("example_demo", demos.example_demo, "example", list(demos.EXAMPLES), {}),
+        # the hierarchy demo (lesson 07): a lookup and the roots at the point per move
+        ("hierarchy_demo", demos.hierarchy_demo, "scale",
+         [0.3, 0.6, 0.9, 1.2, 1.5, 1.8, 2.1, 2.4], {}),
+        ("hierarchy_demo", demos.hierarchy_demo, "ray", [1, 2, 3, 4, 0], {}),
+        ("hierarchy_demo", demos.hierarchy_demo, "order", [0, 1], {}),
+        ("hierarchy_demo", demos.hierarchy_demo, "structure", ["kron", "full"], {}),
     ]
 
 
@@ -83,7 +89,11 @@ def main() -> None:
     for label, factory, control, values, setup in moves():
         if args.only and label not in args.only:
             continue
-        demo = cache.setdefault(label, factory())
+        if label not in cache:  # built once per demo (hierarchy_demo computes its regions)
+            start = time.perf_counter()
+            cache[label] = factory()
+            print(f"{label}: built in {time.perf_counter() - start:.2f} s")
+        demo = cache[label]
         demo.set(**setup) if setup else None
         times, cpu, comp, draw, full = [], [], [], [], 0
         for _ in range(args.repeat):
