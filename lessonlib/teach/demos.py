@@ -565,10 +565,10 @@ class ExampleDemo(Demo):
                 ("exact", ", the delays held constant at τ", exact))]
             + [html.escape(said), *map(html.escape, state["run"].notes)])
         return Verdict(
-            f"simulation {sim.status}", sim.holds,
-            (f"rate {num(rate, 2)} per s · " if np.isfinite(rate) else "") + f"Theorem 1 at "
-            f"τ̄ = τ: {thm.status} ({said.split(',')[0]}) · exact, τ held constant: "
-            f"{exact.status} (rightmost root {root})", state["answers"])
+            sim.status, sim.holds, (f"rate {num(rate, 2)} per s · " if np.isfinite(rate) else "")
+            + f"Theorem 1 (τ̄ = τ): {thm.mark} {thm.status}, {said.split(',')[0]} · exact "
+            f"(constant τ): {exact.mark} {exact.status}, rightmost root {root}",
+            state["answers"], subject="simulation")
 
     def describe(self, state: Mapping[str, Any]) -> str:
         """Describe the trajectories and the delays (plotting's Figure 1 description)."""

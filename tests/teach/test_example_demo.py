@@ -30,8 +30,9 @@ def test_it_opens_on_figure_1_and_its_answers_are_the_librarys(demo):
     assert a["simulation"] == run.verdict() and np.array_equal(demo.trajectory.x, run.x)
     assert a["Theorem 1"].status == ll.lmi.check(ex, ex.sim_delays, ex.mu).answer
     assert a["exact"] == roots.characteristic_roots(ex, ex.sim_delays, 2).verdict
-    assert demo.status_text.startswith("✔ simulation converging: rate -0.93 per s")
-    assert "Theorem 1 at τ̄ = τ: not certified (the delays fit its bounds)" in demo.status_text
+    assert demo.status_text.startswith("✔ simulation: converging: rate -0.93 per s")
+    assert ("Theorem 1 (τ̄ = τ): ✘ not certified, the delays fit its bounds · exact "
+            "(constant τ): ✔ stable, rightmost root -0.831+0.364j") in demo.status_text
     demo.set(structure="full")  # the full matrices certify these delays
     assert demo.answers["Theorem 1"].status == "certified"
     assert "3 agents" in demo.alt_text and "constant at 0.25, 0.16, 0.16" in demo.alt_text
@@ -78,7 +79,7 @@ def test_extreme_values_give_verdicts_not_exceptions(demo, example):
                    {"tau1": 0.0, "tau2": 1.0, "tau3": 0.01, "rate": 0.0}):
         demo.set(example=example, **values)
         assert demo.last_error is None, demo.last_traceback
-        assert demo.verdict.status.startswith("simulation ")
+        assert demo.verdict.subject == "simulation" and "exact (constant τ)" in demo.status_text
     demo.set(kind="constant", tau1=0.25, tau2=0.16, tau3=0.16)
 
 
