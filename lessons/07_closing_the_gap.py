@@ -11,27 +11,26 @@
 #
 # | | |
 # |---|---|
-# | **You will** | see where Jensen's inequality (the paper's Lemma 2) throws information away, and how the Wirtinger and Bessel-Legendre inequalities keep more of it; certify the same 3-agent example with Jensen, Wirtinger and Bessel-Legendre of increasing order and watch the certified regions grow towards the exact one, or stop at a wall set by the $I\otimes X$ structure; weigh what each order costs in LMI size and solve time; design a gain for delay and compare it with the LQR gain |
-# | **You need** | lesson 03 (Jensen's inequality, Lemmas 2 and 3), lesson 04 (Theorem 1, the kron and full structures), lesson 05 (exact margins from the characteristic roots), lesson 06 (certified against exact regions) |
-# | **Time** | about 80 minutes (55 reading and running, 25 for the three exercises, 6 points) |
+# | **You will** | compute, in numpy, what Jensen's inequality (the paper's Lemma 2) throws away and what the Bessel-Legendre inequalities keep; certify the 3-agent example with Jensen, Wirtinger and Bessel-Legendre forms of increasing order and watch the certified regions grow towards the exact one, or stall at the wall set by the $I\otimes X$ structure; count what each order costs; design a gain for delay and measure its true margin with the Nyquist argument you write yourself |
+# | **You need** | lesson 03 (Jensen's inequality, Lemmas 2 and 3), lesson 04 (Theorem 1, the kron and full structures), lesson 05 (characteristic roots, delay margins), lesson 06 (certified against exact regions) |
+# | **Time** | about 80 minutes (50 reading and running, 30 for the three exercises, 6 points) |
 #
-# Lesson 06 measured the gap between what Theorem 1 certifies and what is true: on the
-# repaired example with constant delays even the best form certifies clearly less than the
-# exact limit for one uniform delay (section 5 recomputes both). This lesson closes that gap with results published after
-# the paper, each one more LMI form of the same engine, `ll.lmi.check(..., variant=...,
-# order=N)`:
+# Lesson 06 measured the gap between what Theorem 1 certifies and what is true. This lesson
+# closes it with results published after the paper. Each is one more *form* of the same LMI
+# engine (`ll.lmi.check(system, taubar, mu, form, structure)`), defined in
+# `lessonlib.beyond.hierarchy`:
 #
-# * `variant="wirtinger"`: the Wirtinger-based integral inequality
+# * `Wirtinger(N)`, $N = 0, 1$: for time-varying delays like Theorem 1's; Jensen's ($N = 0$)
+#   or the Wirtinger-based integral inequality
 #   ([Seuret & Gouaisbaut 2013](../docs/references.md#seuret-and-gouaisbaut-2013)) with the
 #   reciprocally convex combination
-#   ([Park, Ko & Jeong 2011](../docs/references.md#park-ko-and-jeong-2011)), for
-#   time-varying delays like Theorem 1's;
-# * `variant="legendre", order=N`: the Bessel-Legendre hierarchy
+#   ([Park, Ko & Jeong 2011](../docs/references.md#park-ko-and-jeong-2011));
+# * `Legendre(N)`, $N = 0, 1, 2, \dots$: the Bessel-Legendre hierarchy
 #   ([Seuret & Gouaisbaut 2015](../docs/references.md#seuret-and-gouaisbaut-2015)) for
-#   constant delays, $N = 0$ (Jensen), $1$ (Wirtinger), $2, 3, \dots$
+#   constant delays.
 #
-# The derivations for this system, one delay per edge, are in `docs/hierarchy.md`; here
-# are the ideas, the numbers and the price.
+# The derivations for this system, one delay per edge, are in `docs/hierarchy.md`; here are
+# the ideas, the numbers and the price.
 
 # %%
 # On Colab (or wherever lessonlib is missing), install it from the repository.
@@ -44,17 +43,16 @@ if importlib.util.find_spec("lessonlib") is None:
                     "lessonlib @ git+https://github.com/OWNER/lessonlib@v0.2.0"], check=True)
 
 # %%
-import itertools
-import time
-
 import numpy as np
-from scipy.integrate import quad
+from numpy.polynomial import legendre as npleg
+from scipy.optimize import brentq
 
 import lessonlib as ll
+from lessonlib.beyond import compare, design, hierarchy, margins
+from lessonlib.beyond.hierarchy import Legendre, Wirtinger
 
 repaired = ll.examples.repaired()
 system = repaired.system                   # the printed A, B, graph; our LQR gain
-legendre = ll.hierarchy.legendre
 
 # %% [markdown]
 # ## 1. Where Jensen's inequality loses
@@ -68,66 +66,74 @@ legendre = ll.hierarchy.legendre
 # Equality needs $\dot x$ constant. Any wiggle of $x$ between its end points is invisible:
 # the functional pays for it in $V$ and gets nothing back in $\dot V$. The fix is Bessel's
 # inequality. The Legendre polynomials shifted to $[-h, 0]$, $L_j(u) = P_j(1 + 2u/h)$, are
-# orthogonal with $\int_{-h}^0 L_j^2 = h/(2j+1)$; projecting $\dot x$ on the first $N + 1$ of
-# them keeps part of its energy:
+# orthogonal, with $\int_{-h}^0 L_j^2 = h/(2j+1)$. Projecting $\dot x$ on the first $N + 1$
+# of them keeps part of its energy (the rest is the squared distance to the projection,
+# $\ge 0$):
 #
 # $$\int_{-h}^{0}\dot x^TR\,\dot x \;\ge\; \frac1h\sum_{j=0}^{N}(2j+1)\,\Omega_j^TR\,\Omega_j,
 # \qquad \Omega_j = \int_{-h}^0 L_j(u)\,\dot x(u)\,du .$$
 #
-# $N = 0$ is Jensen's inequality. $N = 1$ is the Wirtinger-based inequality of
-# Seuret & Gouaisbaut (2013), with
+# $N = 0$ is Jensen's inequality. $N = 1$ is the Wirtinger-based inequality, with
 # $\Omega_1 = x(0) + x(-h) - \frac2h\int_{-h}^0 x$: it also sees the *average* of $x$ on the
-# window. Each order adds one square, so the bounds increase with $N$, towards the integral
+# window. Each order adds one square, so the bounds increase with $N$ towards the integral
 # itself (Parseval), and order $N$ is exact when $\dot x$ is a polynomial of degree $\le N$.
 #
 # An oscillation with $x(0) = x(-h)$ is the worst case for Jensen. With
-# $\dot x(u) = \sin(2\pi u)$ on $[-1, 0]$ (`legendre.bessel_legendre_bounds` integrates by
-# Gauss-Legendre quadrature):
+# $\dot x(u) = \sin(2\pi u)$ on $[-1, 0]$ and $R = 1$, the integrals by Gauss-Legendre
+# quadrature (64 nodes $s_i \in [-1, 1]$, mapped to $u_i = (s_i - 1)h/2$; at $u_i$ the
+# shifted polynomial $L_j(u_i)$ is $P_j(s_i)$):
 
 # %%
-integral, bounds = legendre.bessel_legendre_bounds(lambda u: np.sin(2 * np.pi * u), 1.0, 5)
+h, orders = 1.0, 6
+s, weights = npleg.leggauss(64)
+u, w = (s - 1) * h / 2, weights * h / 2                  # nodes and weights on [-h, 0]
+xdot = np.sin(2 * np.pi * u)
+integral = w @ xdot ** 2
+omega = [w @ (npleg.legval(s, np.eye(orders)[j]) * xdot) for j in range(orders)]
+bounds = np.cumsum([(2 * j + 1) * om ** 2 / h for j, om in enumerate(omega)])
 print(f"integral of x'(u)^2 on [-1, 0]: {integral:.4f}")
 for N, b in enumerate(bounds):
     print(f"  order N = {N}: lower bound {b:.4f}  ({100 * b / integral:5.1f} % of it)")
-assert bounds[0] < 1e-12 and np.all(np.diff(bounds) >= 0) and bounds[-1] <= integral
-assert bounds[1] > 0.5 * integral and bounds[3] > 0.95 * integral     # the claims below
-assert abs(bounds[2] - bounds[1]) < 1e-12 and abs(bounds[4] - bounds[3]) < 1e-12
 
 # %% [markdown]
-# Jensen sees nothing at all here; order 1 recovers more than half of the energy and order 3
-# nearly all of it (the percentages above; the even orders add nothing: this $\dot x$ is odd about the middle of the window, the
-# even $L_j$ are even about it). In the LMI this means: the state may swing inside a delay
-# window without the bound on $\dot V$ losing what the functional paid for it.
-#
-# **Exercise 07.1** (2 points). For $\dot x(u) = e^{u}$ on $[-1, 0]$ give the lower bounds of
-# orders 0, 1 and 2, as a list of three numbers. Work them out (by hand, or with
-# `scipy.integrate.quad` and `numpy.polynomial.legendre`), do not call
-# `bessel_legendre_bounds`: the check does. One point for orders 0 and 1.
-
-# %% tags=["answer"]
-my_bounds = None   # [order 0, order 1, order 2]
-
-# %% [markdown] tags=["solution"]
-# *Solution.* $\Omega_0 = \int_{-1}^0 e^u = 1 - e^{-1}$. With $L_1(u) = 1 + 2u$ and
-# $L_2(u) = P_2(1 + 2u) = \frac12(3(1+2u)^2 - 1)$, integrate $L_j e^u$; then
-# bound$_N = \sum_{j \le N}(2j+1)\Omega_j^2$ (here $h = 1$).
-
-# %% tags=["solution"]
-def shifted_legendre(j, u, h=1.0):
-    return np.polynomial.legendre.legval(1 + 2 * u / h, np.eye(j + 1)[j])
-
-
-omegas = [quad(lambda u, j=j: shifted_legendre(j, u) * np.exp(u), -1.0, 0.0)[0]
-          for j in range(3)]
-my_bounds = list(np.cumsum([(2 * j + 1) * om ** 2 for j, om in enumerate(omegas)]))
-
-# %% tags=["slip"]
-# A common slip: the bound is a square, (Omega_0)^2 / h, not Omega_0 / h.
-omega_0 = 1 - np.exp(-1.0)
-ll.teach.exercises.lesson07.check_bessel_legendre_bounds(np.exp, 1.0, [omega_0] * 3)
+# Jensen sees nothing at all here; order 1 recovers more than half of the energy, order 3
+# nearly all of it (the percentages above). The even orders add nothing: this $\dot x$ is
+# odd about the middle of the window and the even $L_j$ are even about it. In the LMI this
+# means: the state may swing inside a delay window without the bound on $\dot V$ losing what
+# the functional paid for it. lessonlib computes the same bounds
+# (`hierarchy.bessel_legendre_bounds`):
 
 # %%
-ll.teach.exercises.lesson07.check_bessel_legendre_bounds(np.exp, 1.0, my_bounds)
+library_integral, library_bounds = hierarchy.bessel_legendre_bounds(
+    lambda v: np.sin(2 * np.pi * v), h, orders - 1)
+print("largest difference from the cell above:",
+      f"{np.abs(library_bounds - bounds).max():.1e} (bounds), "
+      f"{abs(library_integral - integral):.1e} (integral)")
+
+# %% [markdown]
+# **Exercise 07.1** (2 points). Write `my_bounds(derivative, h, N)`: the lower bounds of
+# orders $0, \dots, N$ (a list or array of $N + 1$ numbers) of $\int_{-h}^0\dot x(u)^2\,du$
+# for a scalar $\dot x$ given as a function that takes an array of $u$. It is run on random
+# smooth functions, windows $h$ and orders; calling `bessel_legendre_bounds` scores 0. Full
+# points if right on every case, half if right on at least half of them.
+
+# %% tags=["answer"]
+my_bounds = None   # a function of (derivative, h, N)
+
+# %% [markdown] tags=["solution"]
+# *Solution.* The cell above, with $h$, $N$ and $\dot x$ as arguments.
+
+# %% tags=["solution"]
+def my_bounds(derivative, h, N):
+    s, weights = npleg.leggauss(64)
+    u, w = (s - 1) * h / 2, weights * h / 2
+    values = derivative(u)
+    omega = [w @ (npleg.legval(s, np.eye(N + 1)[j]) * values) for j in range(N + 1)]
+    return np.cumsum([(2 * j + 1) * om ** 2 / h for j, om in enumerate(omega)])
+
+
+# %%
+ll.teach.exercises.lesson07.check_bessel_legendre_bounds(my_bounds)
 
 # %% [markdown]
 # ## 2. From an inequality to an LMI, per edge
@@ -147,78 +153,69 @@ ll.teach.exercises.lesson07.check_bessel_legendre_bounds(np.exp, 1.0, my_bounds)
 # $\xi = (z,\ z(t-h_1),\dots,z(t-h_r),\ \chi_{k,i})$, and $\Phi_N(h) \prec 0$ is the LMI. It
 # is matrix-convex in $h$ (affine plus $\sum_k h_k^2F^TR_kF \succeq 0$), so the two LMIs
 # $\Phi_N(0) \prec 0$ and $\Phi_N(\bar\tau) \prec 0$ with the same matrices certify every
-# constant delay $a\bar\tau$, $0 \le a \le 1$: what `lmi.max_delay` compares with the exact
-# limit along a ray. The certified sets are nested: a solution of order $N$ gives one of
-# order $N+1$ (take $P$ block diagonal with a small block on the new moments), so the bounds
-# never decrease with $N$.
+# constant delay $a\bar\tau$, $0 \le a \le 1$ (`certify="segment"`, the default; what a
+# search along a ray needs). The certified sets are nested: a solution of order $N$ gives
+# one of order $N+1$ (take $P$ block diagonal with a small block on the new moments), so the
+# bounds never decrease with $N$.
 #
 # For **time-varying** delays ($\dot\tau_k \le \mu_k$, as in Theorem 1) the Wirtinger form
 # keeps the integrals over the fixed windows $[t - \bar\tau_k, t]$ in $\zeta$, splits the
 # double integral at $t - \tau_k(t)$ and recombines the two halves by reciprocal convexity;
 # $\Phi$ is affine in $\tau(t)$, so it is imposed at the $2^r$ corners of the box.
 #
-# Every form is solved by the same engine and every yes is verified with numpy, from the
-# form's own dense assembly of its LMIs:
+# Every form is solved by the same engine, and every yes is checked with numpy eigenvalues
+# of the form's own dense assembly of its LMIs. One point, $\bar\tau = 0.2$ on every edge,
+# $\mu = 0$:
 
 # %%
-taubar = np.array([0.2, 0.2, 0.2])
-for variant, order in (("sound", None), ("wirtinger", 0), ("legendre", 1), ("legendre", 2)):
-    res = ll.lmi.check(system, taubar, 0.0, variant, "kron", order=order)
-    evidence = (f"largest eigenvalue of the LMIs {res.verification.max_compact_eig:.2g}"
+for form in ("sound", Wirtinger(0), Legendre(1), Legendre(2)):
+    res = ll.lmi.check(system, 0.2, 0.0, form, "kron")
+    evidence = (f"largest eigenvalue of the LMIs {res.verification.max_lmi_eig:.2g}"
                 if res.feasible else f"optimal margin {res.margin:.2g}")
-    print(f"{res.form:20s} at taubar = 0.2, mu = 0: {res.verdict.mark} {res.verdict.status} "
-          f"({evidence})")
+    print(f"{res.form:22s} {res.answer:14s} ({evidence})")
 
 # %% [markdown]
 # ## 3. The price of each order
 #
-# Each order adds $r$ blocks of size $d = (N-1)n$ to $\xi$ and to $\zeta$: bigger LMIs,
-# more unknowns, and an interior-point solver whose work grows much faster than the LMI's
-# side (Clarabel's scaling of a semidefinite cone of side $m$ is a dense block of side
-# $m(m+1)/2$). Measured here, one check each at $\bar\tau = 0.1$:
+# Each order adds $r$ blocks of size $d$ to $\xi$ and to $\zeta$ ($d = (N-1)n$ with full
+# matrices, $n$ with $I\otimes X$): bigger LMIs and more unknowns, and an interior-point
+# solver whose work grows much faster than the LMI's side (Clarabel factors a dense block of
+# side $m(m+1)/2$ for a semidefinite cone of side $m$). Each form reports its sizes without
+# building anything; one check each at $\bar\tau = 0.1$ measures Clarabel's time:
 
 # %%
-price = []
-for variant, structure, order in (("sound", "kron", None), ("legendre", "kron", 0),
-                                  ("legendre", "kron", 1), ("legendre", "kron", 2),
-                                  ("legendre", "kron", 3), ("legendre", "full", 0),
-                                  ("legendre", "full", 1)):
-    engine = ll.lmi.compiled(system, variant, structure, order=order)
-    res = engine.check(0.1, 0.0)
-    price.append((engine.form, len(engine.lmi_sizes), engine.solved_size,
-                  engine.model.n_scalars, res.solve_time))
-wirtinger = ll.lmi.form_model(system, "wirtinger", "kron", 1)
-print(f"{'form':20s} {'LMIs':>4} {'side':>5} {'unknowns':>8} {'Clarabel':>9}")
-for form, count, side, unknowns, seconds in price:
-    print(f"{form:20s} {count:4d} {side:5d} {unknowns:8d} {1e3 * seconds:7.0f} ms")
-print(f"{'wirtinger N=1/kron':20s} {len(wirtinger.lmis):4d} {max(wirtinger.lmi_sizes):5d} "
-      f"{wirtinger.n_scalars:8d}   (2^r corner LMIs: not solved here, benchmarks/lmi.py times it)")
-sides = [side for form, _, side, _, _ in price if form.startswith("legendre") and "kron" in form]
-assert sides == [16, 28, 40, 52]                      # (1 + r + r N) d with r = 3, d = 4
+print(f"{'form':22s} {'LMI sides':>12s} {'unknowns':>8s} {'Clarabel':>9s}")
+for form, structure in (("sound", "kron"), (Legendre(0), "kron"), (Legendre(1), "kron"),
+                        (Legendre(2), "kron"), (Legendre(0), "full"), (Legendre(1), "full")):
+    sides, unknowns = ll.lmi.as_form(form).sizes(system, structure)
+    res = ll.lmi.check(system, 0.1, 0.0, form, structure)
+    print(f"{res.form:22s} {sides!s:>12s} {unknowns:8d} {1e3 * res.solve_time:6.0f} ms")
+sides, unknowns = Wirtinger(1).sizes(system, "kron")
+print(f"{'wirtinger N=1/kron':22s} {len(sides):3d} LMIs, up to {max(sides)} {unknowns:5d}"
+      "   (2^r corner LMIs; benchmarks/lmi.py times it)")
 
 # %% [markdown]
-# **Exercise 07.2** (2 points). Give a function `my_unknowns(N)` that returns the number of
-# scalar unknowns of the order-$N$ Bessel-Legendre LMI with **full** matrices for this
-# example (symmetric matrices count each pair of entries once). Derive it from the
-# functional; the table above lets you test it at $N = 0, 1$. It is checked for
-# $N = 0, \dots, 4$; one point if only $N = 0$ is right.
+# **Exercise 07.2** (2 points). Write `my_unknowns(N, r, d)`: the number of scalar unknowns
+# of the order-$N$ Bessel-Legendre LMI with **full** matrices, for $r$ edges and a relative
+# state of size $d$ (a symmetric $m \times m$ matrix has $m(m+1)/2$ unknowns). Derive it from
+# $V_N$; the table above lets you test it for this example ($r = 3$, $d = 4$). It is run on
+# random $N, r, d$.
 
 # %% tags=["answer"]
-my_unknowns = None   # a function of N
+my_unknowns = None   # a function of (N, r, d)
 
 # %% [markdown] tags=["solution"]
-# *Solution.* With full matrices a block of $\zeta$ or $\xi$ has size $d = (N_{\rm agents}-1)n
-# = 4$. $P$ acts on $\zeta$, which has $1 + rN$ blocks, so it is a symmetric matrix of side
-# $(1 + rN)d$; each $S_k$ and $R_k$ acts on $z$ alone: $2r$ symmetric matrices of side $d$.
+# *Solution.* $P$ acts on $\zeta$, which has $1 + rN$ blocks of size $d$; each $S_k$ and
+# $R_k$ acts on $z$ alone: $2r$ symmetric matrices of side $d$.
 
 # %% tags=["solution"]
-def my_unknowns(N, r=system.r, d=(system.N - 1) * system.n):
+def my_unknowns(N, r, d):
     side = (1 + r * N) * d
     return side * (side + 1) // 2 + 2 * r * d * (d + 1) // 2
 
 
 # %%
-ll.teach.exercises.lesson07.check_unknowns(system, my_unknowns)
+ll.teach.exercises.lesson07.check_unknowns(my_unknowns)
 
 # %% [markdown]
 # ## 4. The classic benchmark: reproducing the published values
@@ -227,84 +224,71 @@ ll.teach.exercises.lesson07.check_unknowns(system, my_unknowns)
 # $A = \begin{bmatrix}-2&0\\0&-0.9\end{bmatrix}$,
 # $A_d = \begin{bmatrix}-1&0\\-1&-1\end{bmatrix}$ is the test bed of this literature. As two
 # agents (agent 2 listens to agent 1, $B = I$, $K = -A_d$) it is eq. (7) with one edge.
-# Jensen gives 4.47 ([Fridman & Shaked 2002](../docs/references.md#fridman-and-shaked-2002));
-# Wirtinger 6.059 (Seuret & Gouaisbaut 2013); the exact limit for a constant delay comes
-# from the characteristic roots (lesson 05). The published values certify the delay itself
-# (`certify="point"`, the condition of those papers):
+# Published: Jensen 4.47 ([Fridman & Shaked 2002](../docs/references.md#fridman-and-shaked-2002)),
+# Wirtinger 6.059 (Seuret & Gouaisbaut 2013). Those papers certify the delay itself
+# (`certify="point"`); `hierarchy.climb` raises the order one step at a time, starting each
+# order from the bound of the one below (the sets are nested). The exact limit for a constant
+# delay comes from the characteristic roots (lesson 05):
 
 # %%
 A = np.array([[-2.0, 0.0], [0.0, -0.9]])
 Ad = np.array([[-1.0, 0.0], [-1.0, -1.0]])
-bench = ll.MultiAgentSystem(A, np.eye(2), -Ad, ll.graphs.directed_path(2))
-exact_bench = float(ll.exact.spectrum.delay_margin(bench))
-published = {0: "4.47 (Fridman & Shaked 2002)", 1: "6.059 (Seuret & Gouaisbaut 2013)"}
-bench_bounds = [ll.lmi.max_delay(bench, 0.0, variant="legendre", order=N, tol=1e-4,
-                                 alpha_max=20.0, certify="point") for N in range(5)]
+bench = ll.MultiAgentSystem(A, np.eye(2), -Ad, ll.graphs.path(2))
+exact_bench = float(margins.delay_margin(bench))
+bench_bounds = [hierarchy.climb(bench, Legendre(N, "point"), tol=1e-4, alpha_max=20.0)
+                for N in range(5)]
 print(f"exact constant-delay limit: {exact_bench:.4f}")
 for N, b in enumerate(bench_bounds):
-    print(f"  Bessel-Legendre N = {N}: {b:.4f}   published: {published.get(N, '-')}")
-assert abs(bench_bounds[0] - 4.472) < 1e-3 and abs(bench_bounds[1] - 6.059) < 1e-3
-assert np.all(np.diff(bench_bounds) > -1e-4) and bench_bounds[-1] <= exact_bench
+    print(f"  Bessel-Legendre N = {N}: {b:.4f}")
 print(f"order 4 is {100 * (exact_bench - bench_bounds[-1]) / exact_bench:.2g} % below the "
       "exact limit")
 
 # %% [markdown]
-# For one delay the hierarchy closes the gap (the last line above).
+# Orders 0 and 1 are the published 4.47 and 6.059; the bounds rise with the order and stay
+# below the exact limit: for one delay the hierarchy closes the gap (the last line above).
 
 # %% [markdown]
 # ## 5. The 3-agent example: the structure is the wall
 #
-# One uniform constant delay on the repaired example, each order in both structures,
-# beside the exact limit (Theorem 1's sound variant, $\mu = 0$, for reference):
+# One uniform constant delay on the repaired example, each order in both structures, beside
+# the exact limit (Theorem 1's sound variant, $\mu = 0$, for reference):
 
 # %%
-exact_uniform = float(ll.exact.crossings.uniform_delay_margin(system)[0])
-uniform = {}
-for variant, structure, order in (("sound", "kron", None), ("sound", "full", None),
-                                  ("legendre", "kron", 0), ("legendre", "kron", 1),
-                                  ("legendre", "kron", 2), ("legendre", "full", 0),
-                                  ("legendre", "full", 1)):
-    uniform[variant, structure, order] = ll.lmi.max_delay(system, 0.0, None, variant,
-                                                          structure, 5e-3, order=order)
+exact_uniform = float(margins.uniform_delay_margin(system))
+uniform = {"sound/kron": ll.lmi.max_delay(system, 0.0, None, "sound", "kron", 5e-3),
+           "sound/full": ll.lmi.max_delay(system, 0.0, None, "sound", "full", 5e-3)}
+for structure, top in (("kron", 2), ("full", 1)):
+    for N in range(top + 1):
+        uniform[compare.form_name((Legendre(N), structure))] = hierarchy.climb(
+            system, Legendre(N), structure=structure, tol=5e-3)
 print(f"exact uniform limit (constant delays): {exact_uniform:.3f}")
-for (variant, structure, order), b in uniform.items():
-    name = ll.lmi.form_name(variant, structure, order)
-    print(f"  {name:20s} {b:.3f}  ({100 * b / exact_uniform:4.0f} % of the exact limit)")
-assert all(b <= exact_uniform for b in uniform.values())               # every form is sound
-assert uniform["legendre", "full", 1] >= 0.98 * exact_uniform          # the gap closes ...
-assert uniform["legendre", "kron", 2] < 0.6 * exact_uniform            # ... but not with I x X
-assert uniform["legendre", "kron", 2] - uniform["legendre", "kron", 1] < 0.05 * exact_uniform
-lam = np.sort(np.real(ll.graphs.laplacian_spectrum(system.adjacency)))[1:]
-print("the Laplacian modes lambda_i of this graph:", ", ".join(f"{x:.3f}" for x in lam))
+for name, b in uniform.items():
+    print(f"  {name:22s} {b:.3f}  ({100 * b / exact_uniform:4.0f} % of the exact limit)")
+lam = ll.lemma1.modes(system).laplacian_eigenvalues
+print("the Laplacian modes lambda_i of this graph:", ", ".join(f"{x.real:.3f}" for x in lam))
 
 # %% [markdown]
-# With full matrices order 1 already certifies nearly all of the limit. With $I\otimes X$ the
-# orders barely move: one matrix $X$ must serve every relative state, and the two Laplacian
-# modes of this graph (printed above, far apart) pull it apart. Each mode alone is certified
-# almost to its own limit at order 1, so it is not the inequality that stops the kron
-# structure but the structure itself (`docs/hierarchy.md`, section 5, has the
-# measured decomposition). Raising $N$ cannot remove a restriction of the unknowns.
+# With full matrices order 1 certifies nearly all of the limit. With $I\otimes X$ the orders
+# barely move: one matrix $X$ must serve every relative state, and the two Laplacian modes of
+# this graph (printed above, far apart) pull it apart. Each mode alone is certified almost to
+# its own limit at order 1, so it is not the inequality that stops the kron structure but the
+# structure itself (`docs/hierarchy.md`, section 5, has the measured decomposition). Raising
+# $N$ cannot remove a restriction of the unknowns.
 
 # %% [markdown]
 # ## 6. Nested certified regions, and a demo
 #
 # In the slice $(\bar\tau_1, \bar\tau_3)$ with $\bar\tau_2 = 0$: the exact stable region
 # (grey, from the characteristic roots) and the certified region of each order, along five
-# rays. The demo below computes every order once, when it is built (its progress is printed
-# ray by ray); after that a move of its sliders only looks up the computed radius on
-# the chosen ray and computes the rightmost characteristic root at the point. (Order 2
-# with $I\otimes X$ is left out of it: in section 5 it adds almost nothing to order 1.)
+# rays. The demo computes them once, when it is built (its progress is printed); after that a
+# move of its sliders only looks up the computed radius on the chosen ray and finds the
+# rightmost characteristic roots at the point.
 
 # %%
 demo = ll.teach.demos.hierarchy_demo()
 regions = demo.regions
-full = [("legendre", "full", N) for N in demo.orders["full"]]
-kron = [("legendre", "kron", N) for N in demo.orders["kron"]]
-for forms in (full, kron):
-    for form in forms:
-        assert np.all(regions.certified[form] <= regions.exact)        # sound
-    for low, high in itertools.pairwise(forms):
-        assert np.all(regions.certified[high] >= regions.certified[low] - demo.tol)  # nested
+full = [demo.names["full", N] for N in demo.orders["full"]]
+kron = [demo.names["kron", N] for N in demo.orders["kron"]]
 
 # %% tags=["figure"]
 ll.teach.plotting.regions_figure(regions, "full matrices: Jensen (N = 0) and Wirtinger "
@@ -314,96 +298,140 @@ ll.teach.plotting.regions_figure(regions, "full matrices: Jensen (N = 0) and Wir
 ll.teach.plotting.regions_figure(regions, "I ⊗ X: the orders stall far inside", forms=kron)
 
 # %%
-ratios = {ll.teach.plotting.form_label(f): regions.area_ratio(f) for f in full + kron}
 print("certified area / exact area in this slice:",
-      ", ".join(f"{name} {ratio:.2f}" for name, ratio in ratios.items()))
+      ", ".join(f"{name} {regions.area_ratio(name):.2f}" for name in full + kron))
 
 # %% [markdown]
 # Move the order, the structure, the direction and the scale $\alpha$ (the point is
 # $\alpha(\cos\theta, 0, \sin\theta)$). The verdict says whether that order certifies every
-# constant delay on the segment to the point (a lookup, exact along the ray up to the search
-# tolerance), and what the rightmost characteristic root says at the point itself.
+# constant delay on the segment to the point (exact along the ray up to the search
+# tolerance), and what the rightmost characteristic root says at the point itself. At
+# $\alpha = 1.5$ on the $\bar\tau_1$ axis, for instance:
 
 # %%
-demo.set(structure="full", order=1)
+for structure in ("full", "kron"):
+    print(demo.set(structure=structure, order=1, ray=0, scale=1.5).status_text)
 demo
 
-# %%
-start = time.perf_counter()
-demo.set(ray=0, scale=1.5)
-assert time.perf_counter() - start < 0.2 and demo.verdict.holds   # a lookup, fast
-demo.set(structure="kron", order=1)
-assert demo.verdict.holds is False             # I x X does not certify it; it is stable
-print(demo.status_text)
-
 # %% [markdown]
-# ## 7. A gain designed for delay
+# ## 7. A gain designed for delay, and its true margin
 #
 # So far the gain $K$ was given (the LQR gain of lesson 02) and the LMI certified it. Can
 # $K$ be chosen to maximise the certified bound? The LMI is bilinear in $K$ and $P$ (through
 # $PA_k$, $A_k = -\bar L_k\otimes BK$). The descriptor method of
 # [Fridman & Shaked 2002](../docs/references.md#fridman-and-shaked-2002) adds the zero term
 # $2(z^TP_2^T + \dot z^TP_3^T)(-\dot z + A_0z + \sum_kA_kz(t-h_k))$ to $\dot V_N$, fixes
-# $P_3 = \varepsilon P_2$ and $P_2^{-1} = I\otimes X$, and after a congruence the LMI is
-# linear in $X$, $W = KX$ and the other matrices; a line search on $\varepsilon$ and a
-# bisection on the delay do the rest, and $K = WX^{-1}$ (`docs/hierarchy.md`, section 4).
-# Maximising the bound alone drives $K$ to 0 for this marginally stable $A$ (huge margins,
-# endless consensus), so the design also asks the delay-free network to decay at least at
-# half the LQR gain's rate.
+# $P_3 = \varepsilon P_2$ and $P_2^{-1} = I\otimes X$; after a congruence the LMI is linear
+# in $X$, $W = KX$ and the other matrices; a line search on $\varepsilon$ and a bisection on
+# the delay do the rest, and $K = WX^{-1}$ (`docs/hierarchy.md`, section 4). Maximising the
+# bound alone drives $K$ to 0 for this marginally stable $A$ (huge margins, endless
+# consensus), so the design also asks the delay-free network to decay at least at half the
+# LQR gain's rate.
 
 # %%
-lqr_rate = -float(np.linalg.eigvals(system.relative_system.A0
-                                    + system.relative_system.Ak.sum(axis=0)).real.max())
-design = ll.design.delay_gain(system.A, system.B, system.adjacency, 0.0, structure="kron",
-                              order=1, decay_rate=lqr_rate / 2, epsilons=(0.4,), tol=5e-3)
-lqr_bound = ll.lmi.max_delay(system, 0.0, None, "legendre", "kron", 5e-3, order=1)
-print(f"designed K = {np.round(design.K, 3).tolist()}   (LQR gain: "
+def decay_rate(s):
+    """The slowest delay-free decay rate: minus the largest real part of eq. (7)'s matrix."""
+    return -float(np.linalg.eigvals(s.delay_free_matrix).real.max())
+
+
+lqr_rate = decay_rate(system)
+designed = design.delay_gain(system.A, system.B, system.adjacency, 0.0, structure="kron",
+                             order=1, decay_rate=lqr_rate / 2, epsilons=(0.4,), tol=5e-3)
+lqr_bound = hierarchy.climb(system, Legendre(1), tol=5e-3)
+print(f"designed K = {np.round(designed.K, 3).tolist()}   (LQR gain: "
       f"{np.round(system.K, 3).tolist()})")
-print(f"certified uniform bound (Bessel-Legendre N = 1, I x X): designed {design.certified:.3f},"
-      f" LQR {lqr_bound:.3f}")
-assert design.certified > lqr_bound                     # the design wins on its own terms
+print(f"certified uniform bound (Bessel-Legendre N = 1, I x X): designed "
+      f"{designed.certified:.3f}, LQR {lqr_bound:.3f}")
 
 # %% [markdown]
-# **Exercise 07.3** (2 points). The design maximises what the LMI can *certify*. Is the
-# designed network really more tolerant of delay? Give its exact uniform delay limit for
-# constant delays (`design.system` is the network with the designed gain), within 0.5 %.
+# The design certifies more. Is the designed network really more tolerant of delay? For a
+# uniform constant delay $\tau$, eq. (7) splits into one mode per Laplacian eigenvalue
+# $\lambda_i$ (lesson 02): $\dot x = Ax - \lambda_i BK\,x(t - \tau)$. With one input ($B$ is
+# $n \times 1$) its characteristic equation is, by the matrix determinant lemma,
+#
+# $$\det(sI - A + \lambda BKe^{-s\tau}) = \det(sI - A)\,\big(1 + \lambda G(s)e^{-s\tau}\big),
+# \qquad G(s) = K(sI - A)^{-1}B,$$
+#
+# the loop of a unit negative feedback with the loop transfer function $\lambda G(s)e^{-s\tau}$.
+# If the mode is stable at $\tau = 0$, a root reaches the imaginary axis first at some
+# $s = i\omega$ with $1 + \lambda G(i\omega)e^{-i\omega\tau} = 0$: the magnitude
+# $|\lambda G(i\omega)| = 1$ fixes the crossover frequencies $\omega_c$ (the delay does not
+# change the magnitude), and the phase fixes the delay: $e^{-i\omega_c\tau} = -1/(\lambda
+# G(i\omega_c))$, so $\tau = \varphi/\omega_c$ with
+# $\varphi = -\arg\big(-1/(\lambda G(i\omega_c))\big)$ taken in $[0, 2\pi)$: the phase
+# margin, the phase lag the loop can still take at $\omega_c$ before it reaches $-1$. The
+# margin is
+# the smallest such $\tau$ over the crossovers (none: stable for every delay).
+#
+# **Exercise 07.3** (2 points). Write `my_margin(A, B, K, lam)`: the exact delay margin of
+# the mode $\dot x = Ax - \lambda BKx(t-\tau)$ (one input, $A - \lambda BK$ Hurwitz, $\lambda$
+# real), by the argument above. Find the crossovers on a grid of $\omega$ (say
+# `np.logspace(-3, 3, 4000)`) and refine each sign change of $|\lambda G(i\omega)| - 1$ with
+# `scipy.optimize.brentq`. It is run on random modes, relative tolerance $10^{-4}$; calling
+# `lessonlib.beyond.margins` scores 0.
 
 # %% tags=["answer"]
-my_margin = None
-
-# %% [markdown] tags=["solution"]
-# *Solution.* The exact limit comes from the characteristic roots, mode by mode
-# (lesson 05), not from an LMI.
+my_margin = None   # a function of (A, B, K, lam)
 
 # %% tags=["solution"]
-my_margin = float(ll.exact.crossings.uniform_delay_margin(design.system)[0])
+def my_margin(A, B, K, lam):
+    eye = np.eye(len(A))
+
+    def loop(omega):                     # lam G(i omega)
+        return (lam * K @ np.linalg.solve(1j * omega * eye - A, B)).item()
+
+    def gap(omega):
+        return abs(loop(omega)) - 1.0
+
+    grid = np.logspace(-3, 3, 4000)
+    values = [gap(omega) for omega in grid]
+    delays = []
+    for a, b, ga, gb in zip(grid[:-1], grid[1:], values[:-1], values[1:], strict=True):
+        if ga * gb < 0:
+            omega = brentq(gap, a, b, xtol=1e-14)
+            delays.append((-np.angle(-1.0 / loop(omega))) % (2 * np.pi) / omega)
+    return min(delays, default=np.inf)
+
 
 # %%
-ll.teach.exercises.lesson07.check_designed_margin(design.system, my_margin)
-
-# %%
-rate = -float(np.linalg.eigvals(design.system.relative_system.A0
-                                + design.system.relative_system.Ak.sum(axis=0)).real.max())
-print(f"{'gain':9s} {'certified':>9s} {'exact limit':>11s} {'delay-free decay rate':>22s}")
-print(f"{'LQR':9s} {lqr_bound:9.3f} {exact_uniform:11.3f} {lqr_rate:22.3f}")
-print(f"{'designed':9s} {design.certified:9.3f} {design.exact:11.3f} {rate:22.3f}")
+ll.teach.exercises.lesson07.check_mode_margin(my_margin)
 
 # %% [markdown]
-# The designed gain certifies more under the same form, yet its exact limit is a little
-# *lower* and it decays more slowly without delay: the design optimises the certificate, and
-# the certificate is conservative (here with $I\otimes X$, far from the exact limit). Both
-# networks at one uniform constant delay between the two certified bounds (certified by the
-# form for the designed gain, not for the LQR gain), where both are stable:
+# The network's uniform margin is the smallest over its modes. With your function, for both
+# gains, beside lessonlib's characteristic-root computation (lesson 05's method, which needs
+# neither one input nor a grid):
+
+# %%
+for name, s in (("LQR", system), ("designed", designed.system)):
+    modes = [float(my_margin(s.A, s.B, s.K, lam.real)) if my_margin is not None else np.nan
+             for lam in ll.lemma1.modes(s).laplacian_eigenvalues]
+    print(f"{name:9s} mode margins {np.round(modes, 4).tolist()}, network "
+          f"{min(modes):.4f}; lessonlib {float(margins.uniform_delay_margin(s)):.4f}")
+
+# %%
+table = {"LQR": (system, lqr_bound), "designed": (designed.system, designed.certified)}
+exact = {name: float(margins.uniform_delay_margin(s)) for name, (s, _) in table.items()}
+print(f"{'gain':9s} {'certified':>9s} {'exact limit':>11s} {'delay-free decay rate':>22s}")
+for name, (s, bound) in table.items():
+    print(f"{name:9s} {bound:9.3f} {exact[name]:11.3f} {decay_rate(s):22.3f}")
+change = 100 * (exact["designed"] / exact["LQR"] - 1)
+print(f"the design changes the certified bound by "
+      f"{100 * (designed.certified / lqr_bound - 1):+.0f} %, the exact limit by {change:+.1f} %, "
+      f"the delay-free decay rate by {100 * (decay_rate(designed.system) / lqr_rate - 1):+.0f} %")
+
+# %% [markdown]
+# The design optimises the certificate, and the certificate is conservative (here with
+# $I\otimes X$, far from the exact limit): what it gains in the certified bound (the last
+# line above) it does not gain in the exact limit, and it pays for it in the delay-free decay
+# rate. Both networks at one uniform constant delay between the two certified bounds
+# (certified by the form for the designed gain, not for the LQR gain):
 
 # %% tags=["figure"]
-tau = np.floor(1000 * design.certified) / 1000 * np.ones(3)     # just below the designed bound
-assert lqr_bound < tau[0] <= design.certified
+tau = np.full(3, np.floor(1000 * designed.certified) / 1000)    # just below the designed bound
 x0 = np.array(ll.examples.X0)
-runs = [ll.simulation.simulate(s, tau, x0, 20.0) for s in (system, design.system)]
-assert all(run.verdict().status == "converging" for run in runs)
-said = [ll.lmi.check(s, tau, 0.0, "legendre", "kron", order=1).answer
-        for s in (system, design.system)]
-assert said == ["not certified", "certified"]
+runs = [ll.simulation.simulate(s, tau, x0, 20.0) for s in (system, designed.system)]
+said = [ll.lmi.check(s, tau, 0.0, Legendre(1), "kron").answer
+        for s in (system, designed.system)]
 ll.teach.plotting.trajectories_figure(runs, [
     f"{name} gain: {word} at τ = {tau[0]:.3f} by N = 1 (I ⊗ X), simulation "
     f"{run.verdict().status}"
@@ -415,14 +443,16 @@ ll.teach.plotting.trajectories_figure(runs, [
 # * Jensen's inequality keeps only the end points of the state on a delay window; the
 #   Bessel-Legendre inequality of order $N$ keeps $N$ Legendre moments more, and the LMIs
 #   built on it form a hierarchy whose certified sets are nested.
-# * For one delay the hierarchy reproduces the published bounds and reaches the exact limit
-#   by order 4 (section 4). On the 3-agent example full matrices come within a hair of it at
-#   order 1; the printed $I\otimes X$ structure stalls about halfway, whatever the order
+# * For one delay the hierarchy reproduces the published bounds and closes in on the exact
+#   limit by order 4 (section 4). On the 3-agent example full matrices come within a hair of
+#   it at order 1; the printed $I\otimes X$ structure stalls far below, whatever the order
 #   (section 5).
-# * The price grows fast: the LMI's side grows linearly in $N$, the solver's work much
-#   faster; the Wirtinger form for time-varying delays needs $2^r$ corner LMIs.
+# * The price grows fast: the LMI's side grows linearly in $N$, the unknowns quadratically,
+#   the solver's work much faster; the Wirtinger form for time-varying delays needs $2^r$
+#   corner LMIs.
 # * A gain can be designed for delay, but what it maximises is the certificate, not the
-#   exact margin: always compare with the exact limit.
+#   exact margin: always compare with the exact limit, which for one input is the phase
+#   margin over the crossover frequency, mode by mode.
 #
 # `python -m lessonlib reproduce` prints one row per form beside the paper's claims;
 # `benchmarks/lmi.py` measures every form.

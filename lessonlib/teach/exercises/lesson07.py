@@ -1,133 +1,179 @@
-"""Exercises of lesson 07 (closing the gap): the Bessel-Legendre bounds, their price, a design.
+"""Exercises of lesson 07 (closing the gap): Bessel's bounds, the price of an order, a margin.
 
-The references are lessonlib's own computations, never the formula the student is asked
-for: the bounds by Gauss-Legendre quadrature
-(:func:`lessonlib.hierarchy.legendre.bessel_legendre_bounds`), the unknowns by counting the
-variables of the cvxpy model (:func:`lessonlib.lmi.form_model`), the margin from the
-characteristic roots (:func:`lessonlib.exact.crossings.uniform_delay_margin`).
+Each asks for a function, run on cases the lesson does not show. The references are
+lessonlib's own computations: the bounds by Gauss-Legendre quadrature
+(:func:`lessonlib.beyond.hierarchy.bessel_legendre_bounds`), the unknowns by counting the
+variables of the form's cvxpy model (:meth:`lessonlib.beyond.hierarchy.Legendre.sizes`), the
+margin from the characteristic roots (:func:`lessonlib.beyond.margins.uniform_delay_margin`).
 """
 
 from __future__ import annotations
 
-from collections.abc import Callable
+from functools import cache
 from typing import Any
 
 import numpy as np
 
-from ... import lmi
-from ...exact.crossings import uniform_delay_margin
-from ...hierarchy import legendre
+from ... import examples, graphs
+from ...beyond import hierarchy, margins
 from ...system import MultiAgentSystem
-from ._template import Hint, Mark, call, exercise, function, matrix, number
-
-#: Relative tolerance on the bounds of exercise 07.1 (they are integrals of a smooth function).
-BOUND_RTOL = 1e-4
+from ._template import Mark, cases_mark, close, exercise, outputs
 
 
-@exercise("07.1", "the Bessel-Legendre bounds of a function", max_score=2)
-def check_bessel_legendre_bounds(derivative: Callable[[np.ndarray], Any], h: float,
-                                 bounds: Any) -> Mark:
-    """Exercise 07.1: the lower bounds of orders 0, 1, 2 of ``int_{-h}^0 x'(u)^2 du``.
+# ------------------------------------------------------------------------------ 07.1
+class _Derivative:
+    """``x'(u) = sum_j c_j u^j + a sin(w u)``: a smooth test function (one component)."""
 
-    Two points for the three bounds within :data:`BOUND_RTOL`; one point for Jensen's and
-    Wirtinger's (orders 0 and 1) with a wrong order 2.
+    def __init__(self, coefficients: np.ndarray, a: float, w: float) -> None:
+        self.c, self.a, self.w = coefficients, a, w
 
-    Examples
-    --------
-    >>> check_bessel_legendre_bounds(lambda u: 1 + 2 * u, 1.0, [0.0, 1 / 3, 1 / 3]).status
-    'correct'
-    >>> check_bessel_legendre_bounds(lambda u: 1 + 2 * u, 1.0, None).sentence
-    'no answer yet: replace None by your three bounds (orders 0, 1, 2) (0/2 points)'
-    """
-    if not (np.isfinite(h) and h > 0):
-        raise ValueError(f"h must be a positive number; got {h!r}")
-    given = matrix(bounds, (3,), "three bounds (orders 0, 1, 2)")
-    integral, expected = legendre.bessel_legendre_bounds(derivative, h, 2)
-    scale = max(abs(integral), 1e-300)
-    right = np.abs(given - expected) <= BOUND_RTOL * scale
-    if right.all():
-        return Mark(2, "each order adds one more Legendre coefficient of x', so the bounds "
-                    "rise towards the integral.", given)
-    if np.any(np.diff(given) < -BOUND_RTOL * scale):
-        return Mark(0, "your bounds decrease with the order, but each order adds a "
-                    "non-negative term (2j+1) Omega_j^2 / h to the one before")
-    if np.any(given > integral + BOUND_RTOL * scale):
-        return Mark(0, "a bound exceeds the integral of x'^2 itself: a lower bound cannot")
-    if right[:2].all():
-        return Mark(1, "Jensen's and Wirtinger's bounds are right; order 2 adds "
-                    "5 Omega_2^2 / h with Omega_2 the integral of L_2(u) x'(u), "
-                    "L_2(u) = P_2(1 + 2u/h)")
-    if right[0]:
-        return Mark(0, "Jensen's bound is right; the next ones need the Legendre polynomials "
-                    "shifted to [-h, 0] and the weights 2j + 1")
-    return Mark(0, "start from Jensen's bound (x(0) - x(-h))^2 / h, i.e. Omega_0^2 / h")
+    def __call__(self, u: Any) -> np.ndarray:
+        u = np.asarray(u, dtype=float)
+        return np.polynomial.polynomial.polyval(u, self.c) + self.a * np.sin(self.w * u)
+
+    def __repr__(self) -> str:
+        return "a random smooth x'(u)"
 
 
-@exercise("07.2", "the price of an order", max_score=2)
-def check_unknowns(system: MultiAgentSystem, unknowns: Any, structure: str = "full",
-                   orders: tuple[int, ...] = (0, 1, 2, 3, 4)) -> Mark:
-    """Exercise 07.2: a function ``N -> the number of scalar unknowns`` of the order-N form.
+@cache
+def _bound_cases() -> tuple[tuple, ...]:
+    rng = np.random.default_rng(71)
+    return tuple((_Derivative(rng.standard_normal(int(rng.integers(1, 5))),
+                              float(rng.normal()), float(rng.uniform(1, 9))),
+                  float(rng.uniform(0.2, 3.0)), int(rng.integers(0, 5))) for _ in range(8))
 
-    The reference counts the variables of the cvxpy model of ``variant="legendre"`` with
-    ``structure`` (symmetric matrices counted once per pair of entries) for each of
-    ``orders``. Two points for all of them; one point for order 0 (Jensen's functional) only.
+
+def _bounds(derivative: Any, h: float, N: int) -> np.ndarray:
+    return hierarchy.bessel_legendre_bounds(derivative, h, N)[1]
+
+
+@exercise("07.1", "the Bessel-Legendre bounds", max_score=2, value=False)
+def check_bessel_legendre_bounds(bounds: Any) -> list:
+    """Check exercise 07.1.
+
+    Exercise 07.1: ``bounds(derivative, h, N)``, the lower bounds of orders ``0..N`` of
+    ``int_{-h}^0 x'(u)^2 du`` for a scalar ``x'``; run on random smooth functions, windows and
+    orders (relative tolerance 1e-6 of the largest bound).
 
     Examples
     --------
-    >>> import lessonlib as ll
-    >>> s = ll.examples.repaired().system
-    >>> check_unknowns(s, lambda N: 0, orders=(0, 1)).sentence.split(":")[0]
-    'order 0 has 70 unknowns, not 0'
+    >>> check_bessel_legendre_bounds(lambda dx, h, N: [0.0] * (N + 1)).status
+    'not yet'
     """
-    f = function(unknowns, "function of the order N")
-    expected = {N: lmi.form_model(system, "legendre", structure, N).n_scalars for N in orders}
-    given = {}
-    for N in orders:
-        value = call(f, N)
-        try:
-            given[N] = float(value)
-        except (TypeError, ValueError):
-            raise Hint(f"your function returned {type(value).__name__} at N = {N}, not a "
-                       "number") from None
-    wrong = [N for N in orders if given[N] != expected[N]]
-    if not wrong:
-        return Mark(2, "P acts on 1 + r N blocks, S_k and R_k on one each: the count grows "
-                    "like the square of N, the solver's work much faster.")
-    first = min(orders)
-    if first not in wrong:
-        return Mark(1, f"right at N = {first}, wrong at N = {wrong[0]}: which blocks does "
-                    "the state zeta of V_N hold, and how many per edge?")
-    return Mark(0, f"order {first} has {expected[first]} unknowns, not {given[first]:g}: "
-                "count P, S_k, R_k of V_N with the structure's size of a block")
+    return outputs(bounds, "bounds(derivative, h, N)", _bound_cases(),
+                   replaces=[hierarchy.bessel_legendre_bounds])
 
 
-@exercise("07.3", "the designed gain's true margin", max_score=2)
-def check_designed_margin(system: MultiAgentSystem, margin: Any) -> Mark:
-    """Exercise 07.3: the exact uniform delay limit (constant delays) of ``system``.
+@check_bessel_legendre_bounds.scores
+def _score_bounds(data: list) -> Mark:
+    return cases_mark(data, _bound_cases(), _bounds, 2, "random functions, windows and orders", {
+        "those are the squares Omega_j^2 / h without the weights 2j + 1":
+            lambda dx, h, N: np.cumsum(np.diff(_bounds(dx, h, N), prepend=0.0)
+                                       / (2 * np.arange(N + 1) + 1)),
+        "each bound is the sum of the terms of orders 0..j, not the term of order j alone":
+            lambda dx, h, N: np.diff(_bounds(dx, h, N), prepend=0.0),
+        })
 
-    Two points within 0.5 %, one within 2 %; the reference is the per-mode crossing
-    computation of :func:`lessonlib.exact.crossings.uniform_delay_margin`.
+
+# ------------------------------------------------------------------------------ 07.2
+@cache
+def _size_cases() -> tuple[tuple, ...]:
+    rng, out = np.random.default_rng(72), []
+    for _ in range(8):
+        agents = int(rng.integers(2, 6))
+        adjacency = graphs.random_digraph(agents, 0.5, seed=int(rng.integers(1000)))
+        out.append((int(rng.integers(0, 5)), len(graphs.procedure1_edges(adjacency)),
+                    (agents - 1) * int(rng.integers(1, 4))))
+    return tuple(out)
+
+
+def _unknowns(N: int, r: int, d: int) -> int:
+    """Count the unknowns of the model: a system of d + 1 scalar agents with r edges."""
+    edges = [(i, j) for i in range(d + 1) for j in range(d + 1) if i != j][:r]
+    system = MultiAgentSystem(np.zeros((1, 1)), np.ones((1, 1)), np.ones((1, 1)),
+                              graphs.from_edges(edges, d + 1))
+    return hierarchy.Legendre(N).sizes(system, "full")[1]
+
+
+@exercise("07.2", "the price of an order", max_score=2, value=False)
+def check_unknowns(unknowns: Any) -> list:
+    """Check exercise 07.2.
+
+    Exercise 07.2: ``unknowns(N, r, d)``, the number of scalar unknowns of the order-``N``
+    Bessel-Legendre LMI with full matrices, for ``r`` edges and relative state of size ``d``
+    (a symmetric matrix counts each pair of entries once); random ``N, r, d``.
 
     Examples
     --------
-    >>> import lessonlib as ll
-    >>> s = ll.examples.repaired().system
-    >>> check_designed_margin(s, 1.0).sentence.split(":")[0]
-    'too high'
+    >>> check_unknowns(lambda N, r, d: 0).status
+    'not yet'
     """
-    m = number(margin, "exact delay limit")
-    exact = float(uniform_delay_margin(system)[0])
-    if not np.isfinite(exact):
-        raise ValueError("this network is stable for every uniform delay: no limit exists")
-    error = abs(m - exact) / exact
-    if error <= 0.005:
-        return Mark(2, "a certificate is only ever a lower bound of this number.", m)
-    if error <= 0.02:
-        return Mark(1, "within 2 %, not yet within 0.5 %: compute the limit, do not read it "
-                    "off a plot")
-    return Mark(0, "too " + ("high" if m > exact else "low") + ": the limit comes from the "
-                "characteristic roots (lesson 05), not from any LMI")
+    return outputs(unknowns, "unknowns(N, r, d)", _size_cases(),
+                   replaces=[hierarchy.Legendre.sizes])
 
 
-__all__ = ["BOUND_RTOL", "check_bessel_legendre_bounds", "check_designed_margin",
-           "check_unknowns"]
+@check_unknowns.scores
+def _score_unknowns(data: list) -> Mark:
+    def sym(m: int) -> int:
+        return m * (m + 1) // 2
+
+    return cases_mark(data, _size_cases(), _unknowns, 2, "random orders and sizes", {
+        "that counts every entry of the symmetric matrices, not each pair once":
+            lambda N, r, d: ((1 + r * N) * d) ** 2 + 2 * r * d * d,
+        "P acts on zeta, which holds z and N moments per edge, not N moments in all":
+            lambda N, r, d: sym((1 + N) * d) + 2 * r * sym(d),
+        "each edge has an S_k and an R_k besides P":
+            lambda N, r, d: sym((1 + r * N) * d)}, same=lambda a, b: close(a, b, 0.0))
+
+
+# ------------------------------------------------------------------------------ 07.3
+@cache
+def _margin_cases() -> tuple[tuple, ...]:
+    rng, out = np.random.default_rng(73), []
+    while len(out) < 8:
+        n = int(rng.integers(2, 4))
+        A, B = rng.standard_normal((n, n)), rng.standard_normal((n, 1))
+        lam_min = float(rng.uniform(0.3, 1.0))
+        K = examples.lqr_consensus_gain(A, B, lam_min)
+        lam = lam_min * float(rng.uniform(1.0, 4.0))
+        if np.linalg.eigvals(A - lam * B @ K).real.max() < -1e-3 and \
+                _reference(A, B, K, lam).kind == "crosses":
+            out.append((A, B, K, lam))
+    return tuple(out)
+
+
+def _reference(A: np.ndarray, B: np.ndarray, K: np.ndarray, lam: float) -> margins.DelayMargin:
+    """Return the exact margin of ``x' = A x - lam B K x(t - tau)`` (agent 2 follows 1)."""
+    return margins.uniform_delay_margin(MultiAgentSystem(A, B, K, [[0.0, 0.0], [lam, 0.0]]))
+
+
+@exercise("07.3", "a mode's delay margin by the Nyquist argument", max_score=2, value=False)
+def check_mode_margin(margin: Any) -> list:
+    """Check exercise 07.3.
+
+    Exercise 07.3: ``margin(A, B, K, lam)``, the smallest constant delay at which
+    ``x' = A x - lam B K x(t - tau)`` (one input, ``A - lam B K`` Hurwitz) loses stability;
+    random modes, relative tolerance 1e-4.
+
+    Examples
+    --------
+    >>> check_mode_margin(lambda A, B, K, lam: 1.0).status
+    'not yet'
+    """
+    return outputs(margin, "margin(A, B, K, lam)", _margin_cases(),
+                   replaces=[margins.uniform_delay_margin, margins.delay_margin])
+
+
+@check_mode_margin.scores
+def _score_mode_margin(data: list) -> Mark:
+    def tau(*case: Any) -> float:
+        return float(_reference(*case))
+
+    def phase_margin(*case: Any) -> float:
+        return float(_reference(*case)) * _reference(*case).omega
+
+    return cases_mark(data, _margin_cases(), tau, 2, "random modes", {
+        "that is the phase margin in radians: the delay is the phase margin divided by the "
+        "crossover frequency": phase_margin,
+        "that is in degrees; the phase must be in radians": lambda *c: np.degrees(tau(*c))},
+        same=lambda a, b: close(a, b, 1e-4))
