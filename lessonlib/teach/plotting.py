@@ -453,8 +453,8 @@ def regions_figure(regions: Any, title: str = "", forms: Sequence[Any] | None = 
     text, points = _regions(ax, regions, forms)
     ax.set_title(title or "certified (lines) inside exact (grey)", fontsize=10)
     if method:
-        fig.text(0.02, 0.02, f"exact boundary: {method} ({points} points)", fontsize=8,
-                 color="#404040")
+        fig.text(0.02, 0.02, ("" if "exact boundary" in method else "exact boundary: ")
+                 + f"{method} ({points} points)", fontsize=8, color="#404040")
     fig.alt_text = (f"{title}: " if title else "") + text
     return fig
 
