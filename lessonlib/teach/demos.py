@@ -11,25 +11,31 @@ factory                 lesson  controls (and what it shows)
 :func:`inequality_demo` 03      family, seed, h1, h2, tau (Lemmas 2, 3: ``bars``)
 :func:`theorem1_demo`   04      example, variant, structure, slice, taubar1..,
                                 mu1.. (Pi + xi^T Gamma xi, the certified region)
-:func:`example_demo`    05      not yet: waits for the new simulation and roots
-:func:`hierarchy_demo`  07      not yet: waits for lessonlib.beyond.hierarchy
+:func:`example_demo`    05      example, kind, rate, tau1.., variant, structure
+                                (Figure 1; simulation, Theorem 1, exact roots)
+:func:`hierarchy_demo`  07      structure, order, ray, scale (Bessel-Legendre
+                                regions computed once; roots at the point)
 ======================  ======  ==================================================
 """
 
 from __future__ import annotations
 
+import html
 from collections.abc import Callable, Mapping
+from dataclasses import replace
 from typing import Any
 
 import ipywidgets as w
 import numpy as np
 
-from .. import examples, graphs, inequalities, lemma1, lmi, theorem1
+from .. import delays, examples, graphs, inequalities, lemma1, lmi, simulation, theorem1
 from .._format import cnum, cnums, matrices_html, num
+from .._validate import as_system, per_edge
+from ..beyond import compare, hierarchy, roots
 from ..system import MultiAgentSystem
 from ..verdict import Verdict
 from . import plotting
-from .demo import Demo
+from .demo import Demo, status_html
 
 FAMILIES: dict[str, Callable[[int], np.ndarray]] = {
     "paper's graph": lambda N: graphs.paper_graph(),
@@ -487,36 +493,225 @@ def theorem1_demo(example: str = "repaired gain", variant: str = "sound",
     return Theorem1Demo(example, variant, structure, n_rays)
 
 
-# ---------------------------------------------------------------------- lessons 05, 07
-def example_demo(**_: Any) -> Demo:
-    """Lesson 05's demo (not written yet); raises NotImplementedError.
+# --------------------------------------------------------------------------- lesson 05
+KINDS = ("constant", "time-varying")
+"""The delays :func:`example_demo` offers (:func:`lessonlib.examples.delay_profiles`)."""
+T_END = 20.0
+"""Seconds simulated by :func:`example_demo`, as in the paper's Figure 1 (step ``DEMO_DT``)."""
 
-    TODO(teach): per-edge delays (constant, or time-varying with a rate), trajectories as in
-    :func:`lessonlib.teach.plotting.figure1`, and the simulation, Theorem 1 and exact-roots
-    verdicts side by side, once branches ``sim`` and ``exact`` are merged.
+
+class ExampleDemo(Demo):
+    """Lesson 05: per-edge delays, the agents, three answers; see :func:`example_demo`."""
+
+    def __init__(self, example: str = "repaired gain", tau: Any = None,
+                 kind: str = "constant", rate: float = 0.5, variant: str = "sound",
+                 structure: str = "kron") -> None:
+        _one_of("example", example, EXAMPLES)
+        _one_of("delay kind", kind, KINDS)
+        _one_of("variant", variant, VARIANTS.values())
+        _one_of("structure", structure, STRUCTURES.values())
+        self._examples = _examples()
+        r = self._examples[example].system.r
+        tau = per_edge("tau", examples.SIM_DELAYS if tau is None else tau, r)
+        controls = {"example": _dropdown("example", list(EXAMPLES), example),
+                    "kind": _dropdown("delays", list(KINDS), kind),
+                    "rate": _slider("rate |τ'| ≤", rate, 0.0, MU_MAX, 0.01),
+                    **{f"tau{k + 1}": _slider(f"τ{k + 1}", float(tau[k]), 0.0, TAUBAR_MAX, 0.01)
+                       for k in range(r)},
+                    "variant": _dropdown("Theorem 1", list(VARIANTS.items()), variant),
+                    "structure": _dropdown("structure", list(STRUCTURES.items()), structure)}
+        controls["rate"].disabled = kind == "constant"
+        rows = [["example", "kind", "rate"], [f"tau{k + 1}" for k in range(r)],
+                ["variant", "structure"]]
+        super().__init__("The numerical example: delays, agents, three answers (lesson 05)",
+                         controls, rows, size=(10.5, 3.5))
+
+    answers = property(lambda self: dict(self.state["answers"]), doc="The three verdicts: "
+                       "``simulation``, ``Theorem 1`` (at taubar = tau) and ``exact``.")
+    trajectory = property(lambda self: self.state["run"], doc="The simulation shown.")
+
+    def on_control(self, name: str, value: Any) -> bool:
+        """Grey out the rate for constant delays (moving it then changes nothing)."""
+        constant = self.controls["kind"].value == "constant"
+        self.controls["rate"].disabled = constant
+        return not (name == "rate" and constant)
+
+    def compute(self, values: Mapping[str, Any]) -> dict[str, Any]:
+        """Simulate (eq. (6)), check Theorem 1 at taubar = tau, find the rightmost roots."""
+        ex = self._examples[values["example"]]
+        tau = [values[f"tau{k + 1}"] for k in range(ex.system.r)]
+        profiles = examples.delay_profiles(tau, values["kind"], values["rate"])
+        run = simulation.simulate(ex.system, profiles, examples.X0, T_END, simulation.DEMO_DT)
+        result = lmi.check(ex.system, tau, ex.mu, values["variant"], values["structure"])
+        exact = roots.characteristic_roots(ex.system, tau, k=2)
+        return {"run": run, "fits": delays.fits(profiles, tau, ex.mu), "result": result,
+                "answers": {"simulation": run.verdict(), "Theorem 1": result.verdict,
+                            "exact": exact.verdict}, "mu": ex.mu}
+
+    def show(self, state: Mapping[str, Any], figure: Any) -> Verdict:
+        """Draw the agents' states and the delays as in Figure 1; the answers side by side."""
+        axes = self.panels(1, 1, 0.8, **plotting.ROW | {"top": 0.9})
+        state["text"] = plotting._trajectory_panels(axes, state["run"])
+        sim, thm, exact = (state["answers"][k] for k in ("simulation", "Theorem 1", "exact"))
+        fit, rate = state["fits"], sim.evidence.get("rate", np.nan)
+        said = ("the delays fit its bounds" if fit.holds else "the delays do not fit its "
+                "bounds, so it says nothing about them: " + "; ".join(
+                    f"edge {k + 1}: {why}" for k, why in enumerate(fit.reasons) if why))
+        root = cnum(exact.evidence["rightmost_root"], 3)
+        self.details.value = "<br>".join(
+            [status_html(replace(v, subject=f"{name}{where}")) for name, where, v in (
+                ("simulation", f" ({num(T_END)} s, dt = {simulation.DEMO_DT})", sim),
+                ("Theorem 1", f" ({state['result'].form}, τ̄ = τ, μ = {state['mu']})", thm),
+                ("exact", ", the delays held constant at τ", exact))]
+            + [html.escape(said), *map(html.escape, state["run"].notes)])
+        return Verdict(
+            f"simulation {sim.status}", sim.holds,
+            (f"rate {num(rate, 2)} per s · " if np.isfinite(rate) else "") + f"Theorem 1 at "
+            f"τ̄ = τ: {thm.status} ({said.split(',')[0]}) · exact, τ held constant: "
+            f"{exact.status} (rightmost root {root})", state["answers"])
+
+    def describe(self, state: Mapping[str, Any]) -> str:
+        """Describe the trajectories and the delays (plotting's Figure 1 description)."""
+        return state["text"]
+
+
+def example_demo(example: str = "repaired gain", tau: Any = None, kind: str = "constant",
+                 rate: float = 0.5, variant: str = "sound", structure: str = "kron"
+                 ) -> ExampleDemo:
+    """Return lesson 05's demo: a reading, per-edge delays, the agents and three answers.
+
+    Controls ``example``, ``kind`` (``"constant"`` or ``"time-varying"``: between
+    ``tau_k / 2`` and ``tau_k`` at ``rate``), ``rate``, ``tau1``.. (default the delays of
+    Figure 1), ``variant`` and ``structure`` (Theorem 1's form). ``demo.answers`` holds the
+    simulation's verdict (with its measured rate), Theorem 1's at ``taubar = tau`` with the
+    example's ``mu`` (whether the delays fit those bounds: ``demo.state["fits"]``) and the
+    exact one for the delays held constant; ``demo.trajectory`` is the run drawn.
 
     Examples
     --------
-    >>> example_demo()
-    Traceback (most recent call last):
-    ...
-    NotImplementedError: example_demo waits for the new simulation and lessonlib.beyond.roots
+    >>> demo = example_demo()
+    >>> [v.status for v in demo.answers.values()]
+    ['converging', 'not certified', 'stable']
+    >>> demo.set(tau1=0.45, tau2=0.45, tau3=0.45).answers["exact"].status
+    'unstable'
     """
-    raise NotImplementedError("example_demo waits for the new simulation and "
-                              "lessonlib.beyond.roots")
+    return ExampleDemo(example, tau, kind, rate, variant, structure)
 
 
-def hierarchy_demo(**_: Any) -> Demo:
-    """Lesson 07's demo (not written yet); raises NotImplementedError.
+# --------------------------------------------------------------------------- lesson 07
+class HierarchyDemo(Demo):
+    """Lesson 07: the certified regions of Bessel-Legendre orders; see :func:`hierarchy_demo`."""
 
-    TODO(teach): certified regions of Legendre(order) / Wirtinger(order) forms inside the
-    exact region (:func:`lessonlib.teach.plotting.regions_figure`), once ``hier`` is merged.
+    def __init__(self, system: Any = None, k1: int = 0, k2: int = 2,
+                 orders: Mapping[str, Any] | None = None, n_rays: int = 5, tol: float = 5e-3,
+                 exact_rays: int = 64) -> None:
+        self.system = examples.repaired().system if system is None else as_system(system)
+        self.orders = {st: tuple(Ns) for st, Ns in (orders or {"full": (0, 1),
+                                                               "kron": (0, 1)}).items()}
+        [_one_of("structure", st, STRUCTURES.values()) for st in self.orders]
+        self.tol, self.names = tol, {(st, N): compare.form_name((hierarchy.Legendre(N), st))
+                                     for st, Ns in self.orders.items() for N in Ns}
+        self.regions = self._compute(k1, k2, n_rays, exact_rays)
+        first = next(iter(self.orders))
+        edge = np.r_[self.regions.exact]
+        self._top = plotting._nice(1.1 * float(edge[np.isfinite(edge)].max(initial=0.9)))
+        controls = {"structure": _dropdown("structure", [(k, v) for k, v in STRUCTURES.items()
+                                                         if v in self.orders], first),
+                    "order": _dropdown("order N", list(self.orders[first]),
+                                       self.orders[first][-1]),
+                    "ray": w.SelectionSlider(options=[(f"{np.degrees(q):.0f}°", i) for i, q in
+                                                      enumerate(self.regions.angles)],
+                                             value=0, description="ray θ", style=_STYLE,
+                                             continuous_update=False),
+                    "scale": _slider("α", 0.5 * self._top, 0.0, self._top, 0.01)}
+        super().__init__("Bessel-Legendre orders: certified inside exact (lesson 07)",
+                         controls, size=(8.4, 3.8))
+
+    def _compute(self, k1: int, k2: int, n_rays: int, exact_rays: int) -> Any:
+        """Compute the exact region (compare.slice_regions), then each order's, said plainly."""
+        forms = [(hierarchy.Legendre(N), st) for st, N in self.names]
+        print(f"hierarchy_demo: the exact region on {exact_rays} rays and "
+              f"{compare.form_name(forms[0])} on {n_rays} rays ...", flush=True)
+        regions = compare.slice_regions(self.system, 0.0, k1, k2, n_rays, forms[:1], self.tol,
+                                        exact_rays)
+        certified = dict(regions.certified)
+        for i, form in enumerate(forms[1:], 2):
+            print(f"hierarchy_demo: {i}/{len(forms)}, {compare.form_name(form)} on {n_rays} "
+                  "rays ...", flush=True)
+            certified[compare.form_name(form)] = lmi.region(self.system, 0.0, k1, k2, n_rays,
+                                                            *form, self.tol)
+        print("hierarchy_demo: done; a move now looks up a radius and finds the roots at the "
+              "point", flush=True)
+        return replace(regions, certified=certified)
+
+    def on_control(self, name: str, value: Any) -> bool:
+        """Offer the orders computed for the structure chosen."""
+        if name == "structure":
+            with self.quiet():
+                self.controls["order"].options = list(self.orders[value])
+        return True
+
+    def compute(self, values: Mapping[str, Any]) -> dict[str, Any]:
+        """Look up the order's radius on the ray; find the rightmost roots at the point."""
+        name = self.names[values["structure"], values["order"]]
+        q, alpha = self.regions.angles[values["ray"]], values["scale"]
+        d = np.zeros(self.system.r)
+        d[self.regions.k1], d[self.regions.k2] = np.cos(q), np.sin(q)
+        radius = self.regions.certified[name].radii[values["ray"]]
+        found = roots.characteristic_roots(self.system, alpha * d, k=4)
+        return {"name": name, "radius": radius, "point": alpha * d, "roots": found,
+                "ray": (np.cos(q), np.sin(q))}
+
+    def show(self, state: Mapping[str, Any], figure: Any) -> Verdict:
+        """Draw the region with the ray and the point, and the rightmost roots at the point."""
+        left, right = self.panels(1, 1, left=0.09, right=0.8, bottom=0.15, top=0.88, wspace=0.3)
+        text, _ = plotting._regions(left, self.regions, [state["name"]])
+        left.set_xlim(0, self._top)
+        left.set_ylim(0, self._top)
+        (c, s), r, alpha = state["ray"], float(state["radius"]), self.values()["scale"]
+        x, y = alpha * c, alpha * s
+        holds = True if alpha <= r else None if alpha <= r + self.tol else False
+        word = {True: "certified", None: "within the search tolerance", False: "not certified"}
+        left.plot([0, 2 * self._top * c], [0, 2 * self._top * s], ":", color="#555555", lw=1)
+        marker, colour, _, shape = _MARKS[{True: "yes", None: "undecided", False: "no"}[holds]]
+        left.plot(x, y, marker, color=colour, ms=10, clip_on=False)
+        left.set_title(f"{state['name']}: {word[holds]}", fontsize=10)
+        exact = state["roots"].verdict
+        state["texts"] = (text + f"; the point ({num(x, 3)}, {num(y, 3)}, a {shape}) is "
+                          f"{word[holds]}", plotting._eigenvalues(
+                              right, [("roots", state["roots"].roots, "x")],
+                              "rightmost roots at the point"))
+        self.details.value = html.escape(self.regions.method) + "<br>" + status_html(exact)
+        point = ", ".join(num(v, 3) for v in state["point"])
+        return Verdict(word[holds], holds, f"{state['name']} on the segment to τ = ({point}) "
+                       f"(its radius on this ray {num(r, 4)}, to ±{num(self.tol)}"
+                       f"{'' if getattr(state['radius'], 'decided', True) else ', undecided'}); "
+                       f"exact at the point: {exact.status}", {"exact": exact, "radius": r})
+
+    def describe(self, state: Mapping[str, Any]) -> str:
+        """Describe the regions with the point, and the roots."""
+        return _panels(*state["texts"])
+
+
+def hierarchy_demo(system: Any = None, k1: int = 0, k2: int = 2,
+                   orders: Mapping[str, Any] | None = None, n_rays: int = 5, tol: float = 5e-3,
+                   exact_rays: int = 64) -> HierarchyDemo:
+    """Return lesson 07's demo: each Bessel-Legendre order's certified region, computed once.
+
+    At construction (progress printed) the exact region of the slice ``(taubar_k1,
+    taubar_k2)`` (others 0, constant delays) and each order's certified region on ``n_rays``
+    rays (:func:`lessonlib.beyond.compare.slice_regions`, ``demo.regions``, certified keyed by
+    ``demo.names[structure, order]``); ``orders`` by structure, default 0 and 1 in each. Then
+    controls ``structure``, ``order``, ``ray`` (an index of ``demo.regions.angles``) and
+    ``scale`` (``alpha``: the point ``alpha (cos theta, sin theta)``) look up whether the order
+    certifies the segment to the point (to ``demo.tol``) and find the rightmost roots there.
 
     Examples
     --------
-    >>> hierarchy_demo()
-    Traceback (most recent call last):
-    ...
-    NotImplementedError: hierarchy_demo waits for lessonlib.beyond.hierarchy
+    >>> demo = hierarchy_demo(orders={"kron": (0,)}, n_rays=2, tol=0.05, exact_rays=4)
+    ... # doctest: +ELLIPSIS
+    hierarchy_demo: ...
+    >>> demo.set(ray=0, scale=0.01).verdict.status, demo.verdict.evidence["exact"].status
+    ('certified', 'stable')
     """
-    raise NotImplementedError("hierarchy_demo waits for lessonlib.beyond.hierarchy")
+    return HierarchyDemo(system, k1, k2, orders, n_rays, tol, exact_rays)

@@ -277,24 +277,41 @@ def _delay_window(t: np.ndarray, tau: np.ndarray) -> float:
     return end if max(periods) == 0 else min(end, max(1.5 * max(periods), 0.5))
 
 
+ROW = {"left": 0.06, "right": 0.83, "bottom": 0.17, "top": 0.8, "wspace": 0.3}
+"""Where :func:`figure1`'s panels sit (a demo lays its own out the same way)."""
+
+
 def _trajectory_row(fig: Any, traj: Any) -> str:
     """Draw one simulation: a panel per state component, then the delays zoomed in."""
+    n = np.shape(traj.x)[2]
+    axes = fig.subplots(1, n + 1, gridspec_kw={"width_ratios": [1] * n + [0.8]})
+    fig.subplots_adjust(**ROW)
+    return _trajectory_panels(axes, traj)
+
+
+def _trajectory_panels(axes: Sequence[Any], traj: Any) -> str:
+    """Draw a simulation on ``n + 1`` axes (states, then delays); return the description."""
     t, x, tau = np.asarray(traj.t), np.asarray(traj.x), np.asarray(traj.delays)
     N, n, r = x.shape[1], x.shape[2], tau.shape[1]
-    axes = fig.subplots(1, n + 1, gridspec_kw={"width_ratios": [1] * n + [0.8]})
-    fig.subplots_adjust(left=0.06, right=0.83, bottom=0.17, top=0.8, wspace=0.3)
     big = np.abs(x).max() > 1e3 * max(1.0, np.abs(x[0]).max())
     for c, ax in enumerate(axes[:n]):
         for i in range(N):
             ax.plot(t, x[:, i, c], lw=1.6, color=COLOURS[i % 10], label=f"agent {i + 1}")
-        if big:  # a diverging run: keep the start visible
+        span = _steady(ax, "_span", 1.05 * float(np.abs(x[..., c]).max(initial=1e-3)))
+        if big:  # a diverging run: symlog keeps its start visible, about 3 ticks a side
             lin = 10.0 ** np.ceil(np.log10(max(1.0, float(np.abs(x[0]).max()))))
             ax.set_yscale("symlog", linthresh=lin)
+            step = max(1, int(np.ceil(np.log10(span / lin) / 3)))
+            up = lin * 10.0 ** np.arange(step, np.log10(span / lin) + 1e-9, step)
+            ax.set_yticks(np.r_[-up[::-1], 0.0, up])
+        else:
+            ax.set_yscale("linear")
+        ax.set_ylim(-span, span)  # steady limits: a demo's small move redraws only the data
         ax.set_title(f"state {c + 1}: $x_{{i,{c + 1}}}(t)$" + (" (symlog)" if big else ""),
                      fontsize=10)
         ax.set_xlabel("t (s)")
-    axes[0].legend(fontsize=8, loc="best")
-    window = _delay_window(t, tau)
+    _kept_legend(axes[0], loc="upper right")  # a demo's move redraws it only if it changes
+    window = _steady(axes[n], "_window", _delay_window(t, tau))
     ax, profiles = axes[n], getattr(traj, "profiles", None)
     fine = np.linspace(0.0, window, 400)
     keep = t <= window
@@ -310,7 +327,7 @@ def _trajectory_row(fig: Any, traj: Any) -> str:
                 lw=1.5, color=colour, label=label)
         ax.axhline(bound, color=colour, ls="--", lw=1.0)
     ax.set_xlim(0, window)
-    ax.set_ylim(0, 1.15 * max(float(tau.max()), 1e-3))
+    ax.set_ylim(0, _steady(ax, "_top", 1.15 * max(float(tau.max()), 1e-3)))
     ax.set_title(f"delays τ_k(t), first {num(window, 2)} s", fontsize=10)
     ax.set_xlabel("t (s)")
     ax.legend(fontsize=8, loc="upper left", bbox_to_anchor=(1.03, 1.0), title="dashed: bounds",
@@ -429,22 +446,39 @@ def regions_figure(regions: Any, title: str = "", forms: Sequence[Any] | None = 
     reaches 0.5 on the τ̄1 axis and 0.5 on the τ̄2 axis; certified by sound/kron (solid
     line): 0.2 and 0.2'
     """
-    get = (lambda k, d=None: regions.get(k, d)) if isinstance(regions, Mapping) else \
-        (lambda k, d=None: getattr(regions, k, d))
-    angles, method = get("angles"), get("method", "")
-    a, b = (f"τ̄{int(get(k, d)) + 1}" for k, d in (("k1", 0), ("k2", 1)))
+    method = _get(regions, "method", "")
     fig = new_figure(5.6, 4.8)
     ax = fig.subplots()
     fig.subplots_adjust(bottom=0.17 if method else 0.12)
-    ex, ey = _polyline(get("exact"), angles)
+    text, points = _regions(ax, regions, forms)
+    ax.set_title(title or "certified (lines) inside exact (grey)", fontsize=10)
+    if method:
+        fig.text(0.02, 0.02, f"exact boundary: {method} ({points} points)", fontsize=8,
+                 color="#404040")
+    fig.alt_text = (f"{title}: " if title else "") + text
+    return fig
+
+
+def _get(regions: Any, key: str, default: Any = None) -> Any:
+    return regions.get(key, default) if isinstance(regions, Mapping) else getattr(
+        regions, key, default)
+
+
+def _regions(ax: Any, regions: Any, forms: Sequence[Any] | None = None) -> tuple[str, int]:
+    """Draw the exact region and the certified ones (:func:`regions_figure`) on ``ax``.
+
+    Returns the description and the number of exact boundary points drawn.
+    """
+    angles, method = _get(regions, "angles"), _get(regions, "method", "")
+    a, b = (f"τ̄{int(_get(regions, k, d)) + 1}" for k, d in (("k1", 0), ("k2", 1)))
+    ex, ey = _polyline(_get(regions, "exact"), angles)
     fin = np.isfinite(ex) & np.isfinite(ey)
     ax.fill(np.r_[0.0, ex[fin], 0.0], np.r_[0.0, ey[fin], 0.0], color="#d9d9d9",
             label="exact (constant delays)")
     ax.plot(ex[fin], ey[fin], color="#737373", lw=1.0)
-    certified = get("certified", {})
-    shown = list(certified) if forms is None else list(forms)
+    certified = _get(regions, "certified", {})
     parts = []
-    for n, form in enumerate(shown):
+    for n, form in enumerate(list(certified) if forms is None else list(forms)):
         x, y = _polyline(certified[form], angles)
         label = form_label(form)
         dashed = "paper" in label
@@ -456,17 +490,12 @@ def regions_figure(regions: Any, title: str = "", forms: Sequence[Any] | None = 
     ax.set_ylim(0, 1.08 * ax.get_ylim()[1])
     ax.set_xlabel(a)
     ax.set_ylabel(b)
-    ax.set_title(title or "certified (lines) inside exact (grey)", fontsize=10)
     ax.legend(fontsize=8, loc="upper right")
-    if method:
-        fig.text(0.02, 0.02, f"exact boundary: {method} ({fin.sum()} points)", fontsize=8,
-                 color="#404040")
 
     def reach(v: np.ndarray) -> str:
         return num(v, 3) if np.isfinite(v) else "beyond the search"
 
-    fig.alt_text = ((f"{title}: " if title else "") + f"in the plane of the delay bounds {a} "
-                    f"and {b}: the exact stable region (grey{'; ' + method if method else ''}) "
-                    f"reaches {reach(ex[0])} on the {a} axis and {reach(ey[-1])} on the {b} "
-                    "axis" + ("; certified by " + "; ".join(parts) if parts else ""))
-    return fig
+    return (f"in the plane of the delay bounds {a} and {b}: the exact stable region (grey"
+            f"{'; ' + method if method else ''}) reaches {reach(ex[0])} on the {a} axis and "
+            f"{reach(ey[-1])} on the {b} axis" + ("; certified by " + "; ".join(parts)
+                                                  if parts else ""), int(fin.sum()))
