@@ -297,6 +297,12 @@ ll.teach.plotting.regions_figure(regions, "full matrices: Jensen (N = 0) and Wir
 # %% tags=["figure"]
 ll.teach.plotting.regions_figure(regions, "I ⊗ X: the orders stall far inside", forms=kron)
 
+# %% [markdown]
+# Only the dots on the five rays are computed: the straight lines between them are drawn for
+# the eye, and where the exact boundary bends between two rays a line may cut across it. The
+# area ratios below are those of the polygons through the dots (more rays, with
+# `hierarchy_demo(n_rays=9)`, cost more time when the demo is built).
+
 # %%
 print("certified area / exact area in this slice:",
       ", ".join(f"{name} {regions.area_ratio(name):.2f}" for name in full + kron))

@@ -42,7 +42,8 @@ def test_html_command_renders_the_lesson_with_the_demo_snapshot(tmp_path):
                            r"demo", page, flags=re.S)
     assert len(snapshots) == 1, f"expected the graph demo's snapshot once, found {len(snapshots)}"
     snap = snapshots[0]
-    text = html.unescape(re.sub(r"<[^>]+>", " ", snap))
+    inline = re.sub(r"</?(?:b|i|span)\b[^>]*>", "", snap)  # inline tags join their words
+    text = html.unescape(re.sub(r"<[^>]+>", " ", inline))
     text = re.sub(r"\s+", " ", text)
     demo = ll.teach.demos.graph_demo()  # what the lesson's cell displays, computed here
     assert demo.title in text
@@ -52,7 +53,7 @@ def test_html_command_renders_the_lesson_with_the_demo_snapshot(tmp_path):
     assert f"agents N = {demo.controls['N'].value}" in text
     images = re.findall(r"src=[\"']data:image/png;base64,([A-Za-z0-9+/=]+)[\"']", snap)
     assert len(images) == 1
-    assert _png_size(base64.b64decode(images[0])) == _png_size(demo.png())
+    assert _png_size(base64.b64decode(images[0])) == _png_size(demo.png)
     # no widget views: they would need the saved state and unpkg.com's renderer to show
     assert "application/vnd.jupyter.widget-view+json" not in page
     assert "Error displaying widget" not in page
