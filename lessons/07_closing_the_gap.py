@@ -300,8 +300,9 @@ ll.teach.plotting.regions_figure(regions, "I ⊗ X: the orders stall far inside"
 # %% [markdown]
 # Only the dots on the five rays are computed: the straight lines between them are drawn for
 # the eye, and where the exact boundary bends between two rays a line may cut across it. The
-# area ratios below are those of the polygons through the dots (more rays, with
-# `hierarchy_demo(n_rays=9)`, cost more time when the demo is built).
+# area ratios below compare polygons through the points on the same five rays, the exact
+# region's included (more rays, `hierarchy_demo(n_rays=9)`, cost more time when the demo is
+# built).
 
 # %%
 print("certified area / exact area in this slice:",
