@@ -147,8 +147,8 @@ def test_the_site_builds_from_a_copy_of_the_repository(site, pages, capsys):
                  *(f"notebooks/{lesson}.html" for lesson in LESSONS)):
         assert (site["out"] / name).is_file(), f"{name} is missing"
     assert 'id="lessonlib.graphs.laplacian"' in pages["api/lessonlib.graphs.html"].text
-    api = pages["api/lessonlib.teach.plotting.html"].text  # numpydoc's sections, rendered
-    assert 'id="lessonlib.teach.plotting.describe_graph"' in api
+    api = pages["api/lessonlib.lmi.html"].text  # numpydoc's sections, rendered
+    assert 'id="lessonlib.lmi.check"' in api
     assert '<dt class="field-odd">Parameters' in api and 'class="rubric">Examples' in api
 
 
