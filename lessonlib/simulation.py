@@ -1,22 +1,21 @@
 """What the agents do: the delayed network of eq. (6), simulated to fourth order.
 
-:func:`simulate` integrates eq. (6), ``x' = (I_N kron A) x - sum_k (L_k kron BK) x(t - tau_k)``
-(edge ``k = (i, j)`` adds ``a_ij BK (x_j - x_i)(t - tau_k(t))`` to agent ``i``) for agent 1 and
-Lemma 1's ``z_i = x_1 - x_{i+1}`` (eqs. (7), (23)), then ``x_{i+1} = x_1 - z_i``: the consensus
-error is resolved to rounding even when the agents' states grow. :func:`simulate_dde` takes any
-:class:`lessonlib.dde.LinearDDE`. Both step with :func:`method_of_steps` (lesson 05 reads it);
-around it the library puts the breakpoints on the grid (``t = 0``, the delays' kinks, their
-arrivals through the delays), so the order stays 4; chooses the step; shortens a step longer
-than the smallest delay or iterates the steps that read their own interval (``.notes`` says
-which); and estimates the cost first.
+:func:`simulate` integrates eq. (6) for agent 1 and Lemma 1's ``z_i = x_1 - x_{i+1}`` (eqs. (7),
+(23)), then ``x_{i+1} = x_1 - z_i``: the consensus error is resolved to rounding even when the
+agents' states grow. :func:`simulate_dde` takes any :class:`lessonlib.dde.LinearDDE`. Both step
+with :func:`method_of_steps` on a grid through the breakpoints (``t = 0``, the delays' kinks,
+their arrivals through the delays), so the order stays 4; the step is chosen, shortened or
+iterated where it would read its own interval (``.notes`` says which), and the cost estimated
+first (``docs/methods.md``, section 2).
 """
 
 from __future__ import annotations
 
 import math
+from collections import namedtuple
 from collections.abc import Callable, Sequence
 from functools import cached_property
-from typing import Any, NamedTuple
+from typing import Any
 
 import numpy as np
 from numpy.typing import ArrayLike
@@ -29,29 +28,21 @@ from .delays import Profile, Sawtooth, _evaluate, _profiles
 from .system import MultiAgentSystem
 from .verdict import Verdict
 
-#: A fixed step for the 3-agent slider demos: over 20 s, on the three readings of
-#: :mod:`lessonlib.examples` with the delays of Figure 1, sinusoidal ones or none, its error
-#: is below ``1e-6 max(1, max |x|)`` (``benchmarks/simulation.py``).
-DEMO_DT = 0.015
-#: The default step, ``DT_FACTOR / rho`` (``rho`` bounds the rates, at most 1/8 of the
-#: delays' time scales), kept the error below ``1e-6 max(1, max |x|)`` on the benchmarks.
-DT_FACTOR = 0.15
-#: A run stops when ``max |state|`` passes ``SIZE_CAP max(1, max |x0|)``, or overflows.
-SIZE_CAP = 1e200
-#: Jumps of ``x^(m)``, ``m <= MAX_ORDER``, go on the grid (at most MAX_BREAKPOINTS); a step
-#: that reads its own interval iterates up to MAX_SWEEPS times; zero delays on a state of at
-#: most DENSE numbers go into its undelayed matrix. The verdict judges the last TAIL of a run
-#: in at most WINDOWS windows, decides on a change by DECIDE_FACTOR, and counts the peaks and
-#: troughs of the error that stand out by a factor DEPTH as oscillation.
-MAX_ORDER, MAX_BREAKPOINTS, MAX_SWEEPS, DENSE = 3, 50_000, 60, 32
+#: The fixed step of the 3-agent slider demos and the default step's factor (``DT_FACTOR /
+#: rho``, ``rho`` a bound on the rates, at most 1/8 of the delays' time scales): both keep the
+#: error below ``1e-6 max(1, max |x|)`` over 20 s on the readings of :mod:`lessonlib.examples`
+#: with the delays of Figure 1, sinusoidal ones or none (``benchmarks/simulation.py``).
+DEMO_DT, DT_FACTOR = 0.015, 0.15
+#: A run stops when ``max |state|`` passes ``SIZE_CAP max(1, max |x0|)``, or overflows. Jumps
+#: of ``x^(m)``, ``m <= MAX_ORDER``, go on the grid (at most MAX_BREAKPOINTS); a step that
+#: reads its own interval iterates up to MAX_SWEEPS times; zero delays on a state of at most
+#: DENSE numbers go into its undelayed matrix.
+SIZE_CAP, MAX_ORDER, MAX_BREAKPOINTS, MAX_SWEEPS, DENSE = 1e200, 3, 50_000, 60, 32
+#: The verdict judges the last TAIL of a run in at most WINDOWS windows, decides on a change by
+#: DECIDE_FACTOR, and counts the peaks and troughs of the error that stand out by DEPTH.
 TAIL, WINDOWS, DECIDE_FACTOR, DEPTH = 0.5, 8, 2.0, 1.5
-
-
-class _Terms(NamedTuple):  # term q adds M[q] x_j[q](t - tau_k[q](t)) to block i[q]; by i
-    i: np.ndarray
-    j: np.ndarray
-    k: np.ndarray
-    M: np.ndarray
+# term ``q`` adds ``M[q] x_j[q](t - tau_k[q](t))`` to block ``i[q]``; sorted by ``i``.
+_Terms = namedtuple("_Terms", "i j k M")
 
 
 def method_of_steps(A: np.ndarray, C: Any, j: np.ndarray, k: np.ndarray, s: np.ndarray,
@@ -60,16 +51,15 @@ def method_of_steps(A: np.ndarray, C: Any, j: np.ndarray, k: np.ndarray, s: np.n
                     blocks: Sequence[tuple[int, int, bool]], cap: float = math.inf) -> int:
     """Integrate ``x_p'(t) = A x_p(t) + sum_{q: i_q = p} M_q x_{j_q}(t - tau_{k_q}(t))`` by RK4.
 
-    Blocks ``x_p`` are agents for eq. (6), where edge ``k = (i, j)`` gives the terms
-    ``a_ij BK x_j`` and ``-a_ij BK x_i`` into agent ``i``. ``A`` (n x n) is every block's own
-    dynamics; lookup ``q`` reads block ``j[q]`` through delay ``k[q]``; the sparse ``C`` puts
-    each term's ``M`` at block (its ``i``, its lookup). For the steps advanced, from the first
-    block's start ``b0``, ``s[m - b0, :, k]`` is ``t - tau_k(t)`` at the stages ``t_m``,
-    ``t_m + h/2``, ``t_{m+1}`` of step ``m``. ``X``, ``R``, ``L`` (``(len(t), P, n)``: ``x``,
-    ``x'(t_m+)``, ``x'(t_m-)``) are filled in place; ``past(times, p)`` is block ``p[q]`` at
-    ``times[q] <= 0``. In ``blocks``, ``(b, e, False)``: steps ``b..e-1`` read ``x`` only up to
-    ``t_b``; ``(b, b + 1, True)``: a step that reads itself, iterated. Returns the last point
-    computed (early if ``max |x|`` passed ``cap``).
+    The blocks ``x_p`` of eq. (6) are ``x_1, z_1, ..., z_{N-1}``; ``A`` (n x n) is every
+    block's own dynamics; lookup ``q`` reads block ``j[q]`` through delay ``k[q]``; the sparse
+    ``C`` puts each term's ``M`` at block (its ``i``, its lookup). ``s[m - b0, :, k]`` is
+    ``t - tau_k(t)`` at the stages ``t_m``, ``t_m + h/2``, ``t_{m+1}`` (``b0``: the first
+    block's start). ``X``, ``R``, ``L`` (``(len(t), P, n)``: ``x``, ``x'(t_m+)``, ``x'(t_m-)``)
+    are filled in place; ``past(times, p)`` is block ``p[q]`` at ``times[q] <= 0``. In
+    ``blocks``, ``(b, e, False)``: steps ``b..e-1`` read ``x`` only up to ``t_b``; ``(b, b + 1,
+    True)``: a step that reads itself, iterated. Returns the last point computed (early if
+    ``max |x|`` passed ``cap``).
 
     Examples
     --------
@@ -226,20 +216,12 @@ def _blocks(s: np.ndarray, t: np.ndarray, b0: int) -> list[tuple[int, int, bool]
     return out
 
 
-class _Problem(NamedTuple):
-    """One equation with its checked inputs, solved at any step by :func:`_solve`."""
-
-    A: np.ndarray
-    terms: _Terms
-    profiles: tuple[Profile, ...]
-    y0: np.ndarray  # (P, n): the blocks at t = 0
-    past: Callable[[np.ndarray], np.ndarray] | None  # times -> the blocks, (len, P, n)
-    start: np.ndarray  # the lowest derivative of each block (agent) that jumps at t = 0
-    marks: _Terms  # the agents' terms, whose blocks carry the breakpoints (eq. (6))
-    t_end: float
-    rho: float  # a bound on the rates
-    what: str
-    system: MultiAgentSystem | None = None
+# one equation with its checked inputs, solved at any step by _solve: y0, the blocks at t = 0
+# (P, n); past(times), the blocks before (len, P, n), or None for constant; start, the lowest
+# derivative of each block that jumps at t = 0; marks, the terms whose blocks carry the
+# breakpoints (eq. (6)'s agents); rho, a bound on the rates
+_Problem = namedtuple("_Problem", "A terms profiles y0 past start marks t_end rho what system",
+                      defaults=[None])
 
 
 def _step(pb: _Problem, terms: _Terms, dt: float | None, notes: list) -> tuple[float, bool]:
@@ -304,16 +286,17 @@ def _solve(pb: _Problem, dt: float | None) -> dict[str, Any]:
     if stop:
         notes.append(f"stopped at t = {t[keep - 1]:.4g} of {pb.t_end:g}: " + (
             "the state overflowed" if stop == "overflow" else f"max |x| passed {cap:.3g}"))
-    return {"t": t[:keep], "dt": dt, "notes": notes, "breakpoints": breaks, "stop": stop,
-            "iterated": iterated, "X": X[:keep].reshape(keep, P, nb),
-            "R": R[:keep].reshape(keep, P, nb), "L": L[:keep].reshape(keep, P, nb)}
+    X, R, L = (Y[:keep].reshape(keep, P, nb) for Y in (X, R, L))
+    return {"t": t[:keep], "dt": dt, "notes": notes, "breakpoints": breaks, "stop_reason": stop,
+            "stopped": bool(stop), "iterated": iterated, "_X": X, "_R": R, "_L": L}
 
 
 # ----------------------------------------------------------------------- the results
 class DDETrajectory:
     """A simulated :class:`lessonlib.dde.LinearDDE`: ``.t`` and ``.x``, shape (len(t), d).
 
-    Also ``.delays`` (``tau_k`` on ``.t``), ``.at(times)``, ``.notes``, ``.dt``, ``.stopped``.
+    Also ``.delays`` (``tau_k`` on ``.t``), ``.at(times)``, ``.notes``, ``.dt``,
+    ``.breakpoints``, ``.iterated`` (the steps iterated), ``.stopped`` and ``.stop_reason``.
 
     Examples
     --------
@@ -325,17 +308,15 @@ class DDETrajectory:
     """
 
     def __init__(self, problem: _Problem, sol: dict[str, Any]) -> None:
-        self._problem, self._sol, self.profiles = problem, sol, problem.profiles
-        for name in ("t", "dt", "notes", "breakpoints", "iterated"):
-            setattr(self, name, sol[name])
-        self.stop_reason, self.stopped = sol["stop"], bool(sol["stop"])
+        self._problem, self.profiles = problem, problem.profiles
+        vars(self).update(sol)
 
     _x = staticmethod(lambda y: y.reshape(*y.shape[:-2], -1))  # the state from the blocks
 
     @cached_property
     def x(self) -> np.ndarray:
         """The state on the grid."""
-        return self._x(self._sol["X"])
+        return self._x(self._X)
 
     @cached_property
     def delays(self) -> np.ndarray:
@@ -344,15 +325,15 @@ class DDETrajectory:
 
     def at(self, times: ArrayLike) -> np.ndarray:
         """Return the state at any ``times`` of the run (cubic-Hermite dense output, O(h^4))."""
-        u, t = np.asarray(times, dtype=float), self.t
-        if u.size and not (np.all(np.isfinite(u)) and 0 <= u.min() and u.max() <= t[-1]):
+        u, t = real_array("times", times), self.t
+        if u.size and not (0 <= u.min() and u.max() <= t[-1]):
             raise ValueError(f"times must lie in [0, {t[-1]:g}], the simulated interval")
         m = np.clip(np.searchsorted(t, u.ravel()) - 1, 0, max(t.size - 2, 0))
-        h = (t[m + 1] - t[m])[:, None, None] if t.size > 1 else np.ones((u.size, 1, 1))
-        th = (u.ravel() - t[m])[:, None, None] / h
-        X, R, L = self._sol["X"], self._sol["R"], self._sol["L"]
-        y = ((1 + 2 * th) * (1 - th) ** 2 * X[m] + th**2 * (3 - 2 * th) * X[m + 1]
-             + th * (1 - th) ** 2 * h * R[m] - th**2 * (1 - th) * h * L[m + 1])
+        m1 = np.minimum(m + 1, t.size - 1)  # m1 = m: a run stopped at t = 0
+        h = (t[m1] - t[m])[:, None, None]
+        th = (u.ravel() - t[m])[:, None, None] / np.where(h > 0, h, 1.0)
+        y = ((1 + 2 * th) * (1 - th) ** 2 * self._X[m] + th**2 * (3 - 2 * th) * self._X[m1]
+             + th * (1 - th) ** 2 * h * self._R[m] - th**2 * (1 - th) * h * self._L[m1])
         return self._x(y).reshape(*u.shape, *self.x.shape[1:])
 
     def estimate_error(self) -> float:
@@ -364,6 +345,11 @@ class DDETrajectory:
     def __repr__(self) -> str:
         return (f"{type(self).__name__}(t in [0, {num(self.t[-1])}], {self.t.size - 1} steps, "
                 f"dt = {num(self.dt, 3)}{', stopped: ' * self.stopped}{self.stop_reason})")
+
+
+def _relative(y: np.ndarray) -> np.ndarray:
+    """``(x_1, x_1 - x_2, ..., x_1 - x_N)`` (eq. (23), ``x_1`` kept): its own inverse."""
+    return np.concatenate((y[..., :1, :], y[..., :1, :] - y[..., 1:, :]), axis=-2)
 
 
 class Trajectory(DDETrajectory):
@@ -383,16 +369,12 @@ class Trajectory(DDETrajectory):
     """
 
     system = property(lambda self: self._problem.system, doc="The simulated system.")
-
-    def _x(self, y: np.ndarray) -> np.ndarray:
-        x = y[..., :1, :] - y  # x_{p+1} = x_1 - z_p
-        x[..., 0, :] = y[..., 0, :]
-        return x
+    _x = staticmethod(_relative)
 
     @cached_property
     def z(self) -> np.ndarray:
         """Lemma 1's ``z_i = x_1 - x_{i+1}`` (eq. (23)), shape (len(t), N - 1, n)."""
-        return self._sol["X"][:, 1:]
+        return self._X[:, 1:]
 
     @cached_property
     def consensus_error(self) -> np.ndarray:
@@ -428,7 +410,7 @@ def consensus_verdict(t: ArrayLike, error: ArrayLike, stopped: str = "") -> Verd
     >>> consensus_verdict(t, 1 + 0.1 * np.sin(t)).status
     'undecided'
     """
-    t, e = np.asarray(t, dtype=float), real_array("error", error)  # finite: runs stop before inf
+    t, e = real_array("t", t), real_array("error", error)  # finite: runs stop before inf
     if t.ndim != 1 or e.shape != t.shape or t.size < 2 or not np.all(np.diff(t) > 0):
         raise ValueError(f"t, error must be 1-D, t increasing; got {t.shape}, {e.shape}")
     ev = {"rate": math.nan, "uncertainty": math.nan, "window": math.nan, "stopped": stopped}
@@ -479,46 +461,44 @@ def consensus_verdict(t: ArrayLike, error: ArrayLike, stopped: str = "") -> Verd
 
 
 # ------------------------------------------------------------------------ the front ends
-def _inputs(name: str, value: ArrayLike, shape: tuple[int, ...], t_end: float,
-            dt: float | None, history: Any, to_blocks: Callable[[np.ndarray], np.ndarray]
-            ) -> tuple[np.ndarray, Any, np.ndarray, float, float | None]:
-    """Check ``x0``, the history, ``t_end`` and ``dt``; return them in the integrated blocks."""
-    x0 = real_array(name, value)
-    if x0.shape != shape:
-        raise ValueError(f"{name} must have shape {shape}; got {x0.shape}")
-    t_end = finite_scalar("t_end", t_end, minimum=0)
-    dt = None if dt is None else finite_scalar("dt", dt, minimum=0)
-    y0 = to_blocks(x0)
-    if history is None:
-        return y0, None, np.ones(y0.shape[0], dtype=int), t_end, dt
-    if not callable(history):
-        raise ValueError(f"history must be a callable of t <= 0 returning shape {shape}")
-
-    def one(u: float) -> np.ndarray:
-        try:
-            v = np.asarray(history(u), dtype=float)
-        except Exception as exc:
-            raise ValueError(f"history({u:g}) failed: {type(exc).__name__}: {exc}") from exc
-        if v.shape != shape or not np.all(np.isfinite(v)):
-            raise ValueError(f"history(t) must be finite, of shape {shape}; at {u:g}: {v}")
-        return v
-
-    def past(times: np.ndarray) -> np.ndarray:
-        u, inv = np.unique(times, return_inverse=True)
-        return to_blocks(np.array([one(float(v)) for v in u]))[inv.ravel()]
-
-    jumps = np.any(np.abs(one(0.0) - x0).reshape(len(y0), -1) > 1e-12 * max(1, abs(x0).max()), 1)
-    return y0, past, np.where(jumps, 0, 1), t_end, dt
-
-
-def _checked(delays: Any, labels: Sequence[str]) -> tuple[Profile, ...]:
+def _problem(delays: Any, labels: Sequence[str], x0: ArrayLike, shape: tuple[int, ...],
+             t_end: float, dt: float | None, history: Any,
+             to_blocks: Callable[[np.ndarray], np.ndarray], **model: Any
+             ) -> tuple[_Problem, float | None]:
+    """Check the delays, ``x0``, the history, ``t_end`` and ``dt``; pose them in the blocks."""
     profiles = _profiles(delays, len(labels))
+    _evaluate(profiles, [0.0])  # a profile that raises says so here, named
     for label, p in zip(labels, profiles, strict=True):
-        _evaluate([p], [0.0])  # a profile that raises says so here, named
         if p.tau_min < 0 or p.rate_bound >= 1:
             raise ValueError(f"{label}: the method of steps and Theorem 1 need tau >= 0 and sup "
                              f"tau'(t) < 1; got {p.tau_min:g} and {p.rate_bound:g}")
-    return profiles
+    x0 = real_array("x0", x0)
+    if x0.shape != shape:
+        raise ValueError(f"x0 must have shape {shape}; got {x0.shape}")
+    t_end = finite_scalar("t_end", t_end, minimum=0)
+    dt = None if dt is None else finite_scalar("dt", dt, minimum=0)
+    y0, past = to_blocks(x0), None
+    start = np.ones(len(y0), dtype=int)
+    if history is not None:
+        if not callable(history):
+            raise ValueError(f"history must be a callable of t <= 0 returning shape {shape}")
+
+        def one(u: float) -> np.ndarray:
+            try:
+                v = np.asarray(history(u), dtype=float)
+            except Exception as exc:
+                raise ValueError(f"history({u:g}) failed: {type(exc).__name__}: {exc}") from exc
+            if v.shape != shape or not np.all(np.isfinite(v)):
+                raise ValueError(f"history(t) must be finite, of shape {shape}; at {u:g}: {v}")
+            return v
+
+        def past(times: np.ndarray) -> np.ndarray:
+            u, inv = np.unique(times, return_inverse=True)
+            return to_blocks(np.array([one(float(v)) for v in u]))[inv.ravel()]
+
+        jumps = np.abs(one(0.0) - x0).reshape(len(y0), -1) > 1e-12 * max(1, abs(x0).max())
+        start = np.where(np.any(jumps, axis=1), 0, 1)
+    return _Problem(profiles=profiles, y0=y0, past=past, start=start, t_end=t_end, **model), dt
 
 
 def simulate(system: MultiAgentSystem, delays: Sequence[Any], x0: ArrayLike, t_end: float,
@@ -535,16 +515,11 @@ def simulate(system: MultiAgentSystem, delays: Sequence[Any], x0: ArrayLike, t_e
         allowed) or :mod:`lessonlib.delays` profiles, with ``tau' < 1``.
     x0 : array_like, shape (N, n)
         The agents' states at ``t = 0``.
-    t_end : float
-        The end time, ``> 0`` (the grid ends exactly there).
-    dt : float, optional
-        The largest step; by default ``DT_FACTOR / rho`` (``rho`` bounds the rates).
+    t_end, dt : float
+        The end time, ``> 0`` (the grid ends exactly there), and the largest step (by default
+        ``DT_FACTOR / rho``, ``rho`` a bound on the rates).
     history : callable, optional
         ``history(t)`` for ``t <= 0``, shape (N, n); constant ``x0`` by default.
-
-    Returns
-    -------
-    Trajectory
 
     Examples
     --------
@@ -557,16 +532,13 @@ def simulate(system: MultiAgentSystem, delays: Sequence[Any], x0: ArrayLike, t_e
     ['converging', 'diverging']
     """
     system = as_system(system)
-    profiles = _checked(delays, [f"delay of edge k = {k + 1} (agent {i + 1} listens to agent "
-                                 f"{j + 1})" for k, (i, j) in enumerate(system.edges)])
-    y0, past, start, t_end, dt = _inputs(
-        "x0", x0, (system.N, system.n), t_end, dt, history,
-        lambda x: np.concatenate((x[..., :1, :], x[..., :1, :] - x[..., 1:, :]), axis=-2))
+    terms, agents = _network_terms(system)
     rho = float(np.linalg.norm(system.A, 2) + 2 * np.linalg.norm(system.BK, 2)
                 * system.adjacency.sum(axis=1).max())
-    terms, agents = _network_terms(system)
-    pb = _Problem(system.A, terms, profiles, y0, past, start, agents, t_end, rho, "simulate",
-                  system)
+    pb, dt = _problem(delays, [f"delay of edge k = {k + 1} (agent {i + 1} listens to agent "
+                               f"{j + 1})" for k, (i, j) in enumerate(system.edges)],
+                      x0, (system.N, system.n), t_end, dt, history, _relative, A=system.A,
+                      terms=terms, marks=agents, rho=rho, what="simulate", system=system)
     return Trajectory(pb, _solve(pb, dt))
 
 
@@ -592,11 +564,9 @@ def simulate_dde(dde: LinearDDE, delays: Sequence[Any], x0: ArrayLike, t_end: fl
     """
     if not isinstance(dde, LinearDDE):
         raise ValueError(f"dde must be a LinearDDE; got {type(dde).__name__}")
-    profiles = _checked(delays, [f"delay {k + 1}" for k in range(dde.r)])
-    y0, past, start, t_end, dt = _inputs("x0", x0, (dde.d,), t_end, dt, history,
-                                         lambda x: x[..., None, :])
     terms = _Terms(np.zeros(dde.r, int), np.zeros(dde.r, int), np.arange(dde.r), dde.Ak)
     rho = np.linalg.norm(dde.A0, 2) + np.linalg.norm(dde.Ak, 2, axis=(1, 2)).sum()
-    pb = _Problem(dde.A0, terms, profiles, y0, past, start, terms, t_end, float(rho),
-                  "simulate_dde")
+    pb, dt = _problem(delays, [f"delay {k + 1}" for k in range(dde.r)], x0, (dde.d,), t_end, dt,
+                      history, lambda x: x[..., None, :], A=dde.A0, terms=terms, marks=terms,
+                      rho=float(rho), what="simulate_dde")
     return DDETrajectory(pb, _solve(pb, dt))
