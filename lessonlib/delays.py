@@ -21,7 +21,7 @@ from numpy.typing import ArrayLike
 
 from . import _guard
 from ._format import html_table, num, text_table
-from ._validate import finite_scalar, per_edge
+from ._validate import finite_scalar, frozen, per_edge
 
 #: Slack allowed when a profile's bound is compared with ``taubar`` or ``mu``.
 BOUND_TOL = 1e-12
@@ -76,7 +76,7 @@ class Profile:
             done = np.abs(g) <= 2e-15 * np.maximum(1.0, np.abs(x))
             lo, hi = np.where(g < 0, x, lo), np.where(g >= 0, x, hi)
             if np.all(done | (hi - lo <= 2e-15 * np.maximum(1.0, np.abs(hi)))):
-                return np.where(done, x, hi)
+                break
             with np.errstate(divide="ignore", invalid="ignore"):
                 newton = x - g / (1.0 - np.asarray(self.derivative(x)))
             x = np.where(done, x, np.where((newton > lo) & (newton < hi), newton, (lo + hi) / 2))
@@ -261,10 +261,7 @@ class RandomPiecewiseLinear(Profile):
         v = [float(rng.uniform(self.low, self.high))]
         for step in (rng.uniform(-1.0, 1.0, n) * self.max_rate * self.segment).tolist():
             v.append(min(self.high, max(self.low, v[-1] + step)))  # clipping shortens a move
-        knots = (np.arange(n + 1) * self.segment, np.array(v))
-        for arr in knots:
-            arr.flags.writeable = False
-        object.__setattr__(self, "knots", knots)
+        object.__setattr__(self, "knots", (frozen(np.arange(n + 1) * self.segment), frozen(v)))
 
     taubar = property(lambda self: float(self.knots[1].max()))
     tau_min = property(lambda self: float(self.knots[1].min()))
@@ -292,14 +289,13 @@ class RandomPiecewiseLinear(Profile):
         return np.where(b > t[-1] - v[-1], b + v[-1], np.interp(b, t - v, t))
 
 
-def _profiles(delays: Any, r: int) -> tuple[Profile, ...]:
+def _profiles(delays: Any, r: int | None = None) -> tuple[Profile, ...]:
     """Return one profile per edge (a number is a :class:`Constant`), or raise naming the entry."""
-    if isinstance(delays, (str, bytes)) or not isinstance(delays, (Sequence, np.ndarray)):
-        raise ValueError(f"delays needs one delay per edge (r = {r}, in Procedure 1 order); "
-                         f"got a single {type(delays).__name__}")
-    if len(delays) != r:
-        raise ValueError(f"delays needs one delay per edge (r = {r}, in Procedure 1 order); "
-                         f"got {len(delays)}")
+    one = isinstance(delays, (str, bytes)) or not isinstance(delays, (Sequence, np.ndarray))
+    if one or (r is not None and len(delays) != r):
+        got = f"a single {type(delays).__name__}" if one else len(delays)
+        raise ValueError(f"delays needs one delay per edge ({'' if r is None else f'r = {r}, '}"
+                         f"in Procedure 1 order); got {got}")
     out = []
     for k, d in enumerate(delays):
         if callable(d) and not isinstance(d, Profile):
@@ -360,14 +356,15 @@ class Fits:
                 for k, (p, tb, m, why) in enumerate(zip(self.profiles, self.taubar, self.mu,
                                                         self.reasons, strict=True))]
 
+    _HEAD = ("k", "tau_k(t)", "taubar_k", "mu_k", "fits", "why")
+
     def __str__(self) -> str:
-        return text_table(("k", "tau_k(t)", "taubar_k", "mu_k", "fits", "why"), self._rows())
+        return text_table(self._HEAD, self._rows())
 
     __repr__ = __str__
 
     def _repr_html_(self) -> str:
-        return html_table(("k", "tau_k(t)", "taubar_k", "mu_k", "fits", "why"), self._rows(),
-                          "Delays against Theorem 1's bounds")
+        return html_table(self._HEAD, self._rows(), "Delays against Theorem 1's bounds")
 
 
 def fits(delays: Sequence[Any], taubar: ArrayLike, mu: ArrayLike) -> Fits:
@@ -380,11 +377,6 @@ def fits(delays: Sequence[Any], taubar: ArrayLike, mu: ArrayLike) -> Fits:
     taubar, mu : array_like
         Theorem 1's bounds, one per edge (a number applies to every edge).
 
-    Returns
-    -------
-    Fits
-        ``.holds`` when every delay fits; shown, a table with the reason for each edge.
-
     Examples
     --------
     The delays of the paper's Figure 1 against the bounds it claims:
@@ -394,9 +386,8 @@ def fits(delays: Sequence[Any], taubar: ArrayLike, mu: ArrayLike) -> Fits:
     >>> report.holds, str(report).splitlines()[0].split()
     (True, ['k', 'tau_k(t)', 'taubar_k', 'mu_k', 'fits', 'why'])
     """
-    profiles = _profiles(delays, len(delays) if isinstance(delays, Sequence) else -1)
-    r = len(profiles)
-    tb, mu_ = per_edge("taubar", taubar, r), per_edge("mu", mu, r)
+    profiles = _profiles(delays)
+    tb, mu_ = per_edge("taubar", taubar, len(profiles)), per_edge("mu", mu, len(profiles))
     reasons = []
     for p, t, m in zip(profiles, tb, mu_, strict=True):
         why = [f"mu = {num(m)} is not < 1 (Theorem 1 needs mu_k < 1)"] if m >= 1 else []

@@ -1,25 +1,24 @@
 r"""Lemmas 2 and 3, the integral inequalities behind Theorem 1, evaluated on functions.
 
 Both bound an integral of ``zdot^T X zdot`` by a quadratic form in a few samples of ``z``;
-here both sides are computed for actual functions ``z: R -> R^n`` (Gauss-Legendre).
+here both sides are computed for actual functions ``z: R -> R^n`` (Gauss-Legendre), over ``s``
+in ``[t - gamma, t]`` (what the paper's integrand ``zdot(t + theta)`` with these limits means).
 
 * Lemma 2 (Jensen, eq. (1)): ``-gamma int_{t-gamma}^t zdot^T X zdot ds <=
-  -(z(t) - z(t-gamma))^T X (z(t) - z(t-gamma))``, the Cauchy-Schwarz inequality; an
-  equality exactly when ``zdot`` is constant.
-* Lemma 3 (the split bound, eq. (2)): for ``h1 <= tau <= h2`` and
-  ``zeta = col(z(t-h1), z(t-tau), z(t-h2))``, ``-(h2 - h1) int_{t-h2}^{t-h1} zdot^T Y zdot ds
-  <= zeta^T [[-Y, Y, 0], [Y, -2Y, Y], [0, Y, -Y]] zeta``: split at ``t - tau``, Lemma 2 on each
-  piece. The statement prints ``+Y`` in the (3, 3) entry (``docs/errata.md`` E7): still true,
-  but useless for Theorem 1 (``split_matrix(..., printed=True)`` builds it).
-
-(The paper writes the integrand as ``zdot(t + theta)`` with limits ``t - gamma .. t``; the
-integral meant, and computed, is over ``s`` in ``[t - gamma, t]``.)
+  -(z(t) - z(t-gamma))^T X (z(t) - z(t-gamma))`` (Cauchy-Schwarz), an equality exactly when
+  ``zdot`` is constant.
+* Lemma 3 (the split bound, eq. (2)): for ``h1 <= tau <= h2`` and ``zeta = col(z(t-h1),
+  z(t-tau), z(t-h2))``, ``-(h2 - h1) int_{t-h2}^{t-h1} zdot^T Y zdot ds <= zeta^T [[-Y, Y, 0],
+  [Y, -2Y, Y], [0, Y, -Y]] zeta``: Lemma 2 on each side of ``t - tau``. The statement prints
+  ``+Y`` in the (3, 3) entry (``docs/errata.md`` E7): still true, but useless for Theorem 1
+  (``split_matrix(..., printed=True)`` builds it).
 """
 
 from __future__ import annotations
 
 from collections.abc import Callable
 from dataclasses import dataclass
+from itertools import pairwise
 
 import numpy as np
 from numpy.typing import ArrayLike
@@ -197,7 +196,7 @@ def quadratic_integral(f: VectorFunction, a: float, b: float, X: ArrayLike | Non
     >>> round(value, 12), error < 1e-12
     (18.0, True)
     """
-    Xm = _spd("X", X, f.n)
+    Xm, a, b = _spd("X", X, f.n), finite_scalar("a", a), finite_scalar("b", b)
     if b == a:
         return 0.0, 0.0
 
@@ -251,21 +250,11 @@ def split_matrix(Y: ArrayLike, *, printed: bool = False) -> np.ndarray:
 class Bound:
     """Both sides of an integral inequality ``lhs <= rhs``, evaluated on one function.
 
-    Attributes
-    ----------
-    lemma : str
-        Which inequality.
-    lhs, rhs : float
-        The integral side (by quadrature) and the quadratic-form side.
-    quadrature_error : float
-        Error estimate of ``lhs``.
-    samples : numpy.ndarray
-        The sample vector of the quadratic form (``col(z(t), z(t-gamma))`` for Lemma 2,
-        ``zeta`` for Lemma 3), shape ``(2 n,)`` or ``(3 n,)``.
-    terms : float
-        ``|samples|^T |M| |samples|`` for the form's matrix ``M``: the size of the terms
-        summed into ``rhs``, which sets its rounding error (``rhs`` itself may be much
-        smaller, e.g. where the bound is an equality).
+    ``lhs`` is the integral side (by quadrature, with the error estimate
+    ``quadrature_error``), ``rhs`` the quadratic form ``samples^T M samples`` in
+    ``col(z(t), z(t-gamma))`` (Lemma 2) or ``zeta`` (Lemma 3). ``terms = |samples|^T |M|
+    |samples|``, the size of the terms summed into ``rhs``, sets its rounding error (``rhs``
+    itself may be much smaller, e.g. where the bound is an equality).
 
     Examples
     --------
@@ -292,11 +281,11 @@ class Bound:
     def tolerance(self) -> float:
         """Round-off allowance for :attr:`holds`.
 
-        Ten times the quadrature error, ``1e-12`` relative to the sides, and the rounding
+        Ten times the quadrature error, ``1e-12`` relative to the sides, and twice the rounding
         bound of the quadratic form, ``2 m eps`` :attr:`terms` for ``m`` samples (Higham,
-        *Accuracy and Stability of Numerical Algorithms*, 2002, section 3.1) taken twice:
-        where the bound is an equality (an affine ``z`` with ``tau`` at an end of
-        ``[h1, h2]``) the form cancels terms far larger than its value.
+        *Accuracy and Stability of Numerical Algorithms*, 2002, section 3.1): where the bound is
+        an equality (affine ``z``, ``tau`` at an end of ``[h1, h2]``) the form cancels terms far
+        larger than its value.
         """
         form_rounding = 4 * self.samples.size * float(np.finfo(float).eps) * self.terms
         return (10 * self.quadrature_error + 1e-12 * max(1.0, abs(self.lhs), abs(self.rhs))
@@ -324,16 +313,8 @@ def jensen(
 ) -> Bound:
     """Evaluate Lemma 2 (Jensen) for ``z = f`` on ``[t - gamma, t]``.
 
-    Parameters
-    ----------
-    f : VectorFunction
-        The function ``z`` (with its derivative).
-    gamma : float
-        Length of the interval, ``gamma > 0``.
-    X : array_like, optional
-        ``X = X^T > 0`` (default the identity).
-    t : float
-        Right end of the interval (the lemma is invariant under shifts of ``t``).
+    ``gamma > 0`` is the interval's length, ``t`` its right end (the lemma is invariant under
+    shifts of ``t``), ``X = X^T > 0`` the weight (default the identity).
 
     Examples
     --------
@@ -346,21 +327,9 @@ def jensen(
     True
     """
     gamma = finite_scalar("gamma", gamma, minimum=0.0)
-    Xm = _spd("X", X, f.n)
-    t = finite_scalar("t", t)
-    try:
-        with np.errstate(over="ignore", invalid="ignore"):
-            value, error = quadratic_integral(f, t - gamma, t, Xm)
-            samples = np.concatenate([f(t), f(t - gamma)])
-            form = jensen_matrix(Xm)
-            rhs, terms = float(samples @ form @ samples), _terms(form, samples)
-            lhs, err = -gamma * value, gamma * error
-    except ValueError as exc:
-        raise ValueError(f"gamma = {gamma:g}, t = {t:g}: {exc}") from None
-    if not all(np.isfinite([lhs, rhs, err])):
-        raise ValueError(f"gamma = {gamma:g}: the sides of Lemma 2 overflow (lhs {lhs:g}, rhs "
-                         f"{rhs:g}); use a shorter interval")
-    return Bound("Lemma 2 (Jensen)", lhs, rhs, err, samples, terms)
+    Xm, t = _spd("X", X, f.n), finite_scalar("t", t)
+    return _bound("Lemma 2 (Jensen)", f, Xm, gamma, [t, t - gamma], jensen_matrix(Xm),
+                  f"gamma = {gamma:g}, t = {t:g}")
 
 
 def split_bound(
@@ -369,20 +338,9 @@ def split_bound(
 ) -> Bound:
     """Evaluate Lemma 3 (the split bound) for ``z = f`` on ``[t - h2, t - h1]``.
 
-    Parameters
-    ----------
-    f : VectorFunction
-        The function ``z`` (with its derivative).
-    h1, h2 : float
-        The delay interval, ``h1 < h2``.
-    tau : float
-        The delay ``tau(t)``, with ``h1 <= tau <= h2``.
-    Y : array_like, optional
-        ``Y = Y^T > 0`` (default the identity).
-    t : float
-        Current time (the lemma is invariant under shifts of ``t``).
-    printed : bool
-        Use the statement's misprint ``+Y`` in the (3, 3) entry instead of ``-Y``.
+    ``h1 < h2`` bound the delay ``tau = tau(t)``, ``h1 <= tau <= h2``; ``Y = Y^T > 0`` is the
+    weight (default the identity); ``t`` the current time (the lemma is invariant under its
+    shifts); ``printed=True`` uses the statement's misprint ``+Y`` in the (3, 3) entry.
 
     Examples
     --------
@@ -411,29 +369,28 @@ def split_bound(
         raise ValueError(f"Lemma 3 needs h1 <= tau <= h2; got tau = {tau:g} outside "
                          f"[{h1:g}, {h2:g}]")
     Ym = _spd("Y", Y, f.n)
+    return _bound("Lemma 3 as printed (+Y)" if printed else "Lemma 3 (split bound)", f, Ym,
+                  h2 - h1, [t - h1, t - tau, t - h2], split_matrix(Ym, printed=printed),
+                  f"h1 = {h1:g}, h2 = {h2:g}, tau = {tau:g}, t = {t:g}")
+
+
+def _bound(lemma: str, f: VectorFunction, M: np.ndarray, width: float, times: list[float],
+           form: np.ndarray, where: str) -> Bound:
+    """``-width int zdot^T M zdot`` from ``times[-1]`` to ``times[0]`` against the ``form``."""
     try:
         with np.errstate(over="ignore", invalid="ignore"):
-            # integrate each piece separately so that the quadrature sees smooth integrands
-            (v1, e1), (v2, e2) = (quadratic_integral(f, t - tau, t - h1, Ym),
-                                  quadratic_integral(f, t - h2, t - tau, Ym))
-            samples = np.concatenate([f(t - h1), f(t - tau), f(t - h2)])
-            form = split_matrix(Ym, printed=printed)
-            rhs, terms = float(samples @ form @ samples), _terms(form, samples)
-            width = h2 - h1
-            lhs, err = -width * (v1 + v2), width * (e1 + e2)
+            # each piece between samples apart, so that the quadrature sees smooth integrands
+            value, error = (sum(v) for v in zip(*[quadratic_integral(f, a, b, M) for b, a in
+                                                 pairwise(times)], strict=True))
+            samples = np.concatenate([f(s) for s in times])
+            rhs, a = float(samples @ form @ samples), np.abs(samples)
+            lhs, err = -width * value, width * error
     except ValueError as exc:
-        raise ValueError(f"h1 = {h1:g}, h2 = {h2:g}, tau = {tau:g}, t = {t:g}: {exc}") from None
+        raise ValueError(f"{where}: {exc}") from None
     if not all(np.isfinite([lhs, rhs, err])):
-        raise ValueError(f"h1 = {h1:g}, h2 = {h2:g}, tau = {tau:g}: the sides of Lemma 3 "
-                         f"overflow (lhs {lhs:g}, rhs {rhs:g}); use a shorter interval")
-    name = "Lemma 3 as printed (+Y)" if printed else "Lemma 3 (split bound)"
-    return Bound(name, lhs, rhs, err, samples, terms)
-
-
-def _terms(form: np.ndarray, samples: np.ndarray) -> float:
-    """``|samples|^T |form| |samples|``: the size of the terms of ``samples^T form samples``."""
-    a = np.abs(samples)
-    return float(a @ np.abs(form) @ a)
+        raise ValueError(f"{where}: the sides of {lemma} overflow (lhs {lhs:g}, rhs {rhs:g}); "
+                         "use a shorter interval")
+    return Bound(lemma, lhs, rhs, err, samples, float(a @ np.abs(form) @ a))
 
 
 # ------------------------------------------------------------------------ validation
@@ -444,17 +401,13 @@ def _spd(name: str, M: ArrayLike | None, n: int | None = None) -> np.ndarray:
             raise ValueError(f"{name} is required")
         return np.eye(n)
     Mm = real_array(name, M)
-    if Mm.ndim == 0:
-        Mm = Mm.reshape(1, 1)
+    Mm = Mm.reshape(1, 1) if Mm.ndim == 0 else Mm
     if Mm.ndim != 2 or Mm.shape[0] != Mm.shape[1]:
         raise ValueError(f"{name} must be a square matrix; got shape {Mm.shape}")
     if n is not None and Mm.shape != (n, n):
         raise ValueError(f"{name} must be n x n = {n} x {n} to match z; got shape {Mm.shape}")
-    scale = max(1.0, float(np.abs(Mm).max()))
-    if np.abs(Mm - Mm.T).max() > 1e-12 * scale:
-        raise ValueError(f"{name} must be symmetric; max |{name} - {name}^T| = "
-                         f"{np.abs(Mm - Mm.T).max():.3g}")
-    low = float(np.linalg.eigvalsh((Mm + Mm.T) / 2).min())
-    if low <= 0:
+    if (asym := np.abs(Mm - Mm.T).max()) > 1e-12 * max(1.0, float(np.abs(Mm).max())):
+        raise ValueError(f"{name} must be symmetric; max |{name} - {name}^T| = {asym:.3g}")
+    if (low := float(np.linalg.eigvalsh((Mm + Mm.T) / 2).min())) <= 0:
         raise ValueError(f"{name} must be positive definite; its smallest eigenvalue is {low:.3g}")
     return (Mm + Mm.T) / 2
