@@ -22,23 +22,17 @@ import numpy as np
 from numpy.typing import ArrayLike
 
 from . import delays, graphs
-from ._validate import real_array
+from ._validate import per_edge, real_array
 from .system import MultiAgentSystem
 
-A_PAPER = np.array([[-2.0, 2.0], [-1.0, 1.0]])
-"""``A`` of eq. (21)."""
-B_PAPER = np.array([[1.0], [0.0]])
-"""``B`` of eq. (21)."""
-K_PAPER = np.array([[-2.0, -0.5]])
-"""The gain printed in Section V."""
-MU_PAPER = (0.7, 0.8, 0.9)
-"""Delay-rate bounds mu_1, mu_2, mu_3 of Section V."""
-CLAIMED_TAUBAR = (0.29, 0.18, 0.18)
-"""Delay bounds the paper reports from its LMI (Section V)."""
-SIM_DELAYS = (0.25, 0.16, 0.16)
-"""Delays of the paper's simulation (Figure 1)."""
+A_PAPER = np.array([[-2.0, 2.0], [-1.0, 1.0]])  #: ``A`` of eq. (21).
+B_PAPER = np.array([[1.0], [0.0]])  #: ``B`` of eq. (21).
+K_PAPER = np.array([[-2.0, -0.5]])  #: The gain printed in Section V.
+MU_PAPER = (0.7, 0.8, 0.9)  #: Delay-rate bounds mu_1, mu_2, mu_3 of Section V.
+CLAIMED_TAUBAR = (0.29, 0.18, 0.18)  #: Delay bounds the paper reports from its LMI (Section V).
+SIM_DELAYS = (0.25, 0.16, 0.16)  #: Delays of the paper's simulation (Figure 1).
+#: Initial states of the three agents (constant past), shape (N, n); not in the paper.
 X0 = ((1.0, -1.0), (-2.0, 0.5), (0.5, 2.0))
-"""Initial states of the three agents (constant past), shape (N, n); not in the paper."""
 
 
 @dataclass(frozen=True)
@@ -81,12 +75,9 @@ def paper() -> Example:
     >>> s.laplacian.tolist()  # eq. (22)
     [[0.0, 0.0, 0.0], [-1.0, 2.0, -1.0], [0.0, -1.0, 1.0]]
     """
-    return Example(
-        "paper (as printed)",
-        MultiAgentSystem(A_PAPER, B_PAPER, K_PAPER, graphs.paper_graph()),
-        MU_PAPER,
-        "A, B, K, L and mu exactly as printed in Section V of Bhusal & Subbarao.",
-    )
+    return Example("paper (as printed)",
+                   MultiAgentSystem(A_PAPER, B_PAPER, K_PAPER, graphs.paper_graph()), MU_PAPER,
+                   "A, B, K, L and mu exactly as printed in Section V of Bhusal & Subbarao.")
 
 
 def paper_alternative() -> Example:
@@ -98,13 +89,10 @@ def paper_alternative() -> Example:
     >>> s.B.tolist(), s.K.tolist()
     ([[0.0], [1.0]], [[2.0, 0.5]])
     """
-    return Example(
-        "alternative reading",
-        MultiAgentSystem(A_PAPER, np.array([[0.0], [1.0]]), -K_PAPER, graphs.paper_graph()),
-        MU_PAPER,
-        "A, K, L and mu as printed, but B = [0, 1]^T and the protocol's sign as in "
-        "eq. (4), i.e. K -> -K in lessonlib's convention.",
-    )
+    return Example("alternative reading",
+                   MultiAgentSystem(A_PAPER, [[0.0], [1.0]], -K_PAPER, graphs.paper_graph()),
+                   MU_PAPER, "A, K, L and mu as printed, but B = [0, 1]^T and the protocol's "
+                   "sign as in eq. (4), i.e. K -> -K in lessonlib's convention.")
 
 
 def lqr_consensus_gain(A: np.ndarray, B: np.ndarray, lambda_min: float) -> np.ndarray:
@@ -148,17 +136,12 @@ def repaired() -> Example:
     >>> bool(hypotheses.report(ex.system)["zero_delay_consensus"])
     True
     """
-    adj = graphs.paper_graph()
-    lam = graphs.laplacian_spectrum(adj)
-    lambda_min = float(np.real(lam[1]))  # smallest nonzero eigenvalue, (3 - sqrt 5) / 2
-    K = lqr_consensus_gain(A_PAPER, B_PAPER, lambda_min)
-    return Example(
-        "repaired gain",
-        MultiAgentSystem(A_PAPER, B_PAPER, K, adj),
-        MU_PAPER,
-        "A, B, L and mu as printed; K = lqr(A, B, I, 1) / (2 lambda_min), lambda_min = "
-        "(3 - sqrt 5)/2 the smallest nonzero Laplacian eigenvalue. Not the paper's gain.",
-    )
+    adj = graphs.paper_graph()  # its smallest nonzero Laplacian eigenvalue: (3 - sqrt 5) / 2
+    K = lqr_consensus_gain(A_PAPER, B_PAPER, float(np.real(graphs.laplacian_spectrum(adj)[1])))
+    return Example("repaired gain", MultiAgentSystem(A_PAPER, B_PAPER, K, adj), MU_PAPER,
+                   "A, B, L and mu as printed; K = lqr(A, B, I, 1) / (2 lambda_min), lambda_min "
+                   "= (3 - sqrt 5)/2 the smallest nonzero Laplacian eigenvalue. Not the paper's "
+                   "gain.")
 
 
 def all_examples() -> list[Example]:
@@ -241,13 +224,7 @@ def delay_profiles(taus: ArrayLike, kind: str, rates: ArrayLike) -> list[delays.
     >>> delays.fits(profiles, CLAIMED_TAUBAR, MU_PAPER).holds
     True
     """
-    t = np.atleast_1d(real_array("taus", taus))
-    if t.ndim != 1:
-        raise ValueError(f"taus must give one delay per edge (1-D); got shape {t.shape}")
-    r = real_array("rates", rates)
-    if r.ndim not in (0, 1) or (r.ndim == 1 and r.shape != t.shape):
-        raise ValueError(f"rates must be one number, or one per edge like taus ({t.size}); got "
-                         f"shape {r.shape}")
-    rate = np.broadcast_to(r, t.shape)
+    t = real_array("taus", taus)
+    t, rate = per_edge("taus", t, t.size), per_edge("rates", rates, t.size)
     return [delay_profile(float(tk), kind, float(rk), phase=2.0 * k)
             for k, (tk, rk) in enumerate(zip(t, rate, strict=True))]

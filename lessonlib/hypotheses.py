@@ -170,8 +170,8 @@ def common_lyapunov(A: ArrayLike, BK: ArrayLike, lambdas: ArrayLike) -> Verdict:
         return Verdict("undecided", None, f"the solver stopped ({problem.status})",
                        subject=subject)
     margin, Pm = float(t.value), (P.value + P.value.T) / 2
-    worst = max(float(np.linalg.eigvalsh(_hermitian(F.conj().T @ Pm + Pm @ F)).max())
-                for F in (A - lam * BK for lam in lams))
+    worst = max(float(np.linalg.eigvalsh((H + H.conj().T) / 2).max()) for H in (
+        F.conj().T @ Pm + Pm @ F for F in (A - lam * BK for lam in lams)))
     pmin = float(np.linalg.eigvalsh(Pm).min())
     tol = 1e-9 * max(1.0, float(np.abs(Pm).max()) * (1 + float(np.abs(A).max() + np.abs(BK).max())))
     if margin > MARGIN_TOL and pmin > tol and worst < -tol:
@@ -185,10 +185,6 @@ def common_lyapunov(A: ArrayLike, BK: ArrayLike, lambdas: ArrayLike) -> Verdict:
                        {"margin": margin, "P": None}, subject=subject)
     return Verdict("undecided", None, f"the best LMI margin {num(margin)} ({problem.status}) "
                    f"decides nothing", {"margin": margin, "P": None}, subject=subject)
-
-
-def _hermitian(H: np.ndarray) -> np.ndarray:
-    return (H + H.conj().T) / 2
 
 
 def _verdict(subject: str, holds: bool, sentence: str, **evidence: Any) -> Verdict:
