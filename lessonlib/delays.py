@@ -200,8 +200,7 @@ class Sawtooth(Profile):
 
     def left(self, t: ArrayLike) -> float | np.ndarray:
         """Return ``tau(t-)``: ``high`` at a drop."""
-        frac, drop = self._phase(t)
-        return _out(t, np.where(drop, self.high, self.low + (self.high - self.low) * frac))
+        return _out(t, np.where(self._phase(t)[1], self.high, self(t)))
 
     def derivative(self, t: ArrayLike) -> float | np.ndarray:
         """Return ``rate`` (the right derivative, also at a drop)."""
@@ -388,14 +387,10 @@ def fits(delays: Sequence[Any], taubar: ArrayLike, mu: ArrayLike) -> Fits:
     """
     profiles = _profiles(delays)
     tb, mu_ = per_edge("taubar", taubar, len(profiles)), per_edge("mu", mu, len(profiles))
-    reasons = []
-    for p, t, m in zip(profiles, tb, mu_, strict=True):
-        why = [f"mu = {num(m)} is not < 1 (Theorem 1 needs mu_k < 1)"] if m >= 1 else []
-        if p.tau_min < -BOUND_TOL:
-            why.append(f"tau goes negative (inf tau = {num(p.tau_min)})")
-        if p.taubar > t + BOUND_TOL * max(1.0, t):
-            why.append(f"sup tau = {num(p.taubar)} > taubar = {num(t)}")
-        if p.rate_bound > m + BOUND_TOL:
-            why.append(f"sup tau' = {num(p.rate_bound)} > mu = {num(m)}")
-        reasons.append("; ".join(why))
+    reasons = ["; ".join(why for bad, why in (
+        (m >= 1, f"mu = {num(m)} is not < 1 (Theorem 1 needs mu_k < 1)"),
+        (p.tau_min < -BOUND_TOL, f"tau goes negative (inf tau = {num(p.tau_min)})"),
+        (p.taubar > t + BOUND_TOL * max(1.0, t), f"sup tau = {num(p.taubar)} > taubar = {num(t)}"),
+        (p.rate_bound > m + BOUND_TOL, f"sup tau' = {num(p.rate_bound)} > mu = {num(m)}"),
+    ) if bad) for p, t, m in zip(profiles, tb, mu_, strict=True)]
     return Fits(profiles, tuple(map(float, tb)), tuple(map(float, mu_)), tuple(reasons))

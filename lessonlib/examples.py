@@ -1,17 +1,14 @@
 """The numerical example of Section V, and two readings of it that can be computed with.
 
-Every function returns an :class:`Example` with ``.system``, ``.mu`` and ``.provenance``,
-plus the paper's published numbers (``.claimed_taubar`` = (0.29, 0.18, 0.18), the delay
-bounds it reports, and ``.sim_delays`` = (0.25, 0.16, 0.16), the delays of its Figure 1),
-so every reading can be judged against the same claims.
+Each :class:`Example` carries the paper's published numbers (the delay bounds it reports, the
+delays of its Figure 1), so every reading is judged against the same claims:
 
 * :func:`paper`: the data exactly as printed. They violate the paper's own hypotheses
   (``A - BK`` is not Hurwitz; no consensus even without delay), so Theorem 1 can certify
   nothing (``docs/errata.md`` E2, E3).
-* :func:`paper_alternative`: ``B = [0, 1]^T`` with the protocol's sign as printed in
-  eq. (4), i.e. ``K -> -K`` in lessonlib's convention.
-* :func:`repaired`: ``A, B, L, mu`` as printed with an LQR consensus gain (section 6 of the
-  notes). Named for what it is: not the paper's example.
+* :func:`paper_alternative`: ``B = [0, 1]^T`` with the protocol's sign of eq. (4).
+* :func:`repaired`: ``A, B, L, mu`` as printed with an LQR consensus gain (``docs/theory.md``
+  section 5): not the paper's example.
 """
 
 from __future__ import annotations
@@ -41,13 +38,9 @@ class Example:
 
     Examples
     --------
-    Every reading carries the paper's published numbers, to be judged against:
-
     >>> ex = paper()
-    >>> ex.name, ex.mu
-    ('paper (as printed)', (0.7, 0.8, 0.9))
-    >>> ex.claimed_taubar, ex.sim_delays
-    ((0.29, 0.18, 0.18), (0.25, 0.16, 0.16))
+    >>> ex.name, ex.mu, ex.claimed_taubar, ex.sim_delays
+    ('paper (as printed)', (0.7, 0.8, 0.9), (0.29, 0.18, 0.18), (0.25, 0.16, 0.16))
     """
 
     name: str
@@ -64,8 +57,7 @@ class Example:
 def paper() -> Example:
     """Return the example exactly as printed (Section V), in lessonlib's sign convention.
 
-    The printed text asks for ``A - BK`` Hurwitz, which is lessonlib's convention, so ``K`` is
-    taken as printed.
+    The text asks for ``A - BK`` Hurwitz, lessonlib's convention: ``K`` is taken as printed.
 
     Examples
     --------
@@ -81,7 +73,7 @@ def paper() -> Example:
 
 
 def paper_alternative() -> Example:
-    """Return the reading ``B = [0, 1]^T`` with the protocol's printed sign (``K -> -K`` here).
+    """Return the reading ``B = [0, 1]^T`` with the protocol's sign of eq. (4) (``K -> -K``).
 
     Examples
     --------
@@ -104,10 +96,9 @@ def lqr_consensus_gain(A: np.ndarray, B: np.ndarray, lambda_min: float) -> np.nd
 
     Examples
     --------
-    The gain of :func:`repaired`: every mode ``A - lambda_i B K`` of the paper's graph is then
+    The gain of :func:`repaired` makes every mode ``A - lambda_i B K`` of the paper's graph
     Hurwitz:
 
-    >>> import numpy as np
     >>> lam = (3 - np.sqrt(5)) / 2  # the smallest nonzero eigenvalue of eq. (22)'s L
     >>> K = lqr_consensus_gain(A_PAPER, B_PAPER, lam)
     >>> np.round(K, 4).tolist()
@@ -131,10 +122,8 @@ def repaired() -> Example:
 
     >>> from lessonlib import hypotheses
     >>> ex = repaired()
-    >>> ex.name, [round(float(k), 4) for k in ex.system.K.ravel()]
-    ('repaired gain', [1.5674, -3.4186])
-    >>> bool(hypotheses.report(ex.system)["zero_delay_consensus"])
-    True
+    >>> ex.name, bool(hypotheses.report(ex.system)["zero_delay_consensus"])
+    ('repaired gain', True)
     """
     adj = graphs.paper_graph()  # its smallest nonzero Laplacian eigenvalue: (3 - sqrt 5) / 2
     K = lqr_consensus_gain(A_PAPER, B_PAPER, float(np.real(graphs.laplacian_spectrum(adj)[1])))
@@ -158,13 +147,11 @@ def all_examples() -> list[Example]:
 def v4_counterexample() -> tuple[MultiAgentSystem, np.ndarray, np.ndarray]:
     """Return a system where the LMI *as printed* (full matrices) certifies an unstable delay.
 
-    Found by ``benchmarks/soundness.py`` (random search, seed 0): three agents on a
-    strongly connected weighted graph, ``r = 4`` edges. Returns ``(system, d, corner)``:
-    with ``variant="paper"``, ``structure="full"`` and ``mu = 0`` Theorem 1 certifies
-    ``taubar = alpha d`` for an ``alpha`` slightly above the exact constant-delay limit along
-    ``corner = d`` with its third entry set to 0, a point of the certified box
-    ``0 <= tau_k <= taubar_k``. The sound variant certifies no such ``taubar``
-    (``docs/errata.md`` E6; lesson 06).
+    Found by ``benchmarks/soundness.py`` (random search, seed 0). Returns ``(system, d,
+    corner)``: with ``variant="paper"``, ``structure="full"`` and ``mu = 0`` Theorem 1
+    certifies ``taubar = alpha d`` for an ``alpha`` slightly above the exact constant-delay
+    limit along ``corner``, ``d`` with its third entry 0, a point of the certified box. The
+    sound variant certifies no such ``taubar`` (``docs/errata.md`` E6; lesson 06).
 
     Examples
     --------
@@ -185,16 +172,13 @@ def v4_counterexample() -> tuple[MultiAgentSystem, np.ndarray, np.ndarray]:
 def delay_profile(tau: float, kind: str, rate: float, phase: float = 0.0) -> delays.Profile:
     """Return the delay of one edge: constant ``tau``, or varying in ``[tau/2, tau]`` at ``rate``.
 
-    The time-varying delay is ``3 tau/4 + (tau/4) sin(2 pi f t + phase)`` with ``f`` chosen so
-    that its largest rate ``2 pi f tau / 4`` equals ``rate``: its bounds are then exactly
-    ``taubar = tau`` and ``mu = rate`` (:class:`lessonlib.delays.Sinusoidal`). It stays at or
-    above ``tau / 2`` because a delay shorter than the simulation step makes the method of
-    steps iterate, which would slow every slider move (``benchmarks/widgets.py``).
+    The time-varying delay is ``3 tau/4 + (tau/4) sin(2 pi f t + phase)``, its largest rate
+    ``2 pi f tau / 4 = rate``: exactly ``taubar = tau`` and ``mu = rate``. It stays above
+    ``tau / 2``: a delay shorter than the step makes the method of steps iterate, which would
+    slow every slider move (``benchmarks/widgets.py``).
 
     Examples
     --------
-    The bounds of the profile are exactly the ``taubar`` and ``mu`` asked for:
-
     >>> p = delay_profile(0.2, "time-varying", rate=0.5)
     >>> round(p.tau_min, 6), round(p.taubar, 6), round(p.rate_bound, 6)
     (0.1, 0.2, 0.5)
@@ -212,7 +196,7 @@ def delay_profile(tau: float, kind: str, rate: float, phase: float = 0.0) -> del
 def delay_profiles(taus: ArrayLike, kind: str, rates: ArrayLike) -> list[delays.Profile]:
     """Return one :func:`delay_profile` per edge, edge ``k`` with phase ``2 k`` (out of step).
 
-    ``taus`` and ``rates`` give one value per edge (a scalar rate applies to every edge).
+    ``taus`` and ``rates`` give one value per edge (a scalar applies to every edge).
 
     Examples
     --------

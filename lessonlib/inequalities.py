@@ -38,7 +38,6 @@ class VectorFunction:
 
     Examples
     --------
-    >>> import numpy as np
     >>> f = VectorFunction("circle", lambda s: np.c_[np.cos(s), np.sin(s)],
     ...                    lambda s: np.c_[-np.sin(s), np.cos(s)], 2)
     >>> f(0.0).tolist(), f(np.zeros(3)).shape
@@ -167,18 +166,15 @@ def random_spd(n: int, seed: int = 0, condition: float = 10.0) -> np.ndarray:
 
     Examples
     --------
-    >>> import numpy as np
     >>> X = random_spd(3, seed=1, condition=100.0)
     >>> [round(float(v), 6) for v in np.linalg.eigvalsh(X)], bool(np.allclose(X, X.T))
     ([1.0, 10.0, 100.0], True)
     """
-    n = integer("n", n, minimum=1)
-    if not condition >= 1:
-        raise ValueError(f"condition must be >= 1; got {condition}")
-    rng = np.random.default_rng(seed)
-    Qm, _ = np.linalg.qr(rng.standard_normal((n, n)))
-    eig = np.geomspace(1.0, condition, n)
-    return (Qm * eig) @ Qm.T
+    n, condition = integer("n", n, minimum=1), finite_scalar("condition", condition)
+    if condition < 1:
+        raise ValueError(f"condition must be >= 1; got {condition:g}")
+    Qm = np.linalg.qr(np.random.default_rng(seed).standard_normal((n, n)))[0]
+    return (Qm * np.geomspace(1.0, condition, n)) @ Qm.T
 
 
 # ------------------------------------------------------------------------ quadrature
@@ -229,9 +225,8 @@ def jensen_matrix(X: ArrayLike) -> np.ndarray:
 def split_matrix(Y: ArrayLike, *, printed: bool = False) -> np.ndarray:
     """Return ``M`` of Lemma 3, the quadratic form in ``col(z(t-h1), z(t-tau), z(t-h2))``.
 
-    ``M = [[-Y, Y, 0], [Y, -2Y, Y], [0, Y, -Y]]`` as the proof of Theorem 1 uses it
-    (eq. (19)); ``printed=True`` gives the statement's misprint, ``+Y`` in the (3, 3)
-    entry.
+    ``M = [[-Y, Y, 0], [Y, -2Y, Y], [0, Y, -Y]]``, as the proof of Theorem 1 uses it in
+    eq. (19); ``printed=True`` gives the statement's misprint, ``+Y`` in the (3, 3) entry.
 
     Examples
     --------
@@ -242,8 +237,7 @@ def split_matrix(Y: ArrayLike, *, printed: bool = False) -> np.ndarray:
     """
     Ym = _spd("Y", Y)
     Z = np.zeros_like(Ym)
-    last = Ym if printed else -Ym
-    return np.block([[-Ym, Ym, Z], [Ym, -2 * Ym, Ym], [Z, Ym, last]])
+    return np.block([[-Ym, Ym, Z], [Ym, -2 * Ym, Ym], [Z, Ym, Ym if printed else -Ym]])
 
 
 @dataclass(frozen=True)
@@ -287,9 +281,8 @@ class Bound:
         an equality (affine ``z``, ``tau`` at an end of ``[h1, h2]``) the form cancels terms far
         larger than its value.
         """
-        form_rounding = 4 * self.samples.size * float(np.finfo(float).eps) * self.terms
         return (10 * self.quadrature_error + 1e-12 * max(1.0, abs(self.lhs), abs(self.rhs))
-                + form_rounding)
+                + 4 * self.samples.size * float(np.finfo(float).eps) * self.terms)
 
     @property
     def holds(self) -> bool:

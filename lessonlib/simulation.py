@@ -1,12 +1,10 @@
 """What the agents do: the delayed network of eq. (6), simulated to fourth order.
 
 :func:`simulate` integrates eq. (6) for agent 1 and Lemma 1's ``z_i = x_1 - x_{i+1}`` (eqs. (7),
-(23)), then ``x_{i+1} = x_1 - z_i``: the consensus error is resolved to rounding even when the
-agents' states grow. :func:`simulate_dde` takes any :class:`lessonlib.dde.LinearDDE`. Both step
-with :func:`method_of_steps` on a grid through the breakpoints (``t = 0``, the delays' kinks,
-their arrivals through the delays), so the order stays 4; the step is chosen, shortened or
-iterated where it would read its own interval (``.notes`` says which), and the cost estimated
-first (``docs/methods.md``, section 2).
+(23)), so the consensus error is resolved to rounding even when the states grow;
+:func:`simulate_dde` takes any :class:`lessonlib.dde.LinearDDE`. Both step by
+:func:`method_of_steps` on a grid through the breakpoints, so the order stays 4 (the step
+chosen, shortened or iterated: ``.notes`` says which; ``docs/methods.md``, section 2).
 """
 
 from __future__ import annotations
@@ -28,10 +26,9 @@ from .delays import Profile, Sawtooth, _evaluate, _profiles
 from .system import MultiAgentSystem
 from .verdict import Verdict
 
-#: The fixed step of the 3-agent slider demos and the default step's factor (``DT_FACTOR /
-#: rho``, ``rho`` a bound on the rates, at most 1/8 of the delays' time scales): both keep the
-#: error below ``1e-6 max(1, max |x|)`` over 20 s on the readings of :mod:`lessonlib.examples`
-#: with the delays of Figure 1, sinusoidal ones or none (``benchmarks/simulation.py``).
+#: The slider demos' fixed step and the default step's factor (``DT_FACTOR / rho``, ``rho`` a
+#: bound on the rates; at most 1/8 of the delays' time scales) keep the error below ``1e-6
+#: max(1, max |x|)`` on :mod:`lessonlib.examples` over 20 s (``benchmarks/simulation.py``).
 DEMO_DT, DT_FACTOR = 0.015, 0.15
 #: A run stops when ``max |state|`` passes ``SIZE_CAP max(1, max |x0|)``, or overflows. Jumps
 #: of ``x^(m)``, ``m <= MAX_ORDER``, go on the grid (at most MAX_BREAKPOINTS); a step that
@@ -391,13 +388,11 @@ class Trajectory(DDETrajectory):
 def consensus_verdict(t: ArrayLike, error: ArrayLike, stopped: str = "") -> Verdict:
     """Judge a consensus error ``e(t)``: "converging", "diverging" or "undecided".
 
-    Peaks and troughs of ``e`` standing out by :data:`DEPTH` are an oscillation of period up
-    to twice their longest gap. The last :data:`TAIL` of the run is cut in windows of at least
-    a period (at most :data:`WINDOWS`; if fewer than 3 fit, :data:`WINDOWS` shorter ones, and
-    the change must also beat twice the oscillation's log-depth); a line fitted to the log of
-    each window's largest ``e`` gives the rate. A change by less than :data:`DECIDE_FACTOR`, or
-    a rate within two standard errors of 0, is "undecided"; a run that ``stopped`` early
-    (size cap, overflow) is never "converging".
+    A line fitted to the log of the largest ``e`` in each window of the last :data:`TAIL` of
+    the run (windows at least as long as the oscillation found, or :data:`WINDOWS` shorter
+    ones under a stricter test) gives the rate; a change by less than :data:`DECIDE_FACTOR`, or
+    a rate within two standard errors of 0, is "undecided"; a run that ``stopped`` early is
+    never "converging" (``docs/methods.md``, "The verdict").
 
     Examples
     --------
@@ -547,8 +542,7 @@ def simulate_dde(dde: LinearDDE, delays: Sequence[Any], x0: ArrayLike, t_end: fl
                  ) -> DDETrajectory:
     """Simulate ``x'(t) = A0 x(t) + sum_k A_k x(t - tau_k(t))`` (any LinearDDE) like simulate.
 
-    ``x0`` and ``history(t)`` have shape ``(d,)``; the state is one block. Use it for
-    ``system.relative_system`` (eq. (7)) or test equations such as ``x' = -x(t - 1)``.
+    ``x0`` and ``history(t)`` have shape ``(d,)``: e.g. ``system.relative_system``, eq. (7).
 
     Examples
     --------
