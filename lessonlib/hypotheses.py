@@ -136,7 +136,6 @@ def common_lyapunov(A: ArrayLike, BK: ArrayLike, lambdas: ArrayLike) -> Verdict:
 
     Examples
     --------
-    >>> import numpy as np
     >>> from lessonlib import examples
     >>> s = examples.paper().system  # an unstable mode: no common P (docs/errata.md E5)
     >>> v = common_lyapunov(s.A, s.BK, np.linalg.eigvals(s.reduced_laplacian))
@@ -150,7 +149,7 @@ def common_lyapunov(A: ArrayLike, BK: ArrayLike, lambdas: ArrayLike) -> Verdict:
     lams = [complex(v) for v in np.atleast_1d(lambdas) if np.imag(v) >= 0]  # one per pair
     subject = "common Lyapunov P for all modes (I kron P)"
     if not lams:
-        return Verdict("holds", True, "no modes to stabilise (N = 1)", subject=subject)
+        return _verdict(subject, True, "no modes to stabilise (N = 1)")
     P, t = cp.Variable((n, n), symmetric=True), cp.Variable()
     constraints = [P >> t * np.eye(n), cp.trace(P) == 1]
     for lam in lams:
@@ -165,30 +164,29 @@ def common_lyapunov(A: ArrayLike, BK: ArrayLike, lambdas: ArrayLike) -> Verdict:
             warnings.filterwarnings("ignore", "Solution may be inaccurate")
             problem.solve(solver=cp.CLARABEL)
     except cp.SolverError as exc:
-        return Verdict("undecided", None, f"the solver failed ({exc})", subject=subject)
+        return _verdict(subject, None, f"the solver failed ({exc})")
     if t.value is None or P.value is None:
-        return Verdict("undecided", None, f"the solver stopped ({problem.status})",
-                       subject=subject)
+        return _verdict(subject, None, f"the solver stopped ({problem.status})")
     margin, Pm = float(t.value), (P.value + P.value.T) / 2
     worst = max(float(np.linalg.eigvalsh((H + H.conj().T) / 2).max()) for H in (
         F.conj().T @ Pm + Pm @ F for F in (A - lam * BK for lam in lams)))
     pmin = float(np.linalg.eigvalsh(Pm).min())
     tol = 1e-9 * max(1.0, float(np.abs(Pm).max()) * (1 + float(np.abs(A).max() + np.abs(BK).max())))
     if margin > MARGIN_TOL and pmin > tol and worst < -tol:
-        return Verdict("holds", True, f"found P > 0 (min eig {num(pmin)}) with every "
-                       f"F_i^H P + P F_i < 0 (largest eig {num(worst)}); LMI margin "
-                       f"{num(margin)}", {"margin": margin, "P": Pm}, subject=subject)
-    # an inaccurate optimum proves nothing
-    if margin < -MARGIN_TOL and problem.status == cp.OPTIMAL:
-        return Verdict("fails", False, f"no common P exists: the best LMI margin is "
-                       f"{num(margin)} < 0, so Theorem 1 with I kron P certifies no delay bound",
-                       {"margin": margin, "P": None}, subject=subject)
-    return Verdict("undecided", None, f"the best LMI margin {num(margin)} ({problem.status}) "
-                   f"decides nothing", {"margin": margin, "P": None}, subject=subject)
+        return _verdict(subject, True, f"found P > 0 (min eig {num(pmin)}) with every "
+                        f"F_i^H P + P F_i < 0 (largest eig {num(worst)}); LMI margin "
+                        f"{num(margin)}", margin=margin, P=Pm)
+    if margin < -MARGIN_TOL and problem.status == cp.OPTIMAL:  # not an inaccurate optimum
+        return _verdict(subject, False, f"no common P exists: the best LMI margin is "
+                        f"{num(margin)} < 0, so Theorem 1 with I kron P certifies no delay "
+                        "bound", margin=margin, P=None)
+    return _verdict(subject, None, f"the best LMI margin {num(margin)} ({problem.status}) "
+                    "decides nothing", margin=margin, P=None)
 
 
-def _verdict(subject: str, holds: bool, sentence: str, **evidence: Any) -> Verdict:
-    return Verdict("holds" if holds else "fails", holds, sentence, evidence, subject=subject)
+def _verdict(subject: str, holds: bool | None, sentence: str, **evidence: Any) -> Verdict:
+    status = {True: "holds", False: "fails", None: "undecided"}[holds]
+    return Verdict(status, holds, sentence, evidence, subject=subject)
 
 
 def report(system: MultiAgentSystem) -> HypothesisReport:

@@ -177,7 +177,6 @@ def random_spd(n: int, seed: int = 0, condition: float = 10.0) -> np.ndarray:
     return (Qm * np.geomspace(1.0, condition, n)) @ Qm.T
 
 
-# ------------------------------------------------------------------------ quadrature
 def quadratic_integral(f: VectorFunction, a: float, b: float, X: ArrayLike | None = None
                        ) -> tuple[float, float]:
     """Return ``int_a^b zdot(s)^T X zdot(s) ds`` and an error estimate (Gauss-Legendre).
@@ -209,7 +208,6 @@ def quadratic_integral(f: VectorFunction, a: float, b: float, X: ArrayLike | Non
         m, prev = 2 * m, cur
 
 
-# ------------------------------------------------------------------------ the lemmas
 def jensen_matrix(X: ArrayLike) -> np.ndarray:
     """Return ``[[-X, X], [X, -X]]``, the right-hand side of Lemma 2 as a quadratic form.
 
@@ -386,7 +384,6 @@ def _bound(lemma: str, f: VectorFunction, M: np.ndarray, width: float, times: li
     return Bound(lemma, lhs, rhs, err, samples, float(a @ np.abs(form) @ a))
 
 
-# ------------------------------------------------------------------------ validation
 def _spd(name: str, M: ArrayLike | None, n: int | None = None) -> np.ndarray:
     """Return ``M`` (the identity when None) after checking it is symmetric positive definite."""
     if M is None:

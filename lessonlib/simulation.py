@@ -30,10 +30,9 @@ from .verdict import Verdict
 #: bound on the rates; at most 1/8 of the delays' time scales) keep the error below ``1e-6
 #: max(1, max |x|)`` on :mod:`lessonlib.examples` over 20 s (``benchmarks/simulation.py``).
 DEMO_DT, DT_FACTOR = 0.015, 0.15
-#: A run stops when ``max |state|`` passes ``SIZE_CAP max(1, max |x0|)``, or overflows. Jumps
-#: of ``x^(m)``, ``m <= MAX_ORDER``, go on the grid (at most MAX_BREAKPOINTS); a step that
-#: reads its own interval iterates up to MAX_SWEEPS times; zero delays on a state of at most
-#: DENSE numbers go into its undelayed matrix.
+#: A run stops when ``max |state|`` passes ``SIZE_CAP max(1, max |x0|)``, or overflows; jumps
+#: of ``x^(m)``, ``m <= MAX_ORDER``, go on the grid (at most MAX_BREAKPOINTS); a step reading
+#: its own interval iterates up to MAX_SWEEPS times; zero delays on at most DENSE states fold.
 SIZE_CAP, MAX_ORDER, MAX_BREAKPOINTS, MAX_SWEEPS, DENSE = 1e200, 3, 50_000, 60, 32
 #: The verdict judges the last TAIL of a run in at most WINDOWS windows, decides on a change by
 #: DECIDE_FACTOR, and counts the peaks and troughs of the error that stand out by DEPTH.
@@ -120,7 +119,6 @@ def method_of_steps(A: np.ndarray, C: Any, j: np.ndarray, k: np.ndarray, s: np.n
     return e0
 
 
-# ---------------------------------------------------------------------- around the steps
 def _network_terms(system: MultiAgentSystem) -> tuple[_Terms, _Terms]:
     """Eq. (6) in the blocks ``(x_1, z_1, ..., z_{N-1})``, ``z_p = x_1 - x_{p+1}`` (eq. (23)).
 
@@ -288,7 +286,6 @@ def _solve(pb: _Problem, dt: float | None) -> dict[str, Any]:
             "stopped": bool(stop), "iterated": iterated, "_X": X, "_R": R, "_L": L}
 
 
-# ----------------------------------------------------------------------- the results
 class DDETrajectory:
     """A simulated :class:`lessonlib.dde.LinearDDE`: ``.t`` and ``.x``, shape (len(t), d).
 
@@ -411,7 +408,7 @@ def consensus_verdict(t: ArrayLike, error: ArrayLike, stopped: str = "") -> Verd
     ev = {"rate": math.nan, "uncertainty": math.nan, "window": math.nan, "stopped": stopped}
 
     def say(status: str, sentence: str) -> Verdict:
-        holds = {"converging": True, "diverging": False, "undecided": None}[status]
+        holds = {"converging": True, "diverging": False}.get(status)  # None: undecided
         return Verdict(status, holds, sentence, ev, subject="consensus error")
 
     if not e.max() > 0:
@@ -455,7 +452,6 @@ def consensus_verdict(t: ArrayLike, error: ArrayLike, stopped: str = "") -> Verd
     return say("converging" if rate < 0 else "diverging", change)
 
 
-# ------------------------------------------------------------------------ the front ends
 def _problem(delays: Any, labels: Sequence[str], x0: ArrayLike, shape: tuple[int, ...],
              t_end: float, dt: float | None, history: Any,
              to_blocks: Callable[[np.ndarray], np.ndarray], **model: Any
@@ -508,13 +504,12 @@ def simulate(system: MultiAgentSystem, delays: Sequence[Any], x0: ArrayLike, t_e
     delays : sequence
         One delay per edge in Procedure 1 order (``system.edges``): numbers (constant, zero
         allowed) or :mod:`lessonlib.delays` profiles, with ``tau' < 1``.
-    x0 : array_like, shape (N, n)
-        The agents' states at ``t = 0``.
+    x0, history : array_like, callable
+        The agents' states at ``t = 0``, shape (N, n), and ``history(t)`` for ``t <= 0``
+        (constant ``x0`` by default).
     t_end, dt : float
         The end time, ``> 0`` (the grid ends exactly there), and the largest step (by default
         ``DT_FACTOR / rho``, ``rho`` a bound on the rates).
-    history : callable, optional
-        ``history(t)`` for ``t <= 0``, shape (N, n); constant ``x0`` by default.
 
     Examples
     --------
