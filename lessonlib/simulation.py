@@ -26,14 +26,17 @@ from .delays import Profile, Sawtooth, _evaluate, _profiles
 from .system import MultiAgentSystem
 from .verdict import Verdict
 
-#: The slider demos' fixed step and the default step's factor (``DT_FACTOR / rho``, ``rho`` a
-#: bound on the rates; at most 1/8 of the delays' time scales) keep the error below ``1e-6
-#: max(1, max |x|)`` on :mod:`lessonlib.examples` over 20 s (``benchmarks/simulation.py``).
-DEMO_DT, DT_FACTOR = 0.015, 0.15
-#: A run stops when ``max |state|`` passes ``SIZE_CAP max(1, max |x0|)``, or overflows; jumps
-#: of ``x^(m)``, ``m <= MAX_ORDER``, go on the grid (at most MAX_BREAKPOINTS); a step reading
-#: its own interval iterates up to MAX_SWEEPS times; zero delays on at most DENSE states fold.
-SIZE_CAP, MAX_ORDER, MAX_BREAKPOINTS, MAX_SWEEPS, DENSE = 1e200, 3, 50_000, 60, 32
+#: The slider demos' fixed step: over 20 s on :mod:`lessonlib.examples` its error is below
+#: ``1e-6 max(1, max |x|)`` (``benchmarks/simulation.py``), as is the default step's, ``DT_FACTOR
+#: / rho`` (``rho`` a bound on the rates; at most 1/8 of the delays' time scales).
+DEMO_DT = 0.015
+DT_FACTOR = 0.15  #: The default step's factor (see :data:`DEMO_DT`).
+#: A run stops when ``max |state|`` passes ``SIZE_CAP max(1, max |x0|)``, or overflows.
+SIZE_CAP = 1e200
+#: Jumps of ``x^(m)``, ``m <= MAX_ORDER``, go on the grid (at most MAX_BREAKPOINTS); a step
+#: reading its own interval iterates up to MAX_SWEEPS times; zero delays on at most DENSE
+#: states fold into the undelayed matrix.
+MAX_ORDER, MAX_BREAKPOINTS, MAX_SWEEPS, DENSE = 3, 50_000, 60, 32
 #: The verdict judges the last TAIL of a run in at most WINDOWS windows, decides on a change by
 #: DECIDE_FACTOR, and counts the peaks and troughs of the error that stand out by DEPTH.
 TAIL, WINDOWS, DECIDE_FACTOR, DEPTH = 0.5, 8, 2.0, 1.5
