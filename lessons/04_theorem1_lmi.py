@@ -39,7 +39,6 @@ import numpy as np
 import scipy.linalg
 
 import lessonlib as ll
-from lessonlib import theorem1
 from lessonlib.teach.exercises import functional as lk
 
 example = ll.examples.repaired()

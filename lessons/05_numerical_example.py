@@ -192,7 +192,7 @@ def method_of_steps(A0, Ak, delays, history, t_end, dt):
     computed x and x'. The step must not exceed the smallest delay, so that every delayed time
     of a step lies in the computed past.
     """
-    steps = int(round(t_end / dt))
+    steps = round(t_end / dt)
     t = dt * np.arange(steps + 1)
     x = np.zeros((steps + 1, len(A0)))
     dx = np.zeros_like(x)                         # x'(t_m), for the interpolant
@@ -206,7 +206,7 @@ def method_of_steps(A0, Ak, delays, history, t_end, dt):
                 + dt * (u * (1 - u) ** 2 * dx[m] - u ** 2 * (1 - u) * dx[m + 1]))
 
     def f(s, xs):                                 # the right-hand side of the delay equation
-        return A0 @ xs + sum(A @ x_at(s - tau(s)) for A, tau in zip(Ak, delays))
+        return A0 @ xs + sum(A @ x_at(s - tau(s)) for A, tau in zip(Ak, delays, strict=True))
 
     x[0] = history(0.0)
     for m in range(steps):

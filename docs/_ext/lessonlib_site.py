@@ -94,8 +94,10 @@ def install_cell(url: str) -> str:
 
 
 def install_cell_urls(notebook: dict) -> list[str]:
-    """Return the repository URL of every install cell (``lessonlib @ git+URL@vX.Y.Z``) in a
-    notebook, without the pinned tag."""
+    """Return the repository URL of every install cell of a notebook, without the pinned tag.
+
+    An install cell installs ``lessonlib @ git+URL@vX.Y.Z``.
+    """
     found = []
     for cell in notebook.get("cells", []):
         source = "".join(cell.get("source", ""))
