@@ -4,11 +4,9 @@ A :class:`Demo` subclass writes ``compute(values) -> state`` (lessonlib does the
 ``show(state, figure) -> Verdict`` (on :meth:`Demo.panels`) and ``describe(state)`` (alt text).
 Each move draws with Agg, outside pyplot, into the Image's PNG: nothing shows twice or
 flickers (JupyterLab 4, Voila, nbconvert); while limits, ticks and titles stay, only the data
-are redrawn over the saved background. Without a kernel a demo is a static HTML snapshot. The
-status line is a Verdict (mark, word, sentence); an exception in a callback becomes a warning
-(``ValueError``, ``ArithmeticError``) or an internal error there, and the next move works.
-Every control has a visible description, which names its slider handle in the page; the alt
-text is the picture's ``alt`` and ``title`` (:class:`_Names`, the Image's ``tooltip``).
+are redrawn over the saved background. Without a kernel a demo is a static HTML snapshot. An
+exception in a callback becomes a warning (``ValueError``, ``ArithmeticError``) or an
+internal error in the status line, and the next move works.
 """
 
 from __future__ import annotations
@@ -35,9 +33,12 @@ PROBLEMS = {"warning": ("#b35806", "⚠", "warning"), "error": ("#b2182b", "⛔"
 """Colour, mark and word of the two problems a status line shows instead of an answer."""
 
 
-def _style(verdict: Verdict) -> tuple[str, str]:
+def _style(verdict: Verdict) -> tuple[str, str, str]:
+    """Return a status line's colour, its head (mark, subject, status) and the rest."""
     kind = verdict.evidence.get("problem") if isinstance(verdict.evidence, Mapping) else None
-    return PROBLEMS[kind][:2] if kind in PROBLEMS else STYLES[verdict.kind]
+    colour, mark = PROBLEMS[kind][:2] if kind in PROBLEMS else STYLES[verdict.kind]
+    return (colour, f"{mark} " + f"{verdict.subject}: " * bool(verdict.subject) + verdict.status,
+            f": {verdict.sentence}" * bool(verdict.sentence))
 
 
 def status_text(verdict: Verdict) -> str:
@@ -48,9 +49,7 @@ def status_text(verdict: Verdict) -> str:
     >>> status_text(Verdict("certified by the LMI as printed (unproven)", True, proven=False))
     '✔? certified by the LMI as printed (unproven)'
     """
-    head, tail = f"{verdict.subject}: " * bool(verdict.subject), f": {verdict.sentence}" * bool(
-        verdict.sentence)
-    return f"{_style(verdict)[1]} {head}{verdict.status}{tail}"
+    return "".join(_style(verdict)[1:])
 
 
 def status_html(verdict: Verdict) -> str:
@@ -61,11 +60,8 @@ def status_html(verdict: Verdict) -> str:
     >>> status_html(Verdict("holds", True, "1 <= 2"))
     "<span style='color:#1b7837'><b>✔ holds</b>: 1 &lt;= 2</span>"
     """
-    colour, mark = _style(verdict)
-    text = status_text(verdict)
-    word = len(mark) + 1 + len(verdict.subject) + 2 * bool(verdict.subject) + len(verdict.status)
-    return (f"<span style='color:{colour}'><b>{html.escape(text[:word])}</b>"
-            f"{html.escape(text[word:])}</span>")
+    colour, head, tail = _style(verdict)
+    return f"<span style='color:{colour}'><b>{html.escape(head)}</b>{html.escape(tail)}</span>"
 
 
 class _Image(w.Image):
@@ -145,7 +141,7 @@ class Demo:
         self._hold, self._quiet, self._failed = 0, 0, False
         self._progress, self._scale, self._axes = "", 1.0, []
         self._background: tuple[Any, Any] | None = None
-        self.image = _Image(format="png", width=str(round(size[0] * plotting.DPI)))
+        self.image = _Image(format="png", layout=w.Layout(max_width="100%", height="auto"))
         self.status, self.details, self._css = w.HTML(), w.HTML(), w.HTML()
         self._names = _Names(layout=w.Layout(display="none"))
         names = list(self.controls)
@@ -157,7 +153,12 @@ class Demo:
         self.widget.add_class("lessonlib-demo-widget")
         for name, ctl in self.controls.items():
             ctl.observe(lambda change, name=name: self._changed(name, change["new"]), "value")
+        self._fit_image()
         self.refresh()
+
+    def _fit_image(self) -> None:
+        """Give the picture the PNG's size: the page keeps its place and its aspect ratio."""
+        self.image.width, self.image.height = map(str, self.figure.canvas.get_width_height())
 
     def compute(self, values: Mapping[str, Any]) -> Any:  # pragma: no cover - abstract
         """Return the state for the controls' values (raise ValueError for a bad choice)."""
@@ -324,7 +325,7 @@ class Demo:
             raise ValueError(f"the projector scale must be between 1 and 3; got {scale}")
         self._scale = float(scale)
         self.figure.set_dpi(plotting.DPI * self._scale)
-        self.image.width = str(round(self.figure.get_size_inches()[0] * self.figure.dpi))
+        self._fit_image()
         self.widget.add_class("lessonlib-projector")
         px = {k: round(v * self._scale) for k, v in (("font", 13), ("h", 28), ("w", 300))}
         self._css.value = (f"<style>.lessonlib-projector{{font-size:{px['font']}px;--jp-"
@@ -337,11 +338,12 @@ class Demo:
         """Return a static HTML picture of the demo now: controls, verdict, picture, details."""
         values = " · ".join(f"{html.escape(c.description or n)} = {html.escape(_shown(c))}"
                             for n, c in self.controls.items())
-        data = base64.b64encode(self.png).decode("ascii")
+        data, im = base64.b64encode(self.png).decode("ascii"), self.image
         return (f"<div class='lessonlib-demo'><b>{html.escape(self.title)}</b><div style="
                 f"'color:#555555'>{values}</div><div>{status_html(self.verdict)}</div><img "
-                f"src='data:image/png;base64,{data}' width='{self.image.width}' alt='"
-                f"{html.escape(self.alt_text, quote=True)}' style='max-width:100%;height:auto'>"
+                f"src='data:image/png;base64,{data}' width='{im.width}' height='{im.height}' "
+                f"alt='{html.escape(self.alt_text, quote=True)}' style='max-width:100%;"
+                "height:auto'>"
                 f"<div>{self.details.value}</div><div style='color:#595959'><i>A static picture "
                 "of this demo; run the notebook to move its controls.</i></div></div>")
 

@@ -1,21 +1,11 @@
 """The lessons' demos, one factory each (``ll.teach.demos.graph_demo()``, ...). No mathematics.
 
 Each factory returns a :class:`lessonlib.teach.demo.Demo`: display it as a cell's last line,
-drive it from code with ``demo.set(name=value)`` and read ``demo.verdict``.
-
-======================  ======  ==================================================
-factory                 lesson  controls (and what it shows)
-======================  ======  ==================================================
-:func:`graph_demo`      01      family, N, listener, source, edge (graph, L, L_k)
-:func:`modes_demo`      02      example, graph, K11, K12 (eig(A - lambda_i BK))
-:func:`inequality_demo` 03      family, seed, h1, h2, tau (Lemmas 2, 3: ``bars``)
-:func:`theorem1_demo`   04      example, variant, structure, slice, taubar1..,
-                                mu1.. (Pi + xi^T Gamma xi, the certified region)
-:func:`example_demo`    05      example, kind, rate, tau1.., variant, structure
-                                (Figure 1; simulation, Theorem 1, exact roots)
-:func:`hierarchy_demo`  07      structure, order, ray, scale (Bessel-Legendre
-                                regions computed once; roots at the point)
-======================  ======  ==================================================
+drive it from code with ``demo.set(name=value)`` and read ``demo.verdict``. Lessons 01-05
+and 07: :func:`graph_demo` (a graph, L, the L_k), :func:`modes_demo` (eig(A - lambda_i BK)),
+:func:`inequality_demo` (Lemmas 2 and 3), :func:`theorem1_demo` (Pi + xi^T Gamma xi, the
+certified region), :func:`example_demo` (Figure 1, three answers), :func:`hierarchy_demo`
+(Bessel-Legendre regions, the roots at a point).
 """
 
 from __future__ import annotations
@@ -54,22 +44,33 @@ EXAMPLES = {"paper (as printed)": examples.paper, "alternative reading": example
 """The readings of the numerical example (:mod:`lessonlib.examples`), by name."""
 MAX_AGENTS = 10
 TAUBAR_MAX, MU_MAX = 1.0, 0.99
+VARIANTS = {"sound (V4 step repaired)": "sound", "as printed (unproven V4 step)": "paper"}
+STRUCTURES = {"I ⊗ X (as printed)": "kron", "full matrices": "full"}
 _STYLE = {"description_width": "initial"}
+_MARKS = {"yes": ("o", "#1b7837", "certified", "green dot"),
+          "unproven": ("D", "#6a3d9a", "certified only by the LMI as printed", "purple diamond"),
+          "no": ("X", "#b2182b", "not certified", "red cross"),
+          "undecided": ("s", "#8c510a", "undecided", "brown square")}
 
 
-def _slider(description: str, value: float, lo: float, hi: float, step: float,
-            fmt: str = ".2f") -> w.FloatSlider:
-    return w.FloatSlider(value=value, min=lo, max=hi, step=step, description=description,
-                         readout_format=fmt, continuous_update=False, style=_STYLE)
+def _slider(description: str, value: float, lo: float, hi: float, step: float | None = None,
+            fmt: str = ".2f") -> w.FloatSlider | w.IntSlider:
+    """Return a slider that answers on release (whole numbers without ``step``)."""
+    kind, more = (w.IntSlider, {}) if step is None else (w.FloatSlider, {
+        "step": step, "readout_format": fmt})
+    return kind(value=value, min=lo, max=hi, description=description, style=_STYLE,
+                continuous_update=False, **more)
 
 
-def _int_slider(description: str, value: int, lo: int, hi: int) -> w.IntSlider:
-    return w.IntSlider(value=value, min=lo, max=hi, description=description, style=_STYLE,
-                       continuous_update=False)
+def _edges(name: str, label: str, values: Any, hi: float, step: float = 0.01,
+           fmt: str = ".2f") -> dict[str, w.FloatSlider]:
+    """Return one slider per edge, ``name1``, ``name2``, ..., from 0 to ``hi``."""
+    return {f"{name}{k}": _slider(f"{label}{k}", float(v), 0.0, hi, step, fmt)
+            for k, v in enumerate(values, 1)}
 
 
-def _dropdown(description: str, options: Any, value: Any) -> w.Dropdown:
-    return w.Dropdown(options=options, value=value, description=description, style=_STYLE)
+def _per_edge(values: Mapping[str, Any], name: str, r: int) -> list[float]:
+    return [values[f"{name}{k}"] for k in range(1, r + 1)]
 
 
 def _one_of(what: str, value: Any, choices: Any) -> None:
@@ -77,30 +78,56 @@ def _one_of(what: str, value: Any, choices: Any) -> None:
         raise ValueError(f"unknown {what} {value!r}; choose one of {list(choices)}")
 
 
+def _dropdown(description: str, options: Any, value: Any, what: str = "") -> w.Dropdown:
+    """Return a dropdown of values or ``(label, value)`` pairs; refuse a value not offered."""
+    _one_of(what or description, value, [o[1] if isinstance(o, tuple) else o for o in options])
+    return w.Dropdown(options=options, value=value, description=description, style=_STYLE)
+
+
+def _forms(variant: str, structure: str, label: str = "variant") -> dict[str, w.Dropdown]:
+    """Return the dropdowns of Theorem 1's form: ``variant`` and ``structure``."""
+    return {"variant": _dropdown(label, list(VARIANTS.items()), variant, "variant"),
+            "structure": _dropdown("structure", list(STRUCTURES.items()), structure)}
+
+
 def _examples() -> dict[str, examples.Example]:
     return {name: build() for name, build in EXAMPLES.items()}  # python-control once, now
 
 
-def _panels(*texts: str) -> str:
-    names = ["Left", "Right"] if len(texts) == 2 else [f"Panel {k + 1}" for k in range(len(texts))]
-    return " ".join(f"{name}: {text}." for name, text in zip(names, texts, strict=True))
+def _panels(left: str, right: str) -> str:
+    return f"Left: {left}. Right: {right}."
+
+
+def _point(ax: Any, x: float, y: float, kind: str, top: float) -> tuple[str, str]:
+    """Mark a point as :data:`_MARKS` says, axes from 0 to ``top``; return its word and shape."""
+    marker, colour, word, shape = _MARKS[kind]
+    ax.plot(x, y, marker, color=colour, ms=10, clip_on=False)
+    ax.set(xlim=(0, top), ylim=(0, top))
+    return word, shape
+
+
+class _Lesson(Demo):
+    """A lesson's demo: :meth:`show` leaves the picture's alt text in ``state["alt"]``."""
+
+    def describe(self, state: Mapping[str, Any]) -> str:
+        """Return the alt text :meth:`show` wrote for ``state``."""
+        return state["alt"]
 
 
 # --------------------------------------------------------------------------- lesson 01
-class GraphDemo(Demo):
+class GraphDemo(_Lesson):
     """Lesson 01: a graph family, N, and one edge to add or remove; see :func:`graph_demo`."""
 
     def __init__(self, family: str = "paper's graph", N: int = 3) -> None:
-        _one_of("graph family", family, FAMILIES)
+        controls = {"family": _dropdown("graph family", list(FAMILIES), family)}
         self.adjacency = FAMILIES[family](N)
         n0 = len(self.adjacency)
         agents = list(range(1, n0 + 1))
-        controls = {"family": _dropdown("graph family", list(FAMILIES), family),
-                    "N": _int_slider("agents N", n0, 2, MAX_AGENTS),
-                    "listener": _dropdown("agent i", agents, min(2, n0)),
-                    "source": _dropdown("listens to agent j", agents, 1),
-                    "edge": w.Checkbox(bool(self.adjacency[min(2, n0) - 1, 0]), indent=False,
-                                       description="edge: i listens to j")}
+        controls |= {"N": _slider("agents N", n0, 2, MAX_AGENTS),
+                     "listener": _dropdown("agent i", agents, min(2, n0)),
+                     "source": _dropdown("listens to agent j", agents, 1),
+                     "edge": w.Checkbox(bool(self.adjacency[min(2, n0) - 1, 0]), indent=False,
+                                        description="edge: i listens to j")}
         controls["N"].disabled = family == "paper's graph"
         super().__init__("Graphs and Laplacians (lesson 01)", controls, size=(8.4, 3.6),
                          rows=[["family", "N"], ["listener", "source", "edge"]])
@@ -145,13 +172,12 @@ class GraphDemo(Demo):
         left, right = self.panels(1.2, 1, left=0.02, right=0.97, bottom=0.14, top=0.9,
                                   wspace=0.15)
         plotting.draw_graph(state["adjacency"], left)
-        state["spectrum_text"] = plotting._eigenvalues(
-            right, [("eig(L)", state["spectrum"], "o")], "eigenvalues of L", shade=False)
+        state["alt"] = _panels(plotting.describe_graph(state["adjacency"]), plotting._eigenvalues(
+            right, [("eig(L)", state["spectrum"], "o")], "eigenvalues of L", shade=False))
         edges, N = state["edges"], len(state["adjacency"])
-        named = [("L = D − A", state["L"])] + [
+        self.details.value = matrices_html([("L = D − A", state["L"])] + [
             (f"L_{k + 1}: edge ({i + 1}, {j + 1})", L) for k, ((i, j), L) in
-            enumerate(zip(edges[:8], state["Lk"], strict=False))]
-        self.details.value = matrices_html(named)
+            enumerate(zip(edges[:8], state["Lk"], strict=False))])
         roots = [v + 1 for v in state["roots"]]
         evidence = {"agents": N, "edges": len(edges), "roots": roots}
         if len(roots) == N:
@@ -162,10 +188,6 @@ class GraphDemo(Demo):
                            "tree)", evidence)
         return Verdict("no directed spanning tree", False, "no agent reaches every other, so "
                        "0 is a repeated eigenvalue of L: no gain gives consensus", evidence)
-
-    def describe(self, state: Mapping[str, Any]) -> str:
-        """Describe the graph drawn (arrows, roots) and the spectrum of L."""
-        return _panels(plotting.describe_graph(state["adjacency"]), state["spectrum_text"])
 
 
 def graph_demo(family: str = "paper's graph", N: int = 3) -> GraphDemo:
@@ -188,19 +210,17 @@ def graph_demo(family: str = "paper's graph", N: int = 3) -> GraphDemo:
 
 
 # --------------------------------------------------------------------------- lesson 02
-class ModesDemo(Demo):
+class ModesDemo(_Lesson):
     """Lesson 02: the gain and the graph set the zero-delay modes; see :func:`modes_demo`."""
 
     def __init__(self, example: str = "paper (as printed)", graph: str = "paper's graph") -> None:
-        _one_of("example", example, EXAMPLES)
-        _one_of("graph", graph, FAMILIES)
+        controls = {"example": _dropdown("example", list(EXAMPLES), example),
+                    "graph": _dropdown("graph (3 agents)", list(FAMILIES), graph, "graph")}
         self._examples = _examples()
         K = self._examples[example].system.K
         self._gains = [f"K{a + 1}{b + 1}" for a in range(K.shape[0]) for b in range(K.shape[1])]
-        controls = {"example": _dropdown("example", list(EXAMPLES), example),
-                    "graph": _dropdown("graph (3 agents)", list(FAMILIES), graph),
-                    **{g: _slider(f"K[{g[1]},{g[2]}]", float(v), -6.0, 6.0, 0.05)
-                       for g, v in zip(self._gains, K.ravel(), strict=True)}}
+        controls |= {g: _slider(f"K[{g[1]},{g[2]}]", float(v), -6.0, 6.0, 0.05)
+                     for g, v in zip(self._gains, K.ravel(), strict=True)}
         super().__init__("Lemma 1 and the zero-delay modes (lesson 02)", controls,
                          size=(7.2, 3.8))
 
@@ -223,13 +243,13 @@ class ModesDemo(Demo):
         """Plot each mode's eigenvalues (circles) and the whole z-system's (crosses)."""
         m, system = state["modes"], state["system"]
         (ax,) = self.panels(1, left=0.1, right=0.66, bottom=0.14, top=0.9)
-        groups = [(f"λ{i + 1} = {cnum(lam, 3)}", ev, "o") for i, (lam, ev) in
-                  enumerate(zip(m.laplacian_eigenvalues, m.mode_eigenvalues, strict=True))]
-        groups.append(("eig(I⊗A − L̄⊗BK)", m.global_eigenvalues, "x"))
-        state["text"] = plotting._eigenvalues(ax, groups, "zero-delay modes: eig(A − λᵢBK)")
-        self.details.value = "<br>".join(
-            f"λ{i + 1} = {cnum(lam, 4)}: eig(A − λ{i + 1}BK) = {cnums(ev, 4)}" for i, (lam, ev)
-            in enumerate(zip(m.laplacian_eigenvalues, m.mode_eigenvalues, strict=True)))
+        modes = list(enumerate(zip(m.laplacian_eigenvalues, m.mode_eigenvalues, strict=True), 1))
+        state["alt"] = plotting._eigenvalues(ax, [
+            *((f"λ{i} = {cnum(lam, 3)}", ev, "o") for i, (lam, ev) in modes),
+            ("eig(I⊗A − L̄⊗BK)", m.global_eigenvalues, "x")],
+            "zero-delay modes: eig(A − λᵢBK)") + "."
+        self.details.value = "<br>".join(f"λ{i} = {cnum(lam, 4)}: eig(A − λ{i}BK) = "
+                                         f"{cnums(ev, 4)}" for i, (lam, ev) in modes)
         worst = int(np.argmax(m.abscissae))
         evidence = {"abscissae": m.abscissae.tolist(), "K": system.K.ravel().tolist()}
         if m.hurwitz:
@@ -238,10 +258,6 @@ class ModesDemo(Demo):
         return Verdict("no consensus without delay", False, f"the mode of λ{worst + 1} = "
                        f"{cnum(m.laplacian_eigenvalues[worst], 3)} has an eigenvalue at Re = "
                        f"{num(m.abscissae[worst], 3)} ≥ 0", evidence)
-
-    def describe(self, state: Mapping[str, Any]) -> str:
-        """Describe the eigenvalues of each mode and of the whole."""
-        return state["text"] + "."
 
 
 def modes_demo(example: str = "paper (as printed)", graph: str = "paper's graph") -> ModesDemo:
@@ -259,17 +275,16 @@ def modes_demo(example: str = "paper (as printed)", graph: str = "paper's graph"
 
 
 # --------------------------------------------------------------------------- lesson 03
-class InequalityDemo(Demo):
+class InequalityDemo(_Lesson):
     """Lesson 03: both sides of Lemmas 2 and 3 on a function; see :func:`inequality_demo`."""
 
     def __init__(self, family: str = "trigonometric", seed: int = 0, h1: float = 0.0,
                  h2: float = 1.0, tau: float = 0.5) -> None:
-        _one_of("function family", family, inequalities.FAMILIES)
-        controls = {"family": _dropdown("function z", list(inequalities.FAMILIES), family),
-                    "seed": _int_slider("seed", seed, 0, 20),
-                    "h1": _slider("h1", h1, 0.0, 3.0, 0.05),
-                    "h2": _slider("h2", h2, 0.0, 3.0, 0.05),
-                    "tau": _slider("τ(t)", tau, 0.0, 3.0, 0.05)}
+        controls = {"family": _dropdown("function z", list(inequalities.FAMILIES), family,
+                                        "function family"),
+                    "seed": _slider("seed", seed, 0, 20),
+                    **{k: _slider(label, v, 0.0, 3.0, 0.05) for k, label, v in (
+                        ("h1", "h1", h1), ("h2", "h2", h2), ("tau", "τ(t)", tau))}}
         super().__init__("Lemmas 2 and 3 on a function (lesson 03)", controls, size=(8.4, 3.4))
 
     @property
@@ -284,7 +299,7 @@ class InequalityDemo(Demo):
         three = inequalities.split_bound(f, h1, h2, tau)
         printed = inequalities.split_bound(f, h1, h2, tau, printed=True)
         two = inequalities.jensen(f, gamma=h2 - h1, t=-h1)
-        return {"f": f, "bounds": (two, three, printed),
+        return {"f": f, "bounds": (two, three, printed), "at": (h1, tau, h2),
                 "bars": {"integral side": three.lhs, "Lemma 2": two.rhs, "Lemma 3": three.rhs,
                          "Lemma 3 printed (+Y)": printed.rhs}}
 
@@ -292,46 +307,38 @@ class InequalityDemo(Demo):
         """Shade the interval, mark the samples of zeta, draw the bars."""
         left, right = self.panels(1.2, 1, left=0.07, right=0.97, bottom=0.15, top=0.88,
                                   wspace=0.55)
-        v = self.values()
-        h1, h2, tau = v["h1"], v["h2"], v["tau"]
+        (h1, tau, h2), f = state["at"], state["f"]
         reach = plotting._steady(left, "_reach", max(h2, 1.0) + 0.3)  # steady axes: fewer
-        state["s"] = np.linspace(-reach, 0.3, 300)                    # full redraws
-        state["z"] = state["f"](state["s"])
+        s = np.linspace(-reach, 0.3, 300)                              # full redraws
+        z = f(s)
         left.axvspan(-h2, -h1, color="#dddddd")
-        for c in range(2):
-            left.plot(state["s"], state["z"][:, c], color=plotting.COLOURS[c], lw=1.6)
-            left.text(state["s"][0], state["z"][0, c], f" z{c + 1}", va="bottom",
-                      color=plotting.COLOURS[c], fontsize=9)
-            zeta = state["f"](np.array([-h1, -tau, -h2]))[:, c]
-            left.plot([-h1, -tau, -h2], zeta, "o", color=plotting.COLOURS[c], ms=6)
+        for c, colour in enumerate(plotting.COLOURS[:2]):
+            left.plot(s, z[:, c], color=colour, lw=1.6)
+            left.text(s[0], z[0, c], f" z{c + 1}", va="bottom", color=colour, fontsize=9)
+            left.plot([-h1, -tau, -h2], f(np.array([-h1, -tau, -h2]))[:, c], "o", color=colour,
+                      ms=6)
         for at, name, y in ((-h2, "t−h2", 1.0), (-tau, "t−τ", 0.0), (-h1, "t−h1", 1.0)):
             left.axvline(at, color="#777777", lw=0.8, ls=":")
             left.annotate(name, (at, y), xycoords=("data", "axes fraction"), ha="center",
                           va="bottom", fontsize=9)
-        left.set_xlabel("s")
-        lo, hi = 1.1 * min(state["z"].min(), 0.0), 1.1 * max(state["z"].max(), 0.0)
-        left.set_ylim(-plotting._steady(left, "_low", -lo) if lo < 0 else 0,
-                      plotting._steady(left, "_high", hi) if hi > 0 else 1)
+        lo, hi = 1.1 * min(z.min(), 0.0), 1.1 * max(z.max(), 0.0)
+        left.set(xlabel="s", ylim=(-plotting._steady(left, "_low", -lo) if lo < 0 else 0,
+                                   plotting._steady(left, "_high", hi) if hi > 0 else 1))
         left.set_title("z(s) at t = 0; grey: [t−h2, t−h1], dots: ζ", fontsize=9, pad=16)
-        left.text(0.02, 0.97, state["f"].name, transform=left.transAxes, va="top", fontsize=9)
-        state["text"] = plotting._bars(right, state["bars"], "both sides (≤ must hold)")
+        left.text(0.02, 0.97, f.name, transform=left.transAxes, va="top", fontsize=9)
+        state["alt"] = _panels(
+            f"the two components of {f.name} for s from {num(s[0], 3)} to {num(s[-1], 3)}, "
+            f"the interval [{num(-h2, 3)}, {num(-h1, 3)}] shaded and the samples at s = "
+            f"{num(-h1, 3)}, {num(-tau, 3)}, {num(-h2, 3)}",
+            plotting._bars(right, state["bars"], "both sides (≤ must hold)"))
         two, three, printed = state["bounds"]
         ok = all(b.holds for b in state["bounds"])
-        tighter = "Lemma 3" if three.rhs < two.rhs else "Lemma 2"
         self.details.value = "<br>".join(str(b) for b in state["bounds"])
         return Verdict("both bounds hold" if ok else "a bound FAILS", ok,
                        f"integral side {num(three.lhs, 4)} ≤ Lemma 2 {num(two.rhs, 4)}, Lemma 3 "
-                       f"{num(three.rhs, 4)}, printed {num(printed.rhs, 4)}; {tighter} is "
-                       "tighter here", dict(state["bars"]))
-
-    def describe(self, state: Mapping[str, Any]) -> str:
-        """Describe the function with the interval and the samples, and the bars."""
-        v = self.values()
-        return _panels(f"the two components of {state['f'].name} for s from "
-                       f"{num(state['s'][0], 3)} to {num(state['s'][-1], 3)}, the interval "
-                       f"[{num(-v['h2'], 3)}, {num(-v['h1'], 3)}] shaded and the samples at "
-                       f"s = {num(-v['h1'], 3)}, {num(-v['tau'], 3)}, {num(-v['h2'], 3)}",
-                       state["text"])
+                       f"{num(three.rhs, 4)}, printed {num(printed.rhs, 4)}; "
+                       f"{'Lemma 3' if three.rhs < two.rhs else 'Lemma 2'} is tighter here",
+                       dict(state["bars"]))
 
 
 def inequality_demo(family: str = "trigonometric", seed: int = 0, h1: float = 0.0,
@@ -352,34 +359,20 @@ def inequality_demo(family: str = "trigonometric", seed: int = 0, h1: float = 0.
 
 
 # --------------------------------------------------------------------------- lesson 04
-VARIANTS = {"sound (V4 step repaired)": "sound", "as printed (unproven V4 step)": "paper"}
-STRUCTURES = {"I ⊗ X (as printed)": "kron", "full matrices": "full"}
-_MARKS = {"yes": ("o", "#1b7837", "certified", "green dot"),
-          "unproven": ("D", "#6a3d9a", "certified only by the LMI as printed", "purple diamond"),
-          "no": ("X", "#b2182b", "not certified", "red cross"),
-          "undecided": ("s", "#8c510a", "undecided", "brown square")}
-
-
-class Theorem1Demo(Demo):
+class Theorem1Demo(_Lesson):
     """Lesson 04: Theorem 1's LMI at the sliders' bounds; see :func:`theorem1_demo`."""
 
     def __init__(self, example: str = "repaired gain", variant: str = "sound",
                  structure: str = "kron", n_rays: int = 7) -> None:
-        _one_of("example", example, EXAMPLES)
-        _one_of("variant", variant, VARIANTS.values())
-        _one_of("structure", structure, STRUCTURES.values())
+        controls = {"example": _dropdown("example", list(EXAMPLES), example),
+                    **_forms(variant, structure)}
         self._examples, self.n_rays, self.regions = _examples(), n_rays, {}
         ex = self._examples[example]
         r = ex.system.r
         pairs = [(f"τ̄{k + 1}, τ̄{j + 1}", (k, j)) for k, j in theorem1.pairs(r)]
-        controls = {"example": _dropdown("example", list(EXAMPLES), example),
-                    "variant": _dropdown("variant", list(VARIANTS.items()), variant),
-                    "structure": _dropdown("structure", list(STRUCTURES.items()), structure),
-                    "slice": _dropdown("slice", pairs, pairs[0][1]),
-                    **{f"taubar{k + 1}": _slider(f"τ̄{k + 1}", 0.1, 0.0, TAUBAR_MAX, 0.005, ".3f")
-                       for k in range(r)},
-                    **{f"mu{k + 1}": _slider(f"μ{k + 1}", ex.mu[k], 0.0, MU_MAX, 0.01)
-                       for k in range(r)}}
+        controls |= {"slice": _dropdown("slice", pairs, pairs[0][1]),
+                     **_edges("taubar", "τ̄", [0.1] * r, TAUBAR_MAX, 0.005, ".3f"),
+                     **_edges("mu", "μ", ex.mu, MU_MAX)}
         self.button = w.Button(description="certified region", tooltip="bisect along rays")
         self.button.on_click(lambda _: self.compute_region())
         rows = [["example", "variant"], ["structure", "slice"],
@@ -389,12 +382,11 @@ class Theorem1Demo(Demo):
 
     def _bounds(self, v: Mapping[str, Any]) -> tuple[list[float], list[float]]:
         r = self._examples[v["example"]].system.r
-        return [v[f"taubar{k + 1}"] for k in range(r)], [v[f"mu{k + 1}"] for k in range(r)]
+        return _per_edge(v, "taubar", r), _per_edge(v, "mu", r)
 
     def _key(self, v: Mapping[str, Any]) -> tuple:
         taubar, mu = self._bounds(v)
-        k1, k2 = v["slice"]
-        rest = tuple(t for k, t in enumerate(taubar) if k not in (k1, k2))
+        rest = tuple(t for k, t in enumerate(taubar) if k not in v["slice"])
         return v["example"], v["variant"], v["structure"], v["slice"], tuple(mu), rest
 
     def compute_region(self) -> bool:
@@ -407,14 +399,10 @@ class Theorem1Demo(Demo):
         taubar, mu = self._bounds(v)
         system = self._examples[v["example"]].system.replace()  # not the sliders' engine
         key = self._key(v)
-
-        def work() -> lmi.Region:
-            return lmi.region(system, mu, *v["slice"], n_rays=self.n_rays, variant=v["variant"],
-                              structure=v["structure"], tol=5e-3, others=taubar,
-                              alpha_max=2 * TAUBAR_MAX)
-
-        return self.run_job(f"certified region along {self.n_rays} rays", work,
-                            lambda found: self.regions.__setitem__(key, found))
+        return self.run_job(f"certified region along {self.n_rays} rays", lambda: lmi.region(
+            system, mu, *v["slice"], n_rays=self.n_rays, variant=v["variant"],
+            structure=v["structure"], tol=5e-3, others=taubar, alpha_max=2 * TAUBAR_MAX),
+            lambda found: self.regions.__setitem__(key, found))
 
     def compute(self, values: Mapping[str, Any]) -> dict[str, Any]:
         """Check Theorem 1 at the sliders (:func:`lessonlib.lmi.check`) and assemble eq. (20)."""
@@ -424,52 +412,41 @@ class Theorem1Demo(Demo):
         cert = result.certificate
         if cert is None:  # no certificate: show the block pattern with identities
             side = system.n if values["structure"] == "kron" else (system.N - 1) * system.n
-            names = ["P", *(f"{L}{k + 1}" for L in "QR" for k in range(system.r)),
-                     *(f"S{k + 1}{j + 1}" for k, j in theorem1.pairs(system.r))]
-            cert = {name: np.eye(side) for name in names}
+            cert = dict.fromkeys(["P", *(f"{L}{k + 1}" for L in "QR" for k in range(system.r)),
+                                  *(f"S{k + 1}{j + 1}" for k, j in theorem1.pairs(system.r))],
+                                 np.eye(side))
         blocks = theorem1.blocks(system, cert, taubar, mu, values["variant"])
         return {"result": result, "blocks": blocks, "taubar": taubar, "r": system.r,
                 "region": self.regions.get(self._key(values)), "slice": values["slice"]}
 
     def show(self, state: Mapping[str, Any], figure: Any) -> Verdict:
         """Draw Pi + xi^T Gamma xi block by block and the sliders' point in the slice."""
-        res, B = state["result"], state["blocks"]
-        verdict = res.verdict
+        res, B, region = state["result"], state["blocks"], state["region"]
         left, right = self.panels(1.35, 1, left=0.1, right=0.97, bottom=0.2, top=0.9,
                                   wspace=0.35)
-        printed = "" if res.proven else ", LMI as printed"
-        title = (f"Π + ξᵀΓξ (eq. 20), certificate{printed}" if res.certificate is not None
-                 else "no certificate: Π + ξᵀΓξ with P=Q=R=S=I")
+        title = (f"Π + ξᵀΓξ (eq. 20), certificate{'' if res.proven else ', LMI as printed'}"
+                 if res.certificate is not None else "no certificate: Π + ξᵀΓξ with P=Q=R=S=I")
         text = plotting._block_matrix(left, B.compact, theorem1.block_labels(state["r"]), B.d,
-                                     title)
-        (k1, k2), tb = state["slice"], state["taubar"]
-        marker, colour, word, shape = _MARKS[verdict.kind]
-        region, note = state["region"], ""
+                                      title)
+        (k1, k2), tb, note = state["slice"], state["taubar"], ""
         if region is not None:
             x, y = region.points()
             right.fill(np.r_[0, x, 0], np.r_[0, y, 0], color="#c7e9c0")
             note = (f"; the certified region of {region.form} reaches {num(x[0], 3)} and "
                     f"{num(y[-1], 3)} on the axes")
-        right.plot(tb[k1], tb[k2], marker, color=colour, ms=10)
-        top = 0.6 if max(tb[k1], tb[k2]) <= 0.55 else TAUBAR_MAX
-        right.set_xlim(0, top)
-        right.set_ylim(0, top)
-        right.set_xlabel(f"τ̄{k1 + 1}")
-        right.set_ylabel(f"τ̄{k2 + 1}")
+        word, shape = _point(right, tb[k1], tb[k2], res.verdict.kind,
+                             0.6 if max(tb[k1], tb[k2]) <= 0.55 else TAUBAR_MAX)
+        right.set(xlabel=f"τ̄{k1 + 1}", ylabel=f"τ̄{k2 + 1}")
         right.set_title(f"sliders' point: {word}" + (f"\ngreen: certified by {region.form}" if
                         region is not None else "\n(“certified region” shades it)"),
                         fontsize=9)
-        state["texts"] = (text, f"the slice of τ̄{k1 + 1} and τ̄{k2 + 1}: the sliders' point "
-                          f"({num(tb[k1], 3)}, {num(tb[k2], 3)}) is {word} ({shape})"
-                          + note)
+        state["alt"] = _panels(text, f"the slice of τ̄{k1 + 1} and τ̄{k2 + 1}: the sliders' "
+                               f"point ({num(tb[k1], 3)}, {num(tb[k2], 3)}) is {word} ({shape})"
+                               + note)
         self.details.value = (f"{res.form}, τ̄ = {tb}, μ = {list(res.mu)}: Clarabel "
                               f"{res.solve_time * 1e3:.0f} ms, whole check "
                               f"{res.total_time * 1e3:.0f} ms")
-        return verdict
-
-    def describe(self, state: Mapping[str, Any]) -> str:
-        """Describe the block matrix with its largest eigenvalue, and the slice."""
-        return _panels(*state["texts"])
+        return res.verdict
 
 
 def theorem1_demo(example: str = "repaired gain", variant: str = "sound",
@@ -500,26 +477,20 @@ T_END = 20.0
 """Seconds simulated by :func:`example_demo`, as in the paper's Figure 1 (step ``DEMO_DT``)."""
 
 
-class ExampleDemo(Demo):
+class ExampleDemo(_Lesson):
     """Lesson 05: per-edge delays, the agents, three answers; see :func:`example_demo`."""
 
     def __init__(self, example: str = "repaired gain", tau: Any = None,
                  kind: str = "constant", rate: float = 0.5, variant: str = "sound",
                  structure: str = "kron") -> None:
-        _one_of("example", example, EXAMPLES)
-        _one_of("delay kind", kind, KINDS)
-        _one_of("variant", variant, VARIANTS.values())
-        _one_of("structure", structure, STRUCTURES.values())
+        head = {"example": _dropdown("example", list(EXAMPLES), example),
+                "kind": _dropdown("delays", list(KINDS), kind, "delay kind"),
+                "rate": _slider("rate |τ'| ≤", rate, 0.0, MU_MAX, 0.01)}
+        forms = _forms(variant, structure, "Theorem 1")
         self._examples = _examples()
         r = self._examples[example].system.r
         tau = per_edge("tau", examples.SIM_DELAYS if tau is None else tau, r)
-        controls = {"example": _dropdown("example", list(EXAMPLES), example),
-                    "kind": _dropdown("delays", list(KINDS), kind),
-                    "rate": _slider("rate |τ'| ≤", rate, 0.0, MU_MAX, 0.01),
-                    **{f"tau{k + 1}": _slider(f"τ{k + 1}", float(tau[k]), 0.0, TAUBAR_MAX, 0.01)
-                       for k in range(r)},
-                    "variant": _dropdown("Theorem 1", list(VARIANTS.items()), variant),
-                    "structure": _dropdown("structure", list(STRUCTURES.items()), structure)}
+        controls = {**head, **_edges("tau", "τ", tau, TAUBAR_MAX), **forms}
         controls["rate"].disabled = kind == "constant"
         rows = [["example", "kind", "rate"], [f"tau{k + 1}" for k in range(r)],
                 ["variant", "structure"]]
@@ -539,7 +510,7 @@ class ExampleDemo(Demo):
     def compute(self, values: Mapping[str, Any]) -> dict[str, Any]:
         """Simulate (eq. (6)), check Theorem 1 at taubar = tau, find the rightmost roots."""
         ex = self._examples[values["example"]]
-        tau = [values[f"tau{k + 1}"] for k in range(ex.system.r)]
+        tau = _per_edge(values, "tau", ex.system.r)
         profiles = examples.delay_profiles(tau, values["kind"], values["rate"])
         run = simulation.simulate(ex.system, profiles, examples.X0, T_END, simulation.DEMO_DT)
         result = lmi.check(ex.system, tau, ex.mu, values["variant"], values["structure"])
@@ -551,13 +522,12 @@ class ExampleDemo(Demo):
     def show(self, state: Mapping[str, Any], figure: Any) -> Verdict:
         """Draw the agents' states and the delays as in Figure 1; the answers side by side."""
         axes = self.panels(1, 1, 0.8, **plotting.ROW | {"top": 0.9})
-        state["text"] = plotting._trajectory_panels(axes, state["run"])
+        state["alt"] = plotting._trajectory_panels(axes, state["run"])
         sim, thm, exact = (state["answers"][k] for k in ("simulation", "Theorem 1", "exact"))
         fit, rate = state["fits"], sim.evidence.get("rate", np.nan)
         said = ("the delays fit its bounds" if fit.holds else "the delays do not fit its "
                 "bounds, so it says nothing about them: " + "; ".join(
                     f"edge {k + 1}: {why}" for k, why in enumerate(fit.reasons) if why))
-        root = cnum(exact.evidence["rightmost_root"], 3)
         self.details.value = "<br>".join(
             [status_html(replace(v, subject=f"{name}{where}")) for name, where, v in (
                 ("simulation", f" ({num(T_END)} s, dt = {simulation.DEMO_DT})", sim),
@@ -567,12 +537,8 @@ class ExampleDemo(Demo):
         return Verdict(
             sim.status, sim.holds, (f"rate {num(rate, 2)} per s · " if np.isfinite(rate) else "")
             + f"Theorem 1 (τ̄ = τ): {thm.mark} {thm.status}, {said.split(',')[0]} · exact "
-            f"(constant τ): {exact.mark} {exact.status}, rightmost root {root}",
-            state["answers"], subject="simulation")
-
-    def describe(self, state: Mapping[str, Any]) -> str:
-        """Describe the trajectories and the delays (plotting's Figure 1 description)."""
-        return state["text"]
+            f"(constant τ): {exact.mark} {exact.status}, rightmost root "
+            f"{cnum(exact.evidence['rightmost_root'], 3)}", state["answers"], subject="simulation")
 
 
 def example_demo(example: str = "repaired gain", tau: Any = None, kind: str = "constant",
@@ -599,7 +565,7 @@ def example_demo(example: str = "repaired gain", tau: Any = None, kind: str = "c
 
 
 # --------------------------------------------------------------------------- lesson 07
-class HierarchyDemo(Demo):
+class HierarchyDemo(_Lesson):
     """Lesson 07: the certified regions of Bessel-Legendre orders; see :func:`hierarchy_demo`."""
 
     def __init__(self, system: Any = None, k1: int = 0, k2: int = 2,
@@ -608,12 +574,12 @@ class HierarchyDemo(Demo):
         self.system = examples.repaired().system if system is None else as_system(system)
         self.orders = {st: tuple(Ns) for st, Ns in (orders or {"full": (0, 1),
                                                                "kron": (0, 1)}).items()}
-        [_one_of("structure", st, STRUCTURES.values()) for st in self.orders]
+        for st in self.orders:
+            _one_of("structure", st, STRUCTURES.values())
         self.tol, self.names = tol, {(st, N): compare.form_name((hierarchy.Legendre(N), st))
                                      for st, Ns in self.orders.items() for N in Ns}
         self.regions = self._compute(k1, k2, n_rays, exact_rays)
-        first = next(iter(self.orders))
-        edge = np.r_[self.regions.exact]
+        first, edge = next(iter(self.orders)), np.r_[self.regions.exact]
         self._top = plotting._nice(1.1 * float(edge[np.isfinite(edge)].max(initial=0.9)))
         controls = {"structure": _dropdown("structure", [(k, v) for k, v in STRUCTURES.items()
                                                          if v in self.orders], first),
@@ -657,40 +623,33 @@ class HierarchyDemo(Demo):
         q, alpha = self.regions.angles[values["ray"]], values["scale"]
         d = np.zeros(self.system.r)
         d[self.regions.k1], d[self.regions.k2] = np.cos(q), np.sin(q)
-        radius = self.regions.certified[name].radii[values["ray"]]
-        found = roots.characteristic_roots(self.system, alpha * d, k=4)
-        return {"name": name, "radius": radius, "point": alpha * d, "roots": found,
-                "ray": (np.cos(q), np.sin(q))}
+        return {"name": name, "radius": self.regions.certified[name].radii[values["ray"]],
+                "point": alpha * d, "roots": roots.characteristic_roots(self.system, alpha * d,
+                                                                         k=4),
+                "ray": (np.cos(q), np.sin(q)), "alpha": alpha}
 
     def show(self, state: Mapping[str, Any], figure: Any) -> Verdict:
         """Draw the region with the ray and the point, and the rightmost roots at the point."""
         left, right = self.panels(1, 1, left=0.09, right=0.8, bottom=0.15, top=0.88, wspace=0.3)
         text, _ = plotting._regions(left, self.regions, [state["name"]])
-        left.set_xlim(0, self._top)
-        left.set_ylim(0, self._top)
-        (c, s), r, alpha = state["ray"], float(state["radius"]), self.values()["scale"]
-        x, y = alpha * c, alpha * s
+        (c, s), r, alpha = state["ray"], float(state["radius"]), state["alpha"]
         holds = True if alpha <= r else None if alpha <= r + self.tol else False
         word = {True: "certified", None: "within the search tolerance", False: "not certified"}
         left.plot([0, 2 * self._top * c], [0, 2 * self._top * s], ":", color="#555555", lw=1)
-        marker, colour, _, shape = _MARKS[{True: "yes", None: "undecided", False: "no"}[holds]]
-        left.plot(x, y, marker, color=colour, ms=10, clip_on=False)
+        _, shape = _point(left, alpha * c, alpha * s,
+                          {True: "yes", None: "undecided", False: "no"}[holds], self._top)
         left.set_title(f"{state['name']}: {word[holds]}", fontsize=10)
         exact = state["roots"].verdict
-        state["texts"] = (text + f"; the point ({num(x, 3)}, {num(y, 3)}, a {shape}) is "
-                          f"{word[holds]}", plotting._eigenvalues(
-                              right, [("roots", state["roots"].roots, "x")],
-                              "rightmost roots at the point"))
+        state["alt"] = _panels(
+            text + f"; the point ({num(alpha * c, 3)}, {num(alpha * s, 3)}, a {shape}) is "
+            f"{word[holds]}", plotting._eigenvalues(right, [("roots", state["roots"].roots, "x")],
+                                                    "rightmost roots at the point"))
         self.details.value = html.escape(self.regions.method) + "<br>" + status_html(exact)
         point = ", ".join(num(v, 3) for v in state["point"])
         return Verdict(word[holds], holds, f"{state['name']} on the segment to τ = ({point}) "
                        f"(its radius on this ray {num(r, 4)}, to ±{num(self.tol)}"
                        f"{'' if getattr(state['radius'], 'decided', True) else ', undecided'}); "
                        f"exact at the point: {exact.status}", {"exact": exact, "radius": r})
-
-    def describe(self, state: Mapping[str, Any]) -> str:
-        """Describe the regions with the point, and the roots."""
-        return _panels(*state["texts"])
 
 
 def hierarchy_demo(system: Any = None, k1: int = 0, k2: int = 2,

@@ -1,9 +1,8 @@
 """Figures for the lessons: matplotlib outside pyplot, each with its alt text. No mathematics.
 
-Every figure is an :class:`AltFigure` (from :func:`new_figure`): displayed in Jupyter it is an
-``<img>`` whose ``alt`` says what it shows (generated from the data), plus its PNG, so it
-renders in JupyterLab, Voila, nbconvert and on the course site without pyplot. Text is at
-least 8 pt, i.e. 10 px at the 90 dpi the lessons display (:data:`DPI`); the demos of
+Every figure is an :class:`AltFigure` (from :func:`new_figure`), shown in Jupyter, Voila,
+nbconvert and the course site as an ``<img>`` whose ``alt`` (made from the data) says what
+it shows. Text is at least 8 pt, 10 px at :data:`DPI`; the demos of
 :mod:`lessonlib.teach.demos` draw with the axes-level helpers below.
 """
 
@@ -78,10 +77,7 @@ def new_figure(width: float, height: float, dpi: float = DPI) -> AltFigure:
 
 
 def _nice(x: float) -> float:
-    """Return the smallest of 1, 1.5, 2, 3, 4, 5, 6, 8 times a power of ten at or above ``x > 0``.
-
-    Axes limits made with it stay put while the data move a little (a demo redraws less).
-    """
+    """Return the least of 1, 1.5, 2, 3, 4, 5, 6, 8 times a power of ten at or above ``x > 0``."""
     p = 10.0 ** np.floor(np.log10(x))
     return float(next(round(m * p, 12) for m in (1, 1.5, 2, 3, 4, 5, 6, 8, 10)
                       if m * p >= x * (1 - 1e-12)))
@@ -154,9 +150,8 @@ def draw_graph(graph: Any, ax: Any = None, title: str | None = None) -> Any:
         ax.add_patch(Circle(pos[v], size, color=ROOT if v in roots else OTHER, zorder=3))
         ax.text(*pos[v], str(v + 1), ha="center", va="center", zorder=4, fontsize=10,
                 fontweight="bold", color="white" if v in roots else "black")
-    ax.set_xlim(pos[:, 0].min() - 0.35, pos[:, 0].max() + 0.35)
-    ax.set_ylim(pos[:, 1].min() - 0.3, pos[:, 1].max() + 0.3)
-    ax.set_aspect("equal")
+    ax.set(xlim=(pos[:, 0].min() - 0.35, pos[:, 0].max() + 0.35),
+           ylim=(pos[:, 1].min() - 0.3, pos[:, 1].max() + 0.3), aspect="equal")
     ax.set_axis_off()
     ax.set_title(title or f"{N} agents, arrows j → i labelled k; dark: roots", fontsize=10)
     if isinstance(ax.figure, AltFigure) and len(ax.figure.axes) == 1:
@@ -188,30 +183,23 @@ def _wipe(ax: Any) -> None:
 
 def _eigenvalues(ax: Any, groups: Sequence[tuple[str, ArrayLike, str]], title: str,
                 shade: bool = True) -> str:
-    """Plot groups ``(label, values, marker)`` in the complex plane; return their description.
-
-    ``shade`` marks the right half-plane (unstable).
-    """
-    pts = np.concatenate([np.atleast_1d(np.asarray(v, dtype=complex)) for _, v, _ in groups])
+    """Plot groups ``(label, values, marker)`` in the complex plane (``shade``: Re > 0); say so."""
+    groups = [(label, np.atleast_1d(np.asarray(v, dtype=complex)), m) for label, v, m in groups]
+    pts = np.concatenate([v for _, v, _ in groups])
     span = _steady(ax, "_span", max(1.0, float(np.abs(pts).max(initial=0.0))) * 1.15)
     if shade:
         ax.axvspan(0, 2 * span, color="#f4cccc", lw=0, label="Re > 0: unstable")
     ax.axhline(0, color="#999999", lw=0.8)
     ax.axvline(0, color="#999999", lw=0.8)
-    for n, (label, values, marker) in enumerate(groups):
-        v = np.atleast_1d(np.asarray(values, dtype=complex))
+    for n, (label, v, marker) in enumerate(groups):
         ax.scatter(v.real, v.imag, marker=marker, s=70 if marker == "x" else 46,
                    label=label, color=COLOURS[n % 10], facecolors="none" if marker == "o"
                    else None, linewidths=1.6, zorder=3)
-    ax.set_xlim(-span, span)
-    ax.set_ylim(-span, span)
-    ax.set_xlabel("Re")
-    ax.set_ylabel("Im")
+    ax.set(xlim=(-span, span), ylim=(-span, span), xlabel="Re", ylabel="Im")
     ax.set_title(title, fontsize=10)
     if len(groups) > 1 or shade:
         _kept_legend(ax, loc="upper left", bbox_to_anchor=(1.02, 1.0))
-    return f"{title}: " + "; ".join(f"{label}: {cnums(np.atleast_1d(values), 3)}"
-                                    for label, values, _ in groups)
+    return f"{title}: " + "; ".join(f"{label}: {cnums(v, 3)}" for label, v, _ in groups)
 
 
 def _kept_legend(ax: Any, **where: Any) -> None:
@@ -281,14 +269,6 @@ ROW = {"left": 0.06, "right": 0.83, "bottom": 0.17, "top": 0.8, "wspace": 0.3}
 """Where :func:`figure1`'s panels sit (a demo lays its own out the same way)."""
 
 
-def _trajectory_row(fig: Any, traj: Any) -> str:
-    """Draw one simulation: a panel per state component, then the delays zoomed in."""
-    n = np.shape(traj.x)[2]
-    axes = fig.subplots(1, n + 1, gridspec_kw={"width_ratios": [1] * n + [0.8]})
-    fig.subplots_adjust(**ROW)
-    return _trajectory_panels(axes, traj)
-
-
 def _trajectory_panels(axes: Sequence[Any], traj: Any) -> str:
     """Draw a simulation on ``n + 1`` axes (states, then delays); return the description."""
     t, x, tau = np.asarray(traj.t), np.asarray(traj.x), np.asarray(traj.delays)
@@ -306,10 +286,9 @@ def _trajectory_panels(axes: Sequence[Any], traj: Any) -> str:
             ax.set_yticks(np.r_[-up[::-1], 0.0, up])
         else:
             ax.set_yscale("linear")
-        ax.set_ylim(-span, span)  # steady limits: a demo's small move redraws only the data
+        ax.set(ylim=(-span, span), xlabel="t (s)")  # steady: a small move redraws the data
         ax.set_title(f"state {c + 1}: $x_{{i,{c + 1}}}(t)$" + (" (symlog)" if big else ""),
                      fontsize=10)
-        ax.set_xlabel("t (s)")
     _kept_legend(axes[0], loc="upper right")  # a demo's move redraws it only if it changes
     window = _steady(axes[n], "_window", _delay_window(t, tau))
     ax, profiles = axes[n], getattr(traj, "profiles", None)
@@ -326,14 +305,13 @@ def _trajectory_panels(axes: Sequence[Any], traj: Any) -> str:
         ax.plot(*((fine, values) if values is not None else (t[keep], tau[keep, k])),
                 lw=1.5, color=colour, label=label)
         ax.axhline(bound, color=colour, ls="--", lw=1.0)
-    ax.set_xlim(0, window)
-    ax.set_ylim(0, _steady(ax, "_top", 1.15 * max(float(tau.max()), 1e-3)))
+    ax.set(xlim=(0, window), ylim=(0, _steady(ax, "_top", 1.15 * max(float(tau.max()), 1e-3))),
+           xlabel="t (s)")
     ax.set_title(f"delays τ_k(t), first {num(window, 2)} s", fontsize=10)
-    ax.set_xlabel("t (s)")
     ax.legend(fontsize=8, loc="upper left", bbox_to_anchor=(1.03, 1.0), title="dashed: bounds",
               title_fontsize=8)
     spread = (x.max(axis=1) - x.min(axis=1)).max(axis=1)
-    const = bool(np.all(np.ptp(tau, axis=0) <= 1e-12)) if r else True
+    const = bool(np.all(np.ptp(tau, axis=0) <= 1e-12))
     delays = ("constant at " + ", ".join(num(v, 3) for v in tau[0]) if const else
               f"varying between {num(tau.min(), 3)} and {num(tau.max(), 3)}")
     verdict = getattr(traj, "verdict", None)
@@ -367,8 +345,11 @@ def trajectories_figure(runs: Sequence[Any], titles: Sequence[str]) -> AltFigure
     rows = fig.subfigures(len(runs), 1) if len(runs) > 1 else [fig]
     texts = []
     for row, run, title in zip(rows, runs, titles, strict=True):
-        texts.append(f"{title}: " + _trajectory_row(row, run) if title else _trajectory_row(
-            row, run))
+        n = np.shape(run.x)[2]
+        axes = row.subplots(1, n + 1, gridspec_kw={"width_ratios": [1] * n + [0.8]})
+        row.subplots_adjust(**ROW)
+        text = _trajectory_panels(axes, run)
+        texts.append(f"{title}: {text}" if title else text)
         row.suptitle(title, fontsize=11)
     fig.alt_text = texts[0] if len(texts) == 1 else " ".join(
         f"Row {i + 1}: {text}." for i, text in enumerate(texts))
@@ -397,17 +378,14 @@ def figure1(trajectory: Any, title: str = "") -> AltFigure:
 # ----------------------------------------------------------------------------- regions
 def _polyline(item: Any, angles: Any = None) -> tuple[np.ndarray, np.ndarray]:
     """Return ``(x, y)`` of a boundary: a pair, ``.points()``, ``.angles``/``.radii``, radii."""
-    if callable(getattr(item, "points", None)):
-        x, y = item.points()
-    elif hasattr(item, "radii"):
-        r = np.asarray(item.radii, dtype=float)
-        x, y = r * np.cos(item.angles), r * np.sin(item.angles)
-    elif isinstance(item, tuple) and len(item) == 2:
-        x, y = item
-    else:
-        r = np.asarray(item, dtype=float)
-        x, y = r * np.cos(angles), r * np.sin(angles)
-    return np.asarray(x, dtype=float), np.asarray(y, dtype=float)
+    points = getattr(item, "points", None)
+    if callable(points) or (isinstance(item, tuple) and len(item) == 2):
+        x, y = points() if callable(points) else item
+        return np.asarray(x, dtype=float), np.asarray(y, dtype=float)
+    if hasattr(item, "radii"):
+        item, angles = item.radii, item.angles
+    r = np.asarray(item, dtype=float)
+    return r * np.cos(angles), r * np.sin(angles)
 
 
 def form_label(form: Any) -> str:
@@ -486,10 +464,8 @@ def _regions(ax: Any, regions: Any, forms: Sequence[Any] | None = None) -> tuple
                 marker="." if len(x) < 40 else None, ms=6)  # few rays: show the samples
         parts.append(f"{label} ({'dashed' if dashed else 'solid'} line): {num(x[0], 3)} and "
                      f"{num(y[-1], 3)}")
-    ax.set_xlim(0, 1.08 * ax.get_xlim()[1])
-    ax.set_ylim(0, 1.08 * ax.get_ylim()[1])
-    ax.set_xlabel(a)
-    ax.set_ylabel(b)
+    ax.set(xlim=(0, 1.08 * ax.get_xlim()[1]), ylim=(0, 1.08 * ax.get_ylim()[1]), xlabel=a,
+           ylabel=b)
     ax.legend(fontsize=8, loc="upper right")
 
     def reach(v: np.ndarray) -> str:

@@ -1,19 +1,14 @@
 """The exercise template, written once: read an answer into data, score the data, a Verdict.
 
-A check has two halves. ``read`` runs where the student's code runs (the kernel): it turns
-the answer into JSON-ready data (a value; for a function, its outputs on cases the lesson
-does not show). ``score`` needs nothing but that data, so a grader can run it in its own
-process (``tools/classroom.py``), out of reach of what the student's code may have patched.
-In a notebook, ``check(answer)`` does both and returns a :class:`lessonlib.verdict.Verdict`
-(subject ``"Exercise NN.k: title"``, status ``"correct"`` or ``"not yet"``, evidence
-``{"exercise", "score", "max_score", "answer"}``). With ``LESSONLIB_GRADING`` set, it only
-displays the data (:data:`ANSWER_MIME`) for the grader.
-
-A bad answer never raises: it scores 0 with a sentence that names the kind of mistake, never
-the expected value, never "higher" or "lower". While a function answer runs, the library
-functions it is asked to write raise (every alias included): calling them scores 0.
-
-The scoring policy, one for every exercise, is in ``docs/grading.md``.
+``read`` runs where the student's code runs: it turns the answer into JSON-ready data (for a
+function, its outputs on cases the lesson does not show). ``score`` needs only that data, so
+a grader can run it in its own process (``tools/classroom.py``), out of reach of what the
+student's code may have patched. ``check(answer)`` does both and returns a
+:class:`lessonlib.verdict.Verdict`; with ``LESSONLIB_GRADING`` set it only displays the data
+(:data:`ANSWER_MIME`) for the grader. A bad answer never raises: it scores 0 with a sentence
+that names the kind of mistake, never the expected value, never "higher" or "lower". While
+a function answer runs, the library functions it is asked to write raise (every alias
+included). The scoring policy, one for every exercise, is in ``docs/grading.md``.
 """
 
 from __future__ import annotations
@@ -137,10 +132,14 @@ def exercise(number: str, title: str, max_score: int = 1, value: bool = True
 
 
 # ------------------------------------------------------------------------ readers
+def _given(answer: Any, what: str) -> None:
+    if answer is None:
+        raise Hint(f"no answer yet: replace None by {what}")
+
+
 def matrix(answer: Any, shape: tuple[int, ...], what: str) -> list:
     """Read ``answer`` as a finite real array of ``shape`` (as nested lists), or raise Hint."""
-    if answer is None:
-        raise Hint(f"no answer yet: replace None by your {what}")
+    _given(answer, f"your {what}")
     try:
         arr = np.asarray(answer, dtype=float)
     except Exception:
@@ -154,8 +153,7 @@ def matrix(answer: Any, shape: tuple[int, ...], what: str) -> list:
 
 def number(answer: Any, what: str, *, complex_ok: bool = False) -> float | list[float]:
     """Read one finite number (``[re, im]`` when ``complex_ok``), or raise :class:`Hint`."""
-    if answer is None:
-        raise Hint(f"no answer yet: replace None by your {what}")
+    _given(answer, f"your {what}")
     try:
         x = complex(answer) if complex_ok else float(answer)
     except Exception:
@@ -165,25 +163,9 @@ def number(answer: Any, what: str, *, complex_ok: bool = False) -> float | list[
     return [x.real, x.imag] if complex_ok else x
 
 
-def labels(answer: Any, what: str) -> list[int]:
-    """Read a list of whole numbers (agent or edge labels), or raise :class:`Hint`."""
-    if answer is None:
-        raise Hint(f"no answer yet: replace None by your {what}")
-    try:
-        if isinstance(answer, (str, bytes)):
-            raise TypeError
-        values = [float(v) for v in answer]
-    except Exception:
-        raise Hint(f"your {what} should be a list of numbers") from None
-    if any(not v.is_integer() for v in values):
-        raise Hint(f"your {what} should hold whole numbers")
-    return [int(v) for v in values]
-
-
 def names(answer: Any, allowed: Sequence[str], what: str) -> list[str]:
     """Read a list of names from ``allowed`` (sorted), or raise :class:`Hint`."""
-    if answer is None:
-        raise Hint(f"no answer yet: replace None by a list of {what}")
+    _given(answer, f"a list of {what}")
     if isinstance(answer, str):
         raise Hint(f"give a list of {what}, e.g. [{allowed[0]!r}], not a single string")
     try:
@@ -197,15 +179,14 @@ def names(answer: Any, allowed: Sequence[str], what: str) -> list[str]:
 
 def function(answer: Any, what: str) -> Callable[..., Any]:
     """Read ``answer`` as a callable (``def`` or ``lambda``), or raise :class:`Hint`."""
-    if answer is None:
-        raise Hint(f"no answer yet: replace None by your {what}")
+    _given(answer, f"your {what}")
     if not callable(answer):
         raise Hint(f"give your {what} as a function (with def or lambda)")
     return answer
 
 
 # ------------------------------------------------------------------ running the answer
-def _stand_in(*args: Any, **kwargs: Any) -> Any:
+def _stand_in(*args: Any, **kwargs: Any) -> Any:  # runs as the library function: no globals
     raise RuntimeError("lessonlib: called a function that this exercise asks you to write")
 
 
