@@ -596,18 +596,19 @@ class HierarchyDemo(_Lesson):
     def _compute(self, k1: int, k2: int, n_rays: int, exact_rays: int) -> Any:
         """Compute the exact region (compare.slice_regions), then each order's, said plainly."""
         forms = [(hierarchy.Legendre(N), st) for st, N in self.names]
-        print(f"hierarchy_demo: the exact region on {exact_rays} rays and "
-              f"{compare.form_name(forms[0])} on {n_rays} rays ...", flush=True)
+        names = [compare.form_name(form) for form in forms]
+
+        def say(text: str) -> None:
+            print(f"hierarchy_demo: {text}", flush=True)
+
+        say(f"the exact region on {exact_rays} rays and {names[0]} on {n_rays} rays ...")
         regions = compare.slice_regions(self.system, 0.0, k1, k2, n_rays, forms[:1], self.tol,
                                         exact_rays)
         certified = dict(regions.certified)
-        for i, form in enumerate(forms[1:], 2):
-            print(f"hierarchy_demo: {i}/{len(forms)}, {compare.form_name(form)} on {n_rays} "
-                  "rays ...", flush=True)
-            certified[compare.form_name(form)] = lmi.region(self.system, 0.0, k1, k2, n_rays,
-                                                            *form, self.tol)
-        print("hierarchy_demo: done; a move now looks up a radius and finds the roots at the "
-              "point", flush=True)
+        for i, (form, name) in enumerate(zip(forms[1:], names[1:], strict=True), 2):
+            say(f"{i}/{len(forms)}, {name} on {n_rays} rays ...")
+            certified[name] = lmi.region(self.system, 0.0, k1, k2, n_rays, *form, self.tol)
+        say("done; a move now looks up a radius and finds the roots at the point")
         return replace(regions, certified=certified)
 
     def on_control(self, name: str, value: Any) -> bool:
