@@ -183,11 +183,12 @@ DASHBOARDS = [
     # with tau2 = tau3 = 0.1 (lmi.region's ray along tau1)
     Dashboard("theorem1", "Theorem 1, live", _theorem1_demo, "✔ certified",
               ("τ̄1",), lambda text: text.startswith("✘ not certified")),
-    # the repaired example: with tau1 = 0.25 and tau2 pushed to 0.56, the exact oracle finds
-    # the delays (held constant) unstable once tau3 passes about 0.33
+    # the repaired example: with tau1 = 0.25 and tau2 pushed to 0.56 (8 presses of 0.05 from
+    # 0.16; 17 would pin it at its maximum 1, where a press changes nothing), the exact
+    # oracle finds the delays (held constant) unstable once tau3 passes about 0.33
     Dashboard("numerical_example", "The numerical example", _example_demo,
               "✔ simulation: converging", ("τ2", "τ3"),
-              lambda text: "exact (constant τ): ✘ unstable" in text),
+              lambda text: "exact (constant τ): ✘ unstable" in text, max_presses=8),
 ]
 
 
