@@ -104,7 +104,7 @@ def timed(call: Callable[[], object], timeout: float) -> str:
 
 def ring(N: int, n: int = 2) -> ll.MultiAgentSystem:
     A = -np.eye(n) + np.diag(np.ones(n - 1), 1)
-    return ll.MultiAgentSystem(A, np.eye(n), 0.3 * np.eye(n), graphs.directed_ring(int(N)))
+    return ll.MultiAgentSystem(A, np.eye(n), 0.3 * np.eye(n), graphs.ring(int(N)))
 
 
 #: The estimate that decides each family, when it is not named like the computation.

@@ -137,7 +137,7 @@ def ring(N, n=2):
     A = np.array([[0.0, 1.0], [-1.0, -1.0]]) if n == 2 else np.array([[-1.0]])
     B = np.eye(n)
     K = 0.3 * np.eye(n)
-    return ll.MultiAgentSystem(A, B, K, graphs.directed_ring(N))
+    return ll.MultiAgentSystem(A, B, K, graphs.ring(N))
 
 
 def unstable_agents(n=1):
