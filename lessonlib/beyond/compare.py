@@ -268,7 +268,7 @@ def worst_in_box(system: MultiAgentSystem, taubar: ArrayLike, points: int = 2) -
     tb = per_edge("taubar", taubar, system.r)
     points = integer("points", points, minimum=2)
     _guard.check(f"{points ** len(tb)} grid points of the box",
-                 points ** len(tb) * roots.roots_seconds(system, tb, 1)[0])
+                 points ** len(tb) * roots._roots_seconds(system, tb, 1)[0])
     worst, deciding, rank = (tb, -math.inf), None, -1
     for tau in itertools.product(*(np.linspace(0.0, t, points) for t in tb)):
         found = roots.characteristic_roots(system, np.array(tau), 1)

@@ -20,6 +20,7 @@ from typing import TYPE_CHECKING, Any, Union
 import numpy as np
 import scipy.linalg
 from numpy.typing import ArrayLike
+from scipy.sparse.csgraph import connected_components
 
 from .. import _guard, lemma1
 from .._format import cnum, html_table, num, text_table
@@ -30,22 +31,22 @@ from ..verdict import Verdict
 
 if TYPE_CHECKING:
     from ..examples import Example
-System = Union["MultiAgentSystem", "Example", "LinearDDE"]  # what every function takes
+_System = Union["MultiAgentSystem", "Example", "LinearDDE"]  # what every function takes
 
-EPS = float(np.finfo(float).eps)
-#: First ``M``; it grows by half on a failed check, up to at least ``M_MIN_TOP``.
-NODES_START, M_MIN_TOP = 12, 400
+_EPS = float(np.finfo(float).eps)
+#: First ``M``; it grows by half on a failed check, up to at least ``_M_MIN_TOP``.
+_NODES_START, _M_MIN_TOP = 12, 400
 #: Accuracy claimed: a simple root's, times the bound on ``||Delta(s)||`` (1000 times
 #: Newton's stopping level); an eigenvalue's without delay, times ``eps ||A|| cond_i``.
-ROOT_RTOL, EIG_FACTOR = 1e-10, 100.0
-#: ``rho tau_max`` below ``TINY_DELAY``: the delays act as zero (by Rouche's theorem the other
-#: roots lie beyond ``Re s < -log(1 / (rho tau)) / tau``); below ``SHORT_DELAY`` the estimates
+_ROOT_RTOL, _EIG_FACTOR = 1e-10, 100.0
+#: ``rho tau_max`` below ``_TINY_DELAY``: the delays act as zero (by Rouche's theorem the other
+#: roots lie beyond ``Re s < -log(1 / (rho tau)) / tau``); below ``_SHORT_DELAY`` the estimates
 #: in ``|s| <= 2 rho`` are the eigenvalues of ``A0 + sum_k A_k`` (the collocation's lose
 #: ``eps M^2 / (rho tau_max)`` there).
-TINY_DELAY, SHORT_DELAY = 1e-12, 1e-6
+_TINY_DELAY, _SHORT_DELAY = 1e-12, 1e-6
 #: Estimates closer than this (relative) form a cluster; Newton may move one this far.
-CLUSTER_TOL, MOVE_TOL = 1e-2, 1e-4
-STABLE, UNSTABLE, MARGINAL = "stable", "unstable", "marginal (not decidable at this accuracy)"
+_CLUSTER_TOL, _MOVE_TOL = 1e-2, 1e-4
+_STABLE, _UNSTABLE, _MARGINAL = "stable", "unstable", "marginal (not decidable at this accuracy)"
 
 
 # ----------------------------------------------------------------- the equation
@@ -61,6 +62,10 @@ def _combine(E: np.ndarray, Ak: np.ndarray) -> np.ndarray:
     out = E.real @ A + 1j * (E.imag @ A) if np.iscomplexobj(E) and not np.iscomplexobj(A) \
         else E @ A
     return out.reshape(E.shape[:-1] + Ak.shape[1:])
+
+
+def _mv(A: np.ndarray, x: np.ndarray) -> np.ndarray:  # a stack of matrices times vectors
+    return np.einsum("pab,pb->pa", A, x)
 
 
 @dataclass(frozen=True, eq=False)
@@ -95,10 +100,6 @@ class _Problem:
     def tau_max(self) -> float:
         return float(self.tau.max()) if self.tau.size else 0.0
 
-    @property
-    def real(self) -> bool:
-        return not (np.iscomplexobj(self.A0) or np.iscomplexobj(self.Ak))
-
     @cached_property
     def norms(self) -> tuple[float, np.ndarray]:
         return _norm2(self.A0), np.array([_norm2(A) for A in self.Ak])
@@ -125,7 +126,7 @@ class _Problem:
             self.A0 + out
 
 
-def _dde(system: System) -> MultiAgentSystem | LinearDDE:
+def _dde(system: _System) -> MultiAgentSystem | LinearDDE:
     """Return the system meant (an Example stands for its ``.system``), or raise naming it."""
     if isinstance(system, LinearDDE):
         return system
@@ -149,10 +150,9 @@ def _dim(system: MultiAgentSystem | LinearDDE) -> int:
 
 
 def _rho_bound(system: MultiAgentSystem | LinearDDE, tau: np.ndarray) -> float:
-    """Bound :attr:`_Problem.rho` cheaply, without building eq. (7).
+    """Bound :attr:`_Problem.rho` without building eq. (7): ``Lbar_k`` has rank one (Lemma 1).
 
-    ``Lbar_k = a (U e_i)((e_i - e_j)^T W)`` has rank one (Lemma 1): ``||Lbar_k|| =
-    a ||U e_i|| ||W^T (e_i - e_j)||``; one delay shared by every edge gives ``||Lbar||``.
+    ``||Lbar_k|| = a ||U e_i|| ||W^T (e_i - e_j)||``; one delay shared by every edge: ``||Lbar||``.
     """
     if isinstance(system, LinearDDE):
         return _Problem.build(system.A0, system.Ak, tau).rho
@@ -194,11 +194,14 @@ def _generator_eigenvalues(p: _Problem, M: int) -> np.ndarray:
     rows = []
     for xi in 1.0 - 2.0 * p.tau / T:
         t = (-1.0) ** j * np.where((j == 0) | (j == M), 0.5, 1.0) / (xi - x + (xi == x))
-        rows.append(np.where(np.abs(xi - x) <= 4 * EPS, 1.0, 0.0) if np.any(
-            np.abs(xi - x) <= 4 * EPS) else t / t.sum())
+        rows.append(np.where(np.abs(xi - x) <= 4 * _EPS, 1.0, 0.0) if np.any(
+            np.abs(xi - x) <= 4 * _EPS) else t / t.sum())
     G[:d] = np.einsum("kl,kab->alb", np.array(rows), p.Ak).reshape(d, (M + 1) * d)
     G[:d, :d] += p.A0
-    ev = np.linalg.eigvals(G)
+    return _by_real(np.linalg.eigvals(G))
+
+
+def _by_real(ev: np.ndarray) -> np.ndarray:  # by decreasing real, then imaginary part
     return ev[np.lexsort((-ev.imag, -ev.real))]
 
 
@@ -219,13 +222,12 @@ def _newton(p: _Problem, s0: np.ndarray, maxit: int = 12
         J = np.zeros((s.size, d + 1, d + 1), dtype=complex)
         J[:, d, :d] = c.conj()
         for _ in range(maxit):
-            idx = np.flatnonzero(active)
-            if idx.size == 0:
+            if (idx := np.flatnonzero(active)).size == 0:
                 break
             J[idx, :d, :d] = Dl = p.delta(s[idx])
-            J[idx, :d, d] = np.einsum("pab,pb->pa", p.delta(s[idx], True), v[idx])
-            F = np.concatenate([np.einsum("pab,pb->pa", Dl, v[idx]),
-                                np.einsum("pa,pa->p", c[idx].conj(), v[idx])[:, None] - 1], 1)
+            J[idx, :d, d] = _mv(p.delta(s[idx], True), v[idx])
+            F = np.concatenate([_mv(Dl, v[idx]), np.einsum("pa,pa->p", c[idx].conj(), v[idx])[
+                :, None] - 1], 1)
             try:
                 step = np.linalg.solve(J[idx], -F[..., None])[..., 0]
             except np.linalg.LinAlgError:  # one at a time: a singular Jacobian stops only its s
@@ -238,7 +240,7 @@ def _newton(p: _Problem, s0: np.ndarray, maxit: int = 12
             v[idx], s[idx] = v[idx] + step[:, :d], s[idx] + step[:, d]
             tiny = np.abs(step[:, d]) <= 1e-13 * np.maximum(1.0, p.scale(s[idx]))
             small[idx], active[idx[tiny]] = tiny, False
-        res = np.linalg.norm(np.einsum("pab,pb->pa", p.delta(s), v), axis=1) / (
+        res = np.linalg.norm(_mv(p.delta(s), v), axis=1) / (
             p.scale(s) * np.maximum(np.linalg.norm(v, axis=1), 1e-300))
     return s, res, small & np.isfinite(s) & (res <= 1e-11)
 
@@ -254,11 +256,10 @@ def _phase_change(p: _Problem, path: np.ndarray) -> float | None:
         sign = np.linalg.slogdet(D)[0]
         if np.any(sign == 0) or not np.all(np.isfinite(D)):
             return None
-        try:
+        with contextlib.suppress(np.linalg.LinAlgError):
             return sign, np.abs(np.trace(np.linalg.solve(D, p.delta(pts, True)), axis1=1,
                                          axis2=2))
-        except np.linalg.LinAlgError:
-            return None
+        return None
 
     pts = np.asarray(path, dtype=complex)
     top = 20 * pts.size + 2000
@@ -272,8 +273,7 @@ def _phase_change(p: _Problem, path: np.ndarray) -> float | None:
             if bad.size == 0:
                 return float(dphi.sum())
             mid = 0.5 * (pts[bad] + pts[bad + 1])
-            new = look(mid) if pts.size + bad.size <= top else None
-            if new is None:
+            if (new := look(mid) if pts.size + bad.size <= top else None) is None:
                 return None
             pts = np.insert(pts, bad + 1, mid)
             got = np.insert(sign, bad + 1, new[0]), np.insert(rate, bad + 1, new[1])
@@ -285,21 +285,21 @@ def _count_right_of(p: _Problem, sigma: float) -> int | None:
 
     For real data ``det Delta(conj s) = conj det Delta(s)``: the upper half suffices.
     """
-    R = p.radius(sigma)
+    R, real = p.radius(sigma), not (np.iscomplexobj(p.A0) or np.iscomplexobj(p.Ak))
     if not np.isfinite(R) or R * p.tau_max > 1e7:
         return None
     if sigma > R:
         return 0
     X, Y, n = max(R, sigma) * 1.25 + 1.0, R * 1.25 + 1.0, 16 + 2 * p.d
-    lo = 0.0 if p.real else -Y
+    lo = 0.0 if real else -Y
     corners = [complex(X, lo), complex(X, Y), complex(sigma, Y), complex(sigma, lo)]
     counts = [n, n, n + 2 * (Y - lo) * p.tau_max]  # ~12 points a turn of exp(-s tau_max)
-    if not p.real:
+    if not real:
         corners, counts = [*corners, complex(X, lo)], [*counts, n]
     path = [a + (b - a) * np.linspace(0.0, 1.0, max(int(m), 2))[:-1]
             for a, b, m in zip(corners[:-1], corners[1:], counts, strict=True)]
     change = _phase_change(p, np.concatenate([*path, corners[-1:]]))
-    return None if change is None else round(change / (np.pi if p.real else 2 * np.pi))
+    return None if change is None else round(change / (np.pi if real else 2 * np.pi))
 
 
 # -------------------------------------------------------------- one certified attempt
@@ -314,23 +314,9 @@ def _take(values: np.ndarray, mult: np.ndarray, k: int) -> int:
     return n
 
 
-def _clusters(mu: np.ndarray) -> list[list[int]]:
-    """Return single-linkage groups of estimates closer than ``CLUSTER_TOL max(1, |s|)``."""
-    parent = list(range(mu.size))
-
-    def find(a: int) -> int:
-        while parent[a] != a:
-            a = parent[a] = parent[parent[a]]
-        return a
-
-    big = np.maximum(1.0, np.maximum.outer(np.abs(mu), np.abs(mu)))
-    for a, b in zip(*np.nonzero(np.triu(np.abs(np.subtract.outer(mu, mu)) <= CLUSTER_TOL * big,
-                                        1)), strict=True):
-        parent[find(a)] = find(b)
-    groups: dict[int, list[int]] = {}
-    for a in range(mu.size):
-        groups.setdefault(find(a), []).append(a)
-    return sorted(groups.values(), key=lambda g: g[0])
+def _simple(s: np.ndarray, mu: np.ndarray, idx: Any) -> list[tuple]:
+    """Return ``(root, 1, 0.0)`` for the polished ``s[a]`` (real where the estimate is)."""
+    return [(complex(s[a].real, 0.0) if mu[a].imag == 0 else complex(s[a]), 1, 0.0) for a in idx]
 
 
 def _multiple_root(p: _Problem, mu: np.ndarray, g: np.ndarray, good: np.ndarray,
@@ -354,8 +340,7 @@ def _multiple_root(p: _Problem, mu: np.ndarray, g: np.ndarray, good: np.ndarray,
         if c == len(g):
             return [(centre, len(g), radius)]
         if used[g].all():  # nothing, or the polished members
-            return [(complex(polished[a].real, 0.0) if mu[a].imag == 0 else complex(polished[a]),
-                     1, 0.0) for a in g[good[g] & (mu[g].imag >= 0)]] if c else []
+            return _simple(polished, mu, g[good[g] & (mu[g].imag >= 0)]) if c else []
         if c is None or c < len(g) or c > mu.size:
             break
         g = np.argsort(np.abs(mu - centre))[:c]
@@ -366,29 +351,31 @@ def _multiple_root(p: _Problem, mu: np.ndarray, g: np.ndarray, good: np.ndarray,
 def _polished(p: _Problem, M: int, k: int) -> list[tuple] | str:
     """Return ``(value, multiplicity, disc radius)`` of one collocation's roots.
 
-    What Newton cannot polish is spurious; short delays seed from ``A0 + sum_k A_k``.
+    What Newton cannot polish is spurious; short delays seed from ``A0 + sum_k A_k``. Clusters:
+    single-linkage groups of estimates closer than ``_CLUSTER_TOL max(1, |s|)``.
     """
     mu_all = _generator_eigenvalues(p, M)
-    if p.rho * p.tau_max < SHORT_DELAY:
-        mu_all = np.concatenate([np.linalg.eigvals(p.A0 + p.Ak.sum(axis=0)),
-                                 mu_all[np.abs(mu_all) > 2 * p.rho]])
-        mu_all = mu_all[np.lexsort((-mu_all.imag, -mu_all.real))]
+    if p.rho * p.tau_max < _SHORT_DELAY:
+        mu_all = _by_real(np.concatenate([np.linalg.eigvals(p.A0 + p.Ak.sum(axis=0)),
+                                          mu_all[np.abs(mu_all) > 2 * p.rho]]))
     n = min(mu_all.size, 2 * k + 4)
     while n < mu_all.size and (mu_all[n].real == mu_all[n - 1].real or np.abs(
-            mu_all[:n] - mu_all[n]).min() <= CLUSTER_TOL * max(1.0, abs(mu_all[n]))):
+            mu_all[:n] - mu_all[n]).min() <= _CLUSTER_TOL * max(1.0, abs(mu_all[n]))):
         n += 1  # keep conjugate partners and clusters together
     mu = mu_all[:n]
     s, _, conv = _newton(p, mu)
-    good = conv & (np.abs(s - mu) <= MOVE_TOL * np.maximum(1.0, np.abs(mu)))
+    good = conv & (np.abs(s - mu) <= _MOVE_TOL * np.maximum(1.0, np.abs(mu)))
     found, used = [], np.zeros(mu.size, dtype=bool)
-    for g in _clusters(mu):
+    big = np.maximum(1.0, np.maximum.outer(np.abs(mu), np.abs(mu)))
+    label = connected_components(np.abs(np.subtract.outer(mu, mu)) <= _CLUSTER_TOL * big)[1]
+    for g in sorted((np.flatnonzero(label == c).tolist() for c in set(label)), key=min):
         centre = complex(mu[g].mean())
         if used[g].any() or centre.imag < -1e-12 * max(1.0, abs(centre)):
             continue  # merged into a cluster before, or the mirror image of an upper one
         sep = np.abs(np.subtract.outer(s[g], s[g])) + np.diag(np.full(len(g), np.inf))
         if len(g) == 1 or (good[g].all() and sep.min() > 1e-7 * max(1.0, abs(centre))):
-            found += [(complex(s[a].real, 0.0) if mu[a].imag == 0 else complex(s[a]), 1, 0.0)
-                      for a in g if good[a] and not (mu[a].imag < 0 and len(g) > 1)]
+            found += _simple(s, mu, [a for a in g if good[a] and not (mu[a].imag < 0 and
+                                                                     len(g) > 1)])
             continue
         multiple = _multiple_root(p, mu, np.array(g), good, s, used)
         if isinstance(multiple, str):
@@ -397,8 +384,8 @@ def _polished(p: _Problem, M: int, k: int) -> list[tuple] | str:
     return found
 
 
-def _attempt(p: _Problem, M: int, k: int) -> tuple | str:
-    """Return one collocation's roots, counted: ``(found, sigma, counted, complete)``."""
+def _attempt(p: _Problem, M: int, k: int, tau: np.ndarray) -> CharacteristicRoots | str:
+    """Return one collocation's roots, counted by the argument principle (or why not)."""
     found = _polished(p, M, k)
     if isinstance(found, str):
         return found
@@ -406,8 +393,7 @@ def _attempt(p: _Problem, M: int, k: int) -> tuple | str:
                    key=lambda e: (-e[0].real, -e[0].imag))
     values = np.array([e[0] for e in found], dtype=complex)
     mult = np.array([e[1] for e in found], dtype=int)
-    first = _take(values, mult, k)
-    if first == 0:
+    if (first := _take(values, mult, k)) == 0:
         return "no estimate could be polished"
     complete = int(mult[:first].sum()) >= k
     for n in [first] if complete else sorted({first, _take(values, mult, 1)}, reverse=True):
@@ -417,7 +403,16 @@ def _attempt(p: _Problem, M: int, k: int) -> tuple | str:
         sigma = float(values[n - 1].real) - delta
         counted, expected = _count_right_of(p, sigma), int(mult[:n].sum())
         if counted == expected:
-            return found[:n], sigma, counted, complete
+            roots = np.repeat(values[:n], mult[:n])
+            multiple = tuple(e for e in found[:n] if e[1] > 1)
+            err = _ROOT_RTOL * p.scale(roots)
+            for value, _, radius in multiple:
+                for z in (complex(value), complex(value).conjugate()):
+                    near = np.abs(roots - z) <= 1e-12 * max(1.0, abs(z))
+                    err[near] = np.maximum(err[near], radius)
+            residual = float(_newton(p, values[:n][mult[:n] == 1], 0)[1].max(initial=0.0))
+            return CharacteristicRoots(roots, tau, M, residual, multiple, sigma, counted,
+                                       complete, err)
     return (f"argument principle counts {counted} roots right of Re s = {sigma:.6g}, the "
             f"collocation found {expected}")
 
@@ -475,9 +470,8 @@ class CharacteristicRoots:
     @property
     def status(self) -> str:
         """Return ``"stable"``, ``"unstable"`` or ``"marginal ..."`` (on the axis, to accuracy)."""
-        if np.any(self.roots.real > self.errors):
-            return UNSTABLE
-        return STABLE if self.stable else MARGINAL
+        return _UNSTABLE if np.any(self.roots.real > self.errors) else \
+            _STABLE if self.stable else _MARGINAL
 
     @property
     def verdict(self) -> Verdict:
@@ -485,46 +479,35 @@ class CharacteristicRoots:
         status, top = self.status, complex(self.roots[int(np.argmax(self.roots.real))])
         where = (f"spectral abscissa {num(self.abscissa, 6)} (rightmost root {cnum(top, 6)}), "
                  f"accuracy {num(self.tolerance, 2)}")
-        sentence = {STABLE: f"every root has Re s < 0: {where}",
-                    UNSTABLE: f"a root has Re s > 0: {where}",
-                    MARGINAL: f"a root lies on the imaginary axis to within its accuracy "
-                              f"({where}): which side cannot be decided"}[status]
-        return Verdict(status, {STABLE: True, UNSTABLE: False}.get(status), sentence,
+        sentence = {_STABLE: f"every root has Re s < 0: {where}",
+                    _UNSTABLE: f"a root has Re s > 0: {where}",
+                    _MARGINAL: f"a root lies on the imaginary axis to within its accuracy "
+                               f"({where}): which side cannot be decided"}[status]
+        return Verdict(status, {_STABLE: True, _UNSTABLE: False}.get(status), sentence,
                        {"abscissa": self.abscissa, "tolerance": self.tolerance,
                         "rightmost_root": top, "delays": tuple(map(float, self.delays))},
                        subject="constant delays")
 
-    def _rows(self) -> list[list[str]]:
+    def _table(self) -> tuple[str, list[list[str]]]:
         rows, i = [], 0
         while i < self.roots.size:
             z = self.roots[i]
             m = next((m for v, m, _ in self.multiple if abs(v - z) <= 1e-12 * max(1, abs(z))), 1)
             rows, i = [*rows, [cnum(z, 8), num(z.real, 6), str(m)]], i + m
-        return rows
-
-    def _head(self) -> str:
         how = (f"certified with M = {self.nodes} Chebyshev intervals: {self.counted} roots "
                f"right of Re s = {num(self.sigma, 4)} by the argument principle"
                if self.nodes else "no delayed term: matrix eigenvalues")
         part = "" if self.complete else "; fewer than asked (the others lie far left)"
         return (f"{self.roots.size} rightmost roots for delays "
                 f"{np.round(self.delays, 6).tolist()}: {self.status}, spectral abscissa "
-                f"{num(self.abscissa, 6)} ± {num(self.tolerance, 2)}; {how}{part}")
+                f"{num(self.abscissa, 6)} ± {num(self.tolerance, 2)}; {how}{part}"), rows
 
     def __repr__(self) -> str:
-        return self._head() + "\n" + text_table(["root", "Re", "multiplicity"], self._rows())
+        head, rows = self._table()
+        return head + "\n" + text_table(["root", "Re", "multiplicity"], rows)
 
     def _repr_html_(self) -> str:
-        return html_table(["root", "Re", "multiplicity"], self._rows(), self._head())
-
-
-def _errors(p: _Problem, roots: np.ndarray, multiple: tuple) -> np.ndarray:
-    err = ROOT_RTOL * p.scale(roots)
-    for value, _, radius in multiple:
-        for z in (complex(value), complex(value).conjugate()):
-            near = np.abs(roots - z) <= 1e-12 * max(1.0, abs(z))
-            err[near] = np.maximum(err[near], radius)
-    return err
+        return html_table(["root", "Re", "multiplicity"], *self._table()[::-1])
 
 
 # --------------------------------------------------------------------- the cost
@@ -543,11 +526,11 @@ def _plan(d: int, rho: float, tau_max: float, k: int) -> tuple[list[int], int, f
     ``k`` roots rarely need beyond ``M = 2 pi k + 12`` (measured), never ``rho tau_max + 10``.
     """
     need = min(math.ceil(rho * tau_max) + 10, 10**9)
-    plan = [NODES_START]
+    plan = [_NODES_START]
     while plan[-1] < min(need, math.ceil(2 * math.pi * k) + 12):
         plan.append(math.ceil(1.5 * plan[-1]))
     seconds = sum(_eig_seconds((M + 1) * d) + 60 * d ** 3 / _guard.FLOPS for M in plan)
-    return (plan, max(M_MIN_TOP, 2 * need), seconds + 2 * _count_seconds(d, rho, tau_max),
+    return (plan, max(_M_MIN_TOP, 2 * need), seconds + 2 * _count_seconds(d, rho, tau_max),
             16.0 * ((plan[-1] + 1) * d) ** 2)
 
 
@@ -555,7 +538,7 @@ def _estimate(system: MultiAgentSystem | LinearDDE, tau: np.ndarray, k: int = 6
               ) -> tuple[float, float, str]:
     """Return the seconds, bytes and a description of :func:`characteristic_roots`."""
     d, rho, tau_max = _dim(system), _rho_bound(system, tau), float(tau.max(initial=0.0))
-    if rho * tau_max <= TINY_DELAY:
+    if rho * tau_max <= _TINY_DELAY:
         return 3 * _eig_seconds(d), 32.0 * d * d, f"the eigenvalues of {d} relative states"
     plan, _, seconds, nbytes = _plan(d, rho, tau_max, k)
     return seconds, nbytes + 8.0 * (len(_groups(tau)) + 2) * d * d, (
@@ -564,22 +547,14 @@ def _estimate(system: MultiAgentSystem | LinearDDE, tau: np.ndarray, k: int = 6
         "argument-principle counts)")
 
 
-def roots_seconds(system: System, delays: ArrayLike, k: int = 6) -> tuple[float, float]:
-    """Return the estimated seconds and bytes of :func:`characteristic_roots` (nothing is built).
-
-    Examples
-    --------
-    >>> import lessonlib as ll
-    >>> seconds, nbytes = roots_seconds(ll.examples.repaired(), 0.2)
-    >>> seconds < 1 and nbytes < 1e6
-    True
-    """
+def _roots_seconds(system: _System, delays: ArrayLike, k: int = 6) -> tuple[float, float]:
+    """Return the estimated seconds and bytes of :func:`characteristic_roots` (nothing built)."""
     system = _dde(system)
     return _estimate(system, per_edge("delays", delays, system.r), integer("k", k, minimum=1))[:2]
 
 
 # ------------------------------------------------------------------ the public API
-def characteristic_roots(system: System, delays: ArrayLike, k: int = 6) -> CharacteristicRoots:
+def characteristic_roots(system: _System, delays: ArrayLike, k: int = 6) -> CharacteristicRoots:
     r"""Return the ``k`` rightmost roots of eq. (7)'s ``det Delta(s) = 0``, certified.
 
     Parameters
@@ -616,40 +591,31 @@ def characteristic_roots(system: System, delays: ArrayLike, k: int = 6) -> Chara
 def _roots(system: MultiAgentSystem | LinearDDE, tau: np.ndarray, k: int) -> CharacteristicRoots:
     """Return :func:`characteristic_roots` (arguments checked): growing ``M`` until one passes."""
     p = _problem(system, tau)
-    if p.tau.size and p.rho * p.tau_max <= TINY_DELAY:
+    if p.tau.size and p.rho * p.tau_max <= _TINY_DELAY:
         p = _Problem(p.A0 + p.Ak.sum(axis=0), p.Ak[:0], p.tau[:0])
-    if not p.tau.size:  # matrix eigenvalues, accurate to EIG_FACTOR eps ||A|| cond_i
+    if not p.tau.size:  # matrix eigenvalues, accurate to _EIG_FACTOR eps ||A|| cond_i
         ev, vl, vr = scipy.linalg.eig(p.A0, left=True, right=True)
         cond = np.linalg.norm(vl, axis=0) * np.linalg.norm(vr, axis=0) / np.maximum(
             np.abs(np.einsum("ij,ij->j", vl.conj(), vr)), 1e-300)
-        err = np.maximum(EIG_FACTOR * EPS * max(1.0, float(np.linalg.norm(p.A0, 2))) *
-                         np.minimum(cond, 1e300), ROOT_RTOL * np.maximum(1.0, np.abs(ev)))
+        err = np.maximum(_EIG_FACTOR * _EPS * max(1.0, float(np.linalg.norm(p.A0, 2))) *
+                         np.minimum(cond, 1e300), _ROOT_RTOL * np.maximum(1.0, np.abs(ev)))
         order = np.lexsort((-ev.imag, -ev.real))
         n = _take(ev[order], np.ones(ev.size, dtype=int), k)
         return CharacteristicRoots(ev[order][:n].astype(complex), tau, 0, 0.0, (), -math.inf, n,
                                    True, err[order][:n])
     plan, top, _, _ = _plan(p.d, p.rho, p.tau_max, k)
-    M, why, partial, retries = NODES_START, "", None, 0
+    M, why, partial, retries = _NODES_START, "", None, 0
     while M <= top:
         if M > plan[-1]:
             _guard.check(f"a collocation with M = {M} for {p.d} relative states",
                          _eig_seconds((M + 1) * p.d), 16.0 * ((M + 1) * p.d) ** 2)
-        out = _attempt(p, M, k)
-        if isinstance(out, str):
-            why = out
+        if isinstance(res := _attempt(p, M, k, tau), str):
+            why = res
+        elif res.complete:
+            return res
         else:
-            found, sigma, counted, complete = out
-            roots = np.repeat(np.array([z for z, _, _ in found], dtype=complex),
-                              [m for _, m, _ in found])
-            simple = np.array([z for z, m, _ in found if m == 1], dtype=complex)
-            multiple = tuple(e for e in found if e[1] > 1)
-            res = CharacteristicRoots(roots, tau, M, float(_newton(p, simple, 0)[1].max(
-                initial=0.0)), multiple, sigma, counted, complete, _errors(p, roots, multiple))
-            if complete:
-                return res
             partial = res if partial is None or res.roots.size > partial.roots.size else partial
-            retries += 1
-            if retries >= 3:  # three refinements did not certify the far roots
+            if (retries := retries + 1) >= 3:  # three refinements did not certify the far roots
                 return partial
         M = math.ceil(1.5 * M)
     if partial is not None:
@@ -658,7 +624,7 @@ def _roots(system: MultiAgentSystem | LinearDDE, tau: np.ndarray, k: int) -> Cha
                        f"(up to M = {M} Chebyshev intervals): {why}")
 
 
-def rightmost_roots(system: System, delays: ArrayLike, k: int = 6) -> np.ndarray:
+def rightmost_roots(system: _System, delays: ArrayLike, k: int = 6) -> np.ndarray:
     """Return the ``k`` rightmost characteristic roots for constant delays, certified.
 
     Examples
@@ -671,7 +637,7 @@ def rightmost_roots(system: System, delays: ArrayLike, k: int = 6) -> np.ndarray
     return characteristic_roots(system, delays, k).roots
 
 
-def spectral_abscissa(system: System, delays: ArrayLike) -> float:
+def spectral_abscissa(system: _System, delays: ArrayLike) -> float:
     """Return ``max Re s``: negative exactly when eq. (7) is stable (consensus) for these delays.
 
     Examples
@@ -684,5 +650,4 @@ def spectral_abscissa(system: System, delays: ArrayLike) -> float:
     return characteristic_roots(system, delays, 1).abscissa
 
 
-__all__ = ["CharacteristicRoots", "characteristic_roots", "rightmost_roots", "roots_seconds",
-           "spectral_abscissa"]
+__all__ = ["CharacteristicRoots", "characteristic_roots", "rightmost_roots", "spectral_abscissa"]
