@@ -116,7 +116,7 @@ def estimates(quick: str) -> list[list]:
         d = np.linspace(1, 2, N)
         with _guard.no_limits():
             sec, out = best_of(lambda s=s, d=d: margins.delay_margin(s, d), 1)
-        est = margins.margin_seconds(s, d)[0]
+        est = margins._margin_seconds(s, d)[0]
         rows.append([f"delay_margin ring N={N}, ray linspace(1, 2)", sec,
                      f"{float(out):.8g}, estimated {est:.3g} s (ratio {sec / est:.2f})"])
     return rows

@@ -136,7 +136,7 @@ def compare(system: MultiAgentSystem, directions: Iterable[ArrayLike] | None = N
         raise ValueError("directions is empty: give at least one ray d")
     pairs = _forms(forms)
     _guard.check(f"comparing {len(pairs)} forms on {len(dirs)} rays", sum(
-        margins.margin_seconds(system, d)[0] for d in dirs) + len(dirs) * sum(
+        margins._margin_seconds(system, d)[0] for d in dirs) + len(dirs) * sum(
         lmi._search_checks(100.0, tol) * lmi._check_seconds(system, lmi.as_form(v), s)[0]
         for v, s in pairs))
     rays = []
@@ -219,7 +219,7 @@ def slice_regions(system: MultiAgentSystem, mu: ArrayLike, k1: int = 0, k2: int 
 
     fine = np.linspace(0.0, np.pi / 2, exact_rays)
     _guard.check(f"the exact region on {exact_rays} rays", sum(
-        margins.margin_seconds(system, ray(q))[0] for q in fine[:: max(1, exact_rays // 4)])
+        margins._margin_seconds(system, ray(q))[0] for q in fine[:: max(1, exact_rays // 4)])
         * exact_rays / len(fine[:: max(1, exact_rays // 4)]))
     certified = {form_name((v, s)): lmi.region(system, mu, k1, k2, n_rays, v, s, tol)
                  for v, s in pairs}

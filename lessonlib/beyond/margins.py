@@ -28,17 +28,16 @@ from ..dde import LinearDDE
 from ..system import MultiAgentSystem
 from . import roots as rt
 
-#: ``det(A0 + z A1) = 0`` with ``||z| - 1| <= Z_TOL``, ``z != 1``: an ``omega -> 0`` limit. A
-#: solution within ``OMEGA_RES (||A0|| + ||A1||)`` of ``omega = 0`` next to it is that limit:
+#: ``det(A0 + z A1) = 0`` with ``||z| - 1| <= _Z_TOL``, ``z != 1``: an ``omega -> 0`` limit. A
+#: solution within ``_OMEGA_RES (||A0|| + ||A1||)`` of ``omega = 0`` next to it is that limit:
 #: an error ``e`` in ``|z|`` moves the double solution of ``|z(omega)| = 1`` (``|z(omega)|`` is
 #: even in ``omega`` for real data) to ``omega ~ sqrt(e)``.
-Z_TOL, OMEGA_RES = 1e-10, 1e-5
-#: ``|Re ds/dalpha| <= RATE_TOL |ds/dalpha|``: a touch. The roots are counted at
-#: ``alpha (1 +- STEP)``. The sweep looks for touches above ``TOUCH_OMEGA rho``.
-RATE_TOL, STEP, TOUCH_OMEGA = 1e-6, 1e-3, 1e-3
-#: Eigenvalue problems of ``M(phi)`` solved together in one sweep step.
-SWEEP_BATCH = 256
-CROSSES, TOUCHES, NEVER, CAPPED, UNSTABLE = (
+_Z_TOL, _OMEGA_RES = 1e-10, 1e-5
+#: ``|Re ds/dalpha| <= _RATE_TOL |ds/dalpha|``: a touch. The roots are counted at
+#: ``alpha (1 +- _STEP)``. The sweep looks for touches above ``_TOUCH_OMEGA rho``; it solves
+#: ``_SWEEP_BATCH`` eigenvalue problems of ``M(phi)`` together.
+_RATE_TOL, _STEP, _TOUCH_OMEGA, _SWEEP_BATCH = 1e-6, 1e-3, 1e-3, 256
+_CROSSES, _TOUCHES, _NEVER, _CAPPED, _UNSTABLE = (
     "crosses", "touches", "stable for every delay", "no crossing below alpha_max",
     "unstable without delay")
 
@@ -58,7 +57,7 @@ class DelayMargin(float):
 
     Examples
     --------
-    >>> m = DelayMargin(1.5, CROSSES, omega=1.0, rate=0.3, reason="a root crosses at 1j")
+    >>> m = DelayMargin(1.5, "crosses", omega=1.0, rate=0.3, reason="a root crosses at 1j")
     >>> float(m), m.kind, m.capped
     (1.5, 'crosses', False)
     """
@@ -78,24 +77,18 @@ class DelayMargin(float):
     @property
     def capped(self) -> bool:
         """True when no crossing was found below ``alpha_max`` (the value): a lower bound."""
-        return self.kind == CAPPED
+        return self.kind == _CAPPED
 
     def __repr__(self) -> str:
         return f"DelayMargin({float(self)!r}, {self.kind}: {self.reason})"
 
 
 @dataclass(frozen=True)
-class Crossing:
-    """A root ``i omega`` of ``x' = A0 x + A1 x(t - tau)`` at ``tau = tau0 + 2 pi j / |omega|``.
+class _Crossing:
+    """A root ``i omega`` at ``tau = tau0 + j period``; ``rate = Re ds/dtau`` at ``tau0``.
 
-    ``rate = Re ds/dtau`` at ``tau0``, of one sign for every ``j``: ``kind`` "crosses",
-    "touches" (zero to its accuracy) or "returns".
-
-    Examples
-    --------
-    >>> c = single_delay_crossings([[0.0]], [[-1.0]])[0]  # x' = -x(t - tau)
-    >>> round(c.omega, 12), round(c.tau0, 12), c.kind, round(c.period, 6)
-    (1.0, 1.570796326795, 'crosses', 6.283185)
+    ``rate`` has one sign for every ``j``: ``kind`` "crosses", "touches" (zero to its accuracy)
+    or "returns".
     """
 
     omega: float
@@ -105,7 +98,6 @@ class Crossing:
 
     @property
     def period(self) -> float:
-        """``2 pi / |omega|``: the root returns to ``i omega`` at this spacing in ``tau``."""
         return 2 * math.pi / abs(self.omega)
 
 
@@ -128,7 +120,7 @@ def _rate(A0: np.ndarray, Ak: np.ndarray, d: np.ndarray, alpha: float, omega: fl
 
 
 def _kind(rate: float, size: float) -> str:  # nan: a touch (the counts decide)
-    return TOUCHES if not abs(rate) > RATE_TOL * size else CROSSES if rate > 0 else "returns"
+    return _TOUCHES if not abs(rate) > _RATE_TOL * size else _CROSSES if rate > 0 else "returns"
 
 
 def _polish(A0: np.ndarray, Ak: np.ndarray, d: np.ndarray, omega: float, phi: float
@@ -152,23 +144,29 @@ def _polish(A0: np.ndarray, Ak: np.ndarray, d: np.ndarray, omega: float, phi: fl
     return float(omega), float(phi)
 
 
+def _on_axis(A0: np.ndarray, Ak: np.ndarray, d: np.ndarray, omega: float, phi: float,
+             scale: float) -> bool:  # i omega an eigenvalue of M(phi), to 1e-8 scale
+    X = 1j * omega * np.eye(A0.shape[0]) - A0 - rt._combine(np.exp(-1j * phi * d), Ak)
+    return bool(np.linalg.svd(X, compute_uv=False)[-1] <= 1e-8 * scale)
+
+
 def _at_axis(make: Any, alpha: float, after: float, omega: float, rate: float, size: float,
              unit: float, where: str) -> DelayMargin:
     """Return the margin of a root on the axis, kind from the roots counted just past.
 
     None unstable just before (else one was missed); some past "crosses", none "touches".
     """
-    step = min(STEP, 0.5 * (after / alpha - 1.0)) if math.isfinite(after) else STEP
+    step = min(_STEP, 0.5 * (after / alpha - 1.0)) if math.isfinite(after) else _STEP
     before, past = (rt._count_right_of(make(alpha * (1 - step)), 0.0),
                     rt._count_right_of(make(alpha * (1 + step)), 0.0)) if step > 1e-8 else (
         None, None)
     if before not in (0, None):
         raise RuntimeError(f"{before} roots have Re s > 0 just before alpha = {alpha:.6g}, "
                            f"where the first root reaches the axis: a crossing was missed")
-    kind = _kind(rate, size) if past is None else (CROSSES if past > 0 else TOUCHES)
-    what = {CROSSES: f"crosses the imaginary axis ({past} roots with Re s > 0 just past)",
-            TOUCHES: f"touches the imaginary axis and turns back (Re ds/dalpha = {num(rate, 2)};"
-                     " stable again just past)"}.get(kind, "returns")
+    kind = _kind(rate, size) if past is None else (_CROSSES if past > 0 else _TOUCHES)
+    what = {_CROSSES: f"crosses the imaginary axis ({past} roots with Re s > 0 just past)",
+            _TOUCHES: f"touches the imaginary axis and turns back (Re ds/dalpha = {num(rate, 2)};"
+                      " stable again just past)"}.get(kind, "returns")
     if past is None:
         what += " (the roots just past could not be counted: direction from Re ds/dalpha)"
     return DelayMargin(alpha / unit, kind, abs(omega), rate * unit,
@@ -186,75 +184,72 @@ def _modes(system: MultiAgentSystem | LinearDDE) -> list[tuple[complex, np.ndarr
     return out
 
 
-def _delay_free(system: MultiAgentSystem | LinearDDE) -> float:
-    """Return the spectral abscissa at zero delay, relative to the modes' norms."""
+def _unstable_at_zero(system: MultiAgentSystem | LinearDDE) -> DelayMargin | None:
+    """Return the margin 0 if the spectral abscissa at zero delay (relative) is ``>= 0``."""
     H = [m[1] + m[2] for m in _modes(system)]
-    ev = np.concatenate([np.linalg.eigvals(h) for h in H])
-    return float(ev.real.max()) / max(1.0, max(float(np.linalg.norm(h, 2)) for h in H))
+    a0 = float(np.concatenate([np.linalg.eigvals(h) for h in H]).real.max()) / max(
+        1.0, max(float(np.linalg.norm(h, 2)) for h in H))
+    return None if a0 < -1e-12 else DelayMargin(
+        0.0, _UNSTABLE, reason=f"spectral abscissa {num(a0)} (relative) >= 0 at zero delay")
 
 
 # ---------------------------------------------------- one delay: Chen, Gu & Nett 1995
-def _unit_solutions(A0: np.ndarray, A1: np.ndarray) -> list[tuple[float, float]]:
-    """Return ``(omega, theta)``, ``i omega`` an eigenvalue of ``A0 + A1 e^{-i theta}`` (polished).
-
-    Then ``-i omega`` is one of ``conj(A0) + conj(A1) / z``: ``z`` solves ``z^2 (A1 kron I) +
-    z (A0 kron I + I kron conj A0) + I kron conj A1``, linearised to size ``2 d^2``.
-    """
-    n, eye = A0.shape[0], np.eye(A0.shape[0])
-    Z, I2 = np.zeros((n * n, n * n)), np.eye(n * n)
-    Q1 = np.kron(A0, eye) + np.kron(eye, A0.conj())
-    AA = np.block([[Z, I2], [-np.kron(eye, A1.conj()), -Q1]])
-    a, b = scipy.linalg.eig(AA, np.block([[I2, Z], [Z, np.kron(A1, eye)]]), right=False,
-                            homogeneous_eigvals=True)
-    z = a[np.abs(b) > 1e-12 * np.abs(a)] / b[np.abs(b) > 1e-12 * np.abs(a)]
-    scale = float(np.linalg.norm(A0, 2) + np.linalg.norm(A1, 2))
-    out: list[tuple[float, float]] = []
-    for zz in z[np.abs(np.abs(z) - 1.0) < 1e-4] / np.abs(z[np.abs(np.abs(z) - 1.0) < 1e-4]):
-        for lam in np.linalg.eigvals(A0 + zz * A1):
-            if abs(lam.real) <= 1e-4 * scale:
-                omega, theta = _polish(A0, A1[None], np.ones(1), lam.imag, -np.angle(zz))
-                X = 1j * omega * eye - A0 - A1 * np.exp(-1j * theta)
-                if np.linalg.svd(X, compute_uv=False)[-1] <= 1e-8 * scale:
-                    out.append((omega, theta))
-    return out
-
-
-def _single(A0: np.ndarray, A1: np.ndarray) -> tuple[list[Crossing], list[complex]]:
+def _single(A0: np.ndarray, A1: np.ndarray) -> tuple[list[_Crossing], list[complex]]:
     """Return every crossing of ``x' = A0 x + A1 x(t - tau)`` and the ``omega -> 0`` limits.
 
-    A limit: ``det(A0 + z A1) = 0`` at ``|z| = 1``, ``z != 1``; no finite delay gives ``s = 0``
-    there (``e^{-0 tau} = 1``), roots only approach it; solutions next to it are it, rounded.
+    ``i omega`` an eigenvalue of ``A0 + A1 z``, ``z = e^{-i theta}``: then ``-i omega`` is one of
+    ``conj(A0) + conj(A1) / z``, so ``z`` solves ``z^2 (A1 kron I) + z (A0 kron I + I kron conj
+    A0) + I kron conj A1``, linearised to size ``2 d^2``. A limit: ``det(A0 + z A1) = 0`` at
+    ``|z| = 1``, ``z != 1``; no finite delay gives ``s = 0`` there (``e^{-0 tau} = 1``), roots
+    only approach it; solutions next to it are it, rounded.
     """
     real = not (np.iscomplexobj(A0) or np.iscomplexobj(A1))
     scale = float(np.linalg.norm(A0, 2) + np.linalg.norm(A1, 2))
     if not np.any(A1):
         return [], []
     z0 = scipy.linalg.eig(A0, -A1, right=False)
-    limits = [complex(z) for z in z0[np.isfinite(z0)] if abs(abs(z) - 1) <= Z_TOL < abs(z - 1)]
-    out: list[Crossing] = []
-    for omega, theta in _unit_solutions(A0, A1):
-        if abs(omega) <= OMEGA_RES * scale and any(abs(np.exp(-1j * theta) - z) <= 1e-4
-                                                   for z in limits):
-            continue
-        if abs(omega) <= 1e-14 * scale or (real and omega < 0):
-            continue  # omega = 0 is no root (z = 1 there); -omega mirrors omega
-        tau0 = (theta / omega) % (2 * math.pi / abs(omega))
-        if all(abs(c.omega - omega) > 1e-6 * scale or abs(c.tau0 - tau0) > 1e-6 * c.period
-               for c in out):  # not found twice (a touch is found to ~sqrt(eps))
-            rate, size = _rate(A0, A1[None], np.ones(1), tau0, omega)
-            out.append(Crossing(float(omega), float(tau0), rate, _kind(rate, size)))
+    limits = [complex(z) for z in z0[np.isfinite(z0)] if abs(abs(z) - 1) <= _Z_TOL < abs(z - 1)]
+    n, eye = A0.shape[0], np.eye(A0.shape[0])
+    Z, I2 = np.zeros((n * n, n * n)), np.eye(n * n)
+    Q1 = np.kron(A0, eye) + np.kron(eye, A0.conj())
+    a, b = scipy.linalg.eig(np.block([[Z, I2], [-np.kron(eye, A1.conj()), -Q1]]),
+                            np.block([[I2, Z], [Z, np.kron(A1, eye)]]), right=False,
+                            homogeneous_eigvals=True)
+    z = a[np.abs(b) > 1e-12 * np.abs(a)] / b[np.abs(b) > 1e-12 * np.abs(a)]
+    out: list[_Crossing] = []
+    for zz in z[np.abs(np.abs(z) - 1.0) < 1e-4] / np.abs(z[np.abs(np.abs(z) - 1.0) < 1e-4]):
+        for lam in np.linalg.eigvals(A0 + zz * A1):
+            if abs(lam.real) > 1e-4 * scale:
+                continue
+            omega, theta = _polish(A0, A1[None], np.ones(1), lam.imag, -np.angle(zz))
+            if not _on_axis(A0, A1[None], np.ones(1), omega, theta, scale) or (
+                    abs(omega) <= _OMEGA_RES * scale and any(
+                        abs(np.exp(-1j * theta) - y) <= 1e-4 for y in limits)):
+                continue
+            if abs(omega) <= 1e-14 * scale or (real and omega < 0):
+                continue  # omega = 0 is no root (z = 1 there); -omega mirrors omega
+            tau0 = (theta / omega) % (2 * math.pi / abs(omega))
+            if all(abs(c.omega - omega) > 1e-6 * scale or abs(c.tau0 - tau0) > 1e-6 * c.period
+                   for c in out):  # not found twice (a touch is found to ~sqrt(eps))
+                rate, size = _rate(A0, A1[None], np.ones(1), tau0, omega)
+                out.append(_Crossing(float(omega), float(tau0), rate, _kind(rate, size)))
     return sorted(out, key=lambda c: c.tau0), limits
 
 
-def single_delay_crossings(A0: ArrayLike, A1: ArrayLike) -> list[Crossing]:
+def single_delay_crossings(A0: ArrayLike, A1: ArrayLike) -> list:
     r"""Return every imaginary-axis root of ``det(s I - A0 - A1 e^{-s tau}) = 0`` over ``tau >= 0``.
 
     Chen, Gu & Nett (1995), for real or complex ``A0``, ``A1``; by ``tau0``, for real data
-    ``omega > 0`` only. ``omega -> 0`` limits (``s = 0`` a root of ``A0 + z A1``, ``|z| = 1``,
-    ``z != 1``, approached as ``tau -> inf``) are not crossings.
+    ``omega > 0`` only. Each has ``omega``, ``tau0`` (the root ``i omega`` is there at ``tau0 +
+    2 pi j / |omega|``, ``j >= 0``), ``rate = Re ds/dtau`` (one sign for every ``j``) and
+    ``kind`` ("crosses", "touches" or "returns"). ``omega -> 0`` limits (``s = 0`` a root of
+    ``A0 + z A1``, ``|z| = 1``, ``z != 1``, approached as ``tau -> inf``) are not crossings.
 
     Examples
     --------
+    >>> c = single_delay_crossings([[0.0]], [[-1.0]])[0]  # x' = -x(t - tau)
+    >>> round(c.omega, 12), round(c.tau0, 12), c.kind
+    (1.0, 1.570796326795, 'crosses')
     >>> single_delay_crossings([[-1.0]], [[-1.0]])  # x' = -x - x(t - tau): never (Hayes 1950)
     []
     """
@@ -274,7 +269,7 @@ def _mode_seconds(system: MultiAgentSystem | LinearDDE) -> tuple[str, float]:
             count * (30 * (2 * n * n) ** 3 / _guard.FLOPS + 2e-3) + rt._eig_seconds(count))
 
 
-def uniform_delay_margin(system: rt.System) -> DelayMargin:
+def uniform_delay_margin(system: rt._System) -> DelayMargin:
     r"""Return the exact margin for one uniform constant delay, Laplacian mode by mode.
 
     Eq. (7) is then similar to one block ``x' = A x - lambda_i BK x(t - tau)`` per eigenvalue of
@@ -291,22 +286,17 @@ def uniform_delay_margin(system: rt.System) -> DelayMargin:
     """
     system = rt._dde(system)
     _guard.check(*_mode_seconds(system))
-    return _uniform(system)
-
-
-def _uniform(system: MultiAgentSystem | LinearDDE) -> DelayMargin:
-    if (a0 := _delay_free(system)) >= -1e-12:
-        return DelayMargin(0.0, UNSTABLE, reason=f"spectral abscissa {num(a0)} (relative) "
-                           ">= 0 at zero delay")
+    if (zero := _unstable_at_zero(system)) is not None:
+        return zero
     events, limits = [], []
     for lam, A0, A1 in _modes(system):
         found, lim = _single(A0, A1)
         events, limits = events + [(c, lam, A0, A1) for c in found], limits + lim
     if not events:
         why = (f"; only omega -> 0 limits: s = 0 is a root of A0 + z A1 at z = "
-               f"{', '.join(cnum(z, 4) for z in limits[:3])} (|z| = 1 to {Z_TOL:g}), which roots "
-               "approach only as tau -> inf" if limits else "")
-        return DelayMargin(math.inf, NEVER, reason="no mode has a root on the imaginary axis at "
+               f"{', '.join(cnum(z, 4) for z in limits[:3])} (|z| = 1 to {_Z_TOL:g}), which "
+               "roots approach only as tau -> inf" if limits else "")
+        return DelayMargin(math.inf, _NEVER, reason="no mode has a root on the imaginary axis at "
                            f"any delay (Chen-Gu-Nett: no unit-modulus solution at omega > 0{why})")
     c, lam, A0, A1 = min(events, key=lambda e: e[0].tau0)
     after = min([e[0].tau0 for e in events if e[0].tau0 > c.tau0] + [c.tau0 + c.period])
@@ -333,8 +323,7 @@ def _eig(p: rt._Problem, phi: np.ndarray) -> np.ndarray:
                                                 p.Ak))
 
 
-def _q1(ev: np.ndarray) -> np.ndarray:
-    """Count eigenvalues in the open first quadrant (changes where one crosses ``i R+``)."""
+def _q1(ev: np.ndarray) -> np.ndarray:  # eigenvalues in the open first quadrant
     return ((ev.real > 0) & (ev.imag > 0)).sum(axis=-1)
 
 
@@ -349,7 +338,7 @@ def _locate(p: rt._Problem, lo: float, hi: float, c_lo: int, c_hi: int, scale: f
         a, b, ca, cb = stack.pop()
         if b - a <= (hi - lo) / 4000:
             ev = sorted(_eig(p, np.array([0.5 * (a + b)]))[0], key=lambda e: abs(e.real))
-            ev = [e for e in ev if e.imag > OMEGA_RES * scale]
+            ev = [e for e in ev if e.imag > _OMEGA_RES * scale]
             near = max(abs(cb - ca), sum(abs(e.real) <= 10 * (b - a) * speed for e in ev))
             out += [(e.imag, 0.5 * (a + b)) for e in ev[:near] if abs(e.real) <= 1e-2 * scale]
             continue
@@ -363,7 +352,7 @@ def _locate(p: rt._Problem, lo: float, hi: float, c_lo: int, c_hi: int, scale: f
 def _touches(p: rt._Problem, grid: np.ndarray, ev: np.ndarray, scale: float
              ) -> list[tuple[float, float]]:
     """Find minima 0 of ``|Re|`` of the upper eigenvalues of ``M(phi)``: roots touching the axis."""
-    low, out = TOUCH_OMEGA * scale, []
+    low, out = _TOUCH_OMEGA * scale, []
 
     def gap(e: np.ndarray) -> np.ndarray:
         return np.where(e.imag > low, np.abs(e.real), np.inf)
@@ -392,7 +381,7 @@ def _sweep(p: rt._Problem, phi_end: float) -> list[tuple[float, float, float]]:
     found: list[tuple[float, float, float]] = []
     best, start, c_prev = math.inf, 0.0, int(_q1(_eig(p, np.zeros(1)))[0])
     while start < phi_end and start <= best * rho:
-        grid = np.minimum(start + h * np.arange(-1, SWEEP_BATCH + 1), phi_end)
+        grid = np.minimum(start + h * np.arange(-1, _SWEEP_BATCH + 1), phi_end)
         ev = _eig(p, grid)  # one point before start: a touch there has neighbours both sides
         c = _q1(ev)
         c[1] = c_prev
@@ -400,10 +389,10 @@ def _sweep(p: rt._Problem, phi_end: float) -> list[tuple[float, float, float]]:
                 _locate(p, grid[i], grid[i + 1], int(c[i]), int(c[i + 1]), scale)]
         for omega, phi in hits + _touches(p, grid, ev, scale):
             omega, phi = _polish(p.A0, p.Ak, p.tau, omega, phi)
-            X = 1j * omega * np.eye(p.d) - p.A0 - rt._combine(np.exp(-1j * phi * p.tau), p.Ak)
-            if (omega > OMEGA_RES * scale and phi > 0 and np.linalg.svd(X, compute_uv=False)[-1]
-                    <= 1e-8 * scale and all(abs(phi - f[2]) > 1e-6 * max(1.0, phi) or
-                                            abs(omega - f[1]) > 1e-6 * scale for f in found)):
+            if (omega > _OMEGA_RES * scale and phi > 0 and _on_axis(
+                    p.A0, p.Ak, p.tau, omega, phi, scale) and all(
+                    abs(phi - f[2]) > 1e-6 * max(1.0, phi) or abs(omega - f[1]) > 1e-6 * scale
+                    for f in found)):
                 found.append((phi / omega, omega, phi))
                 best = min(best, phi / omega)
         c_prev, start = int(c[-1]), float(grid[-1])
@@ -419,7 +408,7 @@ def _sweep_plan(system: MultiAgentSystem | LinearDDE, d: np.ndarray, alpha_max: 
     phi_end = period if alpha_max is None and math.isfinite(period) else phi_end
     seconds = 1.3 * phi_end * 32 / math.pi * (15 * dim ** 3 / _guard.FLOPS + 1e-5)
     return (period, phi_end, rho, seconds + 2 * rt._count_seconds(dim, rho, phi_end / rho),
-            16.0 * (SWEEP_BATCH + len(set(d)) + 2) * dim ** 2,
+            16.0 * (_SWEEP_BATCH + len(set(d)) + 2) * dim ** 2,
             f"delay_margin along this ray: a sweep of {phi_end * 32 / math.pi:.3g} phases, "
             f"each the eigenvalues of a {dim} x {dim} matrix, then two counts of the roots")
 
@@ -427,16 +416,18 @@ def _sweep_plan(system: MultiAgentSystem | LinearDDE, d: np.ndarray, alpha_max: 
 def _along(system: MultiAgentSystem | LinearDDE, d: np.ndarray, unit: float,
            alpha_max: float | None) -> DelayMargin:
     """Return the margin along the ray ``d`` (``max d = 1``) from the sweep."""
+    if (zero := _unstable_at_zero(system)) is not None:
+        return zero
     period, phi_end, rho, seconds, nbytes, what = _sweep_plan(system, d, alpha_max)
     _guard.check(what, seconds, nbytes)
     p = rt._problem(system, d)  # one term per distinct d_k: the d_k play the delays
     found = _sweep(p, phi_end) if p.tau.size else []
     if not found or (phi_end < period and found[0][0] > phi_end / rho):
         if phi_end >= period or not p.tau.size:
-            return DelayMargin(math.inf, NEVER, reason=f"one full period (phi up to "
+            return DelayMargin(math.inf, _NEVER, reason=f"one full period (phi up to "
                                f"{num(period, 6)}) swept: no eigenvalue of M(phi) reaches the "
                                "imaginary axis at omega > 0, so no root does at any alpha")
-        return DelayMargin(phi_end / rho / unit, CAPPED, reason="no root reaches the imaginary "
+        return DelayMargin(phi_end / rho / unit, _CAPPED, reason="no root reaches the imaginary "
                            f"axis for alpha <= {num(phi_end / rho / unit, 6)} (the sweep's end)")
     alpha, omega, _ = found[0]
     _guard.check("two counts of the roots at the margin", 2 * rt._count_seconds(
@@ -454,17 +445,9 @@ def _direction(system: MultiAgentSystem | LinearDDE, direction: ArrayLike | None
     return d
 
 
-def margin_seconds(system: rt.System, direction: ArrayLike | None = None,
-                   alpha_max: float | None = None, method: str = "auto") -> tuple[float, float]:
-    """Return the estimated seconds and bytes of :func:`delay_margin` (nothing is built).
-
-    Examples
-    --------
-    >>> import lessonlib as ll
-    >>> seconds, nbytes = margin_seconds(ll.examples.repaired(), [1.0, 0.5, 0.2])
-    >>> seconds < 5
-    True
-    """
+def _margin_seconds(system: rt._System, direction: ArrayLike | None = None,
+                    alpha_max: float | None = None, method: str = "auto") -> tuple[float, float]:
+    """Return the estimated seconds and bytes of :func:`delay_margin` (nothing is built)."""
     system = rt._dde(system)
     d = _direction(system, direction)
     if method != "sweep" and np.all(d == d[0]):
@@ -473,7 +456,7 @@ def margin_seconds(system: rt.System, direction: ArrayLike | None = None,
                        alpha_max * d.max())[3:5]
 
 
-def delay_margin(system: rt.System, direction: ArrayLike | None = None, *,
+def delay_margin(system: rt._System, direction: ArrayLike | None = None, *,
                  alpha_max: float | None = None, method: str = "auto") -> DelayMargin:
     r"""Return the exact delay margin along ``tau = alpha d`` for constant delays.
 
@@ -520,30 +503,15 @@ def delay_margin(system: rt.System, direction: ArrayLike | None = None, *,
         raise ValueError(f"method='modes' needs a uniform direction (every d_k equal); got "
                          f"{d.tolist()}")
     if method != "sweep" and uniform:
-        _guard.check(*_mode_seconds(system))
-        m = _uniform(system)
+        m = uniform_delay_margin(system)
         return DelayMargin(float(m) / unit, m.kind, m.omega, m.rate * unit, m.reason)
-    if (a0 := _delay_free(system)) >= -1e-12:
-        return DelayMargin(0.0, UNSTABLE, reason=f"spectral abscissa {num(a0)} (relative) >= 0 "
-                           "at zero delay")
     return _along(system, d / unit, unit, None if alpha_max is None else alpha_max * unit)
 
 
 # ------------------------------------------------------------ the 2-D stable region
 @dataclass(frozen=True)
-class StableRegion:
-    """Exact stability on a grid of a 2-D slice ``(tau_k1, tau_k2)`` of constant delays.
-
-    ``abscissa[j, i]``, ``tolerance[j, i]``: the spectral abscissa at ``(tau1[i], tau2[j])`` and
-    its accuracy (``contour(tau1, tau2, abscissa, levels=[0])`` is the exact boundary).
-
-    Examples
-    --------
-    >>> from lessonlib.dde import LinearDDE  # z' = -z(t - tau_1) - z(t - tau_2)
-    >>> R = stable_region(LinearDDE([[0.0]], [[[-1.0]], [[-1.0]]]), 0, 1, [0.5, 1], [0.5, 1])
-    >>> R.stable.tolist(), R.fraction
-    ([[True, True], [True, False]], 0.75)
-    """
+class _StableRegion:
+    """Exact stability on a grid: see :func:`stable_region`."""
 
     k1: int
     k2: int
@@ -554,18 +522,15 @@ class StableRegion:
     tolerance: np.ndarray
 
     @property
-    def stable(self) -> np.ndarray:
-        """Boolean grid: certainly stable, ``abscissa < -tolerance`` (consensus)."""
+    def stable(self) -> np.ndarray:  # certainly stable (consensus)
         return self.abscissa < -self.tolerance
 
     @property
-    def marginal(self) -> np.ndarray:
-        """Boolean grid: a root on the axis to within its accuracy (undecidable)."""
+    def marginal(self) -> np.ndarray:  # a root on the axis to within its accuracy
         return np.abs(self.abscissa) <= self.tolerance
 
     @property
     def fraction(self) -> float:
-        """Share of the grid points that are stable."""
         return float(self.stable.mean())
 
     def __str__(self) -> str:
@@ -574,19 +539,22 @@ class StableRegion:
                 f"{num(self.tau2.max())}): {100 * self.fraction:.1f}% of points stable")
 
 
-def stable_region(system: rt.System, k1: int, k2: int, tau1: ArrayLike, tau2: ArrayLike,
-                  others: ArrayLike = 0.0) -> StableRegion:
+def stable_region(system: rt._System, k1: int, k2: int, tau1: ArrayLike, tau2: ArrayLike,
+                  others: ArrayLike = 0.0) -> _StableRegion:
     """Return the spectral abscissa of eq. (7) on the grid ``tau1 x tau2`` of edges ``k1, k2``.
 
     ``k1``, ``k2``: 0-based, Procedure 1 order (as ``lmi.region``); ``others``: the other
-    delays. ``.stable`` is the exact stable set, to overlay on the certified one.
+    delays. The result has ``abscissa[j, i]`` at ``(tau1[i], tau2[j])`` and its accuracy
+    ``tolerance`` (``contour(tau1, tau2, abscissa, levels=[0])`` is the exact boundary),
+    ``stable`` (``abscissa < -tolerance``: the exact stable set, to overlay on the certified
+    one), ``marginal`` (``|abscissa| <= tolerance``: undecidable) and ``fraction`` (stable).
 
     Examples
     --------
-    >>> import lessonlib as ll
-    >>> R = stable_region(ll.examples.repaired(), 0, 1, [0.0, 0.3], [0.0, 0.3])
-    >>> bool(R.stable.all())
-    True
+    >>> from lessonlib.dde import LinearDDE  # z' = -z(t - tau_1) - z(t - tau_2)
+    >>> R = stable_region(LinearDDE([[0.0]], [[[-1.0]], [[-1.0]]]), 0, 1, [0.5, 1], [0.5, 1])
+    >>> R.stable.tolist(), R.fraction
+    ([[True, True], [True, False]], 0.75)
     """
     system = rt._dde(system)
     k1, k2 = (integer(name, k, 0, system.r - 1) for name, k in (("k1", k1), ("k2", k2)))
@@ -607,8 +575,8 @@ def stable_region(system: rt.System, k1: int, k2: int, tau1: ArrayLike, tau2: Ar
             tau[k1], tau[k2] = a, b
             roots = rt._roots(system, tau, 1)
             out[:, j, i] = roots.abscissa, roots.tolerance
-    return StableRegion(k1, k2, grids[0], grids[1], tau, out[0], out[1])
+    return _StableRegion(k1, k2, grids[0], grids[1], tau, out[0], out[1])
 
 
-__all__ = ["Crossing", "DelayMargin", "StableRegion", "delay_margin", "margin_seconds",
-           "single_delay_crossings", "stable_region", "uniform_delay_margin"]
+__all__ = ["DelayMargin", "delay_margin", "single_delay_crossings", "stable_region",
+           "uniform_delay_margin"]

@@ -274,7 +274,7 @@ def test_a_long_sweep_is_refused_by_its_estimate_before_anything_is_built():
     # only the sweep); the estimate covers the sweep and the counts, and builds nothing
     s = ring(50)
     d = np.linspace(1, 2, 50)
-    seconds, _ = margins.margin_seconds(s, d)
+    seconds, _ = margins._margin_seconds(s, d)
     assert seconds > 60
     start = time.process_time()
     with pytest.raises(TooLarge, match=r"sweep of .* phases.*98 x 98.*no_limits"):
