@@ -566,7 +566,7 @@ def stable_region(system: rt._System, k1: int, k2: int, tau1: ArrayLike, tau2: A
             raise ValueError(f"{name} must be a non-empty 1-D array of delays >= 0")
     tau = per_edge("others", others, system.r)
     tau[k1], tau[k2] = grids[0].max(), grids[1].max()
-    seconds, nbytes, _ = rt._estimate(system, tau, 1)
+    _, seconds, nbytes = rt._estimate(system, tau, 1)
     _guard.check(f"stable_region on {grids[0].size * grids[1].size} grid points",
                  seconds * grids[0].size * grids[1].size, nbytes)
     out = np.empty((2, grids[1].size, grids[0].size))

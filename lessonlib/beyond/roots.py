@@ -14,7 +14,6 @@ from __future__ import annotations
 import contextlib
 import math
 from dataclasses import dataclass
-from functools import cached_property
 from typing import TYPE_CHECKING, Any, Union
 
 import numpy as np
@@ -34,18 +33,16 @@ if TYPE_CHECKING:
 _System = Union["MultiAgentSystem", "Example", "LinearDDE"]  # what every function takes
 
 _EPS = float(np.finfo(float).eps)
-#: First ``M``; it grows by half on a failed check, up to at least ``_M_MIN_TOP``.
-_NODES_START, _M_MIN_TOP = 12, 400
-#: Accuracy claimed: a simple root's, times the bound on ``||Delta(s)||`` (1000 times
-#: Newton's stopping level); an eigenvalue's without delay, times ``eps ||A|| cond_i``.
-_ROOT_RTOL, _EIG_FACTOR = 1e-10, 100.0
+#: The first ``M`` (grown by half on a failed check, up to at least ``_M_MIN_TOP``); accuracy
+#: claimed: a simple root's, times the bound on ``||Delta(s)||`` (1000 times Newton's stopping
+#: level); an eigenvalue's without delay, times ``eps ||A|| cond_i``.
+_NODES_START, _M_MIN_TOP, _ROOT_RTOL, _EIG_FACTOR = 12, 400, 1e-10, 100.0
 #: ``rho tau_max`` below ``_TINY_DELAY``: the delays act as zero (by Rouche's theorem the other
 #: roots lie beyond ``Re s < -log(1 / (rho tau)) / tau``); below ``_SHORT_DELAY`` the estimates
 #: in ``|s| <= 2 rho`` are the eigenvalues of ``A0 + sum_k A_k`` (the collocation's lose
-#: ``eps M^2 / (rho tau_max)`` there).
-_TINY_DELAY, _SHORT_DELAY = 1e-12, 1e-6
-#: Estimates closer than this (relative) form a cluster; Newton may move one this far.
-_CLUSTER_TOL, _MOVE_TOL = 1e-2, 1e-4
+#: ``eps M^2 / (rho tau_max)``). Estimates closer than ``_CLUSTER_TOL`` (relative) form a
+#: cluster; Newton may move one ``_MOVE_TOL``.
+_TINY_DELAY, _SHORT_DELAY, _CLUSTER_TOL, _MOVE_TOL = 1e-12, 1e-6, 1e-2, 1e-4
 _STABLE, _UNSTABLE, _MARGINAL = "stable", "unstable", "marginal (not decidable at this accuracy)"
 
 
@@ -59,26 +56,25 @@ def _norm2(M: np.ndarray) -> float:
 def _combine(E: np.ndarray, Ak: np.ndarray) -> np.ndarray:
     """Return ``sum_k E[..., k] A_k`` by matrix products (numpy's complex-by-real is slow)."""
     A = Ak.reshape(Ak.shape[0], -1)
-    out = E.real @ A + 1j * (E.imag @ A) if np.iscomplexobj(E) and not np.iscomplexobj(A) \
-        else E @ A
-    return out.reshape(E.shape[:-1] + Ak.shape[1:])
+    split = np.iscomplexobj(E) and not np.iscomplexobj(A)
+    return (E.real @ A + 1j * (E.imag @ A) if split else E @ A).reshape(E.shape[:-1] + Ak.shape[1:])
 
 
 def _mv(A: np.ndarray, x: np.ndarray) -> np.ndarray:  # a stack of matrices times vectors
     return np.einsum("pab,pb->pa", A, x)
 
 
-@dataclass(frozen=True, eq=False)
 class _Problem:
     """``det Delta(s) = 0``, one term per distinct delay, zero delays in ``A0`` (maybe complex).
 
-    ``rho = ||A0|| + sum_k ||A_k||``: roots with ``Re s >= 0`` have ``|s| <= rho``; with
-    ``Re s >= sigma``, ``|s| <= radius(sigma)``; ``scale(s)`` bounds ``||Delta(s)||``.
+    ``rho = ||A0|| + sum_k ||A_k||``: roots with ``Re s >= 0`` have ``|s| <= rho``.
     """
 
-    A0: np.ndarray
-    Ak: np.ndarray
-    tau: np.ndarray
+    def __init__(self, A0: np.ndarray, Ak: np.ndarray, tau: np.ndarray) -> None:
+        self.A0, self.Ak, self.tau, self.d = A0, Ak, tau, A0.shape[0]
+        self.tau_max = float(tau.max()) if tau.size else 0.0
+        self.norms = _norm2(A0), np.array([_norm2(A) for A in Ak])
+        self.rho = self.norms[0] + float(self.norms[1].sum())
 
     @staticmethod
     def build(A0: np.ndarray, Ak: Any, tau: ArrayLike) -> _Problem:
@@ -92,27 +88,7 @@ class _Problem:
         Ak = np.array([merged[t] for t in keep]) if keep else np.zeros((0, *A0.shape), A0.dtype)
         return _Problem(A0, Ak, np.array(keep, dtype=float))
 
-    @property
-    def d(self) -> int:
-        return self.A0.shape[0]
-
-    @property
-    def tau_max(self) -> float:
-        return float(self.tau.max()) if self.tau.size else 0.0
-
-    @cached_property
-    def norms(self) -> tuple[float, np.ndarray]:
-        return _norm2(self.A0), np.array([_norm2(A) for A in self.Ak])
-
-    @property
-    def rho(self) -> float:
-        return self.norms[0] + float(self.norms[1].sum())
-
-    def radius(self, sigma: float) -> float:
-        with np.errstate(over="ignore"):
-            return self.norms[0] + float(np.exp(-sigma * self.tau) @ self.norms[1])
-
-    def scale(self, s: ArrayLike) -> np.ndarray:
+    def scale(self, s: ArrayLike) -> np.ndarray:  # a bound on ||Delta(s)||
         s = np.asarray(s, dtype=complex)
         return np.abs(s) + self.norms[0] + np.exp(-np.multiply.outer(s.real, self.tau)) @ \
             self.norms[1]
@@ -150,9 +126,9 @@ def _dim(system: MultiAgentSystem | LinearDDE) -> int:
 
 
 def _rho_bound(system: MultiAgentSystem | LinearDDE, tau: np.ndarray) -> float:
-    """Bound :attr:`_Problem.rho` without building eq. (7): ``Lbar_k`` has rank one (Lemma 1).
+    """Bound ``_Problem.rho`` without eq. (7): ``||Lbar_k|| = a ||U e_i|| ||W^T (e_i - e_j)||``.
 
-    ``||Lbar_k|| = a ||U e_i|| ||W^T (e_i - e_j)||``; one delay shared by every edge: ``||Lbar||``.
+    ``Lbar_k`` has rank one (Lemma 1); one delay shared by every edge gives ``||Lbar||``.
     """
     if isinstance(system, LinearDDE):
         return _Problem.build(system.A0, system.Ak, tau).rho
@@ -178,12 +154,15 @@ def _problem(system: MultiAgentSystem | LinearDDE, tau: np.ndarray) -> _Problem:
     return _Problem.build(np.kron(np.eye(system.N - 1), system.A), Ak, list(_groups(tau)))
 
 
-# ----------------------------------------------------- collocation (Breda et al. 2005)
-def _generator_eigenvalues(p: _Problem, M: int) -> np.ndarray:
-    """Return the eigenvalues of the collocated generator, by decreasing real part.
+def _by_real(ev: np.ndarray) -> np.ndarray:  # by decreasing real, then imaginary part
+    return ev[np.lexsort((-ev.imag, -ev.real))]
 
-    Nodes ``theta_j = (tau_max / 2)(cos(j pi / M) - 1)``; block rows ``1..M``: the Chebyshev
-    derivative (Trefethen 2000) times ``2 / tau_max``; row 0: ``phi'(0) = A0 phi(0) +
+
+# ------------------------------------------- collocation, Newton, argument principle
+def _generator_eigenvalues(p: _Problem, M: int) -> np.ndarray:
+    """Return the eigenvalues of the generator collocated at ``(tau_max / 2)(cos(j pi / M) - 1)``.
+
+    Rows ``1..M``: the Chebyshev derivative (Trefethen 2000); row 0: ``phi'(0) = A0 phi(0) +
     sum_k A_k phi(-tau_k)``, ``phi(-tau_k)`` barycentric (Berrut & Trefethen 2004).
     """
     d, T, j = p.d, p.tau_max, np.arange(M + 1)
@@ -201,11 +180,6 @@ def _generator_eigenvalues(p: _Problem, M: int) -> np.ndarray:
     return _by_real(np.linalg.eigvals(G))
 
 
-def _by_real(ev: np.ndarray) -> np.ndarray:  # by decreasing real, then imaginary part
-    return ev[np.lexsort((-ev.imag, -ev.real))]
-
-
-# -------------------------------------------------------------------------- Newton
 def _newton(p: _Problem, s0: np.ndarray, maxit: int = 12
             ) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     """Run Newton on ``[Delta(s) v = 0, c^H v = 1]`` from each ``s0``: roots, residuals, converged.
@@ -245,11 +219,10 @@ def _newton(p: _Problem, s0: np.ndarray, maxit: int = 12
     return s, res, small & np.isfinite(s) & (res <= 1e-11)
 
 
-# ------------------------------------------------------------- argument principle
 def _phase_change(p: _Problem, path: np.ndarray) -> float | None:
-    """Return the change of ``arg det Delta`` along a polyline, or None.
+    """Return the change of ``arg det Delta`` along a polyline (None: undecidable).
 
-    Halve segments while the phase moves ``pi / 4`` or ``|tr(Delta^-1 Delta')| length > 1``.
+    Segments are halved while the phase moves ``pi / 4`` or ``|tr(Delta^-1 Delta')| length > 1``.
     """
     def look(pts: np.ndarray) -> tuple[np.ndarray, np.ndarray] | None:
         D = p.delta(pts)
@@ -281,16 +254,15 @@ def _phase_change(p: _Problem, path: np.ndarray) -> float | None:
 
 
 def _count_right_of(p: _Problem, sigma: float) -> int | None:
-    """Count the roots with ``Re s > sigma`` on a rectangle beyond the radius (None: undecidable).
-
-    For real data ``det Delta(conj s) = conj det Delta(s)``: the upper half suffices.
-    """
-    R, real = p.radius(sigma), not (np.iscomplexobj(p.A0) or np.iscomplexobj(p.Ak))
+    """Count the roots with ``Re s > sigma`` around a rectangle (real data: its upper half)."""
+    with np.errstate(over="ignore"):  # roots with Re s >= sigma have |s| <= R
+        R = p.norms[0] + float(np.exp(-sigma * p.tau) @ p.norms[1])
     if not np.isfinite(R) or R * p.tau_max > 1e7:
         return None
     if sigma > R:
         return 0
     X, Y, n = max(R, sigma) * 1.25 + 1.0, R * 1.25 + 1.0, 16 + 2 * p.d
+    real = not (np.iscomplexobj(p.A0) or np.iscomplexobj(p.Ak))
     lo = 0.0 if real else -Y
     corners = [complex(X, lo), complex(X, Y), complex(sigma, Y), complex(sigma, lo)]
     counts = [n, n, n + 2 * (Y - lo) * p.tau_max]  # ~12 points a turn of exp(-s tau_max)
@@ -305,9 +277,7 @@ def _count_right_of(p: _Problem, sigma: float) -> int | None:
 # -------------------------------------------------------------- one certified attempt
 def _take(values: np.ndarray, mult: np.ndarray, k: int) -> int:
     """Return how many leading entries hold ``k`` roots without cutting a tie in ``Re``."""
-    total, n = 0, 0
-    while n < values.size and total < k:
-        total, n = total + mult[n], n + 1
+    n = min(int(np.searchsorted(np.cumsum(mult), k)) + 1, values.size)
     while n < values.size and abs(values[n].real - values[n - 1].real) <= 1e-10 * max(
             1.0, abs(values[n - 1])):
         n += 1
@@ -321,7 +291,7 @@ def _simple(s: np.ndarray, mu: np.ndarray, idx: Any) -> list[tuple]:
 
 def _multiple_root(p: _Problem, mu: np.ndarray, g: np.ndarray, good: np.ndarray,
                    polished: np.ndarray, used: np.ndarray) -> list[tuple] | str:
-    """Count the roots in a disc at the centroid of a cluster Newton did not split.
+    """Count the roots in a disc around a cluster Newton did not split.
 
     ``m`` for ``m`` estimates: ``m``-fold; 0: spurious; fewer: the polished; more: merge, recount.
     """
@@ -376,18 +346,16 @@ def _polished(p: _Problem, M: int, k: int) -> list[tuple] | str:
         if len(g) == 1 or (good[g].all() and sep.min() > 1e-7 * max(1.0, abs(centre))):
             found += _simple(s, mu, [a for a in g if good[a] and not (mu[a].imag < 0 and
                                                                      len(g) > 1)])
-            continue
-        multiple = _multiple_root(p, mu, np.array(g), good, s, used)
-        if isinstance(multiple, str):
+        elif isinstance(multiple := _multiple_root(p, mu, np.array(g), good, s, used), str):
             return multiple
-        found += multiple
+        else:
+            found += multiple
     return found
 
 
 def _attempt(p: _Problem, M: int, k: int, tau: np.ndarray) -> CharacteristicRoots | str:
     """Return one collocation's roots, counted by the argument principle (or why not)."""
-    found = _polished(p, M, k)
-    if isinstance(found, str):
+    if isinstance(found := _polished(p, M, k), str):
         return found
     found = sorted(found + [(z.conjugate(), m, r) for z, m, r in found if z.imag > 0],
                    key=lambda e: (-e[0].real, -e[0].imag))
@@ -403,8 +371,8 @@ def _attempt(p: _Problem, M: int, k: int, tau: np.ndarray) -> CharacteristicRoot
         sigma = float(values[n - 1].real) - delta
         counted, expected = _count_right_of(p, sigma), int(mult[:n].sum())
         if counted == expected:
-            roots = np.repeat(values[:n], mult[:n])
-            multiple = tuple(e for e in found[:n] if e[1] > 1)
+            roots, multiple = np.repeat(values[:n], mult[:n]), tuple(e for e in found[:n]
+                                                                     if e[1] > 1)
             err = _ROOT_RTOL * p.scale(roots)
             for value, _, radius in multiple:
                 for z in (complex(value), complex(value).conjugate()):
@@ -535,22 +503,21 @@ def _plan(d: int, rho: float, tau_max: float, k: int) -> tuple[list[int], int, f
 
 
 def _estimate(system: MultiAgentSystem | LinearDDE, tau: np.ndarray, k: int = 6
-              ) -> tuple[float, float, str]:
-    """Return the seconds, bytes and a description of :func:`characteristic_roots`."""
+              ) -> tuple[str, float, float]:
+    """Return a description, the seconds and bytes of :func:`characteristic_roots`."""
     d, rho, tau_max = _dim(system), _rho_bound(system, tau), float(tau.max(initial=0.0))
     if rho * tau_max <= _TINY_DELAY:
-        return 3 * _eig_seconds(d), 32.0 * d * d, f"the eigenvalues of {d} relative states"
+        return f"the eigenvalues of {d} relative states", 3 * _eig_seconds(d), 32.0 * d * d
     plan, _, seconds, nbytes = _plan(d, rho, tau_max, k)
-    return seconds, nbytes + 8.0 * (len(_groups(tau)) + 2) * d * d, (
-        f"{k} characteristic roots of {d} relative states with delays up to {tau_max:.4g} "
-        f"(collocations up to M = {plan[-1]}, a matrix of {(plan[-1] + 1) * d}, and two "
-        "argument-principle counts)")
+    return (f"{k} characteristic roots of {d} relative states with delays up to {tau_max:.4g} "
+            f"(collocations up to M = {plan[-1]}, a matrix of {(plan[-1] + 1) * d}, and two "
+            "argument-principle counts)"), seconds, nbytes + 8.0 * (len(_groups(tau)) + 2) * d * d
 
 
 def _roots_seconds(system: _System, delays: ArrayLike, k: int = 6) -> tuple[float, float]:
     """Return the estimated seconds and bytes of :func:`characteristic_roots` (nothing built)."""
     system = _dde(system)
-    return _estimate(system, per_edge("delays", delays, system.r), integer("k", k, minimum=1))[:2]
+    return _estimate(system, per_edge("delays", delays, system.r), integer("k", k, minimum=1))[1:]
 
 
 # ------------------------------------------------------------------ the public API
@@ -583,8 +550,7 @@ def characteristic_roots(system: _System, delays: ArrayLike, k: int = 6) -> Char
     """
     system = _dde(system)
     tau, k = per_edge("delays", delays, system.r), integer("k", k, minimum=1)
-    seconds, nbytes, what = _estimate(system, tau, k)
-    _guard.check(what, seconds, nbytes)
+    _guard.check(*_estimate(system, tau, k))
     return _roots(system, tau, k)
 
 
