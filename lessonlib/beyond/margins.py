@@ -28,15 +28,14 @@ from ..dde import LinearDDE
 from ..system import MultiAgentSystem
 from . import roots as rt
 
-#: ``det(A0 + z A1) = 0`` with ``||z| - 1| <= _Z_TOL``, ``z != 1``: an ``omega -> 0`` limit. A
-#: solution within ``_OMEGA_RES (||A0|| + ||A1||)`` of ``omega = 0`` next to it is that limit:
-#: an error ``e`` in ``|z|`` moves the double solution of ``|z(omega)| = 1`` (``|z(omega)|`` is
-#: even in ``omega`` for real data) to ``omega ~ sqrt(e)``.
-_Z_TOL, _OMEGA_RES = 1e-10, 1e-5
-#: ``|Re ds/dalpha| <= _RATE_TOL |ds/dalpha|``: a touch. The roots are counted at
-#: ``alpha (1 +- _STEP)``. The sweep looks for touches above ``_TOUCH_OMEGA rho``; it solves
-#: ``_SWEEP_BATCH`` eigenvalue problems of ``M(phi)`` together.
-_RATE_TOL, _STEP, _TOUCH_OMEGA, _SWEEP_BATCH = 1e-6, 1e-3, 1e-3, 256
+#: ``det(A0 + z A1) = 0`` with ``||z| - 1| <= _Z_TOL``, ``z != 1``: an ``omega -> 0`` limit; a
+#: solution within ``_OMEGA_RES (||A0|| + ||A1||)`` of ``omega = 0`` next to it is that limit
+#: (an error ``e`` in ``|z|`` moves the double solution of ``|z(omega)| = 1``, even in ``omega``
+#: for real data, to ``omega ~ sqrt(e)``). ``|Re ds/dalpha| <= _RATE_TOL |ds/dalpha|``: a touch.
+#: The roots are counted at ``alpha (1 +- _STEP)``. The sweep looks for touches above
+#: ``_TOUCH_OMEGA rho`` and solves ``_SWEEP_BATCH`` eigenproblems of ``M(phi)`` at once.
+_Z_TOL, _OMEGA_RES, _RATE_TOL, _STEP, _TOUCH_OMEGA = 1e-10, 1e-5, 1e-6, 1e-3, 1e-3
+_SWEEP_BATCH = 256
 _CROSSES, _TOUCHES, _NEVER, _CAPPED, _UNSTABLE = (
     "crosses", "touches", "stable for every delay", "no crossing below alpha_max",
     "unstable without delay")
@@ -84,21 +83,11 @@ class DelayMargin(float):
 
 
 @dataclass(frozen=True)
-class _Crossing:
-    """A root ``i omega`` at ``tau = tau0 + j period``; ``rate = Re ds/dtau`` at ``tau0``.
-
-    ``rate`` has one sign for every ``j``: ``kind`` "crosses", "touches" (zero to its accuracy)
-    or "returns".
-    """
-
+class _Crossing:  # a root i omega at tau0 + 2 pi j / |omega|, rate = Re ds/dtau at tau0
     omega: float
     tau0: float
     rate: float
     kind: str
-
-    @property
-    def period(self) -> float:
-        return 2 * math.pi / abs(self.omega)
 
 
 # ------------------------------------------------------------------------- helpers
@@ -152,9 +141,9 @@ def _on_axis(A0: np.ndarray, Ak: np.ndarray, d: np.ndarray, omega: float, phi: f
 
 def _at_axis(make: Any, alpha: float, after: float, omega: float, rate: float, size: float,
              unit: float, where: str) -> DelayMargin:
-    """Return the margin of a root on the axis, kind from the roots counted just past.
+    """Return the margin of a root on the axis: "crosses" if roots are unstable just past.
 
-    None unstable just before (else one was missed); some past "crosses", none "touches".
+    None may be unstable just before (a crossing was missed); uncounted: ``Re ds/dalpha`` decides.
     """
     step = min(_STEP, 0.5 * (after / alpha - 1.0)) if math.isfinite(after) else _STEP
     before, past = (rt._count_right_of(make(alpha * (1 - step)), 0.0),
@@ -197,11 +186,9 @@ def _unstable_at_zero(system: MultiAgentSystem | LinearDDE) -> DelayMargin | Non
 def _single(A0: np.ndarray, A1: np.ndarray) -> tuple[list[_Crossing], list[complex]]:
     """Return every crossing of ``x' = A0 x + A1 x(t - tau)`` and the ``omega -> 0`` limits.
 
-    ``i omega`` an eigenvalue of ``A0 + A1 z``, ``z = e^{-i theta}``: then ``-i omega`` is one of
-    ``conj(A0) + conj(A1) / z``, so ``z`` solves ``z^2 (A1 kron I) + z (A0 kron I + I kron conj
-    A0) + I kron conj A1``, linearised to size ``2 d^2``. A limit: ``det(A0 + z A1) = 0`` at
-    ``|z| = 1``, ``z != 1``; no finite delay gives ``s = 0`` there (``e^{-0 tau} = 1``), roots
-    only approach it; solutions next to it are it, rounded.
+    ``i omega`` is an eigenvalue of ``A0 + z A1`` and ``-i omega`` one of ``conj(A0) + conj(A1)
+    / z``: ``z`` solves ``z^2 (A1 kron I) + z (A0 kron I + I kron conj A0) + I kron conj A1``,
+    linearised to size ``2 d^2``. Limits: ``det(A0 + z A1) = 0``, ``|z| = 1 != z``.
     """
     real = not (np.iscomplexobj(A0) or np.iscomplexobj(A1))
     scale = float(np.linalg.norm(A0, 2) + np.linalg.norm(A1, 2))
@@ -223,14 +210,13 @@ def _single(A0: np.ndarray, A1: np.ndarray) -> tuple[list[_Crossing], list[compl
                 continue
             omega, theta = _polish(A0, A1[None], np.ones(1), lam.imag, -np.angle(zz))
             if not _on_axis(A0, A1[None], np.ones(1), omega, theta, scale) or (
-                    abs(omega) <= _OMEGA_RES * scale and any(
-                        abs(np.exp(-1j * theta) - y) <= 1e-4 for y in limits)):
-                continue
-            if abs(omega) <= 1e-14 * scale or (real and omega < 0):
+                    abs(omega) <= _OMEGA_RES * scale and any(  # an omega -> 0 limit, rounded
+                        abs(np.exp(-1j * theta) - y) <= 1e-4 for y in limits)) or (
+                    abs(omega) <= 1e-14 * scale or (real and omega < 0)):
                 continue  # omega = 0 is no root (z = 1 there); -omega mirrors omega
             tau0 = (theta / omega) % (2 * math.pi / abs(omega))
-            if all(abs(c.omega - omega) > 1e-6 * scale or abs(c.tau0 - tau0) > 1e-6 * c.period
-                   for c in out):  # not found twice (a touch is found to ~sqrt(eps))
+            if all(abs(c.omega - omega) > 1e-6 * scale or abs(c.tau0 - tau0) > 1e-6 * (
+                    2 * math.pi / abs(c.omega)) for c in out):  # a touch is found to ~sqrt(eps)
                 rate, size = _rate(A0, A1[None], np.ones(1), tau0, omega)
                 out.append(_Crossing(float(omega), float(tau0), rate, _kind(rate, size)))
     return sorted(out, key=lambda c: c.tau0), limits
@@ -240,10 +226,10 @@ def single_delay_crossings(A0: ArrayLike, A1: ArrayLike) -> list:
     r"""Return every imaginary-axis root of ``det(s I - A0 - A1 e^{-s tau}) = 0`` over ``tau >= 0``.
 
     Chen, Gu & Nett (1995), for real or complex ``A0``, ``A1``; by ``tau0``, for real data
-    ``omega > 0`` only. Each has ``omega``, ``tau0`` (the root ``i omega`` is there at ``tau0 +
-    2 pi j / |omega|``, ``j >= 0``), ``rate = Re ds/dtau`` (one sign for every ``j``) and
-    ``kind`` ("crosses", "touches" or "returns"). ``omega -> 0`` limits (``s = 0`` a root of
-    ``A0 + z A1``, ``|z| = 1``, ``z != 1``, approached as ``tau -> inf``) are not crossings.
+    ``omega > 0`` only. Each has ``omega``, ``tau0`` (``i omega`` is a root at ``tau0 + 2 pi j /
+    |omega|``), ``rate = Re ds/dtau`` (one sign for every ``j``) and ``kind`` ("crosses",
+    "touches" or "returns"). ``omega -> 0`` limits (``s = 0`` a root of ``A0 + z A1``, ``|z| =
+    1``, ``z != 1``, approached as ``tau -> inf``) are not crossings.
 
     Examples
     --------
@@ -299,7 +285,8 @@ def uniform_delay_margin(system: rt._System) -> DelayMargin:
         return DelayMargin(math.inf, _NEVER, reason="no mode has a root on the imaginary axis at "
                            f"any delay (Chen-Gu-Nett: no unit-modulus solution at omega > 0{why})")
     c, lam, A0, A1 = min(events, key=lambda e: e[0].tau0)
-    after = min([e[0].tau0 for e in events if e[0].tau0 > c.tau0] + [c.tau0 + c.period])
+    after = min([e[0].tau0 for e in events if e[0].tau0 > c.tau0] +
+                [c.tau0 + 2 * math.pi / abs(c.omega)])
     where = "" if isinstance(system, LinearDDE) else f"mode lambda = {cnum(lam)}: "
     return _at_axis(lambda t: rt._Problem.build(A0, [A1], [t]), c.tau0, after, c.omega, c.rate,
                     1.0, 1.0, where)
@@ -438,22 +425,33 @@ def _along(system: MultiAgentSystem | LinearDDE, d: np.ndarray, unit: float,
                     unit, "")
 
 
-def _direction(system: MultiAgentSystem | LinearDDE, direction: ArrayLike | None) -> np.ndarray:
+def _ray(system: rt._System, direction: ArrayLike | None, alpha_max: float | None, method: str
+         ) -> tuple[MultiAgentSystem | LinearDDE, np.ndarray, float, float | None, bool]:
+    """Check :func:`delay_margin`'s arguments: system, ray, ``max d``, ``alpha_max``, modes?"""
+    system = rt._dde(system)
     d = np.ones(system.r) if direction is None else per_edge("direction", direction, system.r)
     if not np.any(d > 0):
         raise ValueError(f"direction must have a positive entry; got {d.tolist()}")
-    return d
+    unit = float(d.max())
+    if alpha_max is not None:
+        alpha_max = finite_scalar("alpha_max", alpha_max, minimum=0.0)
+        if not math.isfinite(alpha_max * unit):
+            raise ValueError(f"alpha_max * max(direction) = {alpha_max:g} * {unit:g} overflows")
+    if method not in ("auto", "modes", "sweep"):
+        raise ValueError(f"method must be 'auto', 'modes' or 'sweep'; got {method!r}")
+    uniform = bool(np.all(d == d[0]))
+    if method == "modes" and not uniform:
+        raise ValueError(f"method='modes' needs a uniform direction (every d_k equal); got "
+                         f"{d.tolist()}")
+    return (system, d / unit, unit, None if alpha_max is None else alpha_max * unit,
+            method != "sweep" and uniform)
 
 
 def _margin_seconds(system: rt._System, direction: ArrayLike | None = None,
                     alpha_max: float | None = None, method: str = "auto") -> tuple[float, float]:
     """Return the estimated seconds and bytes of :func:`delay_margin` (nothing is built)."""
-    system = rt._dde(system)
-    d = _direction(system, direction)
-    if method != "sweep" and np.all(d == d[0]):
-        return _mode_seconds(system)[1], 0.0
-    return _sweep_plan(system, d / d.max(), None if alpha_max is None else
-                       alpha_max * d.max())[3:5]
+    system, d, _, alpha_max, modes = _ray(system, direction, alpha_max, method)
+    return (_mode_seconds(system)[1], 0.0) if modes else _sweep_plan(system, d, alpha_max)[3:5]
 
 
 def delay_margin(system: rt._System, direction: ArrayLike | None = None, *,
@@ -489,49 +487,23 @@ def delay_margin(system: rt._System, direction: ArrayLike | None = None, *,
     >>> round(m / (math.pi / 2), 12), m.kind, round(m.omega, 12)
     (1.0, 'crosses', 1.0)
     """
-    system = rt._dde(system)
-    d = _direction(system, direction)
-    unit = float(d.max())
-    if alpha_max is not None:
-        alpha_max = finite_scalar("alpha_max", alpha_max, minimum=0.0)
-        if not math.isfinite(alpha_max * unit):
-            raise ValueError(f"alpha_max * max(direction) = {alpha_max:g} * {unit:g} overflows")
-    if method not in ("auto", "modes", "sweep"):
-        raise ValueError(f"method must be 'auto', 'modes' or 'sweep'; got {method!r}")
-    uniform = bool(np.all(d == d[0]))
-    if method == "modes" and not uniform:
-        raise ValueError(f"method='modes' needs a uniform direction (every d_k equal); got "
-                         f"{d.tolist()}")
-    if method != "sweep" and uniform:
+    system, d, unit, alpha_max, modes = _ray(system, direction, alpha_max, method)
+    if modes:
         m = uniform_delay_margin(system)
         return DelayMargin(float(m) / unit, m.kind, m.omega, m.rate * unit, m.reason)
-    return _along(system, d / unit, unit, None if alpha_max is None else alpha_max * unit)
+    return _along(system, d, unit, alpha_max)
 
 
 # ------------------------------------------------------------ the 2-D stable region
-@dataclass(frozen=True)
 class _StableRegion:
     """Exact stability on a grid: see :func:`stable_region`."""
 
-    k1: int
-    k2: int
-    tau1: np.ndarray
-    tau2: np.ndarray
-    others: np.ndarray
-    abscissa: np.ndarray
-    tolerance: np.ndarray
-
-    @property
-    def stable(self) -> np.ndarray:  # certainly stable (consensus)
-        return self.abscissa < -self.tolerance
-
-    @property
-    def marginal(self) -> np.ndarray:  # a root on the axis to within its accuracy
-        return np.abs(self.abscissa) <= self.tolerance
-
-    @property
-    def fraction(self) -> float:
-        return float(self.stable.mean())
+    def __init__(self, k1: int, k2: int, tau1: np.ndarray, tau2: np.ndarray, others: np.ndarray,
+                 abscissa: np.ndarray, tolerance: np.ndarray) -> None:
+        self.k1, self.k2, self.tau1, self.tau2, self.others = k1, k2, tau1, tau2, others
+        self.abscissa, self.tolerance = abscissa, tolerance
+        self.stable, self.marginal = abscissa < -tolerance, np.abs(abscissa) <= tolerance
+        self.fraction = float(self.stable.mean())
 
     def __str__(self) -> str:
         return (f"exact stable region in (tau_{self.k1 + 1}, tau_{self.k2 + 1}) on a "
@@ -543,11 +515,11 @@ def stable_region(system: rt._System, k1: int, k2: int, tau1: ArrayLike, tau2: A
                   others: ArrayLike = 0.0) -> _StableRegion:
     """Return the spectral abscissa of eq. (7) on the grid ``tau1 x tau2`` of edges ``k1, k2``.
 
-    ``k1``, ``k2``: 0-based, Procedure 1 order (as ``lmi.region``); ``others``: the other
-    delays. The result has ``abscissa[j, i]`` at ``(tau1[i], tau2[j])`` and its accuracy
-    ``tolerance`` (``contour(tau1, tau2, abscissa, levels=[0])`` is the exact boundary),
-    ``stable`` (``abscissa < -tolerance``: the exact stable set, to overlay on the certified
-    one), ``marginal`` (``|abscissa| <= tolerance``: undecidable) and ``fraction`` (stable).
+    ``k1``, ``k2``: 0-based, Procedure 1 order (as ``lmi.region``); ``others``: the other delays.
+    The result has ``abscissa[j, i]`` at ``(tau1[i], tau2[j])`` and its accuracy ``tolerance``
+    (``contour(tau1, tau2, abscissa, levels=[0])`` is the exact boundary), ``stable``
+    (``abscissa < -tolerance``: the exact stable set, to overlay on the certified one),
+    ``marginal`` (``|abscissa| <= tolerance``: undecidable) and ``fraction`` (stable).
 
     Examples
     --------
