@@ -1,12 +1,11 @@
 r"""The exact oracle for constant delays: the rightmost characteristic roots of eq. (7), certified.
 
-Eq. (7) (Lemma 1), ``z' = A0 z + sum_k A_k z(t - tau_k)``, ``A0 = I kron A``,
-``A_k = -(Lbar_k kron BK)``, is exponentially stable (consensus) exactly when every root of
-``det Delta(s) = 0``, ``Delta(s) = s I - A0 - sum_k A_k e^{-s tau_k}``, has ``Re s < 0``.
-Collocation of the infinitesimal generator (Breda, Maset & Vermiglio 2005) estimates the
-roots, Newton's method polishes them, and argument-principle counts certify that none is
-missed (``docs/methods.md``, section 3). Every function takes a MultiAgentSystem, an
-examples.Example or a LinearDDE such as ``x' = -x(t - 1)``, and estimates its cost first.
+Eq. (7) (Lemma 1), ``z' = A0 z + sum_k A_k z(t - tau_k)``, ``A0 = I kron A``, ``A_k = -(Lbar_k
+kron BK)``, is exponentially stable (consensus) exactly when every root of ``det Delta(s) = 0``,
+``Delta(s) = s I - A0 - sum_k A_k e^{-s tau_k}``, has ``Re s < 0``. Collocation of the generator
+(Breda, Maset & Vermiglio 2005) estimates the roots, Newton's method polishes them and argument-
+principle counts certify that none is missed (``docs/methods.md``, section 3). Every function
+takes a MultiAgentSystem, an examples.Example or a LinearDDE and estimates its cost first.
 """
 
 from __future__ import annotations
@@ -33,15 +32,13 @@ if TYPE_CHECKING:
 _System = Union["MultiAgentSystem", "Example", "LinearDDE"]  # what every function takes
 
 _EPS = float(np.finfo(float).eps)
-#: The first ``M`` (grown by half on a failed check, up to at least ``_M_MIN_TOP``); accuracy
-#: claimed: a simple root's, times the bound on ``||Delta(s)||`` (1000 times Newton's stopping
-#: level); an eigenvalue's without delay, times ``eps ||A|| cond_i``.
+#: The first ``M`` (grown by half, up to at least ``_M_MIN_TOP``); the accuracy of a simple root
+#: (times the bound on ``||Delta(s)||``) and of an eigenvalue without delay (``eps ||A|| cond_i``).
 _NODES_START, _M_MIN_TOP, _ROOT_RTOL, _EIG_FACTOR = 12, 400, 1e-10, 100.0
 #: ``rho tau_max`` below ``_TINY_DELAY``: the delays act as zero (by Rouche's theorem the other
-#: roots lie beyond ``Re s < -log(1 / (rho tau)) / tau``); below ``_SHORT_DELAY`` the estimates
-#: in ``|s| <= 2 rho`` are the eigenvalues of ``A0 + sum_k A_k`` (the collocation's lose
-#: ``eps M^2 / (rho tau_max)``). Estimates closer than ``_CLUSTER_TOL`` (relative) form a
-#: cluster; Newton may move one ``_MOVE_TOL``.
+#: roots have ``Re s < -log(1 / (rho tau)) / tau``); below ``_SHORT_DELAY``: the estimates in
+#: ``|s| <= 2 rho`` are the eigenvalues of ``A0 + sum_k A_k``. Estimates closer than
+#: ``_CLUSTER_TOL`` (relative) form a cluster; Newton may move one ``_MOVE_TOL``.
 _TINY_DELAY, _SHORT_DELAY, _CLUSTER_TOL, _MOVE_TOL = 1e-12, 1e-6, 1e-2, 1e-4
 _STABLE, _UNSTABLE, _MARGINAL = "stable", "unstable", "marginal (not decidable at this accuracy)"
 
@@ -65,10 +62,7 @@ def _mv(A: np.ndarray, x: np.ndarray) -> np.ndarray:  # a stack of matrices time
 
 
 class _Problem:
-    """``det Delta(s) = 0``, one term per distinct delay, zero delays in ``A0`` (maybe complex).
-
-    ``rho = ||A0|| + sum_k ||A_k||``: roots with ``Re s >= 0`` have ``|s| <= rho``.
-    """
+    """``det Delta(s) = 0``, one term per distinct delay; ``Re s >= 0`` gives ``|s| <= rho``."""
 
     def __init__(self, A0: np.ndarray, Ak: np.ndarray, tau: np.ndarray) -> None:
         self.A0, self.Ak, self.tau, self.d = A0, Ak, tau, A0.shape[0]
@@ -126,10 +120,7 @@ def _dim(system: MultiAgentSystem | LinearDDE) -> int:
 
 
 def _rho_bound(system: MultiAgentSystem | LinearDDE, tau: np.ndarray) -> float:
-    """Bound ``_Problem.rho`` without eq. (7): ``||Lbar_k|| = a ||U e_i|| ||W^T (e_i - e_j)||``.
-
-    ``Lbar_k`` has rank one (Lemma 1); one delay shared by every edge gives ``||Lbar||``.
-    """
+    """Bound ``rho`` from ``||Lbar_k|| = a ||U e_i|| ||W^T (e_i - e_j)||`` (rank one, Lemma 1)."""
     if isinstance(system, LinearDDE):
         return _Problem.build(system.A0, system.Ak, tau).rho
     nA, nBK = float(np.linalg.norm(system.A, 2)), float(np.linalg.norm(system.BK, 2))
@@ -182,10 +173,7 @@ def _generator_eigenvalues(p: _Problem, M: int) -> np.ndarray:
 
 def _newton(p: _Problem, s0: np.ndarray, maxit: int = 12
             ) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-    """Run Newton on ``[Delta(s) v = 0, c^H v = 1]`` from each ``s0``: roots, residuals, converged.
-
-    Converged: last step below ``1e-13 scale(s)`` (the rounding), residual below ``1e-11``.
-    """
+    """Run Newton on ``[Delta(s) v = 0, c^H v = 1]`` from ``s0``: roots, residuals, converged."""
     s, d = np.array(s0, dtype=complex).ravel(), p.d
     with np.errstate(over="ignore", invalid="ignore"):
         D0 = p.delta(s)
@@ -220,10 +208,7 @@ def _newton(p: _Problem, s0: np.ndarray, maxit: int = 12
 
 
 def _phase_change(p: _Problem, path: np.ndarray) -> float | None:
-    """Return the change of ``arg det Delta`` along a polyline (None: undecidable).
-
-    Segments are halved while the phase moves ``pi / 4`` or ``|tr(Delta^-1 Delta')| length > 1``.
-    """
+    """Return the change of ``arg det Delta`` along a polyline, refined (None: undecidable)."""
     def look(pts: np.ndarray) -> tuple[np.ndarray, np.ndarray] | None:
         D = p.delta(pts)
         sign = np.linalg.slogdet(D)[0]
@@ -274,7 +259,6 @@ def _count_right_of(p: _Problem, sigma: float) -> int | None:
     return None if change is None else round(change / (np.pi if real else 2 * np.pi))
 
 
-# -------------------------------------------------------------- one certified attempt
 def _take(values: np.ndarray, mult: np.ndarray, k: int) -> int:
     """Return how many leading entries hold ``k`` roots without cutting a tie in ``Re``."""
     n = min(int(np.searchsorted(np.cumsum(mult), k)) + 1, values.size)
@@ -291,10 +275,7 @@ def _simple(s: np.ndarray, mu: np.ndarray, idx: Any) -> list[tuple]:
 
 def _multiple_root(p: _Problem, mu: np.ndarray, g: np.ndarray, good: np.ndarray,
                    polished: np.ndarray, used: np.ndarray) -> list[tuple] | str:
-    """Count the roots in a disc around a cluster Newton did not split.
-
-    ``m`` for ``m`` estimates: ``m``-fold; 0: spurious; fewer: the polished; more: merge, recount.
-    """
+    """Count the roots near a cluster: as many as estimates: multiple; 0: spurious; more: merge."""
     c = None
     for _ in range(4):
         centre = complex(mu[g].mean())
@@ -319,11 +300,7 @@ def _multiple_root(p: _Problem, mu: np.ndarray, g: np.ndarray, good: np.ndarray,
 
 
 def _polished(p: _Problem, M: int, k: int) -> list[tuple] | str:
-    """Return ``(value, multiplicity, disc radius)`` of one collocation's roots.
-
-    What Newton cannot polish is spurious; short delays seed from ``A0 + sum_k A_k``. Clusters:
-    single-linkage groups of estimates closer than ``_CLUSTER_TOL max(1, |s|)``.
-    """
+    """Return ``(value, multiplicity, disc radius)`` of one collocation's roots Newton polished."""
     mu_all = _generator_eigenvalues(p, M)
     if p.rho * p.tau_max < _SHORT_DELAY:
         mu_all = _by_real(np.concatenate([np.linalg.eigvals(p.A0 + p.Ak.sum(axis=0)),
@@ -336,7 +313,7 @@ def _polished(p: _Problem, M: int, k: int) -> list[tuple] | str:
     s, _, conv = _newton(p, mu)
     good = conv & (np.abs(s - mu) <= _MOVE_TOL * np.maximum(1.0, np.abs(mu)))
     found, used = [], np.zeros(mu.size, dtype=bool)
-    big = np.maximum(1.0, np.maximum.outer(np.abs(mu), np.abs(mu)))
+    big = np.maximum(1.0, np.maximum.outer(np.abs(mu), np.abs(mu)))  # single-linkage clusters
     label = connected_components(np.abs(np.subtract.outer(mu, mu)) <= _CLUSTER_TOL * big)[1]
     for g in sorted((np.flatnonzero(label == c).tolist() for c in set(label)), key=min):
         centre = complex(mu[g].mean())
@@ -392,15 +369,12 @@ class CharacteristicRoots:
 
     Attributes
     ----------
-    roots : numpy.ndarray
-        By decreasing real part, an ``m``-fold root ``m`` times, conjugate pairs whole, ties
-        kept; at least ``k`` unless ``complete`` is False (tiny delays: the rest lie far left).
-    delays, nodes, residual, multiple
-        The delays; the Chebyshev intervals ``M`` that passed (0: no delay, eigenvalues); the
-        simple roots' largest relative residual; each multiple root ``(value, m, radius)``.
-    sigma, counted, errors
-        The argument principle counted ``counted`` roots right of ``Re s = sigma``, exactly
-        those reported; each root's accuracy, with which :attr:`verdict` decides.
+    roots, errors : numpy.ndarray
+        By decreasing real part (``m``-fold: ``m`` times, conjugate pairs whole, ties kept; at
+        least ``k`` unless ``complete`` is False), each with its accuracy.
+    delays, nodes, residual, multiple, sigma, counted
+        The delays; the Chebyshev intervals ``M`` (0: eigenvalues); the largest relative
+        residual; each ``(value, m, radius)``; ``counted`` roots right of ``Re s = sigma``.
 
     Examples
     --------
@@ -478,7 +452,6 @@ class CharacteristicRoots:
         return html_table(["root", "Re", "multiplicity"], *self._table()[::-1])
 
 
-# --------------------------------------------------------------------- the cost
 def _eig_seconds(m: float) -> float:  # numpy's eigvals of a real m x m matrix: ~3 m^3 flops
     return 3.0 * m ** 3 / _guard.FLOPS + 1e-4
 
@@ -489,12 +462,9 @@ def _count_seconds(d: int, rho: float, tau_max: float) -> float:
 
 
 def _plan(d: int, rho: float, tau_max: float, k: int) -> tuple[list[int], int, float, float]:
-    """Return the ``M`` expected, the most tried, their seconds and bytes.
-
-    ``k`` roots rarely need beyond ``M = 2 pi k + 12`` (measured), never ``rho tau_max + 10``.
-    """
+    """Return the ``M`` expected, the most tried, their seconds and bytes."""
     need = min(math.ceil(rho * tau_max) + 10, 10**9)
-    plan = [_NODES_START]
+    plan = [_NODES_START]  # k roots rarely need beyond M = 2 pi k + 12 (measured)
     while plan[-1] < min(need, math.ceil(2 * math.pi * k) + 12):
         plan.append(math.ceil(1.5 * plan[-1]))
     seconds = sum(_eig_seconds((M + 1) * d) + 60 * d ** 3 / _guard.FLOPS for M in plan)
@@ -520,7 +490,6 @@ def _roots_seconds(system: _System, delays: ArrayLike, k: int = 6) -> tuple[floa
     return _estimate(system, per_edge("delays", delays, system.r), integer("k", k, minimum=1))[1:]
 
 
-# ------------------------------------------------------------------ the public API
 def characteristic_roots(system: _System, delays: ArrayLike, k: int = 6) -> CharacteristicRoots:
     r"""Return the ``k`` rightmost roots of eq. (7)'s ``det Delta(s) = 0``, certified.
 
@@ -535,10 +504,8 @@ def characteristic_roots(system: _System, delays: ArrayLike, k: int = 6) -> Char
 
     Raises
     ------
-    ValueError
-        A bad argument, named; ``lessonlib._guard.TooLarge`` above the cost limits.
-    RuntimeError
-        If not even the rightmost roots can be certified.
+    ValueError, RuntimeError
+        A bad argument, named (``_guard.TooLarge`` above the cost limits); nothing certified.
 
     Examples
     --------
