@@ -1,12 +1,11 @@
 r"""Exact delay margins for constant delays: where the roots of eq. (7) reach the imaginary axis.
 
 Stability can be lost only where a root reaches ``s = i omega``, ``omega != 0``. One delay
-(Chen, Gu & Nett 1995): ``i omega`` is a root with ``z = e^{-i omega tau}`` exactly when ``z`` is
-a unit-modulus eigenvalue of a quadratic eigenproblem of size ``d^2``; a uniform delay splits
-eq. (7) into one such equation per Laplacian mode. Any ray ``tau = alpha d``: ``i omega`` is a
-root exactly when it is an eigenvalue of ``M(phi) = A0 + sum_k A_k e^{-i phi d_k}``, ``phi =
-omega alpha``, swept. A margin is (a) a root found on the axis, the roots just past counted
-("crosses" or "touches"), (b) "stable for every delay", proven, or (c) ``alpha_max``, capped.
+(Chen, Gu & Nett 1995): ``z = e^{-i omega tau}`` is a unit-modulus eigenvalue of a quadratic
+eigenproblem of size ``d^2``; a uniform delay splits eq. (7) into one such equation per
+Laplacian mode. A ray ``tau = alpha d``: ``i omega`` is an eigenvalue of ``M(phi) = A0 + sum_k
+A_k e^{-i phi d_k}``, ``phi = omega alpha``, swept. A margin is a root found on the axis (the
+roots just past counted), "stable for every delay" (proven), or ``alpha_max`` (capped).
 """
 
 from __future__ import annotations
@@ -28,12 +27,11 @@ from ..dde import LinearDDE
 from ..system import MultiAgentSystem
 from . import roots as rt
 
-#: ``det(A0 + z A1) = 0`` with ``||z| - 1| <= _Z_TOL``, ``z != 1``: an ``omega -> 0`` limit; a
-#: solution within ``_OMEGA_RES (||A0|| + ||A1||)`` of ``omega = 0`` next to it is that limit
-#: (an error ``e`` in ``|z|`` moves the double solution of ``|z(omega)| = 1``, even in ``omega``
-#: for real data, to ``omega ~ sqrt(e)``). ``|Re ds/dalpha| <= _RATE_TOL |ds/dalpha|``: a touch.
-#: The roots are counted at ``alpha (1 +- _STEP)``. The sweep looks for touches above
-#: ``_TOUCH_OMEGA rho`` and solves ``_SWEEP_BATCH`` eigenproblems of ``M(phi)`` at once.
+#: ``det(A0 + z A1) = 0``, ``||z| - 1| <= _Z_TOL``, ``z != 1``: an ``omega -> 0`` limit, and so
+#: is a solution within ``_OMEGA_RES (||A0|| + ||A1||)`` of ``omega = 0`` next to it (an error
+#: ``e`` in ``|z|`` moves it to ``omega ~ sqrt(e)``). ``|Re ds/dalpha| <= _RATE_TOL |ds/dalpha|``:
+#: a touch. Roots are counted at ``alpha (1 +- _STEP)``; the sweep seeks touches above
+#: ``_TOUCH_OMEGA rho``, solving ``_SWEEP_BATCH`` eigenproblems of ``M(phi)`` at once.
 _Z_TOL, _OMEGA_RES, _RATE_TOL, _STEP, _TOUCH_OMEGA = 1e-10, 1e-5, 1e-6, 1e-3, 1e-3
 _SWEEP_BATCH = 256
 _CROSSES, _TOUCHES, _NEVER, _CAPPED, _UNSTABLE = (
@@ -47,10 +45,9 @@ class DelayMargin(float):
     Attributes
     ----------
     kind : str
-        ``"crosses"`` (the roots just past ``i omega`` are unstable), ``"touches"`` (stable
-        again just past), ``"stable for every delay"`` (``inf``, proven), ``"no crossing below
-        alpha_max"`` (only ``[0, alpha_max]`` searched: :attr:`capped`) or ``"unstable without
-        delay"`` (0).
+        ``"crosses"`` (unstable just past), ``"touches"`` (stable again just past), ``"stable
+        for every delay"`` (``inf``), ``"no crossing below alpha_max"`` (:attr:`capped`) or
+        ``"unstable without delay"`` (0).
     omega, rate, reason : float, float, str
         The root ``i omega``, ``Re ds/dalpha`` there (``nan`` if none), and the evidence.
 
@@ -90,7 +87,6 @@ class _Crossing:  # a root i omega at tau0 + 2 pi j / |omega|, rate = Re ds/dtau
     kind: str
 
 
-# ------------------------------------------------------------------------- helpers
 def _rate(A0: np.ndarray, Ak: np.ndarray, d: np.ndarray, alpha: float, omega: float
           ) -> tuple[float, float]:
     """Return ``Re ds/dalpha`` and ``|ds/dalpha|`` at ``i omega`` (implicit function theorem)."""
@@ -141,10 +137,7 @@ def _on_axis(A0: np.ndarray, Ak: np.ndarray, d: np.ndarray, omega: float, phi: f
 
 def _at_axis(make: Any, alpha: float, after: float, omega: float, rate: float, size: float,
              unit: float, where: str) -> DelayMargin:
-    """Return the margin of a root on the axis: "crosses" if roots are unstable just past.
-
-    None may be unstable just before (a crossing was missed); uncounted: ``Re ds/dalpha`` decides.
-    """
+    """Return the margin of a root on the axis: "crosses" if roots are unstable just past."""
     step = min(_STEP, 0.5 * (after / alpha - 1.0)) if math.isfinite(after) else _STEP
     before, past = (rt._count_right_of(make(alpha * (1 - step)), 0.0),
                     rt._count_right_of(make(alpha * (1 + step)), 0.0)) if step > 1e-8 else (
@@ -186,9 +179,8 @@ def _unstable_at_zero(system: MultiAgentSystem | LinearDDE) -> DelayMargin | Non
 def _single(A0: np.ndarray, A1: np.ndarray) -> tuple[list[_Crossing], list[complex]]:
     """Return every crossing of ``x' = A0 x + A1 x(t - tau)`` and the ``omega -> 0`` limits.
 
-    ``i omega`` is an eigenvalue of ``A0 + z A1`` and ``-i omega`` one of ``conj(A0) + conj(A1)
-    / z``: ``z`` solves ``z^2 (A1 kron I) + z (A0 kron I + I kron conj A0) + I kron conj A1``,
-    linearised to size ``2 d^2``. Limits: ``det(A0 + z A1) = 0``, ``|z| = 1 != z``.
+    ``i omega`` an eigenvalue of ``A0 + z A1``, ``-i omega`` of ``conj(A0) + conj(A1) / z``: ``z``
+    solves ``z^2 (A1 kron I) + z (A0 kron I + I kron conj A0) + I kron conj A1`` (size ``2 d^2``).
     """
     real = not (np.iscomplexobj(A0) or np.iscomplexobj(A1))
     scale = float(np.linalg.norm(A0, 2) + np.linalg.norm(A1, 2))
@@ -225,11 +217,9 @@ def _single(A0: np.ndarray, A1: np.ndarray) -> tuple[list[_Crossing], list[compl
 def single_delay_crossings(A0: ArrayLike, A1: ArrayLike) -> list:
     r"""Return every imaginary-axis root of ``det(s I - A0 - A1 e^{-s tau}) = 0`` over ``tau >= 0``.
 
-    Chen, Gu & Nett (1995), for real or complex ``A0``, ``A1``; by ``tau0``, for real data
-    ``omega > 0`` only. Each has ``omega``, ``tau0`` (``i omega`` is a root at ``tau0 + 2 pi j /
-    |omega|``), ``rate = Re ds/dtau`` (one sign for every ``j``) and ``kind`` ("crosses",
-    "touches" or "returns"). ``omega -> 0`` limits (``s = 0`` a root of ``A0 + z A1``, ``|z| =
-    1``, ``z != 1``, approached as ``tau -> inf``) are not crossings.
+    Chen, Gu & Nett (1995), real or complex data (real: ``omega > 0`` only), by ``tau0``: each
+    has ``omega``, ``tau0`` (``i omega`` is a root at ``tau0 + 2 pi j / |omega|``), ``rate = Re
+    ds/dtau`` (one sign for every ``j``) and ``kind`` ("crosses", "touches" or "returns").
 
     Examples
     --------
@@ -248,7 +238,6 @@ def single_delay_crossings(A0: ArrayLike, A1: ArrayLike) -> list:
     return _single(A0, A1)[0]
 
 
-# ------------------------------------------------------ one uniform delay, per mode
 def _mode_seconds(system: MultiAgentSystem | LinearDDE) -> tuple[str, float]:
     n, count = (system.d, 1) if isinstance(system, LinearDDE) else (system.n, system.N - 1)
     return (f"the uniform delay margin of {count} Laplacian modes of {n} states",
@@ -259,8 +248,7 @@ def uniform_delay_margin(system: rt._System) -> DelayMargin:
     r"""Return the exact margin for one uniform constant delay, Laplacian mode by mode.
 
     Eq. (7) is then similar to one block ``x' = A x - lambda_i BK x(t - tau)`` per eigenvalue of
-    ``Lbar``; :func:`single_delay_crossings` finds each block's roots on the axis (a LinearDDE:
-    one block, ``sum_k A_k``). No relative system is built.
+    ``Lbar`` (a LinearDDE: one, ``sum_k A_k``), each solved by :func:`single_delay_crossings`.
 
     Examples
     --------
@@ -316,10 +304,7 @@ def _q1(ev: np.ndarray) -> np.ndarray:  # eigenvalues in the open first quadrant
 
 def _locate(p: rt._Problem, lo: float, hi: float, c_lo: int, c_hi: int, scale: float
             ) -> list[tuple[float, float]]:
-    """Narrow each jump of :func:`_q1` in ``[lo, hi]`` 4096 times, for Newton's starts.
-
-    As many as the jump, and all that may reach the axis there (modes cross at one ``phi``).
-    """
+    """Narrow each jump of :func:`_q1` in ``[lo, hi]`` 4096 times: Newton's starts (that many)."""
     out, stack, speed = [], [(lo, hi, c_lo, c_hi)], float(p.norms[1] @ p.tau)
     while stack:
         a, b, ca, cb = stack.pop()
@@ -360,14 +345,11 @@ def _touches(p: rt._Problem, grid: np.ndarray, ev: np.ndarray, scale: float
 
 
 def _sweep(p: rt._Problem, phi_end: float) -> list[tuple[float, float, float]]:
-    """Return crossings and touches ``(alpha, omega, phi)``, ``0 < phi <= phi_end``.
-
-    Steps ``pi / 32`` until no smaller ``alpha`` can remain (``phi = omega alpha <= rho alpha``).
-    """
+    """Return crossings and touches ``(alpha, omega, phi)``, ``0 < phi <= phi_end`` (steps pi/32)."""
     h, scale, rho = math.pi / 32 / float(p.tau.max()), max(1.0, p.rho), p.rho
     found: list[tuple[float, float, float]] = []
     best, start, c_prev = math.inf, 0.0, int(_q1(_eig(p, np.zeros(1)))[0])
-    while start < phi_end and start <= best * rho:
+    while start < phi_end and start <= best * rho:  # phi = omega alpha <= rho alpha
         grid = np.minimum(start + h * np.arange(-1, _SWEEP_BATCH + 1), phi_end)
         ev = _eig(p, grid)  # one point before start: a touch there has neighbours both sides
         c = _q1(ev)
@@ -427,7 +409,7 @@ def _along(system: MultiAgentSystem | LinearDDE, d: np.ndarray, unit: float,
 
 def _ray(system: rt._System, direction: ArrayLike | None, alpha_max: float | None, method: str
          ) -> tuple[MultiAgentSystem | LinearDDE, np.ndarray, float, float | None, bool]:
-    """Check :func:`delay_margin`'s arguments: system, ray, ``max d``, ``alpha_max``, modes?"""
+    """Check :func:`delay_margin`'s arguments: system, ray, ``max d``, ``alpha_max``, by modes."""
     system = rt._dde(system)
     d = np.ones(system.r) if direction is None else per_edge("direction", direction, system.r)
     if not np.any(d > 0):
@@ -458,8 +440,8 @@ def delay_margin(system: rt._System, direction: ArrayLike | None = None, *,
                  alpha_max: float | None = None, method: str = "auto") -> DelayMargin:
     r"""Return the exact delay margin along ``tau = alpha d`` for constant delays.
 
-    ``alpha* = inf {alpha >= 0 : a root of eq. (7) has Re s >= 0 at tau = alpha d}``; Theorem 1's
-    ``lmi.max_delay`` along the ray can never exceed it.
+    ``alpha* = inf {alpha >= 0 : a root of eq. (7) has Re s >= 0 at tau = alpha d}`` bounds
+    Theorem 1's ``lmi.max_delay`` along the ray.
 
     Parameters
     ----------
@@ -475,9 +457,8 @@ def delay_margin(system: rt._System, direction: ArrayLike | None = None, *,
 
     Notes
     -----
-    The sweep sees crossings where the count of eigenvalues of ``M(phi)`` in the open first
-    quadrant changes and touches where an eigenvalue's ``|Re|`` has a minimum 0; a root that
-    enters and leaves the right half-plane within one step (``pi / 32``) is not seen.
+    The sweep sees where the count of eigenvalues of ``M(phi)`` in the open first quadrant
+    changes, or ``|Re|`` has a minimum 0; a root in and out within one step is not seen.
 
     Examples
     --------
@@ -494,7 +475,6 @@ def delay_margin(system: rt._System, direction: ArrayLike | None = None, *,
     return _along(system, d, unit, alpha_max)
 
 
-# ------------------------------------------------------------ the 2-D stable region
 class _StableRegion:
     """Exact stability on a grid: see :func:`stable_region`."""
 
@@ -515,11 +495,9 @@ def stable_region(system: rt._System, k1: int, k2: int, tau1: ArrayLike, tau2: A
                   others: ArrayLike = 0.0) -> _StableRegion:
     """Return the spectral abscissa of eq. (7) on the grid ``tau1 x tau2`` of edges ``k1, k2``.
 
-    ``k1``, ``k2``: 0-based, Procedure 1 order (as ``lmi.region``); ``others``: the other delays.
-    The result has ``abscissa[j, i]`` at ``(tau1[i], tau2[j])`` and its accuracy ``tolerance``
-    (``contour(tau1, tau2, abscissa, levels=[0])`` is the exact boundary), ``stable``
-    (``abscissa < -tolerance``: the exact stable set, to overlay on the certified one),
-    ``marginal`` (``|abscissa| <= tolerance``: undecidable) and ``fraction`` (stable).
+    ``k1``, ``k2``: 0-based, Procedure 1 order (as ``lmi.region``). The result has
+    ``abscissa[j, i]`` at ``(tau1[i], tau2[j])`` (its 0-contour: the exact boundary), its accuracy
+    ``tolerance``, ``stable`` (``abscissa < -tolerance``), ``marginal`` and ``fraction``.
 
     Examples
     --------
