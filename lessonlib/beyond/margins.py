@@ -345,7 +345,7 @@ def _touches(p: rt._Problem, grid: np.ndarray, ev: np.ndarray, scale: float
 
 
 def _sweep(p: rt._Problem, phi_end: float) -> list[tuple[float, float, float]]:
-    """Return crossings and touches ``(alpha, omega, phi)``, ``0 < phi <= phi_end`` (steps pi/32)."""
+    """Return crossings, touches ``(alpha, omega, phi)``, ``0 < phi <= phi_end`` (pi/32 steps)."""
     h, scale, rho = math.pi / 32 / float(p.tau.max()), max(1.0, p.rho), p.rho
     found: list[tuple[float, float, float]] = []
     best, start, c_prev = math.inf, 0.0, int(_q1(_eig(p, np.zeros(1)))[0])
