@@ -24,7 +24,6 @@ from .. import _guard
 from .._format import cnum, num
 from .._validate import finite_scalar, integer, per_edge, real_array
 from ..dde import LinearDDE
-from ..system import MultiAgentSystem
 from . import roots as rt
 
 #: ``det(A0 + z A1) = 0``, ``||z| - 1| <= _Z_TOL``, ``z != 1``: an ``omega -> 0`` limit, and so
@@ -87,8 +86,7 @@ class _Crossing:  # a root i omega at tau0 + 2 pi j / |omega|, rate = Re ds/dtau
     kind: str
 
 
-def _rate(A0: np.ndarray, Ak: np.ndarray, d: np.ndarray, alpha: float, omega: float
-          ) -> tuple[float, float]:
+def _rate(A0: np.ndarray, Ak: np.ndarray, d: np.ndarray, alpha: float, omega: float) -> tuple:
     """Return ``Re ds/dalpha`` and ``|ds/dalpha|`` at ``i omega`` (implicit function theorem)."""
     s, eye = 1j * omega, np.eye(A0.shape[0])
     E = np.exp(-s * alpha * d)
@@ -108,9 +106,9 @@ def _kind(rate: float, size: float) -> str:  # nan: a touch (the counts decide)
     return _TOUCHES if not abs(rate) > _RATE_TOL * size else _CROSSES if rate > 0 else "returns"
 
 
-def _polish(A0: np.ndarray, Ak: np.ndarray, d: np.ndarray, omega: float, phi: float
-            ) -> tuple[float, float]:
-    """Run Newton on ``det(i omega I - M(phi)) = 0`` in ``(omega, phi)`` (linear if ``m``-fold)."""
+def _polish(A0: np.ndarray, Ak: np.ndarray, d: np.ndarray, omega: float, phi: float,
+            scale: float) -> tuple[float, float, bool]:
+    """Run Newton on ``det(i omega I - M(phi)) = 0`` in ``(omega, phi)``; a root if it converged."""
     eye = np.eye(A0.shape[0])
     for _ in range(60):
         E = np.exp(-1j * phi * d)
@@ -126,22 +124,17 @@ def _polish(A0: np.ndarray, Ak: np.ndarray, d: np.ndarray, omega: float, phi: fl
         omega, phi = omega + dw, phi + dp
         if abs(dw) <= 1e-15 * max(1.0, abs(omega)) and abs(dp) <= 1e-15 * max(1.0, abs(phi)):
             break
-    return float(omega), float(phi)
-
-
-def _on_axis(A0: np.ndarray, Ak: np.ndarray, d: np.ndarray, omega: float, phi: float,
-             scale: float) -> bool:  # i omega an eigenvalue of M(phi), to 1e-8 scale
-    X = 1j * omega * np.eye(A0.shape[0]) - A0 - rt._combine(np.exp(-1j * phi * d), Ak)
-    return bool(np.linalg.svd(X, compute_uv=False)[-1] <= 1e-8 * scale)
+    omega, phi = float(omega), float(phi)
+    X = 1j * omega * eye - A0 - rt._combine(np.exp(-1j * phi * d), Ak)  # singular, to 1e-8 scale
+    return omega, phi, bool(np.linalg.svd(X, compute_uv=False)[-1] <= 1e-8 * scale)
 
 
 def _at_axis(make: Any, alpha: float, after: float, omega: float, rate: float, size: float,
              unit: float, where: str) -> DelayMargin:
     """Return the margin of a root on the axis: "crosses" if roots are unstable just past."""
     step = min(_STEP, 0.5 * (after / alpha - 1.0)) if math.isfinite(after) else _STEP
-    before, past = (rt._count_right_of(make(alpha * (1 - step)), 0.0),
-                    rt._count_right_of(make(alpha * (1 + step)), 0.0)) if step > 1e-8 else (
-        None, None)
+    before, past = (rt._count_right_of(make(alpha * (1 + x * step)), 0.0) for x in (-1, 1)) \
+        if step > 1e-8 else (None, None)
     if before not in (0, None):
         raise RuntimeError(f"{before} roots have Re s > 0 just before alpha = {alpha:.6g}, "
                            f"where the first root reaches the axis: a crossing was missed")
@@ -155,7 +148,7 @@ def _at_axis(make: Any, alpha: float, after: float, omega: float, rate: float, s
                        f"{where}the root {num(abs(omega), 6)}j {what}")
 
 
-def _modes(system: MultiAgentSystem | LinearDDE) -> list[tuple[complex, np.ndarray, np.ndarray]]:
+def _modes(system: rt._Dde) -> list[tuple[complex, np.ndarray, np.ndarray]]:
     """Return ``(lambda_i, A, -lambda_i BK)`` per distinct eigenvalue of ``Lbar``, ``Im >= 0``."""
     if isinstance(system, LinearDDE):
         return [(1.0 + 0j, system.A0, system.Ak.sum(axis=0))]
@@ -166,7 +159,7 @@ def _modes(system: MultiAgentSystem | LinearDDE) -> list[tuple[complex, np.ndarr
     return out
 
 
-def _unstable_at_zero(system: MultiAgentSystem | LinearDDE) -> DelayMargin | None:
+def _unstable_at_zero(system: rt._Dde) -> DelayMargin | None:
     """Return the margin 0 if the spectral abscissa at zero delay (relative) is ``>= 0``."""
     H = [m[1] + m[2] for m in _modes(system)]
     a0 = float(np.concatenate([np.linalg.eigvals(h) for h in H]).real.max()) / max(
@@ -175,7 +168,6 @@ def _unstable_at_zero(system: MultiAgentSystem | LinearDDE) -> DelayMargin | Non
         0.0, _UNSTABLE, reason=f"spectral abscissa {num(a0)} (relative) >= 0 at zero delay")
 
 
-# ---------------------------------------------------- one delay: Chen, Gu & Nett 1995
 def _single(A0: np.ndarray, A1: np.ndarray) -> tuple[list[_Crossing], list[complex]]:
     """Return every crossing of ``x' = A0 x + A1 x(t - tau)`` and the ``omega -> 0`` limits.
 
@@ -200,8 +192,8 @@ def _single(A0: np.ndarray, A1: np.ndarray) -> tuple[list[_Crossing], list[compl
         for lam in np.linalg.eigvals(A0 + zz * A1):
             if abs(lam.real) > 1e-4 * scale:
                 continue
-            omega, theta = _polish(A0, A1[None], np.ones(1), lam.imag, -np.angle(zz))
-            if not _on_axis(A0, A1[None], np.ones(1), omega, theta, scale) or (
+            omega, theta, root = _polish(A0, A1[None], np.ones(1), lam.imag, -np.angle(zz), scale)
+            if not root or (
                     abs(omega) <= _OMEGA_RES * scale and any(  # an omega -> 0 limit, rounded
                         abs(np.exp(-1j * theta) - y) <= 1e-4 for y in limits)) or (
                     abs(omega) <= 1e-14 * scale or (real and omega < 0)):
@@ -238,7 +230,7 @@ def single_delay_crossings(A0: ArrayLike, A1: ArrayLike) -> list:
     return _single(A0, A1)[0]
 
 
-def _mode_seconds(system: MultiAgentSystem | LinearDDE) -> tuple[str, float]:
+def _mode_seconds(system: rt._Dde) -> tuple[str, float]:
     n, count = (system.d, 1) if isinstance(system, LinearDDE) else (system.n, system.N - 1)
     return (f"the uniform delay margin of {count} Laplacian modes of {n} states",
             count * (30 * (2 * n * n) ** 3 / _guard.FLOPS + 2e-3) + rt._eig_seconds(count))
@@ -262,10 +254,9 @@ def uniform_delay_margin(system: rt._System) -> DelayMargin:
     _guard.check(*_mode_seconds(system))
     if (zero := _unstable_at_zero(system)) is not None:
         return zero
-    events, limits = [], []
-    for lam, A0, A1 in _modes(system):
-        found, lim = _single(A0, A1)
-        events, limits = events + [(c, lam, A0, A1) for c in found], limits + lim
+    solved = [(lam, A0, A1, *_single(A0, A1)) for lam, A0, A1 in _modes(system)]
+    events = [(c, lam, A0, A1) for lam, A0, A1, found, _ in solved for c in found]
+    limits = [z for *_, lim in solved for z in lim]
     if not events:
         why = (f"; only omega -> 0 limits: s = 0 is a root of A0 + z A1 at z = "
                f"{', '.join(cnum(z, 4) for z in limits[:3])} (|z| = 1 to {_Z_TOL:g}), which "
@@ -280,7 +271,6 @@ def uniform_delay_margin(system: rt._System) -> DelayMargin:
                     1.0, 1.0, where)
 
 
-# ------------------------------------------------------------------ the ray sweep
 def _period(d: np.ndarray, max_den: int = 64) -> float:
     """Return the common period in ``phi`` of ``exp(-i phi d_k)`` (``inf``: incommensurate)."""
     base = float(d.min())
@@ -302,8 +292,7 @@ def _q1(ev: np.ndarray) -> np.ndarray:  # eigenvalues in the open first quadrant
     return ((ev.real > 0) & (ev.imag > 0)).sum(axis=-1)
 
 
-def _locate(p: rt._Problem, lo: float, hi: float, c_lo: int, c_hi: int, scale: float
-            ) -> list[tuple[float, float]]:
+def _locate(p: rt._Problem, lo: float, hi: float, c_lo: int, c_hi: int, scale: float) -> list:
     """Narrow each jump of :func:`_q1` in ``[lo, hi]`` 4096 times: Newton's starts (that many)."""
     out, stack, speed = [], [(lo, hi, c_lo, c_hi)], float(p.norms[1] @ p.tau)
     while stack:
@@ -321,8 +310,7 @@ def _locate(p: rt._Problem, lo: float, hi: float, c_lo: int, c_hi: int, scale: f
     return out
 
 
-def _touches(p: rt._Problem, grid: np.ndarray, ev: np.ndarray, scale: float
-             ) -> list[tuple[float, float]]:
+def _touches(p: rt._Problem, grid: np.ndarray, ev: np.ndarray, scale: float) -> list:
     """Find minima 0 of ``|Re|`` of the upper eigenvalues of ``M(phi)``: roots touching the axis."""
     low, out = _TOUCH_OMEGA * scale, []
 
@@ -357,19 +345,17 @@ def _sweep(p: rt._Problem, phi_end: float) -> list[tuple[float, float, float]]:
         hits = [x for i in np.flatnonzero(np.diff(c[1:])) + 1 for x in
                 _locate(p, grid[i], grid[i + 1], int(c[i]), int(c[i + 1]), scale)]
         for omega, phi in hits + _touches(p, grid, ev, scale):
-            omega, phi = _polish(p.A0, p.Ak, p.tau, omega, phi)
-            if (omega > _OMEGA_RES * scale and phi > 0 and _on_axis(
-                    p.A0, p.Ak, p.tau, omega, phi, scale) and all(
+            omega, phi, root = _polish(p.A0, p.Ak, p.tau, omega, phi, scale)
+            if root and omega > _OMEGA_RES * scale and phi > 0 and all(
                     abs(phi - f[2]) > 1e-6 * max(1.0, phi) or abs(omega - f[1]) > 1e-6 * scale
-                    for f in found)):
+                    for f in found):
                 found.append((phi / omega, omega, phi))
                 best = min(best, phi / omega)
         c_prev, start = int(c[-1]), float(grid[-1])
     return sorted(found)
 
 
-def _sweep_plan(system: MultiAgentSystem | LinearDDE, d: np.ndarray, alpha_max: float | None
-                ) -> tuple[float, float, float, float, float, str]:
+def _sweep_plan(system: rt._Dde, d: np.ndarray, alpha_max: float | None) -> tuple:
     """Return the period, the sweep's end, ``rho`` (a bound), seconds, bytes and a description."""
     dim, rho = rt._dim(system), max(rt._rho_bound(system, d), 1e-300)
     period = _period(np.unique(d[d > 0]))
@@ -382,8 +368,7 @@ def _sweep_plan(system: MultiAgentSystem | LinearDDE, d: np.ndarray, alpha_max: 
             f"each the eigenvalues of a {dim} x {dim} matrix, then two counts of the roots")
 
 
-def _along(system: MultiAgentSystem | LinearDDE, d: np.ndarray, unit: float,
-           alpha_max: float | None) -> DelayMargin:
+def _along(system: rt._Dde, d: np.ndarray, unit: float, alpha_max: float | None) -> DelayMargin:
     """Return the margin along the ray ``d`` (``max d = 1``) from the sweep."""
     if (zero := _unstable_at_zero(system)) is not None:
         return zero
@@ -407,8 +392,7 @@ def _along(system: MultiAgentSystem | LinearDDE, d: np.ndarray, unit: float,
                     unit, "")
 
 
-def _ray(system: rt._System, direction: ArrayLike | None, alpha_max: float | None, method: str
-         ) -> tuple[MultiAgentSystem | LinearDDE, np.ndarray, float, float | None, bool]:
+def _ray(system: rt._System, direction: ArrayLike | None, alpha_max: Any, method: str) -> tuple:
     """Check :func:`delay_margin`'s arguments: system, ray, ``max d``, ``alpha_max``, by modes."""
     system = rt._dde(system)
     d = np.ones(system.r) if direction is None else per_edge("direction", direction, system.r)
@@ -527,6 +511,3 @@ def stable_region(system: rt._System, k1: int, k2: int, tau1: ArrayLike, tau2: A
             out[:, j, i] = roots.abscissa, roots.tolerance
     return _StableRegion(k1, k2, grids[0], grids[1], tau, out[0], out[1])
 
-
-__all__ = ["DelayMargin", "delay_margin", "single_delay_crossings", "stable_region",
-           "uniform_delay_margin"]

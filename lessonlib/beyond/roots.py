@@ -30,6 +30,7 @@ from ..verdict import Verdict
 if TYPE_CHECKING:
     from ..examples import Example
 _System = Union["MultiAgentSystem", "Example", "LinearDDE"]  # what every function takes
+_Dde = MultiAgentSystem | LinearDDE  # ... once checked
 
 _EPS = float(np.finfo(float).eps)
 #: The first ``M`` (grown by half, up to at least ``_M_MIN_TOP``); the accuracy of a simple root
@@ -96,7 +97,7 @@ class _Problem:
             self.A0 + out
 
 
-def _dde(system: _System) -> MultiAgentSystem | LinearDDE:
+def _dde(system: _System) -> _Dde:
     """Return the system meant (an Example stands for its ``.system``), or raise naming it."""
     if isinstance(system, LinearDDE):
         return system
@@ -115,11 +116,11 @@ def _groups(tau: np.ndarray) -> dict[float, list[int]]:  # the edges of each dis
     return {t: [k for k, x in enumerate(tau) if x == t] for t in dict.fromkeys(tau.tolist())}
 
 
-def _dim(system: MultiAgentSystem | LinearDDE) -> int:
+def _dim(system: _Dde) -> int:
     return system.d if isinstance(system, LinearDDE) else (system.N - 1) * system.n
 
 
-def _rho_bound(system: MultiAgentSystem | LinearDDE, tau: np.ndarray) -> float:
+def _rho_bound(system: _Dde, tau: np.ndarray) -> float:
     """Bound ``rho`` from ``||Lbar_k|| = a ||U e_i|| ||W^T (e_i - e_j)||`` (rank one, Lemma 1)."""
     if isinstance(system, LinearDDE):
         return _Problem.build(system.A0, system.Ak, tau).rho
@@ -131,7 +132,7 @@ def _rho_bound(system: MultiAgentSystem | LinearDDE, tau: np.ndarray) -> float:
     return nA + nBK * float(np.sum(system.edge_weights * u * w))
 
 
-def _problem(system: MultiAgentSystem | LinearDDE, tau: np.ndarray) -> _Problem:
+def _problem(system: _Dde, tau: np.ndarray) -> _Problem:
     """Build eq. (7) for these delays, one term per distinct delay (never one per edge)."""
     if isinstance(system, LinearDDE):
         return _Problem.build(system.A0, system.Ak, tau)
@@ -171,8 +172,7 @@ def _generator_eigenvalues(p: _Problem, M: int) -> np.ndarray:
     return _by_real(np.linalg.eigvals(G))
 
 
-def _newton(p: _Problem, s0: np.ndarray, maxit: int = 12
-            ) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+def _newton(p: _Problem, s0: np.ndarray, maxit: int = 12) -> tuple:
     """Run Newton on ``[Delta(s) v = 0, c^H v = 1]`` from ``s0``: roots, residuals, converged."""
     s, d = np.array(s0, dtype=complex).ravel(), p.d
     with np.errstate(over="ignore", invalid="ignore"):
@@ -219,8 +219,7 @@ def _phase_change(p: _Problem, path: np.ndarray) -> float | None:
                                          axis2=2))
         return None
 
-    pts = np.asarray(path, dtype=complex)
-    top = 20 * pts.size + 2000
+    pts, top = np.asarray(path, dtype=complex), 20 * len(path) + 2000
     with np.errstate(over="ignore", invalid="ignore"):
         got = look(pts)
         while got is not None:
@@ -472,8 +471,7 @@ def _plan(d: int, rho: float, tau_max: float, k: int) -> tuple[list[int], int, f
             16.0 * ((plan[-1] + 1) * d) ** 2)
 
 
-def _estimate(system: MultiAgentSystem | LinearDDE, tau: np.ndarray, k: int = 6
-              ) -> tuple[str, float, float]:
+def _estimate(system: _Dde, tau: np.ndarray, k: int = 6) -> tuple[str, float, float]:
     """Return a description, the seconds and bytes of :func:`characteristic_roots`."""
     d, rho, tau_max = _dim(system), _rho_bound(system, tau), float(tau.max(initial=0.0))
     if rho * tau_max <= _TINY_DELAY:
@@ -521,7 +519,7 @@ def characteristic_roots(system: _System, delays: ArrayLike, k: int = 6) -> Char
     return _roots(system, tau, k)
 
 
-def _roots(system: MultiAgentSystem | LinearDDE, tau: np.ndarray, k: int) -> CharacteristicRoots:
+def _roots(system: _Dde, tau: np.ndarray, k: int) -> CharacteristicRoots:
     """Return :func:`characteristic_roots` (arguments checked): growing ``M`` until one passes."""
     p = _problem(system, tau)
     if p.tau.size and p.rho * p.tau_max <= _TINY_DELAY:
@@ -582,5 +580,3 @@ def spectral_abscissa(system: _System, delays: ArrayLike) -> float:
     """
     return characteristic_roots(system, delays, 1).abscissa
 
-
-__all__ = ["CharacteristicRoots", "characteristic_roots", "rightmost_roots", "spectral_abscissa"]
