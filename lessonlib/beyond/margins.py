@@ -11,9 +11,8 @@ roots just past counted), "stable for every delay" (proven), or ``alpha_max`` (c
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass
 from fractions import Fraction
-from typing import Any
+from typing import Any, NamedTuple
 
 import numpy as np
 import scipy.linalg
@@ -57,11 +56,6 @@ class DelayMargin(float):
     (1.5, 'crosses', False)
     """
 
-    kind: str
-    omega: float
-    rate: float
-    reason: str
-
     def __new__(cls, value: float, kind: str, omega: float = math.nan, rate: float = math.nan,
                 reason: str = "") -> DelayMargin:
         """Wrap ``value`` with its kind and evidence."""
@@ -78,8 +72,7 @@ class DelayMargin(float):
         return f"DelayMargin({float(self)!r}, {self.kind}: {self.reason})"
 
 
-@dataclass(frozen=True)
-class _Crossing:  # a root i omega at tau0 + 2 pi j / |omega|, rate = Re ds/dtau at tau0
+class _Crossing(NamedTuple):  # a root i omega at tau0 + 2 pi j / |omega|, Re ds/dtau at tau0
     omega: float
     tau0: float
     rate: float
@@ -425,7 +418,9 @@ def delay_margin(system: rt._System, direction: ArrayLike | None = None, *,
     r"""Return the exact delay margin along ``tau = alpha d`` for constant delays.
 
     ``alpha* = inf {alpha >= 0 : a root of eq. (7) has Re s >= 0 at tau = alpha d}`` bounds
-    Theorem 1's ``lmi.max_delay`` along the ray.
+    Theorem 1's ``lmi.max_delay`` along the ray. The sweep sees the count of eigenvalues of
+    ``M(phi)`` in the open first quadrant change, or ``|Re|`` reach a minimum 0: a root that
+    enters and leaves the right half-plane within one step (``pi / 32``) is not seen.
 
     Parameters
     ----------
@@ -434,15 +429,10 @@ def delay_margin(system: rt._System, direction: ArrayLike | None = None, *,
     direction : array_like, shape (r,), optional
         The ray ``d >= 0``, Procedure 1 order, in its own units; default ones (uniform).
     alpha_max : float, optional
-        The sweep's end along a ray without period (default ``100 / (rho max_k d_k)``); a
-        commensurate ray is swept one whole period unless this is shorter. Modes ignore it.
+        The sweep's end (default: one period of a commensurate ray, else ``100 / (rho max_k
+        d_k)``); modes ignore it.
     method : {"auto", "modes", "sweep"}
         Modes (:func:`uniform_delay_margin`, uniform rays, ``"auto"``'s choice) or the sweep.
-
-    Notes
-    -----
-    The sweep sees where the count of eigenvalues of ``M(phi)`` in the open first quadrant
-    changes, or ``|Re|`` has a minimum 0; a root in and out within one step is not seen.
 
     Examples
     --------

@@ -1,11 +1,9 @@
 r"""The exact oracle for constant delays: the rightmost characteristic roots of eq. (7), certified.
 
-Eq. (7) (Lemma 1), ``z' = A0 z + sum_k A_k z(t - tau_k)``, ``A0 = I kron A``, ``A_k = -(Lbar_k
-kron BK)``, is exponentially stable (consensus) exactly when every root of ``det Delta(s) = 0``,
-``Delta(s) = s I - A0 - sum_k A_k e^{-s tau_k}``, has ``Re s < 0``. Collocation of the generator
-(Breda, Maset & Vermiglio 2005) estimates the roots, Newton's method polishes them and argument-
-principle counts certify that none is missed (``docs/methods.md``, section 3). Every function
-takes a MultiAgentSystem, an examples.Example or a LinearDDE and estimates its cost first.
+Eq. (7) (Lemma 1) is exponentially stable (consensus) exactly when every root of ``det Delta(s)
+= 0``, ``Delta(s) = s I - A0 - sum_k A_k e^{-s tau_k}``, has ``Re s < 0``. Collocation of the
+generator (Breda, Maset & Vermiglio 2005) estimates the roots, Newton's method polishes them and
+argument-principle counts certify that none is missed (``docs/methods.md``, section 3).
 """
 
 from __future__ import annotations
@@ -33,18 +31,16 @@ _System = Union["MultiAgentSystem", "Example", "LinearDDE"]  # what every functi
 _Dde = MultiAgentSystem | LinearDDE  # ... once checked
 
 _EPS = float(np.finfo(float).eps)
-#: The first ``M`` (grown by half, up to at least ``_M_MIN_TOP``); the accuracy of a simple root
-#: (times the bound on ``||Delta(s)||``) and of an eigenvalue without delay (``eps ||A|| cond_i``).
+#: First ``M`` (grown by half, up to at least ``_M_MIN_TOP``); accuracy: of a simple root, times
+#: ``||Delta(s)||``'s bound; of an eigenvalue without delay, times ``eps ||A|| cond_i``.
 _NODES_START, _M_MIN_TOP, _ROOT_RTOL, _EIG_FACTOR = 12, 400, 1e-10, 100.0
-#: ``rho tau_max`` below ``_TINY_DELAY``: the delays act as zero (by Rouche's theorem the other
-#: roots have ``Re s < -log(1 / (rho tau)) / tau``); below ``_SHORT_DELAY``: the estimates in
-#: ``|s| <= 2 rho`` are the eigenvalues of ``A0 + sum_k A_k``. Estimates closer than
-#: ``_CLUSTER_TOL`` (relative) form a cluster; Newton may move one ``_MOVE_TOL``.
+#: ``rho tau_max`` below ``_TINY_DELAY``: no delay (by Rouche the other roots have ``Re s <
+#: -log(1 / (rho tau)) / tau``); below ``_SHORT_DELAY``: seeds from ``A0 + sum_k A_k``. Estimates
+#: closer than ``_CLUSTER_TOL`` (relative) form a cluster; Newton may move one ``_MOVE_TOL``.
 _TINY_DELAY, _SHORT_DELAY, _CLUSTER_TOL, _MOVE_TOL = 1e-12, 1e-6, 1e-2, 1e-4
 _STABLE, _UNSTABLE, _MARGINAL = "stable", "unstable", "marginal (not decidable at this accuracy)"
 
 
-# ----------------------------------------------------------------- the equation
 def _norm2(M: np.ndarray) -> float:
     """Return ``||M||_2`` from its nonzero rows and columns (edge terms touch few blocks)."""
     rows, cols = np.flatnonzero(np.any(M != 0, axis=1)), np.flatnonzero(np.any(M != 0, axis=0))
@@ -150,12 +146,10 @@ def _by_real(ev: np.ndarray) -> np.ndarray:  # by decreasing real, then imaginar
     return ev[np.lexsort((-ev.imag, -ev.real))]
 
 
-# ------------------------------------------- collocation, Newton, argument principle
 def _generator_eigenvalues(p: _Problem, M: int) -> np.ndarray:
     """Return the eigenvalues of the generator collocated at ``(tau_max / 2)(cos(j pi / M) - 1)``.
 
-    Rows ``1..M``: the Chebyshev derivative (Trefethen 2000); row 0: ``phi'(0) = A0 phi(0) +
-    sum_k A_k phi(-tau_k)``, ``phi(-tau_k)`` barycentric (Berrut & Trefethen 2004).
+    Chebyshev derivative (Trefethen 2000); ``phi(-tau_k)`` barycentric (Berrut & Trefethen 2004).
     """
     d, T, j = p.d, p.tau_max, np.arange(M + 1)
     x, c = np.cos(np.pi * j / M), (-1.0) ** j * np.where((j == 0) | (j == M), 2.0, 1.0)
@@ -341,10 +335,8 @@ def _attempt(p: _Problem, M: int, k: int, tau: np.ndarray) -> CharacteristicRoot
         return "no estimate could be polished"
     complete = int(mult[:first].sum()) >= k
     for n in [first] if complete else sorted({first, _take(values, mult, 1)}, reverse=True):
-        delta = 0.01 * max(1.0, abs(values[n - 1]))
-        if n < values.size:
-            delta = min(delta, 0.5 * float(values[n - 1].real - values[n].real))
-        sigma = float(values[n - 1].real) - delta
+        gap = 0.5 * float(values[n - 1].real - values[n].real) if n < values.size else math.inf
+        sigma = float(values[n - 1].real) - min(0.01 * max(1.0, abs(values[n - 1])), gap)
         counted, expected = _count_right_of(p, sigma), int(mult[:n].sum())
         if counted == expected:
             roots, multiple = np.repeat(values[:n], mult[:n]), tuple(e for e in found[:n]
@@ -361,7 +353,6 @@ def _attempt(p: _Problem, M: int, k: int, tau: np.ndarray) -> CharacteristicRoot
             f"collocation found {expected}")
 
 
-# ----------------------------------------------------------------------- the result
 @dataclass(frozen=True)
 class CharacteristicRoots:
     """Rightmost characteristic roots for constant delays, with the checks they passed.
@@ -424,10 +415,9 @@ class CharacteristicRoots:
                     _UNSTABLE: f"a root has Re s > 0: {where}",
                     _MARGINAL: f"a root lies on the imaginary axis to within its accuracy "
                                f"({where}): which side cannot be decided"}[status]
-        return Verdict(status, {_STABLE: True, _UNSTABLE: False}.get(status), sentence,
-                       {"abscissa": self.abscissa, "tolerance": self.tolerance,
-                        "rightmost_root": top, "delays": tuple(map(float, self.delays))},
-                       subject="constant delays")
+        return Verdict(status, {_STABLE: True, _UNSTABLE: False}.get(status), sentence, {
+            "abscissa": self.abscissa, "tolerance": self.tolerance, "rightmost_root": top,
+            "delays": tuple(map(float, self.delays))}, subject="constant delays")
 
     def _table(self) -> tuple[str, list[list[str]]]:
         rows, i = [], 0
