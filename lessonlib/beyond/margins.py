@@ -12,6 +12,7 @@ from __future__ import annotations
 
 import math
 from fractions import Fraction
+from types import SimpleNamespace
 from typing import Any, NamedTuple
 
 import numpy as np
@@ -449,15 +450,8 @@ def delay_margin(system: rt._System, direction: ArrayLike | None = None, *,
     return _along(system, d, unit, alpha_max)
 
 
-class _StableRegion:
+class _StableRegion(SimpleNamespace):
     """Exact stability on a grid: see :func:`stable_region`."""
-
-    def __init__(self, k1: int, k2: int, tau1: np.ndarray, tau2: np.ndarray, others: np.ndarray,
-                 abscissa: np.ndarray, tolerance: np.ndarray) -> None:
-        self.k1, self.k2, self.tau1, self.tau2, self.others = k1, k2, tau1, tau2, others
-        self.abscissa, self.tolerance = abscissa, tolerance
-        self.stable, self.marginal = abscissa < -tolerance, np.abs(abscissa) <= tolerance
-        self.fraction = float(self.stable.mean())
 
     def __str__(self) -> str:
         return (f"exact stable region in (tau_{self.k1 + 1}, tau_{self.k2 + 1}) on a "
@@ -499,5 +493,8 @@ def stable_region(system: rt._System, k1: int, k2: int, tau1: ArrayLike, tau2: A
             tau[k1], tau[k2] = a, b
             roots = rt._roots(system, tau, 1)
             out[:, j, i] = roots.abscissa, roots.tolerance
-    return _StableRegion(k1, k2, grids[0], grids[1], tau, out[0], out[1])
+    stable = out[0] < -out[1]
+    return _StableRegion(k1=k1, k2=k2, tau1=grids[0], tau2=grids[1], others=tau, abscissa=out[0],
+                         tolerance=out[1], stable=stable, marginal=np.abs(out[0]) <= out[1],
+                         fraction=float(stable.mean()))
 

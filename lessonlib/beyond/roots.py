@@ -156,12 +156,11 @@ def _generator_eigenvalues(p: _Problem, M: int) -> np.ndarray:
     D = np.outer(c, 1.0 / c) / (x[:, None] - x[None, :] + np.eye(M + 1))
     G = np.zeros(((M + 1) * d, (M + 1) * d))
     G[d:] = np.kron((D - np.diag(D.sum(axis=1)))[1:] * (2.0 / T), np.eye(d))
-    rows = []
-    for xi in 1.0 - 2.0 * p.tau / T:
-        t = (-1.0) ** j * np.where((j == 0) | (j == M), 0.5, 1.0) / (xi - x + (xi == x))
-        rows.append(np.where(np.abs(xi - x) <= 4 * _EPS, 1.0, 0.0) if np.any(
-            np.abs(xi - x) <= 4 * _EPS) else t / t.sum())
-    G[:d] = np.einsum("kl,kab->alb", np.array(rows), p.Ak).reshape(d, (M + 1) * d)
+    xi = (1.0 - 2.0 * p.tau / T)[:, None]  # the nodes of phi(-tau_k)
+    t = (-1.0) ** j * np.where((j == 0) | (j == M), 0.5, 1.0) / (xi - x + (xi == x))
+    hit = np.abs(xi - x) <= 4 * _EPS
+    rows = np.where(hit.any(axis=1, keepdims=True), hit * 1.0, t / t.sum(axis=1, keepdims=True))
+    G[:d] = np.einsum("kl,kab->alb", rows, p.Ak).reshape(d, (M + 1) * d)
     G[:d, :d] += p.A0
     return _by_real(np.linalg.eigvals(G))
 
