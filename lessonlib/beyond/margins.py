@@ -154,7 +154,6 @@ def _modes(system: rt._Dde) -> list[tuple[complex, np.ndarray, np.ndarray]]:
 
 
 def _unstable_at_zero(system: rt._Dde) -> DelayMargin | None:
-    """Return the margin 0 if the spectral abscissa at zero delay (relative) is ``>= 0``."""
     H = [m[1] + m[2] for m in _modes(system)]
     a0 = float(np.concatenate([np.linalg.eigvals(h) for h in H]).real.max()) / max(
         1.0, max(float(np.linalg.norm(h, 2)) for h in H))
@@ -363,7 +362,6 @@ def _sweep_plan(system: rt._Dde, d: np.ndarray, alpha_max: float | None) -> tupl
 
 
 def _along(system: rt._Dde, d: np.ndarray, unit: float, alpha_max: float | None) -> DelayMargin:
-    """Return the margin along the ray ``d`` (``max d = 1``) from the sweep."""
     if (zero := _unstable_at_zero(system)) is not None:
         return zero
     period, phi_end, rho, seconds, nbytes, what = _sweep_plan(system, d, alpha_max)
@@ -409,7 +407,6 @@ def _ray(system: rt._System, direction: ArrayLike | None, alpha_max: Any, method
 
 def _margin_seconds(system: rt._System, direction: ArrayLike | None = None,
                     alpha_max: float | None = None, method: str = "auto") -> tuple[float, float]:
-    """Return the estimated seconds and bytes of :func:`delay_margin` (nothing is built)."""
     system, d, _, alpha_max, modes = _ray(system, direction, alpha_max, method)
     return (_mode_seconds(system)[1], 0.0) if modes else _sweep_plan(system, d, alpha_max)[3:5]
 
@@ -451,8 +448,6 @@ def delay_margin(system: rt._System, direction: ArrayLike | None = None, *,
 
 
 class _StableRegion(SimpleNamespace):
-    """Exact stability on a grid: see :func:`stable_region`."""
-
     def __str__(self) -> str:
         return (f"exact stable region in (tau_{self.k1 + 1}, tau_{self.k2 + 1}) on a "
                 f"{self.tau1.size} x {self.tau2.size} grid up to ({num(self.tau1.max())}, "

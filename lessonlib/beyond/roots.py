@@ -94,7 +94,6 @@ class _Problem:
 
 
 def _dde(system: _System) -> _Dde:
-    """Return the system meant (an Example stands for its ``.system``), or raise naming it."""
     if isinstance(system, LinearDDE):
         return system
     try:
@@ -261,7 +260,6 @@ def _take(values: np.ndarray, mult: np.ndarray, k: int) -> int:
 
 
 def _simple(s: np.ndarray, mu: np.ndarray, idx: Any) -> list[tuple]:
-    """Return ``(root, 1, 0.0)`` for the polished ``s[a]`` (real where the estimate is)."""
     return [(complex(s[a].real, 0.0) if mu[a].imag == 0 else complex(s[a]), 1, 0.0) for a in idx]
 
 
@@ -323,7 +321,6 @@ def _polished(p: _Problem, M: int, k: int) -> list[tuple] | str:
 
 
 def _attempt(p: _Problem, M: int, k: int, tau: np.ndarray) -> CharacteristicRoots | str:
-    """Return one collocation's roots, counted by the argument principle (or why not)."""
     if isinstance(found := _polished(p, M, k), str):
         return found
     found = sorted(found + [(z.conjugate(), m, r) for z, m, r in found if z.imag > 0],
@@ -444,8 +441,7 @@ def _eig_seconds(m: float) -> float:  # numpy's eigvals of a real m x m matrix: 
     return 3.0 * m ** 3 / _guard.FLOPS + 1e-4
 
 
-def _count_seconds(d: int, rho: float, tau_max: float) -> float:
-    """Return one count's seconds: about ``4 (3 (16 + 2d) + 2.5 rho tau)`` points, refined."""
+def _count_seconds(d: int, rho: float, tau_max: float) -> float:  # one argument-principle count
     return 4 * (3 * (16 + 2 * d) + 2.5 * (rho + 1) * tau_max) * (3 * d ** 3 / _guard.FLOPS + 2e-5)
 
 
@@ -461,7 +457,6 @@ def _plan(d: int, rho: float, tau_max: float, k: int) -> tuple[list[int], int, f
 
 
 def _estimate(system: _Dde, tau: np.ndarray, k: int = 6) -> tuple[str, float, float]:
-    """Return a description, the seconds and bytes of :func:`characteristic_roots`."""
     d, rho, tau_max = _dim(system), _rho_bound(system, tau), float(tau.max(initial=0.0))
     if rho * tau_max <= _TINY_DELAY:
         return f"the eigenvalues of {d} relative states", 3 * _eig_seconds(d), 32.0 * d * d
@@ -472,13 +467,15 @@ def _estimate(system: _Dde, tau: np.ndarray, k: int = 6) -> tuple[str, float, fl
 
 
 def _roots_seconds(system: _System, delays: ArrayLike, k: int = 6) -> tuple[float, float]:
-    """Return the estimated seconds and bytes of :func:`characteristic_roots` (nothing built)."""
     system = _dde(system)
     return _estimate(system, per_edge("delays", delays, system.r), integer("k", k, minimum=1))[1:]
 
 
 def characteristic_roots(system: _System, delays: ArrayLike, k: int = 6) -> CharacteristicRoots:
     r"""Return the ``k`` rightmost roots of eq. (7)'s ``det Delta(s) = 0``, certified.
+
+    Raises ``ValueError`` naming a bad argument (``_guard.TooLarge`` above the cost limits),
+    ``RuntimeError`` if not even the rightmost roots can be certified.
 
     Parameters
     ----------
@@ -488,11 +485,6 @@ def characteristic_roots(system: _System, delays: ArrayLike, k: int = 6) -> Char
         Constant delays ``tau_k >= 0`` in Procedure 1 order (a scalar: all equal).
     k : int
         How many roots (ties and multiple roots: :class:`CharacteristicRoots`).
-
-    Raises
-    ------
-    ValueError, RuntimeError
-        A bad argument, named (``_guard.TooLarge`` above the cost limits); nothing certified.
 
     Examples
     --------
@@ -509,7 +501,6 @@ def characteristic_roots(system: _System, delays: ArrayLike, k: int = 6) -> Char
 
 
 def _roots(system: _Dde, tau: np.ndarray, k: int) -> CharacteristicRoots:
-    """Return :func:`characteristic_roots` (arguments checked): growing ``M`` until one passes."""
     p = _problem(system, tau)
     if p.tau.size and p.rho * p.tau_max <= _TINY_DELAY:
         p = _Problem(p.A0 + p.Ak.sum(axis=0), p.Ak[:0], p.tau[:0])
