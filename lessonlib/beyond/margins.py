@@ -277,8 +277,7 @@ def _period(d: np.ndarray, max_den: int = 64) -> float:
 
 
 def _eig(p: rt._Problem, phi: np.ndarray) -> np.ndarray:
-    return np.linalg.eigvals(p.A0 + rt._combine(np.exp(-1j * np.multiply.outer(phi, p.tau)),
-                                                p.Ak))
+    return np.linalg.eigvals(p.A0 + rt._combine(np.exp(-1j * np.outer(phi, p.tau)), p.Ak))
 
 
 def _q1(ev: np.ndarray) -> np.ndarray:  # eigenvalues in the open first quadrant

@@ -54,10 +54,6 @@ def _combine(E: np.ndarray, Ak: np.ndarray) -> np.ndarray:
     return (E.real @ A + 1j * (E.imag @ A) if split else E @ A).reshape(E.shape[:-1] + Ak.shape[1:])
 
 
-def _mv(A: np.ndarray, x: np.ndarray) -> np.ndarray:  # a stack of matrices times vectors
-    return np.einsum("pab,pb->pa", A, x)
-
-
 class _Problem:
     """``det Delta(s) = 0``, one term per distinct delay; ``Re s >= 0`` gives ``|s| <= rho``."""
 
@@ -81,14 +77,12 @@ class _Problem:
 
     def scale(self, s: ArrayLike) -> np.ndarray:  # a bound on ||Delta(s)||
         s = np.asarray(s, dtype=complex)
-        return np.abs(s) + self.norms[0] + np.exp(-np.multiply.outer(s.real, self.tau)) @ \
-            self.norms[1]
+        return np.abs(s) + self.norms[0] + np.exp(-np.outer(s.real, self.tau)) @ self.norms[1]
 
     def delta(self, s: ArrayLike, derivative: bool = False) -> np.ndarray:
         """Return ``Delta(s)`` or ``Delta'(s) = I + sum_k tau_k A_k e^{-s tau_k}`` at each ``s``."""
         s = np.asarray(s, dtype=complex)
-        out = _combine(np.exp(-np.multiply.outer(s, self.tau)) * (self.tau if derivative
-                                                                  else -1.0), self.Ak)
+        out = _combine(np.exp(-np.outer(s, self.tau)) * (self.tau if derivative else -1.0), self.Ak)
         return np.eye(self.d) + out if derivative else s[..., None, None] * np.eye(self.d) - \
             self.A0 + out
 
@@ -179,9 +173,9 @@ def _newton(p: _Problem, s0: np.ndarray, maxit: int = 12) -> tuple:
             if (idx := np.flatnonzero(active)).size == 0:
                 break
             J[idx, :d, :d] = Dl = p.delta(s[idx])
-            J[idx, :d, d] = _mv(p.delta(s[idx], True), v[idx])
-            F = np.concatenate([_mv(Dl, v[idx]), np.einsum("pa,pa->p", c[idx].conj(), v[idx])[
-                :, None] - 1], 1)
+            J[idx, :d, d] = np.einsum("pab,pb->pa", p.delta(s[idx], True), v[idx])
+            F = np.concatenate([np.einsum("pab,pb->pa", Dl, v[idx]), np.einsum(
+                "pa,pa->p", c[idx].conj(), v[idx])[:, None] - 1], 1)
             try:
                 step = np.linalg.solve(J[idx], -F[..., None])[..., 0]
             except np.linalg.LinAlgError:  # one at a time: a singular Jacobian stops only its s
@@ -194,7 +188,7 @@ def _newton(p: _Problem, s0: np.ndarray, maxit: int = 12) -> tuple:
             v[idx], s[idx] = v[idx] + step[:, :d], s[idx] + step[:, d]
             tiny = np.abs(step[:, d]) <= 1e-13 * np.maximum(1.0, p.scale(s[idx]))
             small[idx], active[idx[tiny]] = tiny, False
-        res = np.linalg.norm(_mv(p.delta(s), v), axis=1) / (
+        res = np.linalg.norm(np.einsum("pab,pb->pa", p.delta(s), v), axis=1) / (
             p.scale(s) * np.maximum(np.linalg.norm(v, axis=1), 1e-300))
     return s, res, small & np.isfinite(s) & (res <= 1e-11)
 
