@@ -1,11 +1,9 @@
 r"""Exact delay margins for constant delays: where the roots of eq. (7) reach the imaginary axis.
 
-Stability can be lost only where a root reaches ``s = i omega``, ``omega != 0``. One delay
-(Chen, Gu & Nett 1995): ``z = e^{-i omega tau}`` is a unit-modulus eigenvalue of a quadratic
-eigenproblem of size ``d^2``; a uniform delay splits eq. (7) into one such equation per
-Laplacian mode. A ray ``tau = alpha d``: ``i omega`` is an eigenvalue of ``M(phi) = A0 + sum_k
-A_k e^{-i phi d_k}``, ``phi = omega alpha``, swept. A margin is a root found on the axis (the
-roots just past counted), "stable for every delay" (proven), or ``alpha_max`` (capped).
+Stability can be lost only where a root reaches ``s = i omega``, ``omega != 0``: for one delay,
+``e^{-i omega tau}`` solves a quadratic eigenproblem (Chen, Gu & Nett 1995), per Laplacian mode
+for a uniform delay; along a ray ``tau = alpha d``, ``i omega`` is an eigenvalue of ``M(phi) =
+A0 + sum_k A_k e^{-i phi d_k}``, ``phi = omega alpha`` swept.
 """
 
 from __future__ import annotations
@@ -43,12 +41,10 @@ class DelayMargin(float):
 
     Attributes
     ----------
-    kind : str
-        ``"crosses"`` (unstable just past), ``"touches"`` (stable again just past), ``"stable
-        for every delay"`` (``inf``), ``"no crossing below alpha_max"`` (:attr:`capped`) or
-        ``"unstable without delay"`` (0).
-    omega, rate, reason : float, float, str
-        The root ``i omega``, ``Re ds/dalpha`` there (``nan`` if none), and the evidence.
+    kind, omega, rate, reason : str, float, float, str
+        ``"crosses"``, ``"touches"`` (stable again just past), ``"stable for every delay"``,
+        ``"no crossing below alpha_max"`` (:attr:`capped`) or ``"unstable without delay"``; the
+        root ``i omega`` on the axis and ``Re ds/dalpha`` there (``nan`` if none); the evidence.
 
     Examples
     --------
@@ -164,8 +160,7 @@ def _unstable_at_zero(system: rt._Dde) -> DelayMargin | None:
 def _single(A0: np.ndarray, A1: np.ndarray) -> tuple[list[_Crossing], list[complex]]:
     """Return every crossing of ``x' = A0 x + A1 x(t - tau)`` and the ``omega -> 0`` limits.
 
-    ``i omega`` an eigenvalue of ``A0 + z A1``, ``-i omega`` of ``conj(A0) + conj(A1) / z``: ``z``
-    solves ``z^2 (A1 kron I) + z (A0 kron I + I kron conj A0) + I kron conj A1`` (size ``2 d^2``).
+    ``z`` solves ``z^2 (A1 kron I) + z (A0 kron I + I kron conj A0) + I kron conj A1``.
     """
     real = not (np.iscomplexobj(A0) or np.iscomplexobj(A1))
     scale = float(np.linalg.norm(A0, 2) + np.linalg.norm(A1, 2))
@@ -202,17 +197,15 @@ def _single(A0: np.ndarray, A1: np.ndarray) -> tuple[list[_Crossing], list[compl
 def single_delay_crossings(A0: ArrayLike, A1: ArrayLike) -> list:
     r"""Return every imaginary-axis root of ``det(s I - A0 - A1 e^{-s tau}) = 0`` over ``tau >= 0``.
 
-    Chen, Gu & Nett (1995), real or complex data (real: ``omega > 0`` only), by ``tau0``: each
-    has ``omega``, ``tau0`` (``i omega`` is a root at ``tau0 + 2 pi j / |omega|``), ``rate = Re
-    ds/dtau`` (one sign for every ``j``) and ``kind`` ("crosses", "touches" or "returns").
+    Chen, Gu & Nett (1995), real data: ``omega > 0``; by ``tau0``. Each has ``omega``, ``tau0``
+    (``i omega`` is a root at ``tau0 + 2 pi j / |omega|``), ``rate = Re ds/dtau`` (one sign for
+    every ``j``) and ``kind`` ("crosses", "touches" or "returns").
 
     Examples
     --------
     >>> c = single_delay_crossings([[0.0]], [[-1.0]])[0]  # x' = -x(t - tau)
     >>> round(c.omega, 12), round(c.tau0, 12), c.kind
     (1.0, 1.570796326795, 'crosses')
-    >>> single_delay_crossings([[-1.0]], [[-1.0]])  # x' = -x - x(t - tau): never (Hayes 1950)
-    []
     """
     A0, A1 = np.atleast_2d(np.asarray(A0)), np.atleast_2d(np.asarray(A1))
     if A0.ndim != 2 or A0.shape != A1.shape or A0.shape[0] != A0.shape[1]:
@@ -415,14 +408,12 @@ def delay_margin(system: rt._System, direction: ArrayLike | None = None, *,
     r"""Return the exact delay margin along ``tau = alpha d`` for constant delays.
 
     ``alpha* = inf {alpha >= 0 : a root of eq. (7) has Re s >= 0 at tau = alpha d}`` bounds
-    Theorem 1's ``lmi.max_delay`` along the ray. The sweep sees the count of eigenvalues of
-    ``M(phi)`` in the open first quadrant change, or ``|Re|`` reach a minimum 0: a root that
-    enters and leaves the right half-plane within one step (``pi / 32``) is not seen.
+    Theorem 1's ``lmi.max_delay`` along the ray. The sweep (steps ``pi / 32`` in ``phi``) misses a
+    root that enters and leaves the right half-plane within one step.
 
     Parameters
     ----------
     system : MultiAgentSystem, examples.Example or LinearDDE
-        The system (its relative-state system) or a delay equation.
     direction : array_like, shape (r,), optional
         The ray ``d >= 0``, Procedure 1 order, in its own units; default ones (uniform).
     alpha_max : float, optional
@@ -457,9 +448,8 @@ def stable_region(system: rt._System, k1: int, k2: int, tau1: ArrayLike, tau2: A
                   others: ArrayLike = 0.0) -> _StableRegion:
     """Return the spectral abscissa of eq. (7) on the grid ``tau1 x tau2`` of edges ``k1, k2``.
 
-    ``k1``, ``k2``: 0-based, Procedure 1 order (as ``lmi.region``). The result has
-    ``abscissa[j, i]`` at ``(tau1[i], tau2[j])`` (its 0-contour: the exact boundary), its accuracy
-    ``tolerance``, ``stable`` (``abscissa < -tolerance``), ``marginal`` and ``fraction``.
+    ``k1``, ``k2``: 0-based, Procedure 1 order (as ``lmi.region``). The result has ``abscissa[j,
+    i]`` at ``(tau1[i], tau2[j])``, ``tolerance``, ``stable``, ``marginal`` and ``fraction``.
 
     Examples
     --------

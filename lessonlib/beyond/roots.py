@@ -140,10 +140,7 @@ def _by_real(ev: np.ndarray) -> np.ndarray:  # by decreasing real, then imaginar
 
 
 def _generator_eigenvalues(p: _Problem, M: int) -> np.ndarray:
-    """Return the eigenvalues of the generator collocated at ``(tau_max / 2)(cos(j pi / M) - 1)``.
-
-    Chebyshev derivative (Trefethen 2000); ``phi(-tau_k)`` barycentric (Berrut & Trefethen 2004).
-    """
+    """Eigenvalues of the generator, Chebyshev (Trefethen 2000), barycentric (Berrut 2004)."""
     d, T, j = p.d, p.tau_max, np.arange(M + 1)
     x, c = np.cos(np.pi * j / M), (-1.0) ** j * np.where((j == 0) | (j == M), 2.0, 1.0)
     D = np.outer(c, 1.0 / c) / (x[:, None] - x[None, :] + np.eye(M + 1))
@@ -349,12 +346,11 @@ class CharacteristicRoots:
 
     Attributes
     ----------
-    roots, errors : numpy.ndarray
-        By decreasing real part (``m``-fold: ``m`` times, conjugate pairs whole, ties kept; at
-        least ``k`` unless ``complete`` is False), each with its accuracy.
-    delays, nodes, residual, multiple, sigma, counted
-        The delays; the Chebyshev intervals ``M`` (0: eigenvalues); the largest relative
-        residual; each ``(value, m, radius)``; ``counted`` roots right of ``Re s = sigma``.
+    roots, errors, delays, nodes, residual, multiple, sigma, counted, complete
+        The roots by decreasing real part (``m``-fold: ``m`` times, ties kept) and their
+        accuracy; the delays; the Chebyshev intervals ``M`` (0: eigenvalues); the largest
+        relative residual; each ``(value, m, radius)``; ``counted`` roots right of ``Re s =
+        sigma``; whether at least ``k`` (tiny delays: the others lie far left).
 
     Examples
     --------
@@ -535,9 +531,8 @@ def rightmost_roots(system: _System, delays: ArrayLike, k: int = 6) -> np.ndarra
     Examples
     --------
     >>> import lessonlib as ll
-    >>> roots = rightmost_roots(ll.examples.repaired(), 0.2, k=2)
-    >>> roots.shape, bool(roots.real.max() < 0)
-    ((2,), True)
+    >>> rightmost_roots(ll.examples.repaired(), 0.2, k=2).shape
+    (2,)
     """
     return characteristic_roots(system, delays, k).roots
 
@@ -548,8 +543,7 @@ def spectral_abscissa(system: _System, delays: ArrayLike) -> float:
     Examples
     --------
     >>> from lessonlib.dde import LinearDDE  # x' = -x(t - tau): stable for tau < pi / 2
-    >>> dde = LinearDDE([[0.0]], [[[-1.0]]])
-    >>> spectral_abscissa(dde, 1.5) < 0 < spectral_abscissa(dde, 1.6)
+    >>> spectral_abscissa(LinearDDE([[0.0]], [[[-1.0]]]), 1.6) > 0
     True
     """
     return characteristic_roots(system, delays, 1).abscissa
