@@ -9,9 +9,10 @@ A0 + sum_k A_k e^{-i phi d_k}``, ``phi = omega alpha`` swept.
 from __future__ import annotations
 
 import math
+from collections import namedtuple
 from fractions import Fraction
 from types import SimpleNamespace
-from typing import Any, NamedTuple
+from typing import Any
 
 import numpy as np
 import scipy.linalg
@@ -29,11 +30,10 @@ from . import roots as rt
 #: ``e`` in ``|z|`` moves it to ``omega ~ sqrt(e)``). ``|Re ds/dalpha| <= _RATE_TOL |ds/dalpha|``:
 #: a touch. Roots are counted at ``alpha (1 +- _STEP)``; the sweep seeks touches above
 #: ``_TOUCH_OMEGA rho``, solving ``_SWEEP_BATCH`` eigenproblems of ``M(phi)`` at once.
-_Z_TOL, _OMEGA_RES, _RATE_TOL, _STEP, _TOUCH_OMEGA = 1e-10, 1e-5, 1e-6, 1e-3, 1e-3
-_SWEEP_BATCH = 256
-_CROSSES, _TOUCHES, _NEVER, _CAPPED, _UNSTABLE = (
-    "crosses", "touches", "stable for every delay", "no crossing below alpha_max",
-    "unstable without delay")
+_Z_TOL, _OMEGA_RES, _RATE_TOL = 1e-10, 1e-5, 1e-6
+_STEP, _TOUCH_OMEGA, _SWEEP_BATCH = 1e-3, 1e-3, 256
+_CROSSES, _TOUCHES, _NEVER, _CAPPED, _UNSTABLE = "crosses", "touches", "stable for every delay", \
+    "no crossing below alpha_max", "unstable without delay"
 
 
 class DelayMargin(float):
@@ -69,11 +69,8 @@ class DelayMargin(float):
         return f"DelayMargin({float(self)!r}, {self.kind}: {self.reason})"
 
 
-class _Crossing(NamedTuple):  # a root i omega at tau0 + 2 pi j / |omega|, Re ds/dtau at tau0
-    omega: float
-    tau0: float
-    rate: float
-    kind: str
+#: A root ``i omega`` at ``tau0 + 2 pi j / |omega|``, ``rate = Re ds/dtau`` at ``tau0``, its kind.
+_Crossing = namedtuple("_Crossing", "omega tau0 rate kind")
 
 
 def _rate(A0: np.ndarray, Ak: np.ndarray, d: np.ndarray, alpha: float, omega: float) -> tuple:

@@ -93,9 +93,8 @@ def _dde(system: _System) -> _Dde:
     try:
         system = as_system(system)
     except ValueError:
-        raise ValueError("system must be a lessonlib.MultiAgentSystem, an examples.Example "
-                         f"(whose .system is used) or a LinearDDE; got {type(system).__name__}"
-                         ) from None
+        raise ValueError("system must be a lessonlib.MultiAgentSystem, an examples.Example (whose "
+                         f".system is used) or a LinearDDE; got {type(system).__name__}") from None
     if system.N < 2:
         raise ValueError("a single agent has no relative state (N = 1): nothing to analyse")
     return system
@@ -140,7 +139,7 @@ def _by_real(ev: np.ndarray) -> np.ndarray:  # by decreasing real, then imaginar
 
 
 def _generator_eigenvalues(p: _Problem, M: int) -> np.ndarray:
-    """Eigenvalues of the generator, Chebyshev (Trefethen 2000), barycentric (Berrut 2004)."""
+    """Return the generator's eigenvalues (Trefethen 2000; barycentric: Berrut & Trefethen 2004)."""
     d, T, j = p.d, p.tau_max, np.arange(M + 1)
     x, c = np.cos(np.pi * j / M), (-1.0) ** j * np.where((j == 0) | (j == M), 2.0, 1.0)
     D = np.outer(c, 1.0 / c) / (x[:, None] - x[None, :] + np.eye(M + 1))
@@ -198,8 +197,7 @@ def _phase_change(p: _Problem, path: np.ndarray) -> float | None:
         if np.any(sign == 0) or not np.all(np.isfinite(D)):
             return None
         with contextlib.suppress(np.linalg.LinAlgError):
-            return sign, np.abs(np.trace(np.linalg.solve(D, p.delta(pts, True)), axis1=1,
-                                         axis2=2))
+            return sign, np.abs(np.trace(np.linalg.solve(D, p.delta(pts, True)), axis1=1, axis2=2))
         return None
 
     pts, top = np.asarray(path, dtype=complex), 20 * len(path) + 2000
