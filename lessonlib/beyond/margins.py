@@ -27,9 +27,8 @@ from . import roots as rt
 
 #: ``det(A0 + z A1) = 0``, ``||z| - 1| <= _Z_TOL``, ``z != 1``: an ``omega -> 0`` limit, and so
 #: is a solution within ``_OMEGA_RES (||A0|| + ||A1||)`` of ``omega = 0`` next to it (an error
-#: ``e`` in ``|z|`` moves it to ``omega ~ sqrt(e)``). ``|Re ds/dalpha| <= _RATE_TOL |ds/dalpha|``:
-#: a touch. Roots are counted at ``alpha (1 +- _STEP)``; the sweep seeks touches above
-#: ``_TOUCH_OMEGA rho``, solving ``_SWEEP_BATCH`` eigenproblems of ``M(phi)`` at once.
+#: ``e`` in ``|z|`` moves it to ``omega ~ sqrt(e)``); a touch: ``|Re ds/dalpha| <= _RATE_TOL |ds/
+#: dalpha|``; roots counted at ``alpha (1 +- _STEP)``; touches sought above ``_TOUCH_OMEGA rho``.
 _Z_TOL, _OMEGA_RES, _RATE_TOL = 1e-10, 1e-5, 1e-6
 _STEP, _TOUCH_OMEGA, _SWEEP_BATCH = 1e-3, 1e-3, 256
 _CROSSES, _TOUCHES, _NEVER, _CAPPED, _UNSTABLE = "crosses", "touches", "stable for every delay", \
@@ -317,8 +316,7 @@ def _touches(p: rt._Problem, grid: np.ndarray, ev: np.ndarray, scale: float) -> 
 def _sweep(p: rt._Problem, phi_end: float) -> list[tuple[float, float, float]]:
     """Return crossings, touches ``(alpha, omega, phi)``, ``0 < phi <= phi_end`` (pi/32 steps)."""
     h, scale, rho = math.pi / 32 / float(p.tau.max()), max(1.0, p.rho), p.rho
-    found: list[tuple[float, float, float]] = []
-    best, start, c_prev = math.inf, 0.0, int(_q1(_eig(p, np.zeros(1)))[0])
+    found, best, start, c_prev = [], math.inf, 0.0, int(_q1(_eig(p, np.zeros(1)))[0])
     while start < phi_end and start <= best * rho:  # phi = omega alpha <= rho alpha
         grid = np.minimum(start + h * np.arange(-1, _SWEEP_BATCH + 1), phi_end)
         ev = _eig(p, grid)  # one point before start: a touch there has neighbours both sides

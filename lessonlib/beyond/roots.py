@@ -31,12 +31,11 @@ _System = Union["MultiAgentSystem", "Example", "LinearDDE"]  # what every functi
 _Dde = MultiAgentSystem | LinearDDE  # ... once checked
 
 _EPS = float(np.finfo(float).eps)
-#: First ``M`` (grown by half, up to at least ``_M_MIN_TOP``); accuracy: of a simple root, times
-#: ``||Delta(s)||``'s bound; of an eigenvalue without delay, times ``eps ||A|| cond_i``.
+#: The first ``M`` and the least top ``M``; a simple root's accuracy (times ``||Delta(s)||``'s
+#: bound) and an eigenvalue's (times ``eps ||A|| cond_i``); the ``rho tau_max`` below which the
+#: delays act as zero (Rouche: other roots have ``Re s < -log(1 / (rho tau)) / tau``) and below
+#: which the seeds are the eigenvalues of ``A0 + sum_k A_k``; a cluster; how far Newton may move.
 _NODES_START, _M_MIN_TOP, _ROOT_RTOL, _EIG_FACTOR = 12, 400, 1e-10, 100.0
-#: ``rho tau_max`` below ``_TINY_DELAY``: no delay (by Rouche the other roots have ``Re s <
-#: -log(1 / (rho tau)) / tau``); below ``_SHORT_DELAY``: seeds from ``A0 + sum_k A_k``. Estimates
-#: closer than ``_CLUSTER_TOL`` (relative) form a cluster; Newton may move one ``_MOVE_TOL``.
 _TINY_DELAY, _SHORT_DELAY, _CLUSTER_TOL, _MOVE_TOL = 1e-12, 1e-6, 1e-2, 1e-4
 _STABLE, _UNSTABLE, _MARGINAL = "stable", "unstable", "marginal (not decidable at this accuracy)"
 
@@ -79,8 +78,7 @@ class _Problem:
         s = np.asarray(s, dtype=complex)
         return np.abs(s) + self.norms[0] + np.exp(-np.outer(s.real, self.tau)) @ self.norms[1]
 
-    def delta(self, s: ArrayLike, derivative: bool = False) -> np.ndarray:
-        """Return ``Delta(s)`` or ``Delta'(s) = I + sum_k tau_k A_k e^{-s tau_k}`` at each ``s``."""
+    def delta(self, s: ArrayLike, derivative: bool = False) -> np.ndarray:  # or Delta'(s)
         s = np.asarray(s, dtype=complex)
         out = _combine(np.exp(-np.outer(s, self.tau)) * (self.tau if derivative else -1.0), self.Ak)
         return np.eye(self.d) + out if derivative else s[..., None, None] * np.eye(self.d) - \
