@@ -1,9 +1,8 @@
 r"""Exact delay margins for constant delays: where the roots of eq. (7) reach the imaginary axis.
 
-Stability can be lost only where a root reaches ``s = i omega``, ``omega != 0``: for one delay,
-``e^{-i omega tau}`` solves a quadratic eigenproblem (Chen, Gu & Nett 1995), per Laplacian mode
-for a uniform delay; along a ray ``tau = alpha d``, ``i omega`` is an eigenvalue of ``M(phi) =
-A0 + sum_k A_k e^{-i phi d_k}``, ``phi = omega alpha`` swept.
+Stability is lost where a root reaches ``s = i omega != 0``: ``e^{-i omega tau}`` solves a quadratic
+eigenproblem (Chen, Gu & Nett 1995) per Laplacian mode for a uniform delay; along ``tau = alpha d``,
+``i omega`` is an eigenvalue of ``M(phi) = A0 + sum_k A_k e^{-i phi d_k}``, ``phi = omega alpha``.
 """
 
 from __future__ import annotations
@@ -41,9 +40,8 @@ class DelayMargin(float):
     Attributes
     ----------
     kind, omega, rate, reason : str, float, float, str
-        ``"crosses"``, ``"touches"`` (stable again just past), ``"stable for every delay"``,
-        ``"no crossing below alpha_max"`` (:attr:`capped`) or ``"unstable without delay"``; the
-        root ``i omega`` on the axis and ``Re ds/dalpha`` there (``nan`` if none); the evidence.
+        "crosses", "touches" (stable again just past), "stable for every delay", "no crossing
+        below alpha_max" or "unstable without delay"; ``i omega``, ``Re ds/dalpha``; evidence.
 
     Examples
     --------
@@ -68,8 +66,7 @@ class DelayMargin(float):
         return f"DelayMargin({float(self)!r}, {self.kind}: {self.reason})"
 
 
-#: A root ``i omega`` at ``tau0 + 2 pi j / |omega|``, ``rate = Re ds/dtau`` at ``tau0``, its kind.
-_Crossing = namedtuple("_Crossing", "omega tau0 rate kind")
+_Crossing = namedtuple("_Crossing", "omega tau0 rate kind")  # i omega at tau0 + 2 pi j / |omega|
 
 
 def _rate(A0: np.ndarray, Ak: np.ndarray, d: np.ndarray, alpha: float, omega: float) -> tuple:
@@ -154,10 +151,7 @@ def _unstable_at_zero(system: rt._Dde) -> DelayMargin | None:
 
 
 def _single(A0: np.ndarray, A1: np.ndarray) -> tuple[list[_Crossing], list[complex]]:
-    """Return every crossing of ``x' = A0 x + A1 x(t - tau)`` and the ``omega -> 0`` limits.
-
-    ``z`` solves ``z^2 (A1 kron I) + z (A0 kron I + I kron conj A0) + I kron conj A1``.
-    """
+    """Return every crossing of ``x' = A0 x + A1 x(t - tau)`` and the ``omega -> 0`` limits."""
     real = not (np.iscomplexobj(A0) or np.iscomplexobj(A1))
     scale = float(np.linalg.norm(A0, 2) + np.linalg.norm(A1, 2))
     if not np.any(A1):
@@ -166,7 +160,7 @@ def _single(A0: np.ndarray, A1: np.ndarray) -> tuple[list[_Crossing], list[compl
     limits = [complex(z) for z in z0[np.isfinite(z0)] if abs(abs(z) - 1) <= _Z_TOL < abs(z - 1)]
     n, eye = A0.shape[0], np.eye(A0.shape[0])
     Z, I2 = np.zeros((n * n, n * n)), np.eye(n * n)
-    Q1 = np.kron(A0, eye) + np.kron(eye, A0.conj())
+    Q1 = np.kron(A0, eye) + np.kron(eye, A0.conj())  # z^2 (A1 kron I) + z Q1 + I kron conj A1
     a, b = scipy.linalg.eig(np.block([[Z, I2], [-np.kron(eye, A1.conj()), -Q1]]),
                             np.block([[I2, Z], [Z, np.kron(A1, eye)]]), right=False,
                             homogeneous_eigvals=True)
@@ -193,9 +187,8 @@ def _single(A0: np.ndarray, A1: np.ndarray) -> tuple[list[_Crossing], list[compl
 def single_delay_crossings(A0: ArrayLike, A1: ArrayLike) -> list:
     r"""Return every imaginary-axis root of ``det(s I - A0 - A1 e^{-s tau}) = 0`` over ``tau >= 0``.
 
-    Chen, Gu & Nett (1995), real data: ``omega > 0``; by ``tau0``. Each has ``omega``, ``tau0``
-    (``i omega`` is a root at ``tau0 + 2 pi j / |omega|``), ``rate = Re ds/dtau`` (one sign for
-    every ``j``) and ``kind`` ("crosses", "touches" or "returns").
+    Chen, Gu & Nett (1995); by ``tau0``, each with ``omega`` (real data: ``> 0``), ``tau0`` (a root
+    at ``tau0 + 2 pi j / |omega|``), ``rate = Re ds/dtau`` and ``kind``: "crosses", "touches"...
 
     Examples
     --------
@@ -221,8 +214,7 @@ def _mode_seconds(system: rt._Dde) -> tuple[str, float]:
 def uniform_delay_margin(system: rt._System) -> DelayMargin:
     r"""Return the exact margin for one uniform constant delay, Laplacian mode by mode.
 
-    Eq. (7) is then similar to one block ``x' = A x - lambda_i BK x(t - tau)`` per eigenvalue of
-    ``Lbar`` (a LinearDDE: one, ``sum_k A_k``), each solved by :func:`single_delay_crossings`.
+    Eq. (7) is then one ``x' = A x - lambda_i BK x(t - tau)`` per eigenvalue of ``Lbar``.
 
     Examples
     --------
@@ -363,8 +355,7 @@ def _along(system: rt._Dde, d: np.ndarray, unit: float, alpha_max: float | None)
         return DelayMargin(phi_end / rho / unit, _CAPPED, reason="no root reaches the imaginary "
                            f"axis for alpha <= {num(phi_end / rho / unit, 6)} (the sweep's end)")
     alpha, omega, _ = found[0]
-    _guard.check("two counts of the roots at the margin", 2 * rt._count_seconds(
-        p.d, p.rho, alpha))
+    _guard.check("two counts of the roots at the margin", 2 * rt._count_seconds(p.d, p.rho, alpha))
     rate, size = _rate(p.A0, p.Ak, p.tau, alpha, omega)
     after = min([x[0] for x in found[1:]] + [math.inf])
     return _at_axis(lambda a: rt._problem(system, a * d), alpha, after, omega, rate, size,
@@ -392,8 +383,7 @@ def _ray(system: rt._System, direction: ArrayLike | None, alpha_max: Any, method
             method != "sweep" and uniform)
 
 
-def _margin_seconds(system: rt._System, direction: ArrayLike | None = None,
-                    alpha_max: float | None = None, method: str = "auto") -> tuple[float, float]:
+def _margin_seconds(system: rt._System, direction=None, alpha_max=None, method="auto") -> tuple:
     system, d, _, alpha_max, modes = _ray(system, direction, alpha_max, method)
     return (_mode_seconds(system)[1], 0.0) if modes else _sweep_plan(system, d, alpha_max)[3:5]
 
@@ -402,9 +392,8 @@ def delay_margin(system: rt._System, direction: ArrayLike | None = None, *,
                  alpha_max: float | None = None, method: str = "auto") -> DelayMargin:
     r"""Return the exact delay margin along ``tau = alpha d`` for constant delays.
 
-    ``alpha* = inf {alpha >= 0 : a root of eq. (7) has Re s >= 0 at tau = alpha d}`` bounds
-    Theorem 1's ``lmi.max_delay`` along the ray. The sweep (steps ``pi / 32`` in ``phi``) misses a
-    root that enters and leaves the right half-plane within one step.
+    ``inf {alpha >= 0 : a root of eq. (7) has Re s >= 0}`` bounds Theorem 1's ``lmi.max_delay``;
+    the sweep (steps ``pi / 32``) misses a root in and out of ``Re s > 0`` within one step.
 
     Parameters
     ----------
@@ -419,11 +408,10 @@ def delay_margin(system: rt._System, direction: ArrayLike | None = None, *,
 
     Examples
     --------
-    >>> import math
     >>> from lessonlib.dde import LinearDDE  # x' = -x(t - tau): pi / 2 (Hayes 1950)
     >>> m = delay_margin(LinearDDE([[0.0]], [[[-1.0]]]))
-    >>> round(m / (math.pi / 2), 12), m.kind, round(m.omega, 12)
-    (1.0, 'crosses', 1.0)
+    >>> round(m, 12), m.kind, round(m.omega, 12)
+    (1.570796326795, 'crosses', 1.0)
     """
     system, d, unit, alpha_max, modes = _ray(system, direction, alpha_max, method)
     if modes:
@@ -443,8 +431,8 @@ def stable_region(system: rt._System, k1: int, k2: int, tau1: ArrayLike, tau2: A
                   others: ArrayLike = 0.0) -> _StableRegion:
     """Return the spectral abscissa of eq. (7) on the grid ``tau1 x tau2`` of edges ``k1, k2``.
 
-    ``k1``, ``k2``: 0-based, Procedure 1 order (as ``lmi.region``). The result has ``abscissa[j,
-    i]`` at ``(tau1[i], tau2[j])``, ``tolerance``, ``stable``, ``marginal`` and ``fraction``.
+    ``k1``, ``k2``: 0-based, Procedure 1 order (as ``lmi.region``). The result has ``abscissa``
+    (``[j, i]`` at ``(tau1[i], tau2[j])``), ``tolerance``, ``stable``, ``marginal``, ``fraction``.
 
     Examples
     --------

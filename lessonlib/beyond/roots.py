@@ -1,9 +1,8 @@
 r"""The exact oracle for constant delays: the rightmost characteristic roots of eq. (7), certified.
 
-Eq. (7) (Lemma 1) is exponentially stable (consensus) exactly when every root of ``det Delta(s)
-= 0``, ``Delta(s) = s I - A0 - sum_k A_k e^{-s tau_k}``, has ``Re s < 0``. Collocation of the
-generator (Breda, Maset & Vermiglio 2005) estimates the roots, Newton's method polishes them and
-argument-principle counts certify that none is missed (``docs/methods.md``, section 3).
+Eq. (7) is stable (consensus) exactly when every root of ``det(s I - A0 - sum_k A_k e^{-s
+tau_k}) = 0`` has ``Re s < 0``: collocation (Breda, Maset & Vermiglio 2005) estimates the roots,
+Newton polishes them, argument-principle counts certify that none is missed (docs/methods.md).
 """
 
 from __future__ import annotations
@@ -225,8 +224,7 @@ def _count_right_of(p: _Problem, sigma: float) -> int | None:
     if sigma > R:
         return 0
     X, Y, n = max(R, sigma) * 1.25 + 1.0, R * 1.25 + 1.0, 16 + 2 * p.d
-    real = not (np.iscomplexobj(p.A0) or np.iscomplexobj(p.Ak))
-    lo = 0.0 if real else -Y
+    lo = 0.0 if (real := not (np.iscomplexobj(p.A0) or np.iscomplexobj(p.Ak))) else -Y
     corners = [complex(X, lo), complex(X, Y), complex(sigma, Y), complex(sigma, lo)]
     counts = [n, n, n + 2 * (Y - lo) * p.tau_max]  # ~12 points a turn of exp(-s tau_max)
     if not real:
@@ -343,10 +341,9 @@ class CharacteristicRoots:
     Attributes
     ----------
     roots, errors, delays, nodes, residual, multiple, sigma, counted, complete
-        The roots by decreasing real part (``m``-fold: ``m`` times, ties kept) and their
-        accuracy; the delays; the Chebyshev intervals ``M`` (0: eigenvalues); the largest
-        relative residual; each ``(value, m, radius)``; ``counted`` roots right of ``Re s =
-        sigma``; whether at least ``k`` (tiny delays: the others lie far left).
+        The roots by decreasing real part (``m``-fold: ``m`` times) and their accuracy; the
+        delays; ``M`` (0: eigenvalues); the largest relative residual; each ``(value, m,
+        radius)``; ``counted`` roots right of ``Re s = sigma``; whether ``k`` were found.
 
     Examples
     --------
@@ -460,8 +457,7 @@ def _roots_seconds(system: _System, delays: ArrayLike, k: int = 6) -> tuple[floa
 def characteristic_roots(system: _System, delays: ArrayLike, k: int = 6) -> CharacteristicRoots:
     r"""Return the ``k`` rightmost roots of eq. (7)'s ``det Delta(s) = 0``, certified.
 
-    Raises ``ValueError`` naming a bad argument (``_guard.TooLarge`` above the cost limits),
-    ``RuntimeError`` if not even the rightmost roots can be certified.
+    Raises ``ValueError`` (a bad argument, named; ``TooLarge`` above the cost) or ``RuntimeError``.
 
     Parameters
     ----------
@@ -474,9 +470,8 @@ def characteristic_roots(system: _System, delays: ArrayLike, k: int = 6) -> Char
 
     Examples
     --------
-    >>> import math
     >>> from lessonlib.dde import LinearDDE  # x' = -x(t - 1/e): the double root -e
-    >>> res = characteristic_roots(LinearDDE([[0.0]], [[[-1.0]]]), 1 / math.e, k=2)
+    >>> res = characteristic_roots(LinearDDE([[0.0]], [[[-1.0]]]), 0.36787944117144233, k=2)
     >>> [(round(z.real, 6), m) for z, m, _ in res.multiple]
     [(-2.718282, 2)]
     """
