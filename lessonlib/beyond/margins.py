@@ -152,8 +152,7 @@ def _unstable_at_zero(system: rt._Dde) -> DelayMargin | None:
 
 def _single(A0: np.ndarray, A1: np.ndarray) -> tuple[list[_Crossing], list[complex]]:
     """Return every crossing of ``x' = A0 x + A1 x(t - tau)`` and the ``omega -> 0`` limits."""
-    real = not (np.iscomplexobj(A0) or np.iscomplexobj(A1))
-    scale = float(np.linalg.norm(A0, 2) + np.linalg.norm(A1, 2))
+    real, scale = np.isrealobj(A0 + A1), float(np.linalg.norm(A0, 2) + np.linalg.norm(A1, 2))
     if not np.any(A1):
         return [], []
     z0 = scipy.linalg.eig(A0, -A1, right=False)

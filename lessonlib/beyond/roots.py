@@ -27,10 +27,10 @@ from ..verdict import Verdict
 if TYPE_CHECKING:
     from ..examples import Example
 _System = Union["MultiAgentSystem", "Example", "LinearDDE"]  # what every function takes
-_Dde = MultiAgentSystem | LinearDDE  # ... once checked
+_Dde = MultiAgentSystem | LinearDDE  # ... once checked by _dde
 
 _EPS = float(np.finfo(float).eps)
-#: The first ``M`` and the least top ``M``; a simple root's accuracy (times ``||Delta(s)||``'s
+#: The first ``M`` and a floor on the last; a simple root's accuracy (times ``||Delta(s)||``'s
 #: bound) and an eigenvalue's (times ``eps ||A|| cond_i``); the ``rho tau_max`` below which the
 #: delays act as zero (Rouche: other roots have ``Re s < -log(1 / (rho tau)) / tau``) and below
 #: which the seeds are the eigenvalues of ``A0 + sum_k A_k``; a cluster; how far Newton may move.
@@ -457,7 +457,8 @@ def _roots_seconds(system: _System, delays: ArrayLike, k: int = 6) -> tuple[floa
 def characteristic_roots(system: _System, delays: ArrayLike, k: int = 6) -> CharacteristicRoots:
     r"""Return the ``k`` rightmost roots of eq. (7)'s ``det Delta(s) = 0``, certified.
 
-    Raises ``ValueError`` (a bad argument, named; ``TooLarge`` above the cost) or ``RuntimeError``.
+    Raises ``ValueError`` naming a bad argument (``TooLarge``: over the cost limits), or
+    ``RuntimeError`` if not even the rightmost roots can be certified.
 
     Parameters
     ----------
