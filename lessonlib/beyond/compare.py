@@ -136,7 +136,7 @@ def compare(system: MultiAgentSystem, directions: Iterable[ArrayLike] | None = N
         raise ValueError("directions is empty: give at least one ray d")
     pairs = _forms(forms)
     _guard.check(f"comparing {len(pairs)} forms on {len(dirs)} rays", sum(
-        margins.margin_seconds(system, d)[0] for d in dirs) + len(dirs) * sum(
+        margins._margin_seconds(system, d)[0] for d in dirs) + len(dirs) * sum(
         lmi._search_checks(100.0, tol) * lmi._check_seconds(system, lmi.as_form(v), s)[0]
         for v, s in pairs))
     rays = []
@@ -219,7 +219,7 @@ def slice_regions(system: MultiAgentSystem, mu: ArrayLike, k1: int = 0, k2: int 
 
     fine = np.linspace(0.0, np.pi / 2, exact_rays)
     _guard.check(f"the exact region on {exact_rays} rays", sum(
-        margins.margin_seconds(system, ray(q))[0] for q in fine[:: max(1, exact_rays // 4)])
+        margins._margin_seconds(system, ray(q))[0] for q in fine[:: max(1, exact_rays // 4)])
         * exact_rays / len(fine[:: max(1, exact_rays // 4)]))
     certified = {form_name((v, s)): lmi.region(system, mu, k1, k2, n_rays, v, s, tol)
                  for v, s in pairs}
@@ -268,7 +268,7 @@ def worst_in_box(system: MultiAgentSystem, taubar: ArrayLike, points: int = 2) -
     tb = per_edge("taubar", taubar, system.r)
     points = integer("points", points, minimum=2)
     _guard.check(f"{points ** len(tb)} grid points of the box",
-                 points ** len(tb) * roots.roots_seconds(system, tb, 1)[0])
+                 points ** len(tb) * roots._roots_seconds(system, tb, 1)[0])
     worst, deciding, rank = (tb, -math.inf), None, -1
     for tau in itertools.product(*(np.linspace(0.0, t, points) for t in tb)):
         found = roots.characteristic_roots(system, np.array(tau), 1)
