@@ -28,7 +28,9 @@ def _stacks() -> list[tuple[np.ndarray]]:
 
 @exercise("02.1", "write the relative states z", max_score=2, value=False)
 def check_relative_states(relative_states: Any) -> list:
-    """Exercise 02.1: ``relative_states(x)``: ``z_i = x_1 - x_{i+1}`` from ``x`` (N x n).
+    """Check exercise 02.1.
+
+    ``relative_states(x)``, ``z_i`` from ``x`` (N x n): run on six random states.
 
     Examples
     --------
@@ -38,51 +40,54 @@ def check_relative_states(relative_states: Any) -> list:
     return outputs(relative_states, "relative_states(x)", _states(), [lemma1.to_relative])
 
 
-@check_relative_states.scores
-def _score_relative_states(data: list) -> Mark:
-    return cases_mark(data, _states(), lemma1.to_relative, 2, "random states", {
+check_relative_states.scores(lambda data: cases_mark(
+    data, _states(), lemma1.to_relative, 2, "random states", {
         "the sign is reversed: z_i = x_1 - x_(i+1)": lambda x: -lemma1.to_relative(x),
         "those are differences of neighbours in the list; every z_i is measured from agent 1":
-            lambda x: x[:-1] - x[1:]})
+            lambda x: x[:-1] - x[1:]}))
 
 
 @exercise("02.2", "write Lemma 1's reduced Laplacians", max_score=2, value=False)
 def check_reduced_laplacians(reduced_laplacians: Any) -> list:
-    """Exercise 02.2: ``reduced_laplacians(Lk)``: ``Lbar_k = U L_k W`` for a stack ``(r, N, N)``.
+    """Check exercise 02.2.
+
+    ``reduced_laplacians(Lk)``, ``Lbar_k`` for a stack ``(r, N, N)``: six random digraphs.
 
     Examples
     --------
-    >>> import lessonlib as ll
-    >>> check_reduced_laplacians(ll.lemma1.reduced_laplacians).sentence.split(",")[0]
+    >>> check_reduced_laplacians(lemma1.reduced_laplacians).sentence.split(",")[0]
     'your function calls lessonlib.lemma1.reduced_laplacians'
     """
     return outputs(reduced_laplacians, "reduced_laplacians(Lk)", _stacks(),
                    [lemma1.reduced_laplacians, lemma1.U, lemma1.W])
 
 
-@check_reduced_laplacians.scores
-def _score_reduced_laplacians(data: list) -> Mark:
-    U = lemma1.U
-    return cases_mark(data, _stacks(), lemma1.reduced_laplacians, 2,
-                      "random digraphs of 2 to 6 agents", {
+check_reduced_laplacians.scores(lambda data: cases_mark(
+    data, _stacks(), lemma1.reduced_laplacians, 2, "random digraphs of 2 to 6 agents", {
         "every sign is reversed: check the sign of W = [0^T; -I]":
             lambda Lk: -lemma1.reduced_laplacians(Lk),
         "you have the transposes: the product is U L_k W, in that order":
             lambda Lk: np.swapaxes(lemma1.reduced_laplacians(Lk), 1, 2),
         "W is not U^T: look again at Lemma 1's W":
-            lambda Lk: U(Lk.shape[-1]) @ Lk @ U(Lk.shape[-1]).T})
+            lambda Lk: lemma1.U(Lk.shape[-1]) @ Lk @ lemma1.U(Lk.shape[-1]).T}))
 
 
 def _points() -> np.ndarray:
     return np.random.default_rng(23).uniform(-3, 3, (12, 3))
 
 
+def _call(fun: Any, point: np.ndarray) -> Any:
+    try:
+        return fun(*point)
+    except Exception as exc:
+        return {"error": str(exc)}
+
+
 @exercise("02.3", "trace and determinant of a mode", max_score=2)
 def check_mode_trace_and_determinant(trace: Any, det: Any) -> dict:
-    """Exercise 02.3: ``trace(lam, k1, k2)``, ``det(lam, k1, k2)`` of ``A - lam B [k1, k2]``.
+    """Check exercise 02.3.
 
-    The printed ``A``, ``B``; evaluated at random points, so any equivalent form counts; a
-    point each.
+    ``trace`` and ``det`` of ``A - lam B [k1, k2]``, at 12 random points: a point each.
 
     Examples
     --------
@@ -96,20 +101,12 @@ def check_mode_trace_and_determinant(trace: Any, det: Any) -> dict:
     return out
 
 
-def _call(fun: Any, point: np.ndarray) -> Any:
-    try:
-        return fun(*point)
-    except Exception as exc:
-        return {"error": str(exc)}
-
-
 @check_mode_trace_and_determinant.scores
 def _score_trace_det(data: dict) -> Mark:
-    A, B = examples.A_PAPER, examples.B_PAPER
-    ok = {}
-    for name, f in (("trace", np.trace), ("determinant", np.linalg.det)):
-        want = [f(A - lam * B @ np.array([[k1, k2]])) for lam, k1, k2 in _points()]
-        ok[name] = close(data[name], want, 1e-9)
+    mats = [examples.A_PAPER - lam * examples.B_PAPER @ np.array([[k1, k2]])
+            for lam, k1, k2 in _points()]
+    ok = {name: close(data[name], [f(M) for M in mats], 1e-9)
+          for name, f in (("trace", np.trace), ("determinant", np.linalg.det))}
     if all(ok.values()):
         return Mark(2, "both agree with numpy at 12 random (lambda, k1, k2).")
     wrong = " and ".join(name for name, good in ok.items() if not good)
@@ -121,13 +118,11 @@ def _score_trace_det(data: dict) -> Mark:
 def check_consensus_gain(K: Any) -> list:
     """Check exercise 02.4.
 
-    Exercise 02.4: a gain ``K`` (1 x 2) making every mode ``A - lambda_i BK`` of the
-    printed ``A``, ``B`` and graph Hurwitz; points in proportion to the Hurwitz modes.
+    A gain ``K`` (1 x 2) making every mode Hurwitz: points in proportion to the Hurwitz modes.
 
     Examples
     --------
-    >>> import lessonlib as ll
-    >>> check_consensus_gain(ll.examples.paper().system.K).evidence["score"]
+    >>> check_consensus_gain(examples.paper().system.K).evidence["score"]
     1
     """
     return matrix(K, (1, 2), "gain K (shape (1, 2))")
@@ -148,8 +143,7 @@ def _score_gain(data: list) -> Mark:
 def check_lqr_scale(scale: Any) -> float:
     """Check exercise 02.5.
 
-    Exercise 02.5: the smallest ``c`` with ``c lambda_i >= 1/2`` for every nonzero
-    ``lambda_i`` of :data:`TREE`.
+    The smallest scale ``c`` asked for :data:`TREE`, to a relative 2e-6.
 
     Examples
     --------

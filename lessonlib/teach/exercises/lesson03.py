@@ -19,8 +19,7 @@ H1, H2 = 0.3, 1.1
 def check_jensen_sides(lhs: Any, rhs: Any) -> list[float]:
     """Check exercise 03.1.
 
-    Exercise 03.1: both sides of Lemma 2, eq. (1), for ``z =`` :data:`W` on
-    ``[-GAMMA, 0]`` with :data:`X`; a point for each side.
+    Both sides of Lemma 2 for :data:`W` on ``[-GAMMA, 0]`` with :data:`X`: a point each.
 
     Examples
     --------
@@ -34,20 +33,21 @@ def check_jensen_sides(lhs: Any, rhs: Any) -> list[float]:
 def _score_sides(data: list[float]) -> Mark:
     (left, right), ref = data, iq.jensen(W, GAMMA, X, 0.0)
     scale = max(1.0, abs(ref.lhs), abs(ref.rhs))
-    ok_l, ok_r = abs(left - ref.lhs) <= 1e-6 * scale, abs(right - ref.rhs) <= 1e-6 * scale
+
+    def near(a: float, b: float) -> bool:
+        return abs(a - b) <= 1e-6 * scale
+
+    ok_l, ok_r = near(left, ref.lhs), near(right, ref.rhs)
     if ok_l and ok_r:
         return Mark(2, "and the gap, right minus left, is >= 0.")
-    hints = []
-    if not ok_l:
-        hints.append("the left-hand side is wrong: minus gamma times a non-negative integral"
-                     if left > 0 else "the left-hand side is wrong: is the factor gamma there?"
-                     if min(abs(left * GAMMA - ref.lhs), abs(left / GAMMA - ref.lhs))
-                     <= 1e-6 * scale else "the left-hand side is wrong: integrate "
-                     "zdot^T X zdot over [t - gamma, t]")
+    hints = [] if ok_l else ["the left-hand side is wrong: " + (
+        "minus gamma times a non-negative integral" if left > 0 else "is the factor gamma there?"
+        if near(left * GAMMA, ref.lhs) or near(left / GAMMA, ref.lhs) else
+        "integrate zdot^T X zdot over [t - gamma, t]")]
     if not ok_r:
-        hints.append("the right-hand side has the wrong sign" if abs(right + ref.rhs)
-                     <= 1e-6 * scale else "the right-hand side is wrong: the quadratic form of "
-                     "[[-X, X], [X, -X]] in (z(t), z(t - gamma))")
+        hints.append("the right-hand side has the wrong sign" if near(-right, ref.rhs) else
+                     "the right-hand side is wrong: the quadratic form of [[-X, X], [X, -X]] in "
+                     "(z(t), z(t - gamma))")
     return Mark(int(ok_l) + int(ok_r), "; ".join(hints))
 
 
@@ -67,24 +67,21 @@ def _gap_cases() -> list[tuple]:
 def check_split_gap_formula(formula: Any) -> list[float]:
     """Check exercise 03.2.
 
-    Exercise 03.2: a closed form ``gap(h1, h2, tau, v, Y)`` of Lemma 3's gap when
-    ``zdot = v``, against the quadrature on random cases (both ends included). A point for a
-    formula right up to a positive constant factor.
+    Lemma 3's gap in closed form for ``zdot = v``, on 8 random cases: a point if right up to
+    a positive factor.
 
     Examples
     --------
     >>> check_split_gap_formula(lambda *a: 0).evidence["score"]
     0
     """
-    gap = function(formula, "function gap(h1, h2, tau, v, Y)")
-    out = []
+    gap, out = function(formula, "function gap(h1, h2, tau, v, Y)"), []
     for case in _gap_cases():
         try:
-            out.append(number(gap(*case), "formula's value"))
-        except Hint:
-            raise
+            value = gap(*case)
         except Exception as exc:
             raise Hint(f"your function raised {type(exc).__name__}: {exc}") from None
+        out.append(number(value, "formula's value"))
     return out
 
 
@@ -107,8 +104,7 @@ def _score_gap(got: list[float]) -> Mark:
 def check_jensen_equality(z: Any, zdot: Any = None) -> dict:
     """Check exercise 03.3.
 
-    Exercise 03.3: a non-constant ``z`` (a VectorFunction, or ``z`` and ``zdot`` of one
-    number) for which Lemma 2 is an equality on ``[-1, 0]``.
+    A non-constant ``z`` (a VectorFunction, or ``z`` and ``zdot``) making Lemma 2 an equality.
 
     Examples
     --------
@@ -143,7 +139,9 @@ def _score_equality(data: dict) -> Mark:
 
 @exercise("03.4", "where Lemma 3 loses most", max_score=1)
 def check_widest_gap_delay(tau: Any) -> float:
-    """Exercise 03.4: the ``tau`` in ``[H1, H2]`` at which Lemma 3's gap is largest (affine z).
+    """Check exercise 03.4.
+
+    The ``tau`` in ``[H1, H2]`` where Lemma 3's gap is largest (affine z), to 1e-6 of ``H2``.
 
     Examples
     --------

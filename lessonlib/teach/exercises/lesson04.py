@@ -1,9 +1,4 @@
-"""Exercises of lesson 04 (Theorem 1): derivations checked on numbers, and pieces of the LMI.
-
-A derivation is a Python function, evaluated at seeded random points, so any equivalent form
-counts; the reference is computed independently (a finite difference of the functional, the
-numpy transcription of the LMI).
-"""
+"""Exercises of lesson 04 (Theorem 1): derivations checked on numbers, and pieces of the LMI."""
 
 from __future__ import annotations
 
@@ -44,8 +39,7 @@ def _v2_cases() -> list[tuple]:
 def check_derivative_of_V2(dV2: Any) -> list:
     """Check exercise 04.1.
 
-    Exercise 04.1: ``dV2(z_now, z_delayed, tau_rate, Q)``, d/dt of one V_2 term,
-    ``int_{t - tau(t)}^t z^T Q z``, against a central difference of the integral.
+    ``dV2(z_now, z_delayed, tau_rate, Q)``, d/dt of a V_2 term: six cases, time-varying delays.
 
     Examples
     --------
@@ -87,8 +81,7 @@ def _window_cases() -> list[tuple]:
 def check_jensen_on_V4(bound: Any) -> list:
     """Check exercise 04.2.
 
-    Exercise 04.2: Lemma 2's ``bound(z_far, z_near, S)`` for ``-(tb_k - tb_j) int zdot^T S
-    zdot`` over ``[t - taubar_k, t - taubar_j]`` (``z_far = z(t - taubar_k)``).
+    Lemma 2's ``bound(z_far, z_near, S)`` for the V_4 window as it stands: nine random cases.
 
     Examples
     --------
@@ -120,7 +113,9 @@ def _schur_cases() -> list[tuple]:
 
 @exercise("04.3", "the Schur complement", max_score=1, value=False)
 def check_schur_complement(schur: Any) -> list:
-    """Exercise 04.3: ``schur(Pi, xi, Gamma)``, the Schur complement of ``-Gamma`` in (8).
+    """Check exercise 04.3.
+
+    ``schur(Pi, xi, Gamma)``, the Schur complement of ``-Gamma`` in (8): five random cases.
 
     Examples
     --------
@@ -144,8 +139,7 @@ def _score_schur(data: list) -> Mark:
 def check_common_lyapunov(P: Any) -> list:
     """Check exercise 04.4.
 
-    Exercise 04.4: ``P > 0`` with ``(A - l BK)^T P + P (A - l BK) < 0`` for both modes of
-    the repaired example; a point per mode.
+    A common Lyapunov matrix ``P`` of the repaired example's modes: a point per mode.
 
     Examples
     --------
@@ -174,7 +168,7 @@ def _score_lyapunov(data: list) -> Mark:
 
 
 def _systems() -> list[tuple]:
-    """Four random systems: (A0, Ak, R stack, S dict, taubar) and the numpy blocks."""
+    """Four random systems: (system, certificate, taubar, R stack, S dict)."""
     rng, out = np.random.default_rng(45), []
     for seed in range(4):
         N, n = int(rng.integers(2, 5)), int(rng.integers(1, 3))
@@ -186,8 +180,7 @@ def _systems() -> list[tuple]:
                  *(f"S{k + 1}{j + 1}" for k, j in theorem1.pairs(s.r))]
         cert = {nm: inequalities.random_spd(n, seed=seed * 50 + i) for i, nm in enumerate(names)}
         big = {nm: np.kron(np.eye(N - 1), X) for nm, X in cert.items()}
-        out.append((s, cert, rng.uniform(0, 1, s.r),
-                    [big[f"R{k + 1}"] for k in range(s.r)],
+        out.append((s, cert, rng.uniform(0, 1, s.r), [big[f"R{k + 1}"] for k in range(s.r)],
                     {(k, j): big[f"S{k + 1}{j + 1}"] for k, j in theorem1.pairs(s.r)}))
     return out
 
@@ -196,12 +189,10 @@ def _systems() -> list[tuple]:
 def check_xi_and_gamma(xi_matrix: Any, gamma_matrix: Any) -> dict:
     """Check exercise 04.5.
 
-    Exercise 04.5: ``xi_matrix(A0, Ak)`` (eq. (10)) and ``gamma_matrix(R, S, taubar)``
-    (eq. (9)) on random systems, beside :func:`lessonlib.theorem1.blocks`; a point each.
+    ``xi_matrix(A0, Ak)`` and ``gamma_matrix(R, S, taubar)`` on four random systems: a point each.
 
     Examples
     --------
-    >>> import numpy as np
     >>> check_xi_and_gamma(lambda A0, Ak: np.hstack([A0, *Ak]), lambda R, S, tb: sum(R)).status
     'not yet'
     """

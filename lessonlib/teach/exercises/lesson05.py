@@ -21,7 +21,9 @@ RAY = (1.0, 1.0, 0.0)
 
 @exercise("05.1", "the rightmost root by Lambert W", max_score=2)
 def check_rightmost_root(root: Any) -> list[float]:
-    """Exercise 05.1: the rightmost root of ``s - A - B exp(-s TAU) = 0``; a point for another root.
+    """Check exercise 05.1.
+
+    The rightmost root of ``s - A - B exp(-s TAU) = 0``: a point for another root.
 
     Examples
     --------
@@ -46,12 +48,13 @@ def _score_root(data: list[float]) -> Mark:
 
 @exercise("05.2", "the delay margin of x' = -b x(t - tau)", max_score=1)
 def check_scalar_delay_margin(margin: Any) -> float:
-    """Exercise 05.2: the delay margin of ``x' = -GAIN x(t - tau)``, within 1e-4.
+    """Check exercise 05.2.
+
+    The delay margin of ``x' = -GAIN x(t - tau)``, to a relative 1e-4.
 
     Examples
     --------
-    >>> import math
-    >>> check_scalar_delay_margin(math.pi / 2).status
+    >>> check_scalar_delay_margin(np.pi / 2).status
     'not yet'
     """
     return number(margin, "delay margin")
@@ -86,8 +89,7 @@ def _hermite_cases() -> list[tuple]:
 def check_hermite(hermite: Any) -> list:
     """Check exercise 05.3.
 
-    Exercise 05.3: ``hermite(u, x0, x1, d0, d1, h)``, the cubic with the given end values and
-    slopes on a step of length ``h``, at ``t_m + u h``; random data of several sizes.
+    ``hermite(u, x0, x1, d0, d1, h)``, the cubic Hermite interpolant: eight random steps.
 
     Examples
     --------
@@ -97,21 +99,18 @@ def check_hermite(hermite: Any) -> list:
     return outputs(hermite, "hermite(u, x0, x1, d0, d1, h)", _hermite_cases())
 
 
-@check_hermite.scores
-def _score_hermite(data: list) -> Mark:
-    return cases_mark(data, _hermite_cases(), _hermite, 2, "random steps", {
-        "that is the straight line between the end values: the slopes are missing":
-            lambda u, x0, x1, d0, d1, h: (1 - u) * x0 + u * x1,
-        "the slopes need the factor h (they are per unit time; u is per step)":
-            lambda u, x0, x1, d0, d1, h: _hermite(u, x0, x1, d0, d1, 1.0)})
+check_hermite.scores(lambda data: cases_mark(data, _hermite_cases(), _hermite, 2, "random steps", {
+    "that is the straight line between the end values: the slopes are missing":
+        lambda u, x0, x1, d0, d1, h: (1 - u) * x0 + u * x1,
+    "the slopes need the factor h (they are per unit time; u is per step)":
+        lambda u, x0, x1, d0, d1, h: _hermite(u, x0, x1, d0, d1, 1.0)}))
 
 
 @exercise("05.4", "how fast the disagreement grows", max_score=1)
 def check_growth_time(seconds: Any) -> float:
     """Check exercise 05.4.
 
-    Exercise 05.4: the seconds in which the alternative reading's disagreement grows tenfold,
-    with the paper's simulation delays held constant; within 2 %.
+    The seconds in which the alternative reading's disagreement grows tenfold, within 2 %.
 
     Examples
     --------
@@ -139,8 +138,7 @@ def _score_growth(t: float) -> Mark:
 def check_exact_margin(alpha: Any) -> float:
     """Check exercise 05.5.
 
-    Exercise 05.5: for the repaired gain, the largest ``alpha`` with ``tau = alpha RAY``
-    (constant delays) stable; within 2 %.
+    The largest stable ``alpha`` along ``tau = alpha RAY`` (repaired gain), within 2 %.
 
     Examples
     --------
@@ -170,8 +168,7 @@ def _score_exact_margin(a: float) -> Mark:
 def check_stable_but_not_certified(tau: Any) -> list:
     """Check exercise 05.6.
 
-    Exercise 05.6: constant delays of the repaired gain that give consensus although Theorem 1
-    (sound, full matrices, ``mu`` as printed) does not certify them.
+    Constant delays of the repaired gain, stable yet not certified by Theorem 1 (sound, full).
 
     Examples
     --------

@@ -1,7 +1,4 @@
-"""Exercises of lesson 06 (beyond the paper).
-
-Which forms certify, full against I kron X, a point that refutes the printed LMI.
-"""
+"""Exercises of lesson 06 (beyond the paper): forms that certify, full or I kron X, a refutation."""
 
 from __future__ import annotations
 
@@ -17,11 +14,10 @@ from ._template import Hint, Mark, exercise, matrix, number
 
 @lru_cache(maxsize=1)
 def box() -> tuple[np.ndarray, tuple[np.ndarray, ...]]:
-    """Return the data lesson 06 checks.
+    """Return the box ``taubar`` that the printed LMI certifies, and the two points shown in it.
 
-    The box ``taubar`` the printed LMI (full matrices, mu = 0) certifies for
-    :func:`lessonlib.examples.v4_counterexample` along its ``d``, and the two unstable points
-    lesson 06 shows in it (``tau_3 = 0`` and ``tau_3 = taubar_3 / 10``).
+    The LMI: full matrices, mu = 0, along ``d`` of :func:`lessonlib.examples.v4_counterexample`;
+    the points: ``tau_3 = 0`` and ``tau_3 = taubar_3 / 10``, both unstable.
     """
     system, d, _ = examples.v4_counterexample()
     taubar = lmi.max_delay(system, 0.0, d, "paper", "full", tol=1e-4) * d
@@ -32,8 +28,7 @@ def box() -> tuple[np.ndarray, tuple[np.ndarray, ...]]:
 def check_forms_certifying(forms: Any) -> list:
     """Check exercise 06.1.
 
-    Exercise 06.1: the ``(variant, structure)`` forms of Theorem 1 that certify :func:`box`;
-    two points less one per form too many or missing.
+    The forms ``(variant, structure)`` that certify :func:`box`: less a point per form wrong.
 
     Examples
     --------
@@ -70,8 +65,7 @@ def _score_forms(data: list) -> Mark:
 def check_structure_gain(ratio: Any) -> float:
     """Check exercise 06.2.
 
-    Exercise 06.2: ``max_delay(full) / max_delay(kron)`` of the repaired example's uniform
-    bounds (sound, ``mu`` as printed), within 2 %.
+    The ratio of the repaired example's uniform bounds, full over kron, within 2 %.
 
     Examples
     --------
@@ -97,8 +91,7 @@ def _score_ratio(q: float) -> Mark:
 def check_unstable_in_box(tau: Any) -> list:
     """Check exercise 06.3.
 
-    Exercise 06.3: constant delays ``0 <= tau <= taubar`` in :func:`box`, unstable, other
-    than the two shown (or a point within 1e-3 of them).
+    Unstable constant delays in :func:`box`, other than (or 1e-3 away from) the two shown.
 
     Examples
     --------

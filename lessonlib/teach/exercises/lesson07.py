@@ -1,11 +1,4 @@
-"""Exercises of lesson 07 (closing the gap): Bessel's bounds, the price of an order, a margin.
-
-Each asks for a function, run on cases the lesson does not show. The references are
-lessonlib's own computations: the bounds by Gauss-Legendre quadrature
-(:func:`lessonlib.beyond.hierarchy.bessel_legendre_bounds`), the unknowns by counting the
-variables of the form's cvxpy model (:meth:`lessonlib.beyond.hierarchy.Legendre.sizes`), the
-margin from the characteristic roots (:func:`lessonlib.beyond.margins.uniform_delay_margin`).
-"""
+"""Exercises of lesson 07 (closing the gap): Bessel's bounds, the price of an order, a margin."""
 
 from __future__ import annotations
 
@@ -17,10 +10,9 @@ import numpy as np
 from ... import examples, graphs
 from ...beyond import hierarchy, margins
 from ...system import MultiAgentSystem
-from ._template import Mark, cases_mark, close, exercise, outputs
+from ._template import cases_mark, close, exercise, outputs
 
 
-# ------------------------------------------------------------------------------ 07.1
 class _Derivative:
     """``x'(u) = sum_j c_j u^j + a sin(w u)``: a smooth test function (one component)."""
 
@@ -51,9 +43,7 @@ def _bounds(derivative: Any, h: float, N: int) -> np.ndarray:
 def check_bessel_legendre_bounds(bounds: Any) -> list:
     """Check exercise 07.1.
 
-    Exercise 07.1: ``bounds(derivative, h, N)``, the lower bounds of orders ``0..N`` of
-    ``int_{-h}^0 x'(u)^2 du`` for a scalar ``x'``; run on random smooth functions, windows and
-    orders (relative tolerance 1e-6 of the largest bound).
+    ``bounds(derivative, h, N)``, the Bessel-Legendre bounds of orders ``0..N``: eight cases.
 
     Examples
     --------
@@ -64,18 +54,15 @@ def check_bessel_legendre_bounds(bounds: Any) -> list:
                    replaces=[hierarchy.bessel_legendre_bounds])
 
 
-@check_bessel_legendre_bounds.scores
-def _score_bounds(data: list) -> Mark:
-    return cases_mark(data, _bound_cases(), _bounds, 2, "random functions, windows and orders", {
+check_bessel_legendre_bounds.scores(lambda data: cases_mark(
+    data, _bound_cases(), _bounds, 2, "random functions, windows and orders", {
         "those are the squares Omega_j^2 / h without the weights 2j + 1":
             lambda dx, h, N: np.cumsum(np.diff(_bounds(dx, h, N), prepend=0.0)
                                        / (2 * np.arange(N + 1) + 1)),
         "each bound is the sum of the terms of orders 0..j, not the term of order j alone":
-            lambda dx, h, N: np.diff(_bounds(dx, h, N), prepend=0.0),
-        })
+            lambda dx, h, N: np.diff(_bounds(dx, h, N), prepend=0.0)}))
 
 
-# ------------------------------------------------------------------------------ 07.2
 @cache
 def _size_cases() -> tuple[tuple, ...]:
     rng, out = np.random.default_rng(72), []
@@ -99,9 +86,7 @@ def _unknowns(N: int, r: int, d: int) -> int:
 def check_unknowns(unknowns: Any) -> list:
     """Check exercise 07.2.
 
-    Exercise 07.2: ``unknowns(N, r, d)``, the number of scalar unknowns of the order-``N``
-    Bessel-Legendre LMI with full matrices, for ``r`` edges and relative state of size ``d``
-    (a symmetric matrix counts each pair of entries once); random ``N, r, d``.
+    ``unknowns(N, r, d)``, the scalar unknowns of the order-N LMI (full): eight random sizes.
 
     Examples
     --------
@@ -112,21 +97,20 @@ def check_unknowns(unknowns: Any) -> list:
                    replaces=[hierarchy.Legendre.sizes])
 
 
-@check_unknowns.scores
-def _score_unknowns(data: list) -> Mark:
-    def sym(m: int) -> int:
-        return m * (m + 1) // 2
+def _sym(m: int) -> int:
+    return m * (m + 1) // 2
 
-    return cases_mark(data, _size_cases(), _unknowns, 2, "random orders and sizes", {
+
+check_unknowns.scores(lambda data: cases_mark(
+    data, _size_cases(), _unknowns, 2, "random orders and sizes", {
         "that counts every entry of the symmetric matrices, not each pair once":
             lambda N, r, d: ((1 + r * N) * d) ** 2 + 2 * r * d * d,
         "P acts on zeta, which holds z and N moments per edge, not N moments in all":
-            lambda N, r, d: sym((1 + N) * d) + 2 * r * sym(d),
+            lambda N, r, d: _sym((1 + N) * d) + 2 * r * _sym(d),
         "each edge has an S_k and an R_k besides P":
-            lambda N, r, d: sym((1 + r * N) * d)}, same=lambda a, b: close(a, b, 0.0))
+            lambda N, r, d: _sym((1 + r * N) * d)}, same=lambda a, b: close(a, b, 0.0)))
 
 
-# ------------------------------------------------------------------------------ 07.3
 @cache
 def _margin_cases() -> tuple[tuple, ...]:
     rng, out = np.random.default_rng(73), []
@@ -151,9 +135,7 @@ def _reference(A: np.ndarray, B: np.ndarray, K: np.ndarray, lam: float) -> margi
 def check_mode_margin(margin: Any) -> list:
     """Check exercise 07.3.
 
-    Exercise 07.3: ``margin(A, B, K, lam)``, the smallest constant delay at which
-    ``x' = A x - lam B K x(t - tau)`` (one input, ``A - lam B K`` Hurwitz) loses stability;
-    random modes, relative tolerance 1e-4.
+    ``margin(A, B, K, lam)``, the delay margin of one mode: eight random modes, to 1e-4.
 
     Examples
     --------
@@ -164,16 +146,9 @@ def check_mode_margin(margin: Any) -> list:
                    replaces=[margins.uniform_delay_margin, margins.delay_margin])
 
 
-@check_mode_margin.scores
-def _score_mode_margin(data: list) -> Mark:
-    def tau(*case: Any) -> float:
-        return float(_reference(*case))
-
-    def phase_margin(*case: Any) -> float:
-        return float(_reference(*case)) * _reference(*case).omega
-
-    return cases_mark(data, _margin_cases(), tau, 2, "random modes", {
+check_mode_margin.scores(lambda data: cases_mark(
+    data, _margin_cases(), lambda *c: float(_reference(*c)), 2, "random modes", {
         "that is the phase margin in radians: the delay is the phase margin divided by the "
-        "crossover frequency": phase_margin,
-        "that is in degrees; the phase must be in radians": lambda *c: np.degrees(tau(*c))},
-        same=lambda a, b: close(a, b, 1e-4))
+        "crossover frequency": lambda *c: float(_reference(*c)) * _reference(*c).omega,
+        "that is in degrees; the phase must be in radians":
+            lambda *c: np.degrees(float(_reference(*c)))}, same=lambda a, b: close(a, b, 1e-4)))
