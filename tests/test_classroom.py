@@ -1,28 +1,22 @@
-"""tools/classroom.py: the student edition, the grader, the slides and the handouts.
+"""tools/classroom.py: the student edition, the slides and the handouts.
 
 The lesson is tests/fixtures/classroom/01_fixture.ipynb, written in the convention of one
-source per lesson (cells tagged ``solution`` and ``answer``, check cells that display a
-Verdict): a figure, the graph demo (a widget) and three exercises, the third worth 3
-points with partial credit. The submissions are made here from the student edition that
-the tool writes, so they are what a student would hand in. The commands run as a user
-runs them (``tools/classroom.py`` in a subprocess, which ``python3 tasks.py`` calls).
-About a minute and a half in all on two busy cores; the slides and handouts need npm
-(reveal.js and MathJax are copied from the npm registry once, into build/) and the
-browser checks Debian's chromium.
+source per lesson (cells tagged ``solution`` and ``answer``, check cells after them): a
+figure, the graph demo (a widget) and three exercises. The commands run as a user runs them
+(``tools/classroom.py`` in a subprocess, which ``python3 tasks.py`` calls). The slides and
+handouts need npm (reveal.js and MathJax are copied from the npm registry once, into build/)
+and the browser checks Debian's chromium. The grader (``classroom.py grade``, which is
+``tools/grader.py``) is tested in tests/test_grader.py, on the course's own lessons.
 """
 
 from __future__ import annotations
 
 import base64
-import copy
-import csv
 import importlib.util
-import json
 import re
 import shutil
 import subprocess
 import sys
-from concurrent.futures import ThreadPoolExecutor
 from html.parser import HTMLParser
 from pathlib import Path
 
@@ -141,174 +135,7 @@ def test_leak_check_names_the_file(tmp_path):
     assert classroom.find_leaks(tmp_path, ["my_L = None"], "my_L = None") == []
 
 
-# ----------------------------------------------------------------------------- grader
-def _submit(edition: Path, folder: Path, student: str, answers: dict[str, str],
-            drop: tuple[str, ...] = (), add_after: dict[str, str] | None = None,
-            checks: str | None = None) -> None:
-    """Hand in the student edition with ``answers`` (by cell id) typed in.
-
-    ``drop`` deletes cells, ``add_after`` inserts a cell of the student's after a cell,
-    ``checks`` rewrites every check cell.
-    """
-    nb = nbformat.read(edition / "notebooks" / LESSON.name, 4)
-    cells = []
-    for cell in nb.cells:
-        if cell.id in drop:
-            continue
-        if cell.id in answers:
-            cell.source = answers[cell.id]
-        if checks is not None and re.match(r"(ll\.exercises\.)?check_", cell.source):
-            cell.source = checks
-        cells.append(cell)
-        if add_after and cell.id in add_after:
-            cells.append(nbformat.v4.new_code_cell(add_after[cell.id]))
-    nb.cells = cells
-    (folder / student).mkdir(parents=True)
-    nbformat.write(nb, folder / student / LESSON.name)
-
-
-def test_grader_scores_each_exercise_and_never_aborts(tmp_path):
-    edition, subs = tmp_path / "edition", tmp_path / "submissions"
-    tool("student", "--out", str(edition), "--lessons", str(FIXTURES))
-    lesson = nbformat.read(LESSON, 4)
-    answer = {c.source.split(" = ")[0]: c.id for c in tagged(lesson, "answer")}
-    # the correct answers are the lesson's own solution cells
-    right = {answer[c.source.split(" = ")[0]]: c.source for c in tagged(lesson, "solution")
-             if c.cell_type == "code"}
-    L, roots, degrees = answer["my_L"], answer["my_roots"], answer["my_degrees"]
-
-    _submit(edition, subs, "correct", right)
-    _submit(edition, subs, "partly_wrong", {
-        L: "my_L = [[0, -1, 0], [0, 1, -1], [0, 0, 1]]",  # the transpose
-        degrees: "my_degrees = [0, 1, 2]"},  # two of three right: 2 points of 3
-        drop=(roots,))  # a deleted answer cell: the lesson's placeholder None is checked
-    _submit(edition, subs, "empty", {})
-    # broken: a crashing answer, an endless loop, an answer that uses a cell the student
-    # added, and check cells rewritten to claim full marks (the grader runs the lesson's)
-    _submit(edition, subs, "broken", {L: "my_L = undefined_name + 1",
-                                      roots: "while True:\n    pass",
-                                      degrees: "my_degrees = helper()"},
-            add_after={L: "def helper():\n    return [0, 1, 1]"},
-            checks=("ll.verdict.Verdict('correct', True, 'trust me', "
-                    "{'exercise': 'Laplacian', 'score': 9, 'max_score': 9})"))
-    (subs / "garbled").mkdir()
-    (subs / "garbled" / LESSON.name).write_text("{ this is not a notebook")
-
-    report_path = tmp_path / "scores.json"
-    tool("grade", str(subs), "--out", str(report_path), "--lessons", str(FIXTURES),
-                "--cell-timeout", "8", "--notebook-timeout", "120", "--jobs", "2",
-                "--executed", str(tmp_path / "executed"))
-    report = json.loads(report_path.read_text())
-
-    assert report["lessons"]["01_fixture"] == [
-        {"exercise": "Laplacian", "max_score": 1.0}, {"exercise": "roots", "max_score": 1.0},
-        {"exercise": "in-degrees", "max_score": 3.0}]
-    expected = {  # student: {exercise: (score, status)}
-        "correct": {"Laplacian": (1, "correct"), "roots": (1, "correct"),
-                    "in-degrees": (3, "correct")},
-        "partly_wrong": {"Laplacian": (0, "incorrect"), "roots": (0, "incorrect"),
-                         "in-degrees": (2, "partial")},
-        "empty": {"Laplacian": (0, "incorrect"), "roots": (0, "incorrect"),
-                  "in-degrees": (0, "incorrect")},
-        "broken": {"Laplacian": (0, "error"), "roots": (0, "timeout"),
-                   "in-degrees": (3, "correct")},
-        "garbled": {"Laplacian": (0, "not run"), "roots": (0, "not run"),
-                    "in-degrees": (0, "not run")},
-    }
-    assert sorted(report["students"]) == sorted(expected)
-    for student, exercises in expected.items():
-        got = report["students"][student]["01_fixture"]["exercises"]
-        assert {k: (v["score"], v["status"]) for k, v in got.items()} == exercises, student
-    broken = report["students"]["broken"]["01_fixture"]["exercises"]
-    assert "undefined_name" in broken["Laplacian"]["message"]  # the answer cell's error
-    assert "stopped after 8 s" in broken["roots"]["message"]
-    partly = report["students"]["partly_wrong"]["01_fixture"]["exercises"]
-    assert "no answer yet" in partly["roots"]["message"]
-    assert any("garbled" in p and "not a readable notebook" in p for p in report["problems"])
-    assert report["limits"] == {"cell_timeout": 8.0, "notebook_timeout": 120.0}
-    executed = nbformat.read(tmp_path / "executed" / "broken" / "01_fixture.ipynb", 4)
-    assert "trust me" not in json.dumps(executed)  # the lesson's checks ran, not the student's
-
-    with report_path.with_suffix(".csv").open() as handle:
-        rows = list(csv.reader(handle))
-    assert rows[0] == ["student", "01_fixture: Laplacian", "01_fixture: roots",
-                       "01_fixture: in-degrees", "total", "max_total"]
-    table = {row[0]: [float(v) for v in row[1:]] for row in rows[1:]}
-    for student, exercises in expected.items():
-        scores = [exercises[e][0] for e in ("Laplacian", "roots", "in-degrees")]
-        assert table[student] == [*scores, sum(scores), 5.0], student
-    # the widget demo ran headless in every graded notebook and left its static snapshot
-    graded = nbformat.read(tmp_path / "executed" / "correct" / "01_fixture.ipynb", 4)
-    demo = next(c for c in graded.cells if "graph_demo()" in c.source)
-    assert any("lessonlib-demo" in o.get("data", {}).get("text/html", "") for o in demo.outputs)
-
-
-def test_time_limits_stop_a_cell_and_the_notebook(tmp_path):
-    psutil = pytest.importorskip("psutil")
-    # a notebook that runs out of time, and an answer that ignores the interrupt (both at
-    # once, in two threads, as the grader runs its jobs)
-    slow = nbformat.v4.new_notebook(cells=[nbformat.v4.new_code_cell(s) for s in
-                                           ["import time\nx = 1", "time.sleep(60)", "y = x + 1"]])
-    stubborn = ("import signal\nsignal.signal(signal.SIGINT, signal.SIG_IGN)\n"
-                "while True:\n    pass")
-    deaf = nbformat.v4.new_notebook(cells=[nbformat.v4.new_code_cell(s) for s in
-                                           ["x = 1", stubborn, "y = 2"]])
-    with ThreadPoolExecutor(max_workers=2) as pool:
-        slow_runs = pool.submit(classroom.run_cells, slow, cell_timeout=60, notebook_timeout=3,
-                                cwd=tmp_path)
-        deaf_runs = pool.submit(classroom.run_cells, deaf, cell_timeout=3, notebook_timeout=120,
-                                cwd=tmp_path)
-        slow_runs, deaf_runs = slow_runs.result(), deaf_runs.result()
-    assert [slow_runs[i].status for i in range(3)] == ["ok", "timeout", "not run"]
-    assert "time limit" in slow_runs[2].detail
-    assert [deaf_runs[i].status for i in range(3)] == ["ok", "timeout", "not run"]
-    assert "did not recover" in deaf_runs[2].detail
-    left = [p for p in psutil.Process().children(recursive=True)
-            if "ipykernel" in " ".join(p.cmdline())]
-    assert not left  # the kernel that ignored the interrupt was killed too
-
-
-def test_assemble_takes_only_the_answers_from_a_submission():
-    def cell(source, cid, *tags):
-        return nbformat.v4.new_code_cell(source, id=cid, metadata={"tags": list(tags)})
-
-    lesson = nbformat.v4.new_notebook(cells=[
-        cell("setup()", "s0"), cell("a = None", "a1", "answer"), cell("a = 1", "x1", "solution"),
-        cell("check(a)", "c1"), cell("b = None", "a2", "answer"), cell("check(b)", "c2")])
-    sources = lambda nb: [c.source for c in nb.cells]  # noqa: E731
-
-    mine = nbformat.v4.new_notebook(cells=[
-        cell("setup()", "s0"), cell("a = helper()", "a1", "answer"),
-        cell("def helper():\n    return 1", "new"), cell("fake_check(a)", "c1"),
-        cell("fake_check(b)", "c2")])  # the answer cell of b deleted, the checks rewritten
-    assert sources(classroom.assemble(lesson, mine)) == [
-        "setup()", "a = helper()", "def helper():\n    return 1", "check(a)", "b = None",
-        "check(b)"]
-
-    renewed = copy.deepcopy(lesson)  # every id renewed (an old Jupyter, a copy and paste)
-    renewed.cells = [c for c in renewed.cells if "solution" not in c.metadata["tags"]]
-    for k, c in enumerate(renewed.cells):
-        c.id = f"n{k}"
-    renewed.cells[1].source, renewed.cells[3].source = "a = 2", "b = 3"
-    assert sources(classroom.assemble(lesson, renewed)) == [
-        "setup()", "a = 2", "check(a)", "b = 3", "check(b)"]
-    graded = classroom.assemble(lesson, renewed)
-    assert [c.id for c in graded.cells] == ["s0", "a1", "c1", "a2", "c2"]  # the lesson's
-
-
-def test_feedback_cells_are_read_from_their_outputs():
-    record = {"status": "not yet", "holds": False, "sentence": "half of it", "exercise": "roots",
-              "score": 0.5, "max_score": 1.0}
-    other = {"status": "converging", "holds": True, "sentence": "not an exercise"}
-    cell = nbformat.v4.new_code_cell("check()", outputs=[
-        nbformat.v4.new_output("stream", name="stdout", text="x"),
-        nbformat.v4.new_output("display_data", data={classroom.FEEDBACK_MIME: other}),
-        nbformat.v4.new_output("execute_result", data={classroom.FEEDBACK_MIME: record,
-                                                       "text/plain": "roots"})])
-    assert classroom.feedback_records(cell) == [{**record, "correct": False,
-                                                  "message": "half of it"}]
-
-
+# ------------------------------------------------------------- tasks.py forwards
 def test_tasks_forwards_the_classroom_commands(monkeypatch):
     spec = importlib.util.spec_from_file_location("tasks_under_test", ROOT / "tasks.py")
     tasks = importlib.util.module_from_spec(spec)

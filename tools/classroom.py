@@ -2,8 +2,7 @@
 """Classroom tooling from one source per lesson: student edition, grading, slides, handouts.
 
     python tools/classroom.py student  [--out DIR] [--lessons DIR]
-    python tools/classroom.py grade SUBMISSIONS [--out scores.json] [--cell-timeout S]
-                                    [--notebook-timeout S] [--executed DIR] [--lessons DIR]
+    python tools/classroom.py grade SUBMISSIONS [--roster CSV] [--out scores.json] ...
     python tools/classroom.py slides   [--out DIR] [--lessons DIR]
     python tools/classroom.py handouts [--out DIR] [--lessons DIR]
 
@@ -14,45 +13,35 @@ environment. The lessons are the notebooks ``NN_name.ipynb`` of ``notebooks/`` (
 - a cell tagged ``solution`` (code or text) belongs to the worked solution: the student
   edition, the slides and the handouts leave it out;
 - a cell tagged ``answer`` is the one the student edits (``None`` placeholders);
-- a check cell after it displays a :class:`lessonlib.verdict.Verdict` (the checks of
-  :mod:`lessonlib.teach.exercises`), whose machine-readable display
-  (:data:`lessonlib.verdict.MIME`) carries the exercise id, the score and the maximum.
+- a check cell after it calls a check of :mod:`lessonlib.teach.exercises`.
 
-Grading runs, for each submission, the instructor's lesson with the student's ``answer``
-cells (and the cells the student added after them) put in: the check cells are the
-instructor's, whatever the submission holds. Each notebook runs headless in its own kernel
-(widgets have no front end there and stay inert), under a time limit per cell and per
-notebook; a cell that crashes, times out or never runs scores 0 for its exercise and the
-batch goes on. Slides and handouts are rendered from the executed student edition with
-reveal.js, MathJax, require.js and jQuery copied from the npm registry at build time into
-the output (``_vendor/``), so they work offline.
+``grade`` is ``tools/grader.py`` (``grade --help`` lists its options): each submission runs
+in its own sandbox (bubblewrap), assembled from the lesson's student edition and the
+student's ``answer`` cells; the check cells only display the answers' data, which the grader
+scores in its own process. Slides and handouts are rendered from the executed student
+edition with reveal.js, MathJax, require.js and jQuery copied from the npm registry at build
+time into the output (``_vendor/``), so they work offline.
 """
 
 from __future__ import annotations
 
 import argparse
 import copy
-import csv
 import html
+import importlib.util
 import json
-import math
 import os
 import re
 import shutil
 import subprocess
 import sys
 import tempfile
-import time
 from collections.abc import Iterable
-from concurrent.futures import ThreadPoolExecutor
-from dataclasses import asdict, dataclass, field
 from pathlib import Path
 from typing import Any
 
 import nbformat
 from nbformat import NotebookNode
-
-from lessonlib.verdict import MIME as FEEDBACK_MIME
 
 ROOT = Path(__file__).resolve().parents[1]
 LESSONS = ROOT / "notebooks"
@@ -223,479 +212,6 @@ def build_student_edition(out: Path, lessons: Path = LESSONS) -> list[Path]:
         raise RuntimeError("solution text found in the student edition:\n  "
                            + "\n  ".join(leaks))
     return written
-
-
-# ----------------------------------------------------------------------------- execution
-@dataclass
-class CellRun:
-    """How one code cell ran: ``status`` is ok, error, timeout, not run or kernel died."""
-
-    status: str
-    detail: str = ""
-
-
-_TIME_LIMIT = "TimeLimit"
-_PROBE_SECONDS = 3
-
-
-def _error_output(name: str, value: str) -> NotebookNode:
-    return nbformat.v4.new_output("error", ename=name, evalue=value, traceback=[])
-
-
-def run_cells(nb: NotebookNode, *, cell_timeout: float, notebook_timeout: float,
-              cwd: Path, env: dict[str, str] | None = None) -> dict[int, CellRun]:
-    """Execute ``nb`` in place in a fresh kernel; return how each code cell ran, by index.
-
-    Errors do not stop the run. A cell that exceeds ``cell_timeout`` seconds (or what is
-    left of ``notebook_timeout``) is interrupted; if the kernel then answers within a few
-    seconds the run goes on, otherwise the remaining cells are not run. Once
-    ``notebook_timeout`` has passed no further cell starts. The kernel is killed at the end.
-
-    Examples
-    --------
-    >>> nb = nbformat.v4.new_notebook(cells=[nbformat.v4.new_code_cell("1 / 0")])
-    >>> run_cells(nb, cell_timeout=10, notebook_timeout=30, cwd=Path("."))[0].status
-    'error'
-    """
-    from nbclient import NotebookClient
-    from nbclient.exceptions import DeadKernelError
-
-    if cell_timeout <= 0 or notebook_timeout <= 0:
-        raise ValueError(f"time limits must be positive; got cell_timeout={cell_timeout}, "
-                         f"notebook_timeout={notebook_timeout}")
-    timed_out: set[int] = set()
-
-    def note_time_limit(cell: NotebookNode, cell_index: int, execute_reply: Any) -> None:
-        if ((execute_reply or {}).get("content") or {}).get("ename") == _TIME_LIMIT:
-            timed_out.add(cell_index)
-
-    # On a time-out nbclient interrupts the kernel and hands back error_on_timeout as the
-    # cell's reply (its own CellTimeoutError would leave a task reading the kernel's output
-    # behind, which swallows the output of every later cell).
-    client = NotebookClient(nb, kernel_name="python3", allow_errors=True,
-                            interrupt_on_timeout=True, on_cell_executed=note_time_limit,
-                            error_on_timeout={"ename": _TIME_LIMIT, "evalue": "", "traceback": []},
-                            store_widget_state=False, record_timing=False,
-                            shutdown_kernel="immediate", startup_timeout=120,
-                            resources={"metadata": {"path": str(cwd)}})
-    runs: dict[int, CellRun] = {}
-    code = [i for i, c in enumerate(nb.cells) if c.cell_type == "code" and c.source.strip()]
-    start = time.monotonic()
-    stop_reason = ""
-    client.reset_execution_trackers()  # as NotebookClient.execute does before its own loop
-    with client.setup_kernel(env=env or dict(os.environ)):
-        client.wait_for_reply(client.kc.kernel_info())  # the kernel is up
-        for index in code:
-            cell = nb.cells[index]
-            left = notebook_timeout - (time.monotonic() - start)
-            if stop_reason or left <= 0:
-                runs[index] = CellRun("not run", stop_reason or
-                                      f"the notebook's time limit ({notebook_timeout:g} s) "
-                                      "was reached")
-                continue
-            limit = max(1, math.ceil(min(cell_timeout, left)))
-            client.timeout = limit
-            try:
-                client.execute_cell(cell, index)
-            except DeadKernelError:
-                runs[index] = CellRun("kernel died", "the kernel died in this cell")
-                stop_reason = "the kernel died in an earlier cell"
-                continue
-            if index in timed_out:
-                runs[index] = CellRun("timeout", f"stopped after {limit} s")
-                cell.outputs.append(_error_output(_TIME_LIMIT, f"stopped after {limit} s"))
-                # Does the interrupted kernel answer again? (nbclient stores each executed cell
-                # at its index in the notebook: the probe gets one past the end, then goes.)
-                # The pause lets a cell that ended just as its time ran out take the
-                # interrupt while idle, or the probe take it, not the next cell.
-                time.sleep(1)
-                client.timeout = _PROBE_SECONDS
-                nb.cells.append(nbformat.v4.new_code_cell("pass"))
-                probe = len(nb.cells) - 1
-                try:
-                    client.execute_cell(nb.cells[probe], probe, store_history=False)
-                except DeadKernelError:
-                    timed_out.add(probe)
-                finally:
-                    del nb.cells[probe]
-                if probe in timed_out:
-                    stop_reason = "the kernel did not recover from an interrupted cell"
-                continue
-            errors = [o for o in cell.outputs if o.output_type == "error"]
-            runs[index] = (CellRun("error", f"{errors[0].ename}: {errors[0].evalue}")
-                           if errors else CellRun("ok"))
-    return runs
-
-
-# ------------------------------------------------------------------------------- grading
-@dataclass(frozen=True)
-class Exercise:
-    """One exercise of a lesson: its id (the verdict's exercise), points and check cell."""
-
-    lesson: str
-    name: str
-    max_score: float
-    cell_id: str
-
-
-@dataclass
-class Result:
-    """The score of one exercise of one submission, with its status and the message."""
-
-    score: float
-    max_score: float
-    status: str
-    message: str = ""
-
-
-@dataclass
-class Limits:
-    """Time limits of grading, in seconds."""
-
-    cell_timeout: float = 120.0
-    notebook_timeout: float = 600.0
-
-
-@dataclass
-class Submission:
-    """One submitted notebook: whose it is, for which lesson, its results."""
-
-    student: str
-    path: str
-    lesson: str = ""
-    seconds: float = 0.0
-    results: dict[str, Result] = field(default_factory=dict)
-    problems: list[str] = field(default_factory=list)
-
-
-def feedback_records(cell: NotebookNode) -> list[dict[str, Any]]:
-    """Return the exercise verdicts a cell displayed (its :data:`FEEDBACK_MIME` outputs).
-
-    Each record has the verdict's fields, with ``correct`` (the verdict holds) and
-    ``message`` (its sentence) for the grader; verdicts that are not an exercise's are left out.
-
-    Examples
-    --------
-    >>> cell = nbformat.v4.new_code_cell("check()", outputs=[nbformat.v4.new_output(
-    ...     "display_data", data={FEEDBACK_MIME: {"exercise": "e", "score": 1, "holds": True,
-    ...                                          "sentence": "well done"}})])
-    >>> feedback_records(cell)[0]["correct"], feedback_records(cell)[0]["message"]
-    (True, 'well done')
-    """
-    out = []
-    for o in cell.get("outputs", []):
-        if o.output_type in ("display_data", "execute_result") and FEEDBACK_MIME in o.get(
-                "data", {}):
-            record = dict(o.data[FEEDBACK_MIME])
-            if "exercise" in record:
-                out.append({**record, "correct": record.get("holds") is True,
-                            "message": record.get("sentence", "")})
-    return out
-
-
-def assemble(lesson: NotebookNode, submission: NotebookNode) -> NotebookNode:
-    """Return the notebook to grade: the lesson with the student's answers put in.
-
-    Every cell but the ``answer`` ones comes from the lesson (``solution`` cells left out),
-    so the check cells are the instructor's. Each ``answer`` cell is replaced by the
-    submission's ``answer`` cell of the same id (or else, in order, by one whose id the
-    lesson does not know: ids lost or renewed), followed by the cells the student added
-    right after it (up to the next cell of the lesson). An answer cell the student deleted
-    keeps the lesson's placeholder.
-
-    Examples
-    --------
-    >>> lesson = nbformat.v4.new_notebook(cells=[
-    ...     nbformat.v4.new_code_cell("x = None", id="a", metadata={"tags": ["answer"]}),
-    ...     nbformat.v4.new_code_cell("x = 2", id="s", metadata={"tags": ["solution"]}),
-    ...     nbformat.v4.new_code_cell("check(x)", id="c")])
-    >>> mine = nbformat.v4.new_notebook(cells=[
-    ...     nbformat.v4.new_code_cell("x = 3", id="a", metadata={"tags": ["answer"]}),
-    ...     nbformat.v4.new_code_cell("fake_check()", id="c")])
-    >>> [c.source for c in assemble(lesson, mine).cells]
-    ['x = 3', 'check(x)']
-    """
-    lesson_ids = {c.get("id") for c in lesson.cells}
-    lesson_sources = {c.source for c in lesson.cells}
-    answer_ids = {c.get("id") for c in lesson.cells if ANSWER_TAG in tags(c)}
-    by_id = {c.get("id"): i for i, c in enumerate(submission.cells)
-             if c.get("id") in answer_ids and ANSWER_TAG in tags(c)}
-    # answer cells whose ids the lesson does not know (ids lost or renewed), in order
-    spare = [i for i, c in enumerate(submission.cells)
-             if ANSWER_TAG in tags(c) and c.get("id") not in answer_ids]
-    cells: list[NotebookNode] = []
-    for cell in lesson.cells:
-        if SOLUTION_TAG in tags(cell):
-            continue
-        mine = copy.deepcopy(cell)
-        cells.append(mine)
-        if ANSWER_TAG not in tags(cell):
-            continue
-        where = by_id.get(cell.get("id"))
-        if where is None and spare:
-            where = spare.pop(0)
-        if where is None:
-            continue
-        mine.source = submission.cells[where].source
-        for extra in submission.cells[where + 1:]:  # the cells the student added after it
-            if (extra.get("id") in lesson_ids or extra.source in lesson_sources
-                    or ANSWER_TAG in tags(extra)):
-                break
-            if SOLUTION_TAG not in tags(extra):
-                cells.append(copy.deepcopy(extra))
-    out = copy.deepcopy(lesson)
-    out.cells = cells
-    for cell in out.cells:
-        if cell.cell_type == "code":
-            cell.outputs, cell.execution_count = [], None
-    return out
-
-
-def _grading_env() -> dict[str, str]:
-    # no figures to draw for a grader; widgets have no front end and stay inert
-    return dict(os.environ, MPLBACKEND="Agg")
-
-
-def exercises_of(lesson_path: Path, limits: Limits) -> tuple[list[Exercise], list[str]]:
-    """Run a lesson with its solutions; return its exercises and what went wrong.
-
-    The exercises are the verdicts that the lesson's check cells (not its ``solution``
-    cells) display, in order; their names must be unique in the lesson. The solutions are
-    expected to earn every point: anything less is reported.
-    """
-    nb = nbformat.read(lesson_path, 4)
-    lesson = lesson_path.stem
-    with tempfile.TemporaryDirectory() as cwd:
-        runs = run_cells(nb, cell_timeout=limits.cell_timeout,
-                         notebook_timeout=limits.notebook_timeout, cwd=Path(cwd),
-                         env=_grading_env())
-    found: list[Exercise] = []
-    problems = [f"{lesson}: cell {i} ({nb.cells[i].get('id')}) of the solution run: "
-                f"{run.status} {run.detail}".rstrip() for i, run in runs.items()
-                if run.status != "ok"]
-    for cell in nb.cells:
-        if SOLUTION_TAG in tags(cell):
-            continue
-        for record in feedback_records(cell):
-            name = str(record["exercise"])
-            if any(e.name == name for e in found):
-                raise ValueError(f"lesson {lesson}: two check cells display the exercise "
-                                 f"{name!r}; exercise names must be unique in a lesson")
-            found.append(Exercise(lesson, name, float(record["max_score"]), cell.get("id")))
-            if not record.get("correct") or record.get("score") != record.get("max_score"):
-                problems.append(f"{lesson}: the solution does not earn every point of "
-                                f"{name!r} ({record.get('message', '')})")
-    if not found:
-        problems.append(f"{lesson}: no check cell displayed an exercise's verdict: "
-                        "nothing to grade")
-    return found, problems
-
-
-def score(executed: NotebookNode, runs: dict[int, CellRun],
-          exercises: list[Exercise]) -> dict[str, Result]:
-    """Return the result of every exercise of the lesson from the executed notebook."""
-    index = {c.get("id"): i for i, c in enumerate(executed.cells)}
-    checks = {index.get(ex.cell_id) for ex in exercises}
-    results = {}
-    for ex in exercises:
-        i = index.get(ex.cell_id)
-        run = runs.get(i) if i is not None else None
-        if i is not None and run is not None and run.status != "ok":
-            run = _answer_trouble(executed, runs, checks, i) or run
-        records = [r for r in feedback_records(executed.cells[i])
-                   if str(r.get("exercise")) == ex.name] if i is not None else []
-        if records:
-            rec = records[-1]
-            try:
-                points = min(max(float(rec.get("score", 0.0)), 0.0), ex.max_score)
-            except (TypeError, ValueError):
-                points = 0.0
-            status = ("correct" if rec.get("correct") and points == ex.max_score else
-                      "partial" if points > 0 else "incorrect")
-            results[ex.name] = Result(points, ex.max_score, status, str(rec.get("message", "")))
-        elif run is not None and run.status != "ok":
-            results[ex.name] = Result(0.0, ex.max_score, run.status, run.detail)
-        else:
-            results[ex.name] = Result(0.0, ex.max_score, "no feedback",
-                                      "the check cell displayed no verdict")
-    return results
-
-
-def _answer_trouble(nb: NotebookNode, runs: dict[int, CellRun], checks: set[int | None],
-                    check: int) -> CellRun | None:
-    """Return the first cell that failed between the previous check cell and this one."""
-    earlier = range(max([c for c in checks if c is not None and c < check], default=-1) + 1,
-                    check)
-    for j in earlier:
-        run = runs.get(j)
-        if run is not None and run.status != "ok":
-            where = "the answer cell" if ANSWER_TAG in tags(nb.cells[j]) else f"cell {j}"
-            return CellRun(run.status, f"in {where}: {run.detail}")
-    return None
-
-
-def _student_and_files(submissions: Path) -> list[tuple[str, Path]]:
-    """(student, notebook) pairs: SUBMISSIONS/student/*.ipynb or SUBMISSIONS/student.ipynb."""
-    pairs = []
-    for path in sorted(submissions.rglob("*.ipynb")):
-        rel = path.relative_to(submissions)
-        if ".ipynb_checkpoints" in rel.parts:
-            continue
-        pairs.append((rel.parts[0] if len(rel.parts) > 1 else path.stem, path))
-    return pairs
-
-
-def _lesson_of(nb: NotebookNode | None, path: Path, lessons: dict[str, Path]) -> str:
-    stamped = (nb.metadata.get("lessonlib", {}).get("lesson") if nb is not None else None)
-    if stamped in lessons:
-        return stamped
-    for name in lessons:  # e.g. 01_graphs_and_laplacians.ipynb, or 01_anything.ipynb
-        if path.stem == name or (path.stem.startswith(name[:3]) and path.stem[:2].isdigit()):
-            return name
-    return ""
-
-
-def _run_submission(lesson: Path, submission: NotebookNode,
-                    limits: Limits) -> tuple[NotebookNode, dict[int, CellRun], float]:
-    """Run the lesson with the submission's answers; return it, its cell runs, the time."""
-    start = time.monotonic()
-    graded = assemble(nbformat.read(lesson, 4), submission)
-    with tempfile.TemporaryDirectory() as cwd:
-        runs = run_cells(graded, cell_timeout=limits.cell_timeout,
-                         notebook_timeout=limits.notebook_timeout, cwd=Path(cwd),
-                         env=_grading_env())
-    return graded, runs, round(time.monotonic() - start, 2)
-
-
-def grade(submissions: Path, out: Path, lessons: Path = LESSONS, limits: Limits | None = None,
-          executed: Path | None = None, jobs: int = 2) -> dict[str, Any]:
-    """Grade every notebook under ``submissions``; write ``out`` (JSON) and its CSV twin.
-
-    ``submissions`` holds ``student/lesson.ipynb`` files (the student is the folder's
-    name) or ``student.ipynb`` files (the lesson is read from the notebook's metadata,
-    which the student edition sets, or from an ``NN_`` file name). Returns the JSON
-    report: per student, per lesson, per exercise the score, the maximum, a status
-    (correct, partial, incorrect, error, timeout, not run, kernel died, no feedback, not
-    submitted) and the check's message; ``problems`` lists what could not be graded.
-    ``jobs`` notebooks run at once, each in its own kernel (the lessons' reference runs
-    with their solutions among them).
-
-    Examples
-    --------
-    >>> grade(Path("submissions"), Path("scores.json"))  # doctest: +SKIP
-    """
-    limits = limits or Limits()
-    if int(jobs) < 1:
-        raise ValueError(f"jobs must be at least 1; got {jobs}")
-    jobs = int(jobs)
-    submissions, out = Path(submissions), Path(out)
-    if not submissions.is_dir():
-        raise ValueError(f"submissions: {submissions} is not a folder")
-    available = {p.stem: p for p in lessons_in(lessons)}
-    pairs = _student_and_files(submissions)
-    if not pairs:
-        raise ValueError(f"submissions: no .ipynb files under {submissions}")
-    work: list[tuple[Submission, NotebookNode | None]] = []
-    for student, path in pairs:
-        sub = Submission(student, str(path.relative_to(submissions)))
-        try:
-            nb = nbformat.read(path, 4)
-        except Exception as exc:  # any unreadable file is reported, not fatal
-            nb = None
-            sub.problems.append(f"not a readable notebook: {type(exc).__name__}: {exc}")
-        sub.lesson = _lesson_of(nb, path, available)
-        if not sub.lesson:
-            sub.problems.append("no lesson matches this notebook (its metadata or name)")
-        work.append((sub, nb))
-
-    needed = sorted({sub.lesson for sub, _ in work if sub.lesson})
-    roster: dict[str, list[Exercise]] = {}
-    problems: list[str] = []
-    with ThreadPoolExecutor(max_workers=jobs) as pool:  # each notebook has its own kernel
-        references = {name: pool.submit(exercises_of, available[name], limits)
-                      for name in needed}
-        running = {id(sub): pool.submit(_run_submission, available[sub.lesson], nb, limits)
-                   for sub, nb in work if nb is not None and sub.lesson}
-        for name, reference in references.items():
-            roster[name], trouble = reference.result()
-            print(f"reference run of {name} (its solutions): {len(roster[name])} exercises",
-                  flush=True)
-            problems += trouble
-            for line in trouble:
-                print(f"  WARNING: {line}", flush=True)
-        for sub, _ in work:
-            exercises = roster.get(sub.lesson, [])
-            if id(sub) not in running:
-                sub.results = {e.name: Result(0.0, e.max_score, "not run", sub.problems[0])
-                               for e in exercises}
-                problems += [f"{sub.path}: {p}" for p in sub.problems]
-                continue
-            try:
-                graded, runs, sub.seconds = running[id(sub)].result()
-                sub.results = score(graded, runs, exercises)
-                if executed is not None:
-                    dest = Path(executed) / sub.student / f"{sub.lesson}.ipynb"
-                    dest.parent.mkdir(parents=True, exist_ok=True)
-                    nbformat.write(graded, dest)
-            except Exception as exc:  # one bad submission never stops the batch
-                sub.problems.append(f"grading failed: {type(exc).__name__}: {exc}")
-                problems.append(f"{sub.path}: {sub.problems[-1]}")
-                sub.results = {e.name: Result(0.0, e.max_score, "not run", sub.problems[-1])
-                               for e in exercises}
-            got = sum(r.score for r in sub.results.values())
-            top = sum(r.max_score for r in sub.results.values())
-            print(f"{sub.student} / {sub.lesson}: {got:g}/{top:g} in {sub.seconds:.1f} s",
-                  flush=True)
-
-    report = _report(work, roster, problems, limits)
-    out.parent.mkdir(parents=True, exist_ok=True)
-    out.write_text(json.dumps(report, indent=1, ensure_ascii=False) + "\n")
-    _write_csv(report, roster, out.with_suffix(".csv"))
-    return report
-
-
-def _report(work: list[tuple[Submission, NotebookNode | None]],
-            roster: dict[str, list[Exercise]], problems: list[str],
-            limits: Limits) -> dict[str, Any]:
-    students: dict[str, dict[str, Any]] = {}
-    for sub, _ in work:
-        if not sub.lesson:
-            students.setdefault(sub.student, {})
-            continue
-        got = sum(r.score for r in sub.results.values())
-        top = sum(r.max_score for r in sub.results.values())
-        students.setdefault(sub.student, {})[sub.lesson] = {
-            "file": sub.path, "seconds": sub.seconds, "score": got, "max_score": top,
-            "exercises": {k: asdict(r) for k, r in sub.results.items()},
-            "problems": sub.problems}
-    for lessons in students.values():  # a lesson someone handed in and this student did not
-        for name, exercises in roster.items():
-            if name not in lessons:
-                lessons[name] = {
-                    "file": None, "seconds": 0.0, "score": 0.0,
-                    "max_score": sum(e.max_score for e in exercises), "problems": [],
-                    "exercises": {e.name: asdict(Result(0.0, e.max_score, "not submitted"))
-                                  for e in exercises}}
-    return {
-        "lessons": {name: [{"exercise": e.name, "max_score": e.max_score} for e in exs]
-                    for name, exs in roster.items()},
-        "limits": asdict(limits),
-        "students": dict(sorted(students.items())),
-        "problems": problems,
-    }
-
-
-def _write_csv(report: dict[str, Any], roster: dict[str, list[Exercise]], path: Path) -> None:
-    columns = [(name, e.name) for name, exs in roster.items() for e in exs]
-    top = sum(e.max_score for exs in roster.values() for e in exs)
-    with path.open("w", newline="", encoding="utf-8") as handle:
-        writer = csv.writer(handle)
-        writer.writerow(["student", *[f"{lesson}: {ex}" for lesson, ex in columns], "total",
-                         "max_total"])
-        for student, lessons in report["students"].items():
-            row = [lessons.get(lesson, {}).get("exercises", {}).get(ex, {}).get("score", 0.0)
-                   for lesson, ex in columns]
-            writer.writerow([student, *(f"{v:g}" for v in row), f"{sum(row):g}", f"{top:g}"])
 
 
 # ---------------------------------------------------------------- slides and handouts
@@ -898,6 +414,18 @@ def _print_pdf(browser: Any, page_file: Path, pdf: Path) -> Path:
 
 
 # ------------------------------------------------------------------------------------ CLI
+def _grader() -> Any:
+    """Return tools/grader.py as a module (the ``grade`` command)."""
+    if "grader" in sys.modules:
+        return sys.modules["grader"]
+    spec = importlib.util.spec_from_file_location("grader", Path(__file__).with_name(
+        "grader.py"))
+    module = importlib.util.module_from_spec(spec)
+    sys.modules["grader"] = module  # its dataclasses look their module up there
+    spec.loader.exec_module(module)
+    return module
+
+
 def main(argv: list[str] | None = None) -> int:
     """Run the command line (see the module's docstring); return the exit code."""
     parser = argparse.ArgumentParser(prog="classroom", description=__doc__,
@@ -906,39 +434,23 @@ def main(argv: list[str] | None = None) -> int:
     lessons_help = "folder of the lesson notebooks NN_name.ipynb (default notebooks/)"
     student = sub.add_parser("student", help="write the student edition (no solutions)")
     student.add_argument("--out", default=str(ROOT / "build" / "student"))
-    grader = sub.add_parser("grade", help="grade a folder of completed notebooks")
-    grader.add_argument("submissions", help="SUBMISSIONS/student/lesson.ipynb or "
-                        "SUBMISSIONS/student.ipynb")
-    grader.add_argument("--out", default="scores.json",
-                        help="the JSON report; the CSV is written beside it (scores.csv)")
-    grader.add_argument("--cell-timeout", type=float, default=Limits.cell_timeout,
-                        help="seconds one cell may run (default %(default)s)")
-    grader.add_argument("--notebook-timeout", type=float, default=Limits.notebook_timeout,
-                        help="seconds one notebook may run (default %(default)s)")
-    grader.add_argument("--jobs", type=int, default=2,
-                        help="notebooks run at once, a kernel each (default %(default)s)")
-    grader.add_argument("--executed", default=None,
-                        help="also save each graded notebook, executed, into this folder")
+    sub.add_parser("grade", help="grade a folder of completed notebooks in sandboxes "
+                   "(tools/grader.py; grade --help lists its options)", add_help=False)
     slides = sub.add_parser("slides", help="reveal.js slides of each lesson (offline)")
     slides.add_argument("--out", default=str(ROOT / "build" / "slides"))
     handouts = sub.add_parser("handouts", help="a PDF of each executed lesson (chromium)")
     handouts.add_argument("--out", default=str(ROOT / "build" / "handouts"))
-    for each in (student, grader, slides, handouts):
+    for each in (student, slides, handouts):
         each.add_argument("--lessons", default=str(LESSONS), help=lessons_help)
+    argv = sys.argv[1:] if argv is None else list(argv)
+    if argv[:1] == ["grade"]:  # the grader parses its own options
+        return _grader().main(argv[1:])
     args = parser.parse_args(argv)
     lessons = Path(args.lessons)
     if args.command == "student":
         written = build_student_edition(Path(args.out), lessons)
         print(f"student edition: {len(written)} lessons in {Path(args.out).resolve()} "
               "(no solution cells, no solutions folder)")
-    elif args.command == "grade":
-        report = grade(Path(args.submissions), Path(args.out), lessons,
-                       Limits(args.cell_timeout, args.notebook_timeout),
-                       Path(args.executed) if args.executed else None, args.jobs)
-        print(f"scores of {len(report['students'])} students: {Path(args.out).resolve()} and "
-              f"{Path(args.out).with_suffix('.csv').resolve()}"
-              + (f"; {len(report['problems'])} problem(s) listed there"
-                 if report["problems"] else ""))
     elif args.command == "slides":
         decks = build_slides(Path(args.out), lessons)
         print(f"{len(decks)} slide decks in {Path(args.out).resolve()} (open index.html; "
