@@ -33,6 +33,7 @@ import os
 import resource
 import signal
 import sys
+import threading
 import time
 from typing import Any
 
@@ -85,14 +86,14 @@ def _children(pid: int) -> list[int]:
     return out
 
 
-def _kill_strays(own_pid_namespace: bool) -> int:
+def _kill_strays(own_pid_namespace: bool, rounds: int = 3) -> int:
     """Kill every process of the sandbox but this runner and its kernel; return how many."""
     if not own_pid_namespace:
         return 0
     me = os.getpid()
     keep = {me, *_children(me)}
     killed = 0
-    for _ in range(3):  # a process forking while it is killed leaves children behind
+    for _ in range(rounds):  # a process forking while it is killed leaves children behind
         strays = _sandbox_processes(keep)
         if not strays:
             break
@@ -116,6 +117,54 @@ def _tasks_in_namespace() -> int:
             except OSError:
                 continue
     return count
+
+
+class TaskWatch:
+    """Watch the tasks of this pid namespace while a cell runs; stop a cell at the limit.
+
+    A thread samples the number of tasks every ``period`` seconds. When it comes within a
+    few of ``budget`` (the process limit), every process but this runner and its kernel is
+    killed and the kernel is interrupted once: a fork bomb stops within a sample or two
+    instead of holding the machine's cores until the cell's time limit (and starving the
+    sandboxes that run beside it). ``hit`` tells that it happened since :meth:`reset`. The
+    thread is started before the kernel, so that it never needs a new task itself.
+    """
+
+    def __init__(self, budget: int, period: float = 0.02) -> None:
+        self.budget, self.period = budget, period
+        self.most, self.hit, self.killed = 0, False, 0
+        self._interrupted = False
+        self._stop = threading.Event()
+        self.thread = threading.Thread(target=self._loop, daemon=True)
+        self.thread.start()
+
+    def near(self, tasks: int) -> bool:
+        """Whether ``tasks`` is within reach of the limit."""
+        return tasks >= self.budget - 8
+
+    def _loop(self) -> None:
+        while not self._stop.wait(self.period):
+            tasks = _tasks_in_namespace()
+            self.most = max(self.most, tasks)
+            if self.near(tasks):
+                self.hit = True
+                self.killed += _kill_strays(True, rounds=1)
+                if not self._interrupted:
+                    self._interrupted = True
+                    for pid in _children(os.getpid()):
+                        try:
+                            os.kill(pid, signal.SIGINT)
+                        except OSError:
+                            pass
+
+    def reset(self) -> None:
+        """Start watching a new cell."""
+        self.most, self.hit, self.killed = _tasks_in_namespace(), False, 0
+        self._interrupted = False
+
+    def stop(self) -> None:
+        """End the sampling."""
+        self._stop.set()
 
 
 def _kill_session_of(pid: int) -> None:
@@ -201,6 +250,7 @@ def run(config: dict[str, Any], source: str, record: Record) -> None:
     notebook_timeout = float(config["notebook_timeout"])
     own_pid_namespace = bool(config.get("own_pid_namespace"))
     budget = int(config.get("process_budget") or 0)
+    watch = TaskWatch(budget) if own_pid_namespace and budget else None
     timed_out: set[int] = set()
 
     def note_time_limit(cell: Any, cell_index: int, execute_reply: Any) -> None:
@@ -241,6 +291,8 @@ def run(config: dict[str, Any], source: str, record: Record) -> None:
             limit = max(1, math.ceil(min(cell_timeout, left)))
             client.timeout = limit
             began = time.monotonic()
+            if watch:
+                watch.reset()
             status, detail, named = OK, "", None
             try:
                 client.execute_cell(cell, index)
@@ -282,14 +334,18 @@ def run(config: dict[str, Any], source: str, record: Record) -> None:
                     ename, evalue = str(errors[0].get("ename")), str(errors[0].get("evalue"))
                     status, detail = ERROR, f"{ename}: {evalue}"[:500]
                     named = _limit_of_error(ename, evalue)
-            if own_pid_namespace and budget and status in (ERROR, TIMEOUT, DIED) \
-                    and named in (None, "timed out") and _tasks_in_namespace() >= budget - 8:
+            if watch and named in (None, "timed out") and (
+                    watch.hit or (status != OK and watch.near(_tasks_in_namespace()))):
                 named = "process limit"
-                detail += f" (the sandbox reached its limit of {budget} processes and threads)"
-                _kill_strays(own_pid_namespace)
+                killed = watch.killed + _kill_strays(own_pid_namespace)
+                detail = (f"{detail}; " if detail else "") + (
+                    f"the cell reached the sandbox's limit of {budget} processes and "
+                    f"threads: it was interrupted and {killed} process(es) killed")
             record.write(kind="cell", index=index, status=status, detail=detail, limit=named,
                          seconds=round(time.monotonic() - began, 2),
                          outputs=[dict(o) for o in cell.outputs])
+    if watch:
+        watch.stop()
     if not own_pid_namespace:  # what the kernel started and left behind
         for pid in kernels:
             _kill_session_of(pid)
