@@ -500,7 +500,7 @@ def _dotted(node: ast.AST) -> str | None:
 
 
 def check_calls(source: str) -> list[tuple[str, str]]:
-    """Return the ``(lessonNN, name)`` of every call of an exercise check in a cell's code.
+    """Return the ``(lessonNN, name)`` of every call into an exercise module in a cell's code.
 
     Examples
     --------
@@ -526,34 +526,36 @@ def exercises_of(lesson: NotebookNode, name: str) -> list[Exercise]:
     """Return the exercises of a lesson, read from its check cells without running them.
 
     A check cell is a code cell of the student edition (no ``solution``, ``answer`` or
-    ``slip`` tag) that calls one check of ``lessonlib.teach.exercises.lessonNN``; the
-    check's number, title and points come from the grader's own lessonlib. Raises
-    :class:`LessonError` if a check does not import or is not one, if a cell calls two
-    checks, or if two cells check the same exercise.
+    ``slip`` tag) that calls one check (a ``Check``) of ``lessonlib.teach.exercises.lessonNN``;
+    the check's number, title and points come from the grader's own lessonlib. Raises
+    :class:`LessonError` if an exercise module does not import, if a cell calls two checks,
+    or if two cells check the same exercise.
     """
     template = _template()
     found: list[Exercise] = []
     for cell in lesson.cells:
         if cell.cell_type != "code" or tags(cell) & {SOLUTION_TAG, ANSWER_TAG, "slip"}:
             continue
-        calls = check_calls(cell.source)
-        if not calls:
+        checks = []
+        for module_name, attr in check_calls(cell.source):
+            try:
+                module = importlib.import_module(f"lessonlib.teach.exercises.{module_name}")
+            except Exception as exc:
+                raise LessonError(f"lesson {name}: its exercises (lessonlib.teach.exercises."
+                                  f"{module_name}) do not import: {type(exc).__name__}: "
+                                  f"{exc}") from exc
+            check = getattr(module, attr, None)
+            if isinstance(check, template.Check):  # not a helper such as lesson06.box
+                if template.REGISTRY.get(check.number) is not check:
+                    raise LessonError(f"lesson {name}: {module_name}.{attr} is not the "
+                                      f"registered check of exercise {check.number}")
+                checks.append(check)
+        if not checks:
             continue
-        if len(calls) > 1:
-            raise LessonError(f"lesson {name}: cell {cell.get('id')} calls {len(calls)} "
+        if len(checks) > 1:
+            raise LessonError(f"lesson {name}: cell {cell.get('id')} calls {len(checks)} "
                               "checks; a check cell calls one")
-        module_name, attr = calls[0]
-        try:
-            module = importlib.import_module(f"lessonlib.teach.exercises.{module_name}")
-        except Exception as exc:
-            raise LessonError(f"lesson {name}: its exercises (lessonlib.teach.exercises."
-                              f"{module_name}) do not import: {type(exc).__name__}: "
-                              f"{exc}") from exc
-        check = getattr(module, attr, None)
-        if not isinstance(check, template.Check) or template.REGISTRY.get(
-                check.number) is not check:
-            raise LessonError(f"lesson {name}: {module_name}.{attr} is not an exercise's "
-                              "check")
+        check = checks[0]
         if any(e.number == check.number for e in found):
             raise LessonError(f"lesson {name}: two check cells check exercise "
                               f"{check.number}")
