@@ -397,7 +397,7 @@ def detect_containment(want: bool, site: Path, hidden: Sequence[Path],
         except (OSError, subprocess.SubprocessError) as exc:
             failures.append(f"{kind}: {exc}")
             continue
-        if done.returncode == 0 and "probe ok" in done.stdout:
+        if done.returncode == 0 and f"lessonlib from {SITE_MOUNT}/" in done.stdout:
             if kind == "bubblewrap-userns" and os.geteuid() == 0:
                 trial.warnings.append(
                     "the process limit is NOT enforced: the grader runs as root and the "
