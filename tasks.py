@@ -10,11 +10,14 @@
     python3 tasks.py site [--out DIR] [--release]            build the course website (docs/site.md)
     python3 tasks.py repository URL                          set the repository's URL everywhere
     python3 tasks.py student [--out DIR]                     the student edition (no solutions)
-    python3 tasks.py grade SUBMISSIONS [--out scores.json]   grade completed notebooks (JSON, CSV)
+    python3 tasks.py grade SUBMISSIONS [--roster CSV] [--out scores.json]
+                                                             grade notebooks, each in a sandbox
+                                                             (JSON, LMS CSV, Gradescope, feedback)
     python3 tasks.py slides [--out DIR]                      reveal.js slides of each lesson
     python3 tasks.py handouts [--out DIR]                    a PDF of each executed lesson
 
-(the last four are tools/classroom.py: ``python3 tasks.py grade --help`` lists its options)
+(the last four are tools/classroom.py, grade is tools/grader.py: ``python3 tasks.py grade
+--help`` lists its options: roster, deadline and late penalty, time and resource limits)
 
 Each command creates the virtual environment ``.venv`` on first use (and refreshes it
 when ``pyproject.toml`` changes), so both work on a machine that has never seen the
@@ -292,7 +295,8 @@ def cmd_repository(args: argparse.Namespace) -> None:
 
 CLASSROOM = {
     "student": "write the student edition: lessons and exercises, no solutions",
-    "grade": "grade a folder of completed notebooks (scores as JSON and CSV)",
+    "grade": "grade completed notebooks, each in a sandbox (bubblewrap), scored outside it: "
+             "JSON, an LMS gradebook CSV, Gradescope results.json, feedback pages",
     "slides": "reveal.js slides of each lesson, working offline",
     "handouts": "a PDF of each executed lesson (Debian's chromium)",
 }
