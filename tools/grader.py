@@ -910,7 +910,9 @@ def score_exercise(nb: NotebookNode, run: Run, exercise: Exercise, check: int,
                       f"the answer could not be scored ({type(exc).__name__})")
     got = min(max(got, 0.0), top) if math.isfinite(got) else 0.0
     status = "correct" if got == top else "partial" if got > 0 else "incorrect"
-    return Result(got, top, status, str(verdict.sentence))
+    sentence = str(verdict.sentence)  # a forged hint is shown as it is, but not at any length
+    return Result(got, top, status, sentence if len(sentence) <= 1000 else
+                  sentence[:1000] + " [...]")
 
 
 def score_run(nb: NotebookNode, run: Run, exercises: Sequence[Exercise],
@@ -1374,6 +1376,12 @@ def _report(work: list[tuple[Graded, NotebookNode | None]], catalogue: dict[str,
 
 
 # ------------------------------------------------------------------------------- outputs
+def _text(value: str) -> str:
+    """Return a CSV text cell defused: a spreadsheet would run ``=...`` as a formula."""
+    value = str(value)
+    return "'" + value if value[:1] in ("=", "+", "-", "@", "\t", "\r") else value
+
+
 def _num(value: float) -> str:
     return f"{value:g}"
 
@@ -1395,7 +1403,7 @@ def write_outputs(report: dict[str, Any], out: Path) -> dict[str, Path]:
             header += [lesson, *(e["exercise"] for e in exercises)]
         writer.writerow([*header, "total"])
         for sid, entry in report["students"].items():
-            row = [sid, entry["name"], entry["email"]]
+            row = [_text(sid), _text(entry["name"]), _text(entry["email"])]
             for lesson, exercises in lessons.items():
                 got = entry["lessons"][lesson]
                 row += [_num(got["score"]), *(_num(got["exercises"][e["exercise"]]["score"])
@@ -1410,9 +1418,9 @@ def write_outputs(report: dict[str, Any], out: Path) -> dict[str, Path]:
         for sid, entry in report["students"].items():
             given = {k.lower(): v for k, v in entry.get("columns", {}).items()}
             if "sis user id" in given or "student" in given:  # a Canvas export as the roster
-                first = [entry["columns"].get(k, "") for k in canvas]
+                first = [_text(entry["columns"].get(k, "")) for k in canvas]
             else:
-                first = [entry["name"], "", sid, entry["email"], ""]
+                first = [_text(entry["name"]), "", _text(sid), _text(entry["email"]), ""]
             writer.writerow([*first, *(_num(entry["lessons"][lesson]["score"])
                                        for lesson in lessons)])
     for sid, entry in report["students"].items():
