@@ -1077,6 +1077,7 @@ class Graded:
     path: str
     lesson: str = ""
     seconds: float = 0.0
+    scoring_seconds: float = 0.0
     results: dict[str, Result] = field(default_factory=dict)
     problems: list[str] = field(default_factory=list)
     submitted: str = ""
@@ -1263,7 +1264,9 @@ def grade(submissions: Path, out: Path, lessons: Path = LESSONS, limits: Limits 
                                     "its scores are void")
                 site_trouble.append(sub.path)
                 run = Run(killed="", end={"reason": "the copy of lessonlib was modified"})
+            scoring = time.monotonic()
             sub.results = score_run(assembled, run, catalogue[sub.lesson], limits)
+            sub.scoring_seconds = round(time.monotonic() - scoring, 3)
             if run.duplicates or run.notes:
                 sub.problems += run.notes[:5]
             if executed is not None:
@@ -1352,7 +1355,8 @@ def _report(work: list[tuple[Graded, NotebookNode | None]], catalogue: dict[str,
         if not sub.lesson:
             continue
         entry["lessons"][sub.lesson] = {
-            "file": sub.path, "seconds": sub.seconds, "raw_score": sub.raw,
+            "file": sub.path, "seconds": sub.seconds, "scoring_seconds": sub.scoring_seconds,
+            "raw_score": sub.raw,
             "score": sub.score, "max_score": sub.top, "submitted": sub.submitted,
             "submitted_from": sub.submitted_from, "days_late": sub.days_late,
             "penalty": sub.penalty, "problems": sub.problems,
