@@ -776,3 +776,26 @@ def test_roster_and_times(tmp_path):
         "2025-03-01T23:59:00Z", "2025-03-02T00:00:00Z", "2025-03-02T23:59:00Z",
         "2025-03-03T00:00:00Z")] == [0, 1, 1, 2]
     assert re.match(r"\d{4}-", grader.parse_time("2025-03-01T12:00").isoformat())
+
+
+def test_the_sandbox_hides_what_is_listed_even_as_worktrees_come_and_go(tmp_path):
+    gone, kept, secret = tmp_path / "removed-worktree", tmp_path / "course", tmp_path / "key"
+    kept.mkdir()
+    secret.write_text("x")
+    containment = grader.Containment("bubblewrap", "bwrap")
+    argv = grader.bwrap_argv(containment, tmp_path, [gone, kept, secret], grader.Limits(),
+                             ["python", "runner.py"])
+    assert str(gone) not in argv  # listed, then removed: bubblewrap would refuse the mount
+    assert argv[argv.index(str(kept)) - 1] == "--tmpfs"
+    assert argv[argv.index(str(secret)) - 2:argv.index(str(secret))] == ["--ro-bind",
+                                                                          "/dev/null"]
+    assert argv[-2:] == ["python", "runner.py"] and "--clearenv" in argv
+    env = {argv[i + 1]: argv[i + 2] for i, a in enumerate(argv) if a == "--setenv"}
+    assert env["HOME"] == grader.SANDBOX_HOME and env["LESSONLIB_GRADING"] == "1"
+    assert set(env) == {"PATH", "HOME", "USER", "LANG", "MPLBACKEND", "LESSONLIB_GRADING",
+                        "PYTHONPATH", "PYTHONDONTWRITEBYTECODE", "OMP_NUM_THREADS",
+                        "OPENBLAS_NUM_THREADS", "MKL_NUM_THREADS", "JUPYTER_PLATFORM_DIRS",
+                        "PYDEVD_DISABLE_FILE_VALIDATION"}  # nothing of the grader's
+    assert "--unshare-net" in argv and "--die-with-parent" in argv
+    hidden = grader.hidden_paths([kept])
+    assert ROOT.resolve() in hidden and Path("/tmp") in hidden and kept not in hidden

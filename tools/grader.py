@@ -336,6 +336,7 @@ def bwrap_argv(containment: Containment, site: Path, hidden: Sequence[Path], lim
     argv = [containment.bwrap or "bwrap", *containment.namespace_flags(),
             "--die-with-parent", "--new-session", "--ro-bind", "/", "/", "--dev", "/dev",
             "--proc", "/proc"]
+    hidden = [p for p in hidden if p.exists()]  # a worktree removed since they were listed
     for path in hidden:
         if str(path) in ("/tmp", "/dev/shm"):
             argv += ["--perms", "1777", "--size", size, "--tmpfs", str(path)]
@@ -746,8 +747,22 @@ def run_notebook(nb: NotebookNode, limits: Limits, containment: Containment, sit
     a file the grader opened for it (an inherited descriptor: nothing of the host is
     writable inside the sandbox); its output and errors go to ``workdir/log.txt``. The
     grader waits ``notebook_timeout`` plus the kernel's start and a margin, then kills the
-    whole sandbox.
+    whole sandbox. A sandbox that fails before the runner records anything (bubblewrap
+    refusing a mount, say) is started once more; then its log's end is in ``notes``.
     """
+    run = _run_once(nb, limits, containment, site, hidden, workdir, slot)
+    if containment.contained and not run.records and run.end is None and not run.killed:
+        first = run.log.strip()[-300:]
+        run = _run_once(nb, limits, containment, site, hidden, workdir, slot)
+        if not run.records and run.end is None and not run.killed:
+            run.notes.append(f"the sandbox did not start (exit code {run.returncode}): "
+                             f"{run.log.strip()[-300:] or first}")
+    return run
+
+
+def _run_once(nb: NotebookNode, limits: Limits, containment: Containment, site: Path,
+              hidden: Sequence[Path], workdir: Path, slot: int) -> Run:
+    """Run the notebook once in a fresh sandbox (see :func:`run_notebook`)."""
     workdir.mkdir(parents=True, exist_ok=True)
     notebook = workdir / "input.ipynb"
     notebook.write_text(nbformat.writes(nb), encoding="utf-8")
@@ -858,7 +873,8 @@ def score_exercise(nb: NotebookNode, run: Run, exercise: Exercise, check: int,
     if rec is None:
         if run.killed:
             return Result(0.0, top, "timed out", run.killed)
-        why = (run.end or {}).get("reason") or (
+        why = (run.end or {}).get("reason") or next(
+            (n for n in run.notes if n.startswith("the sandbox did not start")), None) or (
             f"the sandbox ended before this cell ran (exit code {run.returncode})")
         return Result(0.0, top, "not run", str(why))
     if check in run.duplicates:
@@ -1235,9 +1251,10 @@ def grade(submissions: Path, out: Path, lessons: Path = LESSONS, limits: Limits 
 
     library_dir = Path(lessonlib.__file__).resolve().parent
     library_before = tree_digest(library_dir)
-    hidden = hidden_paths([*hide, submissions, Path(lessons).resolve(), out.parent,
-                           *([Path(executed).resolve()] if executed else []),
-                           *([Path(roster).resolve()] if roster else [])])
+    also_hidden = [*hide, submissions, Path(lessons).resolve(), out.parent,
+                   *([Path(executed).resolve()] if executed else []),
+                   *([Path(roster).resolve()] if roster else [])]
+    hidden = hidden_paths(also_hidden)
     site = Site(scratch_root)
     containment = detect_containment(contain, site.path, hidden, limits)
     for line in containment.warnings:
@@ -1256,8 +1273,10 @@ def grade(submissions: Path, out: Path, lessons: Path = LESSONS, limits: Limits 
         own_site = site if containment.contained else Site(scratch_root)
         try:
             assembled = assemble(nbformat.read(available[sub.lesson], 4), nb)
-            run = run_notebook(assembled, limits, containment, own_site.path, hidden,
-                               scratch_root / f"run-{number:04d}", slot)
+            # listed again for each sandbox: a worktree added during the batch is hidden too
+            run = run_notebook(assembled, limits, containment, own_site.path,
+                               hidden_paths(also_hidden), scratch_root / f"run-{number:04d}",
+                               slot)
             sub.seconds = run.seconds
             if not own_site.intact():
                 sub.problems.append("the read-only copy of lessonlib changed during this run: "
