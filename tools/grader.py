@@ -423,16 +423,16 @@ UNCONTAINED = (
 
 
 # ------------------------------------------------------------------------------ the site
-def tree_digest(folder: Path) -> str:
+def tree_digest(folder: Path, compiled: bool = False) -> str:
     """Return the SHA-256 of every file under ``folder`` (relative paths and contents).
 
-    ``__pycache__`` folders are left out, so that a digest of the source tree and of its
-    compiled copy are each stable.
+    ``__pycache__`` folders are left out unless ``compiled`` (a source tree gains them as it
+    is imported; the grader's compiled copy must not change at all).
     """
     digest = hashlib.sha256()
     folder = Path(folder)
     for path in sorted(p for p in folder.rglob("*") if p.is_file()
-                       and "__pycache__" not in p.parts):
+                       and (compiled or "__pycache__" not in p.parts)):
         digest.update(str(path.relative_to(folder)).encode() + b"\0")
         digest.update(path.read_bytes() + b"\0")
     return digest.hexdigest()
@@ -458,12 +458,12 @@ class Site:
         compileall.compile_dir(str(self.path), quiet=2)  # the kernels import it faster
         for path in [self.path, *self.path.rglob("*")]:
             path.chmod(0o555 if path.is_dir() else 0o444)
-        self.digest = tree_digest(self.path)
+        self.digest = tree_digest(self.path, compiled=True)
 
     def intact(self) -> bool:
         """Whether the copy is as it was made."""
         try:
-            return tree_digest(self.path) == self.digest
+            return tree_digest(self.path, compiled=True) == self.digest
         except OSError:
             return False
 
