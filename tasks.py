@@ -116,24 +116,31 @@ def cmd_lab(args: argparse.Namespace) -> None:
 CHROMIUM = Path(os.environ.get("LESSONLIB_CHROMIUM", "/usr/bin/chromium"))
 
 
-def ensure_chromium() -> None:
-    """Install Debian's chromium for the browser tests when missing (root with apt only).
+DEBIAN_PACKAGES = {"chromium": (CHROMIUM, "the browser tests"),
+                   "bubblewrap": (Path("/usr/bin/bwrap"), "the grader's sandbox tests")}
 
-    Where it cannot be installed the browser tests skip and say why (tests/browser).
+
+def ensure_chromium() -> None:
+    """Install Debian's chromium and bubblewrap when missing (root with apt only).
+
+    Chromium serves the browser tests (tests/browser) and the handouts, bubblewrap the
+    grader's sandbox (tools/grader.py); where they cannot be installed those tests skip and
+    say why.
     """
-    if CHROMIUM.exists() or os.environ.get("LESSONLIB_NO_BROWSER_INSTALL"):
+    missing = {name: why for name, (path, why) in DEBIAN_PACKAGES.items() if not path.exists()}
+    if not missing or os.environ.get("LESSONLIB_NO_BROWSER_INSTALL"):
         return
+    needs = ", ".join(f"{name} ({why})" for name, why in missing.items())
     if os.name != "posix" or os.geteuid() != 0 or not Path("/usr/bin/apt-get").exists():
-        print(f"NOTE: {CHROMIUM} is missing and cannot be installed here (needs root and "
-              "apt-get): the browser tests will be skipped.", flush=True)
+        print(f"NOTE: missing and not installable here (needs root and apt-get): {needs}; "
+              "those tests will be skipped.", flush=True)
         return
-    print("Installing Debian's chromium for the browser tests ...", flush=True)
+    print(f"Installing Debian's {', '.join(missing)} ...", flush=True)
     env = dict(os.environ, DEBIAN_FRONTEND="noninteractive")
     ok = (subprocess.call(["apt-get", "update", "-qq"], env=env) == 0
-          and subprocess.call(["apt-get", "install", "-y", "-qq", "chromium"], env=env) == 0)
+          and subprocess.call(["apt-get", "install", "-y", "-qq", *missing], env=env) == 0)
     if not ok:
-        print("WARNING: installing chromium failed: the browser tests will be skipped.",
-              flush=True)
+        print(f"WARNING: installing failed: {needs}; those tests will be skipped.", flush=True)
 
 
 AXE_VERSION = "4.14.1"
