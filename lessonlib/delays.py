@@ -251,7 +251,8 @@ class RandomPiecewiseLinear(Profile):
         for name in ("low", "high", "max_rate", "segment", "horizon"):
             value = finite_scalar(f"RandomPiecewiseLinear {name}", getattr(self, name))
             object.__setattr__(self, name, value)
-        if not 0 <= self.low <= self.high or self.max_rate < 0 or self.segment <= 0 < self.horizon:
+        if (not 0 <= self.low <= self.high or self.max_rate < 0 or self.segment <= 0
+                or self.horizon <= 0):
             raise ValueError("RandomPiecewiseLinear needs 0 <= low <= high, max_rate >= 0, "
                              f"segment > 0 and horizon > 0; got {self}")
         n = math.ceil(self.horizon / self.segment)
