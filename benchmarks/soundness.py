@@ -1,16 +1,19 @@
-"""Search for rays where Theorem 1's bound (mu = 0) exceeds the exact constant-delay limit.
+"""Search for rays where a certified bound (mu = 0) exceeds the exact constant-delay limit.
 
-    python benchmarks/soundness.py [--cases N] [--seed S] [--full-agents 3]
+    nice python benchmarks/soundness.py [--cases N] [--seed S] [--full-agents 3] [--no-hierarchy]
 
 For random small systems that reach consensus without delay and random rays d, compares
-``lmi.max_delay(system, 0, d, variant, structure)`` with ``spectrum.delay_margin(system, d)``
-for every variant and structure. A bound beyond the exact limit is a counterexample to that
-form of Theorem 1 (``docs/theory.md``, "What Theorem 1 can be compared with"); each is
+``lmi.max_delay(system, 0, d, form, structure)`` with ``beyond.margins.delay_margin(system,
+d)`` for every form: Theorem 1 (``"paper"``, ``"sound"``) and the hierarchy's
+``Wirtinger(0)``, ``Wirtinger(1)``, ``Legendre(1)``, ``Legendre(2)``, each in the structures
+``"kron"`` and ``"full"``. A bound beyond the exact limit is a counterexample to the form
+that certified it (``docs/theory.md``, "What Theorem 1 can be compared with"); each is
 re-checked directly: the LMI at the bound is feasible and the characteristic equation has a
-root with Re s > 0 there. Theorem 1
-certifies the whole box 0 <= tau <= taubar, so the 2^r corners of the certified box are
-checked too (conservatism.worst_in_box). Prints every counterexample and the number of
-(ray, form) cases tried.
+root with Re s >= 0 there. The time-varying forms (Theorem 1, Wirtinger) certify the whole
+box 0 <= tau <= taubar, so the 2^r corners of their certified box are checked too
+(``beyond.compare.worst_in_box``); a Legendre form certifies the segment only. The LMI as
+printed (``"paper"``) is known to be unsound (``docs/errata.md`` E6): its counterexamples are
+counted apart. A form refused by size (``lessonlib.TooLarge``) is skipped and counted.
 """
 
 from __future__ import annotations
@@ -20,10 +23,16 @@ import math
 import time
 
 import numpy as np
-from lessonlib.exact import conservatism, spectrum
 
-from lessonlib import MultiAgentSystem, examples, graphs, lmi
+from lessonlib import MultiAgentSystem, TooLarge, examples, graphs, lmi
+from lessonlib.beyond import compare, margins, roots
+from lessonlib.beyond.hierarchy import Legendre, Wirtinger
 from lessonlib.theorem1 import STRUCTURES, VARIANTS
+
+#: The hierarchy's forms compared (constant delays: mu = 0 throughout).
+HIERARCHY = (Wirtinger(0), Wirtinger(1), Legendre(1), Legendre(2))
+#: ``Wirtinger(1)`` has 2^r corner LMIs: skipped above this many edges.
+WIRTINGER_EDGES = 4
 
 
 def random_system(rng: np.random.Generator, N: int, lqr: bool = False) -> MultiAgentSystem:
@@ -36,7 +45,7 @@ def random_system(rng: np.random.Generator, N: int, lqr: bool = False) -> MultiA
         if rng.random() < 0.5:
             adj = graphs.random_digraph(N, p=0.5, seed=int(rng.integers(1 << 30)))
         else:
-            adj = graphs.undirected_path(N) if rng.random() < 0.5 else graphs.complete(N)
+            adj = graphs.path(N, directed=False) if rng.random() < 0.5 else graphs.complete(N)
         adj = adj * rng.uniform(0.3, 2.0, adj.shape)
         A = rng.normal(size=(2, 2))
         B = rng.normal(size=(2, 1))
@@ -48,7 +57,7 @@ def random_system(rng: np.random.Generator, N: int, lqr: bool = False) -> MultiA
                 continue
             K = examples.lqr_consensus_gain(A, B, lam_min)
         s = MultiAgentSystem(A, B, K, adj)
-        if np.linalg.eigvals(s.relative_system.delay_free_matrix).real.max() < -0.05:
+        if np.linalg.eigvals(s.delay_free_matrix).real.max() < -0.05:
             return s
 
 
@@ -61,11 +70,26 @@ def random_ray(rng: np.random.Generator, r: int) -> np.ndarray:
     return d
 
 
+def forms(system: MultiAgentSystem, full_agents: int, hierarchy: bool) -> list[tuple]:
+    """(form, structure, label) compared on ``system``."""
+    out = [(v, st, f"{v}/{st}") for v in VARIANTS for st in STRUCTURES]
+    if hierarchy:
+        out += [(f, st, f"{f.name}/{st}") for f in HIERARCHY for st in STRUCTURES
+                if not (isinstance(f, Wirtinger) and f.order == 1 and system.r > WIRTINGER_EDGES)]
+    return [f for f in out if f[1] == "kron" or system.N <= full_agents]
+
+
+def _describe(s: MultiAgentSystem) -> str:
+    return (f"N={s.N} A={s.A.tolist()} B={s.B.ravel().tolist()} K={s.K.ravel().tolist()} "
+            f"adj={s.adjacency.tolist()}")
+
+
 def search(cases: int, seed: int, full_agents: int = 3, verbose: bool = True,
-           lqr: bool = False, ordered: bool = False) -> dict:
+           lqr: bool = False, ordered: bool = False, hierarchy: bool = True) -> dict:
     rng = np.random.default_rng(seed)
-    tried, found, skipped, boxes = 0, [], 0, 0
-    certified = dict.fromkeys([(v, st) for v in VARIANTS for st in STRUCTURES], 0)
+    tried, found, skipped, refused, boxes = 0, [], 0, 0, 0
+    certified: dict[str, int] = {}
+    seconds: dict[str, float] = {}
     systems = [examples.repaired().system]
     while len(systems) < cases:
         systems.append(random_system(rng, int(rng.integers(2, 4)), lqr))
@@ -74,50 +98,52 @@ def search(cases: int, seed: int, full_agents: int = 3, verbose: bool = True,
         d = np.ones(s.r) if idx == 0 else random_ray(rng, s.r)
         if ordered:  # the ordering taubar_1 >= taubar_2 >= ... the proof seems to assume
             d = np.sort(d)[::-1]
-        exact = float(spectrum.delay_margin(s, d))
-        if not (0 < exact < math.inf):
+        exact = margins.delay_margin(s, d)
+        if not (0 < float(exact) < math.inf):
             skipped += 1
             continue
-        for v in VARIANTS:
-            for st in STRUCTURES:
-                if st == "full" and s.N > full_agents:
-                    continue
-                tol = 1e-3 * exact
-                b = lmi.max_delay(s, 0.0, d, v, st, tol=tol, alpha_max=max(10 * exact, 1.0))
-                tried += 1
-                certified[(v, st)] += b > 0
-                box = conservatism.worst_in_box(s, b * d, 2) if math.isfinite(b) else None
-                if box is not None and not box.stable:
-                    boxes += 1
-                    found.append(dict(system=s, d=d, variant=v, structure=st, bound=b,
-                                      exact=exact, box=box))
-                    if verbose:
-                        print(f"BOX COUNTEREXAMPLE {v}/{st}: N={s.N} A={s.A.tolist()} "
-                              f"B={s.B.ravel().tolist()} K={s.K.ravel().tolist()} "
-                              f"adj={s.adjacency.tolist()} taubar={(b * d).tolist()} certified"
-                              f", but constant tau={list(box.tau)} has abscissa "
-                              f"{box.abscissa:.3g}", flush=True)
-                if b > exact * (1 + 1e-6):
-                    feas = lmi.check(s, b * d, 0.0, v, st).feasible
-                    absc = spectrum.spectral_abscissa(s, b * d)
-                    found.append(dict(system=s, d=d, variant=v, structure=st, bound=b,
-                                      exact=exact, lmi_feasible=feas, abscissa=absc))
-                    if verbose:
-                        print(f"COUNTEREXAMPLE {v}/{st}: N={s.N} A={s.A.tolist()} "
-                              f"B={s.B.ravel().tolist()} K={s.K.ravel().tolist()} "
-                              f"adj={s.adjacency.tolist()} d={d.tolist()} bound={b:.6g} "
-                              f"exact={exact:.6g} LMI feasible at bound: {feas}, "
-                              f"abscissa there {absc:.3g}", flush=True)
-    out = dict(tried=tried, skipped=skipped, found=found, seconds=time.perf_counter() - t0)
+        exact = float(exact)
+        for form, st, label in forms(s, full_agents, hierarchy):
+            tol, start = 1e-3 * exact, time.perf_counter()
+            try:
+                b = float(lmi.max_delay(s, 0.0, d, form, st, tol=tol,
+                                        alpha_max=max(10 * exact, 1.0)))
+            except TooLarge:
+                refused += 1
+                continue
+            tried += 1
+            certified[label] = certified.get(label, 0) + (b > 0)
+            seconds[label] = seconds.get(label, 0.0) + time.perf_counter() - start
+            boxed = isinstance(form, str) or isinstance(form, Wirtinger)
+            box = compare.worst_in_box(s, b * d, 2) if boxed and 0 < b < math.inf else None
+            if box is not None and box.verdict.holds is False:
+                boxes += 1
+                found.append(dict(system=s, d=d, form=label, bound=b, exact=exact, box=box))
+                if verbose:
+                    print(f"BOX COUNTEREXAMPLE {label}: {_describe(s)} taubar={(b * d).tolist()}"
+                          f" certified, but constant tau={list(box.tau)} has abscissa "
+                          f"{box.abscissa:.3g}", flush=True)
+            if b > exact * (1 + compare.EXCEED_RTOL):
+                feas = lmi.check(s, b * d, 0.0, form, st).feasible
+                absc = roots.spectral_abscissa(s, b * d)
+                found.append(dict(system=s, d=d, form=label, bound=b, exact=exact,
+                                  lmi_feasible=feas, abscissa=absc))
+                if verbose:
+                    print(f"COUNTEREXAMPLE {label}: {_describe(s)} d={d.tolist()} bound={b:.6g}"
+                          f" exact={exact:.6g} LMI feasible at bound: {feas}, abscissa there "
+                          f"{absc:.3g}", flush=True)
+    out = dict(systems=len(systems), tried=tried, skipped=skipped, refused=refused, found=found,
+               seconds=time.perf_counter() - t0)
     if verbose:
-        print(f"{tried} (ray, form) cases tried on {len(systems)} systems "
-              f"({skipped} skipped: exact margin 0 or inf), {len(found)} counterexamples "
-              f"({boxes} from box corners), {out['seconds']:.1f} s", flush=True)
-        for v in VARIANTS:
-            for st in STRUCTURES:
-                n = sum(1 for f in found if f["variant"] == v and f["structure"] == st)
-                print(f"  {v}/{st}: {n} counterexamples; {certified[(v, st)]} rays with a "
-                      f"positive certified bound (the others are vacuous)")
+        paper = sum(1 for f in found if f["form"].startswith("paper/"))
+        print(f"{tried} (ray, form) comparisons on {len(systems)} systems ({skipped} skipped: "
+              f"exact margin 0 or inf; {refused} refused by size), {len(found)} counterexamples"
+              f" ({boxes} from box corners): {paper} of the LMI as printed (known unsound), "
+              f"{len(found) - paper} of the other forms; {out['seconds']:.1f} s", flush=True)
+        for label in certified:
+            n = sum(1 for f in found if f["form"] == label)
+            print(f"  {label}: {n} counterexamples; {certified[label]} rays with a positive "
+                  f"certified bound (the others are vacuous); {seconds[label]:.0f} s")
     return out
 
 
@@ -128,5 +154,7 @@ if __name__ == "__main__":
     ap.add_argument("--full-agents", type=int, default=3)
     ap.add_argument("--lqr", action="store_true", help="LQR consensus gains (kron feasible)")
     ap.add_argument("--ordered", action="store_true", help="rays with d_1 >= d_2 >= ...")
+    ap.add_argument("--no-hierarchy", action="store_true", help="Theorem 1's forms only")
     a = ap.parse_args()
-    search(a.cases, a.seed, a.full_agents, lqr=a.lqr, ordered=a.ordered)
+    search(a.cases, a.seed, a.full_agents, lqr=a.lqr, ordered=a.ordered,
+           hierarchy=not a.no_hierarchy)
