@@ -105,7 +105,7 @@ def merge_table(repeats: int) -> None:
             for _ in range(repeats if engine.seconds < 0.1 else 1):
                 with warnings.catch_warnings():
                     warnings.simplefilter("ignore")
-                    engine.problem.solve(solver=cp.CLARABEL, **lmi.SOLVER_OPTIONS, **extra)
+                    engine.problem.solve(solver=cp.CLARABEL, **lmi._SOLVER_OPTIONS, **extra)
                 times.append(engine.problem.solver_stats.solve_time)
             cells.append(f"{statistics.median(times) * 1e3:11.1f}ms")
         print(f"{engine.name:22} " + " ".join(cells), flush=True)

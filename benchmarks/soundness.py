@@ -123,7 +123,7 @@ def search(cases: int, seed: int, full_agents: int = 3, verbose: bool = True,
                     print(f"BOX COUNTEREXAMPLE {label}: {_describe(s)} taubar={(b * d).tolist()}"
                           f" certified, but constant tau={list(box.tau)} has abscissa "
                           f"{box.abscissa:.3g}", flush=True)
-            if b > exact * (1 + compare.EXCEED_RTOL):
+            if b > exact * (1 + compare._EXCEED_RTOL):
                 feas = lmi.check(s, b * d, 0.0, form, st).feasible
                 absc = roots.spectral_abscissa(s, b * d)
                 found.append(dict(system=s, d=d, form=label, bound=b, exact=exact,

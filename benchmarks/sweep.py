@@ -555,7 +555,7 @@ def _lmi_cases() -> None:
          lambda f: f is True)
 
     def stopped():
-        lmi.SOLVER_OPTIONS["max_iter"] = 1  # in the child only
+        lmi._SOLVER_OPTIONS["max_iter"] = 1  # in the child only
         return lmi.check(s, 0.1, MU)
     good("check(solver stopped after 1 iteration): unknown", stopped,
          lambda r: (not r.feasible and not r.decided and r.verdict.holds is None
@@ -663,10 +663,10 @@ def _delay_cases() -> None:
          lambda e: e == (True, True, False))
     good("fits(mu 1) says why", lambda: delays.fits([0.1] * 3, 0.2, 1.0),
          lambda f: (not f.holds and "mu" in f.reasons[0]) or f.reasons)
-    bad("delay_profile(kind)", lambda: examples.delay_profile(0.1, "x", 0.1), "kind")
-    bad("delay_profile(tau NaN)", lambda: examples.delay_profile(np.nan, "constant", 0.1),
+    bad("delay_profile(kind)", lambda: examples._delay_profile(0.1, "x", 0.1), "kind")
+    bad("delay_profile(tau NaN)", lambda: examples._delay_profile(np.nan, "constant", 0.1),
         "tau", "delay")
-    bad("delay_profile(rate NaN)", lambda: examples.delay_profile(0.1, "time-varying", np.nan),
+    bad("delay_profile(rate NaN)", lambda: examples._delay_profile(0.1, "time-varying", np.nan),
         "rate")
     bad("delay_profiles(rates length)",
         lambda: examples.delay_profiles([0.1, 0.1, 0.1], "time-varying", [0.1, 0.2]), "rates")
@@ -1116,16 +1116,16 @@ def _inequality_cases() -> None:
     bad("split_bound(h1 > h2)", lambda: inequalities.split_bound(f, 1.0, 0.5, 0.7), "h1", "h2")
     bad("split_bound(tau outside)", lambda: inequalities.split_bound(f, 0.1, 0.5, 0.7), "tau")
     bad("split_bound(h1 NaN)", lambda: inequalities.split_bound(f, np.nan, 0.5, 0.3), "h1")
-    bad("quadratic_integral(a NaN)", lambda: inequalities.quadratic_integral(f, np.nan, 1.0), "a")
-    good("quadratic_integral(b < a) = -(a to b)", lambda: inequalities.quadratic_integral(
-        f, 1.0, 0.0)[0], lambda v: abs(v + inequalities.quadratic_integral(f, 0.0, 1.0)[0])
+    bad("quadratic_integral(a NaN)", lambda: inequalities._quadratic_integral(f, np.nan, 1.0), "a")
+    good("quadratic_integral(b < a) = -(a to b)", lambda: inequalities._quadratic_integral(
+        f, 1.0, 0.0)[0], lambda v: abs(v + inequalities._quadratic_integral(f, 0.0, 1.0)[0])
          <= 1e-12 * max(1, abs(v)))
     bad("random_spd(n=0)", lambda: inequalities.random_spd(0), "n")
     bad("random_spd(condition NaN)", lambda: inequalities.random_spd(2, condition=np.nan),
         "condition")
     bad("random_spd(condition 0.5)", lambda: inequalities.random_spd(2, condition=0.5),
         "condition")
-    bad("jensen_matrix(X not SPD)", lambda: inequalities.jensen_matrix(-np.eye(2)), "X")
+    bad("jensen_matrix(X not SPD)", lambda: inequalities._jensen_matrix(-np.eye(2)), "X")
     bad("split_matrix(Y NaN)", lambda: inequalities.split_matrix([[np.nan]]), "Y")
     bad("jensen(from_callables raising)", lambda: inequalities.jensen(
         inequalities.from_callables(boom, boom), 1.0), "user-boom")
@@ -1136,7 +1136,7 @@ def _inequality_cases() -> None:
         "callable")
     good("jensen holds on every family", lambda: [
         inequalities.jensen(inequalities.random_function(fam, 3, 5), 0.7).holds
-        for fam in inequalities.FAMILIES], lambda h: all(h) or h)
+        for fam in inequalities._FAMILIES], lambda h: all(h) or h)
     good("split_bound holds at tau = h1", lambda: inequalities.split_bound(f, 0.2, 0.9, 0.2),
          lambda b: b.holds)
 
@@ -1401,11 +1401,11 @@ def _teach_cases() -> None:
     bad("trajectories_figure([], [])", lambda: plotting.trajectories_figure([], []), "run",
         "title")
     bad("figure1(a system)", lambda: plotting.figure1(sys3()), "trajectory", "run")
-    bad("regions_figure(an lmi.Region)",
+    bad("regions_figure(an lmi._Region)",
         lambda: plotting.regions_figure(lmi.region(sys3(), MU, n_rays=2, tol=0.05)), "regions",
         "exact")
-    bad("report.prepare_folder(a file's child)",
-        lambda: report.prepare_folder("/dev/null/figures"), "folder", "cannot")
+    bad("report._prepare_folder(a file's child)",
+        lambda: report._prepare_folder("/dev/null/figures"), "folder", "cannot")
     good("figure1(a simulation)", lambda: plotting.figure1(
         simulation.simulate(sys3(), examples.SIM_DELAYS, x0(), 5.0), "Figure 1").alt_text,
         lambda t: t.startswith("Figure 1"))

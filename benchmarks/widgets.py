@@ -32,7 +32,7 @@ def moves():
         ("graph_demo", demos.graph_demo, "family", ["directed path", "complete",
                                                     "paper's graph"], {}),
         ("modes_demo", demos.modes_demo, "K11", [1.0, 1.2, 1.4, 1.6, -0.5, 0.5, -6.0, 6.0], {}),
-        ("modes_demo", demos.modes_demo, "example", list(demos.EXAMPLES), {}),
+        ("modes_demo", demos.modes_demo, "example", list(demos._EXAMPLES), {}),
         ("inequality_demo", demos.inequality_demo, "tau", [0.1, 0.3, 0.5, 0.7, 0.9, 1.0, 0.0],
          {}),
         ("inequality_demo", demos.inequality_demo, "seed", list(range(1, 8)), {}),
@@ -42,7 +42,7 @@ def moves():
         ("theorem1_demo", demos.theorem1_demo, "mu1", [0.0, 0.3, 0.6, 0.9, 0.99, 0.7], {}),
         ("theorem1_demo", demos.theorem1_demo, "variant", ["paper", "sound"], {}),
         ("theorem1_demo", demos.theorem1_demo, "structure", ["full", "kron"], {}),
-        ("theorem1_demo", demos.theorem1_demo, "example", list(demos.EXAMPLES)[::-1], {}),
+        ("theorem1_demo", demos.theorem1_demo, "example", list(demos._EXAMPLES)[::-1], {}),
         # the example demo: small slider steps, then jumps and the smallest delays (slower)
         ("example_demo", demos.example_demo, "tau1", [0.26, 0.27, 0.28, 0.29, 0.3, 0.29, 0.28,
                                                       0.27], {"kind": "constant"}),
@@ -63,7 +63,7 @@ def moves():
          {"tau1": 0.25}),
         ("example_demo", demos.example_demo, "structure", ["full", "kron"], {}),
         ("example_demo", demos.example_demo, "variant", ["paper", "sound"], {}),
-        ("example_demo", demos.example_demo, "example", list(demos.EXAMPLES), {}),
+        ("example_demo", demos.example_demo, "example", list(demos._EXAMPLES), {}),
         # the hierarchy demo (lesson 07): a lookup and the roots at the point per move
         ("hierarchy_demo", demos.hierarchy_demo, "scale",
          [0.3, 0.6, 0.9, 1.2, 1.5, 1.8, 2.1, 2.4], {}),

@@ -55,13 +55,13 @@ def main(argv: list[str] | None = None) -> int:
 
     if args.figures:  # refuse a folder that cannot hold the figures before computing
         try:
-            report.prepare_folder(args.figures)
+            report._prepare_folder(args.figures)
         except ValueError as exc:
             parser.error(f"--figures: {exc}")
     for section in report.sections():  # each reading as soon as it is computed
         print(section, flush=True)
     if args.figures:
-        for path in report.write_figures(args.figures):
+        for path in report._write_figures(args.figures):
             print(f"wrote {path}")
     return 0
 

@@ -24,7 +24,7 @@ from ._format import html_table, num, text_table
 from ._validate import finite_scalar, frozen, per_edge
 
 #: Slack allowed when a profile's bound is compared with ``taubar`` or ``mu``.
-BOUND_TOL = 1e-12
+_BOUND_TOL = 1e-12
 
 
 def _out(t: ArrayLike, values: Any) -> float | np.ndarray:
@@ -328,7 +328,7 @@ def _evaluate(profiles: Sequence[Profile], t: ArrayLike, left: bool = False) -> 
 
 
 @dataclass(frozen=True)
-class Fits:
+class _Fits:
     """Each edge's delay against Theorem 1's ``(taubar_k, mu_k)``, shown as a table.
 
     ``reasons[k]`` is empty when edge ``k + 1`` fits and says what fails otherwise.
@@ -367,7 +367,7 @@ class Fits:
         return html_table(self._HEAD, self._rows(), "Delays against Theorem 1's bounds")
 
 
-def fits(delays: Sequence[Any], taubar: ArrayLike, mu: ArrayLike) -> Fits:
+def fits(delays: Sequence[Any], taubar: ArrayLike, mu: ArrayLike) -> _Fits:
     """Check ``0 <= tau_k(t) <= taubar_k`` and ``tau_k'(t) <= mu_k < 1`` for every edge.
 
     Parameters
@@ -390,8 +390,8 @@ def fits(delays: Sequence[Any], taubar: ArrayLike, mu: ArrayLike) -> Fits:
     tb, mu_ = per_edge("taubar", taubar, len(profiles)), per_edge("mu", mu, len(profiles))
     reasons = ["; ".join(why for bad, why in (
         (m >= 1, f"mu = {num(m)} is not < 1 (Theorem 1 needs mu_k < 1)"),
-        (p.tau_min < -BOUND_TOL, f"tau goes negative (inf tau = {num(p.tau_min)})"),
-        (p.taubar > t + BOUND_TOL * max(1.0, t), f"sup tau = {num(p.taubar)} > taubar = {num(t)}"),
-        (p.rate_bound > m + BOUND_TOL, f"sup tau' = {num(p.rate_bound)} > mu = {num(m)}"),
+        (p.tau_min < -_BOUND_TOL, f"tau goes negative (inf tau = {num(p.tau_min)})"),
+        (p.taubar > t + _BOUND_TOL * max(1.0, t), f"sup tau = {num(p.taubar)} > taubar = {num(t)}"),
+        (p.rate_bound > m + _BOUND_TOL, f"sup tau' = {num(p.rate_bound)} > mu = {num(m)}"),
     ) if bad) for p, t, m in zip(profiles, tb, mu_, strict=True)]
-    return Fits(profiles, tuple(map(float, tb)), tuple(map(float, mu_)), tuple(reasons))
+    return _Fits(profiles, tuple(map(float, tb)), tuple(map(float, mu_)), tuple(reasons))

@@ -169,7 +169,7 @@ def v4_counterexample() -> tuple[MultiAgentSystem, np.ndarray, np.ndarray]:
     return MultiAgentSystem(A, B, K, adj), d, corner
 
 
-def delay_profile(tau: float, kind: str, rate: float, phase: float = 0.0) -> delays.Profile:
+def _delay_profile(tau: float, kind: str, rate: float, phase: float = 0.0) -> delays.Profile:
     """Return the delay of one edge: constant ``tau``, or varying in ``[tau/2, tau]`` at ``rate``.
 
     The time-varying delay is ``3 tau/4 + (tau/4) sin(2 pi f t + phase)``, its largest rate
@@ -179,10 +179,10 @@ def delay_profile(tau: float, kind: str, rate: float, phase: float = 0.0) -> del
 
     Examples
     --------
-    >>> p = delay_profile(0.2, "time-varying", rate=0.5)
+    >>> p = _delay_profile(0.2, "time-varying", rate=0.5)
     >>> round(p.tau_min, 6), round(p.taubar, 6), round(p.rate_bound, 6)
     (0.1, 0.2, 0.5)
-    >>> delay_profile(0.2, "constant", rate=0.5)
+    >>> _delay_profile(0.2, "constant", rate=0.5)
     Constant(value=0.2)
     """
     if kind not in ("constant", "time-varying"):
@@ -210,5 +210,5 @@ def delay_profiles(taus: ArrayLike, kind: str, rates: ArrayLike) -> list[delays.
     """
     t = real_array("taus", taus)
     t, rate = per_edge("taus", t, t.size), per_edge("rates", rates, t.size)
-    return [delay_profile(float(tk), kind, float(rk), phase=2.0 * k)
+    return [_delay_profile(float(tk), kind, float(rk), phase=2.0 * k)
             for k, (tk, rk) in enumerate(zip(t, rate, strict=True))]

@@ -34,12 +34,12 @@ from .system import MultiAgentSystem
 from .verdict import Verdict
 
 #: Real parts above ``-HURWITZ_TOL * max(1, ||M||)`` do not count as stable.
-HURWITZ_TOL = 1e-9
+_HURWITZ_TOL = 1e-9
 #: The common-Lyapunov margin (trace P = 1) must be beyond this, either way, to decide.
 MARGIN_TOL = 1e-7
 
 
-class HypothesisReport(Mapping[str, Verdict]):
+class _HypothesisReport(Mapping[str, Verdict]):
     """Hypothesis keys to verdicts; prints as a table.
 
     Examples
@@ -102,7 +102,7 @@ def is_hurwitz(M: ArrayLike) -> tuple[bool, np.ndarray]:
         raise ValueError(f"M must be a square matrix; got shape {M.shape}")
     ev = np.linalg.eigvals(M)
     scale = max(1.0, float(np.linalg.norm(M, 2))) if M.size else 1.0
-    return bool(ev.real.max(initial=-np.inf) < -HURWITZ_TOL * scale), ev
+    return bool(ev.real.max(initial=-np.inf) < -_HURWITZ_TOL * scale), ev
 
 
 def stabilizable(A: ArrayLike, B: ArrayLike) -> tuple[bool, list[complex]]:
@@ -119,7 +119,7 @@ def stabilizable(A: ArrayLike, B: ArrayLike) -> tuple[bool, list[complex]]:
         raise ValueError(f"A must be square and B have as many rows; got {A.shape}, {B.shape}")
     bad = []
     for lam in np.linalg.eigvals(A):
-        if lam.real >= -HURWITZ_TOL * max(1.0, abs(lam)):
+        if lam.real >= -_HURWITZ_TOL * max(1.0, abs(lam)):
             s = np.linalg.svd(np.hstack([A - lam * np.eye(n), B]), compute_uv=False)
             if s[-1] <= 1e-10 * max(1.0, s[0]):  # [A - lam I, B] loses rank
                 bad.append(complex(lam))
@@ -189,7 +189,7 @@ def _verdict(subject: str, holds: bool | None, sentence: str, **evidence: Any) -
     return Verdict(status, holds, sentence, evidence, subject=subject)
 
 
-def report(system: MultiAgentSystem) -> HypothesisReport:
+def report(system: MultiAgentSystem) -> _HypothesisReport:
     """Check the paper's hypotheses for ``system`` (the keys of the module docstring).
 
     Examples
@@ -228,14 +228,14 @@ def report(system: MultiAgentSystem) -> HypothesisReport:
     m = delay_free_modes(system)
     out["zero_delay_consensus"] = _zero_delay(system, m, bool(rts))
     out["common_lyapunov"] = common_lyapunov(A, BK, m.laplacian_eigenvalues)
-    return HypothesisReport(out)
+    return _HypothesisReport(out)
 
 
 def _zero_delay(system: MultiAgentSystem, m: Any, tree: bool) -> Verdict:
     subject = "consensus without delay"
     if system.N == 1:
         return _verdict(subject, True, "a single agent is trivially in consensus")
-    tol = HURWITZ_TOL * max(1.0, float(np.abs(system.A).max() + np.abs(system.BK).max()))
+    tol = _HURWITZ_TOL * max(1.0, float(np.abs(system.A).max() + np.abs(system.BK).max()))
     ok = bool(np.all(m.abscissae < -tol))
     lam = m.laplacian_eigenvalues
     text = "; ".join(f"lambda = {cnum(li)}: max Re eig(A - lambda BK) = {num(ai)}"

@@ -26,10 +26,10 @@ from numpy.typing import ArrayLike
 from ._format import num
 from ._validate import finite_scalar, integer, real_array
 
-Curve = Callable[[np.ndarray], np.ndarray]
+_Curve = Callable[[np.ndarray], np.ndarray]
 
 #: Relative agreement between two quadrature levels at which the integral is accepted.
-QUAD_RTOL = 1e-13
+_QUAD_RTOL = 1e-13
 
 
 @dataclass(frozen=True, eq=False)
@@ -45,8 +45,8 @@ class VectorFunction:
     """
 
     name: str
-    z: Curve
-    zdot: Curve
+    z: _Curve
+    zdot: _Curve
     n: int
 
     def __call__(self, s: ArrayLike) -> np.ndarray:
@@ -58,7 +58,7 @@ class VectorFunction:
         return _evaluate(self.zdot, s, self.n, "zdot")
 
 
-def _evaluate(fun: Curve, s: ArrayLike, n: int, name: str) -> np.ndarray:
+def _evaluate(fun: _Curve, s: ArrayLike, n: int, name: str) -> np.ndarray:
     s_arr = np.asarray(s, dtype=float)
     flat = np.atleast_1d(s_arr).ravel()
     with np.errstate(over="ignore", invalid="ignore"):
@@ -72,7 +72,7 @@ def _evaluate(fun: Curve, s: ArrayLike, n: int, name: str) -> np.ndarray:
     return out[0] if s_arr.ndim == 0 else out
 
 
-FAMILIES = ("trigonometric", "polynomial", "damped oscillation", "affine", "constant")
+_FAMILIES = ("trigonometric", "polynomial", "damped oscillation", "affine", "constant")
 """The families of :func:`random_function`."""
 
 
@@ -89,8 +89,8 @@ def random_function(family: str = "trigonometric", n: int = 2, seed: int = 0) ->
     >>> f.name, f(0.5).shape
     ('damped oscillation (seed 2)', (3,))
     """
-    if family not in FAMILIES:
-        raise ValueError(f"unknown function family {family!r}; choose one of {list(FAMILIES)}")
+    if family not in _FAMILIES:
+        raise ValueError(f"unknown function family {family!r}; choose one of {list(_FAMILIES)}")
     n = integer("n", n, minimum=1)
     rng = np.random.default_rng(seed)
     c, label = rng.standard_normal(n), f"{family} (seed {seed})"
@@ -152,7 +152,7 @@ def from_callables(z: Callable[[float], ArrayLike], zdot: Callable[[float], Arra
     """
     n = np.atleast_1d(np.asarray(z(0.0), dtype=float)).size
 
-    def pointwise(fun: Callable[[float], ArrayLike]) -> Curve:
+    def pointwise(fun: Callable[[float], ArrayLike]) -> _Curve:
         return lambda s: np.array([np.atleast_1d(np.asarray(fun(float(x)), dtype=float))
                                    for x in s]).reshape(len(s), -1)
 
@@ -177,7 +177,7 @@ def random_spd(n: int, seed: int = 0, condition: float = 10.0) -> np.ndarray:
     return (Qm * np.geomspace(1.0, condition, n)) @ Qm.T
 
 
-def quadratic_integral(f: VectorFunction, a: float, b: float, X: ArrayLike | None = None
+def _quadratic_integral(f: VectorFunction, a: float, b: float, X: ArrayLike | None = None
                        ) -> tuple[float, float]:
     """Return ``int_a^b zdot(s)^T X zdot(s) ds`` and an error estimate (Gauss-Legendre).
 
@@ -187,7 +187,7 @@ def quadratic_integral(f: VectorFunction, a: float, b: float, X: ArrayLike | Non
     Examples
     --------
     >>> f = affine_function([0.0, 0.0], [1.0, 2.0])  # the integrand is v^T X v = 6
-    >>> value, error = quadratic_integral(f, 0.0, 3.0, X=[[2.0, 0.0], [0.0, 1.0]])
+    >>> value, error = _quadratic_integral(f, 0.0, 3.0, X=[[2.0, 0.0], [0.0, 1.0]])
     >>> round(value, 12), error < 1e-12
     (18.0, True)
     """
@@ -203,17 +203,17 @@ def quadratic_integral(f: VectorFunction, a: float, b: float, X: ArrayLike | Non
     m, prev = 64, level(32)
     while True:
         cur = level(m)
-        if abs(cur - prev) <= QUAD_RTOL * max(1.0, abs(cur)) or m >= 2048:
+        if abs(cur - prev) <= _QUAD_RTOL * max(1.0, abs(cur)) or m >= 2048:
             return cur, abs(cur - prev)
         m, prev = 2 * m, cur
 
 
-def jensen_matrix(X: ArrayLike) -> np.ndarray:
+def _jensen_matrix(X: ArrayLike) -> np.ndarray:
     """Return ``[[-X, X], [X, -X]]``, the right-hand side of Lemma 2 as a quadratic form.
 
     Examples
     --------
-    >>> jensen_matrix([[1.0]]).tolist()
+    >>> _jensen_matrix([[1.0]]).tolist()
     [[-1.0, 1.0], [1.0, -1.0]]
     """
     Xm = _spd("X", X)
@@ -319,7 +319,7 @@ def jensen(
     """
     gamma = finite_scalar("gamma", gamma, minimum=0.0)
     Xm, t = _spd("X", X, f.n), finite_scalar("t", t)
-    return _bound("Lemma 2 (Jensen)", f, Xm, gamma, [t, t - gamma], jensen_matrix(Xm),
+    return _bound("Lemma 2 (Jensen)", f, Xm, gamma, [t, t - gamma], _jensen_matrix(Xm),
                   f"gamma = {gamma:g}, t = {t:g}")
 
 
@@ -371,7 +371,7 @@ def _bound(lemma: str, f: VectorFunction, M: np.ndarray, width: float, times: li
     try:
         with np.errstate(over="ignore", invalid="ignore"):
             # each piece between samples apart, so that the quadrature sees smooth integrands
-            value, error = (sum(v) for v in zip(*[quadratic_integral(f, a, b, M) for b, a in
+            value, error = (sum(v) for v in zip(*[_quadratic_integral(f, a, b, M) for b, a in
                                                  pairwise(times)], strict=True))
             samples = np.concatenate([f(s) for s in times])
             rhs, a = float(samples @ form @ samples), np.abs(samples)

@@ -82,12 +82,12 @@ def to_relative(x: ArrayLike) -> np.ndarray:
 
 
 @dataclass(frozen=True)
-class Lemma1Check:
+class _Lemma1Check:
     """Eq. (7) against ``(U kron I)`` times eq. (6) on random states: the largest residual.
 
     Examples
     --------
-    >>> Lemma1Check(residual=3e-16, trials=5).holds
+    >>> _Lemma1Check(residual=3e-16, trials=5).holds
     True
     """
 
@@ -100,7 +100,7 @@ class Lemma1Check:
         return self.residual <= 1e-12
 
 
-def verify_lemma1(system: MultiAgentSystem, trials: int = 5, seed: int = 0) -> Lemma1Check:
+def verify_lemma1(system: MultiAgentSystem, trials: int = 5, seed: int = 0) -> _Lemma1Check:
     """Compare ``(U kron I) x'`` (eq. (6)) with ``z'`` (eq. (7)) on random states.
 
     Examples
@@ -124,11 +124,11 @@ def verify_lemma1(system: MultiAgentSystem, trials: int = 5, seed: int = 0) -> L
         lhs, rhs = Ukron @ g.rhs(x, xd), rel.rhs(Ukron @ x, xd @ Ukron.T)
         worst = max(worst, float(np.abs(lhs - rhs).max(initial=0.0)))
         scale = max(scale, float(np.abs(rhs).max(initial=0.0)))
-    return Lemma1Check(worst / scale if scale > 0 else worst, trials)
+    return _Lemma1Check(worst / scale if scale > 0 else worst, trials)
 
 
 @dataclass(frozen=True)
-class Modes:
+class _Modes:
     """The delay-free modes: ``eig(I kron A - Lbar kron BK) = union_i eig(A - lambda_i BK)``.
 
     Attributes
@@ -166,7 +166,7 @@ class Modes:
         return bool(np.all(self.abscissae < 0))
 
 
-def modes(system: MultiAgentSystem) -> Modes:
+def modes(system: MultiAgentSystem) -> _Modes:
     """Return the delay-free modes ``A - lambda_i BK`` and check them against the whole.
 
     ``Lbar = T J T^{-1}`` (Jordan form) makes ``I kron A - Lbar kron BK`` similar to a block
@@ -194,4 +194,4 @@ def modes(system: MultiAgentSystem) -> Modes:
         cost = np.abs(np.concatenate(per_mode)[:, None] - whole[None, :])
         rows, cols = linear_sum_assignment(cost)
         mismatch = float(cost[rows, cols].max()) / max(1.0, float(np.abs(whole).max()))
-    return Modes(lam, per_mode, whole, mismatch)
+    return _Modes(lam, per_mode, whole, mismatch)

@@ -47,15 +47,15 @@ from .verdict import Verdict
 MARGIN_TOL = 1e-9
 #: Clarabel's options for every check: one thread where the version has the setting (faster
 #: on every form measured on 2-core machines, ``benchmarks/lmi.py``).
-SOLVER_OPTIONS = {"max_iter": 200, "time_limit": 60.0}
+_SOLVER_OPTIONS = {"max_iter": 200, "time_limit": 60.0}
 _SETTINGS = clarabel.DefaultSettings()
 if hasattr(_SETTINGS, "max_threads"):
-    SOLVER_OPTIONS["max_threads"] = 1
+    _SOLVER_OPTIONS["max_threads"] = 1
 #: On a solver error or panic the check is tried once more with the parent-child clique merge:
 #: Clarabel 0.11.1's default clique-graph merge panics on some Bessel-Legendre LMIs
 #: (``tests/fixtures/clarabel_chordal_panic.py``), and without chordal decomposition the same
 #: LMIs take 10 to 100 times longer (past the time limit on the 4-agent one of tests/beyond).
-RETRY = [{"chordal_decomposition_merge_method": "parent_child"}] if hasattr(
+_RETRY = [{"chordal_decomposition_merge_method": "parent_child"}] if hasattr(
     _SETTINGS, "chordal_decomposition_merge_method") else []
 
 
@@ -93,12 +93,12 @@ class Model:
 
 
 @runtime_checkable
-class Form(Protocol):
+class _Form(Protocol):
     """What a form of LMI provides: a name, whether its yes is proven, and its model.
 
     Examples
     --------
-    >>> isinstance(Theorem1("paper"), Form), Theorem1("paper").constant_delays
+    >>> isinstance(Theorem1("paper"), _Form), Theorem1("paper").constant_delays
     (True, False)
     """
 
@@ -149,7 +149,7 @@ class Theorem1:
         return [(2 * r + 1) * d], (1 + 2 * r + r * (r - 1) // 2) * size * (size + 1) // 2
 
 
-def as_form(variant: Any) -> Form:
+def as_form(variant: Any) -> _Form:
     """Return the form meant: ``"paper"``/``"sound"`` (Theorem 1) or a form object.
 
     Examples
@@ -167,7 +167,7 @@ def as_form(variant: Any) -> Form:
     return variant
 
 
-def _check_seconds(system: MultiAgentSystem, form: Form, structure: str) -> tuple[float, float]:
+def _check_seconds(system: MultiAgentSystem, form: _Form, structure: str) -> tuple[float, float]:
     """Estimate one check's seconds and bytes from the form's sizes, building nothing.
 
     Fitted on rings of 3 to 16 agents (``benchmarks/lmi.py`` prints estimate beside time):
@@ -184,7 +184,7 @@ def _check_seconds(system: MultiAgentSystem, form: Form, structure: str) -> tupl
 
 # ------------------------------------------------------------------------- the engine
 @dataclass(frozen=True)
-class LMIResult:
+class _LMIResult:
     """The answer to "does this form certify these bounds?".
 
     Attributes
@@ -278,7 +278,7 @@ class Engine:
         constraints.append(sum(cp.trace(X) for X in self.model.variables.values()) == 1)
         self.problem = cp.Problem(cp.Maximize(t), constraints)
         self.seconds = seconds
-        self._at_zero: dict[tuple[float, ...], LMIResult] = {}
+        self._at_zero: dict[tuple[float, ...], _LMIResult] = {}
 
     @property
     def name(self) -> str:
@@ -294,20 +294,20 @@ class Engine:
                              f"must be 0; got {m.tolist()}")
         return tb, m
 
-    def check(self, taubar: ArrayLike, mu: ArrayLike) -> LMIResult:
+    def check(self, taubar: ArrayLike, mu: ArrayLike) -> _LMIResult:
         """Decide whether the form certifies ``taubar`` with rate bounds ``mu``."""
         start = time.perf_counter()
         tb, m = self.bounds(taubar, mu)
         base = {"taubar": tuple(tb.tolist()), "mu": tuple(m.tolist()), "form": self.name,
                 "proven": self.form.proven, "solve_time": 0.0}
         if tb.max() > 1e150:  # Gamma (eq. (9)) holds taubar^2: beyond double precision
-            return LMIResult(False, True, math.nan, None, "not certified: taubar is too large "
+            return _LMIResult(False, True, math.nan, None, "not certified: taubar is too large "
                              "to pose (its square overflows)", **base, total_time=0.0)
         self.model.set_bounds(tb, m)
         status, base["solve_time"] = self._solve()
         margin = self.margin.value
         if status not in (cp.OPTIMAL, cp.OPTIMAL_INACCURATE) or margin is None:
-            return LMIResult(False, False, math.nan, None, f"unknown: the solver stopped "
+            return _LMIResult(False, False, math.nan, None, f"unknown: the solver stopped "
                              f"({status})", **base, total_time=time.perf_counter() - start)
         found = {name: np.array(X.value) for name, X in self.model.variables.items()}
         ver = self.model.verify(found, tb, m)
@@ -321,17 +321,17 @@ class Engine:
         else:
             text, found = (f"the solver's margin {num(margin)} failed numpy's check (largest "
                            f"eigenvalue of the LMI {num(ver.max_lmi_eig)})"), None
-        return LMIResult(found is not None, True, margin, found, text, **base,
+        return _LMIResult(found is not None, True, margin, found, text, **base,
                          total_time=time.perf_counter() - start, verification=ver)
 
     def _solve(self) -> tuple[str, float]:
         """Solve; on a solver error or panic, once more as :data:`RETRY` says."""
-        for extra in ({}, *RETRY):
+        for extra in ({}, *_RETRY):
             try:
                 with warnings.catch_warnings():  # "inaccurate": the numpy check decides
                     warnings.filterwarnings("ignore", "Solution may be inaccurate")
                     warnings.filterwarnings("ignore", ".*too many subexpressions")
-                    self.problem.solve(solver=cp.CLARABEL, **SOLVER_OPTIONS, **extra)
+                    self.problem.solve(solver=cp.CLARABEL, **_SOLVER_OPTIONS, **extra)
                 return self.problem.status, float(self.problem.solver_stats.solve_time or 0)
             except (KeyboardInterrupt, SystemExit):
                 raise
@@ -339,7 +339,7 @@ class Engine:
                 status = f"solver error: {type(exc).__name__}: {str(exc)[:120]}"
         return status, 0.0
 
-    def check_at_zero(self, mu: np.ndarray) -> LMIResult:
+    def check_at_zero(self, mu: np.ndarray) -> _LMIResult:
         """``taubar = 0`` (``Pi < 0``), remembered per ``mu``: every search starts there."""
         key = tuple(np.asarray(mu, dtype=float).tolist())
         if key not in self._at_zero:
@@ -369,7 +369,7 @@ def compiled(system: MultiAgentSystem, variant: Any = "sound", structure: str = 
 
 
 def check(system: MultiAgentSystem, taubar: ArrayLike, mu: ArrayLike, variant: Any = "sound",
-          structure: str = "kron") -> LMIResult:
+          structure: str = "kron") -> _LMIResult:
     """Decide whether a form certifies the delay bounds ``taubar`` with rate bounds ``mu``.
 
     Parameters
@@ -396,7 +396,7 @@ def check(system: MultiAgentSystem, taubar: ArrayLike, mu: ArrayLike, variant: A
 
 
 # ---------------------------------------------------------------- largest delay bounds
-class CertifiedBound(float):
+class _CertifiedBound(float):
     """The largest scale ``alpha`` certified along a ray, with how it was found.
 
     Attributes
@@ -410,7 +410,7 @@ class CertifiedBound(float):
 
     Examples
     --------
-    >>> b = CertifiedBound(0.25, capped=True, checks=7)
+    >>> b = _CertifiedBound(0.25, capped=True, checks=7)
     >>> float(b), b, b.decided
     (0.25, 0.25 (capped), True)
     """
@@ -420,7 +420,7 @@ class CertifiedBound(float):
     checks: int
 
     def __new__(cls, value: float, decided: bool = True, capped: bool = False,
-                checks: int = 0) -> CertifiedBound:
+                checks: int = 0) -> _CertifiedBound:
         """Make the bound ``value`` with its flags."""
         out = super().__new__(cls, value)
         out.decided, out.capped, out.checks = decided, capped, checks
@@ -437,7 +437,7 @@ def _search_checks(alpha_max: float, tol: float) -> int:
 
 
 def _search(engine: Engine, mu: np.ndarray, d: np.ndarray, tol: float, alpha_max: float
-            ) -> CertifiedBound:
+            ) -> _CertifiedBound:
     """Bisect the largest certified ``alpha`` with ``alpha d``; the certified set is an interval."""
     checks, undecided = 0, False
 
@@ -450,17 +450,17 @@ def _search(engine: Engine, mu: np.ndarray, d: np.ndarray, tol: float, alpha_max
 
     zero = engine.check_at_zero(mu)
     if not zero.feasible:  # Pi < 0 fails: nothing is certified on any ray
-        return CertifiedBound(0.0, zero.decided, False, 1)
+        return _CertifiedBound(0.0, zero.decided, False, 1)
     lo, hi = 0.0, alpha_max / 64
     while certified(hi):  # bracket: double until a check fails
         lo = hi
         if hi >= alpha_max:
-            return CertifiedBound(alpha_max, not undecided, True, checks + 1)
+            return _CertifiedBound(alpha_max, not undecided, True, checks + 1)
         hi = min(2 * hi, alpha_max)
     while hi - lo > tol:
         mid = (lo + hi) / 2
         lo, hi = (mid, hi) if certified(mid) else (lo, mid)
-    return CertifiedBound(lo, not undecided, False, checks + 1)
+    return _CertifiedBound(lo, not undecided, False, checks + 1)
 
 
 def _search_arguments(system: MultiAgentSystem, variant: Any, structure: str, tol: float,
@@ -478,7 +478,7 @@ def _search_arguments(system: MultiAgentSystem, variant: Any, structure: str, to
 
 def max_delay(system: MultiAgentSystem, mu: ArrayLike, direction: ArrayLike | None = None,
               variant: Any = "sound", structure: str = "kron", tol: float = 1e-3,
-              alpha_max: float = 100.0) -> CertifiedBound:
+              alpha_max: float = 100.0) -> _CertifiedBound:
     """Return the largest ``alpha`` (to ``tol``) with ``taubar = alpha * direction`` certified.
 
     ``direction`` is one non-negative number per edge (default all ones: one uniform bound);
@@ -503,7 +503,7 @@ def max_delay(system: MultiAgentSystem, mu: ArrayLike, direction: ArrayLike | No
 
 
 @dataclass(frozen=True)
-class Region:
+class _Region:
     """A certified region in the slice ``(taubar_k1, taubar_k2)``, other bounds held fixed.
 
     ``angles`` of the rays (radians, from the ``k1`` axis) and ``radii``: the largest
@@ -512,7 +512,7 @@ class Region:
     Examples
     --------
     >>> import numpy as np
-    >>> reg = Region(0, 1, np.array([0.0, np.pi / 2]), [0.5, 0.25], "sound/kron")
+    >>> reg = _Region(0, 1, np.array([0.0, np.pi / 2]), [0.5, 0.25], "sound/kron")
     >>> [np.round(v, 12).tolist() for v in reg.points()]
     [[0.5, 0.0], [0.0, 0.25]]
     """
@@ -520,7 +520,7 @@ class Region:
     k1: int
     k2: int
     angles: np.ndarray
-    radii: list[CertifiedBound]
+    radii: list[_CertifiedBound]
     form: str
 
     def points(self) -> tuple[np.ndarray, np.ndarray]:
@@ -532,7 +532,7 @@ class Region:
 def region(system: MultiAgentSystem, mu: ArrayLike, k1: int = 0, k2: int = 1,
            n_rays: int = 16, variant: Any = "sound", structure: str = "kron",
            tol: float = 1e-2, others: ArrayLike | None = None, alpha_max: float = 100.0
-           ) -> Region:
+           ) -> _Region:
     """Return the certified region in the slice of edges ``k1``, ``k2`` (0-based) by rays.
 
     Along the ray at angle ``theta`` in ``[0, pi/2]`` the bounds are
@@ -569,7 +569,7 @@ def region(system: MultiAgentSystem, mu: ArrayLike, k1: int = 0, k2: int = 1,
         else:  # the ray starts at the other bounds, not at 0: shift the search
             shifted = _ShiftedEngine(engine, base * (d == 0))
             radii.append(_search(shifted, m, d, tol, alpha_max))  # type: ignore[arg-type]
-    return Region(k1, k2, angles, radii, engine.name)
+    return _Region(k1, k2, angles, radii, engine.name)
 
 
 class _ShiftedEngine:
@@ -578,8 +578,8 @@ class _ShiftedEngine:
     def __init__(self, engine: Engine, offset: np.ndarray) -> None:
         self.engine, self.offset = engine, offset
 
-    def check(self, taubar: np.ndarray, mu: np.ndarray) -> LMIResult:
+    def check(self, taubar: np.ndarray, mu: np.ndarray) -> _LMIResult:
         return self.engine.check(taubar + self.offset, mu)
 
-    def check_at_zero(self, mu: np.ndarray) -> LMIResult:
+    def check_at_zero(self, mu: np.ndarray) -> _LMIResult:
         return self.engine.check(self.offset, mu)

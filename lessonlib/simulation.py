@@ -30,9 +30,9 @@ from .verdict import Verdict
 #: ``1e-6 max(1, max |x|)`` (``benchmarks/simulation.py``), as is the default step's, ``DT_FACTOR
 #: / rho`` (``rho`` a bound on the rates; at most 1/8 of the delays' time scales).
 DEMO_DT = 0.015
-DT_FACTOR = 0.15  #: The default step's factor (see :data:`DEMO_DT`).
+_DT_FACTOR = 0.15  #: The default step's factor (see :data:`DEMO_DT`).
 #: A run stops when ``max |state|`` passes ``SIZE_CAP max(1, max |x0|)``, or overflows.
-SIZE_CAP = 1e200
+_SIZE_CAP = 1e200
 #: Jumps of ``x^(m)``, ``m <= MAX_ORDER``, go on the grid (at most MAX_BREAKPOINTS); a step
 #: reading its own interval iterates up to MAX_SWEEPS times; zero delays on at most DENSE
 #: states fold into the undelayed matrix.
@@ -226,7 +226,7 @@ def _step(pb: _Problem, terms: _Terms, dt: float | None, notes: list) -> tuple[f
     """Return the step (shortened to the smallest delay?) and whether some steps iterate."""
     used = [pb.profiles[k] for k in np.unique(terms.k)]
     if dt is None:
-        dt = min([DT_FACTOR / pb.rho if pb.rho > 0 else math.inf, pb.t_end / 10]
+        dt = min([_DT_FACTOR / pb.rho if pb.rho > 0 else math.inf, pb.t_end / 10]
                  + [p.timescale / 8 for p in used])
         notes.append(f"dt = {dt:.3g} chosen automatically")
     lo = min([p.tau_min for p in used if p.tau_min > 0], default=math.inf)
@@ -267,7 +267,7 @@ def _solve(pb: _Problem, dt: float | None) -> dict[str, Any]:
     C = bsr_array((terms.M, read.ravel(), np.searchsorted(terms.i, np.arange(len(y0) + 1))),
                   shape=(y0.size, T * n)).tocsr()
     X, R, L = (np.zeros((t.size, *y0.shape)) for _ in range(3))
-    X[0], cap, last, iterated = y0, SIZE_CAP * max(1.0, float(np.abs(y0).max())), 0, 0
+    X[0], cap, last, iterated = y0, _SIZE_CAP * max(1.0, float(np.abs(y0).max())), 0, 0
     width = max(1, 1_000_000 // (3 * T * (n + 6) + 4 * n * n + 3 * r))  # steps per call
     with np.errstate(over="ignore", invalid="ignore"):
         for b in range(0, t.size - 1, width):  # in chunks: the memory stays steps x N x n
@@ -289,7 +289,7 @@ def _solve(pb: _Problem, dt: float | None) -> dict[str, Any]:
             "stopped": bool(stop), "iterated": iterated, "_X": X, "_R": R, "_L": L}
 
 
-class DDETrajectory:
+class _DDETrajectory:
     """A simulated :class:`lessonlib.dde.LinearDDE`: ``.t`` and ``.x``, shape (len(t), d).
 
     Also ``.delays`` (``tau_k`` on ``.t``), ``.at(times)``, ``.notes``, ``.dt``,
@@ -349,7 +349,7 @@ def _relative(y: np.ndarray) -> np.ndarray:
     return np.concatenate((y[..., :1, :], y[..., :1, :] - y[..., 1:, :]), axis=-2)
 
 
-class Trajectory(DDETrajectory):
+class Trajectory(_DDETrajectory):
     """A simulated network: ``.x`` (len(t), N, n), ``.z``, ``.delays``, the consensus error.
 
     Examples
@@ -537,7 +537,7 @@ def simulate(system: MultiAgentSystem, delays: Sequence[Any], x0: ArrayLike, t_e
 
 def simulate_dde(dde: LinearDDE, delays: Sequence[Any], x0: ArrayLike, t_end: float,
                  dt: float | None = None, history: Callable[[float], ArrayLike] | None = None
-                 ) -> DDETrajectory:
+                 ) -> _DDETrajectory:
     """Simulate ``x'(t) = A0 x(t) + sum_k A_k x(t - tau_k(t))`` (any LinearDDE) like simulate.
 
     ``x0`` and ``history(t)`` have shape ``(d,)``: e.g. ``system.relative_system``, eq. (7).
@@ -561,4 +561,4 @@ def simulate_dde(dde: LinearDDE, delays: Sequence[Any], x0: ArrayLike, t_end: fl
     pb, dt = _problem(delays, [f"delay {k + 1}" for k in range(dde.r)], x0, (dde.d,), t_end, dt,
                       history, lambda x: x[..., None, :], A=dde.A0, terms=terms, marks=terms,
                       rho=float(rho), what="simulate_dde")
-    return DDETrajectory(pb, _solve(pb, dt))
+    return _DDETrajectory(pb, _solve(pb, dt))

@@ -26,7 +26,7 @@ from typing import Any
 #: and by the tests that look at executed lessons).
 MIME = "application/vnd.lessonlib.verdict+json"
 #: Colour and mark of each kind of verdict: never colour alone (the mark and the word stay).
-STYLES = {
+_STYLES = {
     "yes": ("#1b7837", "✔"),
     "unproven": ("#6a3d9a", "✔?"),
     "no": ("#b2182b", "✘"),
@@ -88,7 +88,7 @@ class Verdict:
     @property
     def mark(self) -> str:
         """The symbol shown before the status (never colour alone)."""
-        return STYLES[self.kind][1]
+        return _STYLES[self.kind][1]
 
     def __str__(self) -> str:
         head = f"{self.subject}: " if self.subject else ""
@@ -115,7 +115,7 @@ class Verdict:
         return {"text/plain": str(self), "text/html": self._repr_html_(), MIME: self.to_json()}
 
     def _repr_html_(self) -> str:
-        colour, mark = STYLES[self.kind]
+        colour, mark = _STYLES[self.kind]
         head = f"<b>{html.escape(self.subject)}</b>: " if self.subject else ""
         tail = f": {html.escape(self.sentence)}" if self.sentence else ""
         return (f"<div style='border-left:4px solid {colour};padding:2px 8px'>{head}"

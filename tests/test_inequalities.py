@@ -11,7 +11,7 @@ from scipy.integrate import quad
 
 from lessonlib import inequalities as iq
 
-FAMILIES = list(iq.FAMILIES)
+FAMILIES = list(iq._FAMILIES)
 
 
 # ------------------------------------------------------------------ the functions
@@ -36,7 +36,7 @@ def test_from_callables_matches_a_vectorised_function():
 def test_quadrature_agrees_with_scipy_quad():
     f = iq.random_function("damped oscillation", 2, seed=5)
     X = iq.random_spd(2, seed=3)
-    value, error = iq.quadratic_integral(f, -2.3, -0.4, X)
+    value, error = iq._quadratic_integral(f, -2.3, -0.4, X)
     ref, _err = quad(lambda s: f.derivative(s) @ X @ f.derivative(s), -2.3, -0.4,
                     epsabs=1e-13, epsrel=1e-13)
     assert abs(value - ref) <= 1e-11 * abs(ref)
@@ -161,7 +161,7 @@ def test_jensen_matrix_is_the_quadratic_form_of_the_difference():
     rng = np.random.default_rng(0)
     a, b = rng.standard_normal((2, 3))
     ab = np.concatenate([a, b])
-    assert ab @ iq.jensen_matrix(X) @ ab == pytest.approx(-(a - b) @ X @ (a - b))
+    assert ab @ iq._jensen_matrix(X) @ ab == pytest.approx(-(a - b) @ X @ (a - b))
 
 
 # ------------------------------------------------------------------ bad input

@@ -301,11 +301,11 @@ def test_the_zero_delay_shortcut():
 # ----------------------------------------------------------------- failures and bad input
 def test_solver_stopped_and_failed_are_unknown(monkeypatch):
     ex = examples.repaired()
-    monkeypatch.setitem(lmi.SOLVER_OPTIONS, "max_iter", 1)
+    monkeypatch.setitem(lmi._SOLVER_OPTIONS, "max_iter", 1)
     res = lmi.Engine(ex.system).check(0.1, ex.mu)
     assert not res.feasible and not res.decided and res.answer == "unknown"
     assert res.verdict.holds is None
-    monkeypatch.setitem(lmi.SOLVER_OPTIONS, "max_iter", 200)
+    monkeypatch.setitem(lmi._SOLVER_OPTIONS, "max_iter", 200)
     engine = lmi.Engine(ex.system)
 
     def explode(*args, **kwargs):
@@ -324,7 +324,7 @@ def test_an_undecided_check_leaves_the_search_undecided(monkeypatch):
     def stopped_above(taubar, mu):
         res = real(taubar, mu)
         if np.max(taubar) > 0.05:
-            return lmi.LMIResult(False, False, math.nan, None, "unknown: stopped", res.taubar,
+            return lmi._LMIResult(False, False, math.nan, None, "unknown: stopped", res.taubar,
                                  res.mu, res.form, True, 0.0, 0.0)
         return res
 

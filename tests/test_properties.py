@@ -139,7 +139,7 @@ def test_the_sound_bound_never_exceeds_the_exact_limit(system, uniform, seed, mu
     bound = lmi.max_delay(system, mu, d, variant="sound", structure="kron", tol=1e-2,
                           alpha_max=10.0)
     exact = margins.delay_margin(system, d)
-    assert float(bound) <= float(exact) * (1 + compare.EXCEED_RTOL), (bound, exact)
+    assert float(bound) <= float(exact) * (1 + compare._EXCEED_RTOL), (bound, exact)
 
 
 # ------------------------------------------------------------------ bad arguments

@@ -26,7 +26,7 @@ from ..verdict import Verdict
 from . import margins, roots
 
 #: A bound counts as exceeding the exact limit when ``bound > exact * (1 + EXCEED_RTOL)``.
-EXCEED_RTOL = 1e-6
+_EXCEED_RTOL = 1e-6
 
 
 def _forms(forms: Sequence[Any] | None) -> list[tuple[Any, str]]:
@@ -50,12 +50,12 @@ def form_name(form: tuple[Any, str]) -> str:
     return f"{lmi.as_form(form[0]).name}/{form[1]}"
 
 
-class Ray(NamedTuple):
+class _Ray(NamedTuple):
     """One ray of a :class:`Comparison`: its direction, the exact limit, each form's bound.
 
     Examples
     --------
-    >>> Ray((1.0,), margins.DelayMargin(2.0, "crosses"), {"sound/kron": 1.0}).bounds["sound/kron"]
+    >>> _Ray((1.0,), margins.DelayMargin(2.0, "crosses"), {"sound/kron": 1.0}).bounds["sound/kron"]
     1.0
     """
 
@@ -65,25 +65,25 @@ class Ray(NamedTuple):
 
 
 @dataclass(frozen=True)
-class Comparison:
+class _Comparison:
     """Each form's bound beside the exact limit, one :class:`Ray` per row (text and HTML).
 
     Examples
     --------
-    >>> ray = Ray((1.0,), margins.DelayMargin(2.0, "crosses"), {"sound/kron": 3.0})
-    >>> table = Comparison((ray,), (0.0,))
+    >>> ray = _Ray((1.0,), margins.DelayMargin(2.0, "crosses"), {"sound/kron": 3.0})
+    >>> table = _Comparison((ray,), (0.0,))
     >>> table.counterexamples
     [((1.0,), 'sound/kron')]
     """
 
-    rays: tuple[Ray, ...]
+    rays: tuple[_Ray, ...]
     mu: tuple[float, ...]
 
     @property
     def counterexamples(self) -> list[tuple[tuple[float, ...], str]]:
         """Every ``(direction, form)`` whose bound exceeds the exact limit."""
         return [(d, name) for d, exact, bounds in self.rays for name, b in bounds.items()
-                if b > float(exact) * (1 + EXCEED_RTOL)]
+                if b > float(exact) * (1 + _EXCEED_RTOL)]
 
     def _rows(self) -> list[list[str]]:
         rows = []
@@ -92,7 +92,7 @@ class Comparison:
             for b in bounds.values():
                 ratio = b / float(exact) if 0 < float(exact) < math.inf else math.nan
                 cells.append(f"{num(b, 5)}" + ("" if math.isnan(ratio) else f" ({ratio:.0%})")
-                             + (" EXCEEDS" if b > float(exact) * (1 + EXCEED_RTOL) else ""))
+                             + (" EXCEEDS" if b > float(exact) * (1 + _EXCEED_RTOL) else ""))
             rows.append(cells)
         return rows
 
@@ -115,7 +115,7 @@ class Comparison:
 
 def compare(system: MultiAgentSystem, directions: Iterable[ArrayLike] | None = None,
             mu: ArrayLike = 0.0, forms: Sequence[Any] | None = None, tol: float = 1e-3
-            ) -> Comparison:
+            ) -> _Comparison:
     """Return each form's largest certified scale beside the exact limit, ray by ray.
 
     ``directions`` are rays ``d`` (default one uniform bound); ``forms`` are ``(variant,
@@ -142,15 +142,15 @@ def compare(system: MultiAgentSystem, directions: Iterable[ArrayLike] | None = N
     rays = []
     for d in dirs:
         bounds = {form_name((v, s)): lmi.max_delay(system, mu, d, v, s, tol) for v, s in pairs}
-        rays.append(Ray(tuple(map(float, d)), margins.delay_margin(system, d), bounds))
-    return Comparison(tuple(rays), tuple(map(float, per_edge("mu", mu, system.r))))
+        rays.append(_Ray(tuple(map(float, d)), margins.delay_margin(system, d), bounds))
+    return _Comparison(tuple(rays), tuple(map(float, per_edge("mu", mu, system.r))))
 
 
 @dataclass(frozen=True)
-class SliceRegions:
+class _SliceRegions:
     """Certified regions of several forms inside the exact stable region, in one 2-D slice.
 
-    ``certified``: form name -> :class:`lessonlib.lmi.Region` on the rays ``angles``;
+    ``certified``: form name -> :class:`lessonlib.lmi._Region` on the rays ``angles``;
     ``exact_radii``: the exact limit on those same rays (to compare); ``exact``: the exact
     region's boundary ``(x, y)`` from ``len(exact[0])`` rays (to draw), found as ``method``
     says; ``k1``, ``k2`` the slice's 0-based edges, the other bounds 0.
@@ -158,7 +158,7 @@ class SliceRegions:
     Examples
     --------
     >>> q = np.linspace(0, np.pi / 2, 3)
-    >>> reg = SliceRegions(0, 1, q, np.ones(3), (np.cos(q), np.sin(q)), {}, "3 rays")
+    >>> reg = _SliceRegions(0, 1, q, np.ones(3), (np.cos(q), np.sin(q)), {}, "3 rays")
     >>> reg.method, reg.exact[0].round(3).tolist()
     ('3 rays', [1.0, 0.707, 0.0])
     """
@@ -168,7 +168,7 @@ class SliceRegions:
     angles: np.ndarray
     exact_radii: np.ndarray
     exact: tuple[np.ndarray, np.ndarray]
-    certified: dict[str, lmi.Region]
+    certified: dict[str, lmi._Region]
     method: str
 
     def area_ratio(self, name: str) -> float:
@@ -177,8 +177,8 @@ class SliceRegions:
         Examples
         --------
         >>> q = np.linspace(0, np.pi / 2, 3)
-        >>> half = lmi.Region(0, 1, q, [0.5] * 3, "sound/kron")
-        >>> slices = SliceRegions(0, 1, q, np.ones(3), (np.cos(q), np.sin(q)), {"s": half}, "")
+        >>> half = lmi._Region(0, 1, q, [0.5] * 3, "sound/kron")
+        >>> slices = _SliceRegions(0, 1, q, np.ones(3), (np.cos(q), np.sin(q)), {"s": half}, "")
         >>> slices.area_ratio("s")
         0.25
         """
@@ -193,7 +193,7 @@ class SliceRegions:
 
 def slice_regions(system: MultiAgentSystem, mu: ArrayLike, k1: int = 0, k2: int = 1,
                   n_rays: int = 9, forms: Sequence[Any] | None = None, tol: float = 5e-3,
-                  exact_rays: int = 64) -> SliceRegions:
+                  exact_rays: int = 64) -> _SliceRegions:
     """Return each form's certified region and the exact stable region in the slice ``(k1, k2)``.
 
     The LMI forms are searched on ``n_rays`` rays; the exact boundary is the delay margin on
@@ -226,12 +226,12 @@ def slice_regions(system: MultiAgentSystem, mu: ArrayLike, k1: int = 0, k2: int 
     angles = np.linspace(0.0, np.pi / 2, n_rays)
     radii = np.array([float(margins.delay_margin(system, ray(q))) for q in fine])
     on_rays = np.array([float(margins.delay_margin(system, ray(q))) for q in angles])
-    return SliceRegions(k1, k2, angles, on_rays, (radii * np.cos(fine), radii * np.sin(fine)),
+    return _SliceRegions(k1, k2, angles, on_rays, (radii * np.cos(fine), radii * np.sin(fine)),
                         certified, f"the exact boundary: the delay margin on {exact_rays} rays")
 
 
 @dataclass(frozen=True)
-class BoxCheck:
+class _BoxCheck:
     """The least stable constant delays on a grid of the box ``0 <= tau_k <= taubar_k``.
 
     A form certifying ``taubar`` claims every delay of the box, so one unstable grid point
@@ -240,7 +240,7 @@ class BoxCheck:
 
     Examples
     --------
-    >>> BoxCheck((0.1,), (0.1,), -0.5, 2, Verdict("stable", True)).verdict.holds
+    >>> _BoxCheck((0.1,), (0.1,), -0.5, 2, Verdict("stable", True)).verdict.holds
     True
     """
 
@@ -251,7 +251,7 @@ class BoxCheck:
     verdict: Verdict
 
 
-def worst_in_box(system: MultiAgentSystem, taubar: ArrayLike, points: int = 2) -> BoxCheck:
+def worst_in_box(system: MultiAgentSystem, taubar: ArrayLike, points: int = 2) -> _BoxCheck:
     """Return the least stable of ``points ** r`` constant delays on a grid of the box.
 
     ``points = 2``: the ``2^r`` corners, where some delays are 0 and others at their bound
@@ -277,5 +277,5 @@ def worst_in_box(system: MultiAgentSystem, taubar: ArrayLike, points: int = 2) -
             worst = (np.array(tau), found.abscissa)
         if order > rank or (order == rank == 0 and found.abscissa >= worst[1]):
             deciding, rank = found.verdict, order
-    return BoxCheck(tuple(map(float, tb)), tuple(map(float, worst[0])), float(worst[1]),
+    return _BoxCheck(tuple(map(float, tb)), tuple(map(float, worst[0])), float(worst[1]),
                     points, deciding)

@@ -39,7 +39,7 @@ from ..system import MultiAgentSystem
 from .hierarchy import Legendre, _bessel_legendre, _he, _selector, _variable
 
 #: The default line search on the descriptor scalar eps (``P3 = eps P2``).
-EPSILONS = (0.05, 0.1, 0.2, 0.4, 0.7, 1.0, 1.5, 2.5)
+_EPSILONS = (0.05, 0.1, 0.2, 0.4, 0.7, 1.0, 1.5, 2.5)
 
 
 class _Descriptor:
@@ -105,7 +105,7 @@ class _Descriptor:
 
 
 @dataclass(frozen=True)
-class DesignResult:
+class _DesignResult:
     """A gain designed for delay and what it achieves.
 
     Attributes
@@ -143,7 +143,7 @@ class DesignResult:
 
     K: np.ndarray
     system: MultiAgentSystem
-    certified: lmi.CertifiedBound
+    certified: lmi._CertifiedBound
     design_bound: float
     epsilon: float
     decay_rate: float
@@ -230,8 +230,8 @@ def _probe(A: ArrayLike, B: ArrayLike, adjacency: ArrayLike, structure: str
 def delay_gain(A: ArrayLike, B: ArrayLike, adjacency: ArrayLike, mu: ArrayLike = 0.0,
                direction: ArrayLike | None = None, structure: str = "kron", order: int = 1, *,
                certify: str = "segment", decay_rate: float = 0.0,
-               epsilons: Sequence[float] = EPSILONS, tol: float = 1e-3,
-               alpha_max: float = 20.0) -> DesignResult:
+               epsilons: Sequence[float] = _EPSILONS, tol: float = 1e-3,
+               alpha_max: float = 20.0) -> _DesignResult:
     """Design a consensus gain ``K`` that maximises the certified constant-delay bound.
 
     Parameters
@@ -302,8 +302,8 @@ def delay_gain(A: ArrayLike, B: ArrayLike, adjacency: ArrayLike, mu: ArrayLike =
                                      alpha_max)
     system = probe.replace(K=K)
     certified = lmi.max_delay(system, 0.0, direction, form, structure, tol, 2 * alpha_max)
-    return DesignResult(K, system, certified, alpha, epsilon, sigma, form, structure,
+    return _DesignResult(K, system, certified, alpha, epsilon, sigma, form, structure,
                         None if direction is None else d)
 
 
-__all__ = ["EPSILONS", "DesignResult", "delay_gain"]
+__all__ = ["delay_gain"]

@@ -40,13 +40,13 @@ from numpy.typing import ArrayLike
 from .. import _guard, lmi
 from .._certificate import Verification, eigenvalue_check
 from .._validate import as_system, finite_scalar, integer, per_edge
-from ..lmi import CertifiedBound, Model
+from ..lmi import Model, _CertifiedBound
 from ..system import MultiAgentSystem
 
 #: What a Bessel-Legendre certificate proves (module docstring).
-CERTIFY = ("segment", "point", "box")
+_CERTIFY = ("segment", "point", "box")
 #: Highest Bessel-Legendre order (each order adds ``r d`` to the LMI's side).
-MAX_ORDER = 12
+_MAX_ORDER = 12
 #: ``sizes`` lists at most this many corner LMIs: that many is far above any limit already.
 _LISTED = 2 ** 20
 #: Weights of omega_0 (Jensen) and omega_1 (Wirtinger) in the inequality of section 2.2.
@@ -290,9 +290,9 @@ class Legendre:
     constant_delays: ClassVar[bool] = True
 
     def __post_init__(self) -> None:
-        object.__setattr__(self, "order", integer("order", self.order, 0, MAX_ORDER))
-        if self.certify not in CERTIFY:
-            raise ValueError(f"certify must be one of {CERTIFY}; got {self.certify!r}")
+        object.__setattr__(self, "order", integer("order", self.order, 0, _MAX_ORDER))
+        if self.certify not in _CERTIFY:
+            raise ValueError(f"certify must be one of {_CERTIFY}; got {self.certify!r}")
 
     @property
     def name(self) -> str:
@@ -380,7 +380,7 @@ class Legendre:
 
 def climb(system: MultiAgentSystem, form: Legendre, direction: ArrayLike | None = None,
           structure: str = "kron", tol: float = 1e-3, alpha_max: float = 100.0
-          ) -> CertifiedBound:
+          ) -> _CertifiedBound:
     """Return what ``lmi.max_delay(system, 0.0, direction, form, ...)`` bisects, faster.
 
     The certified sets are nested in the order (``docs/hierarchy.md`` §3.4), so the bound of
@@ -420,7 +420,7 @@ def climb(system: MultiAgentSystem, form: Legendre, direction: ArrayLike | None 
         hi, step = lo + max(step, tol), max(step, tol)
         while ok(min(hi, alpha_max)):
             if hi >= alpha_max:
-                return CertifiedBound(alpha_max, decided, True, checks)
+                return _CertifiedBound(alpha_max, decided, True, checks)
             lo, step = hi, 2 * step
             hi = lo + step
         hi = min(hi, alpha_max)
@@ -428,7 +428,7 @@ def climb(system: MultiAgentSystem, form: Legendre, direction: ArrayLike | None 
             mid = (lo + hi) / 2
             lo, hi = (mid, hi) if ok(mid) else (lo, mid)
         step = tol
-    return CertifiedBound(lo, decided, False, checks)
+    return _CertifiedBound(lo, decided, False, checks)
 
 
 def bessel_legendre_bounds(derivative: Callable[[np.ndarray], ArrayLike], h: float, N: int,
@@ -476,4 +476,4 @@ def bessel_legendre_bounds(derivative: Callable[[np.ndarray], ArrayLike], h: flo
     return float(np.sum(w[:, None] * values ** 2)), np.cumsum(terms)
 
 
-__all__ = ["CERTIFY", "MAX_ORDER", "Legendre", "Wirtinger", "bessel_legendre_bounds", "climb"]
+__all__ = ["Legendre", "Wirtinger", "bessel_legendre_bounds", "climb"]

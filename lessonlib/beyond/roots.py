@@ -305,7 +305,7 @@ def _polished(p: _Problem, M: int, k: int) -> list[tuple] | str:
     return found
 
 
-def _attempt(p: _Problem, M: int, k: int, tau: np.ndarray) -> CharacteristicRoots | str:
+def _attempt(p: _Problem, M: int, k: int, tau: np.ndarray) -> _CharacteristicRoots | str:
     if isinstance(found := _polished(p, M, k), str):
         return found
     found = sorted(found + [(z.conjugate(), m, r) for z, m, r in found if z.imag > 0],
@@ -328,14 +328,14 @@ def _attempt(p: _Problem, M: int, k: int, tau: np.ndarray) -> CharacteristicRoot
                     near = np.abs(roots - z) <= 1e-12 * max(1.0, abs(z))
                     err[near] = np.maximum(err[near], radius)
             residual = float(_newton(p, values[:n][mult[:n] == 1], 0)[1].max(initial=0.0))
-            return CharacteristicRoots(roots, tau, M, residual, multiple, sigma, counted,
+            return _CharacteristicRoots(roots, tau, M, residual, multiple, sigma, counted,
                                        complete, err)
     return (f"argument principle counts {counted} roots right of Re s = {sigma:.6g}, the "
             f"collocation found {expected}")
 
 
 @dataclass(frozen=True)
-class CharacteristicRoots:
+class _CharacteristicRoots:
     """Rightmost characteristic roots for constant delays, with the checks they passed.
 
     Attributes
@@ -454,7 +454,7 @@ def _roots_seconds(system: _System, delays: ArrayLike, k: int = 6) -> tuple[floa
     return _estimate(system, per_edge("delays", delays, system.r), integer("k", k, minimum=1))[1:]
 
 
-def characteristic_roots(system: _System, delays: ArrayLike, k: int = 6) -> CharacteristicRoots:
+def characteristic_roots(system: _System, delays: ArrayLike, k: int = 6) -> _CharacteristicRoots:
     r"""Return the ``k`` rightmost roots of eq. (7)'s ``det Delta(s) = 0``, certified.
 
     Raises ``ValueError`` naming a bad argument (``TooLarge``: over the cost limits), or
@@ -482,7 +482,7 @@ def characteristic_roots(system: _System, delays: ArrayLike, k: int = 6) -> Char
     return _roots(system, tau, k)
 
 
-def _roots(system: _Dde, tau: np.ndarray, k: int) -> CharacteristicRoots:
+def _roots(system: _Dde, tau: np.ndarray, k: int) -> _CharacteristicRoots:
     p = _problem(system, tau)
     if p.tau.size and p.rho * p.tau_max <= _TINY_DELAY:
         p = _Problem(p.A0 + p.Ak.sum(axis=0), p.Ak[:0], p.tau[:0])
@@ -494,7 +494,7 @@ def _roots(system: _Dde, tau: np.ndarray, k: int) -> CharacteristicRoots:
                          np.minimum(cond, 1e300), _ROOT_RTOL * np.maximum(1.0, np.abs(ev)))
         order = np.lexsort((-ev.imag, -ev.real))
         n = _take(ev[order], np.ones(ev.size, dtype=int), k)
-        return CharacteristicRoots(ev[order][:n].astype(complex), tau, 0, 0.0, (), -math.inf, n,
+        return _CharacteristicRoots(ev[order][:n].astype(complex), tau, 0, 0.0, (), -math.inf, n,
                                    True, err[order][:n])
     plan, top, _, _ = _plan(p.d, p.rho, p.tau_max, k)
     M, why, partial, retries = _NODES_START, "", None, 0

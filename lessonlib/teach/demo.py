@@ -26,17 +26,17 @@ import numpy as np
 import traitlets
 from PIL import Image
 
-from ..verdict import STYLES, Verdict
+from ..verdict import _STYLES, Verdict
 from . import plotting
 
-PROBLEMS = {"warning": ("#b35806", "⚠", "warning"), "error": ("#b2182b", "⛔", "internal error")}
+_PROBLEMS = {"warning": ("#b35806", "⚠", "warning"), "error": ("#b2182b", "⛔", "internal error")}
 """Colour, mark and word of the two problems a status line shows instead of an answer."""
 
 
 def _style(verdict: Verdict) -> tuple[str, str, str]:
     """Return a status line's colour, its head (mark, subject, status) and the rest."""
     kind = verdict.evidence.get("problem") if isinstance(verdict.evidence, Mapping) else None
-    colour, mark = PROBLEMS[kind][:2] if kind in PROBLEMS else STYLES[verdict.kind]
+    colour, mark = _PROBLEMS[kind][:2] if kind in _PROBLEMS else _STYLES[verdict.kind]
     return (colour, f"{mark} " + f"{verdict.subject}: " * bool(verdict.subject) + verdict.status,
             f": {verdict.sentence}" * bool(verdict.sentence))
 
@@ -134,7 +134,7 @@ class Demo:
     def __init__(self, title: str, controls: Mapping[str, w.Widget],
                  rows: list[list[str]] | None = None, size: tuple[float, float] = (8.4, 3.6),
                  extra: list[w.Widget] = ()) -> None:
-        self.title, self.controls, self.figure = title, dict(controls), plotting.new_figure(*size)
+        self.title, self.controls, self.figure = title, dict(controls), plotting._new_figure(*size)
         self.state, self.verdict = None, Verdict("starting", None)
         self.alt_text, self.last_traceback, self.last_error = title, "", None
         self.timings: dict[str, float] = {}
@@ -324,7 +324,7 @@ class Demo:
         if not 1.0 <= float(scale) <= 3.0:
             raise ValueError(f"the projector scale must be between 1 and 3; got {scale}")
         self._scale = float(scale)
-        self.figure.set_dpi(plotting.DPI * self._scale)
+        self.figure.set_dpi(plotting._DPI * self._scale)
         self._fit_image()
         self.widget.add_class("lessonlib-projector")
         px = {k: round(v * self._scale) for k, v in (("font", 13), ("h", 28), ("w", 300))}

@@ -27,7 +27,7 @@ from ..verdict import Verdict
 from . import plotting
 from .demo import Demo, status_html
 
-FAMILIES: dict[str, Callable[[int], np.ndarray]] = {
+_FAMILIES: dict[str, Callable[[int], np.ndarray]] = {
     "paper's graph": lambda N: graphs.paper_graph(),
     "directed path": graphs.path,
     "undirected path": lambda N: graphs.path(N, directed=False),
@@ -39,13 +39,13 @@ FAMILIES: dict[str, Callable[[int], np.ndarray]] = {
     "random digraph": lambda N: graphs.random_digraph(N, p=0.3, seed=0),
 }
 """The graphs the demos offer, by name: a function of N (the paper's graph has N = 3)."""
-EXAMPLES = {"paper (as printed)": examples.paper, "alternative reading": examples.paper_alternative,
-            "repaired gain": examples.repaired}
+_EXAMPLES = {"paper (as printed)": examples.paper,
+             "alternative reading": examples.paper_alternative, "repaired gain": examples.repaired}
 """The readings of the numerical example (:mod:`lessonlib.examples`), by name."""
-MAX_AGENTS = 10
+_MAX_AGENTS = 10
 TAUBAR_MAX, MU_MAX = 1.0, 0.99
-VARIANTS = {"sound (V4 step repaired)": "sound", "as printed (unproven V4 step)": "paper"}
-STRUCTURES = {"I ⊗ X (as printed)": "kron", "full matrices": "full"}
+_VARIANTS = {"sound (V4 step repaired)": "sound", "as printed (unproven V4 step)": "paper"}
+_STRUCTURES = {"I ⊗ X (as printed)": "kron", "full matrices": "full"}
 _STYLE = {"description_width": "initial"}
 _MARKS = {"yes": ("o", "#1b7837", "certified", "green dot"),
           "unproven": ("D", "#6a3d9a", "certified only by the LMI as printed", "purple diamond"),
@@ -86,12 +86,12 @@ def _dropdown(description: str, options: Any, value: Any, what: str = "") -> w.D
 
 def _forms(variant: str, structure: str, label: str = "variant") -> dict[str, w.Dropdown]:
     """Return the dropdowns of Theorem 1's form: ``variant`` and ``structure``."""
-    return {"variant": _dropdown(label, list(VARIANTS.items()), variant, "variant"),
-            "structure": _dropdown("structure", list(STRUCTURES.items()), structure)}
+    return {"variant": _dropdown(label, list(_VARIANTS.items()), variant, "variant"),
+            "structure": _dropdown("structure", list(_STRUCTURES.items()), structure)}
 
 
 def _examples() -> dict[str, examples.Example]:
-    return {name: build() for name, build in EXAMPLES.items()}  # python-control once, now
+    return {name: build() for name, build in _EXAMPLES.items()}  # python-control once, now
 
 
 def _panels(left: str, right: str) -> str:
@@ -115,15 +115,15 @@ class _Lesson(Demo):
 
 
 # --------------------------------------------------------------------------- lesson 01
-class GraphDemo(_Lesson):
+class _GraphDemo(_Lesson):
     """Lesson 01: a graph family, N, and one edge to add or remove; see :func:`graph_demo`."""
 
     def __init__(self, family: str = "paper's graph", N: int = 3) -> None:
-        controls = {"family": _dropdown("graph family", list(FAMILIES), family)}
-        self.adjacency = FAMILIES[family](N)
+        controls = {"family": _dropdown("graph family", list(_FAMILIES), family)}
+        self.adjacency = _FAMILIES[family](N)
         n0 = len(self.adjacency)
         agents = list(range(1, n0 + 1))
-        controls |= {"N": _slider("agents N", n0, 2, MAX_AGENTS),
+        controls |= {"N": _slider("agents N", n0, 2, _MAX_AGENTS),
                      "listener": _dropdown("agent i", agents, min(2, n0)),
                      "source": _dropdown("listens to agent j", agents, 1),
                      "edge": w.Checkbox(bool(self.adjacency[min(2, n0) - 1, 0]), indent=False,
@@ -142,7 +142,7 @@ class GraphDemo(_Lesson):
         """Rebuild the graph (family, N), add or remove the edge (edge), sync the edge box."""
         c = self.controls
         if name in ("family", "N"):
-            self.adjacency = FAMILIES[c["family"].value](c["N"].value)
+            self.adjacency = _FAMILIES[c["family"].value](c["N"].value)
             N = len(self.adjacency)
             with self.quiet():
                 c["N"].value, c["N"].disabled = N, c["family"].value == "paper's graph"
@@ -190,7 +190,7 @@ class GraphDemo(_Lesson):
                        "0 is a repeated eigenvalue of L: no gain gives consensus", evidence)
 
 
-def graph_demo(family: str = "paper's graph", N: int = 3) -> GraphDemo:
+def graph_demo(family: str = "paper's graph", N: int = 3) -> _GraphDemo:
     """Return lesson 01's demo: controls ``family``, ``N``, ``listener``, ``source``, ``edge``.
 
     ``listener`` and ``source`` are 1-based agents; ``edge`` says whether the listener listens
@@ -206,16 +206,16 @@ def graph_demo(family: str = "paper's graph", N: int = 3) -> GraphDemo:
     >>> demo.set(listener=1, source=4, edge=False).verdict.status, graphs.roots(demo.adjacency)
     ('directed spanning tree', [0])
     """
-    return GraphDemo(family, N)
+    return _GraphDemo(family, N)
 
 
 # --------------------------------------------------------------------------- lesson 02
-class ModesDemo(_Lesson):
+class _ModesDemo(_Lesson):
     """Lesson 02: the gain and the graph set the zero-delay modes; see :func:`modes_demo`."""
 
     def __init__(self, example: str = "paper (as printed)", graph: str = "paper's graph") -> None:
-        controls = {"example": _dropdown("example", list(EXAMPLES), example),
-                    "graph": _dropdown("graph (3 agents)", list(FAMILIES), graph, "graph")}
+        controls = {"example": _dropdown("example", list(_EXAMPLES), example),
+                    "graph": _dropdown("graph (3 agents)", list(_FAMILIES), graph, "graph")}
         self._examples = _examples()
         K = self._examples[example].system.K
         self._gains = [f"K{a + 1}{b + 1}" for a in range(K.shape[0]) for b in range(K.shape[1])]
@@ -236,7 +236,7 @@ class ModesDemo(_Lesson):
         """Return the system at the sliders' gain and its modes (:func:`lessonlib.lemma1.modes`)."""
         base = self._examples[values["example"]].system
         K = np.array([values[g] for g in self._gains]).reshape(base.K.shape)
-        system = MultiAgentSystem(base.A, base.B, K, FAMILIES[values["graph"]](3))
+        system = MultiAgentSystem(base.A, base.B, K, _FAMILIES[values["graph"]](3))
         return {"system": system, "modes": lemma1.modes(system)}
 
     def show(self, state: Mapping[str, Any], figure: Any) -> Verdict:
@@ -260,7 +260,7 @@ class ModesDemo(_Lesson):
                        f"{num(m.abscissae[worst], 3)} ≥ 0", evidence)
 
 
-def modes_demo(example: str = "paper (as printed)", graph: str = "paper's graph") -> ModesDemo:
+def modes_demo(example: str = "paper (as printed)", graph: str = "paper's graph") -> _ModesDemo:
     """Return lesson 02's demo: controls ``example``, ``graph`` and the gain's ``K11``, ``K12``.
 
     Examples
@@ -271,16 +271,16 @@ def modes_demo(example: str = "paper (as printed)", graph: str = "paper's graph"
     >>> demo.set(example="repaired gain").verdict.status
     'consensus without delay'
     """
-    return ModesDemo(example, graph)
+    return _ModesDemo(example, graph)
 
 
 # --------------------------------------------------------------------------- lesson 03
-class InequalityDemo(_Lesson):
+class _InequalityDemo(_Lesson):
     """Lesson 03: both sides of Lemmas 2 and 3 on a function; see :func:`inequality_demo`."""
 
     def __init__(self, family: str = "trigonometric", seed: int = 0, h1: float = 0.0,
                  h2: float = 1.0, tau: float = 0.5) -> None:
-        controls = {"family": _dropdown("function z", list(inequalities.FAMILIES), family,
+        controls = {"family": _dropdown("function z", list(inequalities._FAMILIES), family,
                                         "function family"),
                     "seed": _slider("seed", seed, 0, 20),
                     **{k: _slider(label, v, 0.0, 3.0, 0.05) for k, label, v in (
@@ -312,7 +312,7 @@ class InequalityDemo(_Lesson):
         s = np.linspace(-reach, 0.3, 300)                              # full redraws
         z = f(s)
         left.axvspan(-h2, -h1, color="#dddddd")
-        for c, colour in enumerate(plotting.COLOURS[:2]):
+        for c, colour in enumerate(plotting._COLOURS[:2]):
             left.plot(s, z[:, c], color=colour, lw=1.6)
             left.text(s[0], z[0, c], f" z{c + 1}", va="bottom", color=colour, fontsize=9)
             left.plot([-h1, -tau, -h2], f(np.array([-h1, -tau, -h2]))[:, c], "o", color=colour,
@@ -342,7 +342,7 @@ class InequalityDemo(_Lesson):
 
 
 def inequality_demo(family: str = "trigonometric", seed: int = 0, h1: float = 0.0,
-                    h2: float = 1.0, tau: float = 0.5) -> InequalityDemo:
+                    h2: float = 1.0, tau: float = 0.5) -> _InequalityDemo:
     """Return lesson 03's demo: controls ``family``, ``seed``, ``h1``, ``h2``, ``tau``.
 
     ``demo.bars`` holds the four values drawn (integral side, Lemma 2, Lemma 3, printed).
@@ -355,16 +355,16 @@ def inequality_demo(family: str = "trigonometric", seed: int = 0, h1: float = 0.
     >>> bool(np.isclose(b["integral side"], b["Lemma 2"])), b["Lemma 3"] > b["Lemma 2"]
     (True, True)
     """
-    return InequalityDemo(family, seed, h1, h2, tau)
+    return _InequalityDemo(family, seed, h1, h2, tau)
 
 
 # --------------------------------------------------------------------------- lesson 04
-class Theorem1Demo(_Lesson):
+class _Theorem1Demo(_Lesson):
     """Lesson 04: Theorem 1's LMI at the sliders' bounds; see :func:`theorem1_demo`."""
 
     def __init__(self, example: str = "repaired gain", variant: str = "sound",
                  structure: str = "kron", n_rays: int = 7) -> None:
-        controls = {"example": _dropdown("example", list(EXAMPLES), example),
+        controls = {"example": _dropdown("example", list(_EXAMPLES), example),
                     **_forms(variant, structure)}
         self._examples, self.n_rays, self.regions = _examples(), n_rays, {}
         ex = self._examples[example]
@@ -450,14 +450,14 @@ class Theorem1Demo(_Lesson):
 
 
 def theorem1_demo(example: str = "repaired gain", variant: str = "sound",
-                  structure: str = "kron", n_rays: int = 7) -> Theorem1Demo:
+                  structure: str = "kron", n_rays: int = 7) -> _Theorem1Demo:
     """Return lesson 04's demo: each move solves, verifies Theorem 1 (:func:`lessonlib.lmi.check`).
 
     Controls ``example``, ``variant`` (``"sound"``, default, or ``"paper"``: the LMI as
     printed, labelled unproven), ``structure`` (``"kron"`` or ``"full"``), ``slice`` (two
     edges), ``taubar1``.. and ``mu1``..; the button (or ``demo.compute_region()``) bisects
     the certified region of the slice along ``n_rays`` rays. The verdict is the
-    :class:`lessonlib.lmi.LMIResult`'s.
+    :class:`lessonlib.lmi._LMIResult`'s.
 
     Examples
     --------
@@ -467,24 +467,24 @@ def theorem1_demo(example: str = "repaired gain", variant: str = "sound",
     >>> demo.set(variant="paper").status_text[:45]
     '✔? certified by the LMI as printed (unproven)'
     """
-    return Theorem1Demo(example, variant, structure, n_rays)
+    return _Theorem1Demo(example, variant, structure, n_rays)
 
 
 # --------------------------------------------------------------------------- lesson 05
-KINDS = ("constant", "time-varying")
+_KINDS = ("constant", "time-varying")
 """The delays :func:`example_demo` offers (:func:`lessonlib.examples.delay_profiles`)."""
-T_END = 20.0
+_T_END = 20.0
 """Seconds simulated by :func:`example_demo`, as in the paper's Figure 1 (step ``DEMO_DT``)."""
 
 
-class ExampleDemo(_Lesson):
+class _ExampleDemo(_Lesson):
     """Lesson 05: per-edge delays, the agents, three answers; see :func:`example_demo`."""
 
     def __init__(self, example: str = "repaired gain", tau: Any = None,
                  kind: str = "constant", rate: float = 0.5, variant: str = "sound",
                  structure: str = "kron") -> None:
-        head = {"example": _dropdown("example", list(EXAMPLES), example),
-                "kind": _dropdown("delays", list(KINDS), kind, "delay kind"),
+        head = {"example": _dropdown("example", list(_EXAMPLES), example),
+                "kind": _dropdown("delays", list(_KINDS), kind, "delay kind"),
                 "rate": _slider("rate |τ'| ≤", rate, 0.0, MU_MAX, 0.01)}
         forms = _forms(variant, structure, "Theorem 1")
         self._examples = _examples()
@@ -512,7 +512,7 @@ class ExampleDemo(_Lesson):
         ex = self._examples[values["example"]]
         tau = _per_edge(values, "tau", ex.system.r)
         profiles = examples.delay_profiles(tau, values["kind"], values["rate"])
-        run = simulation.simulate(ex.system, profiles, examples.X0, T_END, simulation.DEMO_DT)
+        run = simulation.simulate(ex.system, profiles, examples.X0, _T_END, simulation.DEMO_DT)
         result = lmi.check(ex.system, tau, ex.mu, values["variant"], values["structure"])
         exact = roots.characteristic_roots(ex.system, tau, k=2)
         return {"run": run, "fits": delays.fits(profiles, tau, ex.mu), "result": result,
@@ -521,7 +521,7 @@ class ExampleDemo(_Lesson):
 
     def show(self, state: Mapping[str, Any], figure: Any) -> Verdict:
         """Draw the agents' states and the delays as in Figure 1; the answers side by side."""
-        axes = self.panels(1, 1, 0.8, **plotting.ROW | {"top": 0.9})
+        axes = self.panels(1, 1, 0.8, **plotting._ROW | {"top": 0.9})
         state["alt"] = plotting._trajectory_panels(axes, state["run"])
         sim, thm, exact = (state["answers"][k] for k in ("simulation", "Theorem 1", "exact"))
         fit, rate = state["fits"], sim.evidence.get("rate", np.nan)
@@ -530,7 +530,7 @@ class ExampleDemo(_Lesson):
                     f"edge {k + 1}: {why}" for k, why in enumerate(fit.reasons) if why))
         self.details.value = "<br>".join(
             [status_html(replace(v, subject=f"{name}{where}")) for name, where, v in (
-                ("simulation", f" ({num(T_END)} s, dt = {simulation.DEMO_DT})", sim),
+                ("simulation", f" ({num(_T_END)} s, dt = {simulation.DEMO_DT})", sim),
                 ("Theorem 1", f" ({state['result'].form}, τ̄ = τ, μ = {state['mu']})", thm),
                 ("exact", ", the delays held constant at τ", exact))]
             + [html.escape(said), *map(html.escape, state["run"].notes)])
@@ -543,7 +543,7 @@ class ExampleDemo(_Lesson):
 
 def example_demo(example: str = "repaired gain", tau: Any = None, kind: str = "constant",
                  rate: float = 0.5, variant: str = "sound", structure: str = "kron"
-                 ) -> ExampleDemo:
+                 ) -> _ExampleDemo:
     """Return lesson 05's demo: a reading, per-edge delays, the agents and three answers.
 
     Controls ``example``, ``kind`` (``"constant"`` or ``"time-varying"``: between
@@ -561,11 +561,11 @@ def example_demo(example: str = "repaired gain", tau: Any = None, kind: str = "c
     >>> demo.set(tau1=0.45, tau2=0.45, tau3=0.45).answers["exact"].status
     'unstable'
     """
-    return ExampleDemo(example, tau, kind, rate, variant, structure)
+    return _ExampleDemo(example, tau, kind, rate, variant, structure)
 
 
 # --------------------------------------------------------------------------- lesson 07
-class HierarchyDemo(_Lesson):
+class _HierarchyDemo(_Lesson):
     """Lesson 07: the certified regions of Bessel-Legendre orders; see :func:`hierarchy_demo`."""
 
     def __init__(self, system: Any = None, k1: int = 0, k2: int = 2,
@@ -575,13 +575,13 @@ class HierarchyDemo(_Lesson):
         self.orders = {st: tuple(Ns) for st, Ns in (orders or {"full": (0, 1),
                                                                "kron": (0, 1)}).items()}
         for st in self.orders:
-            _one_of("structure", st, STRUCTURES.values())
+            _one_of("structure", st, _STRUCTURES.values())
         self.tol, self.names = tol, {(st, N): compare.form_name((hierarchy.Legendre(N), st))
                                      for st, Ns in self.orders.items() for N in Ns}
         self.regions = self._compute(k1, k2, n_rays, exact_rays)
         first, edge = next(iter(self.orders)), np.r_[self.regions.exact]
         self._top = plotting._nice(1.1 * float(edge[np.isfinite(edge)].max(initial=0.9)))
-        controls = {"structure": _dropdown("structure", [(k, v) for k, v in STRUCTURES.items()
+        controls = {"structure": _dropdown("structure", [(k, v) for k, v in _STRUCTURES.items()
                                                          if v in self.orders], first),
                     "order": _dropdown("order N", list(self.orders[first]),
                                        self.orders[first][-1]),
@@ -655,7 +655,7 @@ class HierarchyDemo(_Lesson):
 
 def hierarchy_demo(system: Any = None, k1: int = 0, k2: int = 2,
                    orders: Mapping[str, Any] | None = None, n_rays: int = 5, tol: float = 5e-3,
-                   exact_rays: int = 64) -> HierarchyDemo:
+                   exact_rays: int = 64) -> _HierarchyDemo:
     """Return lesson 07's demo: each Bessel-Legendre order's certified region, computed once.
 
     At construction (progress printed) the exact region of the slice ``(taubar_k1,
@@ -674,4 +674,4 @@ def hierarchy_demo(system: Any = None, k1: int = 0, k2: int = 2,
     >>> demo.set(ray=0, scale=0.01).verdict.status, demo.verdict.evidence["exact"].status
     ('certified', 'stable')
     """
-    return HierarchyDemo(system, k1, k2, orders, n_rays, tol, exact_rays)
+    return _HierarchyDemo(system, k1, k2, orders, n_rays, tol, exact_rays)

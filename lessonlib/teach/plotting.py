@@ -24,9 +24,9 @@ from numpy.typing import ArrayLike
 from .. import graphs
 from .._format import cnums, num
 
-DPI = 90
+_DPI = 90
 """Pixels per inch of the figures as displayed (CSS pixels)."""
-COLOURS = ("#1f77b4", "#d62728", "#2ca02c", "#9467bd", "#ff7f0e", "#8c564b", "#e377c2",
+_COLOURS = ("#1f77b4", "#d62728", "#2ca02c", "#9467bd", "#ff7f0e", "#8c564b", "#e377c2",
            "#7f7f7f", "#bcbd22", "#17becf")
 ROOT, OTHER = "#1f4e79", "#9dc3e6"
 _LABELLED_EDGES = 24
@@ -37,7 +37,7 @@ class AltFigure(Figure):
 
     Examples
     --------
-    >>> fig = new_figure(2, 1)
+    >>> fig = _new_figure(2, 1)
     >>> fig.alt_text = "an empty figure"
     >>> data, meta = fig._repr_mimebundle_()
     >>> "alt='an empty figure'" in data["text/html"], meta["image/png"]["width"]
@@ -63,12 +63,12 @@ class AltFigure(Figure):
                 {"image/png": {"width": width, "height": height}})
 
 
-def new_figure(width: float, height: float, dpi: float = DPI) -> AltFigure:
+def _new_figure(width: float, height: float, dpi: float = _DPI) -> AltFigure:
     r"""Return an :class:`AltFigure` of ``width x height`` inches on an Agg canvas (no pyplot).
 
     Examples
     --------
-    >>> new_figure(4, 3).png()[:4]
+    >>> _new_figure(4, 3).png()[:4]
     b'\x89PNG'
     """
     fig = AltFigure(figsize=(width, height), dpi=dpi)
@@ -129,7 +129,7 @@ def draw_graph(graph: Any, ax: Any = None, title: str | None = None) -> Any:
     """
     adj = _adjacency(graph)
     N, edges = len(adj), graphs.procedure1_edges(adj)
-    ax = new_figure(4.2, 4.0).subplots() if ax is None else ax
+    ax = _new_figure(4.2, 4.0).subplots() if ax is None else ax
     angle = np.pi / 2 - 2 * np.pi * np.arange(N) / N
     pos = np.c_[np.cos(angle), np.sin(angle)]
     size = min(0.16, 0.75 * np.sin(np.pi / N)) if N > 1 else 0.16
@@ -193,7 +193,7 @@ def _eigenvalues(ax: Any, groups: Sequence[tuple[str, ArrayLike, str]], title: s
     ax.axvline(0, color="#999999", lw=0.8)
     for n, (label, v, marker) in enumerate(groups):
         ax.scatter(v.real, v.imag, marker=marker, s=70 if marker == "x" else 46,
-                   label=label, color=COLOURS[n % 10], facecolors="none" if marker == "o"
+                   label=label, color=_COLOURS[n % 10], facecolors="none" if marker == "o"
                    else None, linewidths=1.6, zorder=3)
     ax.set(xlim=(-span, span), ylim=(-span, span), xlabel="Re", ylabel="Im")
     ax.set_title(title, fontsize=10)
@@ -238,7 +238,7 @@ def _bars(ax: Any, values: Mapping[str, float], title: str) -> str:
     """Horizontal bars with their values written beside them; return the description."""
     labels, v = list(values), np.array(list(values.values()), dtype=float)
     y = np.arange(len(v))[::-1]
-    ax.barh(y, v, color=[COLOURS[k % 10] for k in range(len(v))], height=0.6)
+    ax.barh(y, v, color=[_COLOURS[k % 10] for k in range(len(v))], height=0.6)
     ax.set_yticks(y, labels, fontsize=9)
     ax.axvline(0, color="black", lw=0.8)
     lo, hi = min(0.0, float(v.min())), max(0.0, float(v.max()))
@@ -265,7 +265,7 @@ def _delay_window(t: np.ndarray, tau: np.ndarray) -> float:
     return end if max(periods) == 0 else min(end, max(1.5 * max(periods), 0.5))
 
 
-ROW = {"left": 0.06, "right": 0.83, "bottom": 0.17, "top": 0.8, "wspace": 0.3}
+_ROW = {"left": 0.06, "right": 0.83, "bottom": 0.17, "top": 0.8, "wspace": 0.3}
 """Where :func:`figure1`'s panels sit (a demo lays its own out the same way)."""
 
 
@@ -276,7 +276,7 @@ def _trajectory_panels(axes: Sequence[Any], traj: Any) -> str:
     big = np.abs(x).max() > 1e3 * max(1.0, np.abs(x[0]).max())
     for c, ax in enumerate(axes[:n]):
         for i in range(N):
-            ax.plot(t, x[:, i, c], lw=1.6, color=COLOURS[i % 10], label=f"agent {i + 1}")
+            ax.plot(t, x[:, i, c], lw=1.6, color=_COLOURS[i % 10], label=f"agent {i + 1}")
         span = _steady(ax, "_span", 1.05 * float(np.abs(x[..., c]).max(initial=1e-3)))
         if big:  # a diverging run: symlog keeps its start visible, about 3 ticks a side
             lin = 10.0 ** np.ceil(np.log10(max(1.0, float(np.abs(x[0]).max()))))
@@ -301,7 +301,7 @@ def _trajectory_panels(axes: Sequence[Any], traj: Any) -> str:
         rate = getattr(p, "rate_bound", float(np.abs(np.gradient(tau[:, k], t)).max()))
         label = (f"τ{k + 1} = {num(bound, 3)}, constant" if np.ptp(tau[:, k]) <= 1e-12 else
                  f"τ{k + 1} ≤ {num(bound, 3)} (bound)\n|rate| ≤ {num(rate, 2)}")
-        colour = COLOURS[(k + 4) % 10]
+        colour = _COLOURS[(k + 4) % 10]
         ax.plot(*((fine, values) if values is not None else (t[keep], tau[keep, k])),
                 lw=1.5, color=colour, label=label)
         ax.axhline(bound, color=colour, ls="--", lw=1.0)
@@ -341,13 +341,13 @@ def trajectories_figure(runs: Sequence[Any], titles: Sequence[str]) -> AltFigure
     if len(runs) != len(titles) or not runs:
         raise ValueError(f"give one title per run (and at least one run); got {len(runs)} "
                          f"runs and {len(titles)} titles")
-    fig = new_figure(10.5, 3.6 * len(runs))
+    fig = _new_figure(10.5, 3.6 * len(runs))
     rows = fig.subfigures(len(runs), 1) if len(runs) > 1 else [fig]
     texts = []
     for row, run, title in zip(rows, runs, titles, strict=True):
         n = np.shape(run.x)[2]
         axes = row.subplots(1, n + 1, gridspec_kw={"width_ratios": [1] * n + [0.8]})
-        row.subplots_adjust(**ROW)
+        row.subplots_adjust(**_ROW)
         text = _trajectory_panels(axes, run)
         texts.append(f"{title}: {text}" if title else text)
         row.suptitle(title, fontsize=11)
@@ -388,12 +388,12 @@ def _polyline(item: Any, angles: Any = None) -> tuple[np.ndarray, np.ndarray]:
     return r * np.cos(angles), r * np.sin(angles)
 
 
-def form_label(form: Any) -> str:
+def _form_label(form: Any) -> str:
     """Return a form's label: ``("sound", "kron")`` -> ``"sound/kron"``; a name stays itself.
 
     Examples
     --------
-    >>> form_label(("paper", "full")), form_label("legendre 2/full")
+    >>> _form_label(("paper", "full")), _form_label("legendre 2/full")
     ('paper/full', 'legendre 2/full')
     """
     return "/".join(str(getattr(p, "name", p)) for p in form) if isinstance(form, tuple) \
@@ -407,7 +407,7 @@ def regions_figure(regions: Any, title: str = "", forms: Sequence[Any] | None = 
     ``regions`` needs (attributes or keys): ``exact``, the exact region's boundary from the
     ``taubar_k1`` axis to the ``taubar_k2`` axis, and ``certified``, a mapping form ->
     boundary. A boundary is a pair ``(x, y)`` of arrays, an object with ``points()`` or with
-    ``angles`` and ``radii`` (:class:`lessonlib.lmi.Region`), or radii along the shared
+    ``angles`` and ``radii`` (:class:`lessonlib.lmi._Region`), or radii along the shared
     ``regions.angles``. Optional: ``k1``, ``k2`` (0-based edges, default 0 and 1) and
     ``method``, a sentence on how the exact boundary was found, written under the plot.
     ``forms`` chooses and orders the forms drawn; a form whose name holds "paper" (the LMI as
@@ -425,7 +425,7 @@ def regions_figure(regions: Any, title: str = "", forms: Sequence[Any] | None = 
     line): 0.2 and 0.2'
     """
     method = _get(regions, "method", "")
-    fig = new_figure(5.6, 4.8)
+    fig = _new_figure(5.6, 4.8)
     ax = fig.subplots()
     fig.subplots_adjust(bottom=0.17 if method else 0.12)
     text, points = _regions(ax, regions, forms)
@@ -458,9 +458,9 @@ def _regions(ax: Any, regions: Any, forms: Sequence[Any] | None = None) -> tuple
     parts = []
     for n, form in enumerate(list(certified) if forms is None else list(forms)):
         x, y = _polyline(certified[form], angles)
-        label = form_label(form)
+        label = _form_label(form)
         dashed = "paper" in label
-        ax.plot(x, y, "--" if dashed else "-", color=COLOURS[n % 10], lw=1.8, label=label,
+        ax.plot(x, y, "--" if dashed else "-", color=_COLOURS[n % 10], lw=1.8, label=label,
                 marker="." if len(x) < 40 else None, ms=6)  # few rays: show the samples
         parts.append(f"{label} ({'dashed' if dashed else 'solid'} line): {num(x[0], 3)} and "
                      f"{num(y[-1], 3)}")

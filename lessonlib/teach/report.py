@@ -19,21 +19,21 @@ from .. import examples, hypotheses, lmi, simulation, theorem1
 from .._format import cnum, num, text_table
 from ..beyond import compare, hierarchy, roots
 
-TOL = 1e-3
+_TOL = 1e-3
 """Absolute tolerance of the report's bisections."""
-BEYOND = (lmi.Theorem1("sound"), hierarchy.Wirtinger(0), hierarchy.Wirtinger(1),
+_BEYOND = (lmi.Theorem1("sound"), hierarchy.Wirtinger(0), hierarchy.Wirtinger(1),
           hierarchy.Legendre(1), hierarchy.Legendre(2))
 """The forms of the "beyond the paper" table, one row each."""
-NAMES = {"sound": "Theorem 1, sound", "wirtinger": "Jensen/Wirtinger + RCC",
+_NAMES = {"sound": "Theorem 1, sound", "wirtinger": "Jensen/Wirtinger + RCC",
          "legendre": "Bessel-Legendre"}
 """The rows' names, by the first word of a form's name."""
-NOT_RUN = {"wirtinger N=1/kron": "8 LMIs of side 52, seconds per check",
+_NOT_RUN = {"wirtinger N=1/kron": "8 LMIs of side 52, seconds per check",
            "wirtinger N=1/full": "8 LMIs of side 52, a minute per check",
            "legendre N=2/full": "2 LMIs of side 40, seconds per check (order 1 is at the limit)"}
 """Cells too slow for the report, and why (``benchmarks/lmi.py`` computes them)."""
 
 
-def _why(hyp: hypotheses.HypothesisReport, structure: str) -> str:
+def _why(hyp: hypotheses._HypothesisReport, structure: str) -> str:
     """Why no bound can be certified, from the hypotheses ("" when they do not say)."""
     if not hyp["zero_delay_consensus"].holds:
         return "no consensus even without delay"
@@ -46,7 +46,7 @@ def _indent(text: str) -> list[str]:
     return ["  " + line for line in str(text).splitlines()]
 
 
-def reading_report(example: examples.Example) -> str:
+def _reading_report(example: examples.Example) -> str:
     """Return the report's section for one reading of the example."""
     s, mu, hyp = example.system, example.mu, hypotheses.report(example.system)
     lines = [f"== {example.name}: {example.provenance}", "", "Hypotheses:",
@@ -58,12 +58,12 @@ def reading_report(example: examples.Example) -> str:
         why = "" if res.feasible else _why(hyp, st)
         rows.append([res.form, res.verdict.status + (f" ({why})" if why else "")])
     lines += _indent(text_table(["form", "verdict"], rows))
-    cmp = compare.compare(s, [np.ones(s.r), example.claimed_taubar], mu, None, TOL)
-    lines += ["", f"Largest certified scale alpha (taubar = alpha d, tol {TOL:g}) beside the "
+    cmp = compare.compare(s, [np.ones(s.r), example.claimed_taubar], mu, None, _TOL)
+    lines += ["", f"Largest certified scale alpha (taubar = alpha d, tol {_TOL:g}) beside the "
               "exact limit for constant delays:", *_indent(repr(cmp))]
     lines += [f"  0: nothing certified with {st} ({_why(hyp, st)})" for st in
               theorem1.STRUCTURES if _why(hyp, st)]
-    lines += beyond_report(example, hyp, cmp.rays[0])
+    lines += _beyond_report(example, hyp, cmp.rays[0])
     found = roots.characteristic_roots(s, example.sim_delays, k=2)
     answer = {True: "consensus", False: "NO consensus"}.get(found.verdict.holds, "undecided "
                                                              "(a root on the imaginary axis)")
@@ -72,31 +72,31 @@ def reading_report(example: examples.Example) -> str:
                       f"characteristic root {cnum(complex(found.roots[0]), 4)}", ""])
 
 
-def beyond_report(example: examples.Example, hyp: hypotheses.HypothesisReport,
-                  uniform: compare.Ray) -> list[str]:
+def _beyond_report(example: examples.Example, hyp: hypotheses._HypothesisReport,
+                  uniform: compare._Ray) -> list[str]:
     """Return the "beyond the paper" table of one reading: a row per form of :data:`BEYOND`.
 
     ``uniform`` (the Theorem 1 comparison's uniform ray) gives the exact limit and the bounds
     with the example's ``mu``; Bessel-Legendre bounds are climbed (``hierarchy.climb``).
     """
     s, head = example.system, ["", "Beyond the paper: the largest certified uniform bound "
-                               f"(d = 1, 1, 1; tol {TOL:g}) of each form"]
+                               f"(d = 1, 1, 1; tol {_TOL:g}) of each form"]
     if _why(hyp, "full"):
         return [*head, f"  nothing to certify in any form ({_why(hyp, 'full')})"]
     known = {(name, example.mu): b for name, b in uniform.bounds.items()}
     rows, notes = [], {}
-    for form in BEYOND:
+    for form in _BEYOND:
         cells = []
         for m, st in [(m, st) for m in (0.0, example.mu) for st in theorem1.STRUCTURES]:
             name = compare.form_name((form, st))
-            if (form.constant_delays and m) or name in NOT_RUN:  # "-": no time-varying bound
+            if (form.constant_delays and m) or name in _NOT_RUN:  # "-": no time-varying bound
                 cells.append("-" if form.constant_delays and m else "not run (a)")
                 notes["a"] = "not run here (benchmarks/lmi.py has it): " + "; ".join(
-                    f"{key} {why}" for key, why in NOT_RUN.items())
+                    f"{key} {why}" for key, why in _NOT_RUN.items())
                 continue
             if (name, m) not in known:
-                known[name, m] = (hierarchy.climb(s, form, None, st, TOL) if form.constant_delays
-                                  else lmi.max_delay(s, m, None, form, st, TOL))
+                known[name, m] = (hierarchy.climb(s, form, None, st, _TOL) if form.constant_delays
+                                  else lmi.max_delay(s, m, None, form, st, _TOL))
             bound = known[name, m]
             if bound == 0 and _why(hyp, st):
                 cells.append("infeasible (b)")
@@ -105,7 +105,7 @@ def beyond_report(example: examples.Example, hyp: hypotheses.HypothesisReport,
                 cells.append(f"{bound:.3f}" + ("" if getattr(bound, "decided", True) else
                                                " (lower bound: the solver stopped)"))
         order = getattr(form, "order", None)
-        rows.append([NAMES[form.name.split()[0]], "-" if order is None else str(order),
+        rows.append([_NAMES[form.name.split()[0]], "-" if order is None else str(order),
                      "constant" if form.constant_delays else "time-varying", *cells])
     head[1] += f"; the exact limit for constant delays is {float(uniform.exact):.3f}:"
     table = text_table(["form", "N", "delays", "kron, mu = 0", "full, mu = 0",
@@ -139,15 +139,15 @@ def sections(readings: Sequence[examples.Example] | None = None) -> Iterator[str
         "Jeong 2011), time-varying delays; the Bessel-Legendre hierarchy of order N (Seuret & "
         "Gouaisbaut 2015), constant delays.\n"])
     for ex in examples.all_examples() if readings is None else readings:
-        yield reading_report(ex)
+        yield _reading_report(ex)
 
 
-def prepare_folder(folder: str | Path) -> Path:
+def _prepare_folder(folder: str | Path) -> Path:
     """Return ``folder`` made if missing, or raise ValueError saying why it cannot hold files.
 
     Examples
     --------
-    >>> prepare_folder("/dev/null/figures")
+    >>> _prepare_folder("/dev/null/figures")
     Traceback (most recent call last):
     ...
     ValueError: cannot write figures into /dev/null/figures: /dev/null is not a folder
@@ -165,12 +165,12 @@ def prepare_folder(folder: str | Path) -> Path:
     return out
 
 
-def write_figures(folder: str | Path) -> list[Path]:
+def _write_figures(folder: str | Path) -> list[Path]:
     """Write the lessons' key figures as PNG into ``folder``; return the paths written."""
     from . import plotting  # matplotlib only when figures are asked for
 
-    out, (printed, alternative, repaired) = prepare_folder(folder), examples.all_examples()
-    fig = plotting.new_figure(4.0, 3.2)
+    out, (printed, alternative, repaired) = _prepare_folder(folder), examples.all_examples()
+    fig = plotting._new_figure(4.0, 3.2)
     plotting.draw_graph(printed.system.adjacency, ax=fig.subplots())
     figures = {"graph_procedure1": fig}
     for name, ex, t_end in (("repaired", repaired, 20.0), ("alternative", alternative, 60.0),

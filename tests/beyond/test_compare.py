@@ -36,7 +36,7 @@ def test_lmi_bound_never_exceeds_exact_limit(variant, name, system, directions):
     for ray in table.rays:
         assert 0 < float(ray.exact) < math.inf and ray.exact.kind == "crosses"
         for form, b in ray.bounds.items():
-            assert 0 < b <= float(ray.exact) * (1 + compare.EXCEED_RTOL), (form, ray)
+            assert 0 < b <= float(ray.exact) * (1 + compare._EXCEED_RTOL), (form, ray)
             # the LMI certifies the whole box [0, b d]: its corners must be stable too
             box = compare.worst_in_box(system, b * np.array(ray.direction))
             assert box.verdict.holds, (form, box)

@@ -276,7 +276,7 @@ def test_bad_inputs_raise_clear_errors(bench):
         with pytest.raises(ValueError, match="order"):
             Legendre(bad)
     with pytest.raises(ValueError, match="order"):
-        Legendre(hierarchy.MAX_ORDER + 1)
+        Legendre(hierarchy._MAX_ORDER + 1)
     with pytest.raises(ValueError, match="certify"):
         Legendre(1, "everything")
     with pytest.raises(ValueError, match="constant delays only"):

@@ -9,9 +9,9 @@ import numpy as np
 import pytest
 from PIL import Image
 
-from lessonlib.teach.demo import PROBLEMS, Demo, status_html, status_text
+from lessonlib.teach.demo import _PROBLEMS, Demo, status_html, status_text
 from lessonlib.teach.demos import _slider
-from lessonlib.verdict import STYLES, Verdict
+from lessonlib.verdict import _STYLES, Verdict
 
 
 def pixels(png: bytes) -> np.ndarray:
@@ -142,6 +142,6 @@ def test_every_status_line_has_its_own_mark_and_words(kind):
          "no": Verdict("certified", False), "undecided": Verdict("certified", None),
          "warning": Verdict("warning", None, "", {"problem": "warning"}),
          "error": Verdict("internal error", None, "", {"problem": "error"})}[kind]
-    mark = {**{k: m for k, (_, m) in STYLES.items()}, **{k: p[1] for k, p in PROBLEMS.items()}}
+    mark = {**{k: m for k, (_, m) in _STYLES.items()}, **{k: p[1] for k, p in _PROBLEMS.items()}}
     assert status_text(v).startswith(mark[kind] + " ")
     assert html.unescape(re.sub("<[^>]+>", "", status_html(v))) == status_text(v)

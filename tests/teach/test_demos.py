@@ -55,10 +55,10 @@ def test_graph_demo_a_self_loop_is_a_message_and_the_next_move_works():
     assert d.verdict.status == "no directed spanning tree" and d.verdict.holds is False
 
 
-@pytest.mark.parametrize("family", list(demos.FAMILIES))
+@pytest.mark.parametrize("family", list(demos._FAMILIES))
 def test_graph_demo_extreme_N_of_every_family(family):
     d = demos.graph_demo(family)
-    for N in (demos.MAX_AGENTS, 2):
+    for N in (demos._MAX_AGENTS, 2):
         d.set(N=N)
         assert d.verdict.holds is not None, d.status_text
         assert d.alt_text.startswith(f"Left: directed graph of {len(d.adjacency)} agents")
@@ -104,7 +104,7 @@ def test_inequality_demo_bad_interval_is_a_message_and_extremes_work():
     assert d.status_text.startswith("⚠ warning: Lemma 3 needs h1 < h2")
     d.set(h1=0.0, h2=3.0, tau=3.0)
     assert d.verdict.holds
-    for family in ll.inequalities.FAMILIES:
+    for family in ll.inequalities._FAMILIES:
         d.set(family=family, seed=20)
         assert d.verdict.holds, d.status_text
     assert d.alt_text.startswith("Left: the two components of constant (seed 20)")
@@ -185,7 +185,7 @@ def test_an_exception_in_a_demo_callback_is_shown_and_the_demo_stays_usable(monk
     assert d.verdict.holds is False and d.last_error is None
 
 
-@pytest.mark.parametrize("example", list(demos.EXAMPLES))
+@pytest.mark.parametrize("example", list(demos._EXAMPLES))
 def test_theorem1_demo_every_example_form_and_slice_answers(theorem1, example):
     for variant in ("sound", "paper"):
         for structure in ("kron", "full"):

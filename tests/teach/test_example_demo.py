@@ -24,7 +24,7 @@ def pixels(png: bytes) -> np.ndarray:
 def test_it_opens_on_figure_1_and_its_answers_are_the_librarys(demo):
     demo.set(example="repaired gain", kind="constant", tau1=0.25, tau2=0.16, tau3=0.16)
     ex = ll.examples.repaired()
-    run = ll.simulation.simulate(ex, ex.sim_delays, ll.examples.X0, demos.T_END,
+    run = ll.simulation.simulate(ex, ex.sim_delays, ll.examples.X0, demos._T_END,
                                  ll.simulation.DEMO_DT)
     a = demo.answers
     assert a["simulation"] == run.verdict() and np.array_equal(demo.trajectory.x, run.x)
@@ -71,7 +71,7 @@ def test_time_varying_delays_faster_than_mu_do_not_fit_theorem_1(demo):
     demo.set(kind="constant")
 
 
-@pytest.mark.parametrize("example", list(demos.EXAMPLES))
+@pytest.mark.parametrize("example", list(demos._EXAMPLES))
 def test_extreme_values_give_verdicts_not_exceptions(demo, example):
     for values in ({"tau1": 0.0, "tau2": 0.0, "tau3": 0.0, "kind": "constant"},
                    {"tau1": 1.0, "tau2": 1.0, "tau3": 1.0, "kind": "time-varying",

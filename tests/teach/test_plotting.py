@@ -11,8 +11,8 @@ import pytest
 
 import lessonlib as ll
 from lessonlib.teach import demos, plotting
-from lessonlib.teach.demo import PROBLEMS
-from lessonlib.verdict import STYLES
+from lessonlib.teach.demo import _PROBLEMS
+from lessonlib.verdict import _STYLES
 
 
 def contrast(colour: str) -> float:
@@ -24,7 +24,7 @@ def contrast(colour: str) -> float:
 
 def smallest_text_px(fig) -> float:
     texts = [t for t in fig.findobj(matplotlib.text.Text) if t.get_visible() and t.get_text()]
-    return min(t.get_fontsize() for t in texts) * plotting.DPI / 72
+    return min(t.get_fontsize() for t in texts) * plotting._DPI / 72
 
 
 def run(delays, profiles=None, t_end=20.0, grow=False):
@@ -72,7 +72,7 @@ def test_a_figure_shows_as_an_image_with_its_alt_text():
     alt = re.search(r"alt='([^']*)'", data["text/html"]).group(1)
     assert html.unescape(alt) == fig.alt_text
     png = base64.b64decode(data["image/png"])
-    assert png[:4] == b"\x89PNG" and meta["image/png"]["width"] == round(4.2 * plotting.DPI)
+    assert png[:4] == b"\x89PNG" and meta["image/png"]["width"] == round(4.2 * plotting._DPI)
 
 
 def test_figure1_zooms_the_delays_to_one_period_and_draws_the_bounds():
@@ -110,7 +110,7 @@ def test_trajectories_figure_has_one_row_per_run():
 
 def test_regions_figure_reads_every_kind_of_boundary():
     q = np.linspace(0, np.pi / 2, 91)
-    region = ll.lmi.Region(0, 2, np.linspace(0, np.pi / 2, 4), [0.3, 0.25, 0.25, 0.2],
+    region = ll.lmi._Region(0, 2, np.linspace(0, np.pi / 2, 4), [0.3, 0.25, 0.25, 0.2],
                            "sound/kron")
     regions = {"k1": 0, "k2": 2, "method": "traced crossing curves", "exact": (
         0.6 * np.cos(q), 0.5 * np.sin(q)), "certified": {"sound/kron": region,
@@ -153,5 +153,5 @@ def test_every_demo_picture_has_alt_text_labels_and_readable_text(factory):
 
 
 def test_status_colours_meet_wcag_aa():
-    for colour in [c for c, _ in STYLES.values()] + [c for c, _, _ in PROBLEMS.values()]:
+    for colour in [c for c, _ in _STYLES.values()] + [c for c, _, _ in _PROBLEMS.values()]:
         assert contrast(colour) >= 4.5, colour

@@ -57,7 +57,7 @@ def test_the_printed_data_certify_nothing_and_say_why(run):
 def test_the_comparison_is_compares_and_the_roots_are_the_oracles(run):
     ex = examples.repaired()
     part = section(run[0], ex.name)
-    table = compare.compare(ex, [np.ones(3), ex.claimed_taubar], ex.mu, None, report.TOL)
+    table = compare.compare(ex, [np.ones(3), ex.claimed_taubar], ex.mu, None, report._TOL)
     assert "\n".join("  " + line for line in repr(table).splitlines()) in part
     found = roots.characteristic_roots(ex, ex.sim_delays, 2)
     assert f"consensus: rightmost characteristic root {found.roots[0].real:.4g}" in part
@@ -76,9 +76,9 @@ def test_the_beyond_rows_are_the_engines_bounds(run):
     rows = beyond_rows(part)
     assert rows["Theorem 1, sound", "-"][1:] == ["0.190", "0.333", "0.180", "0.271"]
     assert rows["Jensen/Wirtinger + RCC", "1"][1:] == ["not run (a)"] * 4
-    w0 = lmi.max_delay(ex, 0.0, None, hierarchy.Wirtinger(0), "full", report.TOL)
+    w0 = lmi.max_delay(ex, 0.0, None, hierarchy.Wirtinger(0), "full", report._TOL)
     assert rows["Jensen/Wirtinger + RCC", "0"][2] == f"{w0:.3f}"
-    l1 = hierarchy.climb(ex, hierarchy.Legendre(1), None, "full", report.TOL)
+    l1 = hierarchy.climb(ex, hierarchy.Legendre(1), None, "full", report._TOL)
     assert rows["Bessel-Legendre", "1"] == ["constant", rows["Bessel-Legendre", "1"][1],
                                             f"{l1:.3f}", "-", "-"]
     assert l1 >= 0.99 * float(margins.delay_margin(ex))  # the gap closes with full matrices

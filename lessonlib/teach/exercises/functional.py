@@ -49,7 +49,7 @@ def integral(f: VectorFunction, a: float, b: float, M: np.ndarray, *, derivative
     return float((ws if weight is None else ws * weight(s)) @ np.einsum("ij,jk,ik->i", y, M, y))
 
 
-class Terms(NamedTuple):
+class _Terms(NamedTuple):
     """``V_1 .. V_4`` (or their derivatives) and their sum."""
 
     V1: float
@@ -89,7 +89,7 @@ class Functional:
                    tuple(X[f"R{k + 1}"] for k in range(r)),
                    {(k, j): X[f"S{k + 1}{j + 1}"] for k, j in theorem1.pairs(r)}, tb)
 
-    def value(self, z: VectorFunction, taus: Sequence, t: float) -> Terms:
+    def value(self, z: VectorFunction, taus: Sequence, t: float) -> _Terms:
         """Return ``V_1 .. V_4`` of eq. (14) at time ``t`` for the history ``z``."""
         zt = z(t)
         V2 = sum(integral(z, t - float(tau(t)), t, Q, derivative=False)
@@ -103,15 +103,15 @@ class Functional:
             V4 += (a - b) * (integral(z, t - a, t - b, S, weight=lambda s, a=a, b=b:
                                       np.minimum(s - t + a, a - b))
                              + (a - b) * integral(z, t - b, t, S))
-        return Terms(float(zt @ self.P @ zt), float(V2), float(V3), float(V4))
+        return _Terms(float(zt @ self.P @ zt), float(V2), float(V3), float(V4))
 
-    def derivative(self, z: VectorFunction, taus: Sequence, t: float, h: float = 1e-4) -> Terms:
+    def derivative(self, z: VectorFunction, taus: Sequence, t: float, h: float = 1e-4) -> _Terms:
         """Return ``d/dt`` of each part by a five-point central difference of :meth:`value`."""
         at = [np.array(self.value(z, taus, t + k * h).as_tuple()) for k in (-2, -1, 1, 2)]
-        return Terms(*((at[0] - 8 * at[1] + 8 * at[2] - at[3]) / (12 * h)).tolist())
+        return _Terms(*((at[0] - 8 * at[1] + 8 * at[2] - at[3]) / (12 * h)).tolist())
 
     def formulas(self, z: VectorFunction, taus: Sequence, t: float,
-                 zdot: ArrayLike | None = None) -> Terms:
+                 zdot: ArrayLike | None = None) -> _Terms:
         """Return the derivatives as printed in eq. (15), with ``zdot(t)`` (default: ``z``'s)."""
         zt = z(t)
         zd = z.derivative(t) if zdot is None else np.asarray(zdot, dtype=float)
@@ -122,10 +122,10 @@ class Functional:
         V4 = sum((w := self.taubar[k] - self.taubar[j]) ** 2 * zd @ S @ zd
                  - w * integral(z, t - self.taubar[k], t - self.taubar[j], S)
                  for (k, j), S in self.S.items())
-        return Terms(float(2 * zt @ self.P @ zd), float(V2), float(V3), float(V4))
+        return _Terms(float(2 * zt @ self.P @ zd), float(V2), float(V3), float(V4))
 
 
-class Step(NamedTuple):
+class _Step(NamedTuple):
     """One inequality of the proof, evaluated: ``left <= right`` should hold."""
 
     equation: str  # "(17)", "(18)", "(19)" or "sound"
@@ -145,7 +145,7 @@ class Step(NamedTuple):
 
 
 def steps(functional: Functional, z: VectorFunction, taus: Sequence, mu: ArrayLike, t: float,
-          variant: str = "sound") -> list[Step]:
+          variant: str = "sound") -> list[_Step]:
     """Return the inequalities from eq. (16) to eq. (20) at ``t``: rate bounds, Lemma 3, V_4.
 
     ``variant="paper"`` takes the printed route for the ``S_kj`` terms (eq. (17)'s
@@ -155,36 +155,36 @@ def steps(functional: Functional, z: VectorFunction, taus: Sequence, mu: ArrayLi
         raise ValueError(f"variant must be one of {theorem1.VARIANTS}; got {variant!r}")
     F, m, zt = functional, np.asarray(mu, dtype=float), z(t)
     now = [float(tau(t)) for tau in taus]
-    out = [Step("(17)", f"rate bound, edge {k + 1}", -(1 - float(tau.derivative(t))) * q,
+    out = [_Step("(17)", f"rate bound, edge {k + 1}", -(1 - float(tau.derivative(t))) * q,
                 -(1 - m[k]) * q)
            for k, (tau, Q) in enumerate(zip(taus, F.Q, strict=True))
            for q in [float(z(t - now[k]) @ Q @ z(t - now[k]))]]
     for k, (tb, R) in enumerate(zip(F.taubar, F.R, strict=True)):
         zeta = np.concatenate([zt, z(t - now[k]), z(t - tb)])
-        out.append(Step("(19)", f"Lemma 3 on the R_{k + 1} integral", -tb * integral(
+        out.append(_Step("(19)", f"Lemma 3 on the R_{k + 1} integral", -tb * integral(
             z, t - tb, t, R), float(zeta @ inequalities.split_matrix(R) @ zeta)))
     for (k, j), S in F.S.items():
         name, (a, b) = f"S_{k + 1}{j + 1}", (F.taubar[k], F.taubar[j])
         stands = -(a - b) * integral(z, t - a, t - b, S)
         if variant == "sound":
             diff = z(t - b) - z(t - a)
-            out.append(Step("sound", f"Lemma 2 on the {name} integral as it stands", stands,
+            out.append(_Step("sound", f"Lemma 2 on the {name} integral as it stands", stands,
                             float(-diff @ S @ diff)))
             continue
         replaced = -(now[k] - now[j]) * integral(z, t - now[k], t - now[j], S)
         diff = z(t - now[j]) - z(t - now[k])
-        out += [Step("(17)", f"the {name} integral replaced (the V_4 step)", stands, replaced),
-                Step("(18)", f"Lemma 2 on the replaced {name} integral", replaced,
+        out += [_Step("(17)", f"the {name} integral replaced (the V_4 step)", stands, replaced),
+                _Step("(18)", f"Lemma 2 on the replaced {name} integral", replaced,
                      float(-diff @ S @ diff))]
     return out
 
 
-class AlongSolution(NamedTuple):
+class _AlongSolution(NamedTuple):
     """``V-dot`` along the solution from a history, eq. (20)'s bound and the steps between."""
 
     vdot: float
     bound: float
-    steps: list[Step]
+    steps: list[_Step]
 
     @property
     def slack(self) -> float:
@@ -194,13 +194,13 @@ class AlongSolution(NamedTuple):
 
 def along_solution(system: MultiAgentSystem, certificate: Mapping[str, ArrayLike],
                    taubar: ArrayLike, mu: ArrayLike, z: VectorFunction, taus: Sequence,
-                   t: float, variant: str = "sound") -> AlongSolution:
+                   t: float, variant: str = "sound") -> _AlongSolution:
     """Eq. (16) along the solution continuing ``z`` at ``t`` (``zdot = xi Sigma``), and eq. (20)."""
     F = Functional.of(system, certificate, taubar)
     B = theorem1.blocks(system, certificate, F.taubar, np.asarray(mu, dtype=float), variant)
     S = np.concatenate([z(t), *(z(t - x) for tau, tb in zip(taus, F.taubar, strict=True)
                                 for x in (float(tau(t)), tb))])  # Sigma(t) of eq. (20)
-    return AlongSolution(F.formulas(z, taus, t, zdot=B.xi @ S).total, float(S @ B.compact @ S),
+    return _AlongSolution(F.formulas(z, taus, t, zdot=B.xi @ S).total, float(S @ B.compact @ S),
                          steps(F, z, taus, mu, t, variant))
 
 

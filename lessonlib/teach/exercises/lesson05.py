@@ -14,9 +14,9 @@ from ._template import Hint, Mark, cases_mark, exercise, matrix, number, outputs
 #: Exercise 05.1: x' = A x + B x(t - TAU).
 A, B, TAU = -0.5, -2.0, 0.8
 #: Exercise 05.2: x' = -GAIN x(t - tau).
-GAIN = 2.5
+_GAIN = 2.5
 #: Exercise 05.5: the ray of the delays, tau = alpha RAY, for the repaired gain.
-RAY = (1.0, 1.0, 0.0)
+_RAY = (1.0, 1.0, 0.0)
 
 
 @exercise("05.1", "the rightmost root by Lambert W", max_score=2)
@@ -62,7 +62,7 @@ def check_scalar_delay_margin(margin: Any) -> float:
 
 @check_scalar_delay_margin.scores
 def _score_margin(m: float) -> Mark:
-    exact = float(margins.delay_margin(LinearDDE([[0.0]], [[[-GAIN]]])))
+    exact = float(margins.delay_margin(LinearDDE([[0.0]], [[[-_GAIN]]])))
     if abs(m - exact) <= 1e-4 * exact:
         return Mark(1, "rescaling time by b turns x' = -b x(t - tau) into x' = -x(t - b tau).")
     if abs(m - np.pi / 2) <= 1e-4:
@@ -153,7 +153,7 @@ def check_exact_margin(alpha: Any) -> float:
 
 @check_exact_margin.scores
 def _score_exact_margin(a: float) -> Mark:
-    exact = float(margins.delay_margin(examples.repaired(), RAY))
+    exact = float(margins.delay_margin(examples.repaired(), _RAY))
     if abs(a - exact) <= 0.02 * exact:
         return Mark(2, "there a pair of roots reaches the imaginary axis.")
     uniform = float(margins.delay_margin(examples.repaired()))
