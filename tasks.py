@@ -47,6 +47,19 @@ FLOORS_PYTHON = "python3.10"
 #: What the floors job tests: everything but the site, Binder, the browser and the classroom
 #: (those depend on the tools around the library, not on its dependencies' floors).
 FLOORS_SELECTION = "not site and not binder and not browser and not classroom"
+FLOORS_PATHS = ("tests", "lessonlib")
+
+
+def floors_python() -> str | None:
+    """The oldest supported Python if it runs here (a pyenv shim may exist without it)."""
+    candidates = [shutil.which(FLOORS_PYTHON)]
+    pyenv_root = os.environ.get("PYENV_ROOT", str(Path.home() / ".pyenv"))
+    versions = Path(pyenv_root).glob(f"versions/3.10*/bin/{FLOORS_PYTHON}")
+    candidates += sorted(str(p) for p in versions)
+    for python in filter(None, candidates):
+        if subprocess.run([python, "-c", "import venv"], capture_output=True).returncode == 0:
+            return python
+    return None
 
 
 def venv_python(venv: Path = VENV) -> Path:
@@ -187,15 +200,18 @@ def cmd_test(args: argparse.Namespace) -> None:
         code = run(py, "-m", "pytest", *args.pytest_args, check=False)
         if code not in (0, 5) or args.no_floors:  # 5: "no tests collected" alone is no failure
             sys.exit(0 if code == 5 else code)
-    python = shutil.which(FLOORS_PYTHON)
+    python = floors_python()
     if python is None:
         print(f"NOTE: {FLOORS_PYTHON} is missing: the floors job runs on this Python.",
               flush=True)
     pins = floors()
     print("The floors job: exactly " + ", ".join(pins), flush=True)
     py = ensure_env("test", FLOORS_VENV, python or sys.executable, pins)
-    code = run(py, "-m", "pytest", "-m", FLOORS_SELECTION, "-p", "no:cacheprovider",
-               *args.pytest_args, check=False)
+    # The library's tests and doctests: what the dependencies' floors can break (the lessons
+    # run on the current versions above, and call the same library).
+    named = any(not a.startswith("-") for a in args.pytest_args)
+    code = run(py, "-m", "pytest", *(() if named else FLOORS_PATHS), *args.pytest_args,
+               "-m", FLOORS_SELECTION, "-p", "no:cacheprovider", check=False)
     sys.exit(0 if code == 5 else code)
 
 
