@@ -14,7 +14,7 @@
     python3 tasks.py grade SUBMISSIONS [--roster CSV] [--out scores.json]
                                                              grade notebooks, each in a sandbox
                                                              (JSON, LMS CSV, Gradescope, feedback)
-    python3 tasks.py slides [--out DIR]                      reveal.js slides of each lesson
+    python3 tasks.py slides [--out DIR] [--instructor]       reveal.js slides of each lesson
     python3 tasks.py handouts [--out DIR]                    a PDF of each executed lesson
 
 (the last four are tools/classroom.py, grade is tools/grader.py: ``python3 tasks.py grade

@@ -81,7 +81,7 @@
 #
 # **The protocol exactly as printed in the paper is this one with $K$ replaced by $-K$.**
 
-# %%
+# %% tags=["setup"]
 # On Colab (or wherever lessonlib is missing), install it from the repository.
 import importlib.util
 import subprocess

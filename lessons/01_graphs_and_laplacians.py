@@ -23,7 +23,7 @@
 # compares what it built with it. In the exercises you write them yourself, for any weighted
 # digraph: the checks run your functions on random graphs this page does not show.
 
-# %%
+# %% tags=["setup"]
 # On Colab (or wherever lessonlib is missing), install it from the repository.
 import importlib.util
 import subprocess

@@ -22,7 +22,7 @@
 # $A - \lambda_i BK$, one per nonzero Laplacian eigenvalue: the first test of whether
 # consensus is possible at all.
 
-# %%
+# %% tags=["setup"]
 # On Colab (or wherever lessonlib is missing), install it from the repository.
 import importlib.util
 import subprocess

@@ -21,7 +21,7 @@
 # of $z$: Lemma 2 (eq. (1), used in eq. (18)) and Lemma 3 (eq. (2), used in eq. (19)).
 # Here both sides are computed for real functions $z$, so you can see the gap.
 
-# %%
+# %% tags=["setup"]
 # On Colab (or wherever lessonlib is missing), install it from the repository.
 import importlib.util
 import subprocess

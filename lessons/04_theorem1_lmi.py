@@ -24,7 +24,7 @@
 # `ll.examples.repaired()`): with the printed gain nothing can be certified (lesson 02), so
 # the printed example could not teach the LMI.
 
-# %%
+# %% tags=["setup"]
 # On Colab (or wherever lessonlib is missing), install it from the repository.
 import importlib.util
 import subprocess

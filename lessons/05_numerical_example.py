@@ -29,7 +29,7 @@
 # both matrix structures), the exact limit for constant delays, and simulations. First, where
 # that exact limit comes from, and how a delay equation is simulated.
 
-# %%
+# %% tags=["setup"]
 # On Colab (or wherever lessonlib is missing), install it from the repository.
 import importlib.util
 import subprocess

@@ -23,7 +23,7 @@
 # can certify a delay that is not stable: the gap in the proof (the $V_4$ step of lesson 04)
 # is real.
 
-# %%
+# %% tags=["setup"]
 # On Colab (or wherever lessonlib is missing), install it from the repository.
 import importlib.util
 import subprocess

@@ -32,7 +32,7 @@
 # The derivations for this system, one delay per edge, are in `docs/hierarchy.md`; here are
 # the ideas, the numbers and the price.
 
-# %%
+# %% tags=["setup"]
 # On Colab (or wherever lessonlib is missing), install it from the repository.
 import importlib.util
 import subprocess

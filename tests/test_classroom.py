@@ -12,6 +12,7 @@ and the browser checks Debian's chromium. The grader (``classroom.py grade``, wh
 from __future__ import annotations
 
 import base64
+import html
 import importlib.util
 import re
 import shutil
@@ -104,7 +105,9 @@ def test_student_edition_has_no_solution(tmp_path):
 def test_student_edition_of_the_repository_lessons(tmp_path):
     """Today's lessons: the solutions live in notebooks/solutions/, which must stay out."""
     out = tmp_path / "edition"
-    tool("student", "--out", str(out))
+    done = tool("student", "--out", str(out))
+    placeholder = "github.com/OWNER/" in (ROOT / "pyproject.toml").read_text()
+    assert ("WARNING" in done.stdout and "tasks.py repository" in done.stdout) == placeholder
     lessons = sorted((ROOT / "notebooks").glob("[0-9][0-9]_*.ipynb"))
     assert sorted(p.name for p in (out / "notebooks").glob("*.ipynb")) == [
         p.name for p in lessons]
@@ -206,6 +209,10 @@ def test_slides_work_offline_with_their_figures(tmp_path):
         assert width > 100 and height > 100
     for cell in tagged(nbformat.read(LESSON, 4), "solution"):
         assert cell.source not in page
+    # a lecture shows neither the setup cell nor the lesson's own asserts; lines wrap
+    shown = _text(page)
+    assert "SETUP_RAN" not in shown and "assert len(eig)" not in shown
+    assert "ax.legend()" in shown and "white-space: pre-wrap" in page
 
     if not CHROMIUM.exists():
         pytest.skip(f"{CHROMIUM} is missing: the slides were not opened in a browser")
@@ -236,6 +243,27 @@ def test_slides_work_offline_with_their_figures(tmp_path):
     assert shown == 2
 
 
+def _text(page: str) -> str:
+    """The text a page shows (code is highlighted token by token in spans)."""
+    return html.unescape(re.sub(r"<[^>]+>", "", page))
+
+
+@needs_npm
+def test_instructor_slides_carry_the_worked_solutions(tmp_path):
+    out = tmp_path / "slides"
+    tool("slides", "--out", str(out), "--lessons", str(FIXTURES), "--instructor")
+    shown = _text((out / "01_fixture.instructor.slides.html").read_text())
+    solutions = tagged(nbformat.read(LESSON, 4), "solution")
+    assert solutions
+    for cell in solutions:
+        if cell.cell_type == "code":
+            assert cell.source.splitlines()[0] in shown, cell.source
+        else:  # rendered Markdown: the words without their emphasis
+            assert re.sub(r"[*_`]", "", cell.source.splitlines()[0])[:40] in shown
+    assert "SETUP_RAN" not in shown
+    assert "01_fixture.instructor.slides.html" in (out / "index.html").read_text()
+
+
 @needs_npm
 @needs_chromium
 def test_handouts_are_pdfs_with_figures(tmp_path):
@@ -250,6 +278,7 @@ def test_handouts_are_pdfs_with_figures(tmp_path):
     text = " ".join(page.extract_text() for page in reader.pages)
     assert "Fixture lesson" in text and "Exercise 3" in text
     assert "not yet: no answer yet" in text  # the executed check cells, unanswered
+    assert "SETUP_RAN" not in text and "assert len(eig)" not in text
     for cell in tagged(nbformat.read(LESSON, 4), "solution"):
         for line in cell.source.splitlines():
             assert line.strip() not in text

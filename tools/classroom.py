@@ -264,17 +264,66 @@ def vendor(out: Path, reveal: bool) -> Path:
     return dest
 
 
-def executed_student_lesson(path: Path, timeout: float = 600.0) -> NotebookNode:
-    """Return the student edition of a lesson, executed (figures drawn inline)."""
+def executed_student_lesson(path: Path, timeout: float = 600.0,
+                            instructor: bool = False) -> NotebookNode:
+    """Return the student edition of a lesson, executed (figures drawn inline).
+
+    With ``instructor`` the whole lesson, worked solutions included, is executed instead.
+    """
     from nbclient import NotebookClient
 
-    nb = student_notebook(nbformat.read(path, 4), Path(path).stem)
+    nb = nbformat.read(path, 4)
+    nb = nb if instructor else student_notebook(nb, Path(path).stem)
     client = NotebookClient(nb, kernel_name="python3", timeout=int(timeout),
                             store_widget_state=False, record_timing=False,
                             resources={"metadata": {"path": str(Path(path).parent)}})
     client.execute(env=dict(os.environ, MPLBACKEND=INLINE_BACKEND))
     nb.metadata.pop("widgets", None)
     return nb
+
+
+SETUP_TAG = "setup"
+
+
+def _without_asserts(source: str) -> str:
+    r"""Drop a cell's top-level ``assert`` statements: they check the lesson, not teach it.
+
+    >>> _without_asserts("x = 1\nassert x == 1, (\n    'one')\nprint(x)")
+    'x = 1\nprint(x)'
+    """
+    import ast
+
+    try:
+        body = ast.parse(source).body
+    except SyntaxError:
+        return source
+    drop = {i for node in body if isinstance(node, ast.Assert)
+            for i in range(node.lineno - 1, node.end_lineno)}
+    kept = [line for i, line in enumerate(source.splitlines()) if i not in drop]
+    return "\n".join(kept).strip("\n")
+
+
+def lecture_notebook(nb: NotebookNode) -> NotebookNode:
+    """Return the notebook as a lecture shows it: no setup cells, no ``assert`` lines.
+
+    A code cell tagged ``setup`` (the install cell) is dropped; every other code cell
+    loses its top-level asserts, and a cell left with neither code nor output is dropped.
+    """
+    out = copy.deepcopy(nb)
+    cells = []
+    for cell in out.cells:
+        if cell.cell_type == "code":
+            if SETUP_TAG in tags(cell):
+                continue
+            cell.source = _without_asserts(cell.source)
+            if not cell.source.strip() and not cell.get("outputs"):
+                continue
+            # warnings and progress lines on stderr are not lecture material
+            cell.outputs = [o for o in cell.get("outputs", [])
+                            if not (o.get("output_type") == "stream" and o.get("name") == "stderr")]
+        cells.append(cell)
+    out.cells = cells
+    return out
 
 
 def mark_slides(nb: NotebookNode) -> NotebookNode:
@@ -296,6 +345,10 @@ def mark_slides(nb: NotebookNode) -> NotebookNode:
         else:
             show["slide_type"] = "-"
     return nb
+
+
+# a long code or output line wraps on a slide and on paper instead of running off its edge
+WRAP_CSS = "pre { white-space: pre-wrap !important; overflow-wrap: anywhere; }"
 
 
 _OFFLINE_TEMPLATE = ("{%- extends 'index.html.j2' -%}\n"
@@ -330,29 +383,35 @@ def _offline_exporter(kind: str) -> Any:
     return cls(config=config, extra_loaders=[loader], template_file="classroom_offline.html.j2")
 
 
-def build_slides(out: Path, lessons: Path = LESSONS) -> list[Path]:
+def build_slides(out: Path, lessons: Path = LESSONS, instructor: bool = False) -> list[Path]:
     """Write a reveal.js slide deck per lesson into ``out``; return their paths.
 
     Each deck is the executed student edition of its lesson (figures embedded as PNG
-    data), split into slides at its headings, and loads reveal.js, MathJax, require.js
-    and jQuery from ``out/_vendor``: the folder works offline. ``out/index.html`` lists
-    the decks.
+    data) as a lecture shows it (:func:`lecture_notebook`: no setup cells, no asserts, long
+    lines wrapped), split into slides at its headings, and loads reveal.js, MathJax,
+    require.js and jQuery from ``out/_vendor``: the folder works offline. With
+    ``instructor`` the decks (``NN_name.instructor.slides.html``) carry the worked
+    solutions. ``out/index.html`` lists the decks.
     """
     out = Path(out)
     sources = lessons_in(lessons)
     out.mkdir(parents=True, exist_ok=True)
     vendor(out, reveal=True)
     exporter = _offline_exporter("slides")
+    suffix = ".instructor.slides.html" if instructor else ".slides.html"
     decks = []
     for src in sources:
         print(f"slides of {src.name} ...", flush=True)
-        body, _ = exporter.from_notebook_node(mark_slides(executed_student_lesson(src)),
+        nb = lecture_notebook(executed_student_lesson(src, instructor=instructor))
+        body, _ = exporter.from_notebook_node(mark_slides(nb),
                                               resources={"metadata": {"name": src.stem}})
-        deck = out / f"{src.stem}.slides.html"
+        body = body.replace("</head>", f"<style>{WRAP_CSS}</style>\n</head>", 1)
+        deck = out / f"{src.stem}{suffix}"
         deck.write_text(body, encoding="utf-8")
         decks.append(deck)
-    items = "\n".join(f"<li><a href='{html.escape(d.name)}'>{html.escape(d.stem)}</a></li>"
-                      for d in decks)
+    listed = sorted(out.glob("*.slides.html"))
+    items = "\n".join(f"<li><a href='{html.escape(d.name)}'>{html.escape(d.name)}</a></li>"
+                      for d in listed)
     (out / "index.html").write_text(f"<!DOCTYPE html><meta charset='utf-8'><title>Slides"
                                     f"</title><h1>Slides</h1><ul>{items}</ul>\n")
     return decks
@@ -383,8 +442,9 @@ def build_handouts(out: Path, lessons: Path = LESSONS) -> list[Path]:
         try:
             for src in sources:
                 print(f"handout of {src.name} ...", flush=True)
-                body, _ = exporter.from_notebook_node(executed_student_lesson(src),
-                                                      resources={"metadata": {"name": src.stem}})
+                nb = lecture_notebook(executed_student_lesson(src))
+                body, _ = exporter.from_notebook_node(
+                    nb, resources={"metadata": {"name": src.stem}})
                 page_file = Path(tmp) / f"{src.stem}.html"
                 page_file.write_text(body, encoding="utf-8")
                 pdfs.append(_print_pdf(browser, page_file, out / f"{src.stem}.pdf"))
@@ -402,9 +462,7 @@ def _print_pdf(browser: Any, page_file: Path, pdf: Path) -> Path:
     page.evaluate("() => new Promise(done => (window.MathJax && MathJax.Hub) ? "
                   "MathJax.Hub.Queue(done) : done())")
     page.emulate_media(media="print")
-    # on paper a long code line wraps instead of running off the page's edge
-    page.add_style_tag(content="pre { white-space: pre-wrap !important; "
-                               "overflow-wrap: anywhere; }")
+    page.add_style_tag(content=WRAP_CSS)
     page.pdf(path=str(pdf), format="A4", print_background=True,
              margin={"top": "15mm", "bottom": "15mm", "left": "12mm", "right": "12mm"})
     page.close()
@@ -438,6 +496,8 @@ def main(argv: list[str] | None = None) -> int:
                    "(tools/grader.py; grade --help lists its options)", add_help=False)
     slides = sub.add_parser("slides", help="reveal.js slides of each lesson (offline)")
     slides.add_argument("--out", default=str(ROOT / "build" / "slides"))
+    slides.add_argument("--instructor", action="store_true",
+                        help="decks with the worked solutions, for the lecturer")
     handouts = sub.add_parser("handouts", help="a PDF of each executed lesson (chromium)")
     handouts.add_argument("--out", default=str(ROOT / "build" / "handouts"))
     for each in (student, slides, handouts):
@@ -451,8 +511,15 @@ def main(argv: list[str] | None = None) -> int:
         written = build_student_edition(Path(args.out), lessons)
         print(f"student edition: {len(written)} lessons in {Path(args.out).resolve()} "
               "(no solution cells, no solutions folder)")
+        placeholder = [p.name for p in written if p.suffix == ".ipynb"
+                       and "github.com/OWNER/" in p.read_text(encoding="utf-8")]
+        if placeholder:
+            print(f"WARNING: {len(placeholder)} lessons still install lessonlib from the "
+                  "placeholder https://github.com/OWNER/lessonlib (their install cell fails "
+                  "on Colab): run `python3 tasks.py repository https://github.com/<owner>/"
+                  "<name>` first, then write the edition again.")
     elif args.command == "slides":
-        decks = build_slides(Path(args.out), lessons)
+        decks = build_slides(Path(args.out), lessons, instructor=args.instructor)
         print(f"{len(decks)} slide decks in {Path(args.out).resolve()} (open index.html; "
               "they work offline)")
     else:
