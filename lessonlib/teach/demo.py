@@ -167,8 +167,8 @@ class Demo:
         """Draw ``state`` on :meth:`panels`, fill :attr:`details`; return the verdict."""
 
     def describe(self, state: Any) -> str:
-        """Return the picture's alt text for ``state`` (by default the title)."""
-        return self.title
+        """Return the picture's alt text for ``state``: its ``"alt"`` if any, else the title."""
+        return state.get("alt", self.title) if isinstance(state, Mapping) else self.title
 
     def on_control(self, name: str, value: Any) -> bool:
         """React to a change before computing (sync other controls); False: nothing to redraw."""

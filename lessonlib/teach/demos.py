@@ -38,10 +38,8 @@ _FAMILIES: dict[str, Callable[[int], np.ndarray]] = {
     "complete": graphs.complete,
     "random digraph": lambda N: graphs.random_digraph(N, p=0.3, seed=0),
 }
-"""The graphs the demos offer, by name: a function of N (the paper's graph has N = 3)."""
 _EXAMPLES = {"paper (as printed)": examples.paper,
              "alternative reading": examples.paper_alternative, "repaired gain": examples.repaired}
-"""The readings of the numerical example (:mod:`lessonlib.examples`), by name."""
 _MAX_AGENTS = 10
 TAUBAR_MAX, MU_MAX = 1.0, 0.99
 _VARIANTS = {"sound (V4 step repaired)": "sound", "as printed (unproven V4 step)": "paper"}
@@ -106,17 +104,23 @@ def _point(ax: Any, x: float, y: float, kind: str, top: float) -> tuple[str, str
     return word, shape
 
 
-class _Lesson(Demo):
-    """A lesson's demo: :meth:`show` leaves the picture's alt text in ``state["alt"]``."""
-
-    def describe(self, state: Mapping[str, Any]) -> str:
-        """Return the alt text :meth:`show` wrote for ``state``."""
-        return state["alt"]
-
-
 # --------------------------------------------------------------------------- lesson 01
-class _GraphDemo(_Lesson):
-    """Lesson 01: a graph family, N, and one edge to add or remove; see :func:`graph_demo`."""
+class _GraphDemo(Demo):
+    """Lesson 01's demo: controls ``family``, ``N``, ``listener``, ``source``, ``edge``.
+
+    ``listener`` and ``source`` are 1-based agents; ``edge`` says whether the listener listens
+    to the source (tick to add, untick to remove). ``demo.adjacency`` is the matrix shown.
+
+    Examples
+    --------
+    Cutting the directed ring 1 -> 2 -> 3 -> 4 -> 1 at 4 -> 1 leaves a tree rooted at 1:
+
+    >>> demo = graph_demo("directed ring", N=4)
+    >>> demo.verdict.status
+    'strongly connected'
+    >>> demo.set(listener=1, source=4, edge=False).verdict.status, graphs.roots(demo.adjacency)
+    ('directed spanning tree', [0])
+    """
 
     def __init__(self, family: str = "paper's graph", N: int = 3) -> None:
         controls = {"family": _dropdown("graph family", list(_FAMILIES), family)}
@@ -139,7 +143,6 @@ class _GraphDemo(_Lesson):
             c["edge"].disabled = i == j
 
     def on_control(self, name: str, value: Any) -> bool:
-        """Rebuild the graph (family, N), add or remove the edge (edge), sync the edge box."""
         c = self.controls
         if name in ("family", "N"):
             self.adjacency = _FAMILIES[c["family"].value](c["N"].value)
@@ -161,14 +164,12 @@ class _GraphDemo(_Lesson):
         return name not in ("listener", "source")
 
     def compute(self, values: Mapping[str, Any]) -> dict[str, Any]:
-        """Return the graph's edges, L, the L_k, eig(L) and its roots."""
         adj = self.adjacency
         return {"adjacency": adj, "edges": graphs.procedure1_edges(adj),
                 "L": graphs.laplacian(adj), "Lk": graphs.edge_laplacians(adj),
                 "spectrum": graphs.laplacian_spectrum(adj), "roots": graphs.roots(adj)}
 
     def show(self, state: Mapping[str, Any], figure: Any) -> Verdict:
-        """Draw the graph and eig(L); list L and the L_k; say how connected it is."""
         left, right = self.panels(1.2, 1, left=0.02, right=0.97, bottom=0.14, top=0.9,
                                   wspace=0.15)
         plotting.draw_graph(state["adjacency"], left)
@@ -190,28 +191,21 @@ class _GraphDemo(_Lesson):
                        "0 is a repeated eigenvalue of L: no gain gives consensus", evidence)
 
 
-def graph_demo(family: str = "paper's graph", N: int = 3) -> _GraphDemo:
-    """Return lesson 01's demo: controls ``family``, ``N``, ``listener``, ``source``, ``edge``.
-
-    ``listener`` and ``source`` are 1-based agents; ``edge`` says whether the listener listens
-    to the source (tick to add, untick to remove). ``demo.adjacency`` is the matrix shown.
-
-    Examples
-    --------
-    Cutting the directed ring 1 -> 2 -> 3 -> 4 -> 1 at 4 -> 1 leaves a tree rooted at 1:
-
-    >>> demo = graph_demo("directed ring", N=4)
-    >>> demo.verdict.status
-    'strongly connected'
-    >>> demo.set(listener=1, source=4, edge=False).verdict.status, graphs.roots(demo.adjacency)
-    ('directed spanning tree', [0])
-    """
-    return _GraphDemo(family, N)
+graph_demo = _GraphDemo
 
 
 # --------------------------------------------------------------------------- lesson 02
-class _ModesDemo(_Lesson):
-    """Lesson 02: the gain and the graph set the zero-delay modes; see :func:`modes_demo`."""
+class _ModesDemo(Demo):
+    """Lesson 02's demo: controls ``example``, ``graph`` and the gain's ``K11``, ``K12``.
+
+    Examples
+    --------
+    >>> demo = modes_demo()
+    >>> demo.verdict.status
+    'no consensus without delay'
+    >>> demo.set(example="repaired gain").verdict.status
+    'consensus without delay'
+    """
 
     def __init__(self, example: str = "paper (as printed)", graph: str = "paper's graph") -> None:
         controls = {"example": _dropdown("example", list(_EXAMPLES), example),
@@ -225,7 +219,6 @@ class _ModesDemo(_Lesson):
                          size=(7.2, 3.8))
 
     def on_control(self, name: str, value: Any) -> bool:
-        """Put a newly chosen example's own gain on the K sliders."""
         if name == "example":
             with self.quiet():
                 for g, v in zip(self._gains, self._examples[value].system.K.ravel(), strict=True):
@@ -233,14 +226,12 @@ class _ModesDemo(_Lesson):
         return True
 
     def compute(self, values: Mapping[str, Any]) -> dict[str, Any]:
-        """Return the system at the sliders' gain and its modes (:func:`lessonlib.lemma1.modes`)."""
         base = self._examples[values["example"]].system
         K = np.array([values[g] for g in self._gains]).reshape(base.K.shape)
         system = MultiAgentSystem(base.A, base.B, K, _FAMILIES[values["graph"]](3))
         return {"system": system, "modes": lemma1.modes(system)}
 
     def show(self, state: Mapping[str, Any], figure: Any) -> Verdict:
-        """Plot each mode's eigenvalues (circles) and the whole z-system's (crosses)."""
         m, system = state["modes"], state["system"]
         (ax,) = self.panels(1, left=0.1, right=0.66, bottom=0.14, top=0.9)
         modes = list(enumerate(zip(m.laplacian_eigenvalues, m.mode_eigenvalues, strict=True), 1))
@@ -260,23 +251,23 @@ class _ModesDemo(_Lesson):
                        f"{num(m.abscissae[worst], 3)} ≥ 0", evidence)
 
 
-def modes_demo(example: str = "paper (as printed)", graph: str = "paper's graph") -> _ModesDemo:
-    """Return lesson 02's demo: controls ``example``, ``graph`` and the gain's ``K11``, ``K12``.
-
-    Examples
-    --------
-    >>> demo = modes_demo()
-    >>> demo.verdict.status
-    'no consensus without delay'
-    >>> demo.set(example="repaired gain").verdict.status
-    'consensus without delay'
-    """
-    return _ModesDemo(example, graph)
+modes_demo = _ModesDemo
 
 
 # --------------------------------------------------------------------------- lesson 03
-class _InequalityDemo(_Lesson):
-    """Lesson 03: both sides of Lemmas 2 and 3 on a function; see :func:`inequality_demo`."""
+class _InequalityDemo(Demo):
+    """Lesson 03's demo: controls ``family``, ``seed``, ``h1``, ``h2``, ``tau``.
+
+    ``demo.bars`` holds the four values drawn (integral side, Lemma 2, Lemma 3, printed).
+
+    Examples
+    --------
+    On an affine z Lemma 2 is an equality:
+
+    >>> b = inequality_demo(family="affine").bars
+    >>> bool(np.isclose(b["integral side"], b["Lemma 2"])), b["Lemma 3"] > b["Lemma 2"]
+    (True, True)
+    """
 
     def __init__(self, family: str = "trigonometric", seed: int = 0, h1: float = 0.0,
                  h2: float = 1.0, tau: float = 0.5) -> None:
@@ -293,7 +284,6 @@ class _InequalityDemo(_Lesson):
         return dict(self.state["bars"])
 
     def compute(self, values: Mapping[str, Any]) -> dict[str, Any]:
-        """Evaluate Lemma 2 on [t - h2, t - h1] and Lemma 3 (both forms) at t = 0."""
         f = inequalities.random_function(values["family"], n=2, seed=values["seed"])
         h1, h2, tau = values["h1"], values["h2"], values["tau"]
         three = inequalities.split_bound(f, h1, h2, tau)
@@ -304,7 +294,6 @@ class _InequalityDemo(_Lesson):
                          "Lemma 3 printed (+Y)": printed.rhs}}
 
     def show(self, state: Mapping[str, Any], figure: Any) -> Verdict:
-        """Shade the interval, mark the samples of zeta, draw the bars."""
         left, right = self.panels(1.2, 1, left=0.07, right=0.97, bottom=0.15, top=0.88,
                                   wspace=0.55)
         (h1, tau, h2), f = state["at"], state["f"]
@@ -341,26 +330,27 @@ class _InequalityDemo(_Lesson):
                        dict(state["bars"]))
 
 
-def inequality_demo(family: str = "trigonometric", seed: int = 0, h1: float = 0.0,
-                    h2: float = 1.0, tau: float = 0.5) -> _InequalityDemo:
-    """Return lesson 03's demo: controls ``family``, ``seed``, ``h1``, ``h2``, ``tau``.
-
-    ``demo.bars`` holds the four values drawn (integral side, Lemma 2, Lemma 3, printed).
-
-    Examples
-    --------
-    On an affine z Lemma 2 is an equality:
-
-    >>> b = inequality_demo(family="affine").bars
-    >>> bool(np.isclose(b["integral side"], b["Lemma 2"])), b["Lemma 3"] > b["Lemma 2"]
-    (True, True)
-    """
-    return _InequalityDemo(family, seed, h1, h2, tau)
+inequality_demo = _InequalityDemo
 
 
 # --------------------------------------------------------------------------- lesson 04
-class _Theorem1Demo(_Lesson):
-    """Lesson 04: Theorem 1's LMI at the sliders' bounds; see :func:`theorem1_demo`."""
+class _Theorem1Demo(Demo):
+    """Lesson 04's demo: each move solves, verifies Theorem 1 (:func:`lessonlib.lmi.check`).
+
+    Controls ``example``, ``variant`` (``"sound"``, default, or ``"paper"``: the LMI as
+    printed, labelled unproven), ``structure`` (``"kron"`` or ``"full"``), ``slice`` (two
+    edges), ``taubar1``.. and ``mu1``..; the button (or ``demo.compute_region()``) bisects
+    the certified region of the slice along ``n_rays`` rays. The verdict is the
+    :class:`lessonlib.lmi._LMIResult`'s.
+
+    Examples
+    --------
+    >>> demo = theorem1_demo()
+    >>> demo.status_text[:11]
+    '✔ certified'
+    >>> demo.set(variant="paper").status_text[:45]
+    '✔? certified by the LMI as printed (unproven)'
+    """
 
     def __init__(self, example: str = "repaired gain", variant: str = "sound",
                  structure: str = "kron", n_rays: int = 7) -> None:
@@ -405,7 +395,6 @@ class _Theorem1Demo(_Lesson):
             lambda found: self.regions.__setitem__(key, found))
 
     def compute(self, values: Mapping[str, Any]) -> dict[str, Any]:
-        """Check Theorem 1 at the sliders (:func:`lessonlib.lmi.check`) and assemble eq. (20)."""
         system = self._examples[values["example"]].system
         taubar, mu = self._bounds(values)
         result = lmi.check(system, taubar, mu, values["variant"], values["structure"])
@@ -420,7 +409,6 @@ class _Theorem1Demo(_Lesson):
                 "region": self.regions.get(self._key(values)), "slice": values["slice"]}
 
     def show(self, state: Mapping[str, Any], figure: Any) -> Verdict:
-        """Draw Pi + xi^T Gamma xi block by block and the sliders' point in the slice."""
         res, B, region = state["result"], state["blocks"], state["region"]
         left, right = self.panels(1.35, 1, left=0.1, right=0.97, bottom=0.2, top=0.9,
                                   wspace=0.35)
@@ -449,36 +437,31 @@ class _Theorem1Demo(_Lesson):
         return res.verdict
 
 
-def theorem1_demo(example: str = "repaired gain", variant: str = "sound",
-                  structure: str = "kron", n_rays: int = 7) -> _Theorem1Demo:
-    """Return lesson 04's demo: each move solves, verifies Theorem 1 (:func:`lessonlib.lmi.check`).
-
-    Controls ``example``, ``variant`` (``"sound"``, default, or ``"paper"``: the LMI as
-    printed, labelled unproven), ``structure`` (``"kron"`` or ``"full"``), ``slice`` (two
-    edges), ``taubar1``.. and ``mu1``..; the button (or ``demo.compute_region()``) bisects
-    the certified region of the slice along ``n_rays`` rays. The verdict is the
-    :class:`lessonlib.lmi._LMIResult`'s.
-
-    Examples
-    --------
-    >>> demo = theorem1_demo()
-    >>> demo.status_text[:11]
-    '✔ certified'
-    >>> demo.set(variant="paper").status_text[:45]
-    '✔? certified by the LMI as printed (unproven)'
-    """
-    return _Theorem1Demo(example, variant, structure, n_rays)
+theorem1_demo = _Theorem1Demo
 
 
 # --------------------------------------------------------------------------- lesson 05
-_KINDS = ("constant", "time-varying")
-"""The delays :func:`example_demo` offers (:func:`lessonlib.examples.delay_profiles`)."""
-_T_END = 20.0
-"""Seconds simulated by :func:`example_demo`, as in the paper's Figure 1 (step ``DEMO_DT``)."""
+_KINDS, _T_END = ("constant", "time-varying"), 20.0  # delays offered; seconds, as Figure 1
 
 
-class _ExampleDemo(_Lesson):
-    """Lesson 05: per-edge delays, the agents, three answers; see :func:`example_demo`."""
+class _ExampleDemo(Demo):
+    """Lesson 05's demo: a reading, per-edge delays, the agents and three answers.
+
+    Controls ``example``, ``kind`` (``"constant"`` or ``"time-varying"``: between
+    ``tau_k / 2`` and ``tau_k`` at ``rate``), ``rate``, ``tau1``.. (default the delays of
+    Figure 1), ``variant`` and ``structure`` (Theorem 1's form). ``demo.answers`` holds the
+    simulation's verdict (with its measured rate), Theorem 1's at ``taubar = tau`` with the
+    example's ``mu`` (whether the delays fit those bounds: ``demo.state["fits"]``) and the
+    exact one for the delays held constant; ``demo.trajectory`` is the run drawn.
+
+    Examples
+    --------
+    >>> demo = example_demo()
+    >>> [v.status for v in demo.answers.values()]
+    ['converging', 'not certified', 'stable']
+    >>> demo.set(tau1=0.45, tau2=0.45, tau3=0.45).answers["exact"].status
+    'unstable'
+    """
 
     def __init__(self, example: str = "repaired gain", tau: Any = None,
                  kind: str = "constant", rate: float = 0.5, variant: str = "sound",
@@ -502,13 +485,11 @@ class _ExampleDemo(_Lesson):
     trajectory = property(lambda self: self.state["run"], doc="The simulation shown.")
 
     def on_control(self, name: str, value: Any) -> bool:
-        """Grey out the rate for constant delays (moving it then changes nothing)."""
         constant = self.controls["kind"].value == "constant"
         self.controls["rate"].disabled = constant
         return not (name == "rate" and constant)
 
     def compute(self, values: Mapping[str, Any]) -> dict[str, Any]:
-        """Simulate (eq. (6)), check Theorem 1 at taubar = tau, find the rightmost roots."""
         ex = self._examples[values["example"]]
         tau = _per_edge(values, "tau", ex.system.r)
         profiles = examples.delay_profiles(tau, values["kind"], values["rate"])
@@ -520,7 +501,6 @@ class _ExampleDemo(_Lesson):
                             "exact": exact.verdict}, "mu": ex.mu}
 
     def show(self, state: Mapping[str, Any], figure: Any) -> Verdict:
-        """Draw the agents' states and the delays as in Figure 1; the answers side by side."""
         axes = self.panels(1, 1, 0.8, **plotting._ROW | {"top": 0.9})
         state["alt"] = plotting._trajectory_panels(axes, state["run"])
         sim, thm, exact = (state["answers"][k] for k in ("simulation", "Theorem 1", "exact"))
@@ -541,32 +521,29 @@ class _ExampleDemo(_Lesson):
             f"{cnum(exact.evidence['rightmost_root'], 3)}", state["answers"], subject="simulation")
 
 
-def example_demo(example: str = "repaired gain", tau: Any = None, kind: str = "constant",
-                 rate: float = 0.5, variant: str = "sound", structure: str = "kron"
-                 ) -> _ExampleDemo:
-    """Return lesson 05's demo: a reading, per-edge delays, the agents and three answers.
-
-    Controls ``example``, ``kind`` (``"constant"`` or ``"time-varying"``: between
-    ``tau_k / 2`` and ``tau_k`` at ``rate``), ``rate``, ``tau1``.. (default the delays of
-    Figure 1), ``variant`` and ``structure`` (Theorem 1's form). ``demo.answers`` holds the
-    simulation's verdict (with its measured rate), Theorem 1's at ``taubar = tau`` with the
-    example's ``mu`` (whether the delays fit those bounds: ``demo.state["fits"]``) and the
-    exact one for the delays held constant; ``demo.trajectory`` is the run drawn.
-
-    Examples
-    --------
-    >>> demo = example_demo()
-    >>> [v.status for v in demo.answers.values()]
-    ['converging', 'not certified', 'stable']
-    >>> demo.set(tau1=0.45, tau2=0.45, tau3=0.45).answers["exact"].status
-    'unstable'
-    """
-    return _ExampleDemo(example, tau, kind, rate, variant, structure)
+example_demo = _ExampleDemo
 
 
 # --------------------------------------------------------------------------- lesson 07
-class _HierarchyDemo(_Lesson):
-    """Lesson 07: the certified regions of Bessel-Legendre orders; see :func:`hierarchy_demo`."""
+class _HierarchyDemo(Demo):
+    """Lesson 07's demo: each Bessel-Legendre order's certified region, computed once.
+
+    At construction (progress printed) the exact region of the slice ``(taubar_k1,
+    taubar_k2)`` (others 0, constant delays) and each order's certified region on ``n_rays``
+    rays (:func:`lessonlib.beyond.compare.slice_regions`, ``demo.regions``, certified keyed by
+    ``demo.names[structure, order]``); ``orders`` by structure, default 0 and 1 in each. Then
+    controls ``structure``, ``order``, ``ray`` (an index of ``demo.regions.angles``) and
+    ``scale`` (``alpha``: the point ``alpha (cos theta, sin theta)``) look up whether the order
+    certifies the segment to the point (to ``demo.tol``) and find the rightmost roots there.
+
+    Examples
+    --------
+    >>> demo = hierarchy_demo(orders={"kron": (0,)}, n_rays=2, tol=0.05, exact_rays=4)
+    ... # doctest: +ELLIPSIS
+    hierarchy_demo: ...
+    >>> demo.set(ray=0, scale=0.01).verdict.status, demo.verdict.evidence["exact"].status
+    ('certified', 'stable')
+    """
 
     def __init__(self, system: Any = None, k1: int = 0, k2: int = 2,
                  orders: Mapping[str, Any] | None = None, n_rays: int = 5, tol: float = 5e-3,
@@ -594,7 +571,6 @@ class _HierarchyDemo(_Lesson):
                          controls, size=(8.4, 3.8))
 
     def _compute(self, k1: int, k2: int, n_rays: int, exact_rays: int) -> Any:
-        """Compute the exact region (compare.slice_regions), then each order's, said plainly."""
         forms = [(hierarchy.Legendre(N), st) for st, N in self.names]
         names = [compare.form_name(form) for form in forms]
 
@@ -612,14 +588,12 @@ class _HierarchyDemo(_Lesson):
         return replace(regions, certified=certified)
 
     def on_control(self, name: str, value: Any) -> bool:
-        """Offer the orders computed for the structure chosen."""
         if name == "structure":
             with self.quiet():
                 self.controls["order"].options = list(self.orders[value])
         return True
 
     def compute(self, values: Mapping[str, Any]) -> dict[str, Any]:
-        """Look up the order's radius on the ray; find the rightmost roots at the point."""
         name = self.names[values["structure"], values["order"]]
         q, alpha = self.regions.angles[values["ray"]], values["scale"]
         d = np.zeros(self.system.r)
@@ -630,7 +604,6 @@ class _HierarchyDemo(_Lesson):
                 "ray": (np.cos(q), np.sin(q)), "alpha": alpha}
 
     def show(self, state: Mapping[str, Any], figure: Any) -> Verdict:
-        """Draw the region with the ray and the point, and the rightmost roots at the point."""
         left, right = self.panels(1, 1, left=0.09, right=0.8, bottom=0.15, top=0.88, wspace=0.3)
         text, _ = plotting._regions(left, self.regions, [state["name"]])
         (c, s), r, alpha = state["ray"], float(state["radius"]), state["alpha"]
@@ -653,25 +626,4 @@ class _HierarchyDemo(_Lesson):
                        f"exact at the point: {exact.status}", {"exact": exact, "radius": r})
 
 
-def hierarchy_demo(system: Any = None, k1: int = 0, k2: int = 2,
-                   orders: Mapping[str, Any] | None = None, n_rays: int = 5, tol: float = 5e-3,
-                   exact_rays: int = 64) -> _HierarchyDemo:
-    """Return lesson 07's demo: each Bessel-Legendre order's certified region, computed once.
-
-    At construction (progress printed) the exact region of the slice ``(taubar_k1,
-    taubar_k2)`` (others 0, constant delays) and each order's certified region on ``n_rays``
-    rays (:func:`lessonlib.beyond.compare.slice_regions`, ``demo.regions``, certified keyed by
-    ``demo.names[structure, order]``); ``orders`` by structure, default 0 and 1 in each. Then
-    controls ``structure``, ``order``, ``ray`` (an index of ``demo.regions.angles``) and
-    ``scale`` (``alpha``: the point ``alpha (cos theta, sin theta)``) look up whether the order
-    certifies the segment to the point (to ``demo.tol``) and find the rightmost roots there.
-
-    Examples
-    --------
-    >>> demo = hierarchy_demo(orders={"kron": (0,)}, n_rays=2, tol=0.05, exact_rays=4)
-    ... # doctest: +ELLIPSIS
-    hierarchy_demo: ...
-    >>> demo.set(ray=0, scale=0.01).verdict.status, demo.verdict.evidence["exact"].status
-    ('certified', 'stable')
-    """
-    return _HierarchyDemo(system, k1, k2, orders, n_rays, tol, exact_rays)
+hierarchy_demo = _HierarchyDemo

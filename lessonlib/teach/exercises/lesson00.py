@@ -43,10 +43,9 @@ def _score_adjacency(data: list) -> Mark:
 
 @exercise("00.2", "the hypotheses that fail for the alternative reading", max_score=2)
 def check_failed_hypotheses(keys: Any) -> list[str]:
-    """Check exercise 00.2.
+    """Check the keys of :func:`lessonlib.hypotheses.report` failing for the alternative reading.
 
-    Exercise 00.2: the keys of :func:`lessonlib.hypotheses.report` that fail for
-    :func:`lessonlib.examples.paper_alternative`; two points less one per name too many or
+    :func:`lessonlib.examples.paper_alternative`: two points less one per name too many or
     missing.
 
     Examples

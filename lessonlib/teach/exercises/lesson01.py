@@ -42,9 +42,7 @@ def _same_set(got: Any, want: list[int]) -> bool:
 
 @exercise("01.1", "write L = D - A", max_score=2, value=False)
 def check_laplacian(laplacian: Any) -> list:
-    """Check exercise 01.1.
-
-    ``laplacian(adjacency)``, D the in-degrees: run on six random weighted digraphs.
+    """``laplacian(adjacency)``, D the in-degrees: run on six random weighted digraphs.
 
     Examples
     --------
@@ -67,9 +65,7 @@ def _edges(A: np.ndarray) -> list[tuple[int, int]]:
 
 @exercise("01.2", "write Procedure 1", max_score=2, value=False)
 def check_procedure1(procedure1: Any) -> list:
-    """Check exercise 01.2.
-
-    ``procedure1(adjacency)``, the edges ``(i, j)`` 1-based in order: six random digraphs.
+    """``procedure1(adjacency)``, the edges ``(i, j)`` 1-based in order: six random digraphs.
 
     Examples
     --------
@@ -89,9 +85,7 @@ check_procedure1.scores(lambda data: cases_mark(data, _graphs(202), _edges, 2, "
 
 @exercise("01.3", "write the per-edge Laplacians L_k", max_score=2, value=False)
 def check_edge_laplacians(edge_laplacians: Any) -> list:
-    """Check exercise 01.3.
-
-    ``edge_laplacians(adjacency)``, the stack ``L_k`` ``(r, N, N)``: six random digraphs.
+    """``edge_laplacians(adjacency)``, the stack ``L_k`` ``(r, N, N)``: six random digraphs.
 
     Examples
     --------
@@ -114,9 +108,7 @@ def _roots(A: np.ndarray) -> list[int]:
 
 @exercise("01.4", "write the search for roots", max_score=2, value=False)
 def check_roots(roots: Any) -> list:
-    """Check exercise 01.4.
-
-    ``roots(adjacency)``, the agents (1-based) that reach everyone: six random digraphs.
+    """``roots(adjacency)``, the agents (1-based) that reach everyone: six random digraphs.
 
     Examples
     --------

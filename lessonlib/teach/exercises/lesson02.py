@@ -28,9 +28,7 @@ def _stacks() -> list[tuple[np.ndarray]]:
 
 @exercise("02.1", "write the relative states z", max_score=2, value=False)
 def check_relative_states(relative_states: Any) -> list:
-    """Check exercise 02.1.
-
-    ``relative_states(x)``, ``z_i`` from ``x`` (N x n): run on six random states.
+    """``relative_states(x)``, ``z_i`` from ``x`` (N x n): run on six random states.
 
     Examples
     --------
@@ -49,9 +47,7 @@ check_relative_states.scores(lambda data: cases_mark(
 
 @exercise("02.2", "write Lemma 1's reduced Laplacians", max_score=2, value=False)
 def check_reduced_laplacians(reduced_laplacians: Any) -> list:
-    """Check exercise 02.2.
-
-    ``reduced_laplacians(Lk)``, ``Lbar_k`` for a stack ``(r, N, N)``: six random digraphs.
+    """``reduced_laplacians(Lk)``, ``Lbar_k`` for a stack ``(r, N, N)``: six random digraphs.
 
     Examples
     --------
@@ -85,9 +81,7 @@ def _call(fun: Any, point: np.ndarray) -> Any:
 
 @exercise("02.3", "trace and determinant of a mode", max_score=2)
 def check_mode_trace_and_determinant(trace: Any, det: Any) -> dict:
-    """Check exercise 02.3.
-
-    ``trace`` and ``det`` of ``A - lam B [k1, k2]``, at 12 random points: a point each.
+    """``trace`` and ``det`` of ``A - lam B [k1, k2]``, at 12 random points: a point each.
 
     Examples
     --------
@@ -116,9 +110,7 @@ def _score_trace_det(data: dict) -> Mark:
 
 @exercise("02.4", "a gain that gives consensus", max_score=2)
 def check_consensus_gain(K: Any) -> list:
-    """Check exercise 02.4.
-
-    A gain ``K`` (1 x 2) making every mode Hurwitz: points in proportion to the Hurwitz modes.
+    """Check a gain ``K`` (1 x 2) making every mode Hurwitz: points as Hurwitz modes.
 
     Examples
     --------
@@ -141,9 +133,7 @@ def _score_gain(data: list) -> Mark:
 
 @exercise("02.5", "the scale of the LQR consensus gain", max_score=1)
 def check_lqr_scale(scale: Any) -> float:
-    """Check exercise 02.5.
-
-    The smallest scale ``c`` asked for :data:`TREE`, to a relative 2e-6.
+    """Check the smallest scale ``c`` asked for :data:`TREE`, to a relative 2e-6.
 
     Examples
     --------

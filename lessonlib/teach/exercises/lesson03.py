@@ -17,9 +17,7 @@ H1, H2 = 0.3, 1.1
 
 @exercise("03.1", "both sides of Lemma 2", max_score=2)
 def check_jensen_sides(lhs: Any, rhs: Any) -> list[float]:
-    """Check exercise 03.1.
-
-    Both sides of Lemma 2 for :data:`W` on ``[-GAMMA, 0]`` with :data:`X`: a point each.
+    """Both sides of Lemma 2 for :data:`W` on ``[-GAMMA, 0]`` with :data:`X`: a point each.
 
     Examples
     --------
@@ -65,10 +63,9 @@ def _gap_cases() -> list[tuple]:
 
 @exercise("03.2", "the gap of Lemma 3 for an affine z", max_score=2, value=False)
 def check_split_gap_formula(formula: Any) -> list[float]:
-    """Check exercise 03.2.
+    """Check Lemma 3's gap in closed form for ``zdot = v``, on 8 random cases.
 
-    Lemma 3's gap in closed form for ``zdot = v``, on 8 random cases: a point if right up to
-    a positive factor.
+    A point if right up to a positive factor.
 
     Examples
     --------
@@ -102,9 +99,7 @@ def _score_gap(got: list[float]) -> Mark:
 
 @exercise("03.3", "equality in Lemma 2", max_score=1, value=False)
 def check_jensen_equality(z: Any, zdot: Any = None) -> dict:
-    """Check exercise 03.3.
-
-    A non-constant ``z`` (a VectorFunction, or ``z`` and ``zdot``) making Lemma 2 an equality.
+    """Check a non-constant ``z`` (VectorFunction, or ``z`` and ``zdot``): Lemma 2 equal.
 
     Examples
     --------
@@ -139,9 +134,7 @@ def _score_equality(data: dict) -> Mark:
 
 @exercise("03.4", "where Lemma 3 loses most", max_score=1)
 def check_widest_gap_delay(tau: Any) -> float:
-    """Check exercise 03.4.
-
-    The ``tau`` in ``[H1, H2]`` where Lemma 3's gap is largest (affine z), to 1e-6 of ``H2``.
+    """Check the ``tau`` in ``[H1, H2]`` of Lemma 3's largest gap (affine z), to 1e-6 H2.
 
     Examples
     --------

@@ -37,9 +37,7 @@ def _v2_cases() -> list[tuple]:
 
 @exercise("04.1", "the derivative of V_2", max_score=2, value=False)
 def check_derivative_of_V2(dV2: Any) -> list:
-    """Check exercise 04.1.
-
-    ``dV2(z_now, z_delayed, tau_rate, Q)``, d/dt of a V_2 term: six cases, time-varying delays.
+    """``dV2(z_now, z_delayed, tau_rate, Q)``, d/dt of a V_2 term: six cases, time-varying delays.
 
     Examples
     --------
@@ -79,9 +77,7 @@ def _window_cases() -> list[tuple]:
 
 @exercise("04.2", "Lemma 2 on the V_4 term as it stands", max_score=2, value=False)
 def check_jensen_on_V4(bound: Any) -> list:
-    """Check exercise 04.2.
-
-    Lemma 2's ``bound(z_far, z_near, S)`` for the V_4 window as it stands: nine random cases.
+    """Lemma 2's ``bound(z_far, z_near, S)`` for the V_4 window as it stands: nine random cases.
 
     Examples
     --------
@@ -113,9 +109,7 @@ def _schur_cases() -> list[tuple]:
 
 @exercise("04.3", "the Schur complement", max_score=1, value=False)
 def check_schur_complement(schur: Any) -> list:
-    """Check exercise 04.3.
-
-    ``schur(Pi, xi, Gamma)``, the Schur complement of ``-Gamma`` in (8): five random cases.
+    """``schur(Pi, xi, Gamma)``, the Schur complement of ``-Gamma`` in (8): five random cases.
 
     Examples
     --------
@@ -137,9 +131,7 @@ def _score_schur(data: list) -> Mark:
 
 @exercise("04.4", "a common Lyapunov matrix", max_score=2)
 def check_common_lyapunov(P: Any) -> list:
-    """Check exercise 04.4.
-
-    A common Lyapunov matrix ``P`` of the repaired example's modes: a point per mode.
+    """Check a common Lyapunov matrix ``P`` of the repaired example's modes: a point per mode.
 
     Examples
     --------
@@ -187,9 +179,7 @@ def _systems() -> list[tuple]:
 
 @exercise("04.5", "xi and Gamma, eqs. (9) and (10)", max_score=2, value=False)
 def check_xi_and_gamma(xi_matrix: Any, gamma_matrix: Any) -> dict:
-    """Check exercise 04.5.
-
-    ``xi_matrix(A0, Ak)`` and ``gamma_matrix(R, S, taubar)`` on four random systems: a point each.
+    """``xi_matrix(A0, Ak)``, ``gamma_matrix(R, S, taubar)`` on 4 random systems: a point each.
 
     Examples
     --------

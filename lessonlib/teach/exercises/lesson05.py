@@ -21,9 +21,7 @@ _RAY = (1.0, 1.0, 0.0)
 
 @exercise("05.1", "the rightmost root by Lambert W", max_score=2)
 def check_rightmost_root(root: Any) -> list[float]:
-    """Check exercise 05.1.
-
-    The rightmost root of ``s - A - B exp(-s TAU) = 0``: a point for another root.
+    """Check the rightmost root of ``s - A - B exp(-s TAU) = 0``: a point for another root.
 
     Examples
     --------
@@ -48,9 +46,7 @@ def _score_root(data: list[float]) -> Mark:
 
 @exercise("05.2", "the delay margin of x' = -b x(t - tau)", max_score=1)
 def check_scalar_delay_margin(margin: Any) -> float:
-    """Check exercise 05.2.
-
-    The delay margin of ``x' = -GAIN x(t - tau)``, to a relative 1e-4.
+    """Check the delay margin of ``x' = -GAIN x(t - tau)``, to a relative 1e-4.
 
     Examples
     --------
@@ -87,9 +83,7 @@ def _hermite_cases() -> list[tuple]:
 
 @exercise("05.3", "the cubic Hermite interpolant", max_score=2, value=False)
 def check_hermite(hermite: Any) -> list:
-    """Check exercise 05.3.
-
-    ``hermite(u, x0, x1, d0, d1, h)``, the cubic Hermite interpolant: eight random steps.
+    """``hermite(u, x0, x1, d0, d1, h)``, the cubic Hermite interpolant: eight random steps.
 
     Examples
     --------
@@ -108,9 +102,7 @@ check_hermite.scores(lambda data: cases_mark(data, _hermite_cases(), _hermite, 2
 
 @exercise("05.4", "how fast the disagreement grows", max_score=1)
 def check_growth_time(seconds: Any) -> float:
-    """Check exercise 05.4.
-
-    The seconds in which the alternative reading's disagreement grows tenfold, within 2 %.
+    """Check the seconds in which the alternative reading's disagreement grows tenfold (2 %).
 
     Examples
     --------
@@ -136,9 +128,7 @@ def _score_growth(t: float) -> Mark:
 
 @exercise("05.5", "the exact margin along a ray", max_score=2)
 def check_exact_margin(alpha: Any) -> float:
-    """Check exercise 05.5.
-
-    The largest stable ``alpha`` along ``tau = alpha RAY`` (repaired gain), within 2 %.
+    """Check the largest stable ``alpha`` along ``tau = alpha RAY`` (repaired gain), within 2 %.
 
     Examples
     --------
@@ -166,9 +156,7 @@ def _score_exact_margin(a: float) -> Mark:
 
 @exercise("05.6", "stable, yet not certified", max_score=2)
 def check_stable_but_not_certified(tau: Any) -> list:
-    """Check exercise 05.6.
-
-    Constant delays of the repaired gain, stable yet not certified by Theorem 1 (sound, full).
+    """Constant delays of the repaired gain, stable yet not certified by Theorem 1 (sound, full).
 
     Examples
     --------

@@ -26,9 +26,7 @@ def box() -> tuple[np.ndarray, tuple[np.ndarray, ...]]:
 
 @exercise("06.1", "the forms that certify the box", max_score=2)
 def check_forms_certifying(forms: Any) -> list:
-    """Check exercise 06.1.
-
-    The forms ``(variant, structure)`` that certify :func:`box`: less a point per form wrong.
+    """Check the forms ``(variant, structure)`` certifying :func:`box`: a point less per error.
 
     Examples
     --------
@@ -63,9 +61,7 @@ def _score_forms(data: list) -> Mark:
 
 @exercise("06.2", "what full matrices buy", max_score=2)
 def check_structure_gain(ratio: Any) -> float:
-    """Check exercise 06.2.
-
-    The ratio of the repaired example's uniform bounds, full over kron, within 2 %.
+    """Check the ratio of the repaired example's uniform bounds, full over kron (2 %).
 
     Examples
     --------
@@ -89,9 +85,7 @@ def _score_ratio(q: float) -> Mark:
 
 @exercise("06.3", "another unstable delay in the certified box", max_score=2)
 def check_unstable_in_box(tau: Any) -> list:
-    """Check exercise 06.3.
-
-    Unstable constant delays in :func:`box`, other than (or 1e-3 away from) the two shown.
+    """Unstable constant delays in :func:`box`, other than (or 1e-3 away from) the two shown.
 
     Examples
     --------

@@ -41,9 +41,7 @@ def _bounds(derivative: Any, h: float, N: int) -> np.ndarray:
 
 @exercise("07.1", "the Bessel-Legendre bounds", max_score=2, value=False)
 def check_bessel_legendre_bounds(bounds: Any) -> list:
-    """Check exercise 07.1.
-
-    ``bounds(derivative, h, N)``, the Bessel-Legendre bounds of orders ``0..N``: eight cases.
+    """``bounds(derivative, h, N)``, the Bessel-Legendre bounds of orders ``0..N``: eight cases.
 
     Examples
     --------
@@ -84,9 +82,7 @@ def _unknowns(N: int, r: int, d: int) -> int:
 
 @exercise("07.2", "the price of an order", max_score=2, value=False)
 def check_unknowns(unknowns: Any) -> list:
-    """Check exercise 07.2.
-
-    ``unknowns(N, r, d)``, the scalar unknowns of the order-N LMI (full): eight random sizes.
+    """``unknowns(N, r, d)``, the scalar unknowns of the order-N LMI (full): eight random sizes.
 
     Examples
     --------
@@ -133,9 +129,7 @@ def _reference(A: np.ndarray, B: np.ndarray, K: np.ndarray, lam: float) -> margi
 
 @exercise("07.3", "a mode's delay margin by the Nyquist argument", max_score=2, value=False)
 def check_mode_margin(margin: Any) -> list:
-    """Check exercise 07.3.
-
-    ``margin(A, B, K, lam)``, the delay margin of one mode: eight random modes, to 1e-4.
+    """``margin(A, B, K, lam)``, the delay margin of one mode: eight random modes, to 1e-4.
 
     Examples
     --------
