@@ -29,8 +29,8 @@ from PIL import Image
 from ..verdict import _STYLES, Verdict
 from . import plotting
 
+# colour, mark and word of the two problems a status line shows instead of an answer
 _PROBLEMS = {"warning": ("#b35806", "⚠", "warning"), "error": ("#b2182b", "⛔", "internal error")}
-"""Colour, mark and word of the two problems a status line shows instead of an answer."""
 
 
 def _style(verdict: Verdict) -> tuple[str, str, str]:
@@ -96,10 +96,7 @@ _NAMES_ESM = """export default { render({ model, el }) {
 
 
 class _Names(anywidget.AnyWidget):
-    """Invisible: names the demo's slider handles (``aria-label``) and picture (``alt``).
-
-    ipywidgets 8 leaves a slider's handle (``role="slider"``) unnamed and has no ``alt``.
-    """
+    """Invisible: names the slider handles (``aria-label``) and picture (``alt``), ipywidgets 8."""
 
     _esm = _NAMES_ESM
     alt = traitlets.Unicode("").tag(sync=True)

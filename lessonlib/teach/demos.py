@@ -13,6 +13,7 @@ from __future__ import annotations
 import html
 from collections.abc import Callable, Mapping
 from dataclasses import replace
+from functools import partial
 from typing import Any
 
 import ipywidgets as w
@@ -574,9 +575,7 @@ class _HierarchyDemo(Demo):
         forms = [(hierarchy.Legendre(N), st) for st, N in self.names]
         names = [compare.form_name(form) for form in forms]
 
-        def say(text: str) -> None:
-            print(f"hierarchy_demo: {text}", flush=True)
-
+        say = partial(print, "hierarchy_demo:", flush=True)
         say(f"the exact region on {exact_rays} rays and {names[0]} on {n_rays} rays ...")
         regions = compare.slice_regions(self.system, 0.0, k1, k2, n_rays, forms[:1], self.tol,
                                         exact_rays)

@@ -24,8 +24,7 @@ from numpy.typing import ArrayLike
 from .. import graphs
 from .._format import cnums, num
 
-_DPI = 90
-"""Pixels per inch of the figures as displayed (CSS pixels)."""
+_DPI = 90  # pixels per inch of the figures as displayed (CSS pixels)
 _COLOURS = ("#1f77b4", "#d62728", "#2ca02c", "#9467bd", "#ff7f0e", "#8c564b", "#e377c2",
            "#7f7f7f", "#bcbd22", "#17becf")
 ROOT, OTHER = "#1f4e79", "#9dc3e6"
@@ -64,13 +63,7 @@ class AltFigure(Figure):
 
 
 def _new_figure(width: float, height: float, dpi: float = _DPI) -> AltFigure:
-    r"""Return an :class:`AltFigure` of ``width x height`` inches on an Agg canvas (no pyplot).
-
-    Examples
-    --------
-    >>> _new_figure(4, 3).png()[:4]
-    b'\x89PNG'
-    """
+    """Return an :class:`AltFigure` of ``width x height`` inches on an Agg canvas (no pyplot)."""
     fig = AltFigure(figsize=(width, height), dpi=dpi)
     FigureCanvasAgg(fig)
     return fig
@@ -265,8 +258,7 @@ def _delay_window(t: np.ndarray, tau: np.ndarray) -> float:
     return end if max(periods) == 0 else min(end, max(1.5 * max(periods), 0.5))
 
 
-_ROW = {"left": 0.06, "right": 0.83, "bottom": 0.17, "top": 0.8, "wspace": 0.3}
-"""Where :func:`figure1`'s panels sit (a demo lays its own out the same way)."""
+_ROW = {"left": 0.06, "right": 0.83, "bottom": 0.17, "top": 0.8, "wspace": 0.3}  # figure1's
 
 
 def _trajectory_panels(axes: Sequence[Any], traj: Any) -> str:
@@ -389,13 +381,7 @@ def _polyline(item: Any, angles: Any = None) -> tuple[np.ndarray, np.ndarray]:
 
 
 def _form_label(form: Any) -> str:
-    """Return a form's label: ``("sound", "kron")`` -> ``"sound/kron"``; a name stays itself.
-
-    Examples
-    --------
-    >>> _form_label(("paper", "full")), _form_label("legendre 2/full")
-    ('paper/full', 'legendre 2/full')
-    """
+    """Return a form's label: ``("sound", "kron")`` -> ``"sound/kron"``; a name stays itself."""
     return "/".join(str(getattr(p, "name", p)) for p in form) if isinstance(form, tuple) \
         else str(form)
 

@@ -19,14 +19,11 @@ from .. import examples, hypotheses, lmi, simulation, theorem1
 from .._format import cnum, num, text_table
 from ..beyond import compare, hierarchy, roots
 
-_TOL = 1e-3
-"""Absolute tolerance of the report's bisections."""
+_TOL = 1e-3  # absolute tolerance of the report's bisections
 _BEYOND = (lmi.Theorem1("sound"), hierarchy.Wirtinger(0), hierarchy.Wirtinger(1),
           hierarchy.Legendre(1), hierarchy.Legendre(2))
-"""The forms of the "beyond the paper" table, one row each."""
 _NAMES = {"sound": "Theorem 1, sound", "wirtinger": "Jensen/Wirtinger + RCC",
          "legendre": "Bessel-Legendre"}
-"""The rows' names, by the first word of a form's name."""
 _NOT_RUN = {"wirtinger N=1/kron": "8 LMIs of side 52, seconds per check",
            "wirtinger N=1/full": "8 LMIs of side 52, a minute per check",
            "legendre N=2/full": "2 LMIs of side 40, seconds per check (order 1 is at the limit)"}
