@@ -29,8 +29,8 @@ from PIL import Image
 from ..verdict import _STYLES, Verdict
 from . import plotting
 
+# colour, mark and word of the two problems a status line shows instead of an answer
 _PROBLEMS = {"warning": ("#b35806", "⚠", "warning"), "error": ("#b2182b", "⛔", "internal error")}
-"""Colour, mark and word of the two problems a status line shows instead of an answer."""
 
 
 def _style(verdict: Verdict) -> tuple[str, str, str]:
@@ -96,10 +96,7 @@ _NAMES_ESM = """export default { render({ model, el }) {
 
 
 class _Names(anywidget.AnyWidget):
-    """Invisible: names the demo's slider handles (``aria-label``) and picture (``alt``).
-
-    ipywidgets 8 leaves a slider's handle (``role="slider"``) unnamed and has no ``alt``.
-    """
+    """Invisible: names the slider handles (``aria-label``) and picture (``alt``), ipywidgets 8."""
 
     _esm = _NAMES_ESM
     alt = traitlets.Unicode("").tag(sync=True)
@@ -167,8 +164,8 @@ class Demo:
         """Draw ``state`` on :meth:`panels`, fill :attr:`details`; return the verdict."""
 
     def describe(self, state: Any) -> str:
-        """Return the picture's alt text for ``state`` (by default the title)."""
-        return self.title
+        """Return the picture's alt text for ``state``: its ``"alt"`` if any, else the title."""
+        return state.get("alt", self.title) if isinstance(state, Mapping) else self.title
 
     def on_control(self, name: str, value: Any) -> bool:
         """React to a change before computing (sync other controls); False: nothing to redraw."""
