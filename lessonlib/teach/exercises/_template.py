@@ -226,14 +226,21 @@ def outputs(answer: Any, what: str, cases: Sequence[tuple],
             with np.errstate(all="ignore"), replaced(replaces):
                 out.append(_plain(fun(*case)))
         except RuntimeError as exc:
-            if str(exc) != _CALLED:
-                raise Hint(f"your function raised RuntimeError: {exc}") from None
+            if said(exc) != _CALLED:
+                raise Hint(f"your function raised RuntimeError: {said(exc)}") from None
             named = ", ".join(f"{f.__module__}.{f.__name__}" for f in replaces)
             raise Hint(f"your function calls {named}, which this exercise asks you to write "
                        "yourself") from None
         except Exception as exc:
-            out.append({"error": f"{type(exc).__name__}: {exc}"})
+            out.append({"error": f"{type(exc).__name__}: {said(exc)}"})
     return out
+
+
+def said(exc: BaseException) -> str:
+    try:  # an answer's exception may carry a __str__ that raises
+        return str(exc)[:300]
+    except Exception:
+        return "(its message could not be read)"
 
 
 def close(a: Any, b: Any, rtol: float = RTOL) -> bool:

@@ -7,7 +7,7 @@ from typing import Any
 import numpy as np
 
 from ... import examples, graphs, lemma1
-from ._template import Mark, cases_mark, close, exercise, function, matrix, number, outputs
+from ._template import Mark, cases_mark, close, exercise, function, matrix, number, outputs, said
 
 #: The tree of exercise 02.5: 2 listens to 1 (0.8), 3 to 1 and 2 (0.5, 0.7), 4 to 2 (2.5).
 TREE = graphs.from_edges([(2, 1), (3, 1), (3, 2), (4, 2)], 4, weights=[0.8, 0.5, 0.7, 2.5],
@@ -76,7 +76,7 @@ def _call(fun: Any, point: np.ndarray) -> Any:
     try:
         return fun(*point)
     except Exception as exc:
-        return {"error": str(exc)}
+        return {"error": said(exc)}
 
 
 @exercise("02.3", "trace and determinant of a mode", max_score=2)

@@ -7,7 +7,7 @@ from typing import Any
 import numpy as np
 
 from ... import inequalities as iq
-from ._template import Hint, Mark, exercise, function, number
+from ._template import Hint, Mark, exercise, function, number, said
 
 #: The function, interval and matrix of exercise 03.1.
 W, GAMMA, X = iq.random_function("damped oscillation", n=2, seed=3), 0.8, iq.random_spd(2, seed=4)
@@ -77,7 +77,7 @@ def check_split_gap_formula(formula: Any) -> list[float]:
         try:
             value = gap(*case)
         except Exception as exc:
-            raise Hint(f"your function raised {type(exc).__name__}: {exc}") from None
+            raise Hint(f"your function raised {type(exc).__name__}: {said(exc)}") from None
         out.append(number(value, "formula's value"))
     return out
 
@@ -115,7 +115,8 @@ def check_jensen_equality(z: Any, zdot: Any = None) -> dict:
                 "difference": ((f(s + h) - f(s - h)) / (2 * h)).tolist(),
                 "sides": [iq.jensen(f, 1.0).lhs, iq.jensen(f, 1.0).rhs]}
     except Exception as exc:
-        raise Hint(f"your z and zdot could not be evaluated as functions of s ({exc})") from None
+        raise Hint("your z and zdot could not be evaluated as functions of s "
+                   f"({said(exc)})") from None
 
 
 @check_jensen_equality.scores

@@ -37,7 +37,9 @@ def _score_root(data: list[float]) -> Mark:
     rightmost = roots.rightmost_roots(LinearDDE([[A]], [[[B]]]), TAU, k=2)[0]
     if min(abs(s - rightmost), abs(s - rightmost.conjugate())) <= 1e-8 * max(1.0, abs(s)):
         return Mark(2, "the principal branch of Lambert W gives the rightmost root.")
-    if abs(s - A - B * np.exp(-s * TAU)) <= 1e-8 * max(1.0, abs(s)):
+    with np.errstate(all="ignore"):  # a huge answer overflows: it is then simply wrong
+        residual = abs(s - A - B * np.exp(-s * TAU))
+    if residual <= 1e-8 * max(1.0, abs(s)):
         return Mark(1, "a characteristic root, but not the rightmost one: which branch of "
                     "Lambert W did you take?")
     return Mark(0, "wrong: s - a - b e^(-s tau) is not 0 there; solve (s - a) tau e^((s - a) tau) "
