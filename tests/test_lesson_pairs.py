@@ -7,8 +7,10 @@ drift apart, e.g. after an edit to one of them without ``jupytext --sync``.
 
 from pathlib import Path
 
-import jupytext
 import pytest
+
+# the lessons extra has jupytext; the floors job installs the test extra alone
+jupytext = pytest.importorskip("jupytext")
 
 ROOT = Path(__file__).parents[1]
 SOURCES = sorted((ROOT / "lessons").rglob("*.py"))

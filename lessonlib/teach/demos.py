@@ -54,7 +54,13 @@ _MARKS = {"yes": ("o", "#1b7837", "certified", "green dot"),
 
 def _slider(description: str, value: float, lo: float, hi: float, step: float | None = None,
             fmt: str = ".2f") -> w.FloatSlider | w.IntSlider:
-    """Return a slider that answers on release (whole numbers without ``step``)."""
+    """Return a slider that answers on release (whole numbers without ``step``).
+
+    A value outside the slider's range is refused (a slider would silently clamp it).
+    """
+    if not lo <= value <= hi:
+        raise ValueError(f"{description.split(' |')[0]} must lie in [{lo:g}, {hi:g}]; "
+                         f"got {value!r}")
     kind, more = (w.IntSlider, {}) if step is None else (w.FloatSlider, {
         "step": step, "readout_format": fmt})
     return kind(value=value, min=lo, max=hi, description=description, style=_STYLE,
