@@ -14,15 +14,20 @@ from __future__ import annotations
 
 import argparse
 import os
+import sys
 import time
+from pathlib import Path
 
 os.environ.setdefault("OPENBLAS_NUM_THREADS", "1")
 
 import numpy as np
 from _child import in_child  # benchmarks/ is on sys.path when run
 
+sys.path.insert(0, str(Path(__file__).resolve().parents[1] / "tests"))
+import oracles  # (tests/oracles.py: the delay profiles only tests use)
+
 import lessonlib as ll
-from lessonlib import _guard, delays, examples, graphs, lmi, simulation
+from lessonlib import _guard, examples, graphs, lmi, simulation
 from lessonlib._format import text_table
 from lessonlib.beyond import compare, design, hierarchy, margins, roots
 
@@ -119,8 +124,8 @@ def families() -> list[tuple]:
             s, [0.1] * 3, x0, T), 10.0, 1e7, False, "simulate", ()),
         ("simulation.simulate", "ring N, t_end 20", lambda N: lambda: simulation.simulate(
             ring(N), [0.1] * int(N), np.ones((int(N), 2)), 20.0), 3, 20000, True, "simulate", ()),
-        ("delays.RandomPiecewiseLinear", "horizon, segment 0.01", lambda H: lambda:
-         delays.RandomPiecewiseLinear(0.1, 0.2, 0.5, 0.01, 0, H), 10.0, 1e8, False,
+        ("oracles.RandomPiecewiseLinear", "horizon, segment 0.01", lambda H: lambda:
+         oracles.RandomPiecewiseLinear(0.1, 0.2, 0.5, 0.01, 0, H), 10.0, 1e8, False,
          "RandomPiecewiseLinear", ()),
         ("design.delay_gain", "ring N", lambda N: lambda: design.delay_gain(
             ring(N).A, ring(N).B, graphs.ring(int(N))), 3, 60, True, "the gain design", ()),

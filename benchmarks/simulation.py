@@ -66,6 +66,7 @@ def measure(quick="", sizes="10,30,100,300"):
     """Every figure of the tables, for the lessonlib on sys.path (JSON-ready)."""
     from lessonlib import delays, examples
     from lessonlib.simulation import DEMO_DT, simulate
+    delays_ = delays if hasattr(delays, "Sawtooth") else __import__("oracles")  # moved there
 
     t_end, out = (5.0 if quick else 20.0), {}
     system = examples.repaired().system
@@ -88,9 +89,9 @@ def measure(quick="", sizes="10,30,100,300"):
                         1e3 * secs]
             out[f"reading {ex.name}/{kind}"] = [*row, tr.verdict().status]
     orders = {"constant": list(examples.SIM_DELAYS), "sinusoidal": sines,
-              "sawtooth": [delays.Sawtooth(0.1, 0.25, 0.7), delays.Sawtooth(0.05, 0.16, 0.8,
-                           offset=0.05), delays.Sawtooth(0.08, 0.16, 0.5)],
-              "random piecewise-linear": [delays.RandomPiecewiseLinear(0.1, 0.3, 0.5, segment=0.7,
+              "sawtooth": [delays_.Sawtooth(0.1, 0.25, 0.7), delays_.Sawtooth(0.05, 0.16, 0.8,
+                           offset=0.05), delays_.Sawtooth(0.08, 0.16, 0.5)],
+              "random piecewise-linear": [delays_.RandomPiecewiseLinear(0.1, 0.3, 0.5, segment=0.7,
                                                                        seed=k) for k in range(3)]}
     for kind, profiles in orders.items():
         steps, fine = ((0.02, 0.01, 0.005), 0.001) if kind == "sawtooth" else ((0.04, 0.02, 0.01),

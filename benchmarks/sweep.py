@@ -21,7 +21,7 @@ The counts are printed at the end, and every case not clear with what happened. 
 names are called (none starting with ``_``); the cases of the reliability issue are kept:
 an unstable ray never gets an infinite margin, ``lmi.max_delay(..., tol=1e-300)`` refuses,
 ``Wirtinger(1)`` at ``r = 12`` refuses by size before building anything, ``delay_gain`` on a
-ring of 50 refuses, ``delays.RandomPiecewiseLinear(horizon=1e6, segment=1e-2)`` refuses,
+ring of 50 refuses, ``oracles.RandomPiecewiseLinear(horizon=1e6, segment=1e-2)`` refuses,
 and no exercise check ever raises, whatever the answer.
 """
 
@@ -39,6 +39,7 @@ import time
 import traceback
 from collections.abc import Callable
 from dataclasses import dataclass, field
+from pathlib import Path
 
 os.environ.setdefault("OPENBLAS_NUM_THREADS", "1")  # forked children and BLAS threads
 os.environ.setdefault("OMP_NUM_THREADS", "1")
@@ -46,6 +47,9 @@ os.environ.setdefault("MPLBACKEND", "Agg")
 
 import numpy as np
 from _child import CRASHED, MEMORY, TIMEOUT, in_child  # benchmarks/ is on sys.path when run
+
+sys.path.insert(0, str(Path(__file__).resolve().parents[1] / "tests"))
+import oracles  # (tests/oracles.py: the delay profiles only tests use)
 
 import lessonlib as ll
 from lessonlib import (
@@ -628,21 +632,21 @@ def _delay_cases() -> None:
     bad("Sinusoidal(negative)", lambda: delays.Sinusoidal(0.1, 0.2, 1.0), "negative", "mean")
     bad("Sinusoidal(frequency -1)", lambda: delays.Sinusoidal(0.3, 0.1, -1.0), "frequency")
     bad("Sinusoidal(phase NaN)", lambda: delays.Sinusoidal(0.3, 0.1, 1.0, np.nan), "phase")
-    bad("Sawtooth(high < low)", lambda: delays.Sawtooth(0.2, 0.1, 1.0), "high")
-    bad("Sawtooth(rate 0)", lambda: delays.Sawtooth(0.1, 0.2, 0.0), "rate")
-    bad("Sawtooth(offset inf)", lambda: delays.Sawtooth(0.1, 0.2, 0.5, np.inf), "offset")
+    bad("Sawtooth(high < low)", lambda: oracles.Sawtooth(0.2, 0.1, 1.0), "high")
+    bad("Sawtooth(rate 0)", lambda: oracles.Sawtooth(0.1, 0.2, 0.0), "rate")
+    bad("Sawtooth(offset inf)", lambda: oracles.Sawtooth(0.1, 0.2, 0.5, np.inf), "offset")
     bad("RandomPiecewiseLinear(max_rate -1)",
-        lambda: delays.RandomPiecewiseLinear(0.0, 1.0, -1.0), "max_rate")
+        lambda: oracles.RandomPiecewiseLinear(0.0, 1.0, -1.0), "max_rate")
     bad("RandomPiecewiseLinear(segment 0)",
-        lambda: delays.RandomPiecewiseLinear(0.0, 1.0, 0.5, segment=0.0), "segment")
+        lambda: oracles.RandomPiecewiseLinear(0.0, 1.0, 0.5, segment=0.0), "segment")
     bad("RandomPiecewiseLinear(horizon 0)",
-        lambda: delays.RandomPiecewiseLinear(0.0, 1.0, 0.5, horizon=0.0), "horizon")
+        lambda: oracles.RandomPiecewiseLinear(0.0, 1.0, 0.5, horizon=0.0), "horizon")
     bad("RandomPiecewiseLinear(low > high)",
-        lambda: delays.RandomPiecewiseLinear(1.0, 0.5, 0.5), "low", "high")
+        lambda: oracles.RandomPiecewiseLinear(1.0, 0.5, 0.5), "low", "high")
     bad("RandomPiecewiseLinear(seed 'a')",
-        lambda: delays.RandomPiecewiseLinear(0.1, 0.5, 0.5, seed="a"), "seed")
+        lambda: oracles.RandomPiecewiseLinear(0.1, 0.5, 0.5, seed="a"), "seed")
     refuse("RandomPiecewiseLinear(horizon 1e6, segment 1e-2) refuses",
-           lambda: delays.RandomPiecewiseLinear(0.1, 0.2, 0.5, segment=1e-2, horizon=1e6),
+           lambda: oracles.RandomPiecewiseLinear(0.1, 0.2, 0.5, segment=1e-2, horizon=1e6),
            within=2)
     good("no_limits() lifts the guard, and it is back after the block", _lifted_then_refused,
          lambda out: out == "lifted, then refused again" or out)
@@ -650,7 +654,7 @@ def _delay_cases() -> None:
          lambda: (lambda p: p.arrival([1.0, 5.0]) - p(p.arrival([1.0, 5.0])))(
              delays.Sinusoidal(0.2, 0.05, 0.5)),
          lambda v: bool(np.allclose(v, [1.0, 5.0], atol=1e-12)))
-    good("Sawtooth.kinks in (0, t_end)", lambda: delays.Sawtooth(0.1, 0.25, 0.5).kinks(1.0)[0],
+    good("Sawtooth.kinks in (0, t_end)", lambda: oracles.Sawtooth(0.1, 0.25, 0.5).kinks(1.0)[0],
          lambda t: bool(np.allclose(t, [0.3, 0.6, 0.9])))
     bad("fits(taubar NaN)", lambda: delays.fits([0.1] * 3, [np.nan] * 3, [0.5] * 3), "taubar")
     bad("fits(lengths)", lambda: delays.fits([0.1] * 3, [0.1] * 2, [0.5] * 3), "taubar")
@@ -740,7 +744,7 @@ def _simulation_cases() -> None:
         "callable", "delay")
     bad("simulate(profile raising)", lambda: sim(s, [RaisingProfile(), 0.1, 0.1], x0(), 1.0),
         "user-boom")
-    bad("simulate(rate >= 1)", lambda: sim(s, [delays.Sawtooth(0.1, 0.3, 1.0), 0.1, 0.1], x0(),
+    bad("simulate(rate >= 1)", lambda: sim(s, [oracles.Sawtooth(0.1, 0.3, 1.0), 0.1, 0.1], x0(),
                                            1.0), "delay", "tau'")
     bad("simulate(history not callable)", lambda: sim(s, [0.1] * 3, x0(), 1.0, history=3),
         "history")
@@ -1203,7 +1207,7 @@ def _size_cases() -> None:
 
 def _no_limits_restored():
     def big():
-        delays.RandomPiecewiseLinear(0.1, 0.2, 0.5, segment=1e-3, horizon=1e8)
+        oracles.RandomPiecewiseLinear(0.1, 0.2, 0.5, segment=1e-3, horizon=1e8)
 
     try:
         with ll.no_limits(), ll.no_limits():

@@ -22,7 +22,7 @@ from . import _guard
 from ._format import num
 from ._validate import as_system, finite_scalar, real_array
 from .dde import LinearDDE
-from .delays import Profile, Sawtooth, _evaluate, _profiles
+from .delays import Profile, _evaluate, _profiles
 from .system import MultiAgentSystem
 from .verdict import Verdict
 
@@ -250,7 +250,8 @@ def _solve(pb: _Problem, dt: float | None) -> dict[str, Any]:
     (dt, iterates), n, r = _step(pb, terms, dt, notes), A.shape[0], len(pb.profiles)
     reads, read = np.unique(np.stack((terms.j, terms.k)), axis=1, return_inverse=True)
     T = reads.shape[1]  # terms that read the same block through the same delay share a lookup
-    steps = pb.t_end / dt + sum(pb.t_end / p.period for p in pb.profiles if isinstance(p, Sawtooth))
+    jumps = [p for p in pb.profiles if type(p).left is not Profile.left]  # restart per jump
+    steps = pb.t_end / dt + sum(pb.t_end / p.timescale for p in jumps)
     _guard.check(f"{pb.what} ({steps:.3g} steps of dt = {dt:.3g} for {pb.y0.size} states)",
                  seconds=steps * (2.5e-5 + 3e-7 * T * n) * (1 + 9 * iterates) + 1e-3 * r
                  + 1e-9 * n**3 * min(steps, 10 * r * r + 1), nbytes=24 * steps * (pb.y0.size + r))

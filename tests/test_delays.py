@@ -1,6 +1,7 @@
 """Delay profiles: their bounds against dense sampling, arrivals against a generic solver."""
 
 import numpy as np
+import oracles
 import pytest
 
 from lessonlib import delays, examples
@@ -11,8 +12,8 @@ T = np.linspace(0.0, 30.0, 300_001)
 PROFILES = [
     delays.Constant(0.3),
     delays.Sinusoidal(0.2, 0.05, 0.7, phase=0.4),
-    delays.Sawtooth(0.05, 0.25, 0.6, offset=0.1),
-    delays.RandomPiecewiseLinear(0.1, 0.3, 0.5, segment=0.7, seed=3, horizon=40.0),
+    oracles.Sawtooth(0.05, 0.25, 0.6, offset=0.1),
+    oracles.RandomPiecewiseLinear(0.1, 0.3, 0.5, segment=0.7, seed=3, horizon=40.0),
 ]
 
 
@@ -51,16 +52,26 @@ def test_generic_arrival_solves_the_equation():
 
 
 def test_sawtooth_kinks_are_its_drops():
-    p = delays.Sawtooth(0.0, 0.2, 0.5, offset=0.1)  # period 0.4, drops at 0.3, 0.7, ...
+    p = oracles.Sawtooth(0.0, 0.2, 0.5, offset=0.1)  # period 0.4, drops at 0.3, 0.7, ...
     times, orders = p.kinks(1.6)
     np.testing.assert_allclose(times, [0.3, 0.7, 1.1, 1.5])
     assert set(orders) == {0}
     assert p(0.3) == 0.0 and p.left(0.3) == pytest.approx(0.2) and p.left(0.2) == p(0.2)
 
 
+def test_the_oracle_profiles_examples():
+    tau = oracles.Sawtooth(low=0.1, high=0.25, rate=0.5)
+    assert (tau.period, tau.taubar, tau.rate_bound, round(tau(0.15), 6), tau.left(0.3),
+            tau(0.3)) == (0.3, 0.25, 0.5, 0.175, 0.25, 0.1)
+    assert [round(float(t), 6) for t in tau.kinks(1.0)[0]] == [0.3, 0.6, 0.9]
+    tau = oracles.RandomPiecewiseLinear(low=0.1, high=0.3, max_rate=0.5, segment=0.7, seed=0)
+    assert 0.1 <= tau.tau_min <= tau.taubar <= 0.3 and tau.rate_bound <= 0.5
+    assert tau.knots[0][:2].tolist() == [0.0, 0.7]
+
+
 def test_random_profile_is_seeded_and_its_kinks_are_its_knots():
-    a = delays.RandomPiecewiseLinear(0.1, 0.3, 0.5, seed=7)
-    b = delays.RandomPiecewiseLinear(0.1, 0.3, 0.5, seed=7)
+    a = oracles.RandomPiecewiseLinear(0.1, 0.3, 0.5, seed=7)
+    b = oracles.RandomPiecewiseLinear(0.1, 0.3, 0.5, seed=7)
     np.testing.assert_array_equal(a(T), b(T))
     assert 0.1 <= a.tau_min <= a.taubar <= 0.3 and a.rate_bound <= 0.5
     times, orders = a.kinks(5.0)
@@ -71,7 +82,7 @@ def test_random_profile_is_seeded_and_its_kinks_are_its_knots():
 def test_a_random_profile_with_too_many_segments_is_refused_by_size():
     # 1e8 segments: refused by the cost guard before any work, with the numbers
     with pytest.raises(TooLarge, match=r"1e\+08 segments.*no_limits"):
-        delays.RandomPiecewiseLinear(0.1, 0.3, 0.5, segment=1e-2, horizon=1e6)
+        oracles.RandomPiecewiseLinear(0.1, 0.3, 0.5, segment=1e-2, horizon=1e6)
 
 
 def test_fits_checks_theorem_1s_hypotheses():
@@ -91,8 +102,8 @@ def test_fits_checks_theorem_1s_hypotheses():
     (lambda: delays.Constant("a"), "number"),
     (lambda: delays.Sinusoidal(0.1, 0.2, 1.0), "negative"),
     (lambda: delays.Sinusoidal(0.3, 0.1, -1.0), "frequency"),
-    (lambda: delays.Sawtooth(0.2, 0.1, 0.5), "low < high"),
-    (lambda: delays.RandomPiecewiseLinear(0.3, 0.1, 0.5), "low <= high"),
+    (lambda: oracles.Sawtooth(0.2, 0.1, 0.5), "low < high"),
+    (lambda: oracles.RandomPiecewiseLinear(0.3, 0.1, 0.5), "low <= high"),
     (lambda: delays.fits([0.1, 0.2], [0.2] * 3, 0.5), "one value per edge"),
     (lambda: delays.fits([0.1], [np.nan], 0.5), "taubar must be finite"),
     (lambda: delays.fits([lambda t: 0.1], 0.2, 0.5), "plain callable"),

@@ -4,6 +4,7 @@ import inspect
 import math
 
 import numpy as np
+import oracles
 import pytest
 from hypothesis import assume, given, settings
 from hypothesis import strategies as st
@@ -98,7 +99,7 @@ def test_order_four_with_sinusoidal_delays(repaired):
 
 
 def test_order_four_with_random_piecewise_linear_delays(repaired):
-    profiles = [delays.RandomPiecewiseLinear(0.1, 0.3, 0.5, segment=0.7, seed=k)
+    profiles = [oracles.RandomPiecewiseLinear(0.1, 0.3, 0.5, segment=0.7, seed=k)
                 for k in range(3)]
     orders = observed_orders(repaired, profiles, 4.0)
     assert np.all(orders >= 3.5), orders
@@ -106,8 +107,8 @@ def test_order_four_with_random_piecewise_linear_delays(repaired):
 
 def test_order_four_with_sawtooth_delays(repaired):
     # tau jumps down at every drop: the drops and their arrivals are on the grid
-    profiles = [delays.Sawtooth(0.1, 0.25, 0.7), delays.Sawtooth(0.05, 0.16, 0.8, offset=0.05),
-                delays.Sawtooth(0.08, 0.16, 0.5)]
+    profiles = [oracles.Sawtooth(0.1, 0.25, 0.7), oracles.Sawtooth(0.05, 0.16, 0.8, offset=0.05),
+                oracles.Sawtooth(0.08, 0.16, 0.5)]
     orders = observed_orders(repaired, profiles, 4.0, steps=(0.02, 0.01, 0.005), ref_dt=0.001)
     assert np.all(orders >= 3.5), orders
 
@@ -240,7 +241,7 @@ def test_repaired_example_converges_and_the_printed_one_diverges():
 
 
 def test_repaired_example_converges_at_small_delays(repaired):
-    profiles = [delays.Sinusoidal(0.05, 0.02, 0.3), 0.04, delays.Sawtooth(0.0, 0.05, 0.5)]
+    profiles = [delays.Sinusoidal(0.05, 0.02, 0.3), 0.04, oracles.Sawtooth(0.0, 0.05, 0.5)]
     tr = simulate(repaired, profiles, X0, 30.0)
     assert tr.iterated > 0 and any("reaches 0" in n for n in tr.notes)
     v = tr.verdict()
