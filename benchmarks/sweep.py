@@ -202,11 +202,11 @@ def same(reference: Callable[[], object]) -> Callable[[object], object]:
 # ------------------------------------------------------------------ 1. Example for a system
 def _example_cases() -> None:
     calls = {
-        "lemma1.verify_lemma1": (lambda s: lemma1.verify_lemma1(s).holds),
+        "oracles.verify_lemma1": (lambda s: oracles.verify_lemma1(s).holds),
         "lemma1.modes": (lambda s: lemma1.modes(s).abscissae),
         "protocol.control_inputs": (lambda s: protocol.control_inputs(s, np.ones((3, 3, 2)))),
-        "protocol.agent_derivatives": (
-            lambda s: protocol.agent_derivatives(s, np.ones((3, 2)), np.ones((3, 3, 2)))),
+        "oracles.agent_derivatives": (
+            lambda s: oracles.agent_derivatives(s, np.ones((3, 2)), np.ones((3, 3, 2)))),
         "hypotheses.report": (lambda s: [v.holds for v in hypotheses.report(s).values()]),
         "theorem1.model": (lambda s: sorted(theorem1.model(s).variables)),
         "theorem1.checked": (lambda s: theorem1.checked(s, "sound", "kron").r),
@@ -389,11 +389,11 @@ def _lemma1_cases() -> None:
         "laplacians")
     for trials in (0, -1, 2.5, "a"):
         bad(f"verify_lemma1(trials={trials!r})",
-            lambda trials=trials: lemma1.verify_lemma1(s, trials=trials), "trials")
-    bad("verify_lemma1(seed='a')", lambda: lemma1.verify_lemma1(s, seed="a"), "seed")
-    bad("verify_lemma1(system=None)", lambda: lemma1.verify_lemma1(None), "system")
+            lambda trials=trials: oracles.verify_lemma1(s, trials=trials), "trials")
+    bad("verify_lemma1(seed='a')", lambda: oracles.verify_lemma1(s, seed="a"), "seed")
+    bad("verify_lemma1(system=None)", lambda: oracles.verify_lemma1(None), "system")
     bad("modes(None)", lambda: lemma1.modes(None), "system")
-    size("verify_lemma1(trials=1e9)", lambda: lemma1.verify_lemma1(s, trials=1e9).holds,
+    size("verify_lemma1(trials=1e9)", lambda: oracles.verify_lemma1(s, trials=1e9).holds,
          names=("trials",))
     good("modes(one agent) empty", lambda: lemma1.modes(single_agent()),
          lambda m: m.abscissae.size == 0 and m.hurwitz)
@@ -405,9 +405,9 @@ def _protocol_cases() -> None:
     bad("control_inputs(NaN)", lambda: protocol.control_inputs(s, np.full((3, 3, 2), np.nan)),
         "x_delayed")
     bad("agent_derivatives(x shape)",
-        lambda: protocol.agent_derivatives(s, np.ones(3), np.ones((3, 3, 2))), "x")
+        lambda: oracles.agent_derivatives(s, np.ones(3), np.ones((3, 3, 2))), "x")
     bad("agent_derivatives(x NaN)",
-        lambda: protocol.agent_derivatives(s, np.full((3, 2), np.nan), np.ones((3, 3, 2))), "x")
+        lambda: oracles.agent_derivatives(s, np.full((3, 2), np.nan), np.ones((3, 3, 2))), "x")
     bad("control_inputs(system=None)", lambda: protocol.control_inputs(None, np.ones((3, 3, 2))),
         "system")
     good("control_inputs(printed_sign) = -lessonlib's",
@@ -1172,7 +1172,7 @@ def _size_cases() -> None:
     size("slice_regions(n_rays = 64)", lambda: compare.slice_regions(sys3(), mu, n_rays=64))
     size("lmi.region(n_rays = 200)", lambda: lmi.region(sys3(), mu, n_rays=200))
     size("verify_lemma1(complete N = 60)",
-         lambda: lemma1.verify_lemma1(ll.MultiAgentSystem(
+         lambda: oracles.verify_lemma1(ll.MultiAgentSystem(
              [[-1.0]], [[1.0]], [[1.0]], graphs.complete(60))).holds)
 
     def wirtinger_refuses(call):

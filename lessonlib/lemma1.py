@@ -82,52 +82,6 @@ def to_relative(x: ArrayLike) -> np.ndarray:
 
 
 @dataclass(frozen=True)
-class _Lemma1Check:
-    """Eq. (7) against ``(U kron I)`` times eq. (6) on random states: the largest residual.
-
-    Examples
-    --------
-    >>> _Lemma1Check(residual=3e-16, trials=5).holds
-    True
-    """
-
-    residual: float
-    trials: int
-
-    @property
-    def holds(self) -> bool:
-        """The residual is at rounding level (``<= 1e-12`` of the right-hand side)."""
-        return self.residual <= 1e-12
-
-
-def verify_lemma1(system: MultiAgentSystem, trials: int = 5, seed: int = 0) -> _Lemma1Check:
-    """Compare ``(U kron I) x'`` (eq. (6)) with ``z'`` (eq. (7)) on random states.
-
-    Examples
-    --------
-    Eq. (7) needs nothing of the gain or the graph:
-
-    >>> from lessonlib import examples, graphs
-    >>> verify_lemma1(examples.paper()).holds
-    True
-    >>> verify_lemma1(examples.repaired().system.replace(adjacency=graphs.ring(4))).holds
-    True
-    """
-    system = as_system(system)
-    trials = integer("trials", trials, minimum=1)
-    rng = np.random.default_rng(seed)
-    g, rel = system.global_system, system.relative_system
-    Ukron = np.kron(system.U, np.eye(system.n))
-    worst = scale = 0.0
-    for _ in range(trials):
-        x, xd = rng.standard_normal(g.d), rng.standard_normal((g.r, g.d))
-        lhs, rhs = Ukron @ g.rhs(x, xd), rel.rhs(Ukron @ x, xd @ Ukron.T)
-        worst = max(worst, float(np.abs(lhs - rhs).max(initial=0.0)))
-        scale = max(scale, float(np.abs(rhs).max(initial=0.0)))
-    return _Lemma1Check(worst / scale if scale > 0 else worst, trials)
-
-
-@dataclass(frozen=True)
 class _Modes:
     """The delay-free modes: ``eig(I kron A - Lbar kron BK) = union_i eig(A - lambda_i BK)``.
 

@@ -1,8 +1,9 @@
 r"""The distributed protocol agent by agent: eqs. (4), (5).
 
 The Kronecker form of eq. (6) is a compact way of writing N agents that each apply the
-protocol to what they receive; here the same right-hand side is computed one agent and one
-edge at a time, to check the Kronecker form against.
+protocol to what they receive; here the inputs are computed one agent and one edge at a
+time, to check the Kronecker form against (agent ``i`` follows ``x_i' = A x_i + B u_i``,
+eq. (5)).
 
 lessonlib's convention (the form of Theorem 1)::
 
@@ -71,35 +72,3 @@ def control_inputs(
         diff = xd[k, j] - xd[k, i]  # x_j(t - tau_k) - x_i(t - tau_k)
         u[i] += system.adjacency[i, j] * (system.K @ diff)
     return -u if printed_sign else u
-
-
-def agent_derivatives(
-    system: MultiAgentSystem, x: ArrayLike, x_delayed: ArrayLike, *, printed_sign: bool = False
-) -> np.ndarray:
-    """Return ``x_i'(t) = A x_i(t) + B u_i(t)`` for every agent, shape ``(N, n)`` (eq. (5)).
-
-    ``x`` has shape ``(N, n)``; ``x_delayed`` and ``printed_sign`` are as in
-    :func:`control_inputs`. Flattened, the result equals
-    ``system.global_system.rhs(x.ravel(), x_delayed.reshape(r, -1))`` (eq. (6)).
-
-    Examples
-    --------
-    Agent by agent (eq. (5)) against the Kronecker form (eq. (6)), for random states:
-
-    >>> import numpy as np
-    >>> from lessonlib import examples
-    >>> s = examples.repaired().system
-    >>> rng = np.random.default_rng(0)
-    >>> x, x_delayed = rng.normal(size=(s.N, s.n)), rng.normal(size=(s.r, s.N, s.n))
-    >>> long_way = agent_derivatives(s, x, x_delayed)
-    >>> kron = s.global_system.rhs(x.ravel(), x_delayed.reshape(s.r, -1))
-    >>> long_way.shape, bool(np.allclose(long_way.ravel(), kron))
-    ((3, 2), True)
-    """
-    system = as_system(system)
-    x_ = real_array("x", x)
-    if x_.shape != (system.N, system.n):
-        raise ValueError(f"x must hold each agent's state, shape (N, n) = "
-                         f"{(system.N, system.n)}; got {x_.shape}")
-    u = control_inputs(system, x_delayed, printed_sign=printed_sign)
-    return x_ @ system.A.T + u @ system.B.T

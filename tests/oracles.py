@@ -1,7 +1,10 @@
 """Test oracles: code only the tests and benchmarks need, moved out of lessonlib.
 
 * :class:`Sawtooth` and :class:`RandomPiecewiseLinear`, two delay profiles (subclasses of
-  :class:`lessonlib.delays.Profile`) that exercise the simulation's jumps and kinks.
+  :class:`lessonlib.delays.Profile`) that exercise the simulation's jumps and kinks;
+* :func:`agent_derivatives`, the closed loop agent by agent (eq. (5)), against the Kronecker
+  form of eq. (6);
+* :func:`verify_lemma1`, ``(U kron I)`` times eq. (6) against eq. (7) on random states.
 """
 
 from __future__ import annotations
@@ -13,8 +16,10 @@ import numpy as np
 from numpy.typing import ArrayLike
 
 from lessonlib import _guard
-from lessonlib._validate import finite_scalar, frozen
+from lessonlib._validate import as_system, finite_scalar, frozen, integer, real_array
 from lessonlib.delays import Profile, _out
+from lessonlib.protocol import control_inputs
+from lessonlib.system import MultiAgentSystem
 
 
 @dataclass(frozen=True)
@@ -147,3 +152,81 @@ class RandomPiecewiseLinear(Profile):
         b = np.atleast_1d(np.asarray(b, dtype=float))
         t, v = self.knots
         return np.where(b > t[-1] - v[-1], b + v[-1], np.interp(b, t - v, t))
+
+
+def agent_derivatives(
+    system: MultiAgentSystem, x: ArrayLike, x_delayed: ArrayLike, *, printed_sign: bool = False
+) -> np.ndarray:
+    """Return ``x_i'(t) = A x_i(t) + B u_i(t)`` for every agent, shape ``(N, n)`` (eq. (5)).
+
+    ``x`` has shape ``(N, n)``; ``x_delayed`` and ``printed_sign`` are as in
+    :func:`control_inputs`. Flattened, the result equals
+    ``system.global_system.rhs(x.ravel(), x_delayed.reshape(r, -1))`` (eq. (6)).
+
+    Examples
+    --------
+    Agent by agent (eq. (5)) against the Kronecker form (eq. (6)), for random states:
+
+    >>> import numpy as np
+    >>> from lessonlib import examples
+    >>> s = examples.repaired().system
+    >>> rng = np.random.default_rng(0)
+    >>> x, x_delayed = rng.normal(size=(s.N, s.n)), rng.normal(size=(s.r, s.N, s.n))
+    >>> long_way = agent_derivatives(s, x, x_delayed)
+    >>> kron = s.global_system.rhs(x.ravel(), x_delayed.reshape(s.r, -1))
+    >>> long_way.shape, bool(np.allclose(long_way.ravel(), kron))
+    ((3, 2), True)
+    """
+    system = as_system(system)
+    x_ = real_array("x", x)
+    if x_.shape != (system.N, system.n):
+        raise ValueError(f"x must hold each agent's state, shape (N, n) = "
+                         f"{(system.N, system.n)}; got {x_.shape}")
+    u = control_inputs(system, x_delayed, printed_sign=printed_sign)
+    return x_ @ system.A.T + u @ system.B.T
+
+
+@dataclass(frozen=True)
+class Lemma1Check:
+    """Eq. (7) against ``(U kron I)`` times eq. (6) on random states: the largest residual.
+
+    Examples
+    --------
+    >>> Lemma1Check(residual=3e-16, trials=5).holds
+    True
+    """
+
+    residual: float
+    trials: int
+
+    @property
+    def holds(self) -> bool:
+        """The residual is at rounding level (``<= 1e-12`` of the right-hand side)."""
+        return self.residual <= 1e-12
+
+
+def verify_lemma1(system: MultiAgentSystem, trials: int = 5, seed: int = 0) -> Lemma1Check:
+    """Compare ``(U kron I) x'`` (eq. (6)) with ``z'`` (eq. (7)) on random states.
+
+    Examples
+    --------
+    Eq. (7) needs nothing of the gain or the graph:
+
+    >>> from lessonlib import examples, graphs
+    >>> verify_lemma1(examples.paper()).holds
+    True
+    >>> verify_lemma1(examples.repaired().system.replace(adjacency=graphs.ring(4))).holds
+    True
+    """
+    system = as_system(system)
+    trials = integer("trials", trials, minimum=1)
+    rng = np.random.default_rng(seed)
+    g, rel = system.global_system, system.relative_system
+    Ukron = np.kron(system.U, np.eye(system.n))
+    worst = scale = 0.0
+    for _ in range(trials):
+        x, xd = rng.standard_normal(g.d), rng.standard_normal((g.r, g.d))
+        lhs, rhs = Ukron @ g.rhs(x, xd), rel.rhs(Ukron @ x, xd @ Ukron.T)
+        worst = max(worst, float(np.abs(lhs - rhs).max(initial=0.0)))
+        scale = max(scale, float(np.abs(rhs).max(initial=0.0)))
+    return Lemma1Check(worst / scale if scale > 0 else worst, trials)

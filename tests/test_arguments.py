@@ -7,6 +7,7 @@
 """
 
 import numpy as np
+import oracles
 import pytest
 
 import lessonlib as ll
@@ -27,10 +28,10 @@ def certificate(example):
 
 
 CALLS = {
-    "lemma1.verify_lemma1": lambda s, c: lemma1.verify_lemma1(s).holds,
+    "oracles.verify_lemma1": lambda s, c: oracles.verify_lemma1(s).holds,
     "lemma1.modes": lambda s, c: lemma1.modes(s).abscissae,
     "protocol.control_inputs": lambda s, c: protocol.control_inputs(s, np.ones((3, 3, 2))),
-    "protocol.agent_derivatives": lambda s, c: protocol.agent_derivatives(
+    "oracles.agent_derivatives": lambda s, c: oracles.agent_derivatives(
         s, np.ones((3, 2)), np.ones((3, 3, 2))),
     "hypotheses.report": lambda s, c: [v.holds for v in hypotheses.report(s).values()],
     "theorem1.model": lambda s, c: sorted(theorem1.model(s).variables),
@@ -101,7 +102,7 @@ def test_lemma1_matrices_need_a_positive_integer_N(N):
 @pytest.mark.parametrize("trials", [0, -1, 2.5])
 def test_a_verification_needs_at_least_one_trial(example, trials):
     with pytest.raises(ValueError, match="trials"):
-        lemma1.verify_lemma1(example.system, trials=trials)
+        oracles.verify_lemma1(example.system, trials=trials)
 
 
 @pytest.mark.parametrize(("k1", "k2"), [(0.5, 1), (-1, 1), (0, 0), (0, 3)])

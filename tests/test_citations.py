@@ -9,6 +9,7 @@ import re
 import subprocess
 from pathlib import Path
 
+import oracles
 import pytest
 
 import lessonlib as ll
@@ -47,7 +48,7 @@ def test_cited_equation_numbers_exist(path):
 @pytest.mark.parametrize("obj, number", [
     (ll.MultiAgentSystem.global_system, 6),
     (ll.MultiAgentSystem.relative_system, 7),
-    (ll.protocol.agent_derivatives, 5),
+    (oracles.agent_derivatives, 5),
     (ll.protocol, 4),
     (ll.lemma1.to_relative, 23),
     (ll.theorem1.model, 8),

@@ -1,6 +1,7 @@
 """Lemma 1: identities on the paper's graph and, property-based, on random digraphs."""
 
 import numpy as np
+import oracles
 import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
@@ -45,7 +46,7 @@ def test_to_and_from_relative():
 @settings(max_examples=cases(60), deadline=None)
 def test_lemma1_on_random_digraphs(N, n, m, seed):
     s = random_system(N, n, m, seed)
-    check = lemma1.verify_lemma1(s, trials=3, seed=seed)
+    check = oracles.verify_lemma1(s, trials=3, seed=seed)
     assert check.holds, check
     # Lbar_k = U L_k W and they sum to U L W
     Lbar = s.reduced_laplacians.sum(axis=0)
@@ -68,7 +69,7 @@ def test_lemma1_does_not_need_agent_1_to_be_a_root(root):
     s = random_system(4, 2, 1, seed=7, p=0.0, root=root)  # a tree: one root
     assert 0 not in graphs.roots(s.adjacency)
     assert graphs.has_spanning_tree(s.adjacency)
-    assert lemma1.verify_lemma1(s).holds
+    assert oracles.verify_lemma1(s).holds
     lam_L = np.sort_complex(np.linalg.eigvals(s.laplacian))
     lam_Lbar = np.sort_complex(np.linalg.eigvals(s.reduced_laplacian))
     assert np.min(np.abs(lam_Lbar)) > 1e-6  # nonsingular: z -> 0 is still consensus

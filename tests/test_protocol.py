@@ -1,6 +1,7 @@
 """The protocol agent by agent against the Kronecker form of eq. (7), in both sign readings."""
 
 import numpy as np
+import oracles
 import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
@@ -17,11 +18,11 @@ def test_agent_by_agent_equals_the_kronecker_form(N, n, m, seed):
     rng = np.random.default_rng(seed)
     x = rng.standard_normal((s.N, s.n))
     xd = rng.standard_normal((s.r, s.N, s.n))
-    mine = protocol.agent_derivatives(s, x, xd)
+    mine = oracles.agent_derivatives(s, x, xd)
     kron_form = s.global_system.rhs(x.ravel(), xd.reshape(s.r, -1)).reshape(s.N, s.n)
     np.testing.assert_allclose(mine, kron_form, atol=1e-12 * max(1.0, np.abs(kron_form).max()))
     # the printed protocol u_i = K sum a_ij (x_i - x_j) is lessonlib's with K -> -K
-    printed = protocol.agent_derivatives(s, x, xd, printed_sign=True)
+    printed = oracles.agent_derivatives(s, x, xd, printed_sign=True)
     flipped = s.replace(K=-s.K).global_system.rhs(x.ravel(), xd.reshape(s.r, -1))
     np.testing.assert_allclose(printed.ravel(), flipped,
                                atol=1e-12 * max(1.0, np.abs(flipped).max()))
@@ -41,4 +42,4 @@ def test_bad_shapes():
     with pytest.raises(ValueError, match=r"shape \(r, N, n\) = \(3, 3, 2\)"):
         protocol.control_inputs(s, np.zeros((3, 2)))
     with pytest.raises(ValueError, match=r"shape \(N, n\) = \(3, 2\)"):
-        protocol.agent_derivatives(s, np.zeros(6), np.zeros((3, 3, 2)))
+        oracles.agent_derivatives(s, np.zeros(6), np.zeros((3, 3, 2)))
