@@ -1129,7 +1129,6 @@ def _inequality_cases() -> None:
         "condition")
     bad("random_spd(condition 0.5)", lambda: inequalities.random_spd(2, condition=0.5),
         "condition")
-    bad("jensen_matrix(X not SPD)", lambda: inequalities._jensen_matrix(-np.eye(2)), "X")
     bad("split_matrix(Y NaN)", lambda: inequalities.split_matrix([[np.nan]]), "Y")
     bad("jensen(from_callables raising)", lambda: inequalities.jensen(
         inequalities.from_callables(boom, boom), 1.0), "user-boom")

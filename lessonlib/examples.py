@@ -176,14 +176,6 @@ def _delay_profile(tau: float, kind: str, rate: float, phase: float = 0.0) -> de
     ``2 pi f tau / 4 = rate``: exactly ``taubar = tau`` and ``mu = rate``. It stays above
     ``tau / 2``: a delay shorter than the step makes the method of steps iterate, which would
     slow every slider move (``benchmarks/widgets.py``).
-
-    Examples
-    --------
-    >>> p = _delay_profile(0.2, "time-varying", rate=0.5)
-    >>> round(p.tau_min, 6), round(p.taubar, 6), round(p.rate_bound, 6)
-    (0.1, 0.2, 0.5)
-    >>> _delay_profile(0.2, "constant", rate=0.5)
-    Constant(value=0.2)
     """
     if kind not in ("constant", "time-varying"):
         raise ValueError(f"delay kind must be 'constant' or 'time-varying'; got {kind!r}")
@@ -194,7 +186,7 @@ def _delay_profile(tau: float, kind: str, rate: float, phase: float = 0.0) -> de
 
 
 def delay_profiles(taus: ArrayLike, kind: str, rates: ArrayLike) -> list[delays.Profile]:
-    """Return one :func:`delay_profile` per edge, edge ``k`` with phase ``2 k`` (out of step).
+    """Return one delay per edge, constant or in ``[tau/2, tau]``; phases ``2 k`` (out of step).
 
     ``taus`` and ``rates`` give one value per edge (a scalar applies to every edge).
 

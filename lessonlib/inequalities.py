@@ -73,11 +73,10 @@ def _evaluate(fun: _Curve, s: ArrayLike, n: int, name: str) -> np.ndarray:
 
 
 _FAMILIES = ("trigonometric", "polynomial", "damped oscillation", "affine", "constant")
-"""The families of :func:`random_function`."""
 
 
 def random_function(family: str = "trigonometric", n: int = 2, seed: int = 0) -> VectorFunction:
-    """Return a seeded random smooth function of ``R^n`` of one of the :data:`FAMILIES`.
+    """Return a seeded random smooth function of ``R^n`` from one of five families.
 
     ``trigonometric``: three random sines and cosines; ``polynomial``: degree 4;
     ``damped oscillation``: like a mode of a delay system; ``affine``: the equality case of
@@ -179,18 +178,7 @@ def random_spd(n: int, seed: int = 0, condition: float = 10.0) -> np.ndarray:
 
 def _quadratic_integral(f: VectorFunction, a: float, b: float, X: ArrayLike | None = None
                        ) -> tuple[float, float]:
-    """Return ``int_a^b zdot(s)^T X zdot(s) ds`` and an error estimate (Gauss-Legendre).
-
-    The nodes double from 32 until two levels agree to :data:`QUAD_RTOL` (at most 2048);
-    the last change is the error estimate.
-
-    Examples
-    --------
-    >>> f = affine_function([0.0, 0.0], [1.0, 2.0])  # the integrand is v^T X v = 6
-    >>> value, error = _quadratic_integral(f, 0.0, 3.0, X=[[2.0, 0.0], [0.0, 1.0]])
-    >>> round(value, 12), error < 1e-12
-    (18.0, True)
-    """
+    """``int_a^b zdot^T X zdot ds`` and its error: Gauss-Legendre, 32 to 2048 nodes."""
     Xm, a, b = _spd("X", X, f.n), finite_scalar("a", a), finite_scalar("b", b)
     if b == a:
         return 0.0, 0.0
@@ -206,18 +194,6 @@ def _quadratic_integral(f: VectorFunction, a: float, b: float, X: ArrayLike | No
         if abs(cur - prev) <= _QUAD_RTOL * max(1.0, abs(cur)) or m >= 2048:
             return cur, abs(cur - prev)
         m, prev = 2 * m, cur
-
-
-def _jensen_matrix(X: ArrayLike) -> np.ndarray:
-    """Return ``[[-X, X], [X, -X]]``, the right-hand side of Lemma 2 as a quadratic form.
-
-    Examples
-    --------
-    >>> _jensen_matrix([[1.0]]).tolist()
-    [[-1.0, 1.0], [1.0, -1.0]]
-    """
-    Xm = _spd("X", X)
-    return np.block([[-Xm, Xm], [Xm, -Xm]])
 
 
 def split_matrix(Y: ArrayLike, *, printed: bool = False) -> np.ndarray:
@@ -319,8 +295,8 @@ def jensen(
     """
     gamma = finite_scalar("gamma", gamma, minimum=0.0)
     Xm, t = _spd("X", X, f.n), finite_scalar("t", t)
-    return _bound("Lemma 2 (Jensen)", f, Xm, gamma, [t, t - gamma], _jensen_matrix(Xm),
-                  f"gamma = {gamma:g}, t = {t:g}")
+    return _bound("Lemma 2 (Jensen)", f, Xm, gamma, [t, t - gamma],  # eq. (1)'s right side
+                  np.block([[-Xm, Xm], [Xm, -Xm]]), f"gamma = {gamma:g}, t = {t:g}")
 
 
 def split_bound(

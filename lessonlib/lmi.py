@@ -94,13 +94,7 @@ class Model:
 
 @runtime_checkable
 class _Form(Protocol):
-    """What a form of LMI provides: a name, whether its yes is proven, and its model.
-
-    Examples
-    --------
-    >>> isinstance(Theorem1("paper"), _Form), Theorem1("paper").constant_delays
-    (True, False)
-    """
+    """What a form of LMI provides: a name, whether its yes is proven, and its model."""
 
     name: str
     proven: bool

@@ -119,3 +119,10 @@ def test_delay_profiles_names_a_wrong_number_of_rates():
         examples.delay_profiles([0.1, 0.1, 0.1], "time-varying", [0.1, 0.2])
     with pytest.raises(ValueError, match="taus"):
         examples.delay_profiles([[0.1]], "constant", 0.1)
+
+
+def test_an_example_delay_varies_in_its_bounds_or_is_constant():
+    p = examples.delay_profiles([0.2, 0.2], "time-varying", 0.5)[0]
+    assert (round(p.tau_min, 6), round(p.taubar, 6), round(p.rate_bound, 6)) == (0.1, 0.2, 0.5)
+    c = examples.delay_profiles([0.2], "constant", 0.5)[0]
+    assert c == delays.Constant(0.2)

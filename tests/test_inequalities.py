@@ -156,12 +156,11 @@ def test_split_matrix_is_negative_semidefinite_and_the_printed_one_is_not():
     np.testing.assert_array_equal(P - M, np.kron(np.diag([0, 0, 2.0]), Y))
 
 
-def test_jensen_matrix_is_the_quadratic_form_of_the_difference():
+def test_jensen_rhs_is_the_quadratic_form_of_the_difference():
     X = iq.random_spd(3, seed=1)
-    rng = np.random.default_rng(0)
-    a, b = rng.standard_normal((2, 3))
-    ab = np.concatenate([a, b])
-    assert ab @ iq._jensen_matrix(X) @ ab == pytest.approx(-(a - b) @ X @ (a - b))
+    f = iq.random_function("trigonometric", n=3, seed=4)
+    d = f(0.7) - f(-0.3)
+    assert iq.jensen(f, 1.0, X, t=0.7).rhs == pytest.approx(-(d @ X @ d))
 
 
 # ------------------------------------------------------------------ bad input
