@@ -60,9 +60,8 @@ class LinearDDE:
         if Ak.ndim == 2:
             Ak = Ak[None]
         if Ak.ndim != 3 or Ak.shape[1:] != A0.shape:
-            raise ValueError(
-                f"Ak must hold r matrices of the shape of A0 {A0.shape}; got shape {Ak.shape}"
-            )
+            raise ValueError(f"Ak must hold r matrices of the shape of A0 {A0.shape}; got "
+                             f"shape {Ak.shape}")
         object.__setattr__(self, "A0", frozen(A0))
         object.__setattr__(self, "Ak", frozen(Ak))
 

@@ -87,7 +87,7 @@ class _HypothesisReport(Mapping[str, Verdict]):
 
 
 def is_hurwitz(M: ArrayLike) -> tuple[bool, np.ndarray]:
-    """Return whether ``M`` is Hurwitz (with :data:`HURWITZ_TOL`) and its eigenvalues.
+    """Return whether ``M`` is Hurwitz (with ``_HURWITZ_TOL``) and its eigenvalues.
 
     Examples
     --------

@@ -264,8 +264,7 @@ class Engine:
         seconds, nbytes = _check_seconds(self.system, self.form, structure)
         _guard.check(f"compiling the {self.name} LMI", 0.3 + 2 * seconds, nbytes)
         self.model = self.form.model(self.system, structure)
-        self.margin = cp.Variable(name="margin")
-        t = self.margin
+        self.margin = t = cp.Variable(name="margin")
         constraints = [X >> t * np.eye(X.shape[0]) for X in
                        (*self.model.variables.values(), *self.model.positive)]
         constraints += [(M + M.T) / 2 << -t * np.eye(M.shape[0]) for M in self.model.negative]
@@ -319,7 +318,7 @@ class Engine:
                          total_time=time.perf_counter() - start, verification=ver)
 
     def _solve(self) -> tuple[str, float]:
-        """Solve; on a solver error or panic, once more as :data:`RETRY` says."""
+        """Solve; on a solver error or panic, once more as ``_RETRY`` says."""
         for extra in ({}, *_RETRY):
             try:
                 with warnings.catch_warnings():  # "inaccurate": the numpy check decides
@@ -357,8 +356,7 @@ def compiled(system: MultiAgentSystem, variant: Any = "sound", structure: str = 
     >>> compiled(s) is compiled(s, "sound", "kron"), compiled(s).name
     (True, 'sound/kron')
     """
-    system = as_system(system)
-    theorem1.checked(system, "sound", structure)
+    system = theorem1.checked(system, "sound", structure)
     return _engine(system, as_form(variant), structure)
 
 
@@ -415,7 +413,6 @@ class _CertifiedBound(float):
 
     def __new__(cls, value: float, decided: bool = True, capped: bool = False,
                 checks: int = 0) -> _CertifiedBound:
-        """Make the bound ``value`` with its flags."""
         out = super().__new__(cls, value)
         out.decided, out.capped, out.checks = decided, capped, checks
         return out

@@ -220,7 +220,6 @@ def _certificate_matrices(system: MultiAgentSystem, matrices: Mapping[str, Array
     Each must be symmetric and of side ``n`` (the ``I kron X`` structure: the ``I_{N-1}``
     copies are put in) or ``(N-1)n`` (full), all of one side.
     """
-    system = as_system(system)
     r, n, copies = system.r, system.n, system.N - 1
     names = ["P", *(f"{L}{k + 1}" for L in "QR" for k in range(r)),
              *(f"S{k + 1}{j + 1}" for k, j in pairs(r))]

@@ -78,7 +78,7 @@ class Verdict:
 
     @property
     def kind(self) -> str:
-        """``"yes"``, ``"unproven"``, ``"no"`` or ``"undecided"`` (a key of :data:`STYLES`)."""
+        """``"yes"``, ``"unproven"``, ``"no"`` or ``"undecided"`` (a key of ``_STYLES``)."""
         if self.holds is None:
             return "undecided"
         if self.holds:
