@@ -21,7 +21,7 @@ The counts are printed at the end, and every case not clear with what happened. 
 names are called (none starting with ``_``); the cases of the reliability issue are kept:
 an unstable ray never gets an infinite margin, ``lmi.max_delay(..., tol=1e-300)`` refuses,
 ``Wirtinger(1)`` at ``r = 12`` refuses by size before building anything, ``delay_gain`` on a
-ring of 50 refuses, ``delays.RandomPiecewiseLinear(horizon=1e6, segment=1e-2)`` refuses,
+ring of 50 refuses, ``oracles.RandomPiecewiseLinear(horizon=1e6, segment=1e-2)`` refuses,
 and no exercise check ever raises, whatever the answer.
 """
 
@@ -39,6 +39,7 @@ import time
 import traceback
 from collections.abc import Callable
 from dataclasses import dataclass, field
+from pathlib import Path
 
 os.environ.setdefault("OPENBLAS_NUM_THREADS", "1")  # forked children and BLAS threads
 os.environ.setdefault("OMP_NUM_THREADS", "1")
@@ -46,6 +47,9 @@ os.environ.setdefault("MPLBACKEND", "Agg")
 
 import numpy as np
 from _child import CRASHED, MEMORY, TIMEOUT, in_child  # benchmarks/ is on sys.path when run
+
+sys.path.insert(0, str(Path(__file__).resolve().parents[1] / "tests"))
+import oracles  # (tests/oracles.py: the delay profiles only tests use)
 
 import lessonlib as ll
 from lessonlib import (
@@ -198,11 +202,11 @@ def same(reference: Callable[[], object]) -> Callable[[object], object]:
 # ------------------------------------------------------------------ 1. Example for a system
 def _example_cases() -> None:
     calls = {
-        "lemma1.verify_lemma1": (lambda s: lemma1.verify_lemma1(s).holds),
+        "oracles.verify_lemma1": (lambda s: oracles.verify_lemma1(s).holds),
         "lemma1.modes": (lambda s: lemma1.modes(s).abscissae),
         "protocol.control_inputs": (lambda s: protocol.control_inputs(s, np.ones((3, 3, 2)))),
-        "protocol.agent_derivatives": (
-            lambda s: protocol.agent_derivatives(s, np.ones((3, 2)), np.ones((3, 3, 2)))),
+        "oracles.agent_derivatives": (
+            lambda s: oracles.agent_derivatives(s, np.ones((3, 2)), np.ones((3, 3, 2)))),
         "hypotheses.report": (lambda s: [v.holds for v in hypotheses.report(s).values()]),
         "theorem1.model": (lambda s: sorted(theorem1.model(s).variables)),
         "theorem1.checked": (lambda s: theorem1.checked(s, "sound", "kron").r),
@@ -385,11 +389,11 @@ def _lemma1_cases() -> None:
         "laplacians")
     for trials in (0, -1, 2.5, "a"):
         bad(f"verify_lemma1(trials={trials!r})",
-            lambda trials=trials: lemma1.verify_lemma1(s, trials=trials), "trials")
-    bad("verify_lemma1(seed='a')", lambda: lemma1.verify_lemma1(s, seed="a"), "seed")
-    bad("verify_lemma1(system=None)", lambda: lemma1.verify_lemma1(None), "system")
+            lambda trials=trials: oracles.verify_lemma1(s, trials=trials), "trials")
+    bad("verify_lemma1(seed='a')", lambda: oracles.verify_lemma1(s, seed="a"), "seed")
+    bad("verify_lemma1(system=None)", lambda: oracles.verify_lemma1(None), "system")
     bad("modes(None)", lambda: lemma1.modes(None), "system")
-    size("verify_lemma1(trials=1e9)", lambda: lemma1.verify_lemma1(s, trials=1e9).holds,
+    size("verify_lemma1(trials=1e9)", lambda: oracles.verify_lemma1(s, trials=1e9).holds,
          names=("trials",))
     good("modes(one agent) empty", lambda: lemma1.modes(single_agent()),
          lambda m: m.abscissae.size == 0 and m.hurwitz)
@@ -401,9 +405,9 @@ def _protocol_cases() -> None:
     bad("control_inputs(NaN)", lambda: protocol.control_inputs(s, np.full((3, 3, 2), np.nan)),
         "x_delayed")
     bad("agent_derivatives(x shape)",
-        lambda: protocol.agent_derivatives(s, np.ones(3), np.ones((3, 3, 2))), "x")
+        lambda: oracles.agent_derivatives(s, np.ones(3), np.ones((3, 3, 2))), "x")
     bad("agent_derivatives(x NaN)",
-        lambda: protocol.agent_derivatives(s, np.full((3, 2), np.nan), np.ones((3, 3, 2))), "x")
+        lambda: oracles.agent_derivatives(s, np.full((3, 2), np.nan), np.ones((3, 3, 2))), "x")
     bad("control_inputs(system=None)", lambda: protocol.control_inputs(None, np.ones((3, 3, 2))),
         "system")
     good("control_inputs(printed_sign) = -lessonlib's",
@@ -628,21 +632,21 @@ def _delay_cases() -> None:
     bad("Sinusoidal(negative)", lambda: delays.Sinusoidal(0.1, 0.2, 1.0), "negative", "mean")
     bad("Sinusoidal(frequency -1)", lambda: delays.Sinusoidal(0.3, 0.1, -1.0), "frequency")
     bad("Sinusoidal(phase NaN)", lambda: delays.Sinusoidal(0.3, 0.1, 1.0, np.nan), "phase")
-    bad("Sawtooth(high < low)", lambda: delays.Sawtooth(0.2, 0.1, 1.0), "high")
-    bad("Sawtooth(rate 0)", lambda: delays.Sawtooth(0.1, 0.2, 0.0), "rate")
-    bad("Sawtooth(offset inf)", lambda: delays.Sawtooth(0.1, 0.2, 0.5, np.inf), "offset")
+    bad("Sawtooth(high < low)", lambda: oracles.Sawtooth(0.2, 0.1, 1.0), "high")
+    bad("Sawtooth(rate 0)", lambda: oracles.Sawtooth(0.1, 0.2, 0.0), "rate")
+    bad("Sawtooth(offset inf)", lambda: oracles.Sawtooth(0.1, 0.2, 0.5, np.inf), "offset")
     bad("RandomPiecewiseLinear(max_rate -1)",
-        lambda: delays.RandomPiecewiseLinear(0.0, 1.0, -1.0), "max_rate")
+        lambda: oracles.RandomPiecewiseLinear(0.0, 1.0, -1.0), "max_rate")
     bad("RandomPiecewiseLinear(segment 0)",
-        lambda: delays.RandomPiecewiseLinear(0.0, 1.0, 0.5, segment=0.0), "segment")
+        lambda: oracles.RandomPiecewiseLinear(0.0, 1.0, 0.5, segment=0.0), "segment")
     bad("RandomPiecewiseLinear(horizon 0)",
-        lambda: delays.RandomPiecewiseLinear(0.0, 1.0, 0.5, horizon=0.0), "horizon")
+        lambda: oracles.RandomPiecewiseLinear(0.0, 1.0, 0.5, horizon=0.0), "horizon")
     bad("RandomPiecewiseLinear(low > high)",
-        lambda: delays.RandomPiecewiseLinear(1.0, 0.5, 0.5), "low", "high")
+        lambda: oracles.RandomPiecewiseLinear(1.0, 0.5, 0.5), "low", "high")
     bad("RandomPiecewiseLinear(seed 'a')",
-        lambda: delays.RandomPiecewiseLinear(0.1, 0.5, 0.5, seed="a"), "seed")
+        lambda: oracles.RandomPiecewiseLinear(0.1, 0.5, 0.5, seed="a"), "seed")
     refuse("RandomPiecewiseLinear(horizon 1e6, segment 1e-2) refuses",
-           lambda: delays.RandomPiecewiseLinear(0.1, 0.2, 0.5, segment=1e-2, horizon=1e6),
+           lambda: oracles.RandomPiecewiseLinear(0.1, 0.2, 0.5, segment=1e-2, horizon=1e6),
            within=2)
     good("no_limits() lifts the guard, and it is back after the block", _lifted_then_refused,
          lambda out: out == "lifted, then refused again" or out)
@@ -650,7 +654,7 @@ def _delay_cases() -> None:
          lambda: (lambda p: p.arrival([1.0, 5.0]) - p(p.arrival([1.0, 5.0])))(
              delays.Sinusoidal(0.2, 0.05, 0.5)),
          lambda v: bool(np.allclose(v, [1.0, 5.0], atol=1e-12)))
-    good("Sawtooth.kinks in (0, t_end)", lambda: delays.Sawtooth(0.1, 0.25, 0.5).kinks(1.0)[0],
+    good("Sawtooth.kinks in (0, t_end)", lambda: oracles.Sawtooth(0.1, 0.25, 0.5).kinks(1.0)[0],
          lambda t: bool(np.allclose(t, [0.3, 0.6, 0.9])))
     bad("fits(taubar NaN)", lambda: delays.fits([0.1] * 3, [np.nan] * 3, [0.5] * 3), "taubar")
     bad("fits(lengths)", lambda: delays.fits([0.1] * 3, [0.1] * 2, [0.5] * 3), "taubar")
@@ -740,7 +744,7 @@ def _simulation_cases() -> None:
         "callable", "delay")
     bad("simulate(profile raising)", lambda: sim(s, [RaisingProfile(), 0.1, 0.1], x0(), 1.0),
         "user-boom")
-    bad("simulate(rate >= 1)", lambda: sim(s, [delays.Sawtooth(0.1, 0.3, 1.0), 0.1, 0.1], x0(),
+    bad("simulate(rate >= 1)", lambda: sim(s, [oracles.Sawtooth(0.1, 0.3, 1.0), 0.1, 0.1], x0(),
                                            1.0), "delay", "tau'")
     bad("simulate(history not callable)", lambda: sim(s, [0.1] * 3, x0(), 1.0, history=3),
         "history")
@@ -1125,7 +1129,6 @@ def _inequality_cases() -> None:
         "condition")
     bad("random_spd(condition 0.5)", lambda: inequalities.random_spd(2, condition=0.5),
         "condition")
-    bad("jensen_matrix(X not SPD)", lambda: inequalities._jensen_matrix(-np.eye(2)), "X")
     bad("split_matrix(Y NaN)", lambda: inequalities.split_matrix([[np.nan]]), "Y")
     bad("jensen(from_callables raising)", lambda: inequalities.jensen(
         inequalities.from_callables(boom, boom), 1.0), "user-boom")
@@ -1168,7 +1171,7 @@ def _size_cases() -> None:
     size("slice_regions(n_rays = 64)", lambda: compare.slice_regions(sys3(), mu, n_rays=64))
     size("lmi.region(n_rays = 200)", lambda: lmi.region(sys3(), mu, n_rays=200))
     size("verify_lemma1(complete N = 60)",
-         lambda: lemma1.verify_lemma1(ll.MultiAgentSystem(
+         lambda: oracles.verify_lemma1(ll.MultiAgentSystem(
              [[-1.0]], [[1.0]], [[1.0]], graphs.complete(60))).holds)
 
     def wirtinger_refuses(call):
@@ -1203,7 +1206,7 @@ def _size_cases() -> None:
 
 def _no_limits_restored():
     def big():
-        delays.RandomPiecewiseLinear(0.1, 0.2, 0.5, segment=1e-3, horizon=1e8)
+        oracles.RandomPiecewiseLinear(0.1, 0.2, 0.5, segment=1e-3, horizon=1e8)
 
     try:
         with ll.no_limits(), ll.no_limits():
