@@ -11,18 +11,24 @@ that certified it (``docs/theory.md``, "What Theorem 1 can be compared with"); e
 re-checked directly: the LMI at the bound is feasible and the characteristic equation has a
 root with Re s >= 0 there. The time-varying forms (Theorem 1, Wirtinger) certify the whole
 box 0 <= tau <= taubar, so the 2^r corners of their certified box are checked too
-(``beyond.compare.worst_in_box``); a Legendre form certifies the segment only. The LMI as
-printed (``"paper"``) is known to be unsound (``docs/errata.md`` E6): its counterexamples are
-counted apart. A form refused by size (``lessonlib.TooLarge``) is skipped and counted.
+(``worst_in_box`` of ``tests/beyond_oracles.py``); a Legendre form certifies the segment
+only. The LMI as printed (``"paper"``) is known to be unsound (``docs/errata.md`` E6): its
+counterexamples are counted apart. A form refused by size (``lessonlib.TooLarge``) is skipped
+and counted.
 """
 
 from __future__ import annotations
 
 import argparse
 import math
+import sys
 import time
+from pathlib import Path
 
 import numpy as np
+
+sys.path.insert(0, str(Path(__file__).resolve().parents[1] / "tests"))
+import beyond_oracles as oracles
 
 from lessonlib import MultiAgentSystem, TooLarge, examples, graphs, lmi
 from lessonlib.beyond import compare, margins, roots
@@ -115,7 +121,7 @@ def search(cases: int, seed: int, full_agents: int = 3, verbose: bool = True,
             certified[label] = certified.get(label, 0) + (b > 0)
             seconds[label] = seconds.get(label, 0.0) + time.perf_counter() - start
             boxed = isinstance(form, str) or isinstance(form, Wirtinger)
-            box = compare.worst_in_box(s, b * d, 2) if boxed and 0 < b < math.inf else None
+            box = oracles.worst_in_box(s, b * d, 2) if boxed and 0 < b < math.inf else None
             if box is not None and box.verdict.holds is False:
                 boxes += 1
                 found.append(dict(system=s, d=d, form=label, bound=b, exact=exact, box=box))

@@ -6,6 +6,7 @@
   or a bool is refused with the argument's name; indices are 0-based and never negative.
 """
 
+import beyond_oracles
 import numpy as np
 import pytest
 
@@ -48,11 +49,11 @@ CALLS = {
     "roots.spectral_abscissa": lambda s, c: roots.spectral_abscissa(s, 0.1),
     "margins.delay_margin": lambda s, c: float(margins.delay_margin(s)),
     "margins.uniform_delay_margin": lambda s, c: float(margins.uniform_delay_margin(s)),
-    "margins.stable_region": lambda s, c: margins.stable_region(s, 0, 1, [0, 0.1],
+    "beyond_oracles.stable_region": lambda s, c: beyond_oracles.stable_region(s, 0, 1, [0, 0.1],
                                                                 [0, 0.1]).abscissa,
     "compare.compare": lambda s, c: compare.compare(s, forms=[("sound", "kron")],
                                                     tol=0.05).rays[0].bounds,
-    "compare.worst_in_box": lambda s, c: compare.worst_in_box(s, [0.1] * 3).abscissa,
+    "beyond_oracles.worst_in_box": lambda s, c: beyond_oracles.worst_in_box(s, [0.1] * 3).abscissa,
 }
 
 

@@ -17,6 +17,7 @@ from __future__ import annotations
 
 import math
 
+import beyond_oracles
 import numpy as np
 import pytest
 from hypothesis import HealthCheck, assume, given, settings
@@ -187,10 +188,10 @@ CALLS = [
     ("characteristic_roots", "system", lambda v: roots.characteristic_roots(v, 0.1)),
     ("delay_margin", "direction", lambda v: margins.delay_margin(S, v)),
     ("delay_margin", "alpha_max", lambda v: margins.delay_margin(S, [1, 2, 1], alpha_max=v)),
-    ("stable_region", "tau1", lambda v: margins.stable_region(S, 0, 1, v, [0.1])),
-    ("stable_region", "k1", lambda v: margins.stable_region(S, v, 1, [0.1], [0.1])),
-    ("worst_in_box", "points", lambda v: compare.worst_in_box(S, [0.1] * 3, v)),
-    ("worst_in_box", "taubar", lambda v: compare.worst_in_box(S, v)),
+    ("stable_region", "tau1", lambda v: beyond_oracles.stable_region(S, 0, 1, v, [0.1])),
+    ("stable_region", "k1", lambda v: beyond_oracles.stable_region(S, v, 1, [0.1], [0.1])),
+    ("worst_in_box", "points", lambda v: beyond_oracles.worst_in_box(S, [0.1] * 3, v)),
+    ("worst_in_box", "taubar", lambda v: beyond_oracles.worst_in_box(S, v)),
     ("jensen", "gamma", lambda v: inequalities.jensen(F, v)),
     ("jensen", "X", lambda v: inequalities.jensen(F, 1.0, v)),
     ("split_bound", "tau", lambda v: inequalities.split_bound(F, 0.1, 0.5, v)),

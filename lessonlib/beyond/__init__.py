@@ -1,7 +1,7 @@
 """Beyond the paper: what lessonlib computes that Bhusal & Subbarao do not.
 
 ``roots``      the exact oracle for constant delays: certified characteristic roots of eq. (7)
-``margins``    exact delay margins along a ray, per Laplacian mode, and exact stable regions
+``margins``    exact delay margins along a ray or per Laplacian mode
 ``compare``    Theorem 1's certified bounds and regions beside the exact ones
 ``hierarchy``  sharper certificates as forms of :mod:`lessonlib.lmi`: ``Wirtinger(N)``
                (time-varying delays) and ``Legendre(N)`` (constant delays)

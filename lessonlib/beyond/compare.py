@@ -9,7 +9,6 @@ counterexample to the form that certified it (lesson 06).
 
 from __future__ import annotations
 
-import itertools
 import math
 from collections.abc import Iterable, Sequence
 from dataclasses import dataclass
@@ -22,8 +21,7 @@ from .. import _guard, lmi, theorem1
 from .._format import html_table, num, text_table
 from .._validate import as_system, integer, per_edge
 from ..system import MultiAgentSystem
-from ..verdict import Verdict
-from . import margins, roots
+from . import margins
 
 #: A bound counts as exceeding the exact limit when ``bound > exact * (1 + EXCEED_RTOL)``.
 _EXCEED_RTOL = 1e-6
@@ -228,54 +226,3 @@ def slice_regions(system: MultiAgentSystem, mu: ArrayLike, k1: int = 0, k2: int 
     on_rays = np.array([float(margins.delay_margin(system, ray(q))) for q in angles])
     return _SliceRegions(k1, k2, angles, on_rays, (radii * np.cos(fine), radii * np.sin(fine)),
                         certified, f"the exact boundary: the delay margin on {exact_rays} rays")
-
-
-@dataclass(frozen=True)
-class _BoxCheck:
-    """The least stable constant delays on a grid of the box ``0 <= tau_k <= taubar_k``.
-
-    A form certifying ``taubar`` claims every delay of the box, so one unstable grid point
-    refutes it. ``verdict`` is the deciding point's (the first unstable one, else a
-    marginal one, else the least stable).
-
-    Examples
-    --------
-    >>> _BoxCheck((0.1,), (0.1,), -0.5, 2, Verdict("stable", True)).verdict.holds
-    True
-    """
-
-    taubar: tuple[float, ...]
-    tau: tuple[float, ...]
-    abscissa: float
-    points: int
-    verdict: Verdict
-
-
-def worst_in_box(system: MultiAgentSystem, taubar: ArrayLike, points: int = 2) -> _BoxCheck:
-    """Return the least stable of ``points ** r`` constant delays on a grid of the box.
-
-    ``points = 2``: the ``2^r`` corners, where some delays are 0 and others at their bound
-    (where the paper's V_4 step is furthest from true, ``docs/errata.md`` E6).
-
-    Examples
-    --------
-    >>> import lessonlib as ll
-    >>> box = worst_in_box(ll.examples.repaired(), [0.1, 0.1, 0.1])
-    >>> box.verdict.status, box.points
-    ('stable', 2)
-    """
-    system = as_system(system)
-    tb = per_edge("taubar", taubar, system.r)
-    points = integer("points", points, minimum=2)
-    _guard.check(f"{points ** len(tb)} grid points of the box",
-                 points ** len(tb) * roots._roots_seconds(system, tb, 1)[0])
-    worst, deciding, rank = (tb, -math.inf), None, -1
-    for tau in itertools.product(*(np.linspace(0.0, t, points) for t in tb)):
-        found = roots.characteristic_roots(system, np.array(tau), 1)
-        order = {False: 2, None: 1, True: 0}[found.verdict.holds]
-        if found.abscissa > worst[1]:
-            worst = (np.array(tau), found.abscissa)
-        if order > rank or (order == rank == 0 and found.abscissa >= worst[1]):
-            deciding, rank = found.verdict, order
-    return _BoxCheck(tuple(map(float, tb)), tuple(map(float, worst[0])), float(worst[1]),
-                    points, deciding)

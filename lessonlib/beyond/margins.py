@@ -10,7 +10,6 @@ from __future__ import annotations
 import math
 from collections import namedtuple
 from fractions import Fraction
-from types import SimpleNamespace
 from typing import Any
 
 import numpy as np
@@ -20,7 +19,7 @@ from scipy.optimize import minimize_scalar
 
 from .. import _guard
 from .._format import cnum, num
-from .._validate import finite_scalar, integer, per_edge, real_array
+from .._validate import finite_scalar, per_edge
 from ..dde import LinearDDE
 from . import roots as rt
 
@@ -181,27 +180,6 @@ def _single(A0: np.ndarray, A1: np.ndarray) -> tuple[list[_Crossing], list[compl
                 rate, size = _rate(A0, A1[None], np.ones(1), tau0, omega)
                 out.append(_Crossing(float(omega), float(tau0), rate, _kind(rate, size)))
     return sorted(out, key=lambda c: c.tau0), limits
-
-
-def single_delay_crossings(A0: ArrayLike, A1: ArrayLike) -> list:
-    r"""Return every imaginary-axis root of ``det(s I - A0 - A1 e^{-s tau}) = 0`` over ``tau >= 0``.
-
-    Chen, Gu & Nett (1995); by ``tau0``, each with ``omega`` (real data: ``> 0``), ``tau0`` (a root
-    at ``tau0 + 2 pi j / |omega|``), ``rate = Re ds/dtau`` and ``kind``: "crosses", "touches"...
-
-    Examples
-    --------
-    >>> c = single_delay_crossings([[0.0]], [[-1.0]])[0]  # x' = -x(t - tau)
-    >>> round(c.omega, 12), round(c.tau0, 12), c.kind
-    (1.0, 1.570796326795, 'crosses')
-    """
-    A0, A1 = np.atleast_2d(np.asarray(A0)), np.atleast_2d(np.asarray(A1))
-    if A0.ndim != 2 or A0.shape != A1.shape or A0.shape[0] != A0.shape[1]:
-        raise ValueError(f"A0 and A1 must be square of one size; got {A0.shape} and {A1.shape}")
-    for name, M in (("A0", A0), ("A1", A1)):
-        if not (np.issubdtype(M.dtype, np.number) and np.all(np.isfinite(M))):
-            raise ValueError(f"{name} must be a finite numeric matrix")
-    return _single(A0, A1)[0]
 
 
 def _mode_seconds(system: rt._Dde) -> tuple[str, float]:
@@ -417,50 +395,3 @@ def delay_margin(system: rt._System, direction: ArrayLike | None = None, *,
         m = uniform_delay_margin(system)
         return DelayMargin(float(m) / unit, m.kind, m.omega, m.rate * unit, m.reason)
     return _along(system, d, unit, alpha_max)
-
-
-class _StableRegion(SimpleNamespace):
-    def __str__(self) -> str:
-        return (f"exact stable region in (tau_{self.k1 + 1}, tau_{self.k2 + 1}) on a "
-                f"{self.tau1.size} x {self.tau2.size} grid up to ({num(self.tau1.max())}, "
-                f"{num(self.tau2.max())}): {100 * self.fraction:.1f}% of points stable")
-
-
-def stable_region(system: rt._System, k1: int, k2: int, tau1: ArrayLike, tau2: ArrayLike,
-                  others: ArrayLike = 0.0) -> _StableRegion:
-    """Return the spectral abscissa of eq. (7) on the grid ``tau1 x tau2`` of edges ``k1, k2``.
-
-    ``k1``, ``k2``: 0-based, Procedure 1 order (as ``lmi.region``). The result has ``abscissa``
-    (``[j, i]`` at ``(tau1[i], tau2[j])``), ``tolerance``, ``stable``, ``marginal``, ``fraction``.
-
-    Examples
-    --------
-    >>> from lessonlib.dde import LinearDDE  # z' = -z(t - tau_1) - z(t - tau_2)
-    >>> R = stable_region(LinearDDE([[0.0]], [[[-1.0]], [[-1.0]]]), 0, 1, [0.5, 1], [0.5, 1])
-    >>> R.stable.tolist(), R.fraction
-    ([[True, True], [True, False]], 0.75)
-    """
-    system = rt._dde(system)
-    k1, k2 = (integer(name, k, 0, system.r - 1) for name, k in (("k1", k1), ("k2", k2)))
-    if k1 == k2:
-        raise ValueError(f"k1 and k2 must be two different edges; got {k1} twice")
-    grids = [np.atleast_1d(real_array(name, t)) for name, t in (("tau1", tau1), ("tau2", tau2))]
-    for name, t in zip(("tau1", "tau2"), grids, strict=True):
-        if t.ndim != 1 or t.size == 0 or np.any(t < 0):
-            raise ValueError(f"{name} must be a non-empty 1-D array of delays >= 0")
-    tau = per_edge("others", others, system.r)
-    tau[k1], tau[k2] = grids[0].max(), grids[1].max()
-    _, seconds, nbytes = rt._estimate(system, tau, 1)
-    _guard.check(f"stable_region on {grids[0].size * grids[1].size} grid points",
-                 seconds * grids[0].size * grids[1].size, nbytes)
-    out = np.empty((2, grids[1].size, grids[0].size))
-    for j, b in enumerate(grids[1]):
-        for i, a in enumerate(grids[0]):
-            tau[k1], tau[k2] = a, b
-            roots = rt._roots(system, tau, 1)
-            out[:, j, i] = roots.abscissa, roots.tolerance
-    stable = out[0] < -out[1]
-    return _StableRegion(k1=k1, k2=k2, tau1=grids[0], tau2=grids[1], others=tau, abscissa=out[0],
-                         tolerance=out[1], stable=stable, marginal=np.abs(out[0]) <= out[1],
-                         fraction=float(stable.mean()))
-

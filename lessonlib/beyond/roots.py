@@ -449,11 +449,6 @@ def _estimate(system: _Dde, tau: np.ndarray, k: int = 6) -> tuple[str, float, fl
             "argument-principle counts)"), seconds, nbytes + 8.0 * (len(_groups(tau)) + 2) * d * d
 
 
-def _roots_seconds(system: _System, delays: ArrayLike, k: int = 6) -> tuple[float, float]:
-    system = _dde(system)
-    return _estimate(system, per_edge("delays", delays, system.r), integer("k", k, minimum=1))[1:]
-
-
 def characteristic_roots(system: _System, delays: ArrayLike, k: int = 6) -> _CharacteristicRoots:
     r"""Return the ``k`` rightmost roots of eq. (7)'s ``det Delta(s) = 0``, certified.
 

@@ -6,6 +6,7 @@ the exact limit from the characteristic roots; benchmarks/soundness.py searches 
 
 import math
 
+import beyond_oracles
 import numpy as np
 import pytest
 
@@ -38,7 +39,7 @@ def test_lmi_bound_never_exceeds_exact_limit(variant, name, system, directions):
         for form, b in ray.bounds.items():
             assert 0 < b <= float(ray.exact) * (1 + compare._EXCEED_RTOL), (form, ray)
             # the LMI certifies the whole box [0, b d]: its corners must be stable too
-            box = compare.worst_in_box(system, b * np.array(ray.direction))
+            box = beyond_oracles.worst_in_box(system, b * np.array(ray.direction))
             assert box.verdict.holds, (form, box)
     assert table.counterexamples == []
 
@@ -78,13 +79,15 @@ def test_worst_in_box_finds_the_unstable_corner_and_says_marginal_on_the_boundar
     # stable for every delay, with both equal to a it is stable iff a < pi / 4
     system = MultiAgentSystem([[0.0]], [[1.0]], [[1.0]], graphs.path(2, directed=False))
     a = 1.05 * math.pi / 4
-    box = compare.worst_in_box(system, [a, a])
+    box = beyond_oracles.worst_in_box(system, [a, a])
     assert box.tau == (a, a) and box.verdict.holds is False
-    assert compare.worst_in_box(system, [0.95 * math.pi / 4] * 2, points=3).verdict.holds
-    assert compare.worst_in_box(system, [5.0, 0.0]).verdict.holds
-    assert compare.worst_in_box(system, [math.pi / 4] * 2).verdict.holds is None  # +-2i
+    assert beyond_oracles.worst_in_box(system, [0.95 * math.pi / 4] * 2, points=3).verdict.holds
+    assert beyond_oracles.worst_in_box(system, [5.0, 0.0]).verdict.holds
+    assert beyond_oracles.worst_in_box(system, [math.pi / 4] * 2).verdict.holds is None  # +-2i
     with pytest.raises(ValueError, match="points"):
-        compare.worst_in_box(system, [a, a], points=1)
+        beyond_oracles.worst_in_box(system, [a, a], points=1)
+    box = beyond_oracles.worst_in_box(examples.repaired(), [0.1, 0.1, 0.1])
+    assert (box.verdict.status, box.points) == ("stable", 2)
 
 
 def test_the_printed_lmi_certifies_a_box_that_holds_an_unstable_constant_delay():

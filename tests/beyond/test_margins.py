@@ -3,6 +3,7 @@
 import math
 import time
 
+import beyond_oracles
 import numpy as np
 import pytest
 from scipy.optimize import brentq
@@ -51,8 +52,9 @@ def test_margin_of_the_scalar_equation_is_pi_over_two():
               margins.delay_margin(scalar(1.0), method="sweep")):
         assert m == pytest.approx(math.pi / 2, rel=1e-12) and m.kind == "crosses"
         assert m.omega == pytest.approx(1.0, rel=1e-12) and m.rate > 0
-    c = margins.single_delay_crossings([[0.0]], [[-1.0]])
+    c = beyond_oracles.single_delay_crossings([[0.0]], [[-1.0]])
     assert len(c) == 1 and c[0].tau0 == pytest.approx(math.pi / 2, rel=1e-12)
+    assert c[0].omega == pytest.approx(1.0, rel=1e-12) and c[0].kind == "crosses"
 
 
 UNDIRECTED = {
@@ -217,7 +219,7 @@ def test_roots_that_approach_the_axis_as_the_delay_grows_are_no_crossing(name):
         m = margins.delay_margin(dde, method=method)
         assert math.isinf(m) and m.kind == "stable for every delay", (method, m)
     assert "omega -> 0" in margins.delay_margin(dde).reason
-    assert margins.single_delay_crossings(dde.A0, dde.Ak[0]) == []
+    assert beyond_oracles.single_delay_crossings(dde.A0, dde.Ak[0]) == []
     abscissae = [roots.spectral_abscissa(dde, tau) for tau in (1.0, 10.0, 50.0)]
     assert abscissae == sorted(abscissae) and abscissae[-1] < 0  # towards Re s = 0, from left
 
@@ -249,7 +251,7 @@ def test_a_root_that_touches_the_axis_and_turns_back_touches():
     for tau in (0.99 * tau0, 1.01 * tau0, tau0 + 0.5 * 2 * math.pi / omega):
         assert status(dde, tau) == "stable"
     assert status(dde, tau0) == "marginal (not decidable at this accuracy)"
-    [c] = margins.single_delay_crossings(dde.A0, dde.Ak[0])
+    [c] = beyond_oracles.single_delay_crossings(dde.A0, dde.Ak[0])
     assert c.kind == "touches" and c.tau0 == pytest.approx(tau0, rel=1e-7)
     # with a slightly stronger delayed term the double zero splits and the root crosses
     m = margins.delay_margin(LinearDDE(dde.A0, 1.01 * dde.Ak))
@@ -292,15 +294,15 @@ def test_the_uniform_margin_of_a_large_graph_is_cheap_and_exact():
 
 def test_a_large_grid_is_refused_by_its_estimate():
     with pytest.raises(TooLarge, match=r"stable_region on 250000 grid points"):
-        margins.stable_region(examples.repaired(), 0, 1, np.linspace(0, 0.5, 500),
-                              np.linspace(0, 0.5, 500))
+        beyond_oracles.stable_region(examples.repaired(), 0, 1, np.linspace(0, 0.5, 500),
+                                     np.linspace(0, 0.5, 500))
 
 
 # -------------------------------------------------------------- the stable region
 def test_stable_region_two_agents():
     # 1 <-> 2: z = x1 - x2 obeys z' = -z(t - tau_1) - z(t - tau_2)
     t = np.linspace(0.0, 1.2, 13)
-    R = margins.stable_region(integrators(graphs.path(2, directed=False)), 0, 1, t, t)
+    R = beyond_oracles.stable_region(integrators(graphs.path(2, directed=False)), 0, 1, t, t)
     assert R.abscissa.shape == (13, 13)
     assert np.array_equal(np.diag(R.stable), t < math.pi / 4)  # z' = -2 z(t - tau)
     assert R.stable[0].all() and R.stable[:, 0].all()  # z' = -z - z(t - tau): always stable
@@ -309,9 +311,11 @@ def test_stable_region_two_agents():
 
 
 def test_the_stable_region_marks_marginal_points():
-    R = margins.stable_region(LinearDDE([[0.0]], [[[-1.0]], [[-1.0]]]), 0, 1, [math.pi / 4],
-                              [math.pi / 4, 0.3])
+    two = LinearDDE([[0.0]], [[[-1.0]], [[-1.0]]])  # z' = -z(t - tau_1) - z(t - tau_2)
+    R = beyond_oracles.stable_region(two, 0, 1, [math.pi / 4], [math.pi / 4, 0.3])
     assert R.marginal[0, 0] and not R.stable[0, 0] and not R.marginal[1, 0]
+    R = beyond_oracles.stable_region(two, 0, 1, [0.5, 1], [0.5, 1])
+    assert R.stable.tolist() == [[True, True], [True, False]] and R.fraction == 0.75
 
 
 # ---------------------------------------------------------------------- bad input
@@ -332,16 +336,16 @@ def test_bad_input_raises_value_errors_naming_the_argument():
     with pytest.raises(ValueError, match="system must be"):
         margins.uniform_delay_margin(np.eye(2))
     with pytest.raises(ValueError, match="k1 and k2 must be two different edges"):
-        margins.stable_region(system, 1, 1, [0.1], [0.2])
+        beyond_oracles.stable_region(system, 1, 1, [0.1], [0.2])
     with pytest.raises(ValueError, match="k1 must be an integer"):
-        margins.stable_region(system, "a", 1, [0.1], [0.2])
+        beyond_oracles.stable_region(system, "a", 1, [0.1], [0.2])
     with pytest.raises(ValueError, match="k2 must be <= 2"):
-        margins.stable_region(system, 0, 3, [0.1], [0.2])
+        beyond_oracles.stable_region(system, 0, 3, [0.1], [0.2])
     with pytest.raises(ValueError, match="tau1"):
-        margins.stable_region(system, 0, 1, [-0.1], [0.2])
+        beyond_oracles.stable_region(system, 0, 1, [-0.1], [0.2])
     with pytest.raises(ValueError, match="others needs one value per edge"):
-        margins.stable_region(system, 0, 1, [0.1], [0.2], others=[0.1, 0.1])
+        beyond_oracles.stable_region(system, 0, 1, [0.1], [0.2], others=[0.1, 0.1])
     with pytest.raises(ValueError, match="A0 and A1 must be square of one size"):
-        margins.single_delay_crossings(np.eye(2), np.eye(3))
+        beyond_oracles.single_delay_crossings(np.eye(2), np.eye(3))
     with pytest.raises(ValueError, match="A0 must be a finite"):
-        margins.single_delay_crossings([[np.nan]], [[1.0]])
+        beyond_oracles.single_delay_crossings([[np.nan]], [[1.0]])

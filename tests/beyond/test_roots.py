@@ -2,6 +2,7 @@
 
 import math
 
+import beyond_oracles
 import numpy as np
 import pytest
 from scipy.optimize import linear_sum_assignment
@@ -239,7 +240,7 @@ def test_the_roots_of_a_large_network_are_refused_by_size_before_anything_is_bui
     with pytest.raises(TooLarge, match=r"398 relative states.*no_limits"):
         roots.characteristic_roots(s, 0.1, 1)
     assert "relative_system" not in s.__dict__ and "reduced_laplacians" not in s.__dict__
-    assert roots._roots_seconds(s, 0.1)[0] > 60
+    assert beyond_oracles.roots_seconds(s, 0.1)[0] > 60
 
 
 def test_very_large_delays_are_refused_by_their_estimate():
