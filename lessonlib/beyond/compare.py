@@ -1,10 +1,9 @@
 r"""How conservative is each LMI form? Its certified bounds beside the exact constant-delay limit.
 
-Theorem 1 (and every form beyond it) certifies every delay with ``0 <= tau_k(t) <=
-taubar_k``, constant delays included, so along a ray ``taubar = alpha d`` a sound form's
-largest certified scale (:func:`lessonlib.lmi.max_delay`) can never exceed the exact limit
-for constant delays (:func:`lessonlib.beyond.margins.delay_margin`); a bound above it is a
-counterexample to the form that certified it (lesson 06).
+Theorem 1 (and every form beyond it) certifies constant delays ``0 <= tau_k <= taubar_k`` too,
+so along a ray ``taubar = alpha d`` a sound form's largest certified scale (``lmi.max_delay``)
+never exceeds the exact constant-delay limit (:func:`lessonlib.beyond.margins.delay_margin`):
+a bound above it is a counterexample to the form that certified it (lesson 06).
 """
 
 from __future__ import annotations
@@ -49,13 +48,7 @@ def form_name(form: tuple[Any, str]) -> str:
 
 
 class _Ray(NamedTuple):
-    """One ray of a :class:`Comparison`: its direction, the exact limit, each form's bound.
-
-    Examples
-    --------
-    >>> _Ray((1.0,), margins.DelayMargin(2.0, "crosses"), {"sound/kron": 1.0}).bounds["sound/kron"]
-    1.0
-    """
+    """One ray of a :class:`_Comparison`: its direction, the exact limit, each form's bound."""
 
     direction: tuple[float, ...]
     exact: margins.DelayMargin
@@ -64,15 +57,7 @@ class _Ray(NamedTuple):
 
 @dataclass(frozen=True)
 class _Comparison:
-    """Each form's bound beside the exact limit, one :class:`Ray` per row (text and HTML).
-
-    Examples
-    --------
-    >>> ray = _Ray((1.0,), margins.DelayMargin(2.0, "crosses"), {"sound/kron": 3.0})
-    >>> table = _Comparison((ray,), (0.0,))
-    >>> table.counterexamples
-    [((1.0,), 'sound/kron')]
-    """
+    """Each form's bound beside the exact limit, one :class:`_Ray` per row (text and HTML)."""
 
     rays: tuple[_Ray, ...]
     mu: tuple[float, ...]
@@ -137,11 +122,10 @@ def compare(system: MultiAgentSystem, directions: Iterable[ArrayLike] | None = N
         margins._margin_seconds(system, d)[0] for d in dirs) + len(dirs) * sum(
         lmi._search_checks(100.0, tol) * lmi._check_seconds(system, lmi.as_form(v), s)[0]
         for v, s in pairs))
-    rays = []
-    for d in dirs:
-        bounds = {form_name((v, s)): lmi.max_delay(system, mu, d, v, s, tol) for v, s in pairs}
-        rays.append(_Ray(tuple(map(float, d)), margins.delay_margin(system, d), bounds))
-    return _Comparison(tuple(rays), tuple(map(float, per_edge("mu", mu, system.r))))
+    rays = [({form_name((v, s)): lmi.max_delay(system, mu, d, v, s, tol) for v, s in pairs}, d)
+            for d in dirs]  # every bound first, then the exact limits
+    return _Comparison(tuple(_Ray(tuple(map(float, d)), margins.delay_margin(system, d), b)
+                             for b, d in rays), tuple(map(float, per_edge("mu", mu, system.r))))
 
 
 @dataclass(frozen=True)
@@ -152,13 +136,6 @@ class _SliceRegions:
     ``exact_radii``: the exact limit on those same rays (to compare); ``exact``: the exact
     region's boundary ``(x, y)`` from ``len(exact[0])`` rays (to draw), found as ``method``
     says; ``k1``, ``k2`` the slice's 0-based edges, the other bounds 0.
-
-    Examples
-    --------
-    >>> q = np.linspace(0, np.pi / 2, 3)
-    >>> reg = _SliceRegions(0, 1, q, np.ones(3), (np.cos(q), np.sin(q)), {}, "3 rays")
-    >>> reg.method, reg.exact[0].round(3).tolist()
-    ('3 rays', [1.0, 0.707, 0.0])
     """
 
     k1: int
@@ -170,16 +147,7 @@ class _SliceRegions:
     method: str
 
     def area_ratio(self, name: str) -> float:
-        """Return a form's certified area over the exact area (polygons; nan if unbounded).
-
-        Examples
-        --------
-        >>> q = np.linspace(0, np.pi / 2, 3)
-        >>> half = lmi._Region(0, 1, q, [0.5] * 3, "sound/kron")
-        >>> slices = _SliceRegions(0, 1, q, np.ones(3), (np.cos(q), np.sin(q)), {"s": half}, "")
-        >>> slices.area_ratio("s")
-        0.25
-        """
+        """Return a form's certified area over the exact area (polygons; nan if unbounded)."""
         def area(r: np.ndarray) -> float:
             x, y = np.append(r * np.cos(self.angles), 0), np.append(r * np.sin(self.angles), 0)
             return 0.5 * abs(float(x @ np.roll(y, -1) - y @ np.roll(x, -1)))
@@ -194,9 +162,8 @@ def slice_regions(system: MultiAgentSystem, mu: ArrayLike, k1: int = 0, k2: int 
                   exact_rays: int = 64) -> _SliceRegions:
     """Return each form's certified region and the exact stable region in the slice ``(k1, k2)``.
 
-    The LMI forms are searched on ``n_rays`` rays; the exact boundary is the delay margin on
-    ``exact_rays`` rays (enough that refining changes nothing visible on the 3-agent
-    examples: 64 and 128 rays differ by under 1e-3 of the radius between neighbours).
+    The LMI forms are searched on ``n_rays`` rays, the exact boundary (the delay margin) on
+    ``exact_rays`` (64 and 128 differ by under 1e-3 of the radius on the 3-agent examples).
 
     Examples
     --------

@@ -11,9 +11,8 @@ method of Fridman & Shaked (2002) removes the product:
    ``W = K X`` (the descriptor term becomes
    ``He((e_z + eps e_z')^T (-Xbar e_z' + (I kron A X) e_z - sum_k (Lbar_k kron B W) e_h_k))``);
 3. a line search on ``eps`` and a bisection on the delay scale; ``K = W X^{-1}``;
-4. the gain is re-checked from scratch by :func:`lessonlib.lmi.max_delay` with the same
-   Legendre form (never below the design's own bound: the descriptor term with
-   ``P3 = eps P2`` restricts the analysis).
+4. the gain is re-checked from scratch by :func:`lessonlib.lmi.max_delay`, same Legendre form
+   (never below the design's bound: the descriptor term with ``P3 = eps P2`` restricts it).
 
 ``decay_rate = sigma`` adds ``Phi_N(0)`` of ``A0 -> A0 + sigma I``: the delay-free closed
 loop then decays at least like ``exp(-sigma t)``.
@@ -21,8 +20,6 @@ loop then decays at least like ``exp(-sigma t)``.
 
 from __future__ import annotations
 
-import importlib
-import importlib.util
 import math
 from collections.abc import Callable, Sequence
 from dataclasses import dataclass
@@ -45,9 +42,8 @@ _EPSILONS = (0.05, 0.1, 0.2, 0.4, 0.7, 1.0, 1.5, 2.5)
 class _Descriptor:
     """The synthesis LMIs (module docstring) as a form of :class:`lessonlib.lmi.Engine`.
 
-    ``eps`` is a cvxpy Parameter (one compilation for the whole line search); ``X`` and ``W``
-    hold the solver's last values. A yes is checked by numpy eigenvalues of the LMIs as cvxpy
-    evaluates them at the returned matrices: the gain's certificate comes from the re-check.
+    ``eps``: a cvxpy Parameter (one compilation for the line search); ``X``, ``W``: the
+    solver's last values. The gain's certificate comes from the re-check, not from here.
     """
 
     proven: ClassVar[bool] = True
@@ -106,39 +102,12 @@ class _Descriptor:
 
 @dataclass(frozen=True)
 class _DesignResult:
-    """A gain designed for delay and what it achieves.
+    """A gain ``K`` (``m x n``) designed for delay, its ``system`` and what it achieves.
 
-    Attributes
-    ----------
-    K : numpy.ndarray
-        The designed gain (``m x n``, lessonlib's sign convention).
-    system : MultiAgentSystem
-        The agents and graph with this gain.
-    certified : CertifiedBound
-        The largest ``alpha`` with ``taubar = alpha d`` certified for ``system`` by
-        :func:`lessonlib.lmi.max_delay` with ``form``, searched from scratch up to
-        ``2 alpha_max`` (``capped`` when reached).
-    design_bound : float
-        What the design LMI itself certified (at most ``certified``, up to ``tol``).
-    epsilon : float
-        The descriptor scalar of the best design.
-    decay_rate : float
-        The delay-free decay rate imposed.
-    form : Legendre
-        The form designed for and re-checked with.
-    structure : str
-        ``"kron"`` or ``"full"``.
-    direction : numpy.ndarray or None
-        The ray ``d`` (None: uniform).
-
-    Examples
-    --------
-    >>> from lessonlib import examples
-    >>> s = examples.repaired().system
-    >>> res = delay_gain(s.A, s.B, s.adjacency, order=0, decay_rate=0.4, epsilons=(0.5,),
-    ...                  tol=1e-2, alpha_max=1.0)
-    >>> res.epsilon, res.decay_rate, res.structure, res.direction is None
-    (0.5, 0.4, 'kron', True)
+    ``certified``: the largest ``alpha`` (``taubar = alpha d``) :func:`lessonlib.lmi.max_delay`
+    certifies for ``system`` with ``form``, searched from scratch up to ``2 alpha_max``;
+    ``design_bound``: what the design LMI itself certified (at most ``certified``, up to
+    ``tol``); ``epsilon``: the best descriptor scalar; ``direction``: ``d`` (None: uniform).
     """
 
     K: np.ndarray
@@ -152,28 +121,15 @@ class _DesignResult:
     direction: np.ndarray | None = None
 
     def exact(self) -> float:
-        """Return the exact constant-delay limit along the ray (:mod:`lessonlib.beyond.margins`).
+        """Return the exact constant-delay limit along the ray (:mod:`lessonlib.beyond.margins`)."""
+        from . import margins  # a ModuleNotFoundError names it where it is not installed
 
-        ``margins.uniform_delay_margin(system)`` for the uniform ray, else
-        ``margins.delay_margin(system, direction)``; a ``ModuleNotFoundError`` says so when
-        that module is not installed.
-        """
-        name = f"{__package__}.margins"
-        if importlib.util.find_spec(name) is None:
-            raise ModuleNotFoundError(f"DesignResult.exact needs {name} (the exact delay "
-                                      "margins), which this lessonlib does not have")
-        margins = importlib.import_module(name)
-        value = (margins.uniform_delay_margin(self.system) if self.direction is None
-                 else margins.delay_margin(self.system, self.direction))
-        return float(value[0] if isinstance(value, tuple) else value)
+        return float(margins.uniform_delay_margin(self.system) if self.direction is None
+                     else margins.delay_margin(self.system, self.direction))
 
 
 def _largest(ok: Callable[[float], bool], lo: float, tol: float, alpha_max: float) -> float:
-    """Return the largest ``alpha <= alpha_max`` with ``ok(alpha)``, given ``ok(lo)``.
-
-    Doubles from ``lo``, then bisects: the design LMIs certify an interval of scales, being
-    matrix-convex in the delay like ``Phi_N`` (``docs/hierarchy.md`` §3.4).
-    """
+    """Double from ``lo`` (``ok(lo)``), then bisect: ``ok`` holds on an interval (§3.4)."""
     hi = max(2 * lo, alpha_max / 64)
     while hi < alpha_max and ok(hi):
         lo, hi = hi, 2 * hi
@@ -191,14 +147,13 @@ def _line_search(engine: lmi.Engine, design: _Descriptor, eps: np.ndarray, d: np
                  tol: float, alpha_max: float) -> tuple[float, float, np.ndarray]:
     """Return the best scale, its ``eps`` and ``K = W X^{-1}``; each ``eps`` starts at the best."""
     best = (-1.0, math.nan)
+
+    def ok(alpha: float) -> bool:
+        return engine.check(alpha * d, 0.0).feasible
+
     for value in eps.tolist():
         design.eps.value = value
-
-        def ok(alpha: float) -> bool:
-            return engine.check(alpha * d, 0.0).feasible
-
-        start = max(best[0], 0.0)
-        if ok(start):
+        if ok(start := max(best[0], 0.0)):
             best = max(best, (_largest(ok, start, tol, alpha_max), value))
     if best[0] < 0:
         raise ValueError(f"no gain found: the design LMIs are infeasible at taubar = 0 for "
@@ -275,6 +230,8 @@ def delay_gain(A: ArrayLike, B: ArrayLike, adjacency: ArrayLike, mu: ArrayLike =
     ...                  tol=1e-2, alpha_max=1.0)
     >>> res.K.shape, res.form.name, bool(res.design_bound <= res.certified + 1e-2)
     ((1, 2), 'legendre N=0', True)
+    >>> res.epsilon, res.decay_rate, res.structure, res.direction is None
+    (0.5, 0.4, 'kron', True)
     >>> bool(res.certified > lmi.max_delay(s, 0.0, variant=res.form, tol=1e-2))
     True
     """
@@ -286,8 +243,7 @@ def delay_gain(A: ArrayLike, B: ArrayLike, adjacency: ArrayLike, mu: ArrayLike =
     d = np.ones(r) if direction is None else per_edge("direction", direction, r)
     if not d.any():
         raise ValueError("direction must have a positive entry")
-    sigma = finite_scalar("decay_rate", decay_rate)
-    eps = real_array("epsilons", epsilons, ndim=1)
+    sigma, eps = finite_scalar("decay_rate", decay_rate), real_array("epsilons", epsilons, ndim=1)
     if sigma < 0 or not eps.size or np.any(eps <= 0):
         raise ValueError(f"decay_rate must be >= 0 and epsilons a non-empty sequence of "
                          f"numbers > 0; got {decay_rate!r} and {epsilons!r}")

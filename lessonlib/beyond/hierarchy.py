@@ -15,13 +15,9 @@ form                what a yes certifies, and the LMIs
                     the papers), ``"box"``: every constant delay in ``[0, taubar]``
 ==================  ======================================================================
 
-A form is what :mod:`lessonlib.lmi` solves: ``lmi.check(system, taubar, 0.0, Legendre(2),
-"full")``, ``lmi.max_delay(system, 0.0, variant=Wirtinger(1))``, ``lmi.region``. The
-structures are Theorem 1's (section 1): ``"kron"`` makes every ``n x n`` block of a Lyapunov
-matrix ``I_{N-1} kron X_ij``, ``"full"`` leaves it free. Each form writes its LMIs once, as
-arithmetic on the embedded matrices and the bounds: cvxpy evaluates it on its Variables and
-Parameters for the solver, numpy on the returned matrices for the check (the kron embedding
-is written twice, a permutation for cvxpy and explicit blocks for numpy).
+A form is what :mod:`lessonlib.lmi` solves (``lmi.check(system, taubar, 0.0, Legendre(2))``),
+in Theorem 1's structures (section 1: ``"kron"``, blocks ``I_{N-1} kron X_ij``, or ``"full"``).
+Each form writes its LMIs once, evaluated by cvxpy for the solver and by numpy for the check.
 """
 
 from __future__ import annotations
@@ -43,14 +39,9 @@ from .._validate import as_system, finite_scalar, integer, per_edge
 from ..lmi import Model, _CertifiedBound
 from ..system import MultiAgentSystem
 
-#: What a Bessel-Legendre certificate proves (module docstring).
-_CERTIFY = ("segment", "point", "box")
-#: Highest Bessel-Legendre order (each order adds ``r d`` to the LMI's side).
-_MAX_ORDER = 12
-#: ``sizes`` lists at most this many corner LMIs: that many is far above any limit already.
-_LISTED = 2 ** 20
-#: Weights of omega_0 (Jensen) and omega_1 (Wirtinger) in the inequality of section 2.2.
-_WEIGHTS = (1.0, 3.0)
+#: What a Bessel-Legendre certificate proves; its highest order (each adds ``r d`` to the
+#: side); the most corner LMIs ``sizes`` lists; omega_0's and omega_1's weights (section 2.2).
+_CERTIFY, _MAX_ORDER, _LISTED, _WEIGHTS = ("segment", "point", "box"), 12, 2 ** 20, (1.0, 3.0)
 
 
 def _sym(m: int) -> int:
@@ -74,8 +65,7 @@ def _variable(name: str, blocks: int, system: MultiAgentSystem, structure: str,
               symmetric: bool = True) -> tuple[cp.Variable, cp.Expression]:
     """Return a matrix on ``blocks`` signals and its embedding of side ``blocks d`` (section 1).
 
-    Kron: ``T^T (I_{N-1} kron X) T``, ``T`` reordering (signal, agent, state) to (agent,
-    signal, state).
+    Kron: ``T^T (I_{N-1} kron X) T``, ``T``: (signal, agent, state) to (agent, signal, state).
     """
     copies, n = system.N - 1, system.n
     side = blocks * (n if structure == "kron" else copies * n)
@@ -92,14 +82,11 @@ def _embed(X: ArrayLike, blocks: int, system: MultiAgentSystem, structure: str) 
     X = np.asarray(X, dtype=float)
     if structure != "kron":
         return X
-    copies, n = system.N - 1, system.n
-    d = copies * n
+    copies, n, d = system.N - 1, system.n, (system.N - 1) * system.n
     out = np.zeros((blocks * d, blocks * d))
-    for a in range(copies):
-        for i in range(blocks):
-            for j in range(blocks):
-                out[i * d + a * n:i * d + (a + 1) * n, j * d + a * n:j * d + (a + 1) * n] = \
-                    X[i * n:(i + 1) * n, j * n:(j + 1) * n]
+    for a, i, j in itertools.product(range(copies), range(blocks), range(blocks)):
+        out[i * d + a * n:i * d + (a + 1) * n, j * d + a * n:j * d + (a + 1) * n] = \
+            X[i * n:(i + 1) * n, j * n:(j + 1) * n]
     return out
 
 
@@ -108,13 +95,11 @@ def _embed(X: ArrayLike, blocks: int, system: MultiAgentSystem, structure: str) 
 class Wirtinger:
     r"""Time-varying delays with reciprocal convexity, order 0 (Jensen) or 1 (Wirtinger).
 
-    The functional of ``docs/hierarchy.md`` section 2.1 (Seuret & Gouaisbaut 2013) with one
-    set of matrices per edge; each ``h_k int z'^T R_k z'`` is split at ``t - tau_k(t)``,
-    bounded piece by piece (Wirtinger, or Jensen at order 0) and recombined by the
-    reciprocally convex combination (Park, Ko & Jeong 2011) with
-    ``Y_k = [[Rt_k, X_k], [X_k^T, Rt_k]] > 0``, ``Rt_k = diag(R_k, 3 R_k)``. ``Phi(tau)`` of
-    section 2.2 is affine in ``tau(t)``: it is imposed at the ``2^r`` corners of the box
-    (section 2.3; one LMI at order 0). A certificate holds ``P, Q_k, S_k, R_k`` and ``Y_k``.
+    The functional of ``docs/hierarchy.md`` section 2.1 (Seuret & Gouaisbaut 2013), matrices per
+    edge; each ``h_k int z'^T R_k z'`` is split at ``t - tau_k(t)``, bounded piece by piece and
+    recombined (Park, Ko & Jeong 2011) with ``Y_k = [[Rt_k, X_k], [X_k^T, Rt_k]] > 0``, ``Rt_k
+    = diag(R_k, 3 R_k)``. ``Phi(tau)`` (section 2.2) is affine in ``tau(t)``: imposed at the
+    ``2^r`` corners (section 2.3; one LMI at order 0). A certificate: ``P, Q_k, S_k, R_k, Y_k``.
 
     Examples
     --------
@@ -207,9 +192,7 @@ class Wirtinger:
 
     def verify(self, system: MultiAgentSystem, matrices: Mapping[str, ArrayLike],
                taubar: ArrayLike, mu: ArrayLike, structure: str = "kron") -> Verification:
-        """Check a certificate with numpy: the matrices and ``Y_k`` > 0, every corner < 0.
-
-        ``Y_k`` is rebuilt from ``R_k`` and its off-diagonal block ``X_k``.
+        """Check a certificate with numpy: matrices, ``Y_k`` (of ``R_k``, ``X_k``) > 0, corners < 0.
 
         Examples
         --------
@@ -224,8 +207,8 @@ class Wirtinger:
         positive = [np.asarray(matrices[name], dtype=float) for name in
                     ["P", *(f"{L}{k + 1}" for L in "QSR" for k in range(r))]]
         for k in range(r):
-            for L in "QSR":
-                M[f"{L}{k + 1}"] = _embed(matrices[f"{L}{k + 1}"], 1, system, structure)
+            M |= {f"{L}{k + 1}": _embed(matrices[f"{L}{k + 1}"], 1, system, structure)
+                  for L in "QSR"}
             Y = np.asarray(matrices[f"Y{k + 1}"], dtype=float)
             X = Y[:len(Y) // 2, len(Y) // 2:]
             Rt = np.kron(np.diag(_WEIGHTS[:N + 1]), np.asarray(matrices[f"R{k + 1}"]))
@@ -238,10 +221,10 @@ class Wirtinger:
 # ------------------------------------------------------------------------ Bessel-Legendre
 def _bessel_legendre(M: Mapping[str, Any], F: np.ndarray, e: Callable[..., np.ndarray],
                      r: int, N: int, first: int) -> tuple[Any, list[Any], list[Any]]:
-    """``Phi_N(0)`` and the coefficients of ``h_k`` and ``h_k^2`` in ``Phi_N(h)`` (section 3.3).
+    """``Phi_N(0)`` and the coefficients of ``h_k``, ``h_k^2`` in ``Phi_N(h)`` (section 3.3).
 
-    ``xi`` holds ``z(t)`` in block 0, ``z(t - h_k)`` in block ``first + k`` and ``chi_{k,i}``
-    in block ``first + r + k N + i``; ``F xi = z'(t)``. Shared with :mod:`.design`.
+    Blocks of ``xi``: ``z(t)`` 0, ``z(t - h_k)`` ``first + k``, ``chi_{k,i}`` ``first + r + k N
+    + i``; ``F xi = z'(t)``. Shared with :mod:`.design`.
     """
     d = F.shape[0]
     z, zh = e(0), [e(first + k) for k in range(r)]
@@ -383,12 +366,10 @@ def climb(system: MultiAgentSystem, form: Legendre, direction: ArrayLike | None 
           ) -> _CertifiedBound:
     """Return what ``lmi.max_delay(system, 0.0, direction, form, ...)`` bisects, faster.
 
-    The certified sets are nested in the order (``docs/hierarchy.md`` §3.4), so the bound of
-    order ``N - 1`` is certified by order ``N``. Order 0 (the cheapest LMI) is bisected by
-    :func:`lessonlib.lmi.max_delay`; each order above probes its predecessor's bound plus
-    ``s, 3s, 7s, ...`` until a probe fails and bisects that last step (``s``: a sixteenth
-    of order 0's bound, then ``tol``). A bound no probe improved rests on the order below's
-    verified certificate and the nesting.
+    The certified sets are nested in the order (``docs/hierarchy.md`` §3.4): order 0 is bisected
+    by :func:`lessonlib.lmi.max_delay`; each order above probes its predecessor's bound plus
+    ``s, 3s, 7s, ...`` (``s``: a sixteenth of order 0's bound, then ``tol``) and bisects the
+    step that failed. A bound no probe improved rests on the order below's certificate.
 
     Examples
     --------
@@ -446,14 +427,9 @@ def bessel_legendre_bounds(derivative: Callable[[np.ndarray], ArrayLike], h: flo
     Parameters
     ----------
     derivative : callable
-        ``x'(u)`` for an array of ``u`` in ``[-h, 0]``: one value per ``u``, or shape
-        ``(len(u), m)``.
-    h : float
-        The window, ``> 0``.
-    N : int
-        The highest order, ``>= 0``.
-    nodes : int
-        Quadrature points.
+        ``x'(u)`` for an array of ``u`` in ``[-h, 0]``: one value per ``u``, or ``(len(u), m)``.
+    h, N, nodes : float, int, int
+        The window ``> 0``, the highest order ``>= 0`` and the quadrature points.
 
     Returns
     -------
@@ -466,8 +442,7 @@ def bessel_legendre_bounds(derivative: Callable[[np.ndarray], ArrayLike], h: flo
     >>> round(integral, 12), [round(float(b), 12) for b in bounds]
     (0.333333333333, [0.0, 0.333333333333, 0.333333333333])
     """
-    N = integer("N", N, minimum=0)
-    h = finite_scalar("h", h, minimum=0.0)
+    N, h = integer("N", N, minimum=0), finite_scalar("h", h, minimum=0.0)
     s, weights = npleg.leggauss(integer("nodes", nodes, minimum=1))
     values = np.asarray(derivative((s - 1.0) * h / 2.0), dtype=float).reshape(len(s), -1)
     w = weights * h / 2.0

@@ -121,3 +121,12 @@ def test_slice_regions_certified_inside_the_exact_region():
         tau = np.array([x[q], 0.0, y[q]])
         assert roots.spectral_abscissa(examples.repaired(), 0.99 * tau) < 0
         assert roots.spectral_abscissa(examples.repaired(), 1.01 * tau) > 0
+
+
+def test_a_table_lists_the_bounds_above_the_exact_limit_and_a_slice_its_area_ratio():
+    ray = compare._Ray((1.0,), margins.DelayMargin(2.0, "crosses"), {"sound/kron": 3.0})
+    assert compare._Comparison((ray,), (0.0,)).counterexamples == [((1.0,), "sound/kron")]
+    q = np.linspace(0, np.pi / 2, 3)
+    half = lmi._Region(0, 1, q, [0.5] * 3, "sound/kron")
+    slices = compare._SliceRegions(0, 1, q, np.ones(3), (np.cos(q), np.sin(q)), {"s": half}, "")
+    assert slices.area_ratio("s") == 0.25
