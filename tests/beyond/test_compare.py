@@ -6,6 +6,7 @@ the exact limit from the characteristic roots; benchmarks/soundness.py searches 
 
 import math
 
+import beyond_oracles
 import numpy as np
 import pytest
 
@@ -38,7 +39,7 @@ def test_lmi_bound_never_exceeds_exact_limit(variant, name, system, directions):
         for form, b in ray.bounds.items():
             assert 0 < b <= float(ray.exact) * (1 + compare._EXCEED_RTOL), (form, ray)
             # the LMI certifies the whole box [0, b d]: its corners must be stable too
-            box = compare.worst_in_box(system, b * np.array(ray.direction))
+            box = beyond_oracles.worst_in_box(system, b * np.array(ray.direction))
             assert box.verdict.holds, (form, box)
     assert table.counterexamples == []
 
@@ -78,13 +79,15 @@ def test_worst_in_box_finds_the_unstable_corner_and_says_marginal_on_the_boundar
     # stable for every delay, with both equal to a it is stable iff a < pi / 4
     system = MultiAgentSystem([[0.0]], [[1.0]], [[1.0]], graphs.path(2, directed=False))
     a = 1.05 * math.pi / 4
-    box = compare.worst_in_box(system, [a, a])
+    box = beyond_oracles.worst_in_box(system, [a, a])
     assert box.tau == (a, a) and box.verdict.holds is False
-    assert compare.worst_in_box(system, [0.95 * math.pi / 4] * 2, points=3).verdict.holds
-    assert compare.worst_in_box(system, [5.0, 0.0]).verdict.holds
-    assert compare.worst_in_box(system, [math.pi / 4] * 2).verdict.holds is None  # +-2i
+    assert beyond_oracles.worst_in_box(system, [0.95 * math.pi / 4] * 2, points=3).verdict.holds
+    assert beyond_oracles.worst_in_box(system, [5.0, 0.0]).verdict.holds
+    assert beyond_oracles.worst_in_box(system, [math.pi / 4] * 2).verdict.holds is None  # +-2i
     with pytest.raises(ValueError, match="points"):
-        compare.worst_in_box(system, [a, a], points=1)
+        beyond_oracles.worst_in_box(system, [a, a], points=1)
+    box = beyond_oracles.worst_in_box(examples.repaired(), [0.1, 0.1, 0.1])
+    assert (box.verdict.status, box.points) == ("stable", 2)
 
 
 def test_the_printed_lmi_certifies_a_box_that_holds_an_unstable_constant_delay():
@@ -118,3 +121,12 @@ def test_slice_regions_certified_inside_the_exact_region():
         tau = np.array([x[q], 0.0, y[q]])
         assert roots.spectral_abscissa(examples.repaired(), 0.99 * tau) < 0
         assert roots.spectral_abscissa(examples.repaired(), 1.01 * tau) > 0
+
+
+def test_a_table_lists_the_bounds_above_the_exact_limit_and_a_slice_its_area_ratio():
+    ray = compare._Ray((1.0,), margins.DelayMargin(2.0, "crosses"), {"sound/kron": 3.0})
+    assert compare._Comparison((ray,), (0.0,)).counterexamples == [((1.0,), "sound/kron")]
+    q = np.linspace(0, np.pi / 2, 3)
+    half = lmi._Region(0, 1, q, [0.5] * 3, "sound/kron")
+    slices = compare._SliceRegions(0, 1, q, np.ones(3), (np.cos(q), np.sin(q)), {"s": half}, "")
+    assert slices.area_ratio("s") == 0.25
