@@ -21,12 +21,10 @@ from pathlib import Path
 os.environ.setdefault("OPENBLAS_NUM_THREADS", "1")
 sys.path.insert(0, str(Path(__file__).resolve().parents[1] / "tests"))  # beyond_oracles
 
-import beyond_oracles as oracles
+import beyond_oracles as box_oracles
 import numpy as np
+import oracles  # tests/oracles.py: the delay profiles only tests use
 from _child import in_child  # benchmarks/ is on sys.path when run
-
-sys.path.insert(0, str(Path(__file__).resolve().parents[1] / "tests"))
-import oracles  # (tests/oracles.py: the delay profiles only tests use)
 
 import lessonlib as ll
 from lessonlib import _guard, examples, graphs, lmi, simulation
@@ -110,7 +108,7 @@ def families() -> list[tuple]:
         ("compare.slice_regions sound/kron", "repaired, rays", lambda k: lambda:
          compare.slice_regions(s, 0.5, n_rays=int(k), forms=[("sound", "kron")]), 2, 2000,
          True, "a search", ("compiling", "the exact region")),
-        ("oracles.worst_in_box", "repaired, points", lambda p: lambda: oracles.worst_in_box(
+        ("box_oracles.worst_in_box", "repaired, points", lambda p: lambda: box_oracles.worst_in_box(
             s, [0.2] * 3, int(p)), 2, 200, True, "grid points", ()),
         ("roots.characteristic_roots", "ring N, tau 0.1", lambda N: lambda:
          roots.characteristic_roots(ring(N), 0.1, 1), 3, 2000, True, "characteristic roots",
@@ -119,7 +117,8 @@ def families() -> list[tuple]:
             ring(N)), 3, 20000, True, "uniform delay margin", ()),
         ("margins.delay_margin ray", "ring N", lambda N: lambda: margins.delay_margin(
             ring(N), lg(1, 2, int(N))), 3, 2000, True, "delay_margin along", ()),
-        ("oracles.stable_region", "repaired, n x n", lambda n: lambda: oracles.stable_region(
+        ("box_oracles.stable_region", "repaired, n x n",
+         lambda n: lambda: box_oracles.stable_region(
             s, 0, 1, lg(0, .5, int(n)), lg(0, .5, int(n))), 2, 400, True, "stable_region",
          ("a collocation",)),
         ("simulation.simulate", "repaired, t_end", lambda T: lambda: simulation.simulate(

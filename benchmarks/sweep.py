@@ -46,12 +46,10 @@ os.environ.setdefault("OMP_NUM_THREADS", "1")
 os.environ.setdefault("MPLBACKEND", "Agg")
 sys.path.insert(0, str(Path(__file__).resolve().parents[1] / "tests"))  # beyond_oracles
 
-import beyond_oracles as oracles
+import beyond_oracles as box_oracles
 import numpy as np
+import oracles  # tests/oracles.py: the delay profiles only tests use
 from _child import CRASHED, MEMORY, TIMEOUT, in_child  # benchmarks/ is on sys.path when run
-
-sys.path.insert(0, str(Path(__file__).resolve().parents[1] / "tests"))
-import oracles  # (tests/oracles.py: the delay profiles only tests use)
 
 import lessonlib as ll
 from lessonlib import (
@@ -232,11 +230,11 @@ def _example_cases() -> None:
         "margins.delay_margin": (lambda s: float(margins.delay_margin(s))),
         "margins.delay_margin(ray)": (lambda s: float(margins.delay_margin(s, [1, 0.5, 0.2]))),
         "margins.uniform_delay_margin": (lambda s: float(margins.uniform_delay_margin(s))),
-        "oracles.stable_region": (
-            lambda s: oracles.stable_region(s, 0, 1, [0, 0.1], [0, 0.1]).abscissa),
+        "box_oracles.stable_region": (
+            lambda s: box_oracles.stable_region(s, 0, 1, [0, 0.1], [0, 0.1]).abscissa),
         "compare.compare": (lambda s: compare.compare(
             s, forms=[("sound", "kron")], tol=0.05).rays[0].bounds),
-        "oracles.worst_in_box": (lambda s: oracles.worst_in_box(s, [0.1] * 3).abscissa),
+        "box_oracles.worst_in_box": (lambda s: box_oracles.worst_in_box(s, [0.1] * 3).abscissa),
         "compare.slice_regions": (lambda s: compare.slice_regions(
             s, MU, n_rays=2, forms=[("sound", "kron")], tol=0.05, exact_rays=4).exact_radii),
         "plotting.graph_figure": (lambda s: plotting.graph_figure(s).alt_text),
@@ -981,7 +979,7 @@ def _margin_cases() -> None:
          lambda m: (m.kind in (CAPPED, NEVER) and (m.kind != CAPPED or
                                                                    float(m) <= 5.0 + 1e-9))
          or repr(m))
-    st = oracles.stable_region
+    st = box_oracles.stable_region
     bad("stable_region(tau1 NaN)", lambda: st(s, 0, 1, [np.nan], [0.1]), "tau1")
     bad("stable_region(tau1 empty)", lambda: st(s, 0, 1, [], [0.1]), "tau1")
     bad("stable_region(tau2 negative)", lambda: st(s, 0, 1, [0.1], [-0.1]), "tau2")
@@ -1031,16 +1029,16 @@ def _compare_cases() -> None:
         paper_sys(), forms=[("sound", "kron")], tol=1e-2).rays[0],
         lambda r: (float(r.exact) == 0 and all(b == 0 for b in r.bounds.values())) or repr(r))
     for p in (1, 2.5, "a", 0):
-        bad(f"worst_in_box(points {p!r})", lambda p=p: oracles.worst_in_box(s, [0.1] * 3, p),
+        bad(f"worst_in_box(points {p!r})", lambda p=p: box_oracles.worst_in_box(s, [0.1] * 3, p),
             "points")
-    size("worst_in_box(points 1e308)", lambda: oracles.worst_in_box(s, [0.1] * 3, 1e308),
+    size("worst_in_box(points 1e308)", lambda: box_oracles.worst_in_box(s, [0.1] * 3, 1e308),
          names=("points",))
-    bad("worst_in_box(taubar NaN)", lambda: oracles.worst_in_box(s, [np.nan] * 3), "taubar")
-    bad("worst_in_box(taubar length)", lambda: oracles.worst_in_box(s, [0.1] * 2), "taubar")
-    bad("worst_in_box(system None)", lambda: oracles.worst_in_box(None, [0.1] * 3), "system")
-    good("worst_in_box(beyond the margin) unstable", lambda: oracles.worst_in_box(s, 0.6),
+    bad("worst_in_box(taubar NaN)", lambda: box_oracles.worst_in_box(s, [np.nan] * 3), "taubar")
+    bad("worst_in_box(taubar length)", lambda: box_oracles.worst_in_box(s, [0.1] * 2), "taubar")
+    bad("worst_in_box(system None)", lambda: box_oracles.worst_in_box(None, [0.1] * 3), "system")
+    good("worst_in_box(beyond the margin) unstable", lambda: box_oracles.worst_in_box(s, 0.6),
          lambda b: b.verdict.holds is False)
-    good("worst_in_box(taubar 0)", lambda: oracles.worst_in_box(s, 0.0),
+    good("worst_in_box(taubar 0)", lambda: box_oracles.worst_in_box(s, 0.0),
          lambda b: b.verdict.holds is True)
     sr = compare.slice_regions
     for n in (1, 0, 2.5, "a"):
@@ -1164,10 +1162,10 @@ def _size_cases() -> None:
          lambda: lmi.check(ring(10), 0.1, 0.0, Legendre(12)).feasible)
     size("climb(ring N = 12, Legendre(3))", lambda: hierarchy.climb(ring(12), Legendre(3)))
     size("hypotheses.report(ring N = 400)", lambda: hypotheses.report(ring(400)))
-    size("worst_in_box(points = 10)", lambda: oracles.worst_in_box(sys3(), [0.2] * 3, 10))
-    size("worst_in_box(points = 40)", lambda: oracles.worst_in_box(sys3(), [0.2] * 3, 40))
+    size("worst_in_box(points = 10)", lambda: box_oracles.worst_in_box(sys3(), [0.2] * 3, 10))
+    size("worst_in_box(points = 40)", lambda: box_oracles.worst_in_box(sys3(), [0.2] * 3, 40))
     size("stable_region(200 x 200 grid)",
-         lambda: oracles.stable_region(sys3(), 0, 1, np.linspace(0, 0.5, 200),
+         lambda: box_oracles.stable_region(sys3(), 0, 1, np.linspace(0, 0.5, 200),
                                        np.linspace(0, 0.5, 200)))
     size("compare(ring N = 15, every form)", lambda: compare.compare(ring(15), mu=mu))
     size("slice_regions(n_rays = 64)", lambda: compare.slice_regions(sys3(), mu, n_rays=64))
