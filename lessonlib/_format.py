@@ -15,10 +15,8 @@ MATRIX_NOISE = 1e-12
 def num(x: float, digits: int = 4) -> str:
     """Format a real number with ``digits`` significant digits (``-0`` printed as ``0``).
 
-    Only an exact zero prints as ``0``: a tiny number keeps its sign and size
-    (``num(-7.45e-9) == "-7.45e-09"``), because the sign of a spectral abscissa or of an
-    LMI margin is the answer. Displays that want rounding noise hidden (a matrix) decide
-    what is noise relative to their own scale (:func:`matrix`).
+    Only an exact zero prints as ``0``: ``num(-7.45e-9) == "-7.45e-09"`` (the sign of an
+    abscissa or an LMI margin is the answer); :func:`matrix` hides noise at its own scale.
     """
     x = float(x)
     if x == 0:
@@ -39,10 +37,8 @@ def cnum(z: complex, digits: int = 4) -> str:
 def cnums(values: Iterable[complex], digits: int = 4) -> str:
     """Format several (possibly complex) numbers, conjugate pairs as ``a ± bj``.
 
-    A real or imaginary part smaller than :data:`MATRIX_NOISE` times the largest modulus in
-    the list prints as ``0``: computed eigenvalues carry errors of about 1e-16 of that
-    scale, so such a part has no meaningful sign (the zero eigenvalue of a Laplacian comes
-    out as +-2e-16). Every larger part keeps its sign and size, as in :func:`num`.
+    A part below :data:`MATRIX_NOISE` times the largest modulus prints as ``0`` (rounding:
+    a Laplacian's zero eigenvalue comes out as +-2e-16); larger ones keep sign and size.
 
     Examples
     --------
@@ -109,11 +105,7 @@ def max_real(values: np.ndarray) -> float:
 
 
 def matrix(M: np.ndarray, digits: int = 3) -> str:
-    """Format a real matrix as aligned text rows (numbers via :func:`num`).
-
-    Entries smaller than :data:`MATRIX_NOISE` times the largest entry are printed as ``0``
-    (rounding noise of the matrix's own scale); every other entry keeps its sign.
-    """
+    """Format a real matrix as aligned rows; entries below :data:`MATRIX_NOISE` of the max: 0."""
     M = np.atleast_2d(np.asarray(M, dtype=float))
     finite = np.abs(M[np.isfinite(M)])
     noise = MATRIX_NOISE * float(finite.max()) if finite.size else 0.0

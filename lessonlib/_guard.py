@@ -12,10 +12,8 @@ import threading
 from collections.abc import Iterator
 from contextlib import contextmanager
 
-#: Estimated seconds above which a computation is refused.
-LIMIT_SECONDS = 60.0
-#: Estimated bytes above which a computation is refused.
-LIMIT_BYTES = 2e9
+#: Estimated seconds and bytes above which a computation is refused.
+LIMIT_SECONDS, LIMIT_BYTES = 60.0, 2e9
 #: Rough speed of this kind of dense linear algebra on a laptop core (floating point per s).
 FLOPS = 2e9
 

@@ -48,11 +48,7 @@ def finite_scalar(name: str, value: Any, minimum: float | None = None) -> float:
 
 def integer(name: str, value: Any, minimum: int | None = None,
             maximum: int | None = None) -> int:
-    """Return ``value`` as an ``int`` (an integral float such as ``3.0`` too), else raise.
-
-    ``2.5``, a string, a bool or NaN are refused rather than truncated; the bounds are
-    inclusive.
-    """
+    """Return ``value`` as an ``int`` (``3.0`` too; not ``2.5``, a bool, NaN), within bounds."""
     if isinstance(value, (bool, np.bool_)):
         raise ValueError(f"{name} must be an integer; got the bool {value!r}")
     if isinstance(value, (int, np.integer)):

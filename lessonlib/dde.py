@@ -1,11 +1,8 @@
 """Linear delay-differential equations with discrete delays.
 
-``x'(t) = A0 x(t) + sum_k A_k x(t - tau_k(t))`` is the shape of both systems of the paper:
-the global dynamics, eq. (6), with ``A0 = I_N kron A`` and
-``A_k = -(L_k kron BK)``, and the relative-state system of Lemma 1, eq. (7), with
-``A0 = I_{N-1} kron A`` and ``A_k = -(Lbar_k kron BK)``. The spectrum and simulation
-modules work on this object, so they also accept plain test equations such as
-``x' = -x(t - 1)``.
+``x'(t) = A0 x(t) + sum_k A_k x(t - tau_k(t))``: eq. (6) with ``A0 = I_N kron A``, ``A_k =
+-(L_k kron BK)``, and Lemma 1's eq. (7) with ``A0 = I_{N-1} kron A``, ``A_k = -(Lbar_k kron
+BK)``. The spectrum and simulation modules take it, so also test equations like ``x' = -x(t - 1)``.
 """
 
 from __future__ import annotations

@@ -90,9 +90,9 @@ def paper_alternative() -> Example:
 def lqr_consensus_gain(A: np.ndarray, B: np.ndarray, lambda_min: float) -> np.ndarray:
     """Return ``K = K_lqr / (2 lambda_min)``, ``K_lqr = lqr(A, B, I, I)`` (python-control).
 
-    LQR's gain margin ``[1/2, inf)`` makes ``A - lambda K_lqr B / (2 lambda_min)`` Hurwitz for
-    every real ``lambda >= lambda_min``, with the Riccati solution as a common Lyapunov matrix:
-    ``(A - g B K_lqr)^T X + X (A - g B K_lqr) = -I - (2g - 1) X B B^T X`` for ``g >= 1/2``.
+    LQR's gain margin ``[1/2, inf)`` makes every ``A - lambda B K``, real ``lambda >=
+    lambda_min``, Hurwitz with the Riccati ``X`` a common Lyapunov matrix (``g >= 1/2``):
+    ``(A - g B K_lqr)^T X + X (A - g B K_lqr) = -I - (2g - 1) X B B^T X``.
 
     Examples
     --------
@@ -147,11 +147,10 @@ def all_examples() -> list[Example]:
 def v4_counterexample() -> tuple[MultiAgentSystem, np.ndarray, np.ndarray]:
     """Return a system where the LMI *as printed* (full matrices) certifies an unstable delay.
 
-    Found by ``benchmarks/soundness.py`` (random search, seed 0). Returns ``(system, d,
-    corner)``: with ``variant="paper"``, ``structure="full"`` and ``mu = 0`` Theorem 1
-    certifies ``taubar = alpha d`` for an ``alpha`` slightly above the exact constant-delay
-    limit along ``corner``, ``d`` with its third entry 0, a point of the certified box. The
-    sound variant certifies no such ``taubar`` (``docs/errata.md`` E6; lesson 06).
+    Returns ``(system, d, corner)`` (``benchmarks/soundness.py``, seed 0): with
+    ``variant="paper"``, ``structure="full"``, ``mu = 0`` Theorem 1 certifies ``taubar = alpha
+    d`` for an ``alpha`` slightly above the exact constant-delay limit along ``corner`` (``d``
+    with its third entry 0, in the certified box); the sound variant does not (E6, lesson 06).
 
     Examples
     --------
@@ -170,12 +169,9 @@ def v4_counterexample() -> tuple[MultiAgentSystem, np.ndarray, np.ndarray]:
 
 
 def _delay_profile(tau: float, kind: str, rate: float, phase: float = 0.0) -> delays.Profile:
-    """Return the delay of one edge: constant ``tau``, or varying in ``[tau/2, tau]`` at ``rate``.
+    """Constant ``tau``, or ``3 tau/4 + (tau/4) sin(2 pi f t + phase)`` with largest rate ``rate``.
 
-    The time-varying delay is ``3 tau/4 + (tau/4) sin(2 pi f t + phase)``, its largest rate
-    ``2 pi f tau / 4 = rate``: exactly ``taubar = tau`` and ``mu = rate``. It stays above
-    ``tau / 2``: a delay shorter than the step makes the method of steps iterate, which would
-    slow every slider move (``benchmarks/widgets.py``).
+    Above ``tau / 2``: a delay shorter than the step would make every slider move iterate.
     """
     if kind not in ("constant", "time-varying"):
         raise ValueError(f"delay kind must be 'constant' or 'time-varying'; got {kind!r}")

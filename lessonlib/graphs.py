@@ -143,8 +143,7 @@ def from_edges(edges: Iterable[Sequence[int]], N: int | None = None,
                weights: Iterable[float] | None = None, *, one_based: bool = False) -> np.ndarray:
     """Build an adjacency matrix from edges ``(i, j)``, "agent i listens to agent j".
 
-    ``N`` defaults to the largest label; ``weights`` to 1; ``one_based`` reads the paper's
-    labels ``1..N``.
+    ``N`` defaults to the largest label, ``weights`` to 1; ``one_based``: labels ``1..N``.
 
     Examples
     --------

@@ -11,9 +11,8 @@
 ``common_lyapunov``       one ``P > 0`` with ``(A - lambda_i BK)^H P + P (A - lambda_i BK) < 0``
                           for every ``lambda_i``: what Theorem 1's ``I kron P`` needs.
 
-The last two are necessary for Theorem 1 at every bound: with ``Sigma = 1 kron v`` the R_k
-and S_kj terms of Pi cancel and ``xi Sigma = F v``, ``F = I kron A - Lbar kron BK``, so the LMI
-forces ``Pbig F + F^T Pbig < 0`` (lesson 04 derives it).
+The last two are necessary for Theorem 1 at every bound: the LMI forces ``Pbig F + F^T Pbig
+< 0``, ``F = I kron A - Lbar kron BK`` (``Sigma = 1 kron v``; lesson 04 derives it).
 """
 
 from __future__ import annotations
@@ -129,10 +128,8 @@ def stabilizable(A: ArrayLike, B: ArrayLike) -> tuple[bool, list[complex]]:
 def common_lyapunov(A: ArrayLike, BK: ArrayLike, lambdas: ArrayLike) -> Verdict:
     """Look for ``P > 0`` with ``F_i^H P + P F_i < 0``, ``F_i = A - lambda_i BK``, for all i.
 
-    A margin SDP (maximise ``t``: ``P >= t I``, every ``F_i^H P + P F_i <= -t I`` in its
-    real form ``[[Re H, -Im H], [Im H, Re H]]``, ``trace P = 1``); the verdict comes from
-    numpy eigenvalues of the returned ``P``, never from the solver's status word.
-    ``evidence`` holds ``margin`` and ``P`` (None unless verified).
+    A margin SDP (max ``t``: ``P >= t I``, each ``F_i^H P + P F_i <= -t I`` in real form,
+    ``trace P = 1``), decided by numpy eigenvalues of ``P``; ``evidence``: ``margin``, ``P``.
 
     Examples
     --------

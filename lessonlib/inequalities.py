@@ -159,9 +159,7 @@ def from_callables(z: Callable[[float], ArrayLike], zdot: Callable[[float], Arra
 
 
 def random_spd(n: int, seed: int = 0, condition: float = 10.0) -> np.ndarray:
-    """Return a seeded random symmetric positive definite ``n x n`` matrix (for ``X``, ``Y``).
-
-    Its eigenvalues are spread geometrically over ``[1, condition]``.
+    """Return a seeded random SPD ``n x n`` matrix, eigenvalues geometric over ``[1, condition]``.
 
     Examples
     --------
@@ -218,11 +216,9 @@ def split_matrix(Y: ArrayLike, *, printed: bool = False) -> np.ndarray:
 class Bound:
     """Both sides of an integral inequality ``lhs <= rhs``, evaluated on one function.
 
-    ``lhs`` is the integral side (by quadrature, with the error estimate
-    ``quadrature_error``), ``rhs`` the quadratic form ``samples^T M samples`` in
-    ``col(z(t), z(t-gamma))`` (Lemma 2) or ``zeta`` (Lemma 3). ``terms = |samples|^T |M|
-    |samples|``, the size of the terms summed into ``rhs``, sets its rounding error (``rhs``
-    itself may be much smaller, e.g. where the bound is an equality).
+    ``lhs``: the integral (quadrature, error ``quadrature_error``); ``rhs``: ``samples^T M
+    samples``, ``samples`` being ``col(z(t), z(t-gamma))`` (Lemma 2) or ``zeta`` (Lemma 3);
+    ``terms = |samples|^T |M| |samples|`` sets the rounding error of ``rhs``.
 
     Examples
     --------
@@ -249,11 +245,7 @@ class Bound:
     def tolerance(self) -> float:
         """Round-off allowance for :attr:`holds`.
 
-        Ten times the quadrature error, ``1e-12`` relative to the sides, and twice the rounding
-        bound of the quadratic form, ``2 m eps`` :attr:`terms` for ``m`` samples (Higham,
-        *Accuracy and Stability of Numerical Algorithms*, 2002, section 3.1): where the bound is
-        an equality (affine ``z``, ``tau`` at an end of ``[h1, h2]``) the form cancels terms far
-        larger than its value.
+        10 quadrature errors, 1e-12 of the sides, twice ``2 m eps`` :attr:`terms` (Higham 2002).
         """
         return (10 * self.quadrature_error + 1e-12 * max(1.0, abs(self.lhs), abs(self.rhs))
                 + 4 * self.samples.size * float(np.finfo(float).eps) * self.terms)
@@ -275,9 +267,8 @@ class Bound:
                 f"(gap {num(self.gap, 3)}, quadrature error {num(self.quadrature_error, 1)})")
 
 
-def jensen(
-    f: VectorFunction, gamma: float = 1.0, X: ArrayLike | None = None, t: float = 0.0
-) -> Bound:
+def jensen(f: VectorFunction, gamma: float = 1.0, X: ArrayLike | None = None, t: float = 0.0
+           ) -> Bound:
     """Evaluate Lemma 2 (Jensen) for ``z = f`` on ``[t - gamma, t]``.
 
     ``gamma > 0`` is the interval's length, ``t`` its right end (the lemma is invariant under
@@ -299,10 +290,8 @@ def jensen(
                   np.block([[-Xm, Xm], [Xm, -Xm]]), f"gamma = {gamma:g}, t = {t:g}")
 
 
-def split_bound(
-    f: VectorFunction, h1: float, h2: float, tau: float, Y: ArrayLike | None = None,
-    t: float = 0.0, *, printed: bool = False,
-) -> Bound:
+def split_bound(f: VectorFunction, h1: float, h2: float, tau: float, Y: ArrayLike | None = None,
+                t: float = 0.0, *, printed: bool = False) -> Bound:
     """Evaluate Lemma 3 (the split bound) for ``z = f`` on ``[t - h2, t - h1]``.
 
     ``h1 < h2`` bound the delay ``tau = tau(t)``, ``h1 <= tau <= h2``; ``Y = Y^T > 0`` is the

@@ -1,24 +1,13 @@
 """One verified LMI engine: is a bound certified, the largest certified bounds, 2-D regions.
 
-A *form* is an LMI that certifies delay bounds: Theorem 1 as printed (``variant="paper"``)
-or with its V_4 step repaired (``"sound"``, the default), each in the structure ``"kron"``
-(every matrix ``I kron X``, as printed) or ``"full"``; the forms beyond the paper
-(:mod:`lessonlib.beyond.hierarchy`) are passed as ``variant=`` objects of the same kind.
-
-Each form is written once in cvxpy (:func:`lessonlib.theorem1.model` for Theorem 1, whose
-LMI the engine solves as ``Pi + xi^T Gamma xi < 0``, eq. (20), equivalent to (8)) and
-:class:`Engine` makes it a margin problem, compiled once: maximise ``t`` with every Lyapunov
-matrix ``>= t I``, every LMI ``<= -t I`` and the traces summing to 1 (the LMIs are
-homogeneous in their unknowns, so strict feasibility is ``t* > 0``). Each check sets the
-cvxpy Parameters for the new ``taubar`` and ``mu`` and re-solves with Clarabel. A bound is
-*certified* only when both
-
-1. the optimal margin exceeds :data:`MARGIN_TOL`, and
-2. numpy, from the returned matrices, finds every Lyapunov matrix positive definite and every
-   LMI negative definite (the form's own dense assembly: :func:`lessonlib.theorem1.verify`).
-
-A solver stopped by its limits or failing decides nothing: "unknown", not "not certified".
-Only ``variant="paper"``'s yes is unproven (its V_4 step has a gap, lesson 06).
+A *form*: Theorem 1 as printed (``variant="paper"``, its yes unproven, lesson 06) or with
+its V_4 step repaired (``"sound"``), in the structure ``"kron"`` (``I kron X``) or ``"full"``;
+or a form of :mod:`lessonlib.beyond.hierarchy`. :class:`Engine` compiles its LMI (Theorem 1's
+as ``Pi + xi^T Gamma xi < 0``, eq. (20), equivalent to (8)) once as a margin problem: maximise
+``t`` with every Lyapunov matrix ``>= t I``, every LMI ``<= -t I``, the traces summing to 1;
+each check re-solves with Clarabel. A bound is *certified* only when the margin exceeds
+:data:`MARGIN_TOL` and numpy finds the returned matrices definite
+(:func:`lessonlib.theorem1.verify`); a solver stopped or failing gives "unknown".
 """
 
 from __future__ import annotations
@@ -45,12 +34,10 @@ from .verdict import Verdict
 
 #: The optimal margin (traces normalised to 1) must exceed this to count as feasible.
 MARGIN_TOL = 1e-9
-#: Clarabel's options for every check: one thread where the version has the setting (faster
-#: on every form measured on 2-core machines, ``benchmarks/lmi.py``).
-_SOLVER_OPTIONS = {"max_iter": 200, "time_limit": 60.0}
+#: Clarabel's options: one thread where the version has it (faster on 2 cores, benchmarks/lmi.py).
 _SETTINGS = clarabel.DefaultSettings()
-if hasattr(_SETTINGS, "max_threads"):
-    _SOLVER_OPTIONS["max_threads"] = 1
+_SOLVER_OPTIONS = {"max_iter": 200, "time_limit": 60.0, **(
+    {"max_threads": 1} if hasattr(_SETTINGS, "max_threads") else {})}
 #: On a solver error or panic the check is tried once more with the parent-child clique merge:
 #: Clarabel 0.11.1's default clique-graph merge panics on some Bessel-Legendre LMIs
 #: (``tests/fixtures/clarabel_chordal_panic.py``), and without chordal decomposition the same
@@ -100,11 +87,9 @@ class _Form(Protocol):
     proven: bool
     constant_delays: bool  # certifies constant delays only (mu must be 0)
 
-    def model(self, system: MultiAgentSystem, structure: str) -> Model:
-        """Return the parametrized LMI of this form for ``system`` and ``structure``."""
+    def model(self, system: MultiAgentSystem, structure: str) -> Model: ...
 
-    def sizes(self, system: MultiAgentSystem, structure: str) -> tuple[list[int], int]:
-        """Return the LMI blocks' orders and the number of scalar unknowns."""
+    def sizes(self, system: MultiAgentSystem, structure: str) -> tuple[list[int], int]: ...
 
 
 @dataclass(frozen=True)
@@ -162,13 +147,7 @@ def as_form(variant: Any) -> _Form:
 
 
 def _check_seconds(system: MultiAgentSystem, form: _Form, structure: str) -> tuple[float, float]:
-    """Estimate one check's seconds and bytes from the form's sizes, building nothing.
-
-    Fitted on rings of 3 to 16 agents (``benchmarks/lmi.py`` prints estimate beside time):
-    with ``I kron X`` Clarabel's time grows a little faster than the cone rows (each
-    semidefinite cone of side ``m`` is ``m(m+1)/2`` rows); with full matrices like rows times
-    unknowns.
-    """
+    """One check's seconds and bytes from the cone rows (fitted: ``benchmarks/lmi.py``)."""
     sides, unknowns = form.sizes(system, structure)
     rows = sum(m * (m + 1) // 2 for m in sides) + unknowns
     if structure == "kron":
@@ -554,12 +533,9 @@ def region(system: MultiAgentSystem, mu: ArrayLike, k1: int = 0, k2: int = 1,
     radii = []
     for theta in angles:
         d = np.zeros(r)
-        d[k1], d[k2] = np.cos(theta), np.sin(theta)
-        if others is None:
-            radii.append(_search(engine, m, d, tol, alpha_max))
-        else:  # the ray starts at the other bounds, not at 0: shift the search
-            shifted = _ShiftedEngine(engine, base * (d == 0))
-            radii.append(_search(shifted, m, d, tol, alpha_max))  # type: ignore[arg-type]
+        d[k1], d[k2] = np.cos(theta), np.sin(theta)  # with others, the ray starts at them
+        eng = engine if others is None else _ShiftedEngine(engine, base * (d == 0))
+        radii.append(_search(eng, m, d, tol, alpha_max))  # type: ignore[arg-type]
     return _Region(k1, k2, angles, radii, engine.name)
 
 

@@ -26,11 +26,10 @@ from .delays import Profile, _evaluate, _profiles
 from .system import MultiAgentSystem
 from .verdict import Verdict
 
-#: The slider demos' fixed step: over 20 s on :mod:`lessonlib.examples` its error is below
-#: ``1e-6 max(1, max |x|)`` (``benchmarks/simulation.py``), as is the default step's, ``DT_FACTOR
-#: / rho`` (``rho`` a bound on the rates; at most 1/8 of the delays' time scales).
+#: The slider demos' fixed step: error below ``1e-6 max(1, max |x|)`` over 20 s on
+#: :mod:`lessonlib.examples` (``benchmarks/simulation.py``), as for the default step.
 DEMO_DT = 0.015
-_DT_FACTOR = 0.15  #: The default step's factor (see :data:`DEMO_DT`).
+_DT_FACTOR = 0.15  #: The default step is ``DT_FACTOR / rho``, ``rho`` a bound on the rates.
 #: A run stops when ``max |state|`` passes ``SIZE_CAP max(1, max |x0|)``, or overflows.
 _SIZE_CAP = 1e200
 #: Jumps of ``x^(m)``, ``m <= MAX_ORDER``, go on the grid (at most MAX_BREAKPOINTS); a step
@@ -50,15 +49,13 @@ def method_of_steps(A: np.ndarray, C: Any, j: np.ndarray, k: np.ndarray, s: np.n
                     blocks: Sequence[tuple[int, int, bool]], cap: float = math.inf) -> int:
     """Integrate ``x_p'(t) = A x_p(t) + sum_{q: i_q = p} M_q x_{j_q}(t - tau_{k_q}(t))`` by RK4.
 
-    The blocks ``x_p`` of eq. (6) are ``x_1, z_1, ..., z_{N-1}``; ``A`` (n x n) is every
-    block's own dynamics; lookup ``q`` reads block ``j[q]`` through delay ``k[q]``; the sparse
-    ``C`` puts each term's ``M`` at block (its ``i``, its lookup). ``s[m - b0, :, k]`` is
-    ``t - tau_k(t)`` at the stages ``t_m``, ``t_m + h/2``, ``t_{m+1}`` (``b0``: the first
-    block's start). ``X``, ``R``, ``L`` (``(len(t), P, n)``: ``x``, ``x'(t_m+)``, ``x'(t_m-)``)
-    are filled in place; ``past(times, p)`` is block ``p[q]`` at ``times[q] <= 0``. In
-    ``blocks``, ``(b, e, False)``: steps ``b..e-1`` read ``x`` only up to ``t_b``; ``(b, b + 1,
-    True)``: a step that reads itself, iterated. Returns the last point computed (early if
-    ``max |x|`` passed ``cap``).
+    Blocks ``x_p``: ``x_1, z_1, ..., z_{N-1}`` (eq. (6)), each with dynamics ``A``; lookup
+    ``q`` reads block ``j[q]`` through delay ``k[q]``; sparse ``C`` puts each ``M`` at block
+    (its ``i``, its lookup). ``s[m - b0, :, k]``: ``t - tau_k(t)`` at ``t_m``, ``t_m + h/2``,
+    ``t_{m+1}``. ``X``, ``R``, ``L`` (``x``, ``x'(t_m+)``, ``x'(t_m-)``; ``(len(t), P, n)``)
+    are filled in place; ``past(times, p)``: block ``p[q]`` at ``times[q] <= 0``. ``blocks``:
+    ``(b, e, False)`` reads ``x`` only up to ``t_b``; ``(b, b + 1, True)`` reads itself,
+    iterated. Returns the last point computed (early if ``max |x|`` passed ``cap``).
 
     Examples
     --------

@@ -18,11 +18,9 @@ terms couple ``z(t - taubar_k)`` and ``z(t - taubar_j)`` (blocks 2k+1 and 2j+1) 
 ``structure="full"`` replaces every ``I kron X`` by a full symmetric ``(N-1)n x (N-1)n``
 matrix (every step of the proof stays valid).
 
-Since ``Gamma > 0`` when some ``taubar_k > 0``, the Schur complement makes (8) equivalent to
-``Pi + xi^T Gamma xi < 0``, the matrix of eq. (20). It is an LMI too (``xi`` is data, Gamma is
-linear in ``R_k, S_kj``), smaller by one block row, and it stays meaningful at ``taubar = 0``
-(where (8) degenerates): :mod:`lessonlib.lmi` solves it, and lesson 04 shows that both
-certify the same bounds.
+By the Schur complement (``Gamma > 0``) (8) is equivalent to ``Pi + xi^T Gamma xi < 0``, eq.
+(20): an LMI too, one block row smaller and meaningful at ``taubar = 0`` (where (8)
+degenerates); :mod:`lessonlib.lmi` solves it (lesson 04: both certify the same bounds).
 """
 
 from __future__ import annotations
@@ -84,9 +82,8 @@ class Theorem1LMI:
     ``schur`` is LMI (8) and ``compact`` is ``Pi + xi^T Gamma xi`` (eq. (20)); both must be
     negative definite. The bounds enter through the parameters ``taubar_sq``
     (``taubar_k^2``) and ``gap_sq`` (``(taubar_k - taubar_j)^2``, in the order of
-    :func:`pairs`) and ``mu``: set them with :meth:`set_bounds`. (A parameter must enter
-    affinely for cvxpy to re-solve without compiling again, so the squares are the
-    parameters, not ``taubar`` itself.)
+    :func:`pairs`) and ``mu`` (:meth:`set_bounds`): cvxpy re-solves without compiling
+    only for affine parameters, hence the squares.
 
     Examples
     --------
@@ -215,11 +212,7 @@ def block_labels(r: int) -> list[str]:
 
 def _certificate_matrices(system: MultiAgentSystem, matrices: Mapping[str, ArrayLike]
                          ) -> dict[str, np.ndarray]:
-    """Return the matrices ``P, Q1.., R1.., S12..`` of a certificate, checked, in ``I kron`` form.
-
-    Each must be symmetric and of side ``n`` (the ``I kron X`` structure: the ``I_{N-1}``
-    copies are put in) or ``(N-1)n`` (full), all of one side.
-    """
+    """``P, Q1.., R1.., S12..`` checked (symmetric, all of side n or (N-1)n), as ``I kron X``."""
     r, n, copies = system.r, system.n, system.N - 1
     names = ["P", *(f"{L}{k + 1}" for L in "QR" for k in range(r)),
              *(f"S{k + 1}{j + 1}" for k, j in pairs(r))]

@@ -1,12 +1,10 @@
 """One result type for every yes/no question lessonlib answers: a verdict, its evidence, a sentence.
 
-Is this bound certified (Theorem 1)? Does this hypothesis hold? Is the simulated network
-converging? Are these constant delays stable? Is the student's answer right? Each answer is a
-:class:`Verdict`: the word (``status``), whether it is good news (``holds``: ``True``,
-``False``, or ``None`` when the question could not be decided), the numbers behind it
-(``evidence``) and a sentence that says both. ``proven=False`` marks a "yes" that rests on an
-unproven criterion (the LMI exactly as printed, whose V_4 step has a gap): it is never shown
-as a plain tick. For example:
+A bound certified (Theorem 1), a hypothesis, a simulated trend, delays stable, a student's
+answer: each is a :class:`Verdict`: the word (``status``), whether it is good news (``holds``:
+``True``, ``False``, or ``None``: undecided), the numbers (``evidence``) and a sentence.
+``proven=False`` marks a "yes" on an unproven criterion (the LMI as printed, whose V_4 step
+has a gap): never shown as a plain tick. For example:
 
 >>> v = Verdict("converging", True, "the error falls by 1e-6 over 10 s", {"rate": -1.4})
 >>> bool(v), str(v)
