@@ -189,8 +189,7 @@ class Demo:
 
     def set(self, **values: Any) -> Demo:
         """Set controls in order, then update once; return the demo."""
-        unknown = set(values) - set(self.controls)
-        if unknown:
+        if unknown := set(values) - set(self.controls):
             raise ValueError(f"no control(s) {sorted(unknown)}; the controls are "
                              f"{list(self.controls)}")
         self._hold, self._failed = self._hold + 1, False
@@ -247,8 +246,7 @@ class Demo:
                                                  *ax.texts, *ax.images, ax.get_legend())
                 if a is not None and not hasattr(a, "kept")]  # kept legends: background
         key = (fig.dpi, *((ax.get_xlim(), ax.get_ylim(), ax.get_title(), ax.get_xlabel(),
-                           ax.get_ylabel(),
-                           str(getattr(ax.get_legend(), "kept", "")),
+                           ax.get_ylabel(), str(getattr(ax.get_legend(), "kept", "")),
                            *(t.get_text() for t in ax.get_xticklabels() + ax.get_yticklabels()))
                           for ax in fig.axes))
         self.timings["full draw"] = full = self._background is None or self._background[0] != key
@@ -284,10 +282,7 @@ class Demo:
             return False
 
     def run_job(self, label: str, work: Callable[[], Any], done: Callable[[Any], None]) -> bool:
-        """Run long ``work()`` (a button), "⏳ label…" in the status line; then ``done(result)``.
-
-        Returns whether it succeeded; an error is shown like any other.
-        """
+        """Run long ``work()`` ("⏳ label…" shown), then ``done(result)``; return success."""
         self._progress = f"⏳ {label}…"
         self._show_status()
         try:
@@ -311,9 +306,8 @@ class Demo:
     def _show_status(self) -> None:
         size = round(13 * 1.9 * self._scale) if self._scale > 1 else 14
         self.status.value = (f"<div class='lessonlib-status lessonlib-verdict' role='status' "
-                             "aria-live='polite' "
-                             f"style='font-size:{size}px;border-left:0.3em solid "
-                             f"{_style(self.verdict)[0]};padding-left:0.4em'>"
+                             f"aria-live='polite' style='font-size:{size}px;border-left:0.3em "
+                             f"solid {_style(self.verdict)[0]};padding-left:0.4em'>"
                              f"{status_html(self.verdict)} {html.escape(self._progress)}</div>")
 
     def for_projector(self, scale: float = 1.5) -> Demo:

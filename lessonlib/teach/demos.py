@@ -54,10 +54,7 @@ _MARKS = {"yes": ("o", "#1b7837", "certified", "green dot"),
 
 def _slider(description: str, value: float, lo: float, hi: float, step: float | None = None,
             fmt: str = ".2f") -> w.FloatSlider | w.IntSlider:
-    """Return a slider that answers on release (whole numbers without ``step``).
-
-    A value outside the slider's range is refused (a slider would silently clamp it).
-    """
+    """Return a slider that answers on release (ints without ``step``), refusing off-range."""
     if not lo <= value <= hi:
         raise ValueError(f"{description.split(' |')[0]} must lie in [{lo:g}, {hi:g}]; "
                          f"got {value!r}")
@@ -387,11 +384,7 @@ class _Theorem1Demo(Demo):
         return v["example"], v["variant"], v["structure"], v["slice"], tuple(mu), rest
 
     def compute_region(self) -> bool:
-        """Bisect the certified region of the slice (:func:`lessonlib.lmi.region`), then redraw.
-
-        The other bounds stay at their sliders; the rays are solved on a copy of the system
-        (its own compiled LMI, apart from the sliders').
-        """
+        """Bisect the certified region of the slice (:func:`lessonlib.lmi.region`), then redraw."""
         v = self.values()
         taubar, mu = self._bounds(v)
         system = self._examples[v["example"]].system.replace()  # not the sliders' engine

@@ -429,10 +429,7 @@ def _get(regions: Any, key: str, default: Any = None) -> Any:
 
 
 def _regions(ax: Any, regions: Any, forms: Sequence[Any] | None = None) -> tuple[str, int]:
-    """Draw the exact region and the certified ones (:func:`regions_figure`) on ``ax``.
-
-    Returns the description and the number of exact boundary points drawn.
-    """
+    """Draw :func:`regions_figure`'s regions on ``ax``; return its text and exact points drawn."""
     angles, method = _get(regions, "angles"), _get(regions, "method", "")
     a, b = (f"τ̄{int(_get(regions, k, d)) + 1}" for k, d in (("k1", 0), ("k2", 1)))
     ex, ey = _polyline(_get(regions, "exact"), angles)

@@ -71,11 +71,7 @@ def _reading_report(example: examples.Example) -> str:
 
 def _beyond_report(example: examples.Example, hyp: hypotheses._HypothesisReport,
                   uniform: compare._Ray) -> list[str]:
-    """Return the "beyond the paper" table of one reading: a row per form of :data:`BEYOND`.
-
-    ``uniform`` (the Theorem 1 comparison's uniform ray) gives the exact limit and the bounds
-    with the example's ``mu``; Bessel-Legendre bounds are climbed (``hierarchy.climb``).
-    """
+    """Return one reading's "beyond the paper" table, a row per form of :data:`BEYOND`."""
     s, head = example.system, ["", "Beyond the paper: the largest certified uniform bound "
                                f"(d = 1, 1, 1; tol {_TOL:g}) of each form"]
     if _why(hyp, "full"):
