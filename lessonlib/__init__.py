@@ -21,12 +21,8 @@ figures, exercises and report; the paper's modules import neither. Submodules lo
 use, so ``import lessonlib`` is fast.
 """
 
-from __future__ import annotations
-
-import importlib
-from typing import Any
-
 from ._guard import TooLarge, no_limits
+from ._lazy import lazy
 from .system import MultiAgentSystem
 
 __version__ = "0.2.0"
@@ -34,13 +30,4 @@ __all__ = ["MultiAgentSystem", "TooLarge", "__version__", "no_limits"]
 
 _SUBMODULES = ("beyond", "dde", "delays", "examples", "graphs", "hypotheses", "inequalities",
                "lemma1", "lmi", "protocol", "simulation", "teach", "theorem1")
-
-
-def __getattr__(name: str) -> Any:
-    if name in _SUBMODULES:
-        return importlib.import_module(f".{name}", __name__)
-    raise AttributeError(f"module 'lessonlib' has no attribute {name!r}")
-
-
-def __dir__() -> list[str]:
-    return sorted(set(globals()) | set(_SUBMODULES))
+__getattr__, __dir__ = lazy(__name__, _SUBMODULES)

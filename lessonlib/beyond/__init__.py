@@ -10,19 +10,6 @@
 The paper's modules never import this subpackage; its submodules load on first use.
 """
 
-from __future__ import annotations
+from .._lazy import lazy
 
-import importlib
-from typing import Any
-
-_SUBMODULES = ("compare", "design", "hierarchy", "margins", "roots")
-
-
-def __getattr__(name: str) -> Any:
-    if name in _SUBMODULES:
-        return importlib.import_module(f".{name}", __name__)
-    raise AttributeError(f"module {__name__!r} has no attribute {name!r}")
-
-
-def __dir__() -> list[str]:
-    return sorted(set(globals()) | set(_SUBMODULES))
+__getattr__, __dir__ = lazy(__name__, ("compare", "design", "hierarchy", "margins", "roots"))

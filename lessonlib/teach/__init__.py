@@ -9,19 +9,6 @@ The only part of lessonlib that imports ipywidgets or matplotlib; no mathematics
 ``report``     ``python -m lessonlib reproduce``: the paper's claims beside computed numbers
 """
 
-from __future__ import annotations
+from .._lazy import lazy
 
-import importlib
-from typing import Any
-
-_SUBMODULES = ("demo", "demos", "exercises", "plotting", "report")
-
-
-def __getattr__(name: str) -> Any:
-    if name in _SUBMODULES:
-        return importlib.import_module(f".{name}", __name__)
-    raise AttributeError(f"module {__name__!r} has no attribute {name!r}")
-
-
-def __dir__() -> list[str]:
-    return sorted(set(globals()) | set(_SUBMODULES))
+__getattr__, __dir__ = lazy(__name__, ("demo", "demos", "exercises", "plotting", "report"))

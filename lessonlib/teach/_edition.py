@@ -44,12 +44,7 @@ def student_copy(notebook: dict[str, Any], lesson: str) -> dict[str, Any]:
 
 
 def write_edition(source: Path, out: Path) -> list[Path]:
-    """Write the student copy of every ``NN_*.ipynb`` of ``source`` (and ``dashboards/``).
-
-    Examples
-    --------
-    >>> write_edition(Path("notebooks"), Path("my-lessons"))  # doctest: +SKIP
-    """
+    """Write the student copy of every ``NN_*.ipynb`` of ``source`` (and ``dashboards/``)."""
     written = []
     for path in [*sorted(source.glob("[0-9][0-9]_*.ipynb")),
                  *sorted((source / "dashboards").glob("*.ipynb"))]:

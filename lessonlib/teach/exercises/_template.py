@@ -1,14 +1,11 @@
 """The exercise template, written once: read an answer into data, score the data, a Verdict.
 
-``read`` runs where the student's code runs: it turns the answer into JSON-ready data (for a
-function, its outputs on cases the lesson does not show). ``score`` needs only that data, so
-a grader can run it in its own process (``tools/classroom.py``), out of reach of what the
-student's code may have patched. ``check(answer)`` does both and returns a
-:class:`lessonlib.verdict.Verdict`; with ``LESSONLIB_GRADING`` set it only displays the data
-(:data:`ANSWER_MIME`) for the grader. A bad answer never raises: it scores 0 with a sentence
-that names the kind of mistake, never the expected value, never "higher" or "lower". While
-a function answer runs, the library functions it is asked to write raise (every alias
-included). The scoring policy, one for every exercise, is in ``docs/grading.md``.
+``read`` runs where the student's code runs and turns the answer into JSON-ready data (for a
+function, its outputs on unseen cases, while the library functions it replaces raise);
+``score`` needs only that data, so a grader scores it in its own process. With
+``LESSONLIB_GRADING`` set a check only displays the data (:data:`ANSWER_MIME`). A bad answer
+scores 0 with the kind of mistake, never the expected value or a direction, and never raises.
+The scoring policy is in ``docs/grading.md``.
 """
 
 from __future__ import annotations
