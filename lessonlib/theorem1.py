@@ -252,7 +252,7 @@ def blocks(system: MultiAgentSystem, matrices: Mapping[str, ArrayLike], taubar: 
     >>> b.d, b.Pi.shape, b.schur.shape, bool(np.linalg.eigvalsh(b.compact).max() < 0)
     (4, (28, 28), (32, 32), True)
     """
-    system = as_system(system)
+    system = checked(system, variant, "full")   # the variant named, before any algebra
     X = _certificate_matrices(system, matrices)
     r, d = system.r, (system.N - 1) * system.n
     taubar = per_edge("taubar", taubar, r)

@@ -392,3 +392,12 @@ def test_a_large_lmi_is_refused_before_it_is_built_and_no_limits_lifts_the_guard
         lmi.check(ring(12), 0.1, 0.5, "sound", "full")
     with pytest.raises(ll.TooLarge, match="search"):
         lmi.region(examples.repaired(), examples.MU_PAPER, n_rays=2000)
+
+
+def test_the_numpy_check_refuses_an_unknown_variant():
+    """theorem1.blocks/verify read any variant but "paper" as sound (found by the sweep)."""
+    ex = examples.repaired()
+    found = lmi.check(ex, 0.1, ex.mu).certificate
+    for call in (theorem1.blocks, theorem1.verify):
+        with pytest.raises(ValueError, match=r"variant must be one of \('paper', 'sound'\)"):
+            call(ex.system, found, 0.1, ex.mu, "x")

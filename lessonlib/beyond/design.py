@@ -247,8 +247,8 @@ def delay_gain(A: ArrayLike, B: ArrayLike, adjacency: ArrayLike, mu: ArrayLike =
     if sigma < 0 or not eps.size or np.any(eps <= 0):
         raise ValueError(f"decay_rate must be >= 0 and epsilons a non-empty sequence of "
                          f"numbers > 0; got {decay_rate!r} and {epsilons!r}")
-    tol = finite_scalar("tol", tol, minimum=0.0)
-    alpha_max = finite_scalar("alpha_max", alpha_max, minimum=tol)
+    alpha_max = finite_scalar("alpha_max", alpha_max, minimum=0.0)
+    tol = finite_scalar("tol", tol, minimum=1e-12 * alpha_max)  # below: doubles cannot resolve
     design = _Descriptor(form, sigma)
     seconds, nbytes = lmi._check_seconds(probe, design, structure)
     checks = 20 + len(eps) * lmi._search_checks(alpha_max, tol)  # 20: compiling, the re-check

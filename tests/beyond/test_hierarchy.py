@@ -349,6 +349,9 @@ def test_bad_design_inputs_raise_clear_errors():
         design(order=-1)
     with pytest.raises(ValueError, match="direction"):
         design(direction=[0.0, 0.0, 0.0])
+    for tol in (0.0, 1e-20):  # a bisection doubles cannot end: refused, not a hang (sweep)
+        with pytest.raises(ValueError, match="tol must be > 2e-11"):
+            design(tol=tol)
 
 
 def test_a_design_too_large_is_refused_before_anything_is_built():
