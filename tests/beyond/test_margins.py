@@ -349,3 +349,17 @@ def test_bad_input_raises_value_errors_naming_the_argument():
         beyond_oracles.single_delay_crossings(np.eye(2), np.eye(3))
     with pytest.raises(ValueError, match="A0 must be a finite"):
         beyond_oracles.single_delay_crossings([[np.nan]], [[1.0]])
+
+
+def test_roots_that_only_approach_the_axis_give_no_invented_crossing():
+    """Issue 20, item 4: s = 0 is a root of A0 + z A1 only in the limit omega -> 0.
+
+    x' = A x + A_d x(t - tau) with these matrices is stable for every constant delay (its
+    roots approach the imaginary axis as tau grows); a crossing near omega = 7e-9 and a
+    finite margin were once reported.
+    """
+    dde = LinearDDE([[0.0, 1.0], [-1.0, -2.0]], [[[0.0, 0.0], [-1.0, 1.0]]])
+    m = margins.delay_margin(dde)
+    assert m == math.inf and m.kind == "stable for every delay"
+    for tau in (1.0, 10.0, 50.0):
+        assert roots.spectral_abscissa(dde, [tau]) < 0
