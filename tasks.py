@@ -7,7 +7,8 @@
     python3 tasks.py test --floors [PYTEST ARGS...]          the floors job alone
     python3 tasks.py dashboard [--no-browser] [--port PORT]  serve the slider dashboards (Voila)
     python3 tasks.py html [--out DIR]                        render the executed lessons to HTML
-    python3 tasks.py site [--out DIR] [--release]            build the course website (docs/site.md)
+    python3 tasks.py site [--out DIR] [--release] [--edition student|instructor]
+                                                             build the course website (docs/site.md)
     python3 tasks.py repository URL                          set the repository's URL everywhere
     python3 tasks.py lock                                    regenerate binder/requirements.txt
     python3 tasks.py student [--out DIR]                     the student edition (no solutions)
@@ -269,6 +270,7 @@ def cmd_site(args: argparse.Namespace) -> None:
     cmd = [py, ROOT / "tools" / "build_site.py", "--out", Path(args.out).resolve()]
     if args.release:
         cmd.append("--release")
+    cmd += ["--edition", args.edition]
     if args.no_cache:
         cmd.append("--no-cache")
     code = run(*cmd, check=False)
@@ -391,6 +393,9 @@ def main() -> None:
     site.add_argument("--out", default=str(ROOT / "site"), help="output folder (default site/)")
     site.add_argument("--release", action="store_true",
                       help="fail while pyproject's repository URL is the OWNER placeholder")
+    site.add_argument("--edition", choices=("student", "instructor"), default="student",
+                      help="student: no solutions (default); instructor: worked solutions "
+                      "folded in dropdowns")
     site.add_argument("--no-cache", action="store_true",
                       help="execute every lesson again (default: reuse unchanged ones)")
     site.set_defaults(func=cmd_site)

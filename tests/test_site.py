@@ -61,6 +61,7 @@ def _load(name: str, path: Path):
 
 tasks = _load("tasks", ROOT / "tasks.py")
 site_ext = _load("lessonlib_site", ROOT / "docs" / "_ext" / "lessonlib_site.py")
+build_site = _load("build_site", ROOT / "tools" / "build_site.py")
 # the browser fixtures of the dashboard test: chromium with the network cut off, and Voila
 browser = _load("lessonlib_browser_test", ROOT / "tests" / "browser" / "test_dashboard.py")
 playwright_api, page, voila_url = browser.playwright_api, browser.page, browser.voila_url
@@ -244,8 +245,39 @@ def test_a_lesson_page_has_its_figures_snapshots_and_launch_links(site, pages, l
     assert site_ext.binder_url(url, path) in links
     assert site_ext.colab_url(url, path) in links
     assert f"{lesson}.ipynb" in links
-    download = site["out"] / "notebooks" / f"{lesson}.ipynb"
-    assert download.read_bytes() == (ROOT / path).read_bytes(), "download is not the lesson"
+    download = json.loads((site["out"] / "notebooks" / f"{lesson}.ipynb").read_text())
+    assert download == build_site.edition_notebook(source, lesson, "student"), \
+        "the download is not the lesson's student edition"
+    # the student edition's page holds no worked solution (a distinctive line of each)
+    shown = html.unescape(re.sub(r"<[^>]+>", "", parsed.text))
+    for cell in source["cells"]:
+        if "solution" in cell["metadata"].get("tags", []):
+            lines = [ln.strip() for ln in "".join(cell["source"]).splitlines()]
+            for line in (ln for ln in lines if len(ln) > 40 and ln not in public(source)):
+                assert line not in shown, f"{lesson}: a solution line is on the page: {line}"
+
+
+def public(notebook: dict) -> str:
+    """The text of a notebook's cells that are not solutions (a solution may repeat it)."""
+    return "\n".join("".join(c["source"]) for c in notebook["cells"]
+                     if "solution" not in c["metadata"].get("tags", []))
+
+
+@pytest.mark.parametrize("lesson", LESSONS)
+def test_the_editions_of_a_lesson_for_the_site(lesson):
+    source = json.loads((ROOT / "notebooks" / f"{lesson}.ipynb").read_text())
+    solutions = [c for c in source["cells"] if "solution" in c["metadata"].get("tags", [])]
+    student = build_site.edition_notebook(source, lesson, "student")
+    assert not [c for c in student["cells"] if "solution" in c["metadata"].get("tags", [])]
+    assert len(student["cells"]) == len(source["cells"]) - len(solutions)
+    teacher = build_site.edition_notebook(source, lesson, "instructor")
+    folded = [c for c in teacher["cells"] if "solution" in c["metadata"].get("tags", [])]
+    assert len(folded) == len(solutions) > 0
+    for cell in folded:  # every worked solution in a collapsed dropdown
+        assert ("hide-cell" in cell["metadata"]["tags"] if cell["cell_type"] == "code"
+                else cell["source"].startswith('<details class="lessonlib-solution">'))
+    setup = [c for c in teacher["cells"] if "setup" in c["metadata"].get("tags", [])]
+    assert len(setup) == 1 and "hide-input" in setup[0]["metadata"]["tags"]
 
 
 def test_the_lessons_show_the_figures_lessonlib_draws(site, pages):

@@ -1,7 +1,8 @@
 #!/usr/bin/env python3
 """Build the course website: executed lessons, the docs, the API reference, offline search.
 
-    python tools/build_site.py --out DIR [--release] [--cache DIR | --no-cache] [--jobs N]
+    python tools/build_site.py --out DIR [--edition student|instructor] [--release]
+                               [--cache DIR | --no-cache] [--jobs N]
 
 (``python3 tasks.py site`` runs this with the project's virtual environment.) Steps:
 
@@ -13,6 +14,12 @@
 2. run Sphinx (docs/conf.py) into ``--out``;
 3. fail when Sphinx reports a broken reference in our own pages (a link, a toctree entry,
    an image, a page in no toctree); other warnings are printed and counted.
+
+``--edition`` chooses what the lesson pages and their downloads hold: ``student`` (the
+default, what a class is given: the student edition, no ``solution`` cell anywhere) or
+``instructor`` (every worked solution, each folded in a collapsed dropdown: Markdown in a
+``<details>`` block, code cells tagged ``hide-cell``). In both, the install cell (tagged
+``setup``) is folded (``hide-input``).
 
 Executed lessons are cached under ``--cache`` (default ``build/site/executed``) by a hash of
 the notebook, every file of lessonlib, the Python version and the installed distributions,
@@ -38,8 +45,13 @@ from pathlib import Path
 ROOT = Path(__file__).resolve().parents[1]
 DOCS = ROOT / "docs"
 sys.path.insert(0, str(DOCS / "_ext"))
+sys.path.insert(0, str(ROOT))
 
 import lessonlib_site  # noqa: E402
+
+from lessonlib.teach._edition import SOLUTION_TAG, student_copy  # noqa: E402
+
+EDITIONS = ("student", "instructor")
 
 SITE_ONLY = {"conf.py", "index.md"}
 """Files of docs/ that are not pages under docs/ (index.md becomes the home page)."""
@@ -87,6 +99,41 @@ def api_pages(modules: list[str]) -> dict[str, str]:
         pages[f"api/{name}.md"] = (
             f"# `{name}`\n\n```{{eval-rst}}\n.. automodule:: {name}\n   {options}\n```\n")
     return pages
+
+
+def edition_notebook(notebook: dict, lesson: str, edition: str) -> dict:
+    """Return a lesson's notebook as the site's ``edition`` shows it (module docstring).
+
+    >>> solution = {"tags": ["solution"]}
+    >>> nb = {"cells": [
+    ...     {"cell_type": "markdown", "source": "*Solution.* x", "metadata": solution},
+    ...     {"cell_type": "code", "source": "x = 3", "outputs": [], "execution_count": None,
+    ...      "metadata": solution}], "metadata": {}, "nbformat": 4}
+    >>> [c["source"] for c in edition_notebook(nb, "01_x", "student")["cells"]]
+    []
+    >>> out = edition_notebook(nb, "01_x", "instructor")["cells"]
+    >>> out[0]["source"].splitlines()[0]
+    '<details class="lessonlib-solution"><summary>Worked solution</summary>'
+    >>> out[1]["metadata"]["tags"]
+    ['solution', 'hide-cell']
+    """
+    if edition not in EDITIONS:
+        raise ValueError(f"edition must be one of {EDITIONS}; got {edition!r}")
+    out = (student_copy(notebook, lesson) if edition == "student"
+           else json.loads(json.dumps(notebook)))
+    for cell in out["cells"]:
+        tags = cell.setdefault("metadata", {}).setdefault("tags", [])
+        source = "".join(cell.get("source", ""))
+        if "setup" in tags:
+            tags.append("hide-input")
+        elif SOLUTION_TAG in tags and cell["cell_type"] == "code":
+            tags.append("hide-cell")
+        elif SOLUTION_TAG in tags:
+            cell["source"] = ('<details class="lessonlib-solution"><summary>Worked solution'
+                              f'</summary>\n\n{source}\n\n</details>')
+        if not tags:
+            del cell["metadata"]["tags"]
+    return out
 
 
 def environment_key(root: Path = ROOT) -> str:
@@ -137,10 +184,17 @@ def execute(notebook: Path, target: Path, root: Path, cache: Path | None, env_ke
     return notebook.name, time.perf_counter() - start, False
 
 
-def stage(src: Path, root: Path, cache: Path | None, jobs: int, run: bool) -> None:
-    """Lay out the site's sources in ``src`` (see the module docstring)."""
+def stage(src: Path, root: Path, cache: Path | None, jobs: int, run: bool,
+          edition: str = "student") -> Path:
+    """Lay out the site's sources in ``src`` (see the module docstring).
+
+    Returns the folder that holds ``notebooks/`` of the edition, unexecuted: the downloads.
+    """
     if src.exists():
         shutil.rmtree(src)
+    downloads = src.parent / f"edition-{edition}"
+    shutil.rmtree(downloads, ignore_errors=True)
+    (downloads / "notebooks").mkdir(parents=True)
     (src / "notebooks").mkdir(parents=True)
     docs = root / "docs"
     for path in sorted(docs.rglob("*")):
@@ -153,12 +207,18 @@ def stage(src: Path, root: Path, cache: Path | None, jobs: int, run: bool) -> No
     for path, text in api_pages(public_modules(root)).items():
         (src / path).parent.mkdir(parents=True, exist_ok=True)
         (src / path).write_text(text, encoding="utf-8")
-    notebooks = lessons(root)
+    notebooks = []
+    for nb in lessons(root):
+        target = downloads / "notebooks" / nb.name
+        text = edition_notebook(json.loads(nb.read_text(encoding="utf-8")), nb.stem, edition)
+        target.write_text(json.dumps(text, indent=1, ensure_ascii=False) + "\n",
+                          encoding="utf-8")
+        notebooks.append(target)
     if not run:
         for nb in notebooks:
             shutil.copyfile(nb, src / "notebooks" / nb.name)
         print(f"lessons: {len(notebooks)} copied without executing them (--no-execute)")
-        return
+        return downloads
     key = environment_key(root)
     start = time.perf_counter()
     with concurrent.futures.ThreadPoolExecutor(max_workers=max(1, jobs)) as pool:
@@ -168,17 +228,18 @@ def stage(src: Path, root: Path, cache: Path | None, jobs: int, run: bool) -> No
             name, seconds, hit = fut.result()
             print(f"  {name}: " + ("from the cache" if hit else f"executed in {seconds:.1f} s"),
                   flush=True)
-    print(f"lessons: {len(notebooks)} ready in {time.perf_counter() - start:.1f} s "
-          f"({jobs} at a time)", flush=True)
+    print(f"lessons ({edition} edition): {len(notebooks)} ready in "
+          f"{time.perf_counter() - start:.1f} s ({jobs} at a time)", flush=True)
+    return downloads
 
 
-def sphinx(src: Path, out: Path, work: Path, root: Path) -> list[str]:
+def sphinx(src: Path, out: Path, work: Path, root: Path, downloads: Path) -> list[str]:
     """Run Sphinx on ``src`` into ``out``; return its warnings (one string each)."""
     warnings = work / "sphinx-warnings.txt"
     warnings.unlink(missing_ok=True)  # Sphinx writes it only when it has something to say
     cmd = [sys.executable, "-m", "sphinx", "-b", "html", "-q", "-c", str(root / "docs"),
-           "-d", str(work / "doctrees"), "-w", str(warnings), "--keep-going", str(src),
-           str(out)]
+           "-d", str(work / "doctrees"), "-w", str(warnings), "--keep-going",
+           "-D", f"lessonlib_root={downloads}", str(src), str(out)]
     env = dict(os.environ, PYTHONPATH=os.pathsep.join(
         [str(root), *filter(None, [os.environ.get("PYTHONPATH")])]))
     done = subprocess.run(cmd, cwd=root, env=env, stderr=subprocess.PIPE, text=True)
@@ -209,6 +270,9 @@ def main(argv: list[str] | None = None) -> int:
     parser.add_argument("--jobs", type=int, default=2, help="lessons executed at once")
     parser.add_argument("--release", action="store_true",
                         help="refuse the placeholder repository URL (OWNER)")
+    parser.add_argument("--edition", choices=EDITIONS, default="student",
+                        help="student (no solutions; the default) or instructor (worked "
+                        "solutions folded in dropdowns)")
     parser.add_argument("--root", type=Path, default=ROOT, help=argparse.SUPPRESS)
     args = parser.parse_args(argv)
     root = args.root.resolve()
@@ -226,10 +290,11 @@ def main(argv: list[str] | None = None) -> int:
     cache = None if args.no_cache else (args.cache or work / "executed").resolve()
     out = args.out.resolve()
     src = work / "src"
-    stage(src, root, cache, args.jobs, run=not args.no_execute)
+    downloads = stage(src, root, cache, args.jobs, run=not args.no_execute,
+                      edition=args.edition)
     if out.exists():
         shutil.rmtree(out)
-    warnings = sphinx(src, out, work, root)
+    warnings = sphinx(src, out, work, root, downloads)
     broken = [w for w in warnings if BROKEN_REFERENCE.search(w)]
     for w in warnings:
         print(("BROKEN REFERENCE: " if w in broken else "warning: ") + w, file=sys.stderr)
