@@ -798,4 +798,13 @@ def test_the_sandbox_hides_what_is_listed_even_as_worktrees_come_and_go(tmp_path
                         "PYDEVD_DISABLE_FILE_VALIDATION"}  # nothing of the grader's
     assert "--unshare-net" in argv and "--die-with-parent" in argv
     hidden = grader.hidden_paths([kept])
-    assert ROOT.resolve() in hidden and Path("/tmp") in hidden and kept not in hidden
+    def covered(path: Path) -> bool:
+        return any(path.resolve().is_relative_to(h) for h in hidden)
+
+    assert covered(ROOT) and Path("/tmp") in hidden and kept not in hidden and covered(kept)
+    # every top-level folder but the operating system's: another copy of the course (an
+    # instructor's working copy beside the grading one) is out of reach too
+    tops = [t for t in Path("/").iterdir()
+            if t.is_dir() and not t.is_symlink() and t.name not in grader.SYSTEM_FOLDERS]
+    assert tops and all(covered(t) for t in tops)
+    assert not any(covered(Path("/", name)) for name in ("usr", "etc", "lib", "bin"))

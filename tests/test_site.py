@@ -277,7 +277,7 @@ def test_the_editions_of_a_lesson_for_the_site(lesson):
         assert ("hide-cell" in cell["metadata"]["tags"] if cell["cell_type"] == "code"
                 else cell["source"].startswith('<details class="lessonlib-solution">'))
     setup = [c for c in teacher["cells"] if "setup" in c["metadata"].get("tags", [])]
-    assert len(setup) == 1 and "hide-input" in setup[0]["metadata"]["tags"]
+    assert len(setup) == 1 and "remove-input" in setup[0]["metadata"]["tags"]
 
 
 def test_the_lessons_show_the_figures_lessonlib_draws(site, pages):

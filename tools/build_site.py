@@ -19,7 +19,7 @@
 default, what a class is given: the student edition, no ``solution`` cell anywhere) or
 ``instructor`` (every worked solution, each folded in a collapsed dropdown: Markdown in a
 ``<details>`` block, code cells tagged ``hide-cell``). In both, the install cell (tagged
-``setup``) is folded (``hide-input``).
+``setup``) is left off the page (``remove-input``; the downloaded notebook has it).
 
 Executed lessons are cached under ``--cache`` (default ``build/site/executed``) by a hash of
 the notebook, every file of lessonlib, the Python version and the installed distributions,
@@ -125,7 +125,7 @@ def edition_notebook(notebook: dict, lesson: str, edition: str) -> dict:
         tags = cell.setdefault("metadata", {}).setdefault("tags", [])
         source = "".join(cell.get("source", ""))
         if "setup" in tags:
-            tags.append("hide-input")
+            tags.append("remove-input")
         elif SOLUTION_TAG in tags and cell["cell_type"] == "code":
             tags.append("hide-cell")
         elif SOLUTION_TAG in tags:

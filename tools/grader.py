@@ -100,6 +100,11 @@ SANDBOX_UID_BASE = int(os.environ.get("LESSONLIB_SANDBOX_UID", "64000"))
 #: sockets (a read-only mount does not stop a connect() to a Unix socket).
 ALWAYS_HIDDEN = ("/home", "/root", "/tmp", "/var/tmp", "/run", "/var/run", "/dev/shm",
                  "/var/lib/docker", "/var/spool")
+#: The top-level folders a sandbox sees (the operating system's); every other one, where
+#: other copies of the course may lie (``/work``, ``/srv``, ``/mnt``, ``/data`` ...), is hidden,
+#: the Python installation put back inside it.
+SYSTEM_FOLDERS = frozenset({"bin", "boot", "dev", "etc", "lib", "lib32", "lib64", "libx32",
+                            "nix", "opt", "proc", "sbin", "sys", "usr", "var"})
 #: What a check cell's call looks like: ``ll.teach.exercises.lesson01.check_laplacian(...)``.
 _CHECK_CALL = re.compile(r"(?:^|\.)exercises\.(lesson\d+)\.(\w+)$")
 SUBMITTED_FILE = "submitted.txt"
@@ -286,9 +291,10 @@ def hidden_paths(extra: Iterable[Path | str] = ()) -> list[Path]:
     """Return the paths a sandbox must not see, outermost first.
 
     The course tree (this repository, every git worktree of it, the repository of the
-    lessonlib that the grader imports), the grader's home, :data:`ALWAYS_HIDDEN`, and
-    ``extra`` (the lessons, the submissions, the outputs, ``--hide``). A path inside
-    another is left out (the outer one hides it); ``/`` never is hidden.
+    lessonlib that the grader imports), the grader's home, :data:`ALWAYS_HIDDEN`, every
+    top-level folder outside :data:`SYSTEM_FOLDERS` (another copy of the course may lie
+    anywhere there), and ``extra`` (the lessons, the submissions, the outputs, ``--hide``).
+    A path inside another is left out (the outer one hides it); ``/`` never is hidden.
     """
     import lessonlib
 
@@ -297,6 +303,8 @@ def hidden_paths(extra: Iterable[Path | str] = ()) -> list[Path]:
     if (library_repo / "pyproject.toml").exists() or (library_repo / ".git").exists():
         candidates += _worktrees(library_repo)
     candidates += [Path(p) for p in ALWAYS_HIDDEN] + [Path(p) for p in extra]
+    candidates += [top for top in Path("/").iterdir()
+                   if top.name not in SYSTEM_FOLDERS and top.is_dir() and not top.is_symlink()]
     resolved = []
     for path in candidates:
         try:
