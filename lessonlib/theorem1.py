@@ -81,17 +81,17 @@ class Theorem1LMI:
 
     ``schur`` is LMI (8) and ``compact`` is ``Pi + xi^T Gamma xi`` (eq. (20)); both must be
     negative definite. The bounds enter through the parameters ``taubar_sq``
-    (``taubar_k^2``) and ``gap_sq`` (``(taubar_k - taubar_j)^2``, in the order of
-    :func:`pairs`) and ``mu`` (:meth:`set_bounds`): cvxpy re-solves without compiling
-    only for affine parameters, hence the squares.
+    (``taubar_k^2``) and ``gap_sq`` (the r x r matrix of ``(taubar_k - taubar_j)^2``) and
+    ``mu`` (:meth:`set_bounds`): cvxpy re-solves without compiling only for affine
+    parameters, hence the squares.
 
     Examples
     --------
     >>> from lessonlib import examples
     >>> lmi = model(examples.repaired())
     >>> lmi.set_bounds([0.2, 0.1, 0.1], [0.7, 0.8, 0.9])
-    >>> lmi.gap_sq.value.round(3).tolist(), lmi.compact.shape, lmi.schur.shape
-    ([0.01, 0.01, 0.0], (28, 28), (32, 32))
+    >>> lmi.gap_sq.value[0].round(3).tolist(), lmi.compact.shape, lmi.schur.shape
+    ([0.0, 0.01, 0.01], (28, 28), (32, 32))
     """
 
     variables: dict[str, cp.Variable]
@@ -108,8 +108,7 @@ class Theorem1LMI:
         """Set the parameters for the delay bounds ``taubar`` and rate bounds ``mu``."""
         taubar = np.asarray(taubar, dtype=float)
         self.taubar_sq.value = taubar ** 2
-        self.gap_sq.value = np.array([(taubar[k] - taubar[j]) ** 2
-                                      for k, j in pairs(len(taubar))])
+        self.gap_sq.value = np.subtract.outer(taubar, taubar) ** 2
         self.mu.value = np.asarray(mu, dtype=float)
 
 
@@ -139,7 +138,7 @@ def model(system: MultiAgentSystem, variant: str = "sound", structure: str = "kr
     R = [unknown(f"R{k + 1}") for k in range(r)]
     S = {(k, j): unknown(f"S{k + 1}{j + 1}") for k, j in pairs(r)}
     taubar_sq = cp.Parameter(r, nonneg=True, name="taubar_sq")    # taubar_k^2
-    gap_sq = cp.Parameter(len(S), nonneg=True, name="gap_sq")     # (taubar_k - taubar_j)^2
+    gap_sq = cp.Parameter((r, r), nonneg=True, name="gap_sq")     # (taubar_k - taubar_j)^2
     mu = cp.Parameter(r, nonneg=True, name="mu")
 
     A0, Ak = system.relative_system.A0, system.relative_system.Ak  # eq. (7)
@@ -166,7 +165,7 @@ def model(system: MultiAgentSystem, variant: str = "sound", structure: str = "kr
     Pi = cp.bmat(Pi)                                                          # eqs. (11)-(12)
     xi = np.hstack([A0, *(np.hstack([Ak[k], np.zeros((d, d))]) for k in range(r))])  # eq. (10)
     Gamma = (sum(taubar_sq[k] * I(R[k]) for k in range(r))
-             + sum(gap_sq[i] * I(X) for i, X in enumerate(S.values())))               # eq. (9)
+             + sum(gap_sq[k, j] * I(X) for (k, j), X in S.items()))                   # eq. (9)
     schur = cp.bmat([[Pi, xi.T @ Gamma], [Gamma @ xi, -Gamma]])                       # LMI (8)
     compact = Pi + xi.T @ Gamma @ xi                                                 # eq. (20)
     variables = {X.name(): X for X in (P, *Q, *R, *S.values())}

@@ -379,7 +379,7 @@ def model(system: MultiAgentSystem, variant: str = "sound", structure: str = "kr
     R = [unknown(f"R{k + 1}") for k in range(r)]
     S = {(k, j): unknown(f"S{k + 1}{j + 1}") for k, j in pairs(r)}
     taubar_sq = cp.Parameter(r, nonneg=True, name="taubar_sq")    # taubar_k^2
-    gap_sq = cp.Parameter(len(S), nonneg=True, name="gap_sq")     # (taubar_k - taubar_j)^2
+    gap_sq = cp.Parameter((r, r), nonneg=True, name="gap_sq")     # (taubar_k - taubar_j)^2
     mu = cp.Parameter(r, nonneg=True, name="mu")
 
     A0, Ak = system.relative_system.A0, system.relative_system.Ak  # eq. (7)
@@ -406,7 +406,7 @@ def model(system: MultiAgentSystem, variant: str = "sound", structure: str = "kr
     Pi = cp.bmat(Pi)                                                          # eqs. (11)-(12)
     xi = np.hstack([A0, *(np.hstack([Ak[k], np.zeros((d, d))]) for k in range(r))])  # eq. (10)
     Gamma = (sum(taubar_sq[k] * I(R[k]) for k in range(r))
-             + sum(gap_sq[i] * I(X) for i, X in enumerate(S.values())))               # eq. (9)
+             + sum(gap_sq[k, j] * I(X) for (k, j), X in S.items()))                   # eq. (9)
     schur = cp.bmat([[Pi, xi.T @ Gamma], [Gamma @ xi, -Gamma]])                       # LMI (8)
     compact = Pi + xi.T @ Gamma @ xi                                                 # eq. (20)
     variables = {X.name(): X for X in (P, *Q, *R, *S.values())}
