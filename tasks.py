@@ -2,8 +2,8 @@
 """One entry point for the project's commands; needs only Python >= 3.10 and pip.
 
     python3 tasks.py lab [--no-browser] [--port PORT]        open JupyterLab on notebooks/
-    python3 tasks.py test [PYTEST ARGS...]                   run every check and test, then
-                                                             the floors job (--no-floors: not)
+    python3 tasks.py test [PYTEST ARGS...]                   run every check and test, and beside
+                                                             them the floors job (--no-floors: not)
     python3 tasks.py test --floors [PYTEST ARGS...]          the floors job alone
     python3 tasks.py dashboard [--no-browser] [--port PORT]  serve the slider dashboards (Voila)
     python3 tasks.py html [--out DIR]                        render the executed lessons to HTML
@@ -48,7 +48,12 @@ FLOORS_PYTHON = "python3.10"
 #: What the floors job tests: everything but the site, Binder, the browser and the classroom
 #: (those depend on the tools around the library, not on its dependencies' floors).
 FLOORS_SELECTION = "not site and not binder and not browser and not classroom"
-FLOORS_PATHS = ("tests", "lessonlib")
+#: The library's doctests and the paper core's tests: what the dependencies' floors can
+#: break (the lessons, the teaching layer and the hierarchy run on current versions in the
+#: main job; at cvxpy 1.4 the hierarchy's large LMIs compile several times slower).
+FLOORS_PATHS = ("lessonlib", *(f"tests/test_{name}.py" for name in (
+    "graphs", "lemma1", "lmi", "simulation", "delays", "examples", "hypotheses",
+    "inequalities", "system", "protocol", "format")))
 
 
 def floors_python() -> str | None:
@@ -192,15 +197,38 @@ def ensure_axe() -> Path | None:
 
 
 def cmd_test(args: argparse.Namespace) -> None:
-    if not args.floors:
-        py = ensure_env(EXTRAS)
-        ensure_chromium()
-        ensure_axe()
-        run(py, "-m", "ruff", "check", ".")
-        # Unit tests, benchmarks' smoke checks and every notebook (nbval, see pyproject.toml).
-        code = run(py, "-m", "pytest", *args.pytest_args, check=False)
-        if code not in (0, 5) or args.no_floors:  # 5: "no tests collected" alone is no failure
-            sys.exit(0 if code == 5 else code)
+    if args.floors:
+        sys.exit(floors_job(args.pytest_args))
+    py = ensure_env(EXTRAS)
+    ensure_chromium()
+    ensure_axe()
+    # The floors job runs beside the main one (the main job leaves about one core idle on
+    # average: notebooks, browsers and sandboxes wait on each other); its log is printed
+    # at the end.
+    log = ROOT / "build" / "floors.log"
+    log.parent.mkdir(exist_ok=True)
+    floors_run = None
+    if not args.no_floors:
+        print(f"The floors job starts beside the main one (log: {log}).", flush=True)
+        with log.open("w") as out:
+            floors_run = subprocess.Popen(
+                [sys.executable, __file__, "test", "--floors", *args.pytest_args], cwd=ROOT,
+                stdout=out, stderr=subprocess.STDOUT)
+    lint = run(py, "-m", "ruff", "check", ".", check=False)
+    # Unit tests, benchmarks' smoke checks and every notebook (nbval, see pyproject.toml).
+    code = run(py, "-m", "pytest", *args.pytest_args, check=False)
+    code = lint or (0 if code == 5 else code)  # 5: "no tests collected" alone is no failure
+    if floors_run is not None:
+        floors_code = floors_run.wait()
+        print("\n---------------- the floors job ----------------\n"
+              + log.read_text(errors="replace")[-6000:], flush=True)
+        print(f"main job: exit code {code}; floors job: exit code {floors_code}", flush=True)
+        code = code or floors_code
+    sys.exit(code)
+
+
+def floors_job(pytest_args: list[str]) -> int:
+    """Run the floors job: the library's tests at pyproject's lower bounds; its exit code."""
     python = floors_python()
     if python is None:
         print(f"NOTE: {FLOORS_PYTHON} is missing: the floors job runs on this Python.",
@@ -208,12 +236,10 @@ def cmd_test(args: argparse.Namespace) -> None:
     pins = floors()
     print("The floors job: exactly " + ", ".join(pins), flush=True)
     py = ensure_env("test", FLOORS_VENV, python or sys.executable, pins)
-    # The library's tests and doctests: what the dependencies' floors can break (the lessons
-    # run on the current versions above, and call the same library).
-    named = any(not a.startswith("-") for a in args.pytest_args)
-    code = run(py, "-m", "pytest", *(() if named else FLOORS_PATHS), *args.pytest_args,
+    named = any(not a.startswith("-") for a in pytest_args)
+    code = run(py, "-m", "pytest", *(() if named else FLOORS_PATHS), *pytest_args,
                "-m", FLOORS_SELECTION, "-p", "no:cacheprovider", check=False)
-    sys.exit(0 if code == 5 else code)
+    return 0 if code == 5 else code
 
 
 DASHBOARDS = ROOT / "notebooks" / "dashboards"
