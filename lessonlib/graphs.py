@@ -156,7 +156,7 @@ def from_edges(edges: Iterable[Sequence[int]], N: int | None = None,
         if isinstance(e, (str, bytes)) or np.ndim(e) != 1 or len(e) != 2:
             raise ValueError(f"each edge is a pair (i, j), agent i listens to agent j; got {e!r}")
         pairs.append(tuple(integer("an agent label of an edge", v) - shift for v in e))
-    w = [1.0] * len(pairs) if weights is None else [finite_scalar("weight", v) for v in weights]
+    w = [1.0] * len(pairs) if weights is None else [finite_scalar("weight", v, 0) for v in weights]
     if len(w) != len(pairs):
         raise ValueError(f"got {len(w)} weights for {len(pairs)} edges")
     top = max((max(p) for p in pairs), default=-1) + 1

@@ -147,3 +147,9 @@ def test_random_digraph_weights():
     adj = graphs.random_digraph(5, 0.5, seed=3, weights=(0.5, 2.0))
     w = adj[adj > 0]
     assert w.min() >= 0.5 and w.max() <= 2.0 and len(set(w)) > 1
+
+
+def test_an_edge_of_weight_zero_is_refused_not_dropped():
+    """from_edges once returned an empty graph for weight 0 (found by benchmarks/sweep.py)."""
+    with pytest.raises(ValueError, match="weight must be > 0; got 0"):
+        graphs.from_edges([(1, 0)], 2, [0.0])

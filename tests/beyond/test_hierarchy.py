@@ -374,3 +374,9 @@ def test_an_lmi_on_which_clarabel_panics_is_still_decided():
     res = lmi.check(s, 0.1, 0.0, Legendre(2))
     assert res.decided, res.status
     assert res.feasible == res.verification.passed
+
+
+def test_bessel_legendre_bounds_refuse_a_derivative_that_is_not_finite():
+    """A NaN derivative once gave NaN bounds (found by benchmarks/sweep.py)."""
+    with pytest.raises(ValueError, match="derivative must return finite numbers"):
+        bessel_legendre_bounds(lambda s: np.full((len(s), 2), np.nan), 1.0, 2)
