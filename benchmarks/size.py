@@ -21,7 +21,10 @@ import sys
 from pathlib import Path
 
 ROOT = Path(__file__).resolve().parents[1]
-BUDGET = {"lines": 7500, "core": 3500, "public": 170, "function": 80, "class": 250}
+# 7,500 lines held the course of issue 18 (down from 14,540); 8,000 leaves room for the two
+# capabilities issues 20 and 21 ask of the library (Floquet analysis with a falsifier of
+# time-varying delays, and a certificate checked in exact arithmetic), each used by a lesson
+BUDGET = {"lines": 8000, "core": 3500, "public": 180, "function": 80, "class": 250}
 
 
 def sources(rev: str | None) -> dict[str, str]:
