@@ -156,6 +156,102 @@ class Sinusoidal(Profile):
         return _out(t, w * self.amplitude * np.cos(w * np.asarray(t, float) + self.phase))
 
 
+@dataclass(frozen=True, eq=False)
+class PiecewiseLinear(Profile):
+    """A ``period``-periodic delay, linear on each piece, that may jump between pieces.
+
+    On ``[knots[i], knots[i+1])`` (``knots[0] = 0``, the last piece ends at ``period``) tau
+    goes linearly from ``start[i]`` to ``end[i]``; where ``end[i] != start[i+1]`` it jumps
+    (right-continuous). A slope of 1 holds the delayed time ``t - tau(t)`` still; a jump down
+    is allowed by ``tau' <= mu`` (Theorem 1), a jump up is not (``rate_bound`` is then inf).
+    The falsifier of :mod:`lessonlib.beyond.floquet` returns these.
+
+    Examples
+    --------
+    >>> tau = PiecewiseLinear(knots=[0.0, 1.0], start=[0.0, 0.5], end=[0.5, 0.5], period=2.0)
+    >>> tau(0.5), tau(1.5), tau(2.5), tau.left(2.0), tau.taubar, tau.rate_bound
+    (0.25, 0.5, 0.25, 0.5, 0.5, 0.5)
+    >>> tau.kinks(4.0)[0].tolist(), tau.kinks(4.0)[1].tolist()  # 0: tau jumps, 1: tau' jumps
+    ([1.0, 2.0, 3.0], [1, 0, 1])
+    """
+
+    knots: ArrayLike
+    start: ArrayLike
+    end: ArrayLike
+    period: float
+
+    def __post_init__(self) -> None:
+        period = finite_scalar("PiecewiseLinear period", self.period)
+        arrays = [np.array(getattr(self, name), dtype=float).ravel()
+                  for name in ("knots", "start", "end")]
+        knots, start, end = arrays
+        if not period > 0 or len({a.size for a in arrays}) != 1 or not knots.size:
+            raise ValueError("PiecewiseLinear needs period > 0 and as many knots, start and end "
+                             f"values (at least one); got {[a.size for a in arrays]}")
+        lengths = np.diff(np.append(knots, period))
+        if knots[0] != 0 or np.any(lengths <= 0) or not np.all(np.isfinite(arrays)):
+            raise ValueError("PiecewiseLinear knots must rise from 0 to below the period")
+        if min(start.min(), end.min()) < 0:
+            raise ValueError("a delay must be >= 0; PiecewiseLinear got a negative value")
+        for name, value in zip(("knots", "start", "end", "period"), (*arrays, period), strict=True):
+            object.__setattr__(self, name, value)
+        object.__setattr__(self, "_slope", (end - start) / lengths)
+        scale = 1e-12 * max(1.0, start.max(), end.max())  # a jump, beyond rounding
+        object.__setattr__(self, "_jumps", np.abs(np.roll(start, -1) - end) > scale)
+
+    taubar = property(lambda self: float(max(self.start.max(), self.end.max())))
+    tau_min = property(lambda self: float(min(self.start.min(), self.end.min())))
+    rate_bound = property(lambda self: math.inf if np.any(self._jumps & (np.roll(
+        self.start, -1) > self.end)) else float(max(self._slope.max(), 0.0)))
+    timescale = property(lambda self: float(np.diff(np.append(self.knots, self.period)).min()))
+
+    def _piece(self, t: ArrayLike) -> tuple[np.ndarray, np.ndarray]:
+        u = np.mod(np.asarray(t, dtype=float), self.period)
+        tol = 1e-10 * self.period                         # a knot, to rounding, is a knot
+        u = np.where(u >= self.period - tol, 0.0, u)
+        i = np.clip(np.searchsorted(self.knots, u + tol, side="right") - 1, 0, self.knots.size - 1)
+        return i, np.maximum(u - self.knots[i], 0.0)
+
+    def __call__(self, t: ArrayLike) -> float | np.ndarray:  # noqa: D102
+        i, du = self._piece(t)
+        return _out(t, self.start[i] + self._slope[i] * du)
+
+    def derivative(self, t: ArrayLike) -> float | np.ndarray:  # noqa: D102
+        return _out(t, self._slope[self._piece(t)[0]])
+
+    def left(self, t: ArrayLike) -> float | np.ndarray:
+        """Return ``tau(t-)``: the previous piece's end value at a knot."""
+        i, du = self._piece(t)
+        at_knot = du <= 1e-10 * self.period
+        return _out(t, np.where(at_knot, self.end[i - 1], self.start[i] + self._slope[i] * du))
+
+    def arrival(self, b: ArrayLike) -> np.ndarray:
+        """Return the first ``xi`` with ``xi - tau(xi) >= b``, exactly: piece by piece."""
+        b = np.atleast_1d(np.asarray(b, dtype=float))
+        lengths = np.diff(np.append(self.knots, self.period))
+        first = np.floor(b.min() / self.period) - 1
+        copies = np.arange(first, np.floor((b.max() + self.taubar) / self.period) + 2)
+        t0 = (copies[:, None] * self.period + self.knots[None, :]).ravel()  # every piece's start
+        g0 = t0 - np.tile(self.start, copies.size)          # t - tau(t) at its start ...
+        g1 = t0 + np.tile(lengths - self.end, copies.size)  # ... and at its end
+        slope = np.tile(self._slope, copies.size)
+        with np.errstate(divide="ignore", invalid="ignore"):
+            inside = t0 + (b[:, None] - g0) / (1.0 - slope)
+        xi = np.where(g0 >= b[:, None], t0, np.where((g1 >= b[:, None]) & (slope < 1), inside,
+                                                     np.inf))
+        return xi.min(axis=1)
+
+    def kinks(self, t_end: float) -> tuple[np.ndarray, np.ndarray]:
+        """Return the knots in ``(0, t_end)`` where tau jumps (order 0) or bends (order 1)."""
+        bends = self._jumps | (np.roll(self._slope, -1) != self._slope)
+        reps = np.arange(math.ceil(t_end / self.period) + 1)[:, None] * self.period
+        times = (reps + np.roll(self.knots, -1) + np.where(np.arange(self.knots.size) ==
+                 self.knots.size - 1, self.period, 0.0))[:, bends].ravel()
+        orders = np.broadcast_to(np.where(self._jumps[bends], 0, 1), (reps.size, bends.sum()))
+        keep = (times > 0) & (times < t_end)
+        return times[keep], orders.ravel()[keep].astype(int)
+
+
 def _profiles(delays: Any, r: int | None = None) -> tuple[Profile, ...]:
     """Return one profile per edge (a number is a :class:`Constant`), or raise naming the entry."""
     one = isinstance(delays, (str, bytes)) or not isinstance(delays, (Sequence, np.ndarray))

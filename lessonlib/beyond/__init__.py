@@ -12,4 +12,5 @@ The paper's modules never import this subpackage; its submodules load on first u
 
 from .._lazy import lazy
 
-__getattr__, __dir__ = lazy(__name__, ("compare", "design", "hierarchy", "margins", "roots"))
+__getattr__, __dir__ = lazy(__name__, ("compare", "design", "floquet", "hierarchy", "margins",
+                                       "roots"))
