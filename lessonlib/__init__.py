@@ -11,6 +11,7 @@ The model is :class:`MultiAgentSystem`; each paper-facing module asks one questi
 ``inequalities``   Lemmas 2 and 3 (Jensen-type integral inequalities)
 ``theorem1``       Theorem 1's LMI in cvxpy, block by block, and its numpy check
 ``lmi``            the verified engine: ``check``, ``max_delay``, ``region``
+``exact``          a certificate of Theorem 1 checked in exact rational arithmetic
 ``delays``         delay profiles tau_k(t) and their bounds
 ``simulation``     what the agents do: the delayed network simulated
 =================  ==========================================================
@@ -28,6 +29,6 @@ from .system import MultiAgentSystem
 __version__ = "0.2.0"
 __all__ = ["MultiAgentSystem", "TooLarge", "__version__", "no_limits"]
 
-_SUBMODULES = ("beyond", "dde", "delays", "examples", "graphs", "hypotheses", "inequalities",
-               "lemma1", "lmi", "protocol", "simulation", "teach", "theorem1")
+_SUBMODULES = ("beyond", "dde", "delays", "exact", "examples", "graphs", "hypotheses",
+               "inequalities", "lemma1", "lmi", "protocol", "simulation", "teach", "theorem1")
 __getattr__, __dir__ = lazy(__name__, _SUBMODULES)

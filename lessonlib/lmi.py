@@ -182,6 +182,8 @@ class _LMIResult:
         Clarabel's own time and the whole check's, in seconds.
     verification : Verification or None
         The eigenvalue evidence (None when the solver gave no answer).
+    system : MultiAgentSystem
+        The system checked (:func:`lessonlib.exact.verify_exactly` re-checks a certificate).
 
     Examples
     --------
@@ -204,6 +206,7 @@ class _LMIResult:
     solve_time: float
     total_time: float
     verification: Verification | None = field(default=None, repr=False)
+    system: MultiAgentSystem | None = field(default=None, repr=False, compare=False)
 
     def __bool__(self) -> bool:
         return self.feasible
@@ -271,7 +274,7 @@ class Engine:
         start = time.perf_counter()
         tb, m = self.bounds(taubar, mu)
         base = {"taubar": tuple(tb.tolist()), "mu": tuple(m.tolist()), "form": self.name,
-                "proven": self.form.proven, "solve_time": 0.0}
+                "proven": self.form.proven, "solve_time": 0.0, "system": self.system}
         if tb.max() > 1e150:  # Gamma (eq. (9)) holds taubar^2: beyond double precision
             return _LMIResult(False, True, math.nan, None, "not certified: taubar is too large "
                              "to pose (its square overflows)", **base, total_time=0.0)

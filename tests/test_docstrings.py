@@ -15,8 +15,8 @@ import re
 import pytest
 
 MODULES = ["system", "graphs", "lemma1", "protocol", "hypotheses", "examples", "inequalities",
-           "theorem1", "lmi", "delays", "simulation", "dde", "verdict", "beyond.roots",
-           "beyond.margins", "beyond.compare"]
+           "theorem1", "lmi", "exact", "delays", "simulation", "dde", "verdict", "beyond.roots",
+           "beyond.margins", "beyond.compare", "beyond.enclosure"]
 
 HEADING = re.compile(r"^(\w[\w ]*)\n-{3,}$", flags=re.M)
 

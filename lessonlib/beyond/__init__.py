@@ -1,6 +1,7 @@
 """Beyond the paper: what lessonlib computes that Bhusal & Subbarao do not.
 
 ``roots``      the exact oracle for constant delays: certified characteristic roots of eq. (7)
+``enclosure``  a root of eq. (7) enclosed in interval arithmetic (a proof of instability)
 ``margins``    exact delay margins along a ray or per Laplacian mode
 ``compare``    Theorem 1's certified bounds and regions beside the exact ones
 ``hierarchy``  sharper certificates as forms of :mod:`lessonlib.lmi`: ``Wirtinger(N)``
@@ -12,4 +13,5 @@ The paper's modules never import this subpackage; its submodules load on first u
 
 from .._lazy import lazy
 
-__getattr__, __dir__ = lazy(__name__, ("compare", "design", "hierarchy", "margins", "roots"))
+__getattr__, __dir__ = lazy(__name__, ("compare", "design", "enclosure", "hierarchy", "margins",
+                                        "roots"))
