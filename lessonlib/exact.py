@@ -123,7 +123,8 @@ def verify_exactly(result: Any) -> Verdict:
     (True, [], (2, None))
     >>> print(verdict)  # doctest: +NORMALIZE_WHITESPACE
     the sound/kron LMI: ✔ holds in exact arithmetic: every pivot of -(Pi + xi^T Gamma xi) is
-    positive (28 pivots) and P, Q1..Q3, R1..R3, S12..S23 > 0 (every pivot positive)
+    positive (28 pivots) and P, Q1..Q3, R1..R3, S12..S23 > 0 (every pivot positive), for
+    taubar = [0.1, 0.1, 0.1], mu = [0.7, 0.8, 0.9]
     """
     form, system = getattr(result, "form", None), getattr(result, "system", None)
     if not isinstance(form, str) or system is None:
@@ -151,6 +152,8 @@ def verify_exactly(result: Any) -> Verdict:
     sentence = (f"every pivot of {lmi_name} is positive ({n} pivots) and {names} > 0 (every "
                 "pivot positive)") if not failed else "not definite: " + "; ".join(
         f"{k} (pivot {tests[k][1]} of {tests[k][0]} is {num(tests[k][2], 3)})" for k in failed)
+    sentence += (f", for taubar = [{', '.join(num(t) for t in result.taubar)}], mu = "
+                 f"[{', '.join(num(m) for m in result.mu)}]")
     return Verdict("holds in exact arithmetic" if not failed else "fails in exact arithmetic",
                    not failed, sentence, {"pivots": tests, "failed": failed, "form": form,
                                           "taubar": result.taubar, "mu": result.mu},

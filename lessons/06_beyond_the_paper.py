@@ -140,6 +140,22 @@ print(f"{result.verdict.mark} {result.verdict.status}: margin {result.margin:.3g
       f"eigenvalue of the variables {evidence.min_variable_eig:.3g} > 0")
 
 # %% [markdown]
+# The margin is tiny: this box is the largest the LMI certifies along $d$, so the solver's
+# matrices satisfy it with almost nothing to spare, and numpy's eigenvalues carry rounding
+# errors of their own. To make the certificate a proof, `ll.exact.verify_exactly` reads
+# every float of the certificate, of the system ($A$, $B$, $K$, the edge weights) and of
+# $\bar\tau$ as the rational number it is (a float *is* a rational), assembles
+# $\Pi + \xi^T\Gamma\xi$ (eqs. (9)–(12), (20)) in exact rational arithmetic, and decides each
+# matrix by Sylvester's criterion: $M > 0$ exactly when every pivot of $M = LDL^T$ is
+# positive.
+
+# %%
+assert result.margin < 1e-6                          # far too small to trust rounding with
+exact_verdict = ll.exact.verify_exactly(result)
+print(exact_verdict)
+assert exact_verdict.holds                           # the strict LMI holds exactly
+
+# %% [markdown]
 # The LMI as printed certifies this box: it claims consensus for **every** delay with
 # $0 \le \tau_k(t) \le \bar\tau_k$. Take constant delays at that box's corner with
 # $\tau_3 = 0$ (and, to show it is not about a zero delay, $\tau_3 = \bar\tau_3/10$):
@@ -159,6 +175,31 @@ assert not ll.lmi.check(cx, taubar, 0.0, "sound", "full").feasible
 print(f"largest certified scale along d: printed {printed_bound:.4f}, sound {sound_bound:.4f}")
 
 # %% [markdown]
+# Those roots are floating-point numbers too. `ll.beyond.enclosure.enclose_root` proves the
+# first one: it evaluates $f(s) = \det(sI - A_0 - \sum_k A_k e^{-s\tau_k})$ (eq. (7)) in
+# interval arithmetic, where every result is an interval that contains the exact value, on
+# small boxes covering the boundary of a tiny square around the computed root. No box's
+# interval contains 0, so the winding number of $f$ around 0 along the boundary is decided,
+# and by the argument principle it is the number of roots inside the square.
+
+# %%
+corner_tau = shown[0]                                # the corner with tau_3 = 0
+enclosure = ll.beyond.enclosure.enclose_root(
+    cx, corner_tau, ll.beyond.roots.rightmost_roots(cx, corner_tau, k=1)[0])
+print(enclosure)
+assert enclosure.holds and enclosure.evidence["unstable"]        # one root, Re s > 0 on it
+
+# %% [markdown]
+# **Why this is a proof.** The rational matrices $P, Q_k, R_k, S_{kj}$ satisfy the strict LMI
+# of Theorem 1 as printed *exactly*: $P, Q_k, R_k, S_{kj} > 0$ and
+# $\Pi + \xi^T\Gamma\xi < 0$ (equivalent to (8)) for these $\bar\tau_k$ and $\mu_k = 0$. So
+# the printed theorem would claim consensus for every delay with
+# $0 \le \tau_k(t) \le \bar\tau_k$ and $\dot\tau_k(t) \le 0$, constant delays included. The
+# enclosure shows a root with $\operatorname{Re} s > 0$ of eq. (7) at constant delays inside
+# that box: a solution growing like $e^{st}$, so no consensus there. Neither step depends on
+# floating-point rounding: the first is exact rational arithmetic, the second interval
+# arithmetic whose every result contains the true value.
+#
 # So the printed Theorem 1 (here with full matrices) is **false**: it certifies a box that
 # holds an unstable constant delay. The sound variant, which applies Jensen's inequality to
 # $V_4$ as it stands, certifies a smaller scale and no unstable point. The printed

@@ -136,13 +136,14 @@ def enclose_root(system: Any, tau: ArrayLike, guess: complex, radius: float | No
     reach = max(max(abs(c.real - guess.real), abs(c.imag - guess.imag)) for c in corners)
     radius = reach * (1 + 1e-15) + 1e-15 * abs(guess)  # every point in the square
     right = min(c.real for c in corners) > 0
-    where = f"the square of half-side {num(radius, 3)} around {cnum(guess, 10)}"
+    where = f"the square of half-side {num(radius, 3)} centred at {cnum(guess, 10)}"
     status, sentence = ("undecided", f"within {boxes} boxes f's enclosures on the boundary "
                         f"of {where} did not all exclude 0") if winding is None else (
-        "one root enclosed" if winding == 1 else f"{winding} roots", f"winding number "
-        f"{winding} ({boxes} boxes) of det Delta(s) around {where}")
+        "one root enclosed" if winding == 1 else f"{winding} roots", f"det Delta(s) winds "
+        f"{'once' if winding == 1 else f'{winding} times'} around 0 along the boundary of "
+        f"{where} ({boxes} boxes): {winding} root{'s' * (winding != 1)} inside")
     if winding and right:
-        sentence += ": Re s > 0 on all of it, a root in the right half-plane: no consensus"
+        sentence += "; Re s > 0 on all of it: no consensus at these delays"
     return Verdict(status, None if winding is None else winding == 1, sentence, {
         "winding": winding, "right_half_plane": right, "unstable": bool(winding) and right,
-        "centre": guess, "radius": radius, "boxes": boxes}, subject="interval arithmetic")
+        "centre": guess, "radius": radius, "boxes": boxes}, subject="root enclosure")

@@ -28,7 +28,7 @@ def test_a_square_without_a_root_is_not_certified():
     root = complex(1.0 + lambertw(-2.0 * np.exp(-1.0)))
     enc = enclose_root(SCALAR, 1.0, root + 0.05, radius=0.01)
     assert enc.holds is False and enc.evidence["winding"] == 0 and not enc.evidence["unstable"]
-    assert enc.status == "0 roots" and "winding number 0" in str(enc)
+    assert enc.status == "0 roots" and "winds 0 times" in str(enc)
 
 
 def test_a_double_root_counts_twice():           # x' = -x(t - 1/e): -e is a double root
