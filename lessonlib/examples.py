@@ -168,6 +168,28 @@ def v4_counterexample() -> tuple[MultiAgentSystem, np.ndarray, np.ndarray]:
     return MultiAgentSystem(A, B, K, adj), d, corner
 
 
+def v4_counterexample_robust() -> tuple[MultiAgentSystem, np.ndarray, np.ndarray]:
+    """Return a counterexample to the LMI as printed with a margin far above rounding.
+
+    Returns ``(system, taubar, tau)`` (``benchmarks/counterexample.py``, rounded to two
+    digits): ``variant="paper"``, ``structure="full"``, ``mu = 0`` certifies the box
+    ``taubar`` with a normalised margin of about 4e-4 (traces summing to 1), yet the constant
+    delays ``tau`` (``taubar`` with its fifth entry 0, in the box) are unstable; the sound
+    variant does not certify it (E6, lesson 06).
+
+    Examples
+    --------
+    >>> system, taubar, tau = v4_counterexample_robust()
+    >>> system.N, system.r, bool(tau[4] == 0 and all(tau <= taubar))
+    (3, 5, True)
+    """
+    adj = [[0.0, 1.41, 1.52], [1.28, 0.0, 0.0], [1.15, 1.36, 0.0]]
+    system = MultiAgentSystem([[-0.5, -1.44], [0.81, -1.96]], [[-0.45], [0.58]],
+                              [[-0.77, 0.52]], adj)
+    taubar = np.array([0.66, 0.98, 0.91, 0.1, 0.59])
+    return system, taubar, taubar * np.array([1.0, 1.0, 1.0, 1.0, 0.0])
+
+
 def _delay_profile(tau: float, kind: str, rate: float, phase: float = 0.0) -> delays.Profile:
     """Constant ``tau``, or ``3 tau/4 + (tau/4) sin(2 pi f t + phase)`` with largest rate ``rate``.
 

@@ -207,6 +207,28 @@ assert enclosure.holds and enclosure.evidence["unstable"]        # one root, Re 
 # where no counterexample is known.
 
 # %% [markdown]
+# The exact check makes the size of the margin irrelevant, but a counterexample far from the
+# edge of what the LMI certifies is more telling still. A search over random systems
+# (`benchmarks/counterexample.py`) found a second one, again with every hypothesis holding:
+# the LMI as printed certifies its box with a margin thousands of times larger, and a corner
+# of the box (the fifth delay 0) is unstable. The same two checks:
+
+# %%
+robust, robust_taubar, robust_tau = ll.examples.v4_counterexample_robust()
+assert not ll.hypotheses.report(robust).failed
+assert np.all(robust_tau <= robust_taubar)                      # inside the box
+robust_result = ll.lmi.check(robust, robust_taubar, 0.0, "paper", "full")
+print(f"taubar = {robust_taubar}: margin {robust_result.margin:.2g}, "
+      f"{robust_result.margin / result.margin:.0f} times the first box's")
+robust_exact = ll.exact.verify_exactly(robust_result)
+robust_enclosure = ll.beyond.enclosure.enclose_root(
+    robust, robust_tau, ll.beyond.roots.rightmost_roots(robust, robust_tau, k=1)[0])
+print(robust_exact, robust_enclosure, sep="\n")
+assert robust_result.margin > 1000 * result.margin and robust_exact.holds
+assert robust_enclosure.evidence["unstable"]
+assert not ll.lmi.check(robust, robust_taubar, 0.0, "sound", "full").feasible
+
+# %% [markdown]
 # ## 4. Uniform versus non-uniform bounds
 #
 # Raise one bound with the others at 0 (`ll.lmi.max_delay` along the edge's axis), beside
