@@ -219,7 +219,7 @@ assert not ll.hypotheses.report(robust).failed
 assert np.all(robust_tau <= robust_taubar)                      # inside the box
 robust_result = ll.lmi.check(robust, robust_taubar, 0.0, "paper", "full")
 print(f"taubar = {robust_taubar}: margin {robust_result.margin:.2g}, "
-      f"{robust_result.margin / result.margin:.0f} times the first box's")
+      f"{robust_result.margin / result.margin:,.0f} times the first box's")
 robust_exact = ll.exact.verify_exactly(robust_result)
 robust_enclosure = ll.beyond.enclosure.enclose_root(
     robust, robust_tau, ll.beyond.roots.rightmost_roots(robust, robust_tau, k=1)[0])
