@@ -35,7 +35,10 @@ def pivots(M: Any) -> list[Fraction]:
     >>> pivots([[Fraction(1, i + j + 1) for j in range(3)] for i in range(3)])  # Hilbert
     [Fraction(1, 1), Fraction(1, 12), Fraction(1, 180)]
     """
-    A = [[Fraction(x) for x in row] for row in np.asarray(M, dtype=object)]
+    M = np.asarray(M, dtype=object)
+    if M.ndim != 2 or M.shape[0] != M.shape[1] or np.any(M != M.T):
+        raise ValueError(f"M must be a symmetric square matrix; got shape {M.shape}")
+    A = [[Fraction(x) for x in row] for row in M]
     out: list[Fraction] = []
     for k, row_k in enumerate(A):
         out.append(p := row_k[k])

@@ -23,6 +23,12 @@ def test_pivots_give_the_inertia():
     assert D == [2, Fraction(-3, 2), Fraction(11, 3)] and sum(p < 0 for p in D) == 1
 
 
+def test_pivots_refuse_a_matrix_that_is_not_symmetric_and_square():
+    for bad in ([[1, 2]], [[1, 2], [3, 4]], [1, 2]):
+        with pytest.raises(ValueError, match="symmetric square"):
+            exact.pivots(bad)
+
+
 def test_pivots_stop_at_a_zero_pivot_and_see_below_rounding():
     assert exact.pivots([[0, 1], [1, 0]]) == [0]
     a, b = 1.0 + 2.0 ** -52, 1.0 + 2.0 ** -51   # in floats the second pivot b - a^2 is 0
