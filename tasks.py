@@ -52,7 +52,7 @@ FLOORS_SELECTION = "not site and not binder and not browser and not classroom"
 #: break (the lessons, the teaching layer and the hierarchy run on current versions in the
 #: main job; at cvxpy 1.4 the hierarchy's large LMIs compile several times slower).
 FLOORS_PATHS = ("lessonlib", *(f"tests/test_{name}.py" for name in (
-    "graphs", "lemma1", "lmi", "simulation", "delays", "examples", "hypotheses",
+    "graphs", "lemma1", "lmi", "exact", "simulation", "delays", "examples", "hypotheses",
     "inequalities", "system", "protocol", "format")))
 
 

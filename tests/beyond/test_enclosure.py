@@ -4,7 +4,7 @@ import numpy as np
 import pytest
 from scipy.special import lambertw
 
-from lessonlib import examples
+from lessonlib import exact, examples, lmi
 from lessonlib.beyond import roots
 from lessonlib.beyond.enclosure import enclose_root
 from lessonlib.dde import LinearDDE
@@ -49,6 +49,16 @@ def test_the_lesson06_corner_is_unstable():
     assert enc.holds and enc.evidence["unstable"]
     assert enc.evidence["centre"].real - enc.evidence["radius"] > 0
     assert "Re s > 0 on all of it" in str(enc)
+
+
+def test_the_robust_counterexample_is_a_proof():
+    system, taubar, tau = examples.v4_counterexample_robust()
+    res = lmi.check(system, taubar, 0.0, "paper", "full")
+    assert res.margin > 1e-4 and exact.verify_exactly(res).holds       # far above rounding
+    assert not lmi.check(system, taubar, 0.0, "sound", "full").feasible
+    assert np.all(tau <= taubar)
+    enc = enclose_root(system, tau, roots.rightmost_roots(system, tau, k=1)[0])
+    assert enc.holds and enc.evidence["unstable"]
 
 
 def test_bad_arguments_are_refused():
