@@ -115,7 +115,8 @@ def verify_exactly(result: Any) -> Verdict:
     and ``P, Q_k, R_k, S_kj > 0`` (what ``check`` asks) are each decided by :func:`pivots`.
     ``evidence["pivots"]`` gives, per matrix asked to be positive definite, its size, the
     first pivot that is not positive (None: none) and the smallest (a float, to read).
-    Measured (``benchmarks/exact.py``): 0.3 s for lesson 06's 36 x 36 LMI.
+    Measured (``benchmarks/exact.py``): 0.3 s for lesson 06's 36 x 36 LMI, 0.5 s for a
+    44 x 44 one, 0.1 s for the repaired example's 28 x 28 (``I kron X``).
 
     Examples
     --------

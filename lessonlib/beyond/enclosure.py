@@ -104,7 +104,7 @@ def enclose_root(system: Any, tau: ArrayLike, guess: complex, radius: float | No
     holds when exactly one root is inside; ``evidence``: ``winding`` (the number of roots,
     None: undecided), ``right_half_plane`` (``Re s > 0`` on the whole square) and
     ``unstable`` (both: no consensus at these delays, whatever the rounding), ``centre``,
-    ``radius``, ``boxes``. 0.2 to 0.4 s for lesson 06's corner (``benchmarks/exact.py``).
+    ``radius``, ``boxes``. About 0.2 s for lesson 06's two corners (``benchmarks/exact.py``).
 
     Examples
     --------
