@@ -13,9 +13,12 @@ import pytest
 
 import lessonlib as ll
 from lessonlib import graphs, hypotheses, lemma1, lmi, protocol, simulation, theorem1
-from lessonlib.beyond import compare, margins, roots
+from lessonlib.beyond import compare, hierarchy, margins, roots
 
 MU = (0.7, 0.8, 0.9)
+#: certificates of Wirtinger(0) and Legendre(1) for the repaired example at taubar = 0.1
+LEGENDRE = [lmi.check(ll.examples.repaired(), 0.1, 0.0, form).certificate
+            for form in (hierarchy.Wirtinger(0), hierarchy.Legendre(1))]
 
 
 @pytest.fixture(scope="module")
@@ -55,6 +58,10 @@ CALLS = {
     "compare.compare": lambda s, c: compare.compare(s, forms=[("sound", "kron")],
                                                     tol=0.05).rays[0].bounds,
     "beyond_oracles.worst_in_box": lambda s, c: beyond_oracles.worst_in_box(s, [0.1] * 3).abscissa,
+    "Wirtinger.sizes": lambda s, c: hierarchy.Wirtinger(1).sizes(s, "kron"),
+    "Legendre.sizes": lambda s, c: hierarchy.Legendre(1).sizes(s, "full"),
+    "Wirtinger.verify": lambda s, c: hierarchy.Wirtinger(0).verify(s, LEGENDRE[0], 0.1, 0.0).passed,
+    "Legendre.verify": lambda s, c: hierarchy.Legendre(1).verify(s, LEGENDRE[1], 0.1).passed,
 }
 
 

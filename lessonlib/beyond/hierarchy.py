@@ -130,6 +130,7 @@ class Wirtinger:
 
     def sizes(self, system: MultiAgentSystem, structure: str) -> tuple[list[int], int]:
         """Sides of the LMIs (corners, then the ``Y_k``) and the scalar unknowns; builds nothing."""
+        system = as_system(system)
         r, N, d = system.r, self.order, (system.N - 1) * system.n
         s = system.n if structure == "kron" else d
         corners = min(2 ** (r * N), _LISTED)
@@ -202,6 +203,7 @@ class Wirtinger:
         >>> [Wirtinger(0).verify(s, found, t, 0.0).passed for t in (0.1, 0.3)]
         [True, False]
         """
+        system = as_system(system)
         r, N = system.r, self.order
         M = {"P": _embed(matrices["P"], 1 + r * N, system, structure)}
         positive = [np.asarray(matrices[name], dtype=float) for name in
@@ -306,6 +308,7 @@ class Legendre:
         >>> Legendre(2).sizes(examples.repaired().system, "full")
         ([40, 40], 466)
         """
+        system = as_system(system)
         r, N, d = system.r, self.order, (system.N - 1) * system.n
         s = system.n if structure == "kron" else d
         count = (1 if self.certify == "point" or N == 0 else 2 if self.certify == "segment"
@@ -350,6 +353,7 @@ class Legendre:
         >>> [Legendre(1).verify(s, m, 0.2, 0.0, "full").passed for m in (found, tampered)]
         [True, False]
         """
+        system = as_system(system)
         r, N = system.r, self.order
         tb, m = per_edge("taubar", taubar, r), per_edge("mu", mu, r, below=1.0)
         if np.any(m > 0):

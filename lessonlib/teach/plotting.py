@@ -84,6 +84,7 @@ def _steady(ax: Any, name: str, need: float) -> float:
 
 
 def _adjacency(graph: Any) -> np.ndarray:
+    graph = getattr(graph, "system", graph)  # an examples.Example: its system's graph
     return graphs.validate_adjacency(getattr(graph, "adjacency", graph))
 
 
@@ -410,6 +411,10 @@ def regions_figure(regions: Any, title: str = "", forms: Sequence[Any] | None = 
     reaches 0.5 on the τ̄1 axis and 0.5 on the τ̄2 axis; certified by sound/kron (solid
     line): 0.2 and 0.2'
     """
+    if _get(regions, "exact") is None or _get(regions, "certified") is None:
+        raise ValueError("regions needs 'exact' (the exact region's boundary) and 'certified' "
+                         "(form -> boundary), as compare.slice_regions returns; got "
+                         f"{type(regions).__name__} (a lone region: certified={{name: it}})")
     method = _get(regions, "method", "")
     fig = _new_figure(5.6, 4.8)
     ax = fig.subplots()

@@ -66,6 +66,18 @@ def test_graph_figure_labels_every_arrow_with_k_and_says_the_roots(adjacency):
     assert smallest_text_px(fig) >= 10
 
 
+def test_a_graph_figure_of_an_example_draws_its_system_graph():
+    ex = ll.examples.repaired()
+    assert plotting.graph_figure(ex).alt_text == plotting.graph_figure(ex.system).alt_text
+    assert plotting.describe_graph(ex) == plotting.describe_graph(ex.system.adjacency)
+
+
+def test_a_lone_certified_region_is_refused_not_drawn_without_the_exact_one():
+    region = ll.lmi._Region(0, 1, np.linspace(0, np.pi / 2, 3), [0.3, 0.25, 0.2], "sound/kron")
+    with pytest.raises(ValueError, match=r"regions needs 'exact'.*got _Region"):
+        plotting.regions_figure(region)
+
+
 def test_a_figure_shows_as_an_image_with_its_alt_text():
     fig = plotting.graph_figure(ll.graphs.paper_graph())
     data, meta = fig._repr_mimebundle_()
