@@ -47,8 +47,11 @@ def finite_scalar(name: str, value: Any, minimum: float | None = None) -> float:
 
 
 def integer(name: str, value: Any, minimum: int | None = None,
-            maximum: int | None = None) -> int:
-    """Return ``value`` as an ``int`` (``3.0`` too; not ``2.5``, a bool, NaN), within bounds."""
+            maximum: int = 10**15) -> int:
+    """Return ``value`` as an ``int`` (``3.0`` too; not ``2.5``, a bool, NaN), within bounds.
+
+    No count or index is above 10**15: beyond, a size is absurd (and overflows a float).
+    """
     if isinstance(value, (bool, np.bool_)):
         raise ValueError(f"{name} must be an integer; got the bool {value!r}")
     if isinstance(value, (int, np.integer)):
@@ -59,9 +62,17 @@ def integer(name: str, value: Any, minimum: int | None = None,
         raise ValueError(f"{name} must be an integer; got {value!r}")
     if minimum is not None and out < minimum:
         raise ValueError(f"{name} must be >= {minimum}; got {out}")
-    if maximum is not None and out > maximum:
-        raise ValueError(f"{name} must be <= {maximum}; got {out}")
+    if out > maximum:
+        raise ValueError(f"{name} must be <= {maximum:.4g}; got {value!r}")
     return out
+
+
+def slice_edges(k1: Any, k2: Any, r: int) -> tuple[int, int]:
+    """Return the 0-based edges ``k1 != k2`` of a slice of the ``r`` delay bounds."""
+    k1, k2 = (integer(name, k, 0, r - 1) for name, k in (("k1", k1), ("k2", k2)))
+    if k1 == k2:
+        raise ValueError(f"k1 and k2 must be two different edges; got {k1} twice")
+    return k1, k2
 
 
 def per_edge(name: str, value: Any, r: int, minimum: float = 0.0,

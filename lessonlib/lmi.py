@@ -28,7 +28,7 @@ from numpy.typing import ArrayLike
 from . import _guard, theorem1
 from ._certificate import Verification
 from ._format import num
-from ._validate import as_system, finite_scalar, integer, per_edge, real_array
+from ._validate import as_system, finite_scalar, integer, per_edge, real_array, slice_edges
 from .system import MultiAgentSystem
 from .verdict import Verdict
 
@@ -519,9 +519,7 @@ def region(system: MultiAgentSystem, mu: ArrayLike, k1: int = 0, k2: int = 1,
     """
     system = as_system(system)
     r = system.r
-    k1, k2 = (integer(name, k, 0, r - 1) for name, k in (("k1", k1), ("k2", k2)))
-    if k1 == k2:
-        raise ValueError(f"k1 and k2 must be two different edges; got {k1} twice")
+    k1, k2 = slice_edges(k1, k2, r)
     n_rays = integer("n_rays", n_rays, minimum=2)
     engine, tol, alpha_max = _search_arguments(system, variant, structure, tol, alpha_max,
                                                n_rays)

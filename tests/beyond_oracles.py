@@ -22,7 +22,7 @@ from numpy.typing import ArrayLike
 
 from lessonlib import _guard
 from lessonlib._format import num
-from lessonlib._validate import as_system, integer, per_edge, real_array
+from lessonlib._validate import as_system, integer, per_edge, real_array, slice_edges
 from lessonlib.beyond import margins
 from lessonlib.beyond import roots as rt
 from lessonlib.system import MultiAgentSystem
@@ -46,9 +46,7 @@ def stable_region(system, k1: int, k2: int, tau1: ArrayLike, tau2: ArrayLike,
     (``[j, i]`` at ``(tau1[i], tau2[j])``), ``tolerance``, ``stable``, ``marginal``, ``fraction``.
     """
     system = rt._dde(system)
-    k1, k2 = (integer(name, k, 0, system.r - 1) for name, k in (("k1", k1), ("k2", k2)))
-    if k1 == k2:
-        raise ValueError(f"k1 and k2 must be two different edges; got {k1} twice")
+    k1, k2 = slice_edges(k1, k2, system.r)
     grids = [np.atleast_1d(real_array(name, t)) for name, t in (("tau1", tau1), ("tau2", tau2))]
     for name, t in zip(("tau1", "tau2"), grids, strict=True):
         if t.ndim != 1 or t.size == 0 or np.any(t < 0):

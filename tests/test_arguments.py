@@ -119,7 +119,7 @@ def test_slice_indices_are_checked(example, k1, k2):
         lmi.region(example.system, MU, k1, k2, n_rays=2)
 
 
-@pytest.mark.parametrize("n_rays", [0, 1, -1, 2.5, "a"])
+@pytest.mark.parametrize("n_rays", [0, 1, -1, 2.5, "a", 1e308, 10**400])
 def test_ray_counts_are_integers_of_at_least_two(example, n_rays):
     with pytest.raises(ValueError, match="n_rays"):
         lmi.region(example.system, MU, n_rays=n_rays)
@@ -127,7 +127,7 @@ def test_ray_counts_are_integers_of_at_least_two(example, n_rays):
         compare.slice_regions(example.system, MU, n_rays=n_rays)
 
 
-@pytest.mark.parametrize("k", [0, 2.5, "a"])
+@pytest.mark.parametrize("k", [0, 2.5, "a", 1e308])
 def test_root_counts_are_positive_integers(example, k):
     with pytest.raises(ValueError, match="k"):
         roots.characteristic_roots(example.system, 0.1, k)

@@ -18,7 +18,7 @@ from numpy.typing import ArrayLike
 
 from .. import _guard, lmi, theorem1
 from .._format import html_table, num, text_table
-from .._validate import as_system, integer, per_edge
+from .._validate import as_system, finite_scalar, integer, per_edge, slice_edges
 from ..system import MultiAgentSystem
 from . import margins
 
@@ -112,7 +112,7 @@ def compare(system: MultiAgentSystem, directions: Iterable[ArrayLike] | None = N
     >>> table.counterexamples, round(float(table.rays[0].exact), 3)
     ([], 0.369)
     """
-    system = as_system(system)
+    system, tol = as_system(system), finite_scalar("tol", tol, minimum=0.0)
     dirs = [np.ones(system.r)] if directions is None else [
         per_edge("direction", d, system.r) for d in directions]
     if not dirs:
@@ -174,6 +174,7 @@ def slice_regions(system: MultiAgentSystem, mu: ArrayLike, k1: int = 0, k2: int 
     True
     """
     system = as_system(system)
+    k1, k2 = slice_edges(k1, k2, system.r)
     n_rays, exact_rays = integer("n_rays", n_rays, 2), integer("exact_rays", exact_rays, 2)
     pairs = _forms(forms)
 
@@ -182,10 +183,10 @@ def slice_regions(system: MultiAgentSystem, mu: ArrayLike, k1: int = 0, k2: int 
         d[k1], d[k2] = np.cos(theta), np.sin(theta)
         return d
 
-    fine = np.linspace(0.0, np.pi / 2, exact_rays)
+    sample = np.linspace(0.0, np.pi / 2, min(exact_rays, 5))  # the cost of a few rays
     _guard.check(f"the exact region on {exact_rays} rays", sum(
-        margins._margin_seconds(system, ray(q))[0] for q in fine[:: max(1, exact_rays // 4)])
-        * exact_rays / len(fine[:: max(1, exact_rays // 4)]))
+        margins._margin_seconds(system, ray(q))[0] for q in sample) * exact_rays / len(sample))
+    fine = np.linspace(0.0, np.pi / 2, exact_rays)
     certified = {form_name((v, s)): lmi.region(system, mu, k1, k2, n_rays, v, s, tol)
                  for v, s in pairs}
     angles = np.linspace(0.0, np.pi / 2, n_rays)

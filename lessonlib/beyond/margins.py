@@ -343,21 +343,21 @@ def _ray(system: rt._System, direction: ArrayLike | None, alpha_max: Any, method
     """Check :func:`delay_margin`'s arguments: system, ray, ``max d``, ``alpha_max``, by modes."""
     system = rt._dde(system)
     d = np.ones(system.r) if direction is None else per_edge("direction", direction, system.r)
-    if not np.any(d > 0):
+    if system.r and not np.any(d > 0):  # no edge: no delay, the modes' answer
         raise ValueError(f"direction must have a positive entry; got {d.tolist()}")
-    unit = float(d.max())
+    unit = float(d.max()) if system.r else 1.0
     if alpha_max is not None:
         alpha_max = finite_scalar("alpha_max", alpha_max, minimum=0.0)
         if not math.isfinite(alpha_max * unit):
             raise ValueError(f"alpha_max * max(direction) = {alpha_max:g} * {unit:g} overflows")
     if method not in ("auto", "modes", "sweep"):
         raise ValueError(f"method must be 'auto', 'modes' or 'sweep'; got {method!r}")
-    uniform = bool(np.all(d == d[0]))
+    uniform = bool(np.all(d == unit))
     if method == "modes" and not uniform:
         raise ValueError(f"method='modes' needs a uniform direction (every d_k equal); got "
                          f"{d.tolist()}")
     return (system, d / unit, unit, None if alpha_max is None else alpha_max * unit,
-            method != "sweep" and uniform)
+            (method != "sweep" or not system.r) and uniform)
 
 
 def _margin_seconds(system: rt._System, direction=None, alpha_max=None, method="auto") -> tuple:

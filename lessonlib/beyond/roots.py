@@ -110,7 +110,7 @@ def _rho_bound(system: _Dde, tau: np.ndarray) -> float:
     if isinstance(system, LinearDDE):
         return _Problem.build(system.A0, system.Ak, tau).rho
     nA, nBK = float(np.linalg.norm(system.A, 2)), float(np.linalg.norm(system.BK, 2))
-    if np.all(tau == tau[0]):
+    if np.unique(tau).size <= 1:  # one delay (or no edge)
         return nA + nBK * float(np.linalg.norm(system.reduced_laplacian, 2))
     u = np.array([math.sqrt(system.N - 1) if i == 0 else 1.0 for i, _ in system.edges])
     w = np.array([1.0 if 0 in edge else math.sqrt(2.0) for edge in system.edges])
@@ -430,7 +430,7 @@ def _count_seconds(d: int, rho: float, tau_max: float) -> float:  # one argument
 
 def _plan(d: int, rho: float, tau_max: float, k: int) -> tuple[list[int], int, float, float]:
     """Return the ``M`` expected, the most tried, their seconds and bytes."""
-    need = min(math.ceil(rho * tau_max) + 10, 10**9)
+    need = math.ceil(min(rho * tau_max, 10**9)) + 10  # a huge delay: refused by its cost
     plan = [_NODES_START]  # k roots rarely need beyond M = 2 pi k + 12 (measured)
     while plan[-1] < min(need, math.ceil(2 * math.pi * k) + 12):
         plan.append(math.ceil(1.5 * plan[-1]))

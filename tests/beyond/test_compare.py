@@ -72,6 +72,23 @@ def test_compare_rejects_bad_input():
         compare.compare(system, forms=[("nope", "kron")])
     with pytest.raises(ValueError, match="direction"):
         compare.compare(system, [[1, -1, 1]])
+    for tol in (0.0, math.nan):  # a ZeroDivisionError, a float-to-int error
+        with pytest.raises(ValueError, match="tol"):
+            compare.compare(system, forms=[("sound", "kron")], tol=tol)
+
+
+@pytest.mark.parametrize(("k1", "k2", "match"), [(0.5, 1, "k1"), (0, 3, "k2 must be <= 2"),
+                                                 (0, 0, "k1 and k2"), (-1, 1, "k1")])
+def test_slice_regions_names_a_bad_edge(k1, k2, match):  # an IndexError, a direction error
+    with pytest.raises(ValueError, match=match):
+        compare.slice_regions(examples.repaired(), 0.5, k1, k2, n_rays=2,
+                              forms=[("sound", "kron")], tol=0.05, exact_rays=4)
+
+
+@pytest.mark.parametrize("argument", ["n_rays", "exact_rays"])
+def test_slice_regions_refuses_an_absurd_ray_count_by_name(argument):
+    with pytest.raises(ValueError, match=f"{argument} must be <= 1e"):
+        compare.slice_regions(examples.repaired(), 0.5, **{argument: 1e308})
 
 
 def test_worst_in_box_finds_the_unstable_corner_and_says_marginal_on_the_boundary():

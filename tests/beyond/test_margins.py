@@ -95,6 +95,15 @@ def test_stable_for_every_delay_when_no_root_can_reach_the_axis():
         assert math.isinf(m) and m.kind == "stable for every delay" and not m.capped
 
 
+@pytest.mark.parametrize(("a", "margin", "kind"), [(-1.0, math.inf, "stable for every delay"),
+                                                   (0.3, 0.0, "unstable without delay")])
+def test_with_no_edge_there_is_no_delay_to_cross(a, margin, kind):  # "direction ... got []"
+    system = MultiAgentSystem([[a]], [[1.0]], [[1.0]], np.zeros((3, 3)))
+    for method in ("auto", "sweep"):
+        m = margins.delay_margin(system, method=method)
+        assert (float(m), m.kind) == (margin, kind)
+
+
 def test_margin_is_zero_without_delay_free_consensus():
     m = margins.delay_margin(examples.paper())
     assert m == 0.0 and m.kind == "unstable without delay"

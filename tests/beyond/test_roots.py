@@ -249,6 +249,13 @@ def test_very_large_delays_are_refused_by_their_estimate():
         roots.characteristic_roots(examples.repaired(), 1e5)
     with pytest.raises(TooLarge):
         roots.spectral_abscissa(examples.repaired(), 1e5)
+    with pytest.raises(TooLarge, match=r"delays up to 1e\+308"):  # rho tau overflowed
+        roots.characteristic_roots(examples.repaired(), 1e308)
+
+
+def test_no_edge_gives_the_eigenvalues_of_a():  # an IndexError before
+    system = MultiAgentSystem([[-1.0]], [[1.0]], [[1.0]], np.zeros((3, 3)))
+    assert roots.characteristic_roots(system, []).abscissa == pytest.approx(-1.0, abs=1e-12)
 
 
 def test_bad_input_raises_value_errors_naming_the_argument():
