@@ -33,7 +33,7 @@ import numpy as np
 from numpy.typing import ArrayLike
 
 from ._certificate import Verification, eigenvalue_check
-from ._validate import as_system, per_edge
+from ._validate import as_system, integer, per_edge, real_array
 from .system import MultiAgentSystem
 
 VARIANTS = ("paper", "sound")
@@ -50,6 +50,7 @@ def pairs(r: int) -> list[tuple[int, int]]:
     >>> pairs(3)  # S_12, S_13, S_23
     [(0, 1), (0, 2), (1, 2)]
     """
+    r = integer("r (the number of edges)", r, minimum=0)
     return [(k, j) for k in range(r) for j in range(k + 1, r)]
 
 
@@ -206,6 +207,7 @@ def block_labels(r: int) -> list[str]:
     >>> block_labels(1)
     ['z(t)', 'z(t-τ1(t))', 'z(t-τ̄1)']
     """
+    r = integer("r (the number of edges)", r, minimum=0)
     return ["z(t)", *(b for k in range(1, r + 1) for b in (f"z(t-τ{k}(t))", f"z(t-τ̄{k})"))]
 
 
@@ -213,6 +215,9 @@ def _certificate_matrices(system: MultiAgentSystem, matrices: Mapping[str, Array
                          ) -> dict[str, np.ndarray]:
     """``P, Q1.., R1.., S12..`` checked (symmetric, all of side n or (N-1)n), as ``I kron X``."""
     r, n, copies = system.r, system.n, system.N - 1
+    if not isinstance(matrices, Mapping):
+        raise ValueError("the certificate must map names to matrices (as lmi.check(...)"
+                         f".certificate); got {type(matrices).__name__}")
     names = ["P", *(f"{L}{k + 1}" for L in "QR" for k in range(r)),
              *(f"S{k + 1}{j + 1}" for k, j in pairs(r))]
     if set(matrices) != set(names):
@@ -220,12 +225,12 @@ def _certificate_matrices(system: MultiAgentSystem, matrices: Mapping[str, Array
                          f"{sorted(matrices)}")
     out, sides = {}, set()
     for name in names:
-        X = np.asarray(matrices[name], dtype=float)
+        X = real_array(f"certificate matrix {name}", matrices[name])
         if X.shape not in ((n, n), (copies * n, copies * n)):
             raise ValueError(f"certificate matrix {name} must be {n} x {n} (I kron X) or "
                              f"{copies * n} x {copies * n} (full); got shape {X.shape}")
-        if not np.all(np.isfinite(X)) or np.abs(X - X.T).max() > 1e-11 * max(1, np.abs(X).max()):
-            raise ValueError(f"certificate matrix {name} must be finite and symmetric")
+        if np.abs(X - X.T).max() > 1e-11 * max(1, np.abs(X).max()):
+            raise ValueError(f"certificate matrix {name} must be symmetric")
         out[name] = np.kron(np.eye(copies), X) if X.shape == (n, n) else X
         sides.add(X.shape)
     if len(sides) > 1:

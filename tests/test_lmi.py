@@ -220,12 +220,21 @@ def test_tampered_certificates_are_rejected():
     (lambda c: {k: v for k, v in c.items() if k != "Q3"}, "holds"),
     (lambda c: c | {"P": np.eye(3)}, "shape"),
     (lambda c: c | {"P": np.eye(4)}, "mix"),
+    (lambda c: c | {"P": "x"}, "certificate matrix P must be a numeric array"),
+    (lambda c: None, "the certificate must map names to matrices.*got NoneType"),
 ])
 def test_a_malformed_certificate_is_refused(change, match):
     ex = examples.repaired()
     cert = lmi.check(ex, 0.1, ex.mu).certificate
     with pytest.raises(ValueError, match=match):
         theorem1.verify(ex.system, change(cert), 0.1, ex.mu)
+
+
+@pytest.mark.parametrize("r", [-1, 2.5, "3"])
+def test_block_names_need_a_count_of_edges(r):  # pairs(-1) was [], block_labels(-1) ['z(t)']
+    for f in (theorem1.pairs, theorem1.block_labels):
+        with pytest.raises(ValueError, match=r"r \(the number of edges\) must be"):
+            f(r)
 
 
 # --------------------------------------------------------------- invariances and searches
