@@ -152,6 +152,8 @@ def from_edges(edges: Iterable[Sequence[int]], N: int | None = None,
     """
     shift = 1 if one_based else 0
     pairs = []
+    if not np.iterable(edges) or isinstance(edges, (str, bytes)):
+        raise ValueError(f"edges must be a list of pairs (i, j); got {edges!r}")
     for e in edges:
         if isinstance(e, (str, bytes)) or np.ndim(e) != 1 or len(e) != 2:
             raise ValueError(f"each edge is a pair (i, j), agent i listens to agent j; got {e!r}")
@@ -256,4 +258,5 @@ def random_digraph(N: int, p: float = 0.3, seed: int | None = 0,
     mask = (rng.random((N, N)) < p) & ~np.eye(N, dtype=bool)
     for pos in range(1, N):
         mask[order[pos], order[rng.integers(pos)]] = True
-    return validate_adjacency(mask * rng.uniform(*weights, size=(N, N)))
+    low, high = real_array("weights (low, high)", weights, ndim=1)
+    return validate_adjacency(mask * rng.uniform(low, high, size=(N, N)))

@@ -143,7 +143,10 @@ def common_lyapunov(A: ArrayLike, BK: ArrayLike, lambdas: ArrayLike) -> Verdict:
     n = A.shape[0]
     if A.shape != (n, n) or BK.shape != (n, n):
         raise ValueError(f"A and BK must be square of one size; got {A.shape} and {BK.shape}")
-    lams = [complex(v) for v in np.atleast_1d(lambdas) if np.imag(v) >= 0]  # one per pair
+    lambdas = np.atleast_1d(np.asarray(lambdas))
+    if not np.issubdtype(lambdas.dtype, np.number) or not np.all(np.isfinite(lambdas)):
+        raise ValueError(f"lambdas must be finite (complex) numbers; got {lambdas.tolist()}")
+    lams = [complex(v) for v in lambdas if np.imag(v) >= 0]  # one per conjugate pair
     subject = "common Lyapunov P for all modes (I kron P)"
     if not lams:
         return _verdict(subject, True, "no modes to stabilise (N = 1)")

@@ -141,6 +141,10 @@ def test_bad_builders():
         graphs.from_edges([(1, 0)], weights=[1, 2])
     with pytest.raises(ValueError, match="pair"):
         graphs.from_edges([(1, 0, 2)])
+    with pytest.raises(ValueError, match="edges must be a list of pairs"):  # was a TypeError
+        graphs.from_edges(None, 3)
+    with pytest.raises(ValueError, match=r"weights \(low, high\) must be finite"):
+        graphs.random_digraph(4, weights=(np.nan, 1.0))  # was numpy's OverflowError
 
 
 def test_random_digraph_weights():

@@ -59,6 +59,12 @@ def test_repaired_common_lyapunov_matches_the_riccati_argument():
     assert np.linalg.eigvalsh(cl.evidence["P"]).min() > 0
 
 
+@pytest.mark.parametrize("lambdas", ["a", [np.nan], [1.0, np.inf]])
+def test_common_lyapunov_names_bad_modes(lambdas):  # a TypeError, a cvxpy NaN error before
+    with pytest.raises(ValueError, match="lambdas must be finite"):
+        hypotheses.common_lyapunov(-np.eye(2), np.eye(2), lambdas)
+
+
 def test_common_lyapunov_with_complex_modes():
     # single integrators on a directed ring: lambda = 1 - exp(2 pi i k / N); P = 1 works
     s = MultiAgentSystem([[0.0]], [[1.0]], [[1.0]], graphs.ring(5))
