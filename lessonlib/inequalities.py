@@ -177,7 +177,7 @@ def random_spd(n: int, seed: int = 0, condition: float = 10.0) -> np.ndarray:
 def _quadratic_integral(f: VectorFunction, a: float, b: float, X: ArrayLike | None = None
                        ) -> tuple[float, float]:
     """``int_a^b zdot^T X zdot ds`` and its error: Gauss-Legendre, 32 to 2048 nodes."""
-    Xm, a, b = _spd("X", X, f.n), finite_scalar("a", a), finite_scalar("b", b)
+    Xm, a, b = _spd("X", X, _n(f)), finite_scalar("a", a), finite_scalar("b", b)
     if b == a:
         return 0.0, 0.0
 
@@ -285,7 +285,7 @@ def jensen(f: VectorFunction, gamma: float = 1.0, X: ArrayLike | None = None, t:
     True
     """
     gamma = finite_scalar("gamma", gamma, minimum=0.0)
-    Xm, t = _spd("X", X, f.n), finite_scalar("t", t)
+    Xm, t = _spd("X", X, _n(f)), finite_scalar("t", t)
     return _bound("Lemma 2 (Jensen)", f, Xm, gamma, [t, t - gamma],  # eq. (1)'s right side
                   np.block([[-Xm, Xm], [Xm, -Xm]]), f"gamma = {gamma:g}, t = {t:g}")
 
@@ -324,7 +324,7 @@ def split_bound(f: VectorFunction, h1: float, h2: float, tau: float, Y: ArrayLik
     if not h1 <= tau <= h2:
         raise ValueError(f"Lemma 3 needs h1 <= tau <= h2; got tau = {tau:g} outside "
                          f"[{h1:g}, {h2:g}]")
-    Ym = _spd("Y", Y, f.n)
+    Ym = _spd("Y", Y, _n(f))
     return _bound("Lemma 3 as printed (+Y)" if printed else "Lemma 3 (split bound)", f, Ym,
                   h2 - h1, [t - h1, t - tau, t - h2], split_matrix(Ym, printed=printed),
                   f"h1 = {h1:g}, h2 = {h2:g}, tau = {tau:g}, t = {t:g}")
@@ -347,6 +347,14 @@ def _bound(lemma: str, f: VectorFunction, M: np.ndarray, width: float, times: li
         raise ValueError(f"{where}: the sides of {lemma} overflow (lhs {lhs:g}, rhs {rhs:g}); "
                          "use a shorter interval")
     return Bound(lemma, lhs, rhs, err, samples, float(a @ np.abs(form) @ a))
+
+
+def _n(f: object) -> int:
+    """Return ``f.n``, or a ``ValueError`` naming ``f`` when it is no :class:`VectorFunction`."""
+    if not isinstance(f, VectorFunction):
+        raise ValueError(f"f must be a VectorFunction (as random_function returns); got "
+                         f"{type(f).__name__}")
+    return f.n
 
 
 def _spd(name: str, M: ArrayLike | None, n: int | None = None) -> np.ndarray:

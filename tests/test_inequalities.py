@@ -186,6 +186,9 @@ def test_other_bad_input():
     f = iq.random_function("polynomial", 2, 0)
     with pytest.raises(ValueError, match="gamma must be > 0"):
         iq.jensen(f, 0.0)
+    for call in (lambda: iq.jensen(3.0), lambda: iq.split_bound(3.0, 0.0, 1.0, 0.5)):
+        with pytest.raises(ValueError, match=r"f must be a VectorFunction.*got float"):
+            call()  # AttributeError: 'float' object has no attribute 'n' before
     with pytest.raises(ValueError, match="unknown function family"):
         iq.random_function("wavelet")
     with pytest.raises(ValueError, match="n must be >= 1; got 0"):

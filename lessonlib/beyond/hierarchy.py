@@ -448,9 +448,11 @@ def bessel_legendre_bounds(derivative: Callable[[np.ndarray], ArrayLike], h: flo
     """
     N, h = integer("N", N, minimum=0), finite_scalar("h", h, minimum=0.0)
     s, weights = npleg.leggauss(integer("nodes", nodes, minimum=1))
-    values = np.asarray(derivative((s - 1.0) * h / 2.0), dtype=float).reshape(len(s), -1)
-    if not np.all(np.isfinite(values)):
-        raise ValueError(f"derivative must return finite numbers on [-h, 0]; h = {h:g}")
+    values = np.asarray(derivative((s - 1.0) * h / 2.0), dtype=float)
+    if values.shape[:1] != s.shape or not np.all(np.isfinite(values)):
+        raise ValueError(f"derivative must return finite numbers on [-h, 0], one value or row "
+                         f"per u; got shape {values.shape} for {len(s)} u, h = {h:g}")
+    values = values.reshape(len(s), -1)
     w = weights * h / 2.0
     omegas = [(w * npleg.legval(s, np.eye(N + 1)[j])) @ values for j in range(N + 1)]
     terms = [(2 * j + 1) * float(omega @ omega) / h for j, omega in enumerate(omegas)]

@@ -380,3 +380,5 @@ def test_bessel_legendre_bounds_refuse_a_derivative_that_is_not_finite():
     """A NaN derivative once gave NaN bounds (found by benchmarks/sweep.py)."""
     with pytest.raises(ValueError, match="derivative must return finite numbers"):
         bessel_legendre_bounds(lambda s: np.full((len(s), 2), np.nan), 1.0, 2)
+    with pytest.raises(ValueError, match=r"one value or row per u; got shape \(\)"):
+        bessel_legendre_bounds(lambda s: 1.0, 1.0, 2)  # numpy's "cannot reshape" before
