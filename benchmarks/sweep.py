@@ -667,11 +667,10 @@ def _delay_cases() -> None:
          lambda e: e == (True, True, False))
     good("fits(mu 1) says why", lambda: delays.fits([0.1] * 3, 0.2, 1.0),
          lambda f: (not f.holds and "mu" in f.reasons[0]) or f.reasons)
-    bad("delay_profile(kind)", lambda: examples._delay_profile(0.1, "x", 0.1), "kind")
-    bad("delay_profile(tau NaN)", lambda: examples._delay_profile(np.nan, "constant", 0.1),
-        "tau", "delay")
-    bad("delay_profile(rate NaN)", lambda: examples._delay_profile(0.1, "time-varying", np.nan),
-        "rate")
+    dp = examples.delay_profiles  # public: examples._delay_profile takes checked numbers
+    bad("delay_profiles(kind)", lambda: dp(0.1, "x", 0.1), "kind")
+    bad("delay_profiles(tau NaN)", lambda: dp(np.nan, "constant", 0.1), "tau", "delay")
+    bad("delay_profiles(rate NaN)", lambda: dp(0.1, "time-varying", np.nan), "rate")
     bad("delay_profiles(rates length)",
         lambda: examples.delay_profiles([0.1, 0.1, 0.1], "time-varying", [0.1, 0.2]), "rates")
     bad("delay_profiles(taus 2-D)",
@@ -1084,8 +1083,11 @@ def _design_cases() -> None:
     bad("delay_gain(epsilons [0])", lambda: dg(A, B, adj, epsilons=(0.0,)), "epsilons")
     bad("delay_gain(epsilons 'a')", lambda: dg(A, B, adj, epsilons="a"), "epsilons")
     bad("delay_gain(tol 0)", lambda: dg(A, B, adj, tol=0.0), "tol")
-    bad("delay_gain(alpha_max < tol)", lambda: dg(A, B, adj, tol=0.1, alpha_max=0.05),
-        "alpha_max")
+    # tol above alpha_max is a coarse search, not a wrong one (max_delay(alpha_max=tol) alike):
+    # the answer is capped at alpha_max or a scale the design's form certifies
+    good("delay_gain(alpha_max < tol) certified", lambda: dg(A, B, adj, tol=0.1, alpha_max=0.05),
+         lambda g: (0 < g.design_bound <= 0.05 and bool(lmi.check(
+             g.system, g.design_bound, 0.0, g.form, g.structure))) or f"{g.design_bound!r}")
     bad("delay_gain(order 13)", lambda: dg(A, B, adj, order=13), "order")
     bad("delay_gain(certify 'x')", lambda: dg(A, B, adj, certify="x"), "certify")
     bad("delay_gain(structure 'x')", lambda: dg(A, B, adj, structure="x"), "structure")
