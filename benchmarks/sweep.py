@@ -1382,7 +1382,7 @@ def _teach_cases() -> None:
     good("inequality_demo(h1 > h2) says so", lambda: demos.inequality_demo(h1=1.0, h2=0.5),
          lambda d: "h1 < h2" in d.status_text or d.status_text, "h1", "h2")
     good("inequality_demo(tau outside) says so", lambda: demos.inequality_demo(tau=5.0),
-         lambda d: "tau" in d.status_text or d.status_text, "tau")
+         lambda d: "tau" in d.status_text or d.status_text, "tau", "τ(t)")  # its slider's name
     bad("theorem1_demo(variant 'x')", lambda: demos.theorem1_demo(variant="x"), "variant")
     bad("theorem1_demo(structure 'x')", lambda: demos.theorem1_demo(structure="x"), "structure")
     good("theorem1_demo(n_rays 1): the region says so",

@@ -26,6 +26,7 @@ import numpy as np
 import traitlets
 from PIL import Image
 
+from .._validate import finite_scalar
 from ..verdict import _STYLES, Verdict
 from . import plotting
 
@@ -312,7 +313,7 @@ class Demo:
 
     def for_projector(self, scale: float = 1.5) -> Demo:
         """Enlarge type, controls, verdict and picture by ``scale`` (1 to 3); return the demo."""
-        if not 1.0 <= float(scale) <= 3.0:
+        if not 1.0 <= finite_scalar("the projector scale", scale) <= 3.0:
             raise ValueError(f"the projector scale must be between 1 and 3; got {scale}")
         self._scale = float(scale)
         self.figure.set_dpi(plotting._DPI * self._scale)

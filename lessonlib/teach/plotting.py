@@ -334,6 +334,9 @@ def trajectories_figure(runs: Sequence[Any], titles: Sequence[str]) -> AltFigure
     if len(runs) != len(titles) or not runs:
         raise ValueError(f"give one title per run (and at least one run); got {len(runs)} "
                          f"runs and {len(titles)} titles")
+    if wrong := [type(run).__name__ for run in runs if not hasattr(run, "x")]:
+        raise ValueError(f"each run must be a trajectory (as simulation.simulate returns, with "
+                         f".t, .x, .delays); got {', '.join(wrong)}")
     fig = _new_figure(10.5, 3.6 * len(runs))
     rows = fig.subfigures(len(runs), 1) if len(runs) > 1 else [fig]
     texts = []

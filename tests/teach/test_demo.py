@@ -123,8 +123,9 @@ def test_projector_layout_enlarges_picture_and_verdict():
     assert pixels(d.png).shape[1] == 2 * width and d.image.width == str(2 * width)
     assert "lessonlib-projector" in d.widget._dom_classes
     assert "font-size:49px" in d.status.value
-    with pytest.raises(ValueError):
-        d.for_projector(5)
+    for bad in (5, "a"):  # "a": float()'s "could not convert string to float" before
+        with pytest.raises(ValueError, match="the projector scale must be"):
+            d.for_projector(bad)
 
 
 def test_a_long_job_shows_progress_then_its_result_or_its_error():

@@ -112,6 +112,11 @@ def test_figure1_constant_delays_and_a_diverging_run_stay_readable():
     assert texts == ["τ1 = 0.25, constant", "τ2 = 0.16, constant", "τ3 = 0.16, constant"]
 
 
+def test_figure1_of_a_system_asks_for_a_trajectory():  # AttributeError: no attribute 'x'
+    with pytest.raises(ValueError, match=r"each run must be a trajectory.*MultiAgentSystem"):
+        plotting.figure1(ll.examples.repaired().system)
+
+
 def test_trajectories_figure_has_one_row_per_run():
     profiles = ll.examples.delay_profiles([0.2, 0.1, 0.1], "time-varying", [0.5] * 3)
     fig = plotting.trajectories_figure([run(profiles), run(profiles)], ["LQR", "designed"])
