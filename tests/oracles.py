@@ -222,6 +222,8 @@ def verify_lemma1(system: MultiAgentSystem, trials: int = 5, seed: int = 0) -> L
     trials = integer("trials", trials, minimum=1)
     rng = np.random.default_rng(seed)
     g, rel = system.global_system, system.relative_system
+    _guard.check(f"{trials} trials of Lemma 1", trials * (1e-4 + 8.0 * (g.r + 2) * g.d ** 2
+                                                          / _guard.FLOPS))  # 64 us on 3 agents
     Ukron = np.kron(system.U, np.eye(system.n))
     worst = scale = 0.0
     for _ in range(trials):

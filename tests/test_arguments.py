@@ -113,6 +113,11 @@ def test_a_verification_needs_at_least_one_trial(example, trials):
         oracles.verify_lemma1(example.system, trials=trials)
 
 
+def test_a_verification_of_a_billion_trials_is_refused_by_its_cost(example):  # it ran for hours
+    with pytest.raises(ll.TooLarge, match="1000000000 trials of Lemma 1 is estimated at"):
+        oracles.verify_lemma1(example.system, trials=1e9)
+
+
 @pytest.mark.parametrize(("k1", "k2"), [(0.5, 1), (-1, 1), (0, 0), (0, 3)])
 def test_slice_indices_are_checked(example, k1, k2):
     with pytest.raises(ValueError, match=r"k1|k2"):
