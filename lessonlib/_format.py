@@ -98,12 +98,6 @@ def html_table(header: Sequence[str], rows: Sequence[Sequence[str]], caption: st
     return f"<table>{cap}<thead><tr>{head}</tr></thead><tbody>{body}</tbody></table>"
 
 
-def max_real(values: np.ndarray) -> float:
-    """Largest real part (``-inf`` for an empty set)."""
-    values = np.asarray(values)
-    return float(values.real.max()) if values.size else float("-inf")
-
-
 def matrix(M: np.ndarray, digits: int = 3) -> str:
     """Format a real matrix as aligned rows; entries below :data:`MATRIX_NOISE` of the max: 0."""
     M = np.atleast_2d(np.asarray(M, dtype=float))
