@@ -1085,7 +1085,8 @@ def _design_cases() -> None:
     bad("delay_gain(tol 0)", lambda: dg(A, B, adj, tol=0.0), "tol")
     # tol above alpha_max is a coarse search, not a wrong one (max_delay(alpha_max=tol) alike):
     # the answer is capped at alpha_max or a scale the design's form certifies
-    good("delay_gain(alpha_max < tol) certified", lambda: dg(A, B, adj, tol=0.1, alpha_max=0.05),
+    good("delay_gain(alpha_max < tol) certified", lambda: dg(A, B, adj, **(fast | {
+        "tol": 0.1, "alpha_max": 0.05})),
          lambda g: (0 < g.design_bound <= 0.05 and bool(lmi.check(
              g.system, g.design_bound, 0.0, g.form, g.structure))) or f"{g.design_bound!r}")
     bad("delay_gain(order 13)", lambda: dg(A, B, adj, order=13), "order")
