@@ -84,6 +84,7 @@ def _steady(ax: Any, name: str, need: float) -> float:
 
 
 def _adjacency(graph: Any) -> np.ndarray:
+    graph = getattr(graph, "system", graph)  # an examples.Example: its system's graph
     return graphs.validate_adjacency(getattr(graph, "adjacency", graph))
 
 
@@ -333,6 +334,9 @@ def trajectories_figure(runs: Sequence[Any], titles: Sequence[str]) -> AltFigure
     if len(runs) != len(titles) or not runs:
         raise ValueError(f"give one title per run (and at least one run); got {len(runs)} "
                          f"runs and {len(titles)} titles")
+    if wrong := [type(run).__name__ for run in runs if not hasattr(run, "x")]:
+        raise ValueError(f"each run must be a trajectory (as simulation.simulate returns, with "
+                         f".t, .x, .delays); got {', '.join(wrong)}")
     fig = _new_figure(10.5, 3.6 * len(runs))
     rows = fig.subfigures(len(runs), 1) if len(runs) > 1 else [fig]
     texts = []
@@ -410,6 +414,10 @@ def regions_figure(regions: Any, title: str = "", forms: Sequence[Any] | None = 
     reaches 0.5 on the τ̄1 axis and 0.5 on the τ̄2 axis; certified by sound/kron (solid
     line): 0.2 and 0.2'
     """
+    if _get(regions, "exact") is None or _get(regions, "certified") is None:
+        raise ValueError("regions needs 'exact' (the exact region's boundary) and 'certified' "
+                         "(form -> boundary), as compare.slice_regions returns; got "
+                         f"{type(regions).__name__} (a lone region: certified={{name: it}})")
     method = _get(regions, "method", "")
     fig = _new_figure(5.6, 4.8)
     ax = fig.subplots()
