@@ -15,9 +15,11 @@ so a warm build takes about half a minute and a cold one two or three minutes. T
 * headless chromium (network cut off) renders the home page and a lesson with no console
   error, typesets the mathematics with the bundled MathJax, and finds a word with the
   offline search; screenshots go to ``artifacts/site/``;
-* axe-core finds no violation of impact "serious" or "critical" on the home page, two
-  lesson pages and both Voila dashboards (where the demos' slider handles must carry their
-  labels and the picture its alt text, as lessonlib computes it).
+* axe-core finds no violation of impact "serious" or "critical" on the home page and two
+  lesson pages, in the theme's light and dark modes, on two lesson pages of the instructor
+  edition (its solutions' toggles; built once more, with its own cache), and on both Voila
+  dashboards (where the demos' slider handles must carry their labels and the picture its
+  alt text, as lessonlib computes it).
 
 Marker ``site``. Chromium, Playwright, Voila or npm missing: the browser tests skip and say
 why. axe-core is installed into ``.venv/node`` by ``tasks.ensure_axe`` (also run by
@@ -341,16 +343,15 @@ def test_a_release_build_refuses_the_placeholder_url(tmp_path):
 
 
 # ---------------------------------------------------------------------- in a browser
-@pytest.fixture(scope="module")
-def site_url(pages, site):
-    """Serve the built site on 127.0.0.1 (a thread of this process); stop it afterwards."""
+def _serve(directory: Path):
+    """Serve ``directory`` on 127.0.0.1 (a thread of this process); yield its URL, then stop."""
 
     class Quiet(http.server.SimpleHTTPRequestHandler):
         def log_message(self, *args):
             pass
 
     server = http.server.ThreadingHTTPServer(
-        ("127.0.0.1", 0), functools.partial(Quiet, directory=str(site["out"])))
+        ("127.0.0.1", 0), functools.partial(Quiet, directory=str(directory)))
     thread = threading.Thread(target=server.serve_forever, daemon=True)
     thread.start()
     try:
@@ -358,6 +359,30 @@ def site_url(pages, site):
     finally:
         server.shutdown()
         server.server_close()
+
+
+@pytest.fixture(scope="module")
+def site_url(pages, site):
+    """Serve the built site on 127.0.0.1 (a thread of this process); stop it afterwards."""
+    yield from _serve(site["out"])
+
+
+@pytest.fixture(scope="module")
+def instructor_site(site, pages):
+    """The instructor edition, built from the same copy (its own cache: other notebooks)."""
+    out = site["out"].parent / "out-instructor"
+    done = subprocess.run([sys.executable, site["copy"] / "tools" / "build_site.py", "--out", out,
+                           "--work", site["work"].parent / "work-instructor", "--edition",
+                           "instructor", "--cache", CACHE.parent / "executed-instructor"],
+                          cwd=site["copy"], capture_output=True, text=True,
+                          timeout=BUILD_TIMEOUT_S)
+    assert done.returncode == 0, done.stdout[-3000:] + done.stderr[-5000:]
+    return out
+
+
+@pytest.fixture(scope="module")
+def instructor_url(instructor_site):
+    yield from _serve(instructor_site)
 
 
 def _problems(pg) -> list:
@@ -420,12 +445,50 @@ def _run_axe(page, axe, name: str, capsys) -> dict[str, list[str]]:
     return by_impact
 
 
+MODES = ("light", "dark")
+
+
+def _open_in_mode(page, url: str, mode: str) -> None:
+    """Open ``url`` in the theme's light or dark mode (as a reader who chose it), and check."""
+    if mode == "dark":  # pydata-sphinx-theme keeps the reader's choice in localStorage
+        page.add_init_script("localStorage.setItem('mode', 'dark');"
+                             "localStorage.setItem('theme', 'dark');")
+        page.emulate_media(color_scheme="dark")
+    page.goto(url)
+    page.wait_for_load_state("networkidle")
+    assert page.evaluate("document.documentElement.dataset.theme") == mode
+    background = page.evaluate("getComputedStyle(document.body).backgroundColor")
+    channels = [int(c) for c in re.findall(r"\d+", background)[:3]]
+    assert (sum(channels) < 3 * 128) == (mode == "dark"), f"{mode} mode, background {background}"
+
+
+@pytest.mark.parametrize("mode", MODES)
 @pytest.mark.parametrize("path", ["index.html", "notebooks/01_graphs_and_laplacians.html",
                                   "notebooks/05_numerical_example.html"])
-def test_axe_finds_nothing_serious_on_the_site(site_url, page, axe, path, capsys):
-    page.goto(f"{site_url}/{path}")
-    page.wait_for_load_state("networkidle")
-    found = _run_axe(page, axe, path, capsys)
+def test_axe_finds_nothing_serious_on_the_site(site_url, page, axe, path, mode, capsys):
+    _open_in_mode(page, f"{site_url}/{path}", mode)
+    found = _run_axe(page, axe, f"{path} ({mode})", capsys)
+    serious = found.get("serious", []) + found.get("critical", [])
+    assert serious == [], "\n".join(serious)
+
+
+@pytest.mark.parametrize("mode", MODES)
+@pytest.mark.parametrize("lesson", ["01_graphs_and_laplacians", "05_numerical_example"])
+def test_axe_finds_nothing_serious_on_the_instructor_edition(instructor_url, page, axe, lesson,
+                                                             mode, capsys):
+    """The worked solutions' toggles: MyST-NB's for code, ours for Markdown; both named."""
+    source = json.loads((ROOT / "notebooks" / f"{lesson}.ipynb").read_text())
+    solutions = [c["cell_type"] for c in source["cells"]
+                 if "solution" in c["metadata"].get("tags", [])]
+    _open_in_mode(page, f"{instructor_url}/notebooks/{lesson}.html", mode)
+    code = page.locator("details.hide > summary")
+    assert code.count() == solutions.count("code") > 0
+    assert page.locator("details.lessonlib-solution > summary").count() == \
+        solutions.count("markdown")
+    for i in range(code.count()):  # named by the text it shows, not "Toggle hidden content"
+        assert code.nth(i).get_attribute("aria-label") is None
+        assert code.nth(i).inner_text().strip() == "Show code cell content"
+    found = _run_axe(page, axe, f"instructor {lesson} ({mode})", capsys)
     serious = found.get("serious", []) + found.get("critical", [])
     assert serious == [], "\n".join(serious)
 

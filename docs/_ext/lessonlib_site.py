@@ -184,6 +184,21 @@ def _name_toctree_toggles(app, pagename, templatename, context, doctree) -> None
     context["generate_toctree_html"] = named
 
 
+#: MyST-NB's toggle of a ``hide-cell`` cell (the instructor edition's code solutions).
+HIDDEN_CELL_SUMMARY = '<summary aria-label="Toggle hidden content">'
+
+
+def _name_hidden_cell_toggles(app, pagename, templatename, context, doctree) -> None:
+    """Let a hidden cell's toggle be named by the text it shows ("Show code cell content").
+
+    MyST-NB labels the ``<summary>`` "Toggle hidden content", a name that does not contain
+    its visible text (axe-core: label-content-name-mismatch, serious; speech users say what
+    they see). Without the label its accessible name is that text.
+    """
+    if "body" in context:
+        context["body"] = context["body"].replace(HIDDEN_CELL_SUMMARY, "<summary>")
+
+
 def _skip_foreign_members(app, what, name, obj, skip, options):
     """Leave out what a lessonlib class inherits by magic and what autodoc cannot format.
 
@@ -218,4 +233,5 @@ def setup(app):  # noqa: D103 (Sphinx's entry point)
     app.connect("build-finished", _copy_notebooks)
     app.connect("autodoc-skip-member", _skip_foreign_members)
     app.connect("html-page-context", _name_toctree_toggles, priority=900)  # after the theme's
+    app.connect("html-page-context", _name_hidden_cell_toggles)
     return {"version": "1", "parallel_read_safe": True, "parallel_write_safe": True}
