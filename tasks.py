@@ -136,15 +136,17 @@ CHROMIUM = Path(os.environ.get("LESSONLIB_CHROMIUM", "/usr/bin/chromium"))
 
 
 DEBIAN_PACKAGES = {"chromium": (CHROMIUM, "the browser tests"),
-                   "bubblewrap": (Path("/usr/bin/bwrap"), "the grader's sandbox tests")}
+                   "bubblewrap": (Path("/usr/bin/bwrap"), "the grader's sandbox tests"),
+                   "poppler-utils": (Path("/usr/bin/pdftoppm"), "the handouts' margin test")}
 
 
 def ensure_chromium() -> None:
-    """Install Debian's chromium and bubblewrap when missing (root with apt only).
+    """Install Debian's chromium, bubblewrap and poppler-utils when missing (root, apt only).
 
     Chromium serves the browser tests (tests/browser) and the handouts, bubblewrap the
-    grader's sandbox (tools/grader.py); where they cannot be installed those tests skip and
-    say why.
+    grader's sandbox (tools/grader.py), poppler-utils' pdftoppm the test that renders every
+    handout page (tests/test_classroom.py); where they cannot be installed those tests skip
+    and say why.
     """
     missing = {name: why for name, (path, why) in DEBIAN_PACKAGES.items() if not path.exists()}
     if not missing or os.environ.get("LESSONLIB_NO_BROWSER_INSTALL"):

@@ -103,9 +103,9 @@ print("relative gap:", [f"{g:.3g}" for g in gaps])
 # For $Y = Y^T > 0$, $h_1 \le \tau(t) \le h_2$ and $\zeta = \mathrm{col}\big(z(t-h_1),\
 # z(t-\tau(t)),\ z(t-h_2)\big)$,
 #
-# $$-(h_2 - h_1) \int_{t-h_2}^{t-h_1} \dot z^T(s)\,Y\,\dot z(s)\,ds \;\le\; \zeta^T
-# \begin{bmatrix} -Y & Y & 0 \\ Y & -2Y & Y \\ 0 & Y & -Y \end{bmatrix} \zeta
-# = -a^T Y a - b^T Y b,$$
+# $$\begin{aligned}-(h_2 - h_1) \int_{t-h_2}^{t-h_1} \dot z^T(s)\,Y\,\dot z(s)\,ds \;&\le\; \zeta^T
+# \begin{bmatrix} -Y & Y & 0 \\ Y & -2Y & Y \\ 0 & Y & -Y \end{bmatrix} \zeta\\
+# &= -a^T Y a - b^T Y b,\end{aligned}$$
 #
 # with $a = z(t-h_1) - z(t-\tau)$ and $b = z(t-\tau) - z(t-h_2)$. Proof: split the integral at
 # $t - \tau$, replace $h_2 - h_1$ by each piece's (shorter) length, and apply Lemma 2 to each

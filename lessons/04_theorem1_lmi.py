@@ -60,8 +60,8 @@ print(example.provenance)
 # > **Theorem (Lyapunov–Krasovskii).** Let $\dot z(t) = f(t, z_t)$ be linear in $z_t$, with
 # > bounded coefficients. If there are $\varepsilon_1, \varepsilon_2, \varepsilon_3 > 0$ and
 # > a functional $V$ with
-# > $$\varepsilon_1 |z(t)|^2 \;\le\; V(t, z_t) \;\le\; \varepsilon_2 \Big(|z(t)|^2 +
-# > \int_{-h}^{0} \big(|z(t+\theta)|^2 + |\dot z(t+\theta)|^2\big)\,d\theta\Big)$$
+# > $$\begin{aligned}\varepsilon_1 |z(t)|^2 \;\le\; V(t, z_t) \;\le\;& \varepsilon_2 \Big(|z(t)|^2\\
+# > &+ \int_{-h}^{0} \big(|z(t+\theta)|^2 + |\dot z(t+\theta)|^2\big)\,d\theta\Big)\end{aligned}$$
 # > and, along every solution, $\dot V(t, z_t) \le -\varepsilon_3 |z(t)|^2$, then $z = 0$ is
 # > uniformly asymptotically (for linear equations: exponentially) stable.
 #
@@ -77,9 +77,9 @@ print(example.provenance)
 # With $I = I_{N-1}$ (eqs. (13)–(14)), $V = V_1 + V_2 + V_3 + V_4$ and
 #
 # $$\begin{aligned}
-# V_1 &= z^T(t)\,(I \otimes P)\,z(t), &
+# V_1 &= z^T(t)\,(I \otimes P)\,z(t),\\
 # V_2 &= \sum_k \int_{t-\tau_k(t)}^{t} z^T(s)\,(I\otimes Q_k)\,z(s)\,ds,\\
-# V_3 &= \sum_k \bar\tau_k \int_{-\bar\tau_k}^{0}\!\int_{t+\theta}^{t} \dot z^T(s)\,(I\otimes R_k)\,\dot z(s)\,ds\,d\theta, &
+# V_3 &= \sum_k \bar\tau_k \int_{-\bar\tau_k}^{0}\!\int_{t+\theta}^{t} \dot z^T(s)\,(I\otimes R_k)\,\dot z(s)\,ds\,d\theta,\\
 # V_4 &= \sum_{k<j} (\bar\tau_k - \bar\tau_j) \int_{-\bar\tau_k}^{-\bar\tau_j}\!\int_{t+\theta}^{t}
 # \dot z^T(s)\,(I\otimes S_{kj})\,\dot z(s)\,ds\,d\theta .
 # \end{aligned}$$
@@ -152,9 +152,9 @@ ll.teach.exercises.lesson04.check_derivative_of_V2(my_dV2)
 #
 # **$V_4$.** The same computation on $\theta \in [-\bar\tau_k, -\bar\tau_j]$:
 #
-# $$\dot V_4 = \dot z^T(t)\Big[\sum_{k<j} (\bar\tau_k - \bar\tau_j)^2 (I\otimes S_{kj})\Big]
-# \dot z(t) - \sum_{k<j} (\bar\tau_k - \bar\tau_j) \int_{t-\bar\tau_k}^{t-\bar\tau_j} \dot
-# z^T(s)(I\otimes S_{kj})\dot z(s)\,ds .$$
+# $$\begin{aligned}\dot V_4 = {}& \dot z^T(t)\Big[\sum_{k<j} (\bar\tau_k - \bar\tau_j)^2 (I\otimes S_{kj})\Big]
+# \dot z(t)\\ &- \sum_{k<j} (\bar\tau_k - \bar\tau_j) \int_{t-\bar\tau_k}^{t-\bar\tau_j} \dot
+# z^T(s)(I\otimes S_{kj})\dot z(s)\,ds .\end{aligned}$$
 #
 # (The paper writes these integrals as $\int \dot z(t+\theta)\dots d\theta$ with the limits
 # $t - \bar\tau_k$, $t$, mixing two variables of integration; the integral meant is over

@@ -14,6 +14,7 @@ from __future__ import annotations
 import base64
 import html
 import importlib.util
+import math
 import re
 import shutil
 import subprocess
@@ -282,3 +283,103 @@ def test_handouts_are_pdfs_with_figures(tmp_path):
     for cell in tagged(nbformat.read(LESSON, 4), "solution"):
         for line in cell.source.splitlines():
             assert line.strip() not in text
+
+
+# ------------------------------------------------------- handouts: nothing cut at the margin
+needs_pdftoppm = pytest.mark.skipif(shutil.which("pdftoppm") is None,
+                                    reason="pdftoppm (poppler-utils) is missing")
+DPI = 50  # 0.5 mm a pixel: a display cut by a character's width shows
+
+
+def ink_outside_printable_area(image, dpi=DPI, margins_mm=classroom.MARGIN_MM):
+    """Pixels with ink (darker than near-white) lying wholly in the page's margins.
+
+    A pixel that straddles the printable area's edge may hold ink from inside it, so only
+    the rows and columns wholly outside count; returns ``(count, rows, columns)``.
+    """
+    import numpy as np
+
+    ink = np.asarray(image.convert("L")) < 250
+    (width, height), px = classroom.PAGE_MM, dpi / 25.4  # pixel k covers [k, k + 1)
+    top, right, bottom, left = margins_mm
+    inside = np.zeros_like(ink)
+    inside[math.floor(top * px):math.ceil((height - bottom) * px),
+           math.floor(left * px):math.ceil((width - right) * px)] = True
+    outside = ink & ~inside
+    rows, cols = outside.nonzero()
+    return int(outside.sum()), sorted(set(rows.tolist()))[:5], sorted(set(cols.tolist()))[:5]
+
+
+def test_the_ink_check_sees_a_mark_in_the_margin():
+    from PIL import Image, ImageDraw
+
+    w, h = math.ceil(210 / 25.4 * DPI), math.ceil(297 / 25.4 * DPI)
+    page = Image.new("L", (w, h), 255)
+    draw = ImageDraw.Draw(page)
+    left = int(classroom.MARGIN_MM[3] * DPI / 25.4)
+    draw.rectangle([left, 40, left + 50, 60], fill=0)  # inside: its left column straddles
+    assert ink_outside_printable_area(page)[0] == 0
+    draw.point((w - 3, 300), fill=0)  # in the right margin
+    draw.point((100, 2), fill=120)  # in the top margin
+    assert ink_outside_printable_area(page)[0] == 2
+
+
+def _pages(pdf: Path, tmp: Path):
+    from PIL import Image
+
+    prefix = tmp / pdf.stem
+    subprocess.run(["pdftoppm", "-r", str(DPI), "-gray", "-png", str(pdf), str(prefix)],
+                   check=True, timeout=300)
+    for png in sorted(tmp.glob(f"{pdf.stem}-*.png")):
+        with Image.open(png) as image:
+            yield png.name, image.copy()
+
+
+@needs_npm
+@needs_chromium
+@needs_pdftoppm
+def test_handouts_of_every_lesson_keep_their_ink_inside_the_margins(tmp_path):
+    """Every lesson's handout: no display equation or code line cut at the page's edge.
+
+    The print CSS sets the margins (classroom.MARGIN_MM); a display wider than its line is
+    scaled to it, and the build warns about anything still wider than its box (it would be
+    cut); every page is then rendered and no ink may lie in the margins. The build's own
+    stderr stays empty (no kernel or progress lines).
+    """
+    out = tmp_path / "handouts"
+    done = tool("handouts", "--out", str(out), timeout=1800)
+    assert "WARNING" not in done.stdout, done.stdout
+    assert done.stderr.strip() == "", done.stderr[-2000:]
+    lessons = sorted((ROOT / "notebooks").glob("[0-9][0-9]_*.ipynb"))
+    pdfs = sorted(out.glob("*.pdf"))
+    assert [p.stem for p in pdfs] == [p.stem for p in lessons]
+    found, pages = {}, 0
+    for pdf in pdfs:
+        for name, image in _pages(pdf, tmp_path):
+            pages += 1
+            assert abs(image.size[1] - 297 / 25.4 * DPI) < 2, (name, image.size)  # A4
+            count, rows, cols = ink_outside_printable_area(image)
+            if count:
+                found[name] = (count, rows, cols)
+    print(f"{len(pdfs)} handouts, {pages} pages: ink outside the printable area on {found}")
+    assert found == {}
+
+
+@needs_npm
+@needs_chromium
+def test_a_handout_shows_no_stderr_line(tmp_path):
+    """A cell's stderr (progress bars, warnings) stays off the paper; its stdout is printed."""
+    pypdf = pytest.importorskip("pypdf")
+    lessons = tmp_path / "lessons"
+    lessons.mkdir()
+    nb = nbformat.read(LESSON, 4)
+    nb.cells.append(nbformat.v4.new_code_cell(
+        "import sys\nprint('PROG' + 'RESS 50% 1/2 it/s', file=sys.stderr)\n"
+        "print('STD' + 'OUT-SHOWN')"))  # the markers are made when the cell runs
+    nbformat.write(nb, lessons / LESSON.name)
+    out = tmp_path / "handouts"
+    done = tool("handouts", "--out", str(out), "--lessons", str(lessons))
+    assert done.stderr.strip() == "", done.stderr[-2000:]
+    text = " ".join(p.extract_text() for p in pypdf.PdfReader(out / LESSON.name.replace(
+        ".ipynb", ".pdf")).pages)
+    assert "STDOUT-SHOWN" in text and "PROGRESS" not in text

@@ -277,7 +277,15 @@ def executed_student_lesson(path: Path, timeout: float = 600.0,
     client = NotebookClient(nb, kernel_name="python3", timeout=int(timeout),
                             store_widget_state=False, record_timing=False,
                             resources={"metadata": {"path": str(Path(path).parent)}})
-    client.execute(env=dict(os.environ, MPLBACKEND=INLINE_BACKEND))
+    # the kernel's own stderr (ipykernel's start-up warnings) is no lesson output: a file,
+    # shown if the lesson fails to run (the cells' stderr reaches the notebook as before)
+    with tempfile.TemporaryFile("w+") as kernel_log:
+        try:
+            client.execute(env=dict(os.environ, MPLBACKEND=INLINE_BACKEND), stderr=kernel_log)
+        except Exception:
+            kernel_log.seek(0)
+            print(kernel_log.read()[-3000:], file=sys.stderr, flush=True)
+            raise
     nb.metadata.pop("widgets", None)
     return nb
 
@@ -349,6 +357,24 @@ def mark_slides(nb: NotebookNode) -> NotebookNode:
 
 # a long code or output line wraps on a slide and on paper instead of running off its edge
 WRAP_CSS = "pre { white-space: pre-wrap !important; overflow-wrap: anywhere; }"
+#: The handouts' page: A4 and its margins (top, right, bottom, left; mm), set by our print CSS
+#: (nbconvert's template sets 0.5 in, which the margins given to chromium did not override).
+PAGE_MM, MARGIN_MM = (210, 297), (15, 12, 15, 12)
+PRINT_CSS = ("@page { size: A4; margin: " + " ".join(f"{m}mm" for m in MARGIN_MM) + "; } "
+             + WRAP_CSS)
+#: Scale every display equation wider than its line down to the line (CSS zoom), then list
+#: what is still wider than its box: a display or a code block would be cut at the margin.
+FIT_JS = """() => {
+  for (const display of document.querySelectorAll('.MJXc-display')) {
+    const math = display.firstElementChild, line = display.clientWidth;
+    if (!math || math.scrollWidth <= line) continue;
+    math.style.whiteSpace = 'nowrap';  // one line, scaled whole (rounded down: no re-wrap)
+    math.style.zoom = Math.floor(100 * line / math.scrollWidth) / 100;
+  }
+  return [...document.querySelectorAll('.MJXc-display, pre')]
+    .filter(e => e.scrollWidth > e.clientWidth + 1)
+    .map(e => e.textContent.trim().slice(0, 60));
+}"""
 
 
 _OFFLINE_TEMPLATE = ("{%- extends 'index.html.j2' -%}\n"
@@ -454,7 +480,9 @@ def build_handouts(out: Path, lessons: Path = LESSONS) -> list[Path]:
 
 
 def _print_pdf(browser: Any, page_file: Path, pdf: Path) -> Path:
-    page = browser.new_page()
+    # laid out at the printed line's width (CSS px), so that FIT_JS measures the paper's lines
+    width = round((PAGE_MM[0] - MARGIN_MM[1] - MARGIN_MM[3]) / 25.4 * 96)
+    page = browser.new_page(viewport={"width": width, "height": 1000})
     failed: list[str] = []
     page.route(re.compile(r"^(https?|wss?)://"), lambda route: route.abort())
     page.on("requestfailed", lambda request: failed.append(request.url))
@@ -462,12 +490,15 @@ def _print_pdf(browser: Any, page_file: Path, pdf: Path) -> Path:
     page.evaluate("() => new Promise(done => (window.MathJax && MathJax.Hub) ? "
                   "MathJax.Hub.Queue(done) : done())")
     page.emulate_media(media="print")
-    page.add_style_tag(content=WRAP_CSS)
-    page.pdf(path=str(pdf), format="A4", print_background=True,
-             margin={"top": "15mm", "bottom": "15mm", "left": "12mm", "right": "12mm"})
+    page.add_style_tag(content=PRINT_CSS)
+    wide = page.evaluate(FIT_JS)
+    page.pdf(path=str(pdf), print_background=True, prefer_css_page_size=True)
     page.close()
     if failed:
         print(f"  WARNING: {pdf.name}: these resources did not load: {failed}", flush=True)
+    if wide:
+        print(f"  WARNING: {pdf.name}: wider than the page, cut at its margin: {wide}",
+              flush=True)
     return pdf
 
 
