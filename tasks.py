@@ -8,10 +8,12 @@
     python3 tasks.py dashboard [--no-browser] [--port PORT]  serve the slider dashboards (Voila)
     python3 tasks.py html [--out DIR]                        render the executed lessons to HTML
     python3 tasks.py site [--out DIR] [--release] [--edition student|instructor]
+                          [--launch-branch BRANCH]
                                                              build the course website (docs/site.md)
     python3 tasks.py repository URL                          set the repository's URL everywhere
     python3 tasks.py lock                                    regenerate binder/requirements.txt
-    python3 tasks.py student [--out DIR]                     the student edition (no solutions)
+    python3 tasks.py student [--out DIR] [--branch NAME]     the student edition (no solutions;
+                                                             --branch: also commit it there)
     python3 tasks.py grade SUBMISSIONS [--roster CSV] [--out scores.json]
                                                              grade notebooks, each in a sandbox
                                                              (JSON, LMS CSV, Gradescope, feedback)
@@ -299,6 +301,8 @@ def cmd_site(args: argparse.Namespace) -> None:
     if args.release:
         cmd.append("--release")
     cmd += ["--edition", args.edition]
+    if args.launch_branch:
+        cmd += ["--launch-branch", args.launch_branch]
     if args.no_cache:
         cmd.append("--no-cache")
     code = run(*cmd, check=False)
@@ -424,6 +428,9 @@ def main() -> None:
     site.add_argument("--edition", choices=("student", "instructor"), default="student",
                       help="student: no solutions (default); instructor: worked solutions "
                       "folded in dropdowns")
+    site.add_argument("--launch-branch", default="",
+                      help="the branch the Binder and Colab links open (default: the "
+                      "repository's default branch), e.g. the pushed `student --branch`")
     site.add_argument("--no-cache", action="store_true",
                       help="execute every lesson again (default: reuse unchanged ones)")
     site.set_defaults(func=cmd_site)

@@ -383,3 +383,56 @@ def test_a_handout_shows_no_stderr_line(tmp_path):
     text = " ".join(p.extract_text() for p in pypdf.PdfReader(out / LESSON.name.replace(
         ".ipynb", ".pdf")).pages)
     assert "STDOUT-SHOWN" in text and "PROGRESS" not in text
+
+
+# ------------------------------------------------------ the student edition on a branch
+def test_the_student_edition_is_committed_to_a_branch_for_binder_and_colab(tmp_path,
+                                                                           copy_repository):
+    """``student --branch``: the edition becomes a branch's tree; the checkout is untouched."""
+    repo = tmp_path / "repo"
+    subprocess.run(["git", "clone", "-q", str(ROOT), str(repo)], check=True, timeout=120)
+    copy_repository(repo)  # this checkout's files, committed or not
+
+    def git(*args):
+        return subprocess.run(["git", "-C", str(repo), *args], check=True, capture_output=True,
+                              text=True).stdout.strip()
+
+    head, status = git("rev-parse", "HEAD"), git("status", "--porcelain")
+    out = tmp_path / "edition"
+    cmd = [sys.executable, str(repo / "tools" / "classroom.py"), "student", "--out", str(out),
+           "--branch", "student"]
+    done = subprocess.run(cmd, cwd=repo, capture_output=True, text=True, timeout=300)
+    assert done.returncode == 0, done.stderr[-3000:]
+    assert "committed to branch student" in done.stdout
+    assert (git("rev-parse", "HEAD"), git("status", "--porcelain")) == (head, status)
+    files = set(git("ls-tree", "-r", "--name-only", "student").splitlines())
+    on_disk = {p.relative_to(out).as_posix() for p in out.rglob("*") if p.is_file()}
+    assert files == on_disk
+    lessons = sorted(p.name for p in (ROOT / "notebooks").glob("[0-9][0-9]_*.ipynb"))
+    assert {f"notebooks/{name}" for name in lessons} <= files
+    assert "binder/postBuild" in files and "pyproject.toml" in files  # Binder builds it
+    assert not any(f.startswith(("lessons/", "tools/")) for f in files)
+    for name in lessons:  # exactly the edition's notebooks: no solution cell
+        nb = nbformat.reads(git("show", f"student:notebooks/{name}"), 4)
+        assert not tagged(nb, "solution")
+    first = git("rev-parse", "student")
+    again = subprocess.run(cmd, cwd=repo, capture_output=True, text=True, timeout=300)
+    assert again.returncode == 0 and git("rev-parse", "student") == first  # nothing changed
+    git("worktree", "add", "-q", str(tmp_path / "wt"), "student")  # checked out: refused
+    refused = subprocess.run(cmd, cwd=repo, capture_output=True, text=True, timeout=300)
+    assert refused.returncode != 0 and "checked out" in refused.stderr
+
+
+def test_the_launch_links_name_the_branch_they_open():
+    site_spec = importlib.util.spec_from_file_location(
+        "lessonlib_site_links", ROOT / "docs" / "_ext" / "lessonlib_site.py")
+    site = importlib.util.module_from_spec(site_spec)
+    site_spec.loader.exec_module(site)
+    url, lesson = "https://github.com/someone/lessonlib", "notebooks/01_graphs"
+    default = site.launch_links_html(url, lesson)
+    assert "/v2/gh/someone/lessonlib/HEAD?" in default and "/blob/main/notebooks/" in default
+    student = site.launch_links_html(url, lesson, "student")
+    assert "/v2/gh/someone/lessonlib/student?urlpath=lab/tree/notebooks/01_graphs.ipynb" \
+        in student
+    assert "colab.research.google.com/github/someone/lessonlib/blob/student/notebooks/" \
+        "01_graphs.ipynb" in student

@@ -233,13 +233,15 @@ def stage(src: Path, root: Path, cache: Path | None, jobs: int, run: bool,
     return downloads
 
 
-def sphinx(src: Path, out: Path, work: Path, root: Path, downloads: Path) -> list[str]:
+def sphinx(src: Path, out: Path, work: Path, root: Path, downloads: Path,
+           launch_branch: str = "") -> list[str]:
     """Run Sphinx on ``src`` into ``out``; return its warnings (one string each)."""
     warnings = work / "sphinx-warnings.txt"
     warnings.unlink(missing_ok=True)  # Sphinx writes it only when it has something to say
     cmd = [sys.executable, "-m", "sphinx", "-b", "html", "-q", "-c", str(root / "docs"),
            "-d", str(work / "doctrees"), "-w", str(warnings), "--keep-going",
-           "-D", f"lessonlib_root={downloads}", str(src), str(out)]
+           "-D", f"lessonlib_root={downloads}", "-D", f"lessonlib_launch_branch={launch_branch}",
+           str(src), str(out)]
     env = dict(os.environ, PYTHONPATH=os.pathsep.join(
         [str(root), *filter(None, [os.environ.get("PYTHONPATH")])]))
     done = subprocess.run(cmd, cwd=root, env=env, stderr=subprocess.PIPE, text=True)
@@ -273,6 +275,10 @@ def main(argv: list[str] | None = None) -> int:
     parser.add_argument("--edition", choices=EDITIONS, default="student",
                         help="student (no solutions; the default) or instructor (worked "
                         "solutions folded in dropdowns)")
+    parser.add_argument("--launch-branch", default="",
+                        help="the branch the Binder and Colab links open (default: the "
+                        "repository's default branch); e.g. the one `tasks.py student "
+                        "--branch student` writes, once it is pushed")
     parser.add_argument("--root", type=Path, default=ROOT, help=argparse.SUPPRESS)
     args = parser.parse_args(argv)
     root = args.root.resolve()
@@ -294,7 +300,7 @@ def main(argv: list[str] | None = None) -> int:
                       edition=args.edition)
     if out.exists():
         shutil.rmtree(out)
-    warnings = sphinx(src, out, work, root, downloads)
+    warnings = sphinx(src, out, work, root, downloads, args.launch_branch)
     broken = [w for w in warnings if BROKEN_REFERENCE.search(w)]
     for w in warnings:
         print(("BROKEN REFERENCE: " if w in broken else "warning: ") + w, file=sys.stderr)

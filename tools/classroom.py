@@ -1,7 +1,7 @@
 #!/usr/bin/env python3
 """Classroom tooling from one source per lesson: student edition, grading, slides, handouts.
 
-    python tools/classroom.py student  [--out DIR] [--lessons DIR]
+    python tools/classroom.py student  [--out DIR] [--lessons DIR] [--branch NAME]
     python tools/classroom.py grade SUBMISSIONS [--roster CSV] [--out scores.json] ...
     python tools/classroom.py slides   [--out DIR] [--lessons DIR]
     python tools/classroom.py handouts [--out DIR] [--lessons DIR]
@@ -212,6 +212,45 @@ def build_student_edition(out: Path, lessons: Path = LESSONS) -> list[Path]:
         raise RuntimeError("solution text found in the student edition:\n  "
                            + "\n  ".join(leaks))
     return written
+
+
+def commit_edition(folder: Path, branch: str, repo: Path = ROOT) -> str:
+    """Commit the files of ``folder`` as the tip of the local ``branch``; return the commit.
+
+    With git's plumbing and an index of its own: the checkout, its index and ``HEAD`` stay
+    as they are. The branch is created, or gets a child commit when the edition changed; a
+    branch checked out in a worktree is refused. ``git push origin BRANCH`` publishes it, and
+    ``tasks.py site --launch-branch BRANCH`` points the site's Binder and Colab links at it.
+    """
+    def git(*args: str, env: dict | None = None, check: bool = True) -> str:
+        done = subprocess.run(["git", *args], cwd=repo, env=env, capture_output=True,
+                              text=True, check=False)
+        if check and done.returncode != 0:
+            raise RuntimeError(f"git {' '.join(args)}: {done.stderr.strip()}")
+        return done.stdout.strip()
+
+    ref = f"refs/heads/{branch}"
+    git("check-ref-format", ref)
+    if f"branch {ref}" in git("worktree", "list", "--porcelain").splitlines():
+        raise ValueError(f"branch: {branch} is checked out in a worktree; choose another")
+    gitdir = git("rev-parse", "--absolute-git-dir")
+    parent = git("rev-parse", "--verify", "-q", ref, check=False)
+    with tempfile.TemporaryDirectory() as tmp:
+        env = dict(os.environ, GIT_INDEX_FILE=str(Path(tmp) / "index"))
+        if not git("config", "user.email", check=False):
+            env.update(GIT_AUTHOR_NAME="lessonlib", GIT_AUTHOR_EMAIL="lessonlib@localhost",
+                       GIT_COMMITTER_NAME="lessonlib", GIT_COMMITTER_EMAIL="lessonlib@localhost")
+        edition = str(Path(folder).resolve())
+        where = ["-C", edition, "--git-dir", gitdir, "--work-tree", edition]
+        git(*where, "add", "--all", "--force", ".", env=env)
+        tree = git(*where, "write-tree", env=env)
+        if parent and git("rev-parse", f"{parent}^{{tree}}") == tree:
+            return parent
+        source = git("rev-parse", "--short", "HEAD")
+        commit = git("commit-tree", tree, *(["-p", parent] if parent else []), "-m",
+                     f"student edition of {source} (tools/classroom.py student)", env=env)
+    git("update-ref", ref, commit, *([parent] if parent else []))
+    return commit
 
 
 # ---------------------------------------------------------------- slides and handouts
@@ -523,6 +562,8 @@ def main(argv: list[str] | None = None) -> int:
     lessons_help = "folder of the lesson notebooks NN_name.ipynb (default notebooks/)"
     student = sub.add_parser("student", help="write the student edition (no solutions)")
     student.add_argument("--out", default=str(ROOT / "build" / "student"))
+    student.add_argument("--branch", default="", help="also commit the edition as the tip "
+                         "of this local branch (e.g. student), for Binder and Colab")
     sub.add_parser("grade", help="grade a folder of completed notebooks in sandboxes "
                    "(tools/grader.py; grade --help lists its options)", add_help=False)
     slides = sub.add_parser("slides", help="reveal.js slides of each lesson (offline)")
@@ -542,6 +583,11 @@ def main(argv: list[str] | None = None) -> int:
         written = build_student_edition(Path(args.out), lessons)
         print(f"student edition: {len(written)} lessons in {Path(args.out).resolve()} "
               "(no solution cells, no solutions folder)")
+        if args.branch:
+            commit = commit_edition(Path(args.out), args.branch)
+            print(f"committed to branch {args.branch} ({commit[:12]}): `git push origin "
+                  f"{args.branch}` publishes it; `tasks.py site --launch-branch "
+                  f"{args.branch}` opens it from the site")
         placeholder = [p.name for p in written if p.suffix == ".ipynb"
                        and "github.com/OWNER/" in p.read_text(encoding="utf-8")]
         if placeholder:

@@ -68,9 +68,9 @@ def is_placeholder(url: str) -> bool:
     return github_repo(url).split("/")[0] == PLACEHOLDER
 
 
-def binder_url(url: str, path: str) -> str:
-    """Return the Binder link that opens ``path`` (a notebook) in JupyterLab."""
-    return (f"https://mybinder.org/v2/gh/{github_repo(url)}/HEAD"
+def binder_url(url: str, path: str, ref: str = "HEAD") -> str:
+    """Return the Binder link that opens ``path`` (a notebook) of ``ref`` in JupyterLab."""
+    return (f"https://mybinder.org/v2/gh/{github_repo(url)}/{quote(ref, safe='')}"
             f"?urlpath=lab/tree/{quote(path)}")
 
 
@@ -113,17 +113,23 @@ def install_cell_tags(notebook: dict) -> list[str]:
                                   "".join(cell.get("source", "")))]
 
 
-def launch_links_html(url: str, docname: str) -> str:
-    """Return the HTML bar of a lesson page: open in Binder, open in Colab, download."""
+def launch_links_html(url: str, docname: str, branch: str = "") -> str:
+    """Return the HTML bar of a lesson page: open in Binder, open in Colab, download.
+
+    ``branch``: the branch Binder and Colab open (``tasks.py student --branch`` writes the
+    student edition to one); by default the repository's default branch.
+    """
     path = f"{docname}.ipynb"
     name = Path(path).name
+    binder = binder_url(url, path, branch or "HEAD")
+    colab = colab_url(url, path, branch or BRANCH)
     return (
         '<nav class="lessonlib-launch" aria-label="Run or download this lesson">'
         '<ul>'
-        f'<li><a href="{binder_url(url, path)}">Open in Binder</a> '
+        f'<li><a href="{binder}">Open in Binder</a> '
         '<span class="lessonlib-launch-note">(JupyterLab in the browser, nothing to '
         'install)</span></li>'
-        f'<li><a href="{colab_url(url, path)}">Open in Colab</a> '
+        f'<li><a href="{colab}">Open in Colab</a> '
         '<span class="lessonlib-launch-note">(run the install cell first)</span></li>'
         f'<li><a href="{quote(name)}" download="{name}">Download the notebook</a> '
         f'<span class="lessonlib-launch-note">({name})</span></li>'
@@ -137,7 +143,8 @@ def _add_launch_links(app, doctree) -> None:
     docname = app.env.docname
     if not LESSON.match(docname):
         return
-    html = launch_links_html(app.config.lessonlib_repository, docname)
+    html = launch_links_html(app.config.lessonlib_repository, docname,
+                             app.config.lessonlib_launch_branch)
     raw = nodes.raw("", html, format="html")
     section = next(iter(doctree.findall(nodes.section)), None)
     if section is not None and section.children and isinstance(section[0], nodes.title):
@@ -228,6 +235,7 @@ def setup(app):  # noqa: D103 (Sphinx's entry point)
 
     app.add_config_value("lessonlib_repository", repository_url(), "env")
     app.add_config_value("lessonlib_root", str(ROOT), "env")
+    app.add_config_value("lessonlib_launch_branch", "", "env")
     app.add_directive("lessonlib-install-cell", InstallCell)
     app.connect("doctree-read", _add_launch_links)
     app.connect("build-finished", _copy_notebooks)
