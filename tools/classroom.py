@@ -1,7 +1,7 @@
 #!/usr/bin/env python3
 """Classroom tooling from one source per lesson: student edition, grading, slides, handouts.
 
-    python tools/classroom.py student  [--out DIR] [--lessons DIR]
+    python tools/classroom.py student  [--out DIR] [--lessons DIR] [--branch NAME]
     python tools/classroom.py grade SUBMISSIONS [--roster CSV] [--out scores.json] ...
     python tools/classroom.py slides   [--out DIR] [--lessons DIR]
     python tools/classroom.py handouts [--out DIR] [--lessons DIR]
@@ -214,6 +214,45 @@ def build_student_edition(out: Path, lessons: Path = LESSONS) -> list[Path]:
     return written
 
 
+def commit_edition(folder: Path, branch: str, repo: Path = ROOT) -> str:
+    """Commit the files of ``folder`` as the tip of the local ``branch``; return the commit.
+
+    With git's plumbing and an index of its own: the checkout, its index and ``HEAD`` stay
+    as they are. The branch is created, or gets a child commit when the edition changed; a
+    branch checked out in a worktree is refused. ``git push origin BRANCH`` publishes it, and
+    ``tasks.py site --launch-branch BRANCH`` points the site's Binder and Colab links at it.
+    """
+    def git(*args: str, env: dict | None = None, check: bool = True) -> str:
+        done = subprocess.run(["git", *args], cwd=repo, env=env, capture_output=True,
+                              text=True, check=False)
+        if check and done.returncode != 0:
+            raise RuntimeError(f"git {' '.join(args)}: {done.stderr.strip()}")
+        return done.stdout.strip()
+
+    ref = f"refs/heads/{branch}"
+    git("check-ref-format", ref)
+    if f"branch {ref}" in git("worktree", "list", "--porcelain").splitlines():
+        raise ValueError(f"branch: {branch} is checked out in a worktree; choose another")
+    gitdir = git("rev-parse", "--absolute-git-dir")
+    parent = git("rev-parse", "--verify", "-q", ref, check=False)
+    with tempfile.TemporaryDirectory() as tmp:
+        env = dict(os.environ, GIT_INDEX_FILE=str(Path(tmp) / "index"))
+        if not git("config", "user.email", check=False):
+            env.update(GIT_AUTHOR_NAME="lessonlib", GIT_AUTHOR_EMAIL="lessonlib@localhost",
+                       GIT_COMMITTER_NAME="lessonlib", GIT_COMMITTER_EMAIL="lessonlib@localhost")
+        edition = str(Path(folder).resolve())
+        where = ["-C", edition, "--git-dir", gitdir, "--work-tree", edition]
+        git(*where, "add", "--all", "--force", ".", env=env)
+        tree = git(*where, "write-tree", env=env)
+        if parent and git("rev-parse", f"{parent}^{{tree}}") == tree:
+            return parent
+        source = git("rev-parse", "--short", "HEAD")
+        commit = git("commit-tree", tree, *(["-p", parent] if parent else []), "-m",
+                     f"student edition of {source} (tools/classroom.py student)", env=env)
+    git("update-ref", ref, commit, *([parent] if parent else []))
+    return commit
+
+
 # ---------------------------------------------------------------- slides and handouts
 def npm_modules() -> Path:
     """Return the node_modules folder with :data:`NPM_PACKAGES`, installing them if needed."""
@@ -277,7 +316,15 @@ def executed_student_lesson(path: Path, timeout: float = 600.0,
     client = NotebookClient(nb, kernel_name="python3", timeout=int(timeout),
                             store_widget_state=False, record_timing=False,
                             resources={"metadata": {"path": str(Path(path).parent)}})
-    client.execute(env=dict(os.environ, MPLBACKEND=INLINE_BACKEND))
+    # the kernel's own stderr (ipykernel's start-up warnings) is no lesson output: a file,
+    # shown if the lesson fails to run (the cells' stderr reaches the notebook as before)
+    with tempfile.TemporaryFile("w+") as kernel_log:
+        try:
+            client.execute(env=dict(os.environ, MPLBACKEND=INLINE_BACKEND), stderr=kernel_log)
+        except Exception:
+            kernel_log.seek(0)
+            print(kernel_log.read()[-3000:], file=sys.stderr, flush=True)
+            raise
     nb.metadata.pop("widgets", None)
     return nb
 
@@ -349,6 +396,24 @@ def mark_slides(nb: NotebookNode) -> NotebookNode:
 
 # a long code or output line wraps on a slide and on paper instead of running off its edge
 WRAP_CSS = "pre { white-space: pre-wrap !important; overflow-wrap: anywhere; }"
+#: The handouts' page: A4 and its margins (top, right, bottom, left; mm), set by our print CSS
+#: (nbconvert's template sets 0.5 in, which the margins given to chromium did not override).
+PAGE_MM, MARGIN_MM = (210, 297), (15, 12, 15, 12)
+PRINT_CSS = ("@page { size: A4; margin: " + " ".join(f"{m}mm" for m in MARGIN_MM) + "; } "
+             + WRAP_CSS)
+#: Scale every display equation wider than its line down to the line (CSS zoom), then list
+#: what is still wider than its box: a display or a code block would be cut at the margin.
+FIT_JS = """() => {
+  for (const display of document.querySelectorAll('.MJXc-display')) {
+    const math = display.firstElementChild, line = display.clientWidth;
+    if (!math || math.scrollWidth <= line) continue;
+    math.style.whiteSpace = 'nowrap';  // one line, scaled whole (rounded down: no re-wrap)
+    math.style.zoom = Math.floor(100 * line / math.scrollWidth) / 100;
+  }
+  return [...document.querySelectorAll('.MJXc-display, pre')]
+    .filter(e => e.scrollWidth > e.clientWidth + 1)
+    .map(e => e.textContent.trim().slice(0, 60));
+}"""
 
 
 _OFFLINE_TEMPLATE = ("{%- extends 'index.html.j2' -%}\n"
@@ -454,7 +519,9 @@ def build_handouts(out: Path, lessons: Path = LESSONS) -> list[Path]:
 
 
 def _print_pdf(browser: Any, page_file: Path, pdf: Path) -> Path:
-    page = browser.new_page()
+    # laid out at the printed line's width (CSS px), so that FIT_JS measures the paper's lines
+    width = round((PAGE_MM[0] - MARGIN_MM[1] - MARGIN_MM[3]) / 25.4 * 96)
+    page = browser.new_page(viewport={"width": width, "height": 1000})
     failed: list[str] = []
     page.route(re.compile(r"^(https?|wss?)://"), lambda route: route.abort())
     page.on("requestfailed", lambda request: failed.append(request.url))
@@ -462,12 +529,15 @@ def _print_pdf(browser: Any, page_file: Path, pdf: Path) -> Path:
     page.evaluate("() => new Promise(done => (window.MathJax && MathJax.Hub) ? "
                   "MathJax.Hub.Queue(done) : done())")
     page.emulate_media(media="print")
-    page.add_style_tag(content=WRAP_CSS)
-    page.pdf(path=str(pdf), format="A4", print_background=True,
-             margin={"top": "15mm", "bottom": "15mm", "left": "12mm", "right": "12mm"})
+    page.add_style_tag(content=PRINT_CSS)
+    wide = page.evaluate(FIT_JS)
+    page.pdf(path=str(pdf), print_background=True, prefer_css_page_size=True)
     page.close()
     if failed:
         print(f"  WARNING: {pdf.name}: these resources did not load: {failed}", flush=True)
+    if wide:
+        print(f"  WARNING: {pdf.name}: wider than the page, cut at its margin: {wide}",
+              flush=True)
     return pdf
 
 
@@ -492,6 +562,8 @@ def main(argv: list[str] | None = None) -> int:
     lessons_help = "folder of the lesson notebooks NN_name.ipynb (default notebooks/)"
     student = sub.add_parser("student", help="write the student edition (no solutions)")
     student.add_argument("--out", default=str(ROOT / "build" / "student"))
+    student.add_argument("--branch", default="", help="also commit the edition as the tip "
+                         "of this local branch (e.g. student), for Binder and Colab")
     sub.add_parser("grade", help="grade a folder of completed notebooks in sandboxes "
                    "(tools/grader.py; grade --help lists its options)", add_help=False)
     slides = sub.add_parser("slides", help="reveal.js slides of each lesson (offline)")
@@ -511,6 +583,11 @@ def main(argv: list[str] | None = None) -> int:
         written = build_student_edition(Path(args.out), lessons)
         print(f"student edition: {len(written)} lessons in {Path(args.out).resolve()} "
               "(no solution cells, no solutions folder)")
+        if args.branch:
+            commit = commit_edition(Path(args.out), args.branch)
+            print(f"committed to branch {args.branch} ({commit[:12]}): `git push origin "
+                  f"{args.branch}` publishes it; `tasks.py site --launch-branch "
+                  f"{args.branch}` opens it from the site")
         placeholder = [p.name for p in written if p.suffix == ".ipynb"
                        and "github.com/OWNER/" in p.read_text(encoding="utf-8")]
         if placeholder:
