@@ -8,10 +8,12 @@
     python3 tasks.py dashboard [--no-browser] [--port PORT]  serve the slider dashboards (Voila)
     python3 tasks.py html [--out DIR]                        render the executed lessons to HTML
     python3 tasks.py site [--out DIR] [--release] [--edition student|instructor]
+                          [--launch-branch BRANCH]
                                                              build the course website (docs/site.md)
     python3 tasks.py repository URL                          set the repository's URL everywhere
     python3 tasks.py lock                                    regenerate binder/requirements.txt
-    python3 tasks.py student [--out DIR]                     the student edition (no solutions)
+    python3 tasks.py student [--out DIR] [--branch NAME]     the student edition (no solutions;
+                                                             --branch: also commit it there)
     python3 tasks.py grade SUBMISSIONS [--roster CSV] [--out scores.json]
                                                              grade notebooks, each in a sandbox
                                                              (JSON, LMS CSV, Gradescope, feedback)
@@ -52,7 +54,7 @@ FLOORS_SELECTION = "not site and not binder and not browser and not classroom"
 #: break (the lessons, the teaching layer and the hierarchy run on current versions in the
 #: main job; at cvxpy 1.4 the hierarchy's large LMIs compile several times slower).
 FLOORS_PATHS = ("lessonlib", *(f"tests/test_{name}.py" for name in (
-    "graphs", "lemma1", "lmi", "simulation", "delays", "examples", "hypotheses",
+    "graphs", "lemma1", "lmi", "exact", "simulation", "delays", "examples", "hypotheses",
     "inequalities", "system", "protocol", "format")))
 
 
@@ -136,15 +138,17 @@ CHROMIUM = Path(os.environ.get("LESSONLIB_CHROMIUM", "/usr/bin/chromium"))
 
 
 DEBIAN_PACKAGES = {"chromium": (CHROMIUM, "the browser tests"),
-                   "bubblewrap": (Path("/usr/bin/bwrap"), "the grader's sandbox tests")}
+                   "bubblewrap": (Path("/usr/bin/bwrap"), "the grader's sandbox tests"),
+                   "poppler-utils": (Path("/usr/bin/pdftoppm"), "the handouts' margin test")}
 
 
 def ensure_chromium() -> None:
-    """Install Debian's chromium and bubblewrap when missing (root with apt only).
+    """Install Debian's chromium, bubblewrap and poppler-utils when missing (root, apt only).
 
     Chromium serves the browser tests (tests/browser) and the handouts, bubblewrap the
-    grader's sandbox (tools/grader.py); where they cannot be installed those tests skip and
-    say why.
+    grader's sandbox (tools/grader.py), poppler-utils' pdftoppm the test that renders every
+    handout page (tests/test_classroom.py); where they cannot be installed those tests skip
+    and say why.
     """
     missing = {name: why for name, (path, why) in DEBIAN_PACKAGES.items() if not path.exists()}
     if not missing or os.environ.get("LESSONLIB_NO_BROWSER_INSTALL"):
@@ -297,6 +301,8 @@ def cmd_site(args: argparse.Namespace) -> None:
     if args.release:
         cmd.append("--release")
     cmd += ["--edition", args.edition]
+    if args.launch_branch:
+        cmd += ["--launch-branch", args.launch_branch]
     if args.no_cache:
         cmd.append("--no-cache")
     code = run(*cmd, check=False)
@@ -422,6 +428,9 @@ def main() -> None:
     site.add_argument("--edition", choices=("student", "instructor"), default="student",
                       help="student: no solutions (default); instructor: worked solutions "
                       "folded in dropdowns")
+    site.add_argument("--launch-branch", default="",
+                      help="the branch the Binder and Colab links open (default: the "
+                      "repository's default branch), e.g. the pushed `student --branch`")
     site.add_argument("--no-cache", action="store_true",
                       help="execute every lesson again (default: reuse unchanged ones)")
     site.set_defaults(func=cmd_site)

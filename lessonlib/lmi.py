@@ -28,7 +28,7 @@ from numpy.typing import ArrayLike
 from . import _guard, theorem1
 from ._certificate import Verification
 from ._format import num
-from ._validate import as_system, finite_scalar, integer, per_edge, real_array
+from ._validate import as_system, finite_scalar, integer, per_edge, real_array, slice_edges
 from .system import MultiAgentSystem
 from .verdict import Verdict
 
@@ -182,6 +182,8 @@ class _LMIResult:
         Clarabel's own time and the whole check's, in seconds.
     verification : Verification or None
         The eigenvalue evidence (None when the solver gave no answer).
+    system : MultiAgentSystem
+        The system checked (:func:`lessonlib.exact.verify_exactly` re-checks a certificate).
 
     Examples
     --------
@@ -204,6 +206,7 @@ class _LMIResult:
     solve_time: float
     total_time: float
     verification: Verification | None = field(default=None, repr=False)
+    system: MultiAgentSystem | None = field(default=None, repr=False, compare=False)
 
     def __bool__(self) -> bool:
         return self.feasible
@@ -271,7 +274,7 @@ class Engine:
         start = time.perf_counter()
         tb, m = self.bounds(taubar, mu)
         base = {"taubar": tuple(tb.tolist()), "mu": tuple(m.tolist()), "form": self.name,
-                "proven": self.form.proven, "solve_time": 0.0}
+                "proven": self.form.proven, "solve_time": 0.0, "system": self.system}
         if tb.max() > 1e150:  # Gamma (eq. (9)) holds taubar^2: beyond double precision
             return _LMIResult(False, True, math.nan, None, "not certified: taubar is too large "
                              "to pose (its square overflows)", **base, total_time=0.0)
@@ -519,9 +522,7 @@ def region(system: MultiAgentSystem, mu: ArrayLike, k1: int = 0, k2: int = 1,
     """
     system = as_system(system)
     r = system.r
-    k1, k2 = (integer(name, k, 0, r - 1) for name, k in (("k1", k1), ("k2", k2)))
-    if k1 == k2:
-        raise ValueError(f"k1 and k2 must be two different edges; got {k1} twice")
+    k1, k2 = slice_edges(k1, k2, r)
     n_rays = integer("n_rays", n_rays, minimum=2)
     engine, tol, alpha_max = _search_arguments(system, variant, structure, tol, alpha_max,
                                                n_rays)

@@ -13,9 +13,12 @@ import pytest
 
 import lessonlib as ll
 from lessonlib import graphs, hypotheses, lemma1, lmi, protocol, simulation, theorem1
-from lessonlib.beyond import compare, margins, roots
+from lessonlib.beyond import compare, hierarchy, margins, roots
 
 MU = (0.7, 0.8, 0.9)
+#: certificates of Wirtinger(0) and Legendre(1) for the repaired example at taubar = 0.1
+LEGENDRE = [lmi.check(ll.examples.repaired(), 0.1, 0.0, form).certificate
+            for form in (hierarchy.Wirtinger(0), hierarchy.Legendre(1))]
 
 
 @pytest.fixture(scope="module")
@@ -55,6 +58,10 @@ CALLS = {
     "compare.compare": lambda s, c: compare.compare(s, forms=[("sound", "kron")],
                                                     tol=0.05).rays[0].bounds,
     "beyond_oracles.worst_in_box": lambda s, c: beyond_oracles.worst_in_box(s, [0.1] * 3).abscissa,
+    "Wirtinger.sizes": lambda s, c: hierarchy.Wirtinger(1).sizes(s, "kron"),
+    "Legendre.sizes": lambda s, c: hierarchy.Legendre(1).sizes(s, "full"),
+    "Wirtinger.verify": lambda s, c: hierarchy.Wirtinger(0).verify(s, LEGENDRE[0], 0.1, 0.0).passed,
+    "Legendre.verify": lambda s, c: hierarchy.Legendre(1).verify(s, LEGENDRE[1], 0.1).passed,
 }
 
 
@@ -106,13 +113,18 @@ def test_a_verification_needs_at_least_one_trial(example, trials):
         oracles.verify_lemma1(example.system, trials=trials)
 
 
+def test_a_verification_of_a_billion_trials_is_refused_by_its_cost(example):  # it ran for hours
+    with pytest.raises(ll.TooLarge, match="1000000000 trials of Lemma 1 is estimated at"):
+        oracles.verify_lemma1(example.system, trials=1e9)
+
+
 @pytest.mark.parametrize(("k1", "k2"), [(0.5, 1), (-1, 1), (0, 0), (0, 3)])
 def test_slice_indices_are_checked(example, k1, k2):
     with pytest.raises(ValueError, match=r"k1|k2"):
         lmi.region(example.system, MU, k1, k2, n_rays=2)
 
 
-@pytest.mark.parametrize("n_rays", [0, 1, -1, 2.5, "a"])
+@pytest.mark.parametrize("n_rays", [0, 1, -1, 2.5, "a", 1e308, 10**400])
 def test_ray_counts_are_integers_of_at_least_two(example, n_rays):
     with pytest.raises(ValueError, match="n_rays"):
         lmi.region(example.system, MU, n_rays=n_rays)
@@ -120,7 +132,7 @@ def test_ray_counts_are_integers_of_at_least_two(example, n_rays):
         compare.slice_regions(example.system, MU, n_rays=n_rays)
 
 
-@pytest.mark.parametrize("k", [0, 2.5, "a"])
+@pytest.mark.parametrize("k", [0, 2.5, "a", 1e308])
 def test_root_counts_are_positive_integers(example, k):
     with pytest.raises(ValueError, match="k"):
         roots.characteristic_roots(example.system, 0.1, k)

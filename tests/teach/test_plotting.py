@@ -66,6 +66,18 @@ def test_graph_figure_labels_every_arrow_with_k_and_says_the_roots(adjacency):
     assert smallest_text_px(fig) >= 10
 
 
+def test_a_graph_figure_of_an_example_draws_its_system_graph():
+    ex = ll.examples.repaired()
+    assert plotting.graph_figure(ex).alt_text == plotting.graph_figure(ex.system).alt_text
+    assert plotting.describe_graph(ex) == plotting.describe_graph(ex.system.adjacency)
+
+
+def test_a_lone_certified_region_is_refused_not_drawn_without_the_exact_one():
+    region = ll.lmi._Region(0, 1, np.linspace(0, np.pi / 2, 3), [0.3, 0.25, 0.2], "sound/kron")
+    with pytest.raises(ValueError, match=r"regions needs 'exact'.*got _Region"):
+        plotting.regions_figure(region)
+
+
 def test_a_figure_shows_as_an_image_with_its_alt_text():
     fig = plotting.graph_figure(ll.graphs.paper_graph())
     data, meta = fig._repr_mimebundle_()
@@ -98,6 +110,11 @@ def test_figure1_constant_delays_and_a_diverging_run_stay_readable():
     assert fig.axes[0].get_yscale() == "symlog"
     texts = [t.get_text() for t in fig.axes[-1].get_legend().get_texts()]
     assert texts == ["τ1 = 0.25, constant", "τ2 = 0.16, constant", "τ3 = 0.16, constant"]
+
+
+def test_figure1_of_a_system_asks_for_a_trajectory():  # AttributeError: no attribute 'x'
+    with pytest.raises(ValueError, match=r"each run must be a trajectory.*MultiAgentSystem"):
+        plotting.figure1(ll.examples.repaired().system)
 
 
 def test_trajectories_figure_has_one_row_per_run():
