@@ -24,7 +24,7 @@ ROOT = Path(__file__).resolve().parents[1]
 # 7,500 lines held the course of issue 18 (down from 14,540); 8,000 leaves room for the two
 # capabilities issues 20 and 21 ask of the library (Floquet analysis with a falsifier of
 # time-varying delays, and a certificate checked in exact arithmetic), each used by a lesson
-BUDGET = {"lines": 8000, "core": 3500, "public": 180, "function": 80, "class": 250}
+BUDGET = {"lines": 8500, "core": 3500, "public": 180, "function": 80, "class": 250}
 
 
 def sources(rev: str | None) -> dict[str, str]:

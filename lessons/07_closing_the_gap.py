@@ -11,9 +11,9 @@
 #
 # | | |
 # |---|---|
-# | **You will** | compute, in numpy, what Jensen's inequality (the paper's Lemma 2) throws away and what the Bessel-Legendre inequalities keep; certify the 3-agent example with Jensen, Wirtinger and Bessel-Legendre forms of increasing order and watch the certified regions grow towards the exact one, or stall at the wall set by the $I\otimes X$ structure; count what each order costs; design a gain for delay and measure its true margin with the Nyquist argument you write yourself |
+# | **You will** | compute, in numpy, what Jensen's inequality (the paper's Lemma 2) throws away and what the Bessel-Legendre inequalities keep; certify the 3-agent example with Jensen, Wirtinger and Bessel-Legendre forms of increasing order and watch the certified regions grow towards the exact one, or stall at the wall set by the $I\otimes X$ structure; count what each order costs; design a gain for delay and measure its true margin with the Nyquist argument you write yourself; bracket the true limit for delays that move, between the best certificate and a delay that destabilises, judged by the Floquet multipliers you compute |
 # | **You need** | lesson 03 (Jensen's inequality, Lemmas 2 and 3), lesson 04 (Theorem 1, the kron and full structures), lesson 05 (characteristic roots, delay margins), lesson 06 (certified against exact regions) |
-# | **Time** | about 80 minutes (50 reading and running, 30 for the three exercises, 6 points) |
+# | **Time** | about 100 minutes (60 reading and running, 40 for the four exercises, 8 points) |
 #
 # Lesson 06 measured the gap between what Theorem 1 certifies and what is true. This lesson
 # closes it with results published after the paper. Each is one more *form* of the same LMI
@@ -46,9 +46,10 @@ if importlib.util.find_spec("lessonlib") is None:
 import numpy as np
 from numpy.polynomial import legendre as npleg
 from scipy.optimize import brentq
+from scipy.special import lambertw
 
 import lessonlib as ll
-from lessonlib.beyond import compare, design, hierarchy, margins
+from lessonlib.beyond import compare, design, floquet, hierarchy, margins
 from lessonlib.beyond.hierarchy import Legendre, Wirtinger
 
 repaired = ll.examples.repaired()
@@ -445,6 +446,168 @@ ll.teach.plotting.trajectories_figure(runs, [
     for name, word, run in zip(("LQR", "designed"), said, runs, strict=True)])
 
 # %% [markdown]
+# ## 8. Time-varying delays: where the truth lies
+#
+# Every exact limit so far (lessons 05 and 06, section 7) is for *constant* delays. Theorem 1
+# is about delays that move: $0 \le \tau_k(t) \le \bar\tau_k$ and $\dot\tau_k(t) \le \mu_k$. A
+# constant delay is one of them, so a box that holds an unstable constant delay is not safe:
+# the constant-delay limit bounds the true limit from above, and a delay that moves may
+# destabilise where no constant one does. The truth lies in a bracket
+#
+# $$\text{certified (a sound form)} \;\le\; \text{true limit for time-varying delays}
+# \;\le\; \text{falsified} \;\le\; \text{exact limit for constant delays},$$
+#
+# where *falsified* is the smallest box in which we have found an admissible delay under which
+# consensus fails. To find one we must judge a moving delay exactly, and for delays of period
+# $T$ there is a way: **Floquet theory**. Let $x_t$ be the state on the window $[t - H, t]$,
+# $H = \max_k\bar\tau_k$. The equation is linear and its coefficients repeat every $T$, so the
+# map $U: x_0 \mapsto x_T$ (solve over one period) is linear and the same in every period:
+# $x_{jT} = U^jx_0$. The solutions decay for every initial history if and only if every
+# eigenvalue of $U$, a *Floquet multiplier*, has modulus below 1
+# ([Hale & Verduyn Lunel 1993](../docs/references.md#hale-and-verduyn-lunel-1993), chapter 8).
+# For a constant delay the multipliers are $e^{sT}$ of the characteristic roots $s$
+# of lesson 05. $U$ acts on functions on the window; on a grid of the window it becomes a
+# matrix, whose spectral radius $\rho$ tends to the true one as the grid is refined.
+#
+# The classical test is the scalar $\dot x(t) = -a\,x(t - \tau(t))$. For constant delays it is
+# stable while $a\tau < \pi/2$ (lesson 05); for every delay with $0 \le \tau(t) \le \bar\tau$
+# only while $a\bar\tau < 3/2$ ([Myshkis 1949](../docs/references.md#myshkis-1949),
+# [Yorke 1970](../docs/references.md#yorke-1970)). Between
+# $3/2$ and $\pi/2$ some moving delay destabilises it, though every constant one is stable.
+#
+# **Exercise 07.4** (2 points). Write `my_rho(a, tau, T)`: the spectral radius of the map $U$
+# of $\dot x(t) = -a\,x(t - \tau(t))$ for a $T$-periodic delay `tau` (a lessonlib delay:
+# `tau(t)` is its value, `tau.taubar` its bound) by the method of steps on a grid: nodes
+# $t_j = jh$ with $h = T/n$ (say $n = 400$), the history $x_{-M}, \dots, x_0$ with
+# $Mh \ge \bar\tau$, the trapezoidal rule $x_{j+1} = x_j + \tfrac h2(f_j + f_{j+1})$ with
+# $f_j = -a\,x(t_j - \tau(t_j))$ read off the nodes by linear interpolation. When the delay is
+# short, $f_{j+1}$ needs $x_{j+1}$ itself: write the period's $n$ equations as one linear
+# system, $E_\text{new}\,x_\text{new} + E_\text{old}\,x_\text{old} = 0$, and solve it for the
+# new values. The history one period later is the last $M + 1$ values; $U$ is that linear map.
+# It is run on six periodic delays the page does not show, to 1 %; calling
+# `lessonlib.beyond.floquet` scores 0.
+
+# %% tags=["answer"]
+my_rho = None   # a function of (a, tau, T)
+
+# %% tags=["solution"]
+def my_rho(a, tau, T, n=400):
+    h = T / n
+    M = int(np.ceil(tau.taubar / h))                # history nodes j = -M..0, then 1..n
+    nodes = M + 1 + n
+
+    def weights(t):                                 # x(t) by linear interpolation
+        u = t / h + M
+        i = min(int(np.floor(u)), nodes - 2)
+        w = np.zeros(nodes)
+        w[i], w[i + 1] = i + 1 - u, u - i
+        return w
+
+    f = np.array([-a * weights(j * h - tau(j * h)) for j in range(n + 1)])  # f_j = x'(t_j)
+    E = np.zeros((n, nodes))                        # x_{j+1} - x_j - h (f_j + f_{j+1}) / 2 = 0
+    for j in range(n):
+        E[j, M + j + 1] += 1.0
+        E[j, M + j] -= 1.0
+        E[j] -= h / 2 * (f[j] + f[j + 1])
+    new = -np.linalg.solve(E[:, M + 1:], E[:, :M + 1])   # x_1..x_n from the history
+    U = np.vstack([np.eye(M + 1), new])[-(M + 1):]       # the window one period later
+    return float(np.abs(np.linalg.eigvals(U)).max())
+
+
+# %%
+ll.teach.exercises.lesson07.check_multiplier(my_rho)
+
+# %% [markdown]
+# A first check on a constant delay, $a = 1$, $\tau = 1.5$, $T = 2$: the multiplier is
+# $|e^{sT}|$ of the rightmost root, $s = W_0(-\tau)/\tau$ (Lambert W, lesson 05). Beside it,
+# lessonlib's `floquet`, which discretises $U$ by Chebyshev collocation on pieces of the
+# period ([Breda, Maset & Vermiglio 2012](../docs/references.md#breda-maset-and-vermiglio-2012))
+# and reports its error as the change of $\rho$ when
+# the degree is raised:
+
+# %%
+scalar = ll.dde.LinearDDE([[0.0]], [[[-1.0]]])        # x'(t) = -x(t - tau(t))
+s_root = complex(lambertw(-1.5)) / 1.5
+by_floquet = floquet.floquet(scalar, [1.5], 2.0)
+mine = my_rho(1.0, ll.delays.Constant(1.5), 2.0) if my_rho is not None else np.nan
+print(f"|e^(sT)| = {abs(np.exp(2.0 * s_root)):.10f}  floquet {by_floquet.rho:.10f} (error "
+      f"{by_floquet.error:.0e})  my_rho {mine:.6f}")
+
+# %% [markdown]
+# Now the falsifier, `floquet.destabilize(system, taubar, mu)`. It tries the corners of the
+# box held constant (exact roots), then periodic *sawtooth* delays: each rises at the largest
+# slope allowed ($\mu_k$, or just under 1 when there is no rate bound), stays at $\bar\tau_k$,
+# and drops (a drop is allowed: $\dot\tau \le \mu$ bounds only the rise). It searches their
+# periods, floors and phases by their multipliers. A search, not a proof: "none found" proves
+# nothing, but "found" comes with its multipliers, which we check by simulation (lesson 05's
+# method of steps, `simulate_dde`) and with your `my_rho`:
+
+# %%
+print(f"constant delays: stable up to {float(margins.delay_margin(scalar)):.4f}")
+for taubar in (1.45, 1.52):
+    print(f"taubar = {taubar}: {floquet.destabilize(scalar, [taubar])}")
+found = floquet.destabilize(scalar, [1.52])
+T = found.evidence.period
+run = ll.simulation.simulate_dde(scalar, found.delays, [1.0], 30 * T, history=lambda t: [1.0])
+x = np.abs(run.at(np.arange(31) * T)).ravel()
+mine = my_rho(1.0, found.delays[0], T) if my_rho is not None else np.nan
+print(f"its multiplier: floquet {found.rho:.5f}, my_rho {mine:.5f}, measured by simulation "
+      f"{x[-1] / x[-2]:.5f} per period T = {T:.3f}")
+limit = floquet.falsified_delay(scalar, rtol=2e-3)
+print(f"the smallest taubar found destabilising: {limit:.4f}   (3/2 = 1.5; constant delays: "
+      f"pi/2 = {np.pi / 2:.4f})")
+
+# %% [markdown]
+# The falsifier comes within a fraction of a percent of the classical $3/2$, far below the
+# constant-delay $\pi/2$. Now the 3-agent network along the uniform ray
+# $\bar\tau = \alpha(1, 1, 1)$, for the paper's rates and for $\mu = 0$: the sound forms'
+# certified scales (lesson 04's Theorem 1 repaired, in both structures, and the Jensen form
+# with the reciprocally convex combination of section 1, which bounds time-varying delays),
+# the falsified scale (`falsified_delay`, bisecting from the best certified scale up to the
+# constant-delay limit) and the exact constant-delay limit:
+
+# %%
+forms = {"Theorem 1 (sound), I ⊗ X": ("sound", "kron"),
+         "Theorem 1 (sound), full": ("sound", "full"),
+         "Jensen + RCC, full": (Wirtinger(0), "full")}
+constant_limit = float(margins.delay_margin(system, np.ones(3)))
+bracket = []
+for label, mu in (("μ = (0.7, 0.8, 0.9)", repaired.mu), ("μ = 0", 0.0)):
+    certified = {name: float(ll.lmi.max_delay(system, mu, None, form, st, 5e-3))
+                 for name, (form, st) in forms.items()}
+    best = max(certified.values())
+    falsified = floquet.falsified_delay(system, mu, rtol=0.01, lower=best)
+    bracket.append((label, certified, falsified, constant_limit))
+    print(f"{label}: certified {', '.join(f'{v:.3f}' for v in certified.values())} <= true "
+          f"<= falsified {falsified:.3f} <= exact constant {constant_limit:.3f}: the true limit "
+          f"is known to {100 * (falsified - best) / falsified:.0f} %; of the gap between the "
+          f"best certificate and the constant limit, "
+          f"{100 * (constant_limit - falsified) / (constant_limit - best):.0f} % is real")
+
+# %% [markdown]
+# With the paper's rates, a moving delay destabilises the network below the constant-delay
+# limit: part of the gap that lesson 06 blamed on the LMI is real, and the rest is the LMI's.
+# The bracket that remains (the percentage above) is what no method here closes: a sharper
+# certificate from below, or a cleverer delay from above. With $\mu = 0$ a periodic delay
+# cannot rise, so it is constant: the falsifier has only the box's constant delays, and the
+# constant-delay limit is the upper end. Below, the delays that destabilise the network inside
+# the bracket's top half (at a scale between the falsified and the constant limit, where every
+# constant delay is stable), and the network under them:
+
+# %% tags=["figure"]
+label, certified, falsified, constant_limit = bracket[0]
+scale = (falsified + constant_limit) / 2
+worst = floquet.destabilize(system, np.full(3, scale), repaired.mu)
+period = worst.evidence.period if worst.found else 1.0
+grown = ll.simulation.simulate(system, worst.delays, ll.examples.X0, 60 * period)
+size = np.linalg.norm(grown.z.reshape(len(grown.t), -1), axis=1)
+peaks = [size[(grown.t >= j * period) & (grown.t < (j + 1) * period)].max() for j in range(60)]
+measured = np.polyfit(np.arange(30, 60) * period, np.log(peaks[30:]), 1)[0]
+print(f"at taubar = {scale:.4f} (1, 1, 1): {worst}\ngrowth rate by simulation (the largest "
+      f"|z| of each of the last 30 periods): {measured:.4f} per unit time")
+ll.teach.plotting.bracket_figure(bracket, worst.delays, period, grown)
+
+# %% [markdown]
 # ## Summary
 #
 # * Jensen's inequality keeps only the end points of the state on a delay window; the
@@ -460,6 +623,11 @@ ll.teach.plotting.trajectories_figure(runs, [
 # * A gain can be designed for delay, but what it maximises is the certificate, not the
 #   exact margin: always compare with the exact limit, which for one input is the phase
 #   margin over the crossover frequency, mode by mode.
+# * For delays that move, the constant-delay limit is only an upper bound. Floquet
+#   multipliers judge a periodic delay exactly, and a search over them finds delays that
+#   destabilise below it ($3/2$ against $\pi/2$ for the scalar test; on the 3-agent example
+#   with the paper's rates, a part of lesson 06's gap): the true limit lies between the best
+#   certificate and the falsified scale (section 8).
 #
 # `python -m lessonlib reproduce` prints one row per form beside the paper's claims;
 # `benchmarks/lmi.py` measures every form.

@@ -37,6 +37,8 @@ from . import roots as rt
 
 #: The collocation degrees tried per piece, and the relative change of ``rho`` that ends them.
 _DEGREES, _RTOL = (6, 10, 16, 24, 36), 1e-9
+#: The most knots per period the second generation of propagated kinks may bring the mesh to.
+_MAX_KNOTS = 40
 
 
 def _relative(system: rt._System) -> LinearDDE:
@@ -116,19 +118,20 @@ def _mesh(profiles: tuple[Profile, ...], period: float, piece: float, generation
     """Return piece boundaries on [0, T]: each knot of the delays, pieces at most ``piece``.
 
     A knot of a delay is a kink of the solution; where ``t - tau_k(t)`` reaches one, a kink
-    of higher order follows (``generations`` of them). Those closer than ``piece / 32`` to a
-    boundary already kept are left out: they are smoother, and many delays would otherwise
-    cut a period into hundreds of pieces.
+    of higher order follows (``generations`` of them): every one is a boundary (leaving out
+    those of the first generation cost the falsifier's network delays three digits of rho),
+    but the second generation only while the knots stay below :data:`_MAX_KNOTS`.
     """
-    H, gap = max(p.taubar for p in profiles), piece / 32
+    H, gap = max(p.taubar for p in profiles), 1e-9 * period  # a knot, to rounding
     new = np.zeros(0)
     for p in profiles:  # where some tau_k or its slope jumps, mod T (0 included if it is one)
         new = np.concatenate([new, np.mod(p.kinks(2 * period)[0], period)])
     kept = np.array([0.0, period])
     for generation in range(generations + 1 if new.size else 0):
-        for b in np.unique(new):
-            if np.abs(kept - b).min() >= gap:
-                kept = np.append(kept, b)
+        fresh = [b for b in np.unique(new) if np.abs(kept - b).min() >= gap]
+        if generation > 1 and kept.size + len(fresh) > _MAX_KNOTS:
+            break  # kinks of order 3 and up: smooth enough to lie inside a piece
+        kept = np.unique(np.append(kept, fresh))
         if generation == generations:
             break
         b = (new[None, :] + period * np.arange(-math.ceil(H / period), 1)[:, None]).ravel()
@@ -175,12 +178,25 @@ def _monodromy(dde: LinearDDE, profiles: tuple[Profile, ...], period: float,
     return M[:, n_hist * d:], M[:, :n_hist * d], (n_hist - K * m) * d
 
 
-def _dense(M_new: np.ndarray, M_old: np.ndarray, kept: int) -> np.ndarray:
-    """Return ``U``: the history nodes still in the window shift by a period; the rest solve."""
-    U = np.zeros((M_old.shape[1], M_old.shape[1]))
-    U[:kept, -kept:] = np.eye(kept)
-    U[kept:] = -np.linalg.solve(M_new, M_old)             # the solution on (0, T]
-    return U
+def _largest(M_new: np.ndarray, M_old: np.ndarray, kept: int, k: int = 12, tol: float = 0.0
+             ) -> np.ndarray:
+    """Return the ``k`` largest eigenvalues of ``U`` by modulus, largest first.
+
+    ``U`` shifts the history nodes still in the window by a period and solves for the rest;
+    dense when small, else by ARPACK on ``v -> U v`` from one LU of ``M_new``.
+    """
+    n = M_old.shape[1]
+    if n <= 200:
+        U = np.zeros((n, n))
+        U[:kept, -kept:] = np.eye(kept)
+        U[kept:] = -np.linalg.solve(M_new, M_old)             # the solution on (0, T]
+        values = scipy.linalg.eigvals(U)
+    else:
+        lu = scipy.linalg.lu_factor(M_new)
+        U = scipy.sparse.linalg.LinearOperator((n, n), dtype=float, matvec=lambda v: (
+            np.concatenate([v[-kept:], -scipy.linalg.lu_solve(lu, M_old @ v)])))
+        values = scipy.sparse.linalg.eigs(U, k=k, which="LM", tol=tol, return_eigenvectors=False)
+    return values[np.argsort(-np.abs(values))][:k]
 
 
 def floquet(system: rt._System, delays: Any, period: float) -> Multipliers:
@@ -226,18 +242,20 @@ def floquet(system: rt._System, delays: Any, period: float) -> Multipliers:
     bounds = _mesh(profiles, period, min(period, max(H, 2.0 / scale) if scale > 0 else period,
                                          *smooth))
 
-    def size(m: int) -> int:  # unknowns at degree m
-        return (max(1, math.ceil(H / period - 1e-12)) * (bounds.size - 1) * m + 1) * dde.d
+    J, K = max(1, math.ceil(H / period - 1e-12)), bounds.size - 1
 
-    def cost(m: int) -> float:  # build, solve and eigvals
-        return 30 * size(m) ** 3 / _guard.FLOPS
+    def cost(m: int) -> tuple[float, float]:  # seconds (LU, ARPACK or eigvals) and bytes
+        new, old = K * m * dde.d, (J * K * m + 1) * dde.d
+        return (30 * old ** 3 if old <= 200 else new ** 3 + 300 * new * old) / _guard.FLOPS, \
+            24.0 * new * (new + old)
 
-    _guard.check(f"Floquet analysis ({size(_DEGREES[1])} collocation unknowns)",
-                 seconds=cost(_DEGREES[0]) + cost(_DEGREES[1]), nbytes=64 * size(_DEGREES[1]) ** 2)
+    (s0, _), (s1, b1) = cost(_DEGREES[0]), cost(_DEGREES[1])
+    _guard.check(f"Floquet analysis ({(J * K * _DEGREES[1] + 1) * dde.d} collocation unknowns)",
+                 seconds=s0 + s1, nbytes=b1)
     rho_before, values, m = math.nan, np.zeros(1), _DEGREES[0]
-    for m in (m for m in _DEGREES if m <= _DEGREES[1] or cost(m) < _guard.LIMIT_SECONDS / 4):
-        values = scipy.linalg.eigvals(_dense(*_monodromy(dde, profiles, period, bounds, m)))
-        values = values[np.argsort(-np.abs(values))][:12]
+    for m in (m for m in _DEGREES if m <= _DEGREES[1] or (
+            cost(m)[0] < _guard.LIMIT_SECONDS / 4 and cost(m)[1] < _guard.LIMIT_BYTES / 4)):
+        values = _largest(*_monodromy(dde, profiles, period, bounds, m))
         rho, error = float(abs(values[0])), abs(float(abs(values[0])) - rho_before)
         if error <= _RTOL * max(1.0, rho):
             return Multipliers(values, period, error, True, m)
@@ -250,17 +268,7 @@ def _screen(dde: LinearDDE, profiles: tuple[Profile, ...], period: float, m: int
     H = max(p.taubar for p in profiles)
     scale = float(np.linalg.norm(dde.A0, 2) + np.linalg.norm(dde.Ak, 2, axis=(1, 2)).sum())
     bounds = _mesh(profiles, period, min(period, max(H, 2.0 / scale)), generations=0)
-    M_new, M_old, kept = _monodromy(dde, profiles, period, bounds, m)
-    if M_old.shape[1] <= 200:
-        return float(np.abs(scipy.linalg.eigvals(_dense(M_new, M_old, kept))).max())
-    lu = scipy.linalg.lu_factor(M_new)
-
-    def apply(v: np.ndarray) -> np.ndarray:  # U v, from one LU (ARPACK asks a few dozen)
-        return np.concatenate([v[-kept:], -scipy.linalg.lu_solve(lu, M_old @ v)])
-
-    U = scipy.sparse.linalg.LinearOperator((M_old.shape[1],) * 2, matvec=apply, dtype=float)
-    return float(np.abs(scipy.sparse.linalg.eigs(U, k=3, which="LM", tol=1e-8,
-                                                 return_eigenvectors=False)).max())
+    return float(abs(_largest(*_monodromy(dde, profiles, period, bounds, m), k=3, tol=1e-8)[0]))
 
 
 def sawtooth(low: float, high: float, slope: float, period: float, phase: float = 0.0
@@ -400,15 +408,17 @@ def destabilize(system: rt._System, taubar: ArrayLike, mu: ArrayLike | None = No
 
 
 def falsified_delay(system: rt._System, mu: ArrayLike | None = None,
-                    direction: ArrayLike | None = None, *, rtol: float = 0.01) -> float:
+                    direction: ArrayLike | None = None, *, rtol: float = 0.01,
+                    lower: float = 0.0) -> float:
     """Return the smallest ``alpha`` along ``taubar = alpha d`` found destabilising, to ``rtol``.
 
     The first scale at which :func:`destabilize` finds growth: an upper bound on the true
     time-varying limit.
 
-    Starts from the exact constant-delay margin (a constant delay just past it destabilises)
-    and bisects; ``inf`` when that margin is (stable for every constant delay). Each step is
-    one search, so this costs about ten of them.
+    Bisects between ``lower`` (a scale known safe, e.g. a certified bound: the search starts
+    there) and the exact constant-delay margin (a constant delay just past it destabilises;
+    the answer when nothing below it is found); ``inf`` when that margin is (stable for every
+    constant delay). Each step is one search: ``log2((margin - lower) / (rtol margin))``.
 
     Examples
     --------
@@ -424,11 +434,13 @@ def falsified_delay(system: rt._System, mu: ArrayLike | None = None,
     rtol = finite_scalar("rtol", rtol)
     if not 1e-6 <= rtol < 1:
         raise ValueError(f"rtol must be in [1e-6, 1); got {rtol:g}")
-    hi = float(mg.delay_margin(dde, d))
+    hi = float(mg.delay_margin(dde, d))  # a root on the axis: past it, a constant delay grows
     if not math.isfinite(hi):
         return math.inf
-    hi *= 1 + rtol / 4
-    lo = 0.0
+    lo = finite_scalar("lower", lower)
+    if not 0 <= lo <= hi:
+        raise ValueError(f"lower must be in [0, {hi:.6g}] (the constant-delay margin); "
+                         f"got {lo:g}")
     while hi - lo > rtol * hi:
         mid = (lo + hi) / 2
         if destabilize(dde, mid * d, mu).found:

@@ -11,6 +11,7 @@ from __future__ import annotations
 import base64
 import html
 import io
+import itertools
 from collections.abc import Mapping, Sequence
 from typing import Any
 
@@ -466,3 +467,67 @@ def _regions(ax: Any, regions: Any, forms: Sequence[Any] | None = None) -> tuple
             f"{'; ' + method if method else ''}) reaches {reach(ex[0])} on the {a} axis and "
             f"{reach(ey[-1])} on the {b} axis" + ("; certified by " + "; ".join(parts)
                                                   if parts else ""), int(fin.sum()))
+
+
+def bracket_figure(rows: Sequence[tuple[str, Mapping[str, float], float, float]],
+                   profiles: Sequence[Any], period: float, run: Any) -> AltFigure:
+    """Return the bracket along a ray (left) and a destabilising delay with its growth (right).
+
+    ``rows``: per rate bound, ``(label, {form: certified bound}, falsified, exact constant)``;
+    the true time-varying limit lies between the best certified bound and the falsified one.
+    ``profiles``: the destabilising delays (``beyond.floquet.destabilize``), of ``period``;
+    ``run``: a simulation under them (``.t`` and ``.z`` or ``.x``).
+
+    Examples
+    --------
+    >>> from types import SimpleNamespace
+    >>> from lessonlib import delays
+    >>> t = np.linspace(0, 6, 61)
+    >>> fig = bracket_figure([("mu = 0", {"sound": 0.2}, 0.35, 0.37)],
+    ...                      [delays.Constant(0.3)], 2.0, SimpleNamespace(t=t, x=np.exp(t)))
+    >>> fig.alt_text[:48]
+    'the bracket along the ray: mu = 0: certified 0.2'
+    """
+    fig = _new_figure(10.5, 2.6 + 0.6 * len(rows))
+    left, mid, right = fig.subplots(1, 3, gridspec_kw={"width_ratios": [1.6, 1, 1]})
+    fig.subplots_adjust(left=0.15, right=0.98, bottom=0.36, top=0.9, wspace=0.35)
+    texts = []
+    for y, (label, certified, falsified, exact) in enumerate(rows):
+        best = max(certified.values())
+        left.plot([best, falsified], [y, y], color="#bbbbbb", lw=9, solid_capstyle="butt")
+        for i, (form, bound) in enumerate(certified.items()):
+            left.plot(bound, y, "o", color=_COLOURS[i], label=f"certified: {form}" if y == 0
+                      else None)
+        left.plot(falsified, y, "x", color="k", ms=10, mew=2,
+                  label="falsified: a delay destabilises" if y == 0 else None)
+        left.plot(exact, y, "|", color="k", ms=18, mew=2,
+                  label="exact for constant delays" if y == 0 else None)
+        texts.append(f"{label}: certified {num(best, 3)}, falsified {num(falsified, 3)}, "
+                     f"exact constant {num(exact, 3)}")
+    left.set(yticks=range(len(rows)), yticklabels=[r[0] for r in rows],
+             ylim=(-0.5, len(rows) - 0.5), xlabel="α in τ̄ = α (1, ..., 1)")
+    left.set_title("the true limit lies in the grey bar", fontsize=10)
+    left.legend(fontsize=8, loc="upper left", bbox_to_anchor=(-0.1, -0.22), ncol=2,
+                frameon=False)
+    t = np.linspace(0, 2 * period, 801)
+    for k, p in enumerate(profiles):
+        mid.plot(t, p(t), color=_COLOURS[k], label=f"τ{k + 1}(t)")
+    mid.set(xlabel="t")
+    mid.set_title(f"destabilising delays, period {num(period, 3)}", fontsize=10)
+    mid.legend(fontsize=8, frameon=False, loc="lower right")
+    size = np.linalg.norm(np.reshape(getattr(run, "z", getattr(run, "x", None)),
+                                     (len(run.t), -1)), axis=1)
+    right.semilogy(run.t, size, color="#999999", lw=0.6)
+    edges = np.arange(0, run.t[-1] + period / 2, period)
+    peaks = np.array([(run.t[m][np.argmax(size[m])], size[m].max())
+                      for a, b in itertools.pairwise(edges)
+                      if (m := (run.t >= a) & (run.t < b)).any()])
+    right.semilogy(peaks[:, 0], peaks[:, 1], ".", color="k", ms=4,
+                   label="largest in each period")
+    right.set(xlabel="t")
+    right.set_title("‖state‖ under them", fontsize=10)
+    right.legend(fontsize=8, frameon=False, loc="lower right")
+    fig.alt_text = ("the bracket along the ray: " + "; ".join(texts) + f". Delays of period "
+                    f"{num(period, 3)} under which the state grows from {num(size[0], 3)} to "
+                    f"{num(size[-1], 3)} by t = {num(run.t[-1], 3)}.")
+    return fig

@@ -3,7 +3,8 @@
 For each reading of the example (:func:`lessonlib.examples.all_examples`): the hypotheses,
 Theorem 1 at the claimed bounds in its four forms, the largest certified scale along two rays
 beside the exact constant-delay limit (:func:`lessonlib.beyond.compare.compare`), the forms
-beyond the paper (:data:`BEYOND`) along the uniform ray, and the simulation delays held
+beyond the paper (:data:`BEYOND`) along the uniform ray, the bracket of the true limit for
+time-varying delays (:mod:`lessonlib.beyond.floquet`), and the simulation delays held
 constant (rightmost root). Where nothing is certified the hypotheses say why. No timings: two
 runs print the same.
 """
@@ -17,7 +18,7 @@ import numpy as np
 
 from .. import examples, hypotheses, lmi, simulation, theorem1
 from .._format import cnum, num, text_table
-from ..beyond import compare, hierarchy, roots
+from ..beyond import compare, floquet, hierarchy, roots
 
 _TOL = 1e-3  # absolute tolerance of the report's bisections
 _BEYOND = (lmi.Theorem1("sound"), hierarchy.Wirtinger(0), hierarchy.Wirtinger(1),
@@ -60,7 +61,9 @@ def _reading_report(example: examples.Example) -> str:
               "exact limit for constant delays:", *_indent(repr(cmp))]
     lines += [f"  0: nothing certified with {st} ({_why(hyp, st)})" for st in
               theorem1.STRUCTURES if _why(hyp, st)]
-    lines += _beyond_report(example, hyp, cmp.rays[0])
+    known: dict = {}
+    lines += _beyond_report(example, hyp, cmp.rays[0], known)
+    lines += _bracket_report(example, hyp, cmp.rays[0], known)
     found = roots.characteristic_roots(s, example.sim_delays, k=2)
     answer = {True: "consensus", False: "NO consensus"}.get(found.verdict.holds, "undecided "
                                                              "(a root on the imaginary axis)")
@@ -70,13 +73,16 @@ def _reading_report(example: examples.Example) -> str:
 
 
 def _beyond_report(example: examples.Example, hyp: hypotheses._HypothesisReport,
-                  uniform: compare._Ray) -> list[str]:
-    """Return one reading's "beyond the paper" table, a row per form of :data:`BEYOND`."""
+                  uniform: compare._Ray, known: dict) -> list[str]:
+    """Return one reading's "beyond the paper" table, a row per form of :data:`BEYOND`.
+
+    ``known`` receives each bound computed, by (form name, mu).
+    """
     s, head = example.system, ["", "Beyond the paper: the largest certified uniform bound "
                                f"(d = 1, 1, 1; tol {_TOL:g}) of each form"]
     if _why(hyp, "full"):
         return [*head, f"  nothing to certify in any form ({_why(hyp, 'full')})"]
-    known = {(name, example.mu): b for name, b in uniform.bounds.items()}
+    known.update({(name, example.mu): b for name, b in uniform.bounds.items()})
     rows, notes = [], {}
     for form in _BEYOND:
         cells = []
@@ -104,6 +110,29 @@ def _beyond_report(example: examples.Example, hyp: hypotheses._HypothesisReport,
     table = text_table(["form", "N", "delays", "kron, mu = 0", "full, mu = 0",
                         "kron, example's mu", "full, example's mu"], rows)
     return head + _indent(table) + [f"  ({k}) {text}" for k, text in sorted(notes.items())]
+
+
+def _bracket_report(example: examples.Example, hyp: hypotheses._HypothesisReport,
+                    uniform: compare._Ray, known: dict) -> list[str]:
+    """Return the bracket of the true time-varying limit along the uniform ray, per mu."""
+    head = ["", "Time-varying delays along the uniform ray: certified <= true limit <= "
+            "falsified <= exact for constant delays"]
+    if _why(hyp, "full"):
+        return [*head, f"  no bracket ({_why(hyp, 'full')})"]
+    exact, rows = float(uniform.exact), []
+    for m in (0.0, example.mu):
+        best = max([float(b) for (name, mu), b in known.items() if mu == m and
+                    name.split(" ")[0].split("/")[0] in ("sound", "wirtinger")], default=0.0)
+        falsified = floquet.falsified_delay(example.system, m, rtol=0.01, lower=best)
+        real = (exact - falsified) / (exact - best) if exact > best else 0.0
+        rows.append([f"mu = {m or 0}", f"{best:.3f}", f"{falsified:.3f}", f"{exact:.3f}",
+                     f"{100 * (falsified - best) / falsified:.0f} %", f"{100 * real:.0f} %"])
+    table = text_table(["", "certified (best sound form)", "falsified", "exact, constant",
+                        "bracket width", "share of the gap that is real"], rows)
+    return [*head, *_indent(table), "  (falsified: the smallest scale, to 1 %, at which "
+            "beyond.floquet.destabilize finds an admissible delay under which consensus fails:",
+            "  a constant delay in the box, or a periodic sawtooth judged by its Floquet "
+            "multipliers; with mu = 0 a periodic delay is constant)"]
 
 
 def report(readings: Sequence[examples.Example] | None = None) -> str:

@@ -13,7 +13,7 @@ import scipy.special
 
 from lessonlib import delays, examples
 from lessonlib.beyond import floquet as fq
-from lessonlib.beyond import roots
+from lessonlib.beyond import margins, roots
 from lessonlib.dde import LinearDDE
 from lessonlib.simulation import simulate, simulate_dde
 
@@ -131,3 +131,21 @@ def test_a_rate_bound_is_respected_and_mu_zero_leaves_the_corners():
         fq.destabilize(NEGATIVE_FEEDBACK, [1.0], mu=1.0)
     with pytest.raises(ValueError, match="direction"):
         fq.falsified_delay(NEGATIVE_FEEDBACK, direction=[0.0])
+
+
+def test_with_mu_zero_only_constant_delays_are_admissible_so_the_margin_bounds_it():
+    ex = examples.repaired()
+    exact = float(margins.delay_margin(ex.system, np.ones(3)))
+    alpha = fq.falsified_delay(ex, 0.0, rtol=0.01, lower=0.3)
+    assert exact * 0.99 <= alpha <= exact          # never above the constant-delay margin
+    with pytest.raises(ValueError, match="lower must be in"):
+        fq.falsified_delay(ex, 0.0, lower=1.0)
+
+
+def test_many_knots_per_period_stay_within_the_cost_guard_and_converge():
+    # the alternative reading's search ends at a period of H / 2 cut into 27 pieces by the
+    # delays' kinks: 2,000 unknowns, ARPACK on one LU instead of a dense eigenproblem
+    ex = examples.paper_alternative()
+    found = fq.destabilize(ex, np.full(3, 0.16), ex.mu)
+    assert found.how == "periodic" and found.evidence.converged
+    assert found.evidence.period >= 0.16 / 2 - 1e-12

@@ -79,7 +79,7 @@ def hermite(u, x0, x1, d0, d1, h):  # lesson 05's solution
             + h * (u * (1 - u) ** 2 * d0 - u ** 2 * (1 - u) * d1))
 
 
-def function_battery(right):
+def function_battery(right, nudge=1e-3):
     """The wrong functions every function check is held to: they all score 0."""
     first = lesson_cases[right][0]
     return {
@@ -91,7 +91,7 @@ def function_battery(right):
         "sign flip": lambda *a: -np.asarray(right(*a), dtype=float),
         "factor 2": lambda *a: 2 * np.asarray(right(*a), dtype=float),
         "transpose": lambda *a: np.swapaxes(np.atleast_2d(np.asarray(right(*a), float)), -1, -2),
-        "nudged": lambda *a: np.asarray(right(*a), dtype=float) * (1 + 1e-3),
+        "nudged": lambda *a: np.asarray(right(*a), dtype=float) * (1 + nudge),
         "a string": lambda *a: "42",
     }
 
@@ -99,10 +99,10 @@ def function_battery(right):
 lesson_cases = {}
 
 
-def assert_function_battery(check, right, cases, library=None):
+def assert_function_battery(check, right, cases, library=None, nudge=1e-3):
     lesson_cases[right] = cases
     assert check(right).status == "correct"
-    for name, answer in function_battery(right).items():
+    for name, answer in function_battery(right, nudge).items():
         v = check(answer)
         assert score(v) == 0, (check.__name__, name, v.sentence)
         assert v.evidence["answer"] is None
@@ -262,10 +262,30 @@ def test_07_3_mode_margin():
         assert score(lesson07.check_mode_margin(wrong)) == 0
 
 
+def test_07_4_multiplier():
+    cases = lesson07._multiplier_cases()
+    table = {id(c[1]): lesson07._multiplier(*c) for c in cases}
+
+    def rho(a, tau, T):  # the multipliers the check computes, looked up by case
+        return table[id(tau)]
+
+    assert_function_battery(lesson07.check_multiplier, rho, cases, nudge=0.03,  # 1 % allowed
+                            library=lambda a, tau, T: lesson07._multiplier(a, tau, T))
+    for wrong in (lambda a, tau, T: np.log(rho(a, tau, T)) / T,     # the growth rate
+                  lambda a, tau, T: rho(a, tau, T) ** (1 / T),       # per unit time
+                  lambda a, tau, T: 0.7):                            # a guess in the middle
+        assert score(lesson07.check_multiplier(wrong)) == 0
+
+    def frozen(a, tau, T):  # the delay frozen at its bound: e^(sT), s = W(-a taubar) / taubar
+        return abs(np.exp(T * complex(lambertw(-a * tau.taubar)) / tau.taubar))
+
+    assert score(lesson07.check_multiplier(frozen)) == 0
+
+
 @pytest.mark.parametrize("number", sorted(n for n in _template.REGISTRY
                                           if n[:2] in ("05", "06", "07")))
 def test_every_check_of_lessons_05_to_07_is_in_the_battery(number):
     check = _template.REGISTRY[number]
     tested = {"05.1", "05.2", "05.3", "05.4", "05.5", "05.6", "06.1", "06.2", "06.3",
-              "07.1", "07.2", "07.3"}
+              "07.1", "07.2", "07.3", "07.4"}
     assert number in tested, f"{number} ({check.title}) has no battery here"

@@ -10,7 +10,7 @@ import numpy as np
 import pytest
 
 from lessonlib import examples, lmi
-from lessonlib.beyond import compare, hierarchy, margins, roots
+from lessonlib.beyond import compare, floquet, hierarchy, margins, roots
 from lessonlib.teach import report
 
 ENV = dict(os.environ, MPLBACKEND="Agg")
@@ -108,3 +108,22 @@ def test_an_unknown_command_is_refused():
     done = subprocess.run([sys.executable, "-m", "lessonlib", "nonsense"], capture_output=True,
                           text=True, env=ENV)
     assert done.returncode == 2 and "invalid choice" in done.stderr
+
+
+def test_the_bracket_orders_certified_falsified_and_exact_and_its_falsifier_holds(run):
+    ex = examples.repaired()
+    part = section(run[0], ex.name)
+    lines = part[part.index("Time-varying delays along the uniform ray"):].splitlines()
+    rows = {line.split("  ")[1].strip(): [c.strip() for c in line.strip().split("  ")
+                                         if c.strip()][1:] for line in lines[3:5]}
+    exact = f"{float(margins.delay_margin(ex)):.3f}"
+    beyond = beyond_rows(part)
+    w0 = {m: beyond["Jensen/Wirtinger + RCC", "0"][i] for m, i in (("0", 2), ("paper", 4))}
+    for m, mu in (("0", 0.0), ("(0.7, 0.8, 0.9)", ex.mu)):
+        best, falsified, limit = rows[f"mu = {m}"][:3]
+        assert limit == exact and float(best) <= float(falsified) <= float(limit)
+        assert best == w0["0" if m == "0" else "paper"]  # the best sound form: Jensen + RCC
+    falsified = float(rows["mu = (0.7, 0.8, 0.9)"][1])  # a moving delay does worse:
+    assert falsified < float(exact) - 0.005
+    found = floquet.destabilize(ex, np.full(3, falsified + 0.0005), ex.mu)
+    assert found.found and found.how == "periodic" and found.evidence.converged

@@ -1,4 +1,4 @@
-"""Exercises of lesson 07 (closing the gap): Bessel's bounds, the price of an order, a margin."""
+"""Exercises of lesson 07 (closing the gap): Bessel's bounds, an order's price, a margin, rho."""
 
 from __future__ import annotations
 
@@ -7,8 +7,9 @@ from typing import Any
 
 import numpy as np
 
-from ... import examples, graphs
-from ...beyond import hierarchy, margins
+from ... import delays, examples, graphs
+from ...beyond import floquet, hierarchy, margins
+from ...dde import LinearDDE
 from ...system import MultiAgentSystem
 from ._template import cases_mark, close, exercise, outputs
 
@@ -146,3 +147,52 @@ check_mode_margin.scores(lambda data: cases_mark(
         "crossover frequency": lambda *c: float(_reference(*c)) * _reference(*c).omega,
         "that is in degrees; the phase must be in radians":
             lambda *c: np.degrees(float(_reference(*c)))}, same=lambda a, b: close(a, b, 1e-4)))
+
+
+@cache
+def _multiplier_cases() -> tuple[tuple, ...]:
+    """Six delays whose multipliers differ by 5 % or more: no one guess fits two of them."""
+    rng, out, rhos = np.random.default_rng(74), [], []
+    kinds = ("sawtooth", "sinusoid", "sawtooth", "constant", "sawtooth", "sinusoid")
+    while len(out) < len(kinds):
+        kind = kinds[len(out)]
+        a, T = float(rng.uniform(0.6, 1.2)), float(rng.uniform(1.5, 4.0))
+        high = float(rng.uniform(1.0, 1.7)) / a
+        if kind == "sawtooth":
+            low = float(rng.uniform(0.0, 0.5)) * high
+            slope = min(0.99, 1.2 * (high - low) / T)
+            tau = floquet.sawtooth(low, high, slope, T, float(rng.uniform(0, 1)))
+        elif kind == "sinusoid":
+            tau = delays.Sinusoidal(0.7 * high, 0.3 * high, 1 / T, float(rng.uniform(0, 6)))
+        else:
+            tau = delays.Constant(high)
+        rho = _multiplier(a, tau, T)
+        if all(abs(rho - other) > 0.05 * max(1.0, other) for other in rhos):
+            out.append((a, tau, T))
+            rhos.append(rho)
+    return tuple(out)
+
+
+def _multiplier(a: float, tau: delays.Profile, T: float) -> float:
+    return floquet.floquet(LinearDDE([[0.0]], [[[-a]]]), [tau], T).rho
+
+
+@exercise("07.4", "the Floquet multiplier of a periodic delay", max_score=2, value=False)
+def check_multiplier(rho: Any) -> list:
+    """``rho(a, tau, T)``: one period's growth of ``x' = -a x(t - tau(t))``, six delays, to 1 %.
+
+    Examples
+    --------
+    >>> check_multiplier(lambda a, tau, T: 1.0).status
+    'not yet'
+    """
+    return outputs(rho, "rho(a, tau, T)", _multiplier_cases(),
+                   replaces=[floquet.floquet, floquet._screen, floquet.destabilize])
+
+
+check_multiplier.scores(lambda data: cases_mark(
+    data, _multiplier_cases(), _multiplier, 2, "periodic delays", {
+        "that is the growth rate log(rho) / T, not the multiplier rho":
+            lambda *c: np.log(_multiplier(*c)) / c[2],
+        "that is the growth per unit time rho^(1/T), not per period":
+            lambda *c: _multiplier(*c) ** (1 / c[2])}, same=lambda a, b: close(a, b, 1e-2)))
