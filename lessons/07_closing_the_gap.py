@@ -24,7 +24,12 @@
 #   or the Wirtinger-based integral inequality
 #   ([Seuret & Gouaisbaut 2013](../docs/references.md#seuret-and-gouaisbaut-2013)) with the
 #   reciprocally convex combination
-#   ([Park, Ko & Jeong 2011](../docs/references.md#park-ko-and-jeong-2011));
+#   ([Park, Ko & Jeong 2011](../docs/references.md#park-ko-and-jeong-2011)): a time-varying
+#   delay splits the window $[t - \bar\tau, t]$ at $t - \tau(t)$ into parts of shares
+#   $\alpha$ and $1 - \alpha$, and Jensen's bound on each part carries a weight $1/\alpha$ or
+#   $1/(1 - \alpha)$; the lemma bounds the weighted sum by one quadratic form
+#   $\left[\begin{smallmatrix}R & S\\ S^T & R\end{smallmatrix}\right] \succeq 0$ with a new
+#   unknown $S$, whatever $\alpha$, so the LMI does not depend on the unknown split;
 # * `Legendre(N)`, $N = 0, 1, 2, \dots$: the Bessel-Legendre hierarchy
 #   ([Seuret & Gouaisbaut 2015](../docs/references.md#seuret-and-gouaisbaut-2015)) for
 #   constant delays.
@@ -275,6 +280,17 @@ print("the Laplacian modes lambda_i of this graph:", ", ".join(f"{x.real:.3f}" f
 # its own limit at order 1, so it is not the inequality that stops the kron structure but the
 # structure itself (`docs/hierarchy.md`, section 5, has the measured decomposition). Raising
 # $N$ cannot remove a restriction of the unknowns.
+#
+# Two rows above rest on Jensen's inequality, `sound/kron` and `legendre N=0/kron`, yet the
+# first certifies more. They bound the same integrals the same way; they differ in the
+# functional. Theorem 1's $V$ holds, besides $P$, $Q_k$ and $R_k$, a matrix $S_{kj}$ for
+# each pair of edges, which couples the delayed states of two edges (eq. (9), and the block
+# $\Pi_{2k,2j} = I\otimes S_{kj}$ of eq. (11), lesson 04); $V_0$ of the hierarchy treats one
+# edge at a time. With $I\otimes X$, where one $X$ must serve every mode, those extra unknowns
+# are room the certificate uses; with full matrices it does not need them, and the two agree.
+# (Removing the $S_{kj}$ from Theorem 1 gives exactly the order-0 bound: `docs/hierarchy.md`,
+# section 6.) The larger bound does not come from assuming less: Theorem 1 covers delays that
+# vary ($\dot\tau_k \le \mu_k$; here $\mu = 0$), `Legendre(N)` constant delays only.
 
 # %% [markdown]
 # ## 6. Nested certified regions, and a demo
@@ -326,10 +342,13 @@ demo
 #
 # So far the gain $K$ was given (the LQR gain of lesson 02) and the LMI certified it. Can
 # $K$ be chosen to maximise the certified bound? The LMI is bilinear in $K$ and $P$ (through
-# $PA_k$, $A_k = -\bar L_k\otimes BK$). The descriptor method of
+# $PA_k$, $A_k = -\bar L_k\otimes BK$). The descriptor method (it treats $\dot z$ as an
+# unknown of its own, tied to $z$ by the equation) of
 # [Fridman & Shaked 2002](../docs/references.md#fridman-and-shaked-2002) adds the zero term
 # $2(z^TP_2^T + \dot z^TP_3^T)(-\dot z + A_0z + \sum_kA_kz(t-h_k))$ to $\dot V_N$, fixes
-# $P_3 = \varepsilon P_2$ and $P_2^{-1} = I\otimes X$; after a congruence the LMI is linear
+# $P_3 = \varepsilon P_2$ and $P_2^{-1} = I\otimes X$; after a congruence (multiplying the
+# LMI $M \prec 0$ on both sides by an invertible $D$, $D^TMD \prec 0$, which keeps its sign)
+# the LMI is linear
 # in $X$, $W = KX$ and the other matrices; a line search on $\varepsilon$ and a bisection on
 # the delay do the rest, and $K = WX^{-1}$ (`docs/hierarchy.md`, section 4). Maximising the
 # bound alone drives $K$ to 0 for this marginally stable $A$ (huge margins, endless

@@ -8,6 +8,8 @@ collocation (``spectral_abscissa`` below, checked on Hayes 1950), and two classi
 
 import importlib.util
 import itertools
+import subprocess
+import sys
 
 import numpy as np
 import pytest
@@ -382,3 +384,18 @@ def test_bessel_legendre_bounds_refuse_a_derivative_that_is_not_finite():
         bessel_legendre_bounds(lambda s: np.full((len(s), 2), np.nan), 1.0, 2)
     with pytest.raises(ValueError, match=r"one value or row per u; got shape \(\)"):
         bessel_legendre_bounds(lambda s: 1.0, 1.0, 2)  # numpy's "cannot reshape" before
+
+
+def test_theorem1_without_its_pair_matrices_certifies_what_legendre_order_0_does():
+    """docs/hierarchy.md section 6 and lesson 07 section 5: the S_kj are the whole difference."""
+    s = examples.repaired().system
+    full = lmi.max_delay(s, 0.0, None, "sound", "kron", 1e-3)
+    zero = lmi.max_delay(s, 0.0, None, Legendre(0), "kron", 1e-3)
+    code = ("import lessonlib as ll, lessonlib.theorem1 as t1\n"
+            "t1.pairs = lambda r: []  # before anything is compiled\n"
+            "s = ll.examples.repaired().system\n"
+            "print(float(ll.lmi.max_delay(s, 0.0, None, 'sound', 'kron', 1e-3)))\n")
+    done = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True,
+                          timeout=300)
+    assert done.returncode == 0, done.stderr[-2000:]
+    assert full > 1.2 * zero and float(done.stdout) == pytest.approx(zero, abs=1e-3)
