@@ -1,6 +1,6 @@
 """A bad-input and degenerate-argument sweep over lessonlib's public API (issue 12).
 
-    nice python benchmarks/sweep.py [--timeout 60] [--only TEXT] [--verbose]
+    nice python benchmarks/sweep.py [--timeout 60] [--only REGEX] [--verbose]
 
 Each case calls one public function the way a new user might get it wrong (non-finite
 numbers, wrong shapes and types, out-of-range values, an ``Example`` where a system is
@@ -49,11 +49,13 @@ sys.path.insert(0, str(Path(__file__).resolve().parents[1] / "tests"))  # beyond
 import beyond_oracles as box_oracles
 import numpy as np
 import oracles  # tests/oracles.py: the delay profiles only tests use
+import scipy.special
 from _child import CRASHED, MEMORY, TIMEOUT, in_child  # benchmarks/ is on sys.path when run
 
 import lessonlib as ll
 from lessonlib import (
     delays,
+    exact,
     examples,
     graphs,
     hypotheses,
@@ -64,7 +66,7 @@ from lessonlib import (
     simulation,
     theorem1,
 )
-from lessonlib.beyond import compare, design, hierarchy, margins, roots
+from lessonlib.beyond import compare, design, enclosure, floquet, hierarchy, margins, roots
 from lessonlib.dde import LinearDDE
 from lessonlib.teach import demos, exercises, plotting, report
 
@@ -1417,11 +1419,74 @@ def _teach_cases() -> None:
         lambda t: t.startswith("Figure 1"))
 
 
+def _floquet_cases() -> None:
+    """Periodic delays, the falsifier, the exact check and the enclosure (issues 20, 21)."""
+    s, fb = sys3(), LinearDDE([[0.0]], [[[-1.0]]])
+    fq, pl, saw = floquet.floquet, ll.delays.PiecewiseLinear, floquet.sawtooth
+    for period in (np.nan, 0.0, -1.0, "a", None):
+        bad(f"floquet(period {period!r})", lambda p=period: fq(fb, [1.0], p), "period")
+    bad("floquet(two delays, one edge)", lambda: fq(fb, [1.0, 0.5], 2.0), "delay")
+    bad("floquet(delays not periodic)",
+        lambda: fq(fb, [ll.delays.Sinusoidal(1.0, 0.5, 1.0)], 0.7), "periodic")
+    bad("floquet(a negative delay)", lambda: fq(fb, [-1.0], 2.0), "delay")
+    bad("floquet(system None)", lambda: fq(None, [1.0], 2.0), "system")
+    good("floquet(tau = 1, T = 2) = |e^(2 W(-1))|", lambda: fq(fb, [1.0], 2.0).rho,
+         lambda r: abs(r - abs(np.exp(2 * complex(scipy.special.lambertw(-1.0))))) < 1e-9)
+    size("floquet(period 1e-6 under a delay of 1)", lambda: fq(fb, [1.0], 1e-6))
+    size("floquet(ring N = 60)", lambda: fq(graphs_ring_system(60), [0.1] * 60, 1.0))
+    for knots, start, end, period, why in (
+            ([0.0, 1.0], [0.0, 0.5], [0.5], 2.0, "as many"), ([0.5], [0.0], [0.5], 2.0, "knots"),
+            ([0.0], [-1.0], [0.5], 2.0, "negative"), ([0.0], [0.0], [0.5], 0.0, "period"),
+            ([0.0], [np.nan], [0.5], 2.0, "knots")):
+        bad(f"PiecewiseLinear({why})", lambda a=(knots, start, end, period): pl(*a),
+            "PiecewiseLinear", "delay", why)
+    for args, why in (((1.0, 0.5, 0.5, 2.0), "low"), ((0.0, 1.0, 1.0, 2.0), "slope"),
+                      ((0.0, 1.0, 0.5, 1.0), "period")):
+        bad(f"sawtooth({why})", lambda a=args: saw(*a), "sawtooth", why)
+    ds = floquet.destabilize
+    bad("destabilize(mu = 1)", lambda: ds(fb, [1.0], mu=1.0), "mu")
+    bad("destabilize(taubar negative)", lambda: ds(fb, [-1.0]), "taubar")
+    bad("destabilize(taubar NaN)", lambda: ds(fb, [np.nan]), "taubar")
+    bad("destabilize(two taubar, one edge)", lambda: ds(fb, [1.0, 1.0]), "taubar")
+    good("destabilize(x' = -x(t - tau(t)), 1.55): found", lambda: ds(fb, [1.55]),
+         lambda out: out.found and out.how == "periodic" and out.evidence.converged)
+    good("destabilize(taubar 0): nothing", lambda: ds(s, [0.0, 0.0, 0.0], MU),
+         lambda out: not out.found)
+    fd = floquet.falsified_delay
+    for rtol in (0.0, 1.0, np.nan, "a"):
+        bad(f"falsified_delay(rtol {rtol!r})", lambda r=rtol: fd(fb, rtol=r), "rtol")
+    bad("falsified_delay(direction 0)", lambda: fd(fb, direction=[0.0]), "direction")
+    bad("falsified_delay(lower above the margin)", lambda: fd(fb, lower=2.0), "lower")
+    good("falsified_delay(stable for every delay) = inf",
+         lambda: fd(LinearDDE([[-2.0]], [[[1.0]]])), lambda a: a == math.inf)
+    ve = exact.verify_exactly
+    bad("verify_exactly(None)", lambda: ve(None), "verify_exactly", "lmi.check")
+    bad("verify_exactly(an infeasible check)", lambda: ve(lmi.check(s, 5.0, MU)), "feasible")
+    bad("verify_exactly(a hierarchy form)",
+        lambda: ve(lmi.check(s, 0.1, 0.0, Legendre(1))), "form")
+    good("verify_exactly(repaired at 0.1): holds", lambda: ve(lmi.check(s, 0.1, MU)),
+         lambda v: v.holds is True)
+    er = enclosure.enclose_root
+    for guess in (np.nan, "a", None):
+        bad(f"enclose_root(guess {guess!r})", lambda g=guess: er(fb, 1.0, g), "guess")
+    for radius in (-1.0, np.nan, "a"):
+        bad(f"enclose_root(radius {radius!r})", lambda r=radius: er(fb, 1.0, 1j, r), "radius")
+    bad("enclose_root(max_boxes 0)", lambda: er(fb, 1.0, 1j, 1e-3, 0), "max_boxes")
+    good("enclose_root(no root in the square): not one", lambda: er(fb, 1.0, 5 + 5j, 0.1),
+         lambda v: v.holds is not True)
+
+
+def graphs_ring_system(N):
+    g = ll.graphs.ring(N)
+    return ll.MultiAgentSystem([[0.0]], [[1.0]], [[1.0]], g)
+
+
 def build() -> list[Case]:
     for make in (_example_cases, _model_cases, _graph_cases, _lemma1_cases, _protocol_cases,
                  _hypotheses_cases, _theorem1_cases, _lmi_cases, _delay_cases,
                  _simulation_cases, _roots_cases, _margin_cases, _compare_cases,
-                 _design_cases, _inequality_cases, _size_cases, _exercise_cases, _teach_cases):
+                 _design_cases, _inequality_cases, _size_cases, _exercise_cases, _teach_cases,
+                 _floquet_cases):
         make()
     return CASES
 
@@ -1533,14 +1598,15 @@ def main() -> int:
     parser.add_argument("--timeout", type=float, default=60.0, help="seconds per case")
     parser.add_argument("--size-timeout", type=float, default=180.0,
                         help="seconds per large problem (the guard accepts up to 60 s estimated)")
-    parser.add_argument("--only", default="", help="run only cases whose name contains this")
+    parser.add_argument("--only", default="", help="run only cases whose name matches this "
+                        "regular expression (case-insensitive)")
     parser.add_argument("--verbose", action="store_true", help="print every case")
     parser.add_argument("--memory-gb", type=float, default=6.0,
                         help="resident-memory limit per case")
     args = parser.parse_args()
     global MEMORY_LIMIT
     MEMORY_LIMIT = int(args.memory_gb * 2**30)
-    cases = [c for c in build() if args.only.lower() in c.name.lower()]
+    cases = [c for c in build() if re.search(args.only, c.name, re.IGNORECASE)]
     counts = dict.fromkeys(CATEGORIES, 0)
     start = time.perf_counter()
     for case in cases:

@@ -119,7 +119,10 @@ def enclose_root(system: Any, tau: ArrayLike, guess: complex, radius: float | No
     """
     system = _dde(system)
     taus = per_edge("tau", tau, system.r)
-    guess = complex(guess)
+    try:
+        guess = complex(guess)
+    except (TypeError, ValueError):
+        raise ValueError(f"guess must be a finite complex number; got {guess!r}") from None
     if not np.isfinite(guess):
         raise ValueError(f"guess must be a finite complex number; got {guess}")
     h = 1e-8 * max(1.0, abs(guess)) if radius is None else finite_scalar("radius", radius, 0.0)

@@ -70,3 +70,9 @@ def test_bad_arguments_are_refused():
         enclose_root(SCALAR, [1.0, 2.0], 1j)
     with pytest.raises(ValueError, match="max_boxes"):
         enclose_root(SCALAR, 1.0, 1j, max_boxes=0)
+
+
+@pytest.mark.parametrize("guess", ["a", None, [1, 2]])
+def test_a_guess_that_is_no_number_is_refused_by_name(guess):
+    with pytest.raises(ValueError, match="guess must be a finite complex number"):
+        enclose_root(LinearDDE([[1.0]], [[[-2.0]]]), 1.0, guess)
