@@ -119,7 +119,7 @@ def test_the_bracket_orders_certified_falsified_and_exact_and_its_falsifier_hold
     exact = f"{float(margins.delay_margin(ex)):.3f}"
     beyond = beyond_rows(part)
     w0 = {m: beyond["Jensen/Wirtinger + RCC", "0"][i] for m, i in (("0", 2), ("paper", 4))}
-    for m, mu in (("0", 0.0), ("(0.7, 0.8, 0.9)", ex.mu)):
+    for m in ("0", "(0.7, 0.8, 0.9)"):
         best, falsified, limit = rows[f"mu = {m}"][:3]
         assert limit == exact and float(best) <= float(falsified) <= float(limit)
         assert best == w0["0" if m == "0" else "paper"]  # the best sound form: Jensen + RCC
