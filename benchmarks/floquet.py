@@ -10,29 +10,29 @@ repaired``), the wall seconds (best of ``--repeat``) of
   ``rho`` converged and its error estimate;
 * ``destabilize`` once below and once above the limit it finds;
 * ``falsified_delay`` along the uniform ray, without a rate bound and (network) with the
-  paper's ``mu = (0.7, 0.8, 0.9)`` (once: each is about ten searches); ``--quick`` skips them.
+  paper's ``mu = (0.7, 0.8, 0.9)`` (once: each is a few searches); ``--quick`` skips them;
+* the bracket on the single-delay benchmark ``x' = A x + A_d x(t - h)`` (``A = [[-2, 0],
+  [0, -0.9]]``, ``A_d = [[-1, 0], [-1, -1]]``, as a two-agent network): the certified bounds
+  of ``Wirtinger(0)`` and ``Wirtinger(1)`` (full), the falsified delay and the constant-delay
+  margin, for ``mu = 0, 0.1, 0.5, 0.9`` (skipped by ``--quick``).
 """
 
 from __future__ import annotations
 
 import argparse
+import sys
 import time
+from pathlib import Path
 
 import numpy as np
 
-from lessonlib import delays, examples
+sys.path.insert(0, str(Path(__file__).resolve().parent))
+from exact import best_of  # best wall time of a few runs
+
+from lessonlib import MultiAgentSystem, delays, examples, graphs, lmi
 from lessonlib.beyond import floquet as fq
-from lessonlib.beyond import roots
+from lessonlib.beyond import hierarchy, margins, roots
 from lessonlib.dde import LinearDDE
-
-
-def best_of(repeat: int, f):
-    times, out = [], None
-    for _ in range(repeat):
-        start = time.perf_counter()
-        out = f()
-        times.append(time.perf_counter() - start)
-    return out, min(times)
 
 
 def floquet_row(name: str, system, profiles, period: float, repeat: int) -> None:
@@ -87,6 +87,22 @@ def main() -> None:
     if not a.quick:
         bracket_row(ex.system, None, 0.01)
         bracket_row(ex.system, mu, 0.01)
+        benchmark_bracket()
+
+
+def benchmark_bracket() -> None:
+    bench = MultiAgentSystem([[-2, 0], [0, -0.9]], np.eye(2), [[1, 0], [1, 1]], graphs.path(2))
+    exact = float(margins.delay_margin(bench))
+    print(f"single-delay benchmark (constant-delay margin {exact:.4f})")
+    for mu in (0.0, 0.1, 0.5, 0.9):
+        start = time.perf_counter()
+        certified = {f"W({n})": float(lmi.max_delay(bench, mu, None, hierarchy.Wirtinger(n),
+                                                    "full", 1e-3)) for n in (0, 1)}
+        best = max(certified.values())
+        falsified = fq.falsified_delay(bench, mu, rtol=0.01, lower=best)
+        print(f"  mu {mu}: certified {certified} <= true <= falsified {falsified:.4f} <= "
+              f"constant {exact:.4f}  (bracket {100 * (falsified - best) / falsified:.0f} % "
+              f"wide; {time.perf_counter() - start:.1f} s)")
 
 
 if __name__ == "__main__":

@@ -60,7 +60,7 @@
 # | `04_theorem1_lmi` | the Lyapunov–Krasovskii theorem, the functional differentiated term by term, the LMI block by block, the common Lyapunov matrix | 120 min |
 # | `05_numerical_example` | the characteristic equation of a delay system; the example as printed, the alternative reading, a repaired gain; the slider demo | 90 min |
 # | `06_beyond_the_paper` | certified vs exact regions, the $I\otimes P$ restriction, a counterexample to the LMI as printed (the proof gap), the effect of $\mu$ | 75 min |
-# | `07_closing_the_gap` | certificates beyond Jensen (Wirtinger, Bessel–Legendre), their price, the $I\otimes X$ wall, a gain designed for delay | 80 min |
+# | `07_closing_the_gap` | certificates beyond Jensen (Wirtinger, Bessel–Legendre), their price, the $I\otimes X$ wall, a gain designed for delay, and where the truth lies for delays that move (Floquet multipliers, a falsifier) | 100 min |
 #
 # **Exercises.** Every lesson has exercises that check your answer: a verdict, a hint
 # (never the answer) and a score. Replace `None` in the cell below the question, run it and
