@@ -575,6 +575,7 @@ print(f"its multiplier: floquet {found.rho:.5f}, my_rho {mine:.5f}, measured by 
 limit = floquet.falsified_delay(scalar, rtol=2e-3)
 print(f"the smallest taubar found destabilising: {limit:.4f}   (3/2 = 1.5; constant delays: "
       f"pi/2 = {np.pi / 2:.4f})")
+assert 1.5 <= limit < 1.01 * 1.5 < np.pi / 2   # what the text below says
 
 # %% [markdown]
 # The falsifier comes within a fraction of a percent of the classical $3/2$, far below the
@@ -602,6 +603,7 @@ for label, mu in (("μ = (0.7, 0.8, 0.9)", repaired.mu), ("μ = 0", 0.0)):
           f"is known to {100 * (falsified - best) / falsified:.0f} %; of the gap between the "
           f"best certificate and the constant limit, "
           f"{100 * (constant_limit - falsified) / (constant_limit - best):.0f} % is real")
+assert bracket[0][2] < constant_limit and bracket[1][2] <= constant_limit   # as said below
 
 # %% [markdown]
 # With the paper's rates, a moving delay destabilises the network below the constant-delay

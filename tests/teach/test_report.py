@@ -43,7 +43,9 @@ def beyond_rows(part):
 
 
 def test_two_runs_print_the_same(run):
-    assert report.report() in run[0]  # no timings, no noise
+    # no timings, no noise: the first two readings (the falsifier's search included) computed
+    # again are the subprocess's text word for word (the third would cost 40 s more)
+    assert report.report(examples.all_examples()[:2]) in run[0]
 
 
 def test_the_printed_data_certify_nothing_and_say_why(run):
