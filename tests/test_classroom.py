@@ -116,6 +116,18 @@ def test_student_edition_of_the_repository_lessons(tmp_path):
     assert (out / "notebooks" / "dashboards").is_dir()
     assert not [p for p in out.rglob("*") if "solution" in p.name.lower()]
     assert not (out / "tools").exists() and not (out / "lessons").exists()
+    # the documents the lessons link to, without the instructor's guide, and a student README
+    for lesson in lessons:
+        source = "\n".join(c.source for c in nbformat.read(out / "notebooks" / lesson.name,
+                                                             4).cells)
+        for target in re.findall(r"\]\(\.\./(docs/[^)#]+)", source):
+            assert (out / target).is_file(), (lesson.name, target)
+    assert not (out / "docs" / "instructor-guide.md").exists()
+    assert "](instructor-guide.md" not in all_text(out / "docs")  # no dead link to it
+    readme = (out / "README.md").read_text()
+    assert "student edition" in readme and "solution" not in readme.lower()
+    for target in re.findall(r"\]\((docs/[^)#]+)\)", readme):
+        assert (out / target).is_file(), target
 
     originals = [nbformat.read(p, 4) for p in lessons]
     public = "\n".join(c.source for nb in originals for c in nb.cells

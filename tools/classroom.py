@@ -49,7 +49,38 @@ LESSON_GLOB = "[0-9][0-9]_*.ipynb"
 SOLUTION_TAG = "solution"
 ANSWER_TAG = "answer"
 #: What the student edition copies from the repository besides the lessons.
-EDITION_FILES = ("lessonlib", "binder", "pyproject.toml", "README.md", "tasks.py", "LICENSE")
+EDITION_FILES = ("lessonlib", "binder", "pyproject.toml", "tasks.py", "LICENSE")
+#: The documents the lessons link to (``../docs/...``), in the student edition too; the
+#: instructor's guide and the site's own sources stay out.
+EDITION_DOCS = ("errata.md", "glossary.md", "grading.md", "hierarchy.md", "methods.md",
+                "references.md", "theory.md")
+#: The student edition's README (the course's README is the instructor's).
+STUDENT_README = """\
+# lessonlib: the student edition
+
+Eight Jupyter lessons that take you through one control paper, Bhusal & Subbarao,
+"Consensus Control of Linear Multi-Agent Systems with Non-uniform Time-varying
+Communication Delays", with working numbers: what it proves, what it does not, computed in
+front of you.
+
+**Open the lessons** (Python >= 3.10 and pip; the first run installs everything into
+`.venv/`), then start with `notebooks/00_start_here.ipynb`:
+
+```bash
+python3 tasks.py lab            # add --no-browser on a headless machine; open the printed URL
+```
+
+**Exercises.** Each lesson holds exercises: replace the `None` in a cell marked as your
+answer, then run the check cell under it. A check gives a verdict and your points; when an
+answer is wrong it says what kind of mistake it is, never the answer. How answers are scored
+(tolerances, partial credit, what calling a library function that the exercise asks you to
+write does) is in [docs/grading.md](docs/grading.md).
+
+**Reading.** The lessons link to [docs/](docs/): the theory behind each result
+([theory.md](docs/theory.md)), the numerical methods ([methods.md](docs/methods.md)), the
+paper's errata ([errata.md](docs/errata.md)), a glossary ([glossary.md](docs/glossary.md))
+and the references ([references.md](docs/references.md)).
+"""
 INLINE_BACKEND = "module://matplotlib_inline.backend_inline"
 CHROMIUM = Path(os.environ.get("LESSONLIB_CHROMIUM", "/usr/bin/chromium"))
 #: npm packages vendored into the slides and handouts (nbconvert's templates expect
@@ -206,6 +237,13 @@ def build_student_edition(out: Path, lessons: Path = LESSONS) -> list[Path]:
                                 ignore=shutil.ignore_patterns("__pycache__", "*.egg-info"))
             elif src.exists():
                 shutil.copy2(src, out / name)
+        (out / "docs").mkdir()
+        for name in EDITION_DOCS:  # the instructor's guide is left out: no link to it
+            text = re.sub(r"\[([^\]]*)\]\(instructor-guide\.md[^)]*\)",
+                          r"\1 (the instructor's guide)",
+                          (ROOT / "docs" / name).read_text(encoding="utf-8"))
+            (out / "docs" / name).write_text(text, encoding="utf-8")
+        (out / "README.md").write_text(STUDENT_README, encoding="utf-8")
     library = "\n".join(p.read_text() for p in (ROOT / "lessonlib").rglob("*.py"))
     leaks = find_leaks(out, solutions, "\n".join(public) + "\n" + library)
     if leaks:
