@@ -200,33 +200,49 @@ def ensure_axe() -> Path | None:
     return script
 
 
+#: What the side job runs after the floors job, on the main environment, when ``tasks.py
+#: test`` is given no pytest arguments: the Binder environment and the course site (about
+#: 9 of the main job's 29 minutes; the floors job alone took 10).
+SIDE_SELECTION = "binder or site"
+
+
 def cmd_test(args: argparse.Namespace) -> None:
     if args.floors:
-        sys.exit(floors_job(args.pytest_args))
+        code = floors_job(args.pytest_args)
+        if args.side:
+            print(f"\nThe side job: pytest -m '{SIDE_SELECTION}' on {VENV}", flush=True)
+            side = run(venv_python(), "-m", "pytest", "-m", SIDE_SELECTION, "-p",
+                       "no:cacheprovider", check=False)
+            code = code or (0 if side == 5 else side)
+        sys.exit(code)
     py = ensure_env(EXTRAS)
     ensure_chromium()
     ensure_axe()
     # The floors job runs beside the main one (the main job leaves about one core idle on
-    # average: notebooks, browsers and sandboxes wait on each other); its log is printed
-    # at the end.
+    # average: notebooks, browsers and sandboxes wait on each other), then, given no pytest
+    # arguments, the side selection the main job leaves out; its log is printed at the end.
     log = ROOT / "build" / "floors.log"
     log.parent.mkdir(exist_ok=True)
-    floors_run = None
+    floors_run, side = None, not args.no_floors and not args.pytest_args
     if not args.no_floors:
-        print(f"The floors job starts beside the main one (log: {log}).", flush=True)
+        print(f"The floors job starts beside the main one (log: {log})"
+              + (f", then the side job (pytest -m '{SIDE_SELECTION}')." if side else "."),
+              flush=True)
         with log.open("w") as out:
             floors_run = subprocess.Popen(
-                [sys.executable, __file__, "test", "--floors", *args.pytest_args], cwd=ROOT,
-                stdout=out, stderr=subprocess.STDOUT)
+                [sys.executable, __file__, "test", "--floors", *(["--side"] if side else []),
+                 *args.pytest_args], cwd=ROOT, stdout=out, stderr=subprocess.STDOUT)
     lint = run(py, "-m", "ruff", "check", ".", check=False)
     # Unit tests, benchmarks' smoke checks and every notebook (nbval, see pyproject.toml).
-    code = run(py, "-m", "pytest", *args.pytest_args, check=False)
+    selection = ["-m", f"not ({SIDE_SELECTION})"] if side else []
+    code = run(py, "-m", "pytest", *selection, *args.pytest_args, check=False)
     code = lint or (0 if code == 5 else code)  # 5: "no tests collected" alone is no failure
     if floors_run is not None:
         floors_code = floors_run.wait()
-        print("\n---------------- the floors job ----------------\n"
-              + log.read_text(errors="replace")[-6000:], flush=True)
-        print(f"main job: exit code {code}; floors job: exit code {floors_code}", flush=True)
+        print("\n---------------- the floors job" + (" and the side job" if side else "")
+              + " ----------------\n" + log.read_text(errors="replace")[-9000:], flush=True)
+        print(f"main job: exit code {code}; floors{' and side' if side else ''} job: exit "
+              f"code {floors_code}", flush=True)
         code = code or floors_code
     sys.exit(code)
 
@@ -412,6 +428,7 @@ def main() -> None:
     test.add_argument("--floors", action="store_true",
                       help="only the floors job: pyproject's lower bounds, installed exactly")
     test.add_argument("--no-floors", action="store_true", help="skip the floors job")
+    test.add_argument("--side", action="store_true", help=argparse.SUPPRESS)  # with --floors
     test.add_argument("pytest_args", nargs=argparse.REMAINDER, help="passed on to pytest")
     test.set_defaults(func=cmd_test)
     dash = sub.add_parser("dashboard", help="set up and serve the slider dashboards with Voila")
