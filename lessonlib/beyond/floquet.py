@@ -113,6 +113,18 @@ def _interpolation(x: np.ndarray, w: np.ndarray, u: np.ndarray) -> np.ndarray:
     return rows
 
 
+def _piece(dde: LinearDDE, profiles: tuple[Profile, ...], period: float) -> float:
+    """Return the longest piece of the mesh (one rule for :func:`floquet` and the screen).
+
+    No longer than the period, the solution's time scale (at least ``H``) or three of a
+    smooth delay's own (a piecewise-linear one is cut at its knots).
+    """
+    scale = float(np.linalg.norm(dde.A0, 2) + np.linalg.norm(dde.Ak, 2, axis=(1, 2)).sum())
+    H = max(p.taubar for p in profiles)
+    smooth = [3 * p.timescale for p in profiles if not isinstance(p, PiecewiseLinear)]
+    return min(period, max(H, 2.0 / scale) if scale > 0 else period, *smooth)
+
+
 def _mesh(profiles: tuple[Profile, ...], period: float, piece: float, generations: int = 2
           ) -> np.ndarray:
     """Return piece boundaries on [0, T]: each knot of the delays, pieces at most ``piece``.
@@ -235,12 +247,8 @@ def floquet(system: rt._System, delays: Any, period: float) -> Multipliers:
         if drift[k] > 1e-9 * max(1.0, p.taubar):
             raise ValueError(f"delays[{k}] ({p!r}) is not {num(period)}-periodic: tau(t + T) "
                              f"differs from tau(t) by {drift[k]:.3g}")
-    scale = float(np.linalg.norm(dde.A0, 2) + np.linalg.norm(dde.Ak, 2, axis=(1, 2)).sum())
     H = max(p.taubar for p in profiles)
-    # pieces no longer than the solution's time scale nor three of a smooth delay's own
-    smooth = [3 * p.timescale for p in profiles if not isinstance(p, PiecewiseLinear)]
-    bounds = _mesh(profiles, period, min(period, max(H, 2.0 / scale) if scale > 0 else period,
-                                         *smooth))
+    bounds = _mesh(profiles, period, _piece(dde, profiles, period))
 
     J, K = max(1, math.ceil(H / period - 1e-12)), bounds.size - 1
 
@@ -265,9 +273,7 @@ def floquet(system: rt._System, delays: Any, period: float) -> Multipliers:
 
 def _screen(dde: LinearDDE, profiles: tuple[Profile, ...], period: float, m: int = 8) -> float:
     """Return a quick ``rho`` (one degree, the delays' own knots): the falsifier's search."""
-    H = max(p.taubar for p in profiles)
-    scale = float(np.linalg.norm(dde.A0, 2) + np.linalg.norm(dde.Ak, 2, axis=(1, 2)).sum())
-    bounds = _mesh(profiles, period, min(period, max(H, 2.0 / scale)), generations=0)
+    bounds = _mesh(profiles, period, _piece(dde, profiles, period), generations=0)
     return float(abs(_largest(*_monodromy(dde, profiles, period, bounds, m), k=3, tol=1e-8)[0]))
 
 
